@@ -1,0 +1,27 @@
+# The runtime of the reference input generator. C11, no heap, no recursion; builds for the
+# host and for Cortex-M alike.
+
+add_library(rig_taught_data STATIC
+  taught_data/rig_crc32.c
+  taught_data/rig_td_layout.c
+  taught_data/rig_td_reader.c
+  taught_data/rig_td_writer.c)
+target_include_directories(rig_taught_data PUBLIC taught_data core)
+rig_c_warnings(rig_taught_data)
+
+add_library(rig_core STATIC
+  core/rig_compensator.c
+  core/rig_telemetry.c
+  core/rig_device_config.c
+  core/rig_runtime.c
+  core/rig_names.c)
+target_include_directories(rig_core PUBLIC core)
+target_link_libraries(rig_core PUBLIC rig_taught_data rig_hal)
+rig_c_warnings(rig_core)
+if(NOT CMAKE_CROSSCOMPILING)
+  target_link_libraries(rig_core PUBLIC m)
+endif()
+
+if(RIG_HOST_BUILD)
+  add_subdirectory(ports/linux)
+endif()

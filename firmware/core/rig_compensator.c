@@ -1,0 +1,91 @@
+#include "rig_compensator.h"
+
+#include <math.h>
+
+/* z^2 + c1 z + c0 with roots e^(p1 T), e^(p2 T), where p1, p2 are the roots of
+ * s^2 + bs s + cs (real or a complex pair). Returns c1, c0. */
+static void matched_quadratic(double bs, double cs, double period_s, double *c1, double *c0)
+{
+    double discriminant = bs * bs - 4.0 * cs;
+    if (discriminant >= 0.0) {
+        double root = sqrt(discriminant);
+        double z1 = exp(0.5 * (-bs + root) * period_s);
+        double z2 = exp(0.5 * (-bs - root) * period_s);
+        *c1 = -(z1 + z2);
+        *c0 = z1 * z2;
+    } else {
+        double decay = exp(-0.5 * bs * period_s);
+        double omega = 0.5 * sqrt(-discriminant);
+        *c1 = -2.0 * decay * cos(omega * period_s);
+        *c0 = decay * decay;
+    }
+}
+
+static int usable(double x)
+{
+    return isfinite(x) && x > 0.0;
+}
+
+int rig_compensator_design_matched(double kp, double kv, double mu1, double mu2,
+                                   double period_s, rig_compensator_design *d)
+{
+    if (!usable(kp) || !usable(kv) || !usable(-mu1) || !usable(-mu2) || !usable(period_s)) {
+        return -1;
+    }
+    /* Zeros: the servo's poles, s^2 + Kv s + Kp Kv = 0 (eq. 4, erratum applied). */
+    double n1, n0;
+    matched_quadratic(kv, kp * kv, period_s, &n1, &n0);
+    /* Poles: mu1, mu2, i.e. s^2 - (mu1 + mu2) s + mu1 mu2 = 0. */
+    double a1, a0;
+    matched_quadratic(-(mu1 + mu2), mu1 * mu2, period_s, &a1, &a0);
+    /* Unity DC gain, as (15) has: F(1) = 1. */
+    double gain = (1.0 + a1 + a0) / (1.0 + n1 + n0);
+    d->b0 = gain;
+    d->b1 = gain * n1;
+    d->b2 = gain * n0;
+    d->a1 = a1;
+    d->a2 = a0;
+    return 0;
+}
+
+int rig_compensator_init(rig_compensator *comp, bool enabled, double kp, double kv, double mu1,
+                         double mu2, double period_s)
+{
+    comp->enabled = enabled;
+    comp->g0 = comp->g1 = comp->a1 = comp->a2 = 0.0f;
+    rig_compensator_reset(comp, 0.0);
+    if (!enabled) {
+        return 0;
+    }
+    rig_compensator_design d;
+    if (rig_compensator_design_matched(kp, kv, mu1, mu2, period_s, &d) != 0) {
+        return -1;
+    }
+    /* F(z) - 1 = (1 - z^-1) G(z): the numerator of F - 1 vanishes at z = 1 because F(1) = 1,
+     * and dividing it by (1 - z^-1) leaves g0 + g1 z^-1. */
+    comp->g0 = (float)(d.b0 - 1.0);
+    comp->g1 = (float)(d.a2 - d.b2);
+    comp->a1 = (float)d.a1;
+    comp->a2 = (float)d.a2;
+    return 0;
+}
+
+void rig_compensator_reset(rig_compensator *comp, double r0)
+{
+    comp->s1 = 0.0f;
+    comp->s2 = 0.0f;
+    comp->previous_reference = r0;
+}
+
+double rig_compensator_step(rig_compensator *comp, double reference)
+{
+    if (!comp->enabled) {
+        return reference;
+    }
+    float increment = (float)(reference - comp->previous_reference);
+    comp->previous_reference = reference;
+    float correction = comp->g0 * increment + comp->s1;
+    comp->s1 = comp->g1 * increment - comp->a1 * correction + comp->s2;
+    comp->s2 = -comp->a2 * correction;
+    return reference + (double)correction;
+}

@@ -1,0 +1,38 @@
+#include "rig_telemetry.h"
+
+#include <stdatomic.h>
+#include <string.h>
+
+void rig_telemetry_init(rig_telemetry *t)
+{
+    memset(t, 0, sizeof *t);
+}
+
+/* head and tail run freely and wrap at 2^32; their difference is the fill level because the
+ * capacity is a power of two. */
+int rig_telemetry_push(rig_telemetry *t, const rig_telemetry_record *record)
+{
+    uint32_t head = t->head;
+    if (head - t->tail >= RIG_TELEMETRY_CAPACITY) {
+        t->dropped++;
+        return -1;
+    }
+    t->ring[head % RIG_TELEMETRY_CAPACITY] = *record;
+    /* The record must be complete before the port can see the new head (the tick may be an
+     * interrupt on a single core: a compiler fence is the barrier that matters there). */
+    atomic_signal_fence(memory_order_release);
+    t->head = head + 1u;
+    return 0;
+}
+
+int rig_telemetry_pop(rig_telemetry *t, rig_telemetry_record *record)
+{
+    uint32_t tail = t->tail;
+    if (tail == t->head) {
+        return 0;
+    }
+    atomic_signal_fence(memory_order_acquire);
+    *record = t->ring[tail % RIG_TELEMETRY_CAPACITY];
+    t->tail = tail + 1u;
+    return 1;
+}

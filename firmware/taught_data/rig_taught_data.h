@@ -1,0 +1,151 @@
+#ifndef RIG_TAUGHT_DATA_H
+#define RIG_TAUGHT_DATA_H
+
+/* Taught data: the file the planner writes and the runtime plays. The byte layout is in
+ * docs/taught-data-format.md; this header is its one implementation, used by the firmware,
+ * the host tools and the tests alike.
+ *
+ * The reader is incremental: feed it chunks of any size (a file read in pieces, a plan in
+ * flash, a stream from a link). It keeps no more than one sample, uses no heap, and checks
+ * every field as soon as it has it, so a bad file is refused at the first byte that proves it
+ * bad, and always before its last byte has been accepted. */
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "rig_joints.h"
+
+#define RIG_TD_MAGIC_SIZE 8
+#define RIG_TD_FORMAT_VERSION 1
+#define RIG_TD_HEADER_SIZE 192
+#define RIG_TD_TRAILER_SIZE 4
+#define RIG_TD_NAME_SIZE 32
+#define RIG_TD_SAMPLE_ENCODING_F64_RAD 1
+
+/* Bounds that catch absurd headers before any payload is trusted. */
+#define RIG_TD_MIN_PERIOD_NS 50000u      /* 50 us */
+#define RIG_TD_MAX_PERIOD_NS 1000000000u /* 1 s */
+#define RIG_TD_MIN_SAMPLES 2u
+#define RIG_TD_MAX_SAMPLES 0x04000000u /* 67 108 864: over 18 h at 1 ms */
+
+extern const uint8_t rig_td_magic[RIG_TD_MAGIC_SIZE];
+
+typedef struct rig_td_header {
+    uint16_t format_version;
+    uint16_t joint_count;
+    uint32_t period_ns;
+    uint32_t sample_count;
+    /* The per-joint acceleration limits the plan honours, rad/s^2 (unused slots 0). */
+    double accel_limit[RIG_MAX_JOINTS];
+    /* NUL-terminated identifiers, at most RIG_TD_NAME_SIZE characters each. */
+    char robot_model[RIG_TD_NAME_SIZE + 1];
+    char planner[RIG_TD_NAME_SIZE + 1];
+} rig_td_header;
+
+typedef enum rig_td_result {
+    RIG_TD_NEED_MORE = 0,  /* all of the chunk was taken; feed more */
+    RIG_TD_HEADER = 1,     /* the header is complete and valid: reader->header is set */
+    RIG_TD_SAMPLE = 2,     /* one sample is complete: reader->sample holds it */
+    RIG_TD_COMPLETE = 3,   /* the trailer's CRC matched: the file is whole */
+    RIG_TD_ERR_BAD_MAGIC = -1,
+    RIG_TD_ERR_UNKNOWN_VERSION = -2,
+    RIG_TD_ERR_BAD_HEADER_SIZE = -3,
+    RIG_TD_ERR_BAD_JOINT_COUNT = -4,
+    RIG_TD_ERR_BAD_ENCODING = -5,
+    RIG_TD_ERR_BAD_PERIOD = -6,
+    RIG_TD_ERR_BAD_SAMPLE_COUNT = -7,
+    RIG_TD_ERR_BAD_LIMIT = -8,
+    RIG_TD_ERR_BAD_NAME = -9,
+    RIG_TD_ERR_RESERVED_NONZERO = -10,
+    RIG_TD_ERR_HEADER_CRC = -11,
+    RIG_TD_ERR_NON_FINITE_SAMPLE = -12,
+    RIG_TD_ERR_PAYLOAD_CRC = -13,
+    RIG_TD_ERR_TRUNCATED = -14,
+    RIG_TD_ERR_TRAILING_DATA = -15,
+    RIG_TD_ERR_JOINT_COUNT_MISMATCH = -16,
+    RIG_TD_ERR_PERIOD_MISMATCH = -17,
+    RIG_TD_ERR_LIMIT_MISMATCH = -18,
+    RIG_TD_ERR_MODEL_MISMATCH = -19,
+    RIG_TD_ERR_BAD_ARGUMENT = -20,
+    RIG_TD_ERR_WRITER_STATE = -21
+} rig_td_result;
+
+typedef enum rig_td_stage {
+    RIG_TD_STAGE_HEADER,
+    RIG_TD_STAGE_SAMPLES,
+    RIG_TD_STAGE_TRAILER,
+    RIG_TD_STAGE_DONE,
+    RIG_TD_STAGE_FAILED
+} rig_td_stage;
+
+typedef struct rig_td_reader {
+    rig_td_stage stage;
+    uint8_t buffer[RIG_TD_HEADER_SIZE]; /* the part of the header or sample seen so far */
+    size_t buffered;
+    uint64_t offset; /* bytes accepted so far */
+    uint32_t crc;    /* running CRC-32 of every byte before the trailer */
+    uint32_t samples_read;
+    rig_td_header header;
+    double sample[RIG_MAX_JOINTS];
+    /* Where the last error was found: the byte offset of the offending field, its name and,
+     * for sample errors, the sample index and joint (0-based). */
+    rig_td_result error;
+    uint64_t error_offset;
+    const char *error_field;
+    uint32_t error_sample;
+    uint16_t error_joint;
+} rig_td_reader;
+
+void rig_td_reader_init(rig_td_reader *reader);
+
+/* Takes bytes from data until a header, a sample or the end of the file is complete, or the
+ * chunk is used up, or an error is found. *consumed says how many bytes were taken; call again
+ * with the rest. After an error every further call returns the same error. */
+rig_td_result rig_td_reader_feed(rig_td_reader *reader, const uint8_t *data, size_t length,
+                                 size_t *consumed);
+
+/* Call at the end of the input: RIG_TD_COMPLETE if the file was whole, else the error
+ * (RIG_TD_ERR_TRUNCATED if it stopped early). */
+rig_td_result rig_td_reader_finish(rig_td_reader *reader);
+
+/* What a device accepts: a plan of another joint count or period, one that claims looser
+ * acceleration limits than the device's, or one made for another robot model (when the
+ * device names one) is refused. */
+typedef struct rig_td_device_expectation {
+    uint16_t joint_count;
+    uint32_t period_ns;
+    double accel_limit[RIG_MAX_JOINTS]; /* 0 means "no limit to check" */
+    const char *robot_model;            /* NULL or "" means "any" */
+} rig_td_device_expectation;
+
+/* RIG_TD_HEADER if the plan fits the device, else the mismatch; *joint names the joint for
+ * a limit mismatch. */
+rig_td_result rig_td_check_device(const rig_td_header *header,
+                                  const rig_td_device_expectation *device, uint16_t *joint);
+
+/* Writer: the same layout, produced piece by piece into caller buffers. */
+typedef struct rig_td_writer {
+    rig_td_stage stage;
+    rig_td_header header;
+    uint32_t crc;
+    uint32_t samples_written;
+} rig_td_writer;
+
+/* Checks the header as the reader would and encodes it. */
+rig_td_result rig_td_writer_begin(rig_td_writer *writer, const rig_td_header *header,
+                                  uint8_t out[RIG_TD_HEADER_SIZE]);
+/* Encodes one sample of header->joint_count positions (radians) into out, which must hold
+ * rig_td_sample_size(joint_count) bytes. Refuses non-finite values and extra samples. */
+rig_td_result rig_td_writer_sample(rig_td_writer *writer, const double *positions, uint8_t *out);
+/* Encodes the trailer once every announced sample has been written. */
+rig_td_result rig_td_writer_end(rig_td_writer *writer, uint8_t out[RIG_TD_TRAILER_SIZE]);
+
+size_t rig_td_sample_size(uint16_t joint_count);
+/* Total file size for a header's joint and sample counts. */
+uint64_t rig_td_file_size(const rig_td_header *header);
+
+/* A fixed English sentence for each result. */
+const char *rig_td_result_text(rig_td_result result);
+
+#endif

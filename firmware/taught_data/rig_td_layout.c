@@ -1,0 +1,153 @@
+#include "rig_td_layout.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "rig_crc32.h"
+
+const uint8_t rig_td_magic[RIG_TD_MAGIC_SIZE] = {'R', 'I', 'G', 'T', 'D', 0x1A, '\n', 0x00};
+
+void rig_td_put_u16(uint8_t *p, uint16_t v)
+{
+    p[0] = (uint8_t)(v & 0xFFu);
+    p[1] = (uint8_t)(v >> 8);
+}
+
+void rig_td_put_u32(uint8_t *p, uint32_t v)
+{
+    for (int i = 0; i < 4; i++) {
+        p[i] = (uint8_t)((v >> (8 * i)) & 0xFFu);
+    }
+}
+
+static void put_u64(uint8_t *p, uint64_t v)
+{
+    for (int i = 0; i < 8; i++) {
+        p[i] = (uint8_t)((v >> (8 * i)) & 0xFFu);
+    }
+}
+
+static uint64_t get_u64(const uint8_t *p)
+{
+    uint64_t v = 0;
+    for (int i = 7; i >= 0; i--) {
+        v = (v << 8) | p[i];
+    }
+    return v;
+}
+
+/* memcpy through an integer keeps the byte order explicit on any host and avoids the
+ * undefined behaviour of pointer casts. */
+void rig_td_put_f64(uint8_t *p, double v)
+{
+    uint64_t bits;
+    memcpy(&bits, &v, sizeof bits);
+    put_u64(p, bits);
+}
+
+uint16_t rig_td_get_u16(const uint8_t *p)
+{
+    return (uint16_t)(p[0] | (p[1] << 8));
+}
+
+uint32_t rig_td_get_u32(const uint8_t *p)
+{
+    return (uint32_t)p[0] | ((uint32_t)p[1] << 8) | ((uint32_t)p[2] << 16) |
+           ((uint32_t)p[3] << 24);
+}
+
+double rig_td_get_f64(const uint8_t *p)
+{
+    uint64_t bits = get_u64(p);
+    double v;
+    memcpy(&v, &bits, sizeof v);
+    return v;
+}
+
+static int name_is_printable(const char *name)
+{
+    size_t length = strlen(name);
+    if (length > RIG_TD_NAME_SIZE) {
+        return 0;
+    }
+    for (size_t i = 0; i < length; i++) {
+        unsigned char c = (unsigned char)name[i];
+        if (c < 0x20 || c > 0x7E) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+static rig_td_result fail(const char *name, uint32_t at, rig_td_result why, const char **field,
+                          uint32_t *offset)
+{
+    *field = name;
+    *offset = at;
+    return why;
+}
+
+rig_td_result rig_td_validate_header(const rig_td_header *h, const char **field,
+                                     uint32_t *offset)
+{
+    if (h->format_version != RIG_TD_FORMAT_VERSION) {
+        return fail("format_version", RIG_TD_OFF_VERSION, RIG_TD_ERR_UNKNOWN_VERSION, field,
+                    offset);
+    }
+    if (h->joint_count < 1 || h->joint_count > RIG_MAX_JOINTS) {
+        return fail("joint_count", RIG_TD_OFF_JOINT_COUNT, RIG_TD_ERR_BAD_JOINT_COUNT, field,
+                    offset);
+    }
+    if (h->period_ns < RIG_TD_MIN_PERIOD_NS || h->period_ns > RIG_TD_MAX_PERIOD_NS) {
+        return fail("period_ns", RIG_TD_OFF_PERIOD, RIG_TD_ERR_BAD_PERIOD, field, offset);
+    }
+    if (h->sample_count < RIG_TD_MIN_SAMPLES || h->sample_count > RIG_TD_MAX_SAMPLES) {
+        return fail("sample_count", RIG_TD_OFF_SAMPLE_COUNT, RIG_TD_ERR_BAD_SAMPLE_COUNT, field,
+                    offset);
+    }
+    for (uint16_t j = 0; j < RIG_MAX_JOINTS; j++) {
+        double a = h->accel_limit[j];
+        uint32_t at = (uint32_t)(RIG_TD_OFF_ACCEL_LIMIT + 8 * j);
+        int used = j < h->joint_count;
+        if (used ? !(isfinite(a) && a > 0.0) : a != 0.0) {
+            return fail("accel_limit", at, RIG_TD_ERR_BAD_LIMIT, field, offset);
+        }
+    }
+    if (!name_is_printable(h->robot_model)) {
+        return fail("robot_model", RIG_TD_OFF_ROBOT_MODEL, RIG_TD_ERR_BAD_NAME, field, offset);
+    }
+    if (!name_is_printable(h->planner)) {
+        return fail("planner", RIG_TD_OFF_PLANNER, RIG_TD_ERR_BAD_NAME, field, offset);
+    }
+    return RIG_TD_HEADER;
+}
+
+void rig_td_encode_header(const rig_td_header *h, uint8_t out[RIG_TD_HEADER_SIZE])
+{
+    memset(out, 0, RIG_TD_HEADER_SIZE);
+    memcpy(out + RIG_TD_OFF_MAGIC, rig_td_magic, RIG_TD_MAGIC_SIZE);
+    rig_td_put_u16(out + RIG_TD_OFF_VERSION, h->format_version);
+    rig_td_put_u16(out + RIG_TD_OFF_HEADER_SIZE, RIG_TD_HEADER_SIZE);
+    rig_td_put_u16(out + RIG_TD_OFF_JOINT_COUNT, h->joint_count);
+    rig_td_put_u16(out + RIG_TD_OFF_ENCODING, RIG_TD_SAMPLE_ENCODING_F64_RAD);
+    rig_td_put_u32(out + RIG_TD_OFF_PERIOD, h->period_ns);
+    rig_td_put_u32(out + RIG_TD_OFF_SAMPLE_COUNT, h->sample_count);
+    for (int j = 0; j < RIG_MAX_JOINTS; j++) {
+        rig_td_put_f64(out + RIG_TD_OFF_ACCEL_LIMIT + 8 * j, h->accel_limit[j]);
+    }
+    memcpy(out + RIG_TD_OFF_ROBOT_MODEL, h->robot_model, strlen(h->robot_model));
+    memcpy(out + RIG_TD_OFF_PLANNER, h->planner, strlen(h->planner));
+    rig_td_put_u32(out + RIG_TD_OFF_HEADER_CRC, rig_crc32(0, out, RIG_TD_OFF_HEADER_CRC));
+}
+
+size_t rig_td_sample_size(uint16_t joint_count)
+{
+    return (size_t)joint_count * 8u;
+}
+
+uint64_t rig_td_file_size(const rig_td_header *header)
+{
+    return RIG_TD_HEADER_SIZE +
+           (uint64_t)header->sample_count * rig_td_sample_size(header->joint_count) +
+           RIG_TD_TRAILER_SIZE;
+}

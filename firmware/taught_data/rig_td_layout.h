@@ -1,0 +1,42 @@
+#ifndef RIG_TD_LAYOUT_H
+#define RIG_TD_LAYOUT_H
+
+/* Field offsets of the taught-data header (docs/taught-data-format.md) and the
+ * little-endian codecs shared by the reader and the writer. Internal to taught_data/. */
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "rig_taught_data.h"
+
+enum {
+    RIG_TD_OFF_MAGIC = 0,
+    RIG_TD_OFF_VERSION = 8,
+    RIG_TD_OFF_HEADER_SIZE = 10,
+    RIG_TD_OFF_JOINT_COUNT = 12,
+    RIG_TD_OFF_ENCODING = 14,
+    RIG_TD_OFF_PERIOD = 16,
+    RIG_TD_OFF_SAMPLE_COUNT = 20,
+    RIG_TD_OFF_RESERVED_A = 24, /* 8 bytes, zero */
+    RIG_TD_OFF_ACCEL_LIMIT = 32, /* RIG_MAX_JOINTS x f64 */
+    RIG_TD_OFF_ROBOT_MODEL = 96,
+    RIG_TD_OFF_PLANNER = 128,
+    RIG_TD_OFF_RESERVED_B = 160, /* 28 bytes, zero */
+    RIG_TD_OFF_HEADER_CRC = 188
+};
+
+void rig_td_put_u16(uint8_t *p, uint16_t v);
+void rig_td_put_u32(uint8_t *p, uint32_t v);
+void rig_td_put_f64(uint8_t *p, double v);
+uint16_t rig_td_get_u16(const uint8_t *p);
+uint32_t rig_td_get_u32(const uint8_t *p);
+double rig_td_get_f64(const uint8_t *p);
+
+/* The checks every header must pass, for the reader and the writer alike. On failure
+ * *field names the offending field and *offset its byte offset. */
+rig_td_result rig_td_validate_header(const rig_td_header *header, const char **field,
+                                     uint32_t *offset);
+
+void rig_td_encode_header(const rig_td_header *header, uint8_t out[RIG_TD_HEADER_SIZE]);
+
+#endif

@@ -1,0 +1,85 @@
+#include <math.h>
+#include <string.h>
+
+#include "rig_crc32.h"
+#include "rig_taught_data.h"
+#include "rig_td_layout.h"
+
+rig_td_result rig_td_writer_begin(rig_td_writer *w, const rig_td_header *header,
+                                  uint8_t out[RIG_TD_HEADER_SIZE])
+{
+    memset(w, 0, sizeof *w);
+    w->stage = RIG_TD_STAGE_FAILED;
+    const char *field = NULL;
+    uint32_t offset = 0;
+    rig_td_result valid = rig_td_validate_header(header, &field, &offset);
+    if (valid != RIG_TD_HEADER) {
+        return valid;
+    }
+    w->header = *header;
+    rig_td_encode_header(header, out);
+    w->crc = rig_crc32(0, out, RIG_TD_HEADER_SIZE);
+    w->stage = RIG_TD_STAGE_SAMPLES;
+    return RIG_TD_HEADER;
+}
+
+rig_td_result rig_td_writer_sample(rig_td_writer *w, const double *positions, uint8_t *out)
+{
+    if (w->stage != RIG_TD_STAGE_SAMPLES || w->samples_written >= w->header.sample_count) {
+        return RIG_TD_ERR_WRITER_STATE;
+    }
+    uint16_t joints = w->header.joint_count;
+    for (uint16_t j = 0; j < joints; j++) {
+        if (!isfinite(positions[j])) {
+            return RIG_TD_ERR_NON_FINITE_SAMPLE;
+        }
+    }
+    for (uint16_t j = 0; j < joints; j++) {
+        rig_td_put_f64(out + 8 * j, positions[j]);
+    }
+    w->crc = rig_crc32(w->crc, out, rig_td_sample_size(joints));
+    w->samples_written++;
+    return RIG_TD_SAMPLE;
+}
+
+rig_td_result rig_td_writer_end(rig_td_writer *w, uint8_t out[RIG_TD_TRAILER_SIZE])
+{
+    if (w->stage != RIG_TD_STAGE_SAMPLES || w->samples_written != w->header.sample_count) {
+        return RIG_TD_ERR_WRITER_STATE;
+    }
+    rig_td_put_u32(out, w->crc);
+    w->stage = RIG_TD_STAGE_DONE;
+    return RIG_TD_COMPLETE;
+}
+
+const char *rig_td_result_text(rig_td_result result)
+{
+    switch (result) {
+    case RIG_TD_NEED_MORE: return "more input needed";
+    case RIG_TD_HEADER: return "header complete";
+    case RIG_TD_SAMPLE: return "sample complete";
+    case RIG_TD_COMPLETE: return "file complete, CRC matches";
+    case RIG_TD_ERR_BAD_MAGIC: return "not a taught-data file (bad magic)";
+    case RIG_TD_ERR_UNKNOWN_VERSION: return "unknown format version";
+    case RIG_TD_ERR_BAD_HEADER_SIZE: return "header size is not the one this version defines";
+    case RIG_TD_ERR_BAD_JOINT_COUNT: return "joint count out of range";
+    case RIG_TD_ERR_BAD_ENCODING: return "unknown sample encoding";
+    case RIG_TD_ERR_BAD_PERIOD: return "sample period out of range";
+    case RIG_TD_ERR_BAD_SAMPLE_COUNT: return "sample count out of range";
+    case RIG_TD_ERR_BAD_LIMIT: return "acceleration limit not a positive finite number";
+    case RIG_TD_ERR_BAD_NAME: return "identifier not printable NUL-padded ASCII";
+    case RIG_TD_ERR_RESERVED_NONZERO: return "reserved bytes are not zero";
+    case RIG_TD_ERR_HEADER_CRC: return "header CRC does not match";
+    case RIG_TD_ERR_NON_FINITE_SAMPLE: return "sample is not a finite number";
+    case RIG_TD_ERR_PAYLOAD_CRC: return "file CRC does not match";
+    case RIG_TD_ERR_TRUNCATED: return "file ends early (truncated)";
+    case RIG_TD_ERR_TRAILING_DATA: return "data after the end of the file";
+    case RIG_TD_ERR_JOINT_COUNT_MISMATCH: return "plan's joint count differs from the device's";
+    case RIG_TD_ERR_PERIOD_MISMATCH: return "plan's sample period differs from the device's";
+    case RIG_TD_ERR_LIMIT_MISMATCH: return "plan claims an acceleration limit above the device's";
+    case RIG_TD_ERR_MODEL_MISMATCH: return "plan was made for another robot model";
+    case RIG_TD_ERR_BAD_ARGUMENT: return "bad argument";
+    case RIG_TD_ERR_WRITER_STATE: return "writer used out of order or with the wrong sample count";
+    }
+    return "unknown result";
+}

@@ -1,0 +1,14 @@
+# The HAL interface (one header) and its back-ends, one folder each.
+add_library(rig_hal INTERFACE)
+target_include_directories(rig_hal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/firmware/core)
+
+add_library(rig_hal_sim STATIC sim/rig_plant.c sim/rig_sim_hal.c)
+target_include_directories(rig_hal_sim PUBLIC sim)
+target_link_libraries(rig_hal_sim PUBLIC rig_hal)
+rig_c_warnings(rig_hal_sim)
+if(NOT CMAKE_CROSSCOMPILING)
+  target_link_libraries(rig_hal_sim PUBLIC m)
+endif()
+if(RIG_HOST_BUILD AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/socketcan/CMakeLists.txt)
+  add_subdirectory(socketcan)
+endif()

@@ -1,0 +1,55 @@
+#ifndef RIG_HAL_H
+#define RIG_HAL_H
+
+/* The HAL: the only thing the runtime knows about hardware. A back-end is a const table of
+ * functions and a context pointer; each function returns 0 or a negative rig_hal_error.
+ *
+ * Once per tick the runtime calls read_feedback (the joint positions as of this tick), then
+ * write_command (what to hold until the next tick). Time passes between the two calls of
+ * consecutive ticks: a simulated back-end advances its plant there, a real one does nothing. */
+
+#include <stdint.h>
+
+#include "rig_joints.h"
+
+typedef enum rig_output_mode {
+    /* The drive closes position and velocity loops (CiA 402 cyclic synchronous position):
+     * the runtime sends the compensated reference u every tick. */
+    RIG_OUTPUT_POSITION = 0,
+    /* The paper's set-up: the runtime closes the position loop, w = Kp (u - theta), and
+     * sends w as a voltage; the servo amplifier closes the velocity loop. */
+    RIG_OUTPUT_VELOCITY = 1
+} rig_output_mode;
+
+typedef enum rig_hal_error {
+    RIG_HAL_OK = 0,
+    RIG_HAL_ERR_IO = -1,        /* the transport failed (socket, DAQ device) */
+    RIG_HAL_ERR_BUSY = -2,      /* try again next tick (a full transmit queue) */
+    RIG_HAL_ERR_ARGUMENT = -3,
+    RIG_HAL_ERR_DRIVE = -4      /* a drive reports a fault: see rig_hal_feedback.drive_fault */
+} rig_hal_error;
+
+typedef struct rig_hal_feedback {
+    double position[RIG_MAX_JOINTS]; /* rad, as measured */
+    uint32_t fresh_mask;             /* bit j: joint j's position is new this tick */
+    uint32_t drive_fault_mask;       /* bit j: joint j's drive reports a fault */
+    uint32_t drive_fault_code[RIG_MAX_JOINTS]; /* back-end specific (e.g. CiA 402 error code) */
+} rig_hal_feedback;
+
+typedef struct rig_hal_command {
+    rig_output_mode mode;
+    double position[RIG_MAX_JOINTS]; /* rad, RIG_OUTPUT_POSITION */
+    float volts[RIG_MAX_JOINTS];     /* V, RIG_OUTPUT_VELOCITY, already within the bound */
+} rig_hal_command;
+
+typedef struct rig_hal_ops {
+    int (*read_feedback)(void *context, rig_hal_feedback *feedback);
+    int (*write_command)(void *context, const rig_hal_command *command);
+} rig_hal_ops;
+
+typedef struct rig_hal {
+    const rig_hal_ops *ops;
+    void *context;
+} rig_hal;
+
+#endif

@@ -1,0 +1,158 @@
+#include "rig_sim_hal.h"
+
+#include <math.h>
+#include <string.h>
+
+#define TWO_PI 6.283185307179586
+
+static double quantise(double value, double step)
+{
+    return step > 0.0 ? round(value / step) * step : value;
+}
+
+double rig_sim_dac_output(const rig_sim_joint_config *joint, double volts)
+{
+    double range = joint->dac_range_volts;
+    double step = joint->dac_bits > 0 ? 2.0 * range / ldexp(1.0, (int)joint->dac_bits) : 0.0;
+    double out = quantise(volts, step);
+    if (out > range) out = range;
+    if (out < -range) out = -range;
+    return out;
+}
+
+static double encoder_reading(const rig_sim_joint_config *joint, double position)
+{
+    double step = joint->encoder_counts_per_rev > 0
+                      ? TWO_PI / (double)joint->encoder_counts_per_rev
+                      : 0.0;
+    return quantise(position, step);
+}
+
+static int joint_usable(const rig_sim_config *config, int j)
+{
+    const rig_sim_joint_config *c = &config->joint[j];
+    if (!isfinite(c->initial_position)) return 0;
+    if (!(c->drive_velocity_limit >= 0.0) || !isfinite(c->drive_velocity_limit)) return 0;
+    if (config->mode == RIG_OUTPUT_VELOCITY) {
+        if (!(c->velocity_per_volt > 0.0) || !isfinite(c->velocity_per_volt)) return 0;
+        if (!(c->dac_range_volts > 0.0) || !isfinite(c->dac_range_volts)) return 0;
+        if (c->dac_bits > 24) return 0;
+    }
+    return 1;
+}
+
+int rig_sim_init(rig_sim *sim, const rig_sim_config *config, int *bad_joint)
+{
+    int ignored;
+    int *bad = bad_joint ? bad_joint : &ignored;
+    *bad = -1;
+    if (config->joint_count < 1 || config->joint_count > RIG_MAX_JOINTS) {
+        return -1;
+    }
+    memset(sim, 0, sizeof *sim);
+    sim->config = *config;
+    for (int j = 0; j < config->joint_count; j++) {
+        const rig_sim_joint_config *c = &config->joint[j];
+        if (!joint_usable(config, j) ||
+            rig_plant_init(&sim->plant[j], c->kp, c->kv, config->period_s,
+                           c->initial_position) != 0 ||
+            rig_plant_init(&sim->substep_plant[j], c->kp, c->kv,
+                           config->period_s / RIG_SIM_SUBSTEPS, c->initial_position) != 0) {
+            *bad = j;
+            return -1;
+        }
+    }
+    return 0;
+}
+
+/* A drive whose internal velocity command is limited: the limit makes the loop nonlinear, so
+ * the period is split into substeps over which w is held (the drive's own faster loop). */
+static void step_limited_drive(rig_sim *sim, int j, double u)
+{
+    rig_plant *fine = &sim->substep_plant[j];
+    double limit = sim->config.joint[j].drive_velocity_limit;
+    fine->position = sim->plant[j].position;
+    fine->velocity = sim->plant[j].velocity;
+    for (int s = 0; s < RIG_SIM_SUBSTEPS; s++) {
+        double w = fine->kp * (u - fine->position);
+        if (w > limit) w = limit;
+        if (w < -limit) w = -limit;
+        rig_plant_step_velocity(fine, w);
+    }
+    sim->plant[j].position = fine->position;
+    sim->plant[j].velocity = fine->velocity;
+}
+
+static void advance_one_period(rig_sim *sim)
+{
+    const rig_hal_command *cmd = &sim->command;
+    for (int j = 0; j < sim->config.joint_count; j++) {
+        const rig_sim_joint_config *c = &sim->config.joint[j];
+        if (sim->config.mode == RIG_OUTPUT_POSITION) {
+            if (c->drive_velocity_limit > 0.0) {
+                step_limited_drive(sim, j, cmd->position[j]);
+            } else {
+                rig_plant_step_position(&sim->plant[j], cmd->position[j]);
+            }
+        } else {
+            double volts = rig_sim_dac_output(c, (double)cmd->volts[j]);
+            rig_plant_step_velocity(&sim->plant[j], volts * c->velocity_per_volt);
+        }
+    }
+    sim->steps++;
+}
+
+static int sim_read_feedback(void *context, rig_hal_feedback *feedback)
+{
+    rig_sim *sim = context;
+    if (sim->command_pending) {
+        advance_one_period(sim);
+        sim->command_pending = false;
+    }
+    memset(feedback, 0, sizeof *feedback);
+    for (int j = 0; j < sim->config.joint_count; j++) {
+        uint32_t bit = 1u << j;
+        if (sim->silent_mask & bit) {
+            continue;
+        }
+        feedback->position[j] = encoder_reading(&sim->config.joint[j], sim->plant[j].position);
+        feedback->fresh_mask |= bit;
+        if (sim->drive_fault_mask & bit) {
+            feedback->drive_fault_mask |= bit;
+            feedback->drive_fault_code[j] = sim->drive_fault_code;
+        }
+    }
+    return feedback->drive_fault_mask ? RIG_HAL_ERR_DRIVE : RIG_HAL_OK;
+}
+
+static int sim_write_command(void *context, const rig_hal_command *command)
+{
+    rig_sim *sim = context;
+    if (command->mode != sim->config.mode) {
+        return RIG_HAL_ERR_ARGUMENT;
+    }
+    sim->command = *command;
+    sim->command_pending = true;
+    return RIG_HAL_OK;
+}
+
+static const rig_hal_ops sim_ops = {
+    .read_feedback = sim_read_feedback,
+    .write_command = sim_write_command,
+};
+
+rig_hal rig_sim_hal(rig_sim *sim)
+{
+    rig_hal hal = {.ops = &sim_ops, .context = sim};
+    return hal;
+}
+
+double rig_sim_position(const rig_sim *sim, int joint)
+{
+    return sim->plant[joint].position;
+}
+
+double rig_sim_velocity(const rig_sim *sim, int joint)
+{
+    return sim->plant[joint].velocity;
+}

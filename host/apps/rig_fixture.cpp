@@ -1,0 +1,69 @@
+// rig-fixture: writes a smooth joint-space move (minimum jerk, rest to rest) as taught data,
+// for exercising the runtime without the planner.
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "taught_data_file.hpp"
+
+int main(int argc, char **argv)
+{
+    CLI::App app{"Write a smooth joint-space move as a taught-data file"};
+    std::string path, model = "paper-3r";
+    double period = 0.001, duration = 1.5, accel_limit = 11.8, rest = 0.2;
+    std::vector<double> start = {0.0, 0.6, 1.2}, move = {0.5, -0.3, 0.4};
+    app.add_option("output", path, "taught-data file to write")->required();
+    app.add_option("--period", period, "sample period, s")->check(CLI::Range(50e-6, 1.0));
+    app.add_option("--duration", duration, "move time, s")->check(CLI::PositiveNumber);
+    app.add_option("--rest", rest, "time at rest after the move, s")->check(CLI::NonNegativeNumber);
+    app.add_option("--start", start, "start position per joint, rad");
+    app.add_option("--move", move, "displacement per joint, rad");
+    app.add_option("--accel-limit", accel_limit, "limit the plan honours, rad/s^2")
+        ->check(CLI::PositiveNumber);
+    app.add_option("--robot-model", model, "robot model identifier");
+    CLI11_PARSE(app, argc, argv);
+
+    if (start.size() != move.size() || start.empty() || start.size() > RIG_MAX_JOINTS) {
+        std::fprintf(stderr, "rig-fixture: --start and --move need the same number (1 to %d) "
+                             "of joints, got %zu and %zu\n",
+                     RIG_MAX_JOINTS, start.size(), move.size());
+        return 2;
+    }
+    // Minimum jerk peaks at 10/sqrt(3) |move| / duration^2.
+    for (std::size_t j = 0; j < move.size(); j++) {
+        double peak = 10.0 / std::sqrt(3.0) * std::fabs(move[j]) / (duration * duration);
+        if (peak > accel_limit) {
+            std::fprintf(stderr, "rig-fixture: joint %zu needs %.3f rad/s^2 over %.3f s, above "
+                                 "--accel-limit %.3f: lengthen --duration\n",
+                         j + 1, peak, duration, accel_limit);
+            return 2;
+        }
+    }
+    rig::TaughtData td;
+    td.header.format_version = RIG_TD_FORMAT_VERSION;
+    td.header.joint_count = static_cast<uint16_t>(start.size());
+    td.header.period_ns = static_cast<uint32_t>(std::lround(period * 1e9));
+    std::size_t moving = static_cast<std::size_t>(std::ceil(duration / period));
+    std::size_t samples = moving + 1 + static_cast<std::size_t>(std::lround(rest / period));
+    td.header.sample_count = static_cast<uint32_t>(samples);
+    for (std::size_t j = 0; j < start.size(); j++) td.header.accel_limit[j] = accel_limit;
+    std::snprintf(td.header.robot_model, sizeof td.header.robot_model, "%.32s", model.c_str());
+    std::snprintf(td.header.planner, sizeof td.header.planner, "rig-fixture minimum-jerk");
+    for (std::size_t k = 0; k < samples; k++) {
+        double s = std::min(1.0, static_cast<double>(k) / static_cast<double>(moving));
+        double shape = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
+        for (std::size_t j = 0; j < start.size(); j++) {
+            td.positions.push_back(start[j] + move[j] * shape);
+        }
+    }
+    std::string error;
+    if (!rig::write_taught_data(path, td, error)) {
+        std::fprintf(stderr, "rig-fixture: %s\n", error.c_str());
+        return 1;
+    }
+    std::printf("rig-fixture: wrote %s: %zu samples of %zu joints\n", path.c_str(), samples,
+                start.size());
+    return 0;
+}

@@ -1,0 +1,306 @@
+// rig-play: the Linux port of the reference input generator. Plays a taught-data file
+// through the runtime on a HAL chosen on the command line, configured by a device file,
+// writes the telemetry as CSV, and tells DONE from FAULT in its exit status:
+//   0 DONE, 1 FAULT (reason printed), 2 refused input (nothing was sent), 3 stopped (SIGINT).
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "device_file.hpp"
+#include "taught_data_file.hpp"
+
+extern "C" {
+#include "rig_linux_loop.h"
+#include "rig_sim_hal.h"
+}
+
+namespace {
+
+enum ExitStatus { EXIT_DONE = 0, EXIT_FAULT = 1, EXIT_REFUSED = 2, EXIT_STOPPED = 3 };
+
+std::atomic<bool> interrupted{false};
+
+void on_signal(int) { interrupted = true; }
+
+struct Options {
+    std::string plan_path, device_path, hal = "sim", telemetry_path;
+    bool fast = false;
+    int priority = 80;
+    double settle_s = 0.2;
+    double sim_start_offset = 0.0;
+};
+
+// A HAL back-end and whatever it owns.
+struct HalInstance {
+    rig_hal hal{};
+    std::unique_ptr<rig_sim> sim;
+};
+
+bool make_hal(const Options &options, const rig::DeviceFile &device, const rig::TaughtData &plan,
+              HalInstance &out, std::string &error)
+{
+    if (options.hal == "sim") {
+        std::vector<double> start(plan.sample(0), plan.sample(0) + plan.joints());
+        for (double &q : start) q += options.sim_start_offset;
+        rig_sim_config config = rig::make_sim_config(device, start.data());
+        out.sim = std::make_unique<rig_sim>();
+        int joint = -1;
+        if (rig_sim_init(out.sim.get(), &config, &joint) != 0) {
+            error = device.path + ": joint " + std::to_string(joint + 1) +
+                    ": the simulated servo cannot be set up from these values";
+            return false;
+        }
+        out.hal = rig_sim_hal(out.sim.get());
+        return true;
+    }
+    error = "unknown HAL '" + options.hal + "' (available: sim)";
+    return false;
+}
+
+// Everything the loop's hooks need: the plan to feed, the CSV to write, the figures to sum.
+struct Session {
+    const rig::TaughtData *plan = nullptr;
+    std::size_t next_sample = 0;
+    bool started = false;
+    uint32_t settle_ticks = 0;
+    uint32_t ticks_since_end = 0;
+    std::ofstream csv;
+    std::vector<double> worst_following, worst_command;
+    uint64_t saturated_ticks = 0;
+};
+
+void feed_samples(rig_runtime *rt, Session &s)
+{
+    while (s.next_sample < s.plan->samples() && rig_runtime_fifo_space(rt) > 0) {
+        rig_runtime_push_sample(rt, s.plan->sample(s.next_sample));
+        s.next_sample++;
+    }
+}
+
+bool before_tick(rig_runtime *rt, void *context)
+{
+    Session &s = *static_cast<Session *>(context);
+    if (rt->state == RIG_STATE_IDLE || rt->state == RIG_STATE_ARMED ||
+        rt->state == RIG_STATE_RUNNING) {
+        feed_samples(rt, s);
+    }
+    if (!s.started && rt->state == RIG_STATE_IDLE && rt->have_feedback) {
+        s.started = true;
+        if (rig_runtime_arm(rt, &s.plan->header) == RIG_OK) rig_runtime_start(rt);
+    }
+    if (interrupted && rt->state == RIG_STATE_RUNNING) rig_runtime_request_stop(rt);
+    if (interrupted && rt->state == RIG_STATE_IDLE) return false;
+    return true;
+}
+
+void write_csv_header(Session &s, int joints)
+{
+    s.csv << "tick,t,state,fault,sample,saturated";
+    for (const char *name : {"r", "u", "y", "cmd"}) {
+        for (int j = 0; j < joints; j++) s.csv << "," << name << j + 1;
+    }
+    s.csv << "\n";
+}
+
+void write_csv_record(Session &s, const rig_telemetry_record &rec, int joints, double period)
+{
+    char number[40];
+    std::snprintf(number, sizeof number, "%u,%.6f,%s,%u,%u,%u", rec.tick, rec.tick * period,
+                  rig_state_name(static_cast<rig_state>(rec.state)), rec.fault,
+                  rec.sample_index, rec.saturated_mask);
+    s.csv << number;
+    for (const double *column : {rec.reference, rec.compensated, rec.feedback, rec.command}) {
+        for (int j = 0; j < joints; j++) {
+            std::snprintf(number, sizeof number, ",%.17g", column[j]);
+            s.csv << number;
+        }
+    }
+    s.csv << "\n";
+}
+
+void summarise(Session &s, const rig_telemetry_record &rec, int joints)
+{
+    bool tracking = rec.state == RIG_STATE_RUNNING || rec.state == RIG_STATE_DONE ||
+                    rec.state == RIG_STATE_STOPPING;
+    for (int j = 0; j < joints; j++) {
+        if (tracking) {
+            s.worst_following[j] =
+                std::max(s.worst_following[j], std::fabs(rec.reference[j] - rec.feedback[j]));
+        }
+        s.worst_command[j] = std::max(s.worst_command[j], std::fabs(rec.command[j]));
+    }
+    if (rec.saturated_mask) s.saturated_ticks++;
+}
+
+bool after_tick(rig_runtime *rt, void *context)
+{
+    Session &s = *static_cast<Session *>(context);
+    rig_telemetry_record rec;
+    int joints = rt->config.joint_count;
+    while (rig_telemetry_pop(&rt->telemetry, &rec)) {
+        if (s.csv.is_open()) write_csv_record(s, rec, joints, rt->config.period_ns * 1e-9);
+        summarise(s, rec, joints);
+    }
+    bool ended = rt->state == RIG_STATE_DONE || rt->state == RIG_STATE_FAULT ||
+                 rt->state == RIG_STATE_STOPPED;
+    if (ended && ++s.ticks_since_end > s.settle_ticks) return false;
+    return true;
+}
+
+std::string describe_fault(const rig_runtime &rt)
+{
+    const rig_fault &f = rt.fault;
+    std::ostringstream out;
+    out << "FAULT: " << rig_fault_name(f.reason);
+    if (f.reason == RIG_FAULT_PLAN_MISMATCH) {
+        out << " (" << rig_mismatch_name(static_cast<rig_mismatch>(f.detail)) << ")";
+    }
+    if (f.joint >= 0) out << ", joint " << f.joint + 1;
+    switch (f.reason) {
+    case RIG_FAULT_FOLLOWING_ERROR:
+    case RIG_FAULT_POSITION_LIMIT:
+        out << ": " << f.value << " rad against " << f.limit << " rad";
+        break;
+    case RIG_FAULT_SATURATION:
+        out << ": " << f.value << " V held at the " << f.limit << " V bound";
+        break;
+    case RIG_FAULT_FEEDBACK_STALE:
+        out << ": " << f.value << " ticks without fresh feedback";
+        break;
+    case RIG_FAULT_PLAN_MISMATCH:
+        if (f.detail == RIG_MISMATCH_START_POSITION) {
+            out << ": " << f.value << " rad from the plan's first sample, tolerance " << f.limit;
+        }
+        break;
+    case RIG_FAULT_DRIVE:
+    case RIG_FAULT_HAL:
+        out << ": code " << f.detail;
+        break;
+    default:
+        break;
+    }
+    out << " (tick " << f.tick << ")";
+    return out.str();
+}
+
+void print_summary(const rig_runtime &rt, const Session &s, const rig_linux_loop_stats &stats,
+                   const Options &options)
+{
+    double period = rt.config.period_ns * 1e-9;
+    std::printf("rig-play: %s on HAL '%s', %s mode\n", options.plan_path.c_str(),
+                options.hal.c_str(), rt.config.mode == RIG_OUTPUT_POSITION ? "position" : "velocity");
+    std::printf("  state %s after %llu ticks (%.3f s); %u of %u samples played\n",
+                rig_state_name(rt.state), static_cast<unsigned long long>(stats.ticks),
+                stats.ticks * period, rt.samples_played, s.plan->header.sample_count);
+    for (int j = 0; j < rt.config.joint_count; j++) {
+        std::printf("  joint %d: peak |r - y| %.6f rad (limit %.6f), peak |command| %.6f %s\n",
+                    j + 1, s.worst_following[j], rt.config.joint[j].following_error_limit,
+                    s.worst_command[j], rt.config.mode == RIG_OUTPUT_POSITION ? "rad" : "V");
+    }
+    if (rt.config.mode == RIG_OUTPUT_VELOCITY) {
+        std::printf("  ticks with a command at its bound: %llu\n",
+                    static_cast<unsigned long long>(s.saturated_ticks));
+    }
+    if (!options.fast) {
+        std::printf("  overruns %llu, worst wake-up lateness %.1f us\n",
+                    static_cast<unsigned long long>(stats.overruns), stats.worst_lateness_ns / 1e3);
+    }
+    std::printf("  telemetry records dropped: %u\n", rt.telemetry.dropped);
+}
+
+} // namespace
+
+int main(int argc, char **argv)
+{
+    Options options;
+    CLI::App app{"Play a taught-data file through the rig runtime"};
+    app.add_option("plan", options.plan_path, "taught-data file")->required();
+    app.add_option("-d,--device", options.device_path, "device file (TOML)")->required();
+    app.add_option("--hal", options.hal, "HAL back-end: sim");
+    app.add_option("-t,--telemetry", options.telemetry_path, "write per-tick telemetry CSV");
+    app.add_flag("--fast", options.fast, "no real-time pacing: tick back to back (simulation)");
+    app.add_option("--priority", options.priority, "SCHED_FIFO priority")->check(CLI::Range(1, 99));
+    app.add_option("--settle", options.settle_s, "seconds to keep ticking after the end, s")
+        ->check(CLI::Range(0.0, 60.0));
+    app.add_option("--sim-start-offset", options.sim_start_offset,
+                   "sim only: start every joint this far from the plan's first sample, rad");
+    CLI11_PARSE(app, argc, argv);
+
+    std::string error;
+    std::optional<rig::DeviceFile> device = rig::load_device_file(options.device_path, error);
+    if (!device) {
+        std::fprintf(stderr, "rig-play: %s\n", error.c_str());
+        return EXIT_REFUSED;
+    }
+    rig::TaughtData plan;
+    if (!rig::read_taught_data(options.plan_path, plan, error)) {
+        std::fprintf(stderr, "rig-play: refused before motion: %s\n", error.c_str());
+        return EXIT_REFUSED;
+    }
+    std::string mismatch =
+        rig::describe_device_mismatch(plan.header, rig::device_expectation(device->device));
+    if (!mismatch.empty()) {
+        std::fprintf(stderr, "rig-play: refused before motion: %s does not fit %s: %s\n",
+                     options.plan_path.c_str(), options.device_path.c_str(), mismatch.c_str());
+        return EXIT_REFUSED;
+    }
+    HalInstance hal;
+    if (!make_hal(options, *device, plan, hal, error)) {
+        std::fprintf(stderr, "rig-play: %s\n", error.c_str());
+        return EXIT_REFUSED;
+    }
+    auto rt = std::make_unique<rig_runtime>();
+    if (rig_runtime_init(rt.get(), &device->device, hal.hal) != RIG_OK) {
+        std::fprintf(stderr, "rig-play: %s: runtime refused the configuration\n",
+                     options.device_path.c_str());
+        return EXIT_REFUSED;
+    }
+
+    Session session;
+    session.plan = &plan;
+    session.settle_ticks = static_cast<uint32_t>(std::lround(options.settle_s / (rt->config.period_ns * 1e-9)));
+    session.worst_following.assign(rt->config.joint_count, 0.0);
+    session.worst_command.assign(rt->config.joint_count, 0.0);
+    if (!options.telemetry_path.empty()) {
+        session.csv.open(options.telemetry_path);
+        if (!session.csv) {
+            std::fprintf(stderr, "rig-play: %s: cannot write\n", options.telemetry_path.c_str());
+            return EXIT_REFUSED;
+        }
+        write_csv_header(session, rt->config.joint_count);
+    }
+    if (!options.fast) {
+        char warning[256];
+        if (rig_linux_make_realtime(options.priority, warning, sizeof warning) != 0) {
+            std::fprintf(stderr, "rig-play: warning: running without real-time guarantees: %s\n",
+                         warning);
+        }
+    }
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+
+    rig_linux_loop loop{rt.get(), options.fast, before_tick, after_tick, &session};
+    rig_linux_loop_stats stats{};
+    if (rig_linux_run(&loop, &stats) != 0) {
+        std::fprintf(stderr, "rig-play: the monotonic clock failed\n");
+        return EXIT_FAULT;
+    }
+    print_summary(*rt, session, stats, options);
+    switch (rt->state) {
+    case RIG_STATE_DONE:
+        return EXIT_DONE;
+    case RIG_STATE_FAULT:
+        std::printf("rig-play: %s\n", describe_fault(*rt).c_str());
+        return EXIT_FAULT;
+    default:
+        return EXIT_STOPPED;
+    }
+}

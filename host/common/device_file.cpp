@@ -1,0 +1,327 @@
+#include "device_file.hpp"
+
+#include <cmath>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include <toml++/toml.h>
+
+namespace rig {
+
+namespace {
+
+struct FieldError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+// Reads fields of one table (falling back to a defaults table), and reports every problem as
+// "file:line:column: where: field 'name' ...".
+class Fields {
+public:
+    Fields(std::string path, const toml::table &table, std::string where,
+           const toml::table *defaults = nullptr)
+        : path_(std::move(path)), table_(table), where_(std::move(where)), defaults_(defaults)
+    {
+    }
+
+    void allow_only(const std::set<std::string> &known) const
+    {
+        for (const auto &[key, node] : table_) {
+            if (known.count(std::string(key.str())) == 0) {
+                fail(node, "unknown field '" + std::string(key.str()) + "'");
+            }
+        }
+    }
+
+    double number(const std::string &key) const
+    {
+        const toml::node &node = require(key);
+        std::optional<double> value = node.value<double>();
+        if (!value || !std::isfinite(*value)) {
+            fail(node, "field '" + key + "' must be a finite number, got " + text(node));
+        }
+        return *value;
+    }
+
+    double number(const std::string &key, double fallback) const
+    {
+        return find(key) ? number(key) : fallback;
+    }
+
+    double positive(const std::string &key) const
+    {
+        double value = number(key);
+        if (!(value > 0.0)) fail(require(key), "field '" + key + "' must be positive, got " + text(require(key)));
+        return value;
+    }
+
+    double negative(const std::string &key) const
+    {
+        double value = number(key);
+        if (!(value < 0.0)) fail(require(key), "field '" + key + "' must be negative (a stable pole), got " + text(require(key)));
+        return value;
+    }
+
+    unsigned count(const std::string &key, unsigned fallback, unsigned low, unsigned high) const
+    {
+        const toml::node *node = find(key);
+        if (!node) return fallback;
+        std::optional<int64_t> value = node->value_exact<int64_t>();
+        if (!value || *value < low || *value > high) {
+            fail(*node, "field '" + key + "' must be an integer from " + std::to_string(low) +
+                            " to " + std::to_string(high) + ", got " + text(*node));
+        }
+        return static_cast<unsigned>(*value);
+    }
+
+    bool flag(const std::string &key, bool fallback) const
+    {
+        const toml::node *node = find(key);
+        if (!node) return fallback;
+        std::optional<bool> value = node->value_exact<bool>();
+        if (!value) fail(*node, "field '" + key + "' must be true or false, got " + text(*node));
+        return *value;
+    }
+
+    std::string word(const std::string &key, const std::set<std::string> &choices) const
+    {
+        const toml::node &node = require(key);
+        std::optional<std::string> value = node.value_exact<std::string>();
+        if (!value || (!choices.empty() && choices.count(*value) == 0)) {
+            std::string list;
+            for (const auto &c : choices) list += (list.empty() ? "" : ", ") + c;
+            fail(node, "field '" + key + "' must be one of " + list + ", got " + text(node));
+        }
+        return *value;
+    }
+
+    std::string name(const std::string &key, std::size_t max_length) const
+    {
+        const toml::node *node = find(key);
+        if (!node) return "";
+        std::optional<std::string> value = node->value_exact<std::string>();
+        if (!value || value->size() > max_length) {
+            fail(*node, "field '" + key + "' must be a string of at most " +
+                            std::to_string(max_length) + " characters, got " + text(*node));
+        }
+        for (char c : *value) {
+            if (c < 0x20 || c > 0x7E) fail(*node, "field '" + key + "' must be printable ASCII");
+        }
+        return *value;
+    }
+
+    const toml::node &require(const std::string &key) const
+    {
+        const toml::node *node = find(key);
+        if (!node) {
+            std::ostringstream message;
+            message << path_ << ":" << table_.source().begin.line << ":"
+                    << table_.source().begin.column << ": " << where_ << ": missing field '"
+                    << key << "'";
+            throw FieldError(message.str());
+        }
+        return *node;
+    }
+
+    [[noreturn]] void fail(const toml::node &node, const std::string &what) const
+    {
+        std::ostringstream message;
+        message << path_ << ":" << node.source().begin.line << ":" << node.source().begin.column
+                << ": " << where_ << ": " << what;
+        throw FieldError(message.str());
+    }
+
+private:
+    const toml::node *find(const std::string &key) const
+    {
+        if (const toml::node *node = table_.get(key)) return node;
+        return defaults_ ? defaults_->get(key) : nullptr;
+    }
+
+    static std::string text(const toml::node &node)
+    {
+        std::ostringstream out;
+        node.visit([&out](const auto &value) { out << value; });
+        return out.str();
+    }
+
+    std::string path_;
+    const toml::table &table_;
+    std::string where_;
+    const toml::table *defaults_;
+};
+
+const std::set<std::string> joint_fields = {
+    "kp", "kv", "compensator", "mu1", "mu2", "accel_limit", "position_min", "position_max",
+    "following_error_limit", "start_tolerance", "volts_per_rad_s", "volts_limit"};
+
+const toml::table &table_at(const std::string &path, const toml::table &root,
+                            const std::string &key)
+{
+    const toml::table *table = root[key].as_table();
+    if (!table) {
+        throw FieldError(path + ": missing table [" + key + "]");
+    }
+    return *table;
+}
+
+rig_joint_config read_joint(const Fields &f, rig_output_mode mode)
+{
+    f.allow_only(joint_fields);
+    rig_joint_config j{};
+    j.kp = f.positive("kp");
+    j.kv = f.positive("kv");
+    j.compensator = f.flag("compensator", true);
+    if (j.compensator) {
+        j.mu1 = f.negative("mu1");
+        j.mu2 = f.negative("mu2");
+    }
+    j.accel_limit = f.positive("accel_limit");
+    j.position_min = f.number("position_min");
+    j.position_max = f.number("position_max");
+    if (!(j.position_min < j.position_max)) {
+        f.fail(f.require("position_max"), "position_max must be above position_min");
+    }
+    j.following_error_limit = f.positive("following_error_limit");
+    j.start_tolerance = f.positive("start_tolerance");
+    if (mode == RIG_OUTPUT_VELOCITY) {
+        j.volts_per_rad_s = f.positive("volts_per_rad_s");
+        j.volts_limit = f.positive("volts_limit");
+    }
+    return j;
+}
+
+void read_device(const std::string &path, const toml::table &root, DeviceFile &out)
+{
+    Fields f(path, table_at(path, root, "device"), "[device]");
+    f.allow_only({"robot_model", "period_s", "output_mode", "feedback_stale_ticks",
+                  "saturation_fault_ticks"});
+    rig_device_config &d = out.device;
+    std::string model = f.name("robot_model", RIG_MODEL_NAME_SIZE);
+    std::copy(model.begin(), model.end(), d.robot_model);
+    double period = f.positive("period_s");
+    double period_ns = std::round(period * 1e9);
+    if (period_ns < RIG_TD_MIN_PERIOD_NS || period_ns > RIG_TD_MAX_PERIOD_NS ||
+        std::fabs(period * 1e9 - period_ns) > 1e-3) {
+        f.fail(f.require("period_s"), "field 'period_s' must be a whole number of nanoseconds "
+                                      "from 50e-6 to 1 s");
+    }
+    d.period_ns = static_cast<uint32_t>(period_ns);
+    d.mode = f.word("output_mode", {"position", "velocity"}) == "position"
+                 ? RIG_OUTPUT_POSITION
+                 : RIG_OUTPUT_VELOCITY;
+    d.feedback_stale_ticks = f.count("feedback_stale_ticks", 3, 1, 100000);
+    d.saturation_fault_ticks = f.count("saturation_fault_ticks", 50, 1, 100000000);
+}
+
+void read_joints(const std::string &path, const toml::table &root, DeviceFile &out)
+{
+    const toml::table *defaults = root["joint_defaults"].as_table();
+    if (defaults) Fields(path, *defaults, "[joint_defaults]").allow_only(joint_fields);
+    const toml::array *joints = root["joint"].as_array();
+    if (!joints || joints->empty() || joints->size() > RIG_MAX_JOINTS) {
+        throw FieldError(path + ": need 1 to " + std::to_string(RIG_MAX_JOINTS) +
+                         " [[joint]] tables");
+    }
+    out.device.joint_count = static_cast<uint16_t>(joints->size());
+    for (std::size_t i = 0; i < joints->size(); i++) {
+        const toml::table *table = (*joints)[i].as_table();
+        if (!table) throw FieldError(path + ": [[joint]] " + std::to_string(i + 1) + " is not a table");
+        Fields f(path, *table, "joint " + std::to_string(i + 1), defaults);
+        out.device.joint[i] = read_joint(f, out.device.mode);
+    }
+}
+
+void read_sim(const std::string &path, const toml::table &root, DeviceFile &out)
+{
+    const toml::table *table = root["sim"].as_table();
+    if (!table) return;
+    Fields f(path, *table, "[sim]");
+    f.allow_only({"dac_bits", "encoder_counts_per_rev", "drive_velocity_limit", "kp_scale",
+                  "kv_scale"});
+    out.sim.dac_bits = f.count("dac_bits", 16, 0, 24);
+    out.sim.encoder_counts_per_rev = f.count("encoder_counts_per_rev", 0, 0, 1u << 30);
+    out.sim.drive_velocity_limit = f.number("drive_velocity_limit", 0.0);
+    out.sim.kp_scale = f.number("kp_scale", 1.0);
+    out.sim.kv_scale = f.number("kv_scale", 1.0);
+    if (!(out.sim.kp_scale > 0.0)) f.fail(f.require("kp_scale"), "field 'kp_scale' must be positive");
+    if (!(out.sim.kv_scale > 0.0)) f.fail(f.require("kv_scale"), "field 'kv_scale' must be positive");
+    if (out.sim.drive_velocity_limit < 0.0) {
+        f.fail(f.require("drive_velocity_limit"), "field 'drive_velocity_limit' must not be negative");
+    }
+}
+
+} // namespace
+
+std::optional<DeviceFile> load_device_file(const std::string &path, std::string &error)
+{
+    DeviceFile out;
+    out.path = path;
+    try {
+        toml::table root = toml::parse_file(path);
+        for (const auto &[key, node] : root) {
+            std::string k(key.str());
+            if (k != "device" && k != "joint" && k != "joint_defaults" && k != "sim") {
+                std::ostringstream message;
+                message << path << ":" << node.source().begin.line << ":"
+                        << node.source().begin.column << ": unknown table '" << k << "'";
+                throw FieldError(message.str());
+            }
+        }
+        read_device(path, root, out);
+        read_joints(path, root, out);
+        read_sim(path, root, out);
+    } catch (const toml::parse_error &e) {
+        std::ostringstream message;
+        message << path << ":" << e.source().begin.line << ":" << e.source().begin.column
+                << ": " << e.description();
+        error = message.str();
+        return std::nullopt;
+    } catch (const FieldError &e) {
+        error = e.what();
+        return std::nullopt;
+    }
+    int joint = -1;
+    const char *field = nullptr;
+    if (rig_device_config_check(&out.device, &joint, &field) != 0) {
+        error = path + ": " + (joint >= 0 ? "joint " + std::to_string(joint + 1) + ": " : "") +
+                "field '" + field + "' is not usable";
+        return std::nullopt;
+    }
+    return out;
+}
+
+rig_sim_config make_sim_config(const DeviceFile &file, const double *start)
+{
+    const rig_device_config &d = file.device;
+    rig_sim_config sim{};
+    sim.joint_count = d.joint_count;
+    sim.period_s = d.period_ns * 1e-9;
+    sim.mode = d.mode;
+    for (int j = 0; j < d.joint_count; j++) {
+        const rig_joint_config &c = d.joint[j];
+        rig_sim_joint_config &s = sim.joint[j];
+        s.kp = c.kp * file.sim.kp_scale;
+        s.kv = c.kv * file.sim.kv_scale;
+        s.initial_position = start[j];
+        s.velocity_per_volt = c.volts_per_rad_s > 0.0 ? 1.0 / c.volts_per_rad_s : 1.0;
+        s.dac_range_volts = c.volts_limit > 0.0 ? c.volts_limit : 10.0;
+        s.dac_bits = file.sim.dac_bits;
+        s.encoder_counts_per_rev = file.sim.encoder_counts_per_rev;
+        s.drive_velocity_limit = file.sim.drive_velocity_limit;
+    }
+    return sim;
+}
+
+rig_td_device_expectation device_expectation(const rig_device_config &device)
+{
+    rig_td_device_expectation e{};
+    e.joint_count = device.joint_count;
+    e.period_ns = device.period_ns;
+    for (int j = 0; j < device.joint_count; j++) e.accel_limit[j] = device.joint[j].accel_limit;
+    e.robot_model = device.robot_model;
+    return e;
+}
+
+} // namespace rig

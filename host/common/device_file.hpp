@@ -1,0 +1,39 @@
+#pragma once
+// Device files (TOML, docs/device-file.md): the servo gains, compensator poles, limits and
+// output mode of one reference input generator, and the options of its simulated HAL.
+
+#include <optional>
+#include <string>
+
+extern "C" {
+#include "rig_runtime.h"
+#include "rig_sim_hal.h"
+}
+
+namespace rig {
+
+struct SimOptions {
+    unsigned dac_bits = 16;
+    unsigned encoder_counts_per_rev = 0; // 0: ideal
+    double drive_velocity_limit = 0.0;   // rad/s, position mode; 0: none
+    double kp_scale = 1.0;               // the simulated servo's gains against the model's
+    double kv_scale = 1.0;
+};
+
+struct DeviceFile {
+    std::string path;
+    rig_device_config device{};
+    SimOptions sim;
+};
+
+// Parses and checks a device file. On failure returns nothing and sets error to
+// "file:line:column: what is wrong (value)".
+std::optional<DeviceFile> load_device_file(const std::string &path, std::string &error);
+
+// The simulated HAL for a device, its joints starting at start (radians).
+rig_sim_config make_sim_config(const DeviceFile &file, const double *start);
+
+// What a device accepts of a plan, for rig_td_check_device.
+rig_td_device_expectation device_expectation(const rig_device_config &device);
+
+} // namespace rig
