@@ -31,6 +31,7 @@ endif()
 
 add_subdirectory(unit)
 add_subdirectory(sim)
+add_subdirectory(host)
 add_subdirectory(planner)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/can/CMakeLists.txt)
   add_subdirectory(can)

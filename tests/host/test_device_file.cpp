@@ -1,0 +1,200 @@
+// Device files: the paper's example loads, and every kind of bad field is refused with the
+// file, line, field and value in the message.
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include "device_file.hpp"
+
+// After the C++ headers: CMocka's fail() macro would clash with std::ios::fail().
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+extern "C" {
+#include <cmocka.h>
+}
+
+namespace {
+
+const char *good = R"([device]
+robot_model = "paper-3r"
+period_s = 0.001
+output_mode = "velocity"
+
+[joint_defaults]
+kp = 23.0
+kv = 150.0
+mu1 = -60.0
+mu2 = -60.0
+accel_limit = 11.8
+position_min = -3.0
+position_max = 3.0
+following_error_limit = 0.1
+start_tolerance = 0.005
+volts_per_rad_s = 2.5
+volts_limit = 5.0
+
+[[joint]]
+[[joint]]
+kv = 140.0
+[[joint]]
+)";
+
+std::string write_temp(const std::string &text)
+{
+    static int counter = 0;
+    std::string path = "device_test_" + std::to_string(counter++) + ".toml";
+    std::ofstream(path) << text;
+    return path;
+}
+
+std::string replace(std::string text, const std::string &from, const std::string &to)
+{
+    std::size_t at = text.find(from);
+    assert_true(at != std::string::npos);
+    return text.replace(at, from.size(), to);
+}
+
+// Loads text that must be refused; returns the message.
+std::string refusal(const std::string &text)
+{
+    std::string path = write_temp(text), error;
+    assert_false(rig::load_device_file(path, error).has_value());
+    std::remove(path.c_str());
+    std::printf("# %s\n", error.c_str());
+    assert_true(error.find(path) == 0);
+    return error;
+}
+
+void contains(const std::string &haystack, const std::string &needle)
+{
+    if (haystack.find(needle) == std::string::npos) {
+        fail_msg("'%s' not in '%s'", needle.c_str(), haystack.c_str());
+    }
+}
+
+void loads_defaults_and_overrides(void **)
+{
+    std::string path = write_temp(good), error;
+    auto file = rig::load_device_file(path, error);
+    std::remove(path.c_str());
+    assert_true(file.has_value());
+    assert_int_equal(file->device.joint_count, 3);
+    assert_int_equal(file->device.period_ns, 1000000);
+    assert_int_equal(file->device.mode, RIG_OUTPUT_VELOCITY);
+    assert_true(file->device.joint[0].kv == 150.0);
+    assert_true(file->device.joint[1].kv == 140.0);
+    assert_true(file->device.joint[2].compensator);
+    assert_string_equal(file->device.robot_model, "paper-3r");
+}
+
+void loads_the_paper_example(void **)
+{
+    std::string error;
+    auto file = rig::load_device_file(RIG_EXAMPLES "/paper_device.toml", error);
+    if (!file) fail_msg("%s", error.c_str());
+    assert_true(file->device.joint[2].mu1 == -60.0);
+    assert_true(file->device.joint[0].kp == 23.0);
+}
+
+void refuses_non_positive_gain(void **)
+{
+    std::string e = refusal(replace(good, "kv = 140.0", "kv = -140.0"));
+    contains(e, ":21:");
+    contains(e, "joint 2");
+    contains(e, "'kv'");
+    contains(e, "-140");
+}
+
+void refuses_unstable_pole(void **)
+{
+    contains(refusal(replace(good, "mu2 = -60.0", "mu2 = 60.0")), "'mu2' must be negative");
+}
+
+void refuses_missing_field(void **)
+{
+    std::string e = refusal(replace(good, "accel_limit = 11.8\n", ""));
+    contains(e, "missing field 'accel_limit'");
+}
+
+void refuses_unknown_field(void **)
+{
+    contains(refusal(replace(good, "kp = 23.0", "kpp = 23.0")), "unknown field 'kpp'");
+}
+
+void refuses_unknown_table(void **)
+{
+    contains(refusal(std::string(good) + "[servo]\nx = 1\n"), "unknown table 'servo'");
+}
+
+void refuses_wrong_type(void **)
+{
+    contains(refusal(replace(good, "kp = 23.0", "kp = \"fast\"")), "'kp' must be a finite number");
+}
+
+void refuses_non_finite_number(void **)
+{
+    contains(refusal(replace(good, "kp = 23.0", "kp = nan")), "'kp' must be a finite number");
+    contains(refusal(replace(good, "kp = 23.0", "kp = inf")), "'kp' must be a finite number");
+}
+
+void refuses_bad_mode(void **)
+{
+    contains(refusal(replace(good, "\"velocity\"", "\"torque\"")), "must be one of position, velocity");
+}
+
+void refuses_bad_period(void **)
+{
+    contains(refusal(replace(good, "period_s = 0.001", "period_s = 0.0")), "'period_s' must be positive");
+    contains(refusal(replace(good, "period_s = 0.001", "period_s = 0.00000000015")), "whole number of nanoseconds");
+}
+
+void refuses_inverted_range(void **)
+{
+    contains(refusal(replace(good, "position_max = 3.0", "position_max = -4.0")), "position_max must be above");
+}
+
+void refuses_too_many_joints(void **)
+{
+    std::string text = good;
+    for (int i = 0; i < 6; i++) text += "[[joint]]\n";
+    contains(refusal(text), "need 1 to 8 [[joint]] tables");
+}
+
+void refuses_syntax_error(void **)
+{
+    std::string e = refusal(replace(good, "kp = 23.0", "kp = = 23.0"));
+    contains(e, ":7:");
+}
+
+void refuses_missing_file(void **)
+{
+    std::string error;
+    assert_false(rig::load_device_file("no/such/file.toml", error).has_value());
+    contains(error, "no/such/file.toml");
+}
+
+} // namespace
+
+int main()
+{
+    const CMUnitTest tests[] = {
+        cmocka_unit_test(loads_defaults_and_overrides),
+        cmocka_unit_test(loads_the_paper_example),
+        cmocka_unit_test(refuses_non_positive_gain),
+        cmocka_unit_test(refuses_unstable_pole),
+        cmocka_unit_test(refuses_missing_field),
+        cmocka_unit_test(refuses_unknown_field),
+        cmocka_unit_test(refuses_unknown_table),
+        cmocka_unit_test(refuses_wrong_type),
+        cmocka_unit_test(refuses_non_finite_number),
+        cmocka_unit_test(refuses_bad_mode),
+        cmocka_unit_test(refuses_bad_period),
+        cmocka_unit_test(refuses_inverted_range),
+        cmocka_unit_test(refuses_too_many_joints),
+        cmocka_unit_test(refuses_syntax_error),
+        cmocka_unit_test(refuses_missing_file),
+    };
+    return cmocka_run_group_tests(tests, nullptr, nullptr);
+}

@@ -1,0 +1,60 @@
+#!/usr/bin/env bash
+# rig-play end to end: a good plan plays to DONE (exit 0); bad or mismatched input is refused
+# before motion (exit 2, with what and where); a start-position mismatch and a following-error
+# fault end in FAULT (exit 1) with their reasons. Usage: test_rig_play.sh BUILD_DIR SOURCE_DIR
+set -u
+build=$1
+source=$2
+play=$build/host/apps/rig-play
+fixture=$build/host/apps/rig-fixture
+td=$build/host/apps/rig-td
+device=$source/examples/paper_device.toml
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+passes=0
+
+check() { # check NAME EXPECTED_STATUS PATTERN COMMAND...
+  local name=$1 expected=$2 pattern=$3
+  shift 3
+  local output status
+  output=$("$@" 2>&1)
+  status=$?
+  if [ "$status" -ne "$expected" ] || ! grep -qE -- "$pattern" <<<"$output"; then
+    echo "FAIL $name: exit $status (expected $expected), output:"
+    echo "$output" | sed 's/^/    /'
+    failures=$((failures + 1))
+  else
+    echo "ok   $name: $(grep -E -- "$pattern" <<<"$output" | head -n 1)"
+    passes=$((passes + 1))
+  fi
+}
+
+"$fixture" "$work/plan.rtd" >/dev/null
+"$fixture" --period 0.002 "$work/plan_2ms.rtd" >/dev/null
+"$fixture" --robot-model other-arm "$work/other.rtd" >/dev/null
+"$fixture" --start 0 0.6 --move 0.5 -0.3 "$work/two_joints.rtd" >/dev/null
+"$fixture" --accel-limit 20 --duration 1.0 "$work/loose.rtd" >/dev/null
+cp "$work/plan.rtd" "$work/corrupt.rtd"
+printf '\x55' | dd of="$work/corrupt.rtd" bs=1 seek=1000 conv=notrunc status=none
+head -c 2000 "$work/plan.rtd" >"$work/truncated.rtd"
+sed 's/following_error_limit = 0.1/following_error_limit = 0.002/' "$device" >"$work/tight.toml"
+sed 's/kp = 23.0/kp = -23.0/' "$device" >"$work/broken.toml"
+
+check plays_to_done 0 "state DONE" "$play" "$work/plan.rtd" -d "$device" --fast -t "$work/t.csv"
+check telemetry_has_every_tick 0 "^1902$" bash -c "tail -n +2 '$work/t.csv' | wc -l"
+check refuses_corrupt_plan 2 "byte .*CRC does not match" "$play" "$work/corrupt.rtd" -d "$device" --fast
+check refuses_truncated_plan 2 "byte 2000.*truncated" "$play" "$work/truncated.rtd" -d "$device" --fast
+check refuses_other_period 2 "plan period 2000000 ns, device period 1000000 ns" "$play" "$work/plan_2ms.rtd" -d "$device" --fast
+check refuses_other_robot 2 "robot model 'other-arm'" "$play" "$work/other.rtd" -d "$device" --fast
+check refuses_other_joint_count 2 "plan has 2 joints, device 3" "$play" "$work/two_joints.rtd" -d "$device" --fast
+check refuses_looser_limits 2 "joint 1: plan honours 20 rad/s\^2, device allows 11.8" "$play" "$work/loose.rtd" -d "$device" --fast
+check refuses_bad_device_file 2 "broken.toml:[0-9]+:[0-9]+: .*'kp'" "$play" "$work/plan.rtd" -d "$work/broken.toml" --fast
+check faults_on_start_position 1 "FAULT: plan/device mismatch \(start position\), joint 1" "$play" "$work/plan.rtd" -d "$device" --fast --sim-start-offset 0.01
+check faults_on_following_error 1 "FAULT: following error, joint [0-9]" "$play" "$work/plan.rtd" -d "$work/tight.toml" --fast
+check td_validates 0 "valid: 1701 samples" "$td" validate "$work/plan.rtd"
+check td_rejects_corrupt 1 "CRC does not match" "$td" validate "$work/corrupt.rtd"
+check td_exports_csv 0 "^t,q1,q2,q3$" bash -c "'$td' csv '$work/plan.rtd' | head -n 1"
+
+echo "$passes passed, $failures failed"
+[ "$failures" -eq 0 ]
