@@ -1,1 +1,35 @@
-# Filled in by the planner (issue 3).
+# Planner tests and benchmarks (issue 3).
+foreach(name kinematics corner task_refusals time_law paper_task property)
+  rig_cmocka_test(test_planner_${name} test_${name}.cpp LIBS rig_planner LABELS planner)
+  # As for rig_planner: Eigen at -O0 would put the suite over its time budget.
+  if(CMAKE_BUILD_TYPE STREQUAL "Debug")
+    target_compile_options(test_planner_${name} PRIVATE -O1)
+  endif()
+endforeach()
+
+# The command-line tool on the example task: plans and writes its four files (exit 0); a
+# task that cannot be read is refused (exit 1).
+add_test(NAME test_planner_cli_paper_task
+  COMMAND rig-plan ${PROJECT_SOURCE_DIR}/examples/paper_task.toml
+          --out-dir ${CMAKE_CURRENT_BINARY_DIR}/cli-paper)
+add_test(NAME test_planner_cli_refuses_missing_file
+  COMMAND rig-plan ${CMAKE_CURRENT_BINARY_DIR}/no-such-task.toml
+          --out-dir ${CMAKE_CURRENT_BINARY_DIR}/cli-missing)
+# A bad task: refused, and its output directory never created (checked by the next test).
+file(READ ${PROJECT_SOURCE_DIR}/examples/paper_task.toml _paper_task)
+string(REPLACE "allowance = 0.004" "allowance = -0.004" _bad_task "${_paper_task}")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/bad_task.toml "${_bad_task}")
+add_test(NAME test_planner_cli_refuses_bad_task
+  COMMAND rig-plan ${CMAKE_CURRENT_BINARY_DIR}/bad_task.toml
+          --out-dir ${CMAKE_CURRENT_BINARY_DIR}/cli-bad)
+add_test(NAME test_planner_cli_bad_task_wrote_nothing
+  COMMAND ${CMAKE_COMMAND} -E cat ${CMAKE_CURRENT_BINARY_DIR}/cli-bad/report.txt)
+set_tests_properties(test_planner_cli_bad_task_wrote_nothing PROPERTIES
+  DEPENDS test_planner_cli_refuses_bad_task)
+set_tests_properties(test_planner_cli_refuses_missing_file test_planner_cli_refuses_bad_task
+  test_planner_cli_bad_task_wrote_nothing PROPERTIES WILL_FAIL TRUE)
+set_tests_properties(test_planner_cli_paper_task test_planner_cli_refuses_missing_file
+  test_planner_cli_refuses_bad_task test_planner_cli_bad_task_wrote_nothing
+  PROPERTIES LABELS planner)
+
+add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../bench ${CMAKE_CURRENT_BINARY_DIR}/bench)

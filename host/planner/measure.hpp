@@ -1,0 +1,33 @@
+#pragma once
+// What the servo will see, measured on the sampled data itself (not on the plan):
+//   joint acceleration  |q[k+1] - 2 q[k] + q[k-1]| / t_s^2   against qdd_j^max   (5)
+//   speed               |p[k] - p[k-1]| / t_s                against v_a         (6)
+//   deviation           distance of p[k] to the objective path against rho       (7)
+//   joint positions     against the robot's joint limits
+// The planner refuses to hand out taught data whose measured ratios exceed 1.
+
+#include "path.hpp"
+#include "sampling.hpp"
+#include "task.hpp"
+
+namespace rig {
+
+struct Measures {
+    Vec3 peak_accel{0, 0, 0};  // largest |second difference| / t_s^2 per joint, rad/s^2
+    Vec3 accel_ratio{0, 0, 0}; // peak_accel / qdd_j^max
+    std::array<std::size_t, 3> peak_accel_sample{0, 0, 0};
+    std::size_t over_limit_samples = 0; // samples where some joint exceeds its limit
+    double peak_speed = 0, speed_ratio = 0; // m/s, / v_a
+    std::size_t peak_speed_sample = 0;
+    double max_deviation = 0, deviation_ratio = 0; // m, / rho (the whole allowance)
+    std::size_t max_deviation_sample = 0;
+    bool within_joint_limits = true;
+    double worst_accel_ratio() const { return accel_ratio.maxCoeff(); }
+    bool meets_limits() const {
+        return worst_accel_ratio() <= 1.0 && speed_ratio <= 1.0 && within_joint_limits;
+    }
+};
+
+Measures measure(const Task &task, const PlannedPath &path, const SampledTrajectory &samples);
+
+} // namespace rig

@@ -1,0 +1,134 @@
+#include "path.hpp"
+
+#include "workspace_check.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace rig {
+
+double PlannedPath::length() const {
+    double total = 0;
+    for (const Piece &p : pieces)
+        total += p.length;
+    return total;
+}
+
+Vec3 piece_point(const PlannedPath &path, const Piece &piece, double s) {
+    if (piece.is_arc)
+        return arc_point(path.corners[static_cast<std::size_t>(piece.index)], s);
+    if (s <= 0.0)
+        return piece.a;
+    if (s >= piece.length)
+        return piece.b;
+    return piece.a + s * piece.dir;
+}
+
+Vec3 piece_tangent(const PlannedPath &path, const Piece &piece, double s) {
+    if (piece.is_arc)
+        return arc_tangent(path.corners[static_cast<std::size_t>(piece.index)], s);
+    return piece.dir;
+}
+
+Vec3 piece_curvature(const PlannedPath &path, const Piece &piece, double s) {
+    if (piece.is_arc)
+        return arc_curvature(path.corners[static_cast<std::size_t>(piece.index)], s);
+    return Vec3::Zero();
+}
+
+double distance_to_segment(const PlannedPath &path, int segment, const Vec3 &p) {
+    const Vec3 &a = path.waypoints[static_cast<std::size_t>(segment)];
+    const Vec3 &b = path.waypoints[static_cast<std::size_t>(segment) + 1];
+    const Vec3 ab = b - a;
+    const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+    return (a + t * ab - p).norm();
+}
+
+namespace {
+
+std::string mm(double metres) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.4g mm", metres * 1e3);
+    return buf;
+}
+
+// Corner i sits at waypoint i + 1 and may use half of each adjacent segment.
+Expected<std::vector<Corner>> make_corners(const Task &task) {
+    const std::vector<Vec3> &w = task.waypoints;
+    // A hair under the allowance, so that rounding in the samples' kinematics (~1e-16 m)
+    // cannot put an apex sample a hair outside it.
+    const double rho = planning_allowance(task) * (1.0 - 1e-9);
+    std::vector<Corner> corners;
+    for (std::size_t i = 1; i + 1 < w.size(); ++i) {
+        const double beta = interior_angle(w[i - 1], w[i], w[i + 1]);
+        const double rule_r = corner_radius(task.corner_rule, beta, rho);
+        const double share = 0.5 * std::min((w[i] - w[i - 1]).norm(), (w[i + 1] - w[i]).norm());
+        double r = rule_r;
+        bool shrunk = false;
+        if (M_PI - beta >= collinear_turn && rule_r / std::tan(beta / 2.0) > share) {
+            if (task.corner_fit == CornerFit::refuse) {
+                return Error{where(task, task.waypoint_names[i]),
+                             "segment too short for its corners: the arc (r = " + mm(rule_r) +
+                                 ") needs a tangent length of " +
+                                 mm(rule_r / std::tan(beta / 2.0)) + " but may use only " +
+                                 mm(share) + " (half of the shorter adjacent segment); "
+                                 "lower the allowance or set corner.fit = \"shrink\""};
+            }
+            r = share * std::tan(beta / 2.0);
+            shrunk = true;
+        }
+        Corner k = make_corner(w[i - 1], w[i], w[i + 1], r);
+        k.rule_radius = rule_r;
+        k.shrunk = shrunk;
+        corners.push_back(k);
+    }
+    return corners;
+}
+
+} // namespace
+
+Expected<PlannedPath> build_path(const Task &task) {
+    PlannedPath path;
+    path.waypoints = task.waypoints;
+    auto corners = make_corners(task);
+    if (!corners)
+        return corners.error();
+    path.corners = corners.value();
+    Vec3 from = task.waypoints.front();
+    for (std::size_t i = 0; i <= path.corners.size(); ++i) {
+        const Vec3 to = i < path.corners.size() ? path.corners[i].entry : task.waypoints.back();
+        Piece line;
+        line.index = static_cast<int>(i);
+        line.a = from;
+        line.b = to;
+        line.length = (to - from).norm();
+        line.dir = (task.waypoints[i + 1] - task.waypoints[i]).normalized();
+        path.pieces.push_back(line);
+        if (i < path.corners.size()) {
+            Piece arc;
+            arc.is_arc = true;
+            arc.index = static_cast<int>(i);
+            arc.length = path.corners[i].arc_length();
+            arc.a = path.corners[i].entry;
+            arc.b = path.corners[i].exit;
+            path.pieces.push_back(arc);
+            from = path.corners[i].exit;
+        }
+    }
+    for (const Piece &piece : path.pieces) {
+        const std::string name = piece.is_arc
+                                     ? task.waypoint_names[static_cast<std::size_t>(piece.index) + 1] +
+                                           " (its arc)"
+                                     : task.waypoint_names[static_cast<std::size_t>(piece.index)] +
+                                           " -> next waypoint (its line)";
+        const auto at = [&](double s) { return piece_point(path, piece, s); };
+        if (auto bad = check_workspace_along(task.arm, at, piece.length))
+            return Error{where(task, task.waypoint_names[static_cast<std::size_t>(
+                                         piece.is_arc ? piece.index + 1 : piece.index)]),
+                         name + ": " + *bad};
+    }
+    return path;
+}
+
+} // namespace rig

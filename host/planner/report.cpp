@@ -1,0 +1,176 @@
+// The report of a plan: text for a person, JSON for a program. Same figures in both.
+#include "output.hpp"
+
+#include "corner.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace rig {
+
+namespace {
+
+std::string num(double v) {
+    if (!std::isfinite(v))
+        return "null";
+    char buf[40];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    return buf;
+}
+
+std::string fixed(const char *fmt, double v) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, fmt, v);
+    return buf;
+}
+
+double deg(double rad) { return rad * 180.0 / M_PI; }
+
+// A JSON string literal.
+std::string quote(const std::string &text) {
+    std::string out = "\"";
+    for (const char ch : text) {
+        if (ch == '"' || ch == '\\')
+            out += '\\';
+        if (static_cast<unsigned char>(ch) < 0x20) {
+            char buf[8];
+            std::snprintf(buf, sizeof buf, "\\u%04x", ch);
+            out += buf;
+            continue;
+        }
+        out += ch;
+    }
+    return out + "\"";
+}
+
+// v_t^max (9) at the task's limits. The time law used limits * limit_factor, and (9) scales
+// with the square root of the limits.
+double task_v_t_max(const Plan &plan, const CornerSummary &c) {
+    return c.arc.v_t_max / std::sqrt(plan.limit_factor);
+}
+
+} // namespace
+
+std::string report_text(const Plan &plan) {
+    const Task &task = plan.task;
+    const Measures &m = plan.measures;
+    std::ostringstream out;
+    out << "rig-plan report: " << plan.planner << "\n";
+    out << "task " << task.file << ", robot " << task.robot_model << "\n";
+    out << "allowance rho " << fixed("%.4g", task.allowance * 1e3) << " mm (tracking reserve "
+        << fixed("%.4g", task.tracking_reserve * 1e3) << " mm), assigned velocity v_a "
+        << fixed("%.4g", task.assigned_velocity) << " m/s, sample period "
+        << fixed("%.4g", task.sample_period * 1e3) << " ms\n";
+    out << "joint acceleration limits " << fixed("%.4g", task.accel_limit[0]) << ", "
+        << fixed("%.4g", task.accel_limit[1]) << ", " << fixed("%.4g", task.accel_limit[2])
+        << " rad/s^2; corner rule " << corner_rule_name(task.corner_rule) << "\n\n";
+    if (plan.planner != "rig-plan/conventional") {
+        out << "corners\n";
+        for (std::size_t i = 0; i < plan.path.corners.size(); ++i) {
+            const Corner &k = plan.path.corners[i];
+            const CornerSummary &c = plan.law.corners[i];
+            out << "  " << i << ": beta " << fixed("%.2f", deg(k.beta)) << " deg, r "
+                << fixed("%.4g", k.radius * 1e3) << " mm" << (k.shrunk ? " (shrunk to fit)" : "")
+                << ", arc " << fixed("%.4g", k.arc_length() * 1e3) << " mm, deviation "
+                << fixed("%.4g", deviation_from_path(k.radius, k.beta) * 1e3)
+                << " mm from the path, " << fixed("%.4g", deviation_from_vertex(k.radius, k.beta) * 1e3)
+                << " mm from the vertex, v_t^max " << fixed("%.4g", task_v_t_max(plan, c))
+                << " m/s (joint " << c.arc.binding_joint + 1 << "), planned speed "
+                << fixed("%.4g", c.speed) << " m/s\n";
+        }
+    }
+    out << "lines (length / duration)\n";
+    for (const LineSummary &l : plan.law.lines) {
+        out << "  " << l.segment << ": " << fixed("%.4g", l.length * 1e3) << " mm; MJAS "
+            << fixed("%.4g", l.mjas_length * 1e3) << " mm / " << fixed("%.4g", l.mjas_time * 1e3)
+            << " ms, AVS " << fixed("%.4g", l.avs_length * 1e3) << " mm / "
+            << fixed("%.4g", l.avs_time * 1e3) << " ms, MJDS " << fixed("%.4g", l.mjds_length * 1e3)
+            << " mm / " << fixed("%.4g", l.mjds_time * 1e3) << " ms";
+        if (l.held_length > 0)
+            out << ", held below v_a " << fixed("%.4g", l.held_length * 1e3) << " mm / "
+                << fixed("%.4g", l.held_time * 1e3) << " ms";
+        out << "; peak " << fixed("%.4g", l.peak_speed) << " m/s\n";
+    }
+    out << "\ntotal duration " << fixed("%.6g", plan.law.duration) << " s, "
+        << plan.samples.q.size() << " samples\n";
+    out << "measured on the sampled data:\n";
+    for (int j = 0; j < 3; ++j)
+        out << "  joint " << j + 1 << " peak |qdd| " << fixed("%.6g", m.peak_accel[j])
+            << " rad/s^2, ratio to limit " << fixed("%.6f", m.accel_ratio[j])
+            << (m.accel_ratio[j] > 1.0 ? "  VIOLATED" : "") << "\n";
+    if (m.over_limit_samples > 0)
+        out << "  " << m.over_limit_samples << " of " << plan.samples.q.size()
+            << " samples exceed a joint acceleration limit\n";
+    out << "  peak speed " << fixed("%.6g", m.peak_speed) << " m/s, ratio to v_a "
+        << fixed("%.9f", m.speed_ratio) << (m.speed_ratio > 1.0 ? "  VIOLATED" : "") << "\n";
+    out << "  largest deviation " << fixed("%.6g", m.max_deviation * 1e3)
+        << " mm, ratio to rho " << fixed("%.6f", m.deviation_ratio)
+        << (m.deviation_ratio > 1.0 ? "  OUTSIDE THE ALLOWANCE" : "") << "\n";
+    out << "  joint position limits " << (m.within_joint_limits ? "met" : "VIOLATED") << "\n";
+    out << "taught data claims limits " << fixed("%.6g", plan.claimed_limits[0]) << ", "
+        << fixed("%.6g", plan.claimed_limits[1]) << ", " << fixed("%.6g", plan.claimed_limits[2])
+        << " rad/s^2";
+    if (plan.planner != "rig-plan/conventional")
+        out << "; planned with limits x " << fixed("%.6f", plan.limit_factor) << " in "
+            << plan.attempts << " attempt(s)";
+    out << "\n";
+    return out.str();
+}
+
+std::string report_json(const Plan &plan) {
+    const Task &task = plan.task;
+    const Measures &m = plan.measures;
+    std::ostringstream o;
+    o << "{\n  \"planner\": " << quote(plan.planner) << ",\n  \"task\": {\"file\": " << quote(task.file)
+      << ", \"robot_model\": " << quote(task.robot_model) << ", \"allowance\": "
+      << num(task.allowance) << ", \"tracking_reserve\": " << num(task.tracking_reserve)
+      << ", \"assigned_velocity\": " << num(task.assigned_velocity)
+      << ", \"sample_period\": " << num(task.sample_period) << ", \"corner_rule\": \""
+      << corner_rule_name(task.corner_rule) << "\", \"joint_acceleration\": ["
+      << num(task.accel_limit[0]) << ", " << num(task.accel_limit[1]) << ", "
+      << num(task.accel_limit[2]) << "]},\n  \"corners\": [";
+    const bool arcs = plan.planner != "rig-plan/conventional";
+    for (std::size_t i = 0; arcs && i < plan.path.corners.size(); ++i) {
+        const Corner &k = plan.path.corners[i];
+        const CornerSummary &c = plan.law.corners[i];
+        o << (i ? ",\n    " : "\n    ") << "{\"beta\": " << num(k.beta)
+          << ", \"beta_deg\": " << num(deg(k.beta)) << ", \"radius\": " << num(k.radius)
+          << ", \"rule_radius\": " << num(k.rule_radius) << ", \"shrunk\": "
+          << (k.shrunk ? "true" : "false") << ", \"tangent_length\": " << num(k.tangent_length)
+          << ", \"arc_length\": " << num(k.arc_length()) << ", \"deviation_from_path\": "
+          << num(deviation_from_path(k.radius, k.beta)) << ", \"deviation_from_vertex\": "
+          << num(deviation_from_vertex(k.radius, k.beta)) << ", \"v_t_max\": "
+          << num(task_v_t_max(plan, c)) << ", \"v_t_max_planned\": " << num(c.arc.v_t_max)
+          << ", \"binding_joint\": " << c.arc.binding_joint + 1
+          << ", \"speed\": " << num(c.speed) << ", \"duration\": " << num(c.duration) << "}";
+    }
+    o << "],\n  \"lines\": [";
+    for (std::size_t i = 0; i < plan.law.lines.size(); ++i) {
+        const LineSummary &l = plan.law.lines[i];
+        o << (i ? ",\n    " : "\n    ") << "{\"segment\": " << l.segment
+          << ", \"length\": " << num(l.length) << ", \"entry_speed\": " << num(l.entry_speed)
+          << ", \"exit_speed\": " << num(l.exit_speed) << ", \"peak_speed\": "
+          << num(l.peak_speed) << ", \"mjas\": {\"length\": " << num(l.mjas_length)
+          << ", \"duration\": " << num(l.mjas_time) << "}, \"avs\": {\"length\": "
+          << num(l.avs_length) << ", \"duration\": " << num(l.avs_time)
+          << "}, \"mjds\": {\"length\": " << num(l.mjds_length) << ", \"duration\": "
+          << num(l.mjds_time) << "}, \"held\": {\"length\": " << num(l.held_length)
+          << ", \"duration\": " << num(l.held_time) << "}}";
+    }
+    o << "],\n  \"duration\": " << num(plan.law.duration) << ",\n  \"samples\": "
+      << plan.samples.q.size() << ",\n  \"measured\": {\"peak_joint_acceleration\": ["
+      << num(m.peak_accel[0]) << ", " << num(m.peak_accel[1]) << ", " << num(m.peak_accel[2])
+      << "], \"joint_acceleration_ratio\": [" << num(m.accel_ratio[0]) << ", "
+      << num(m.accel_ratio[1]) << ", " << num(m.accel_ratio[2]) << "], \"over_limit_samples\": " << m.over_limit_samples << ", \"peak_speed\": "
+      << num(m.peak_speed) << ", \"speed_ratio\": " << num(m.speed_ratio)
+      << ", \"max_deviation\": " << num(m.max_deviation) << ", \"deviation_ratio\": "
+      << num(m.deviation_ratio) << ", \"within_joint_limits\": "
+      << (m.within_joint_limits ? "true" : "false") << "},\n  \"claimed_limits\": ["
+      << num(plan.claimed_limits[0]) << ", " << num(plan.claimed_limits[1]) << ", "
+      << num(plan.claimed_limits[2]) << "],\n  \"limit_factor\": " << num(plan.limit_factor)
+      << ",\n  \"attempts\": " << plan.attempts << "\n}\n";
+    return o.str();
+}
+
+} // namespace rig

@@ -1,0 +1,49 @@
+// rig-plan: plans a task file into taught data, a CSV of the samples and a report.
+//   rig-plan TASK.toml [--method paper|conventional] [--out-dir DIR]
+// Exit status: 0 planned and written; 1 refused (bad task or a plan that cannot meet its
+// limits), nothing written; 2 the plan was written but leaves the allowance or the limits
+// (the conventional method, or the paper-printed corner rule), which the report shows.
+
+#include "output.hpp"
+#include "plan.hpp"
+#include "task_check.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
+#include <iostream>
+
+int main(int argc, char **argv) {
+    CLI::App app{"rig-plan: reference input generator planner (issue 3)"};
+    std::string task_path, method = "paper", out_dir = ".";
+    app.add_option("task", task_path, "task file (TOML, docs/task-file.md)")->required();
+    app.add_option("--method", method, "paper (default) or conventional")
+        ->check(CLI::IsMember({"paper", "conventional"}));
+    app.add_option("--out-dir", out_dir, "directory for plan.rtd, plan.csv, report.txt, "
+                                         "report.json (created if missing)");
+    CLI11_PARSE(app, argc, argv);
+
+    auto task = rig::load_task(task_path);
+    if (!task) {
+        std::cerr << "rig-plan: refused: " << task.error().text() << "\n";
+        return 1;
+    }
+    auto plan = method == "paper" ? rig::plan_paper(task.value()) : rig::plan_conventional(task.value());
+    if (!plan) {
+        std::cerr << "rig-plan: refused: " << plan.error().text() << "\n";
+        return 1;
+    }
+    std::error_code ec;
+    std::filesystem::create_directories(out_dir, ec);
+    if (auto written = rig::write_outputs(plan.value(), out_dir); !written) {
+        std::cerr << "rig-plan: " << written.error().text() << "\n";
+        return 1;
+    }
+    std::cout << rig::report_text(plan.value());
+    if (!plan->measures.meets_limits() || !plan->within_allowance()) {
+        std::cerr << "rig-plan: warning: this plan breaks its limits or its allowance (see the "
+                     "report)\n";
+        return 2;
+    }
+    return 0;
+}

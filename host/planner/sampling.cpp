@@ -1,0 +1,75 @@
+#include "sampling.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace rig {
+
+namespace {
+
+struct Sampler {
+    const ArmGeometry &arm;
+    const PlannedPath &path;
+    SampledTrajectory &out;
+    std::vector<double> offset; // path parameter at each piece's start
+
+    Expected<bool> add(int piece_index, double s_local) {
+        const Piece &piece = path.pieces[static_cast<std::size_t>(piece_index)];
+        const Vec3 p = piece_point(path, piece, s_local);
+        const IkResult ik = inverse(arm, p);
+        if (ik.status != IkStatus::ok)
+            return Error{"sampling", "a sample left the workspace: " + ik.why};
+        const Vec3 q = out.q.empty() ? ik.q : unwrap_near(ik.q, out.q.back());
+        out.q.push_back(q);
+        out.p.push_back(forward(arm, q));
+        out.s.push_back(offset[static_cast<std::size_t>(piece_index)] +
+                        std::clamp(s_local, 0.0, piece.length));
+        // Line i lies on segment i; the arc of corner i lies between segments i and i + 1.
+        out.near_segments.push_back({piece.index, piece.is_arc ? piece.index + 1 : -1});
+        return true;
+    }
+};
+
+} // namespace
+
+Expected<SampledTrajectory> sample_time_law(const ArmGeometry &arm, const PlannedPath &path,
+                                            const TimeLaw &law, double period) {
+    SampledTrajectory out;
+    out.period = period;
+    Sampler sampler{arm, path, out, {}};
+    double total = 0;
+    for (const Piece &piece : path.pieces) {
+        sampler.offset.push_back(total);
+        total += piece.length;
+    }
+    const int last_piece = static_cast<int>(path.pieces.size()) - 1;
+    const double end_s = path.pieces.back().length;
+    const auto steps = static_cast<long>(std::ceil(law.duration / period));
+
+    // Held at the start for one period, so the servo starts from rest.
+    if (auto r = sampler.add(0, 0.0); !r)
+        return r.error();
+    std::size_t span = 0;
+    for (long k = 0; k <= steps; ++k) {
+        const double t = static_cast<double>(k) * period;
+        if (t >= law.duration || law.spans.empty()) {
+            if (auto r = sampler.add(last_piece, end_s); !r) // exactly the end point
+                return r.error();
+            continue;
+        }
+        while (span + 1 < law.spans.size() &&
+               t >= law.spans[span].t0 + law.spans[span].duration)
+            ++span;
+        const Span &sp = law.spans[span];
+        const double tau = std::clamp(t - sp.t0, 0.0, sp.duration);
+        const double s = sp.s0 + sp.v0 * tau + 0.5 * sp.a * tau * tau;
+        if (auto r = sampler.add(sp.piece, s); !r)
+            return r.error();
+    }
+    // Held at the end for one period: the last two samples are the end point at rest.
+    if (auto r = sampler.add(last_piece, end_s); !r)
+        return r.error();
+    return out;
+}
+
+} // namespace rig

@@ -1,0 +1,62 @@
+#include "task_check.hpp"
+
+#include "corner.hpp"
+#include "task_file.hpp"
+#include "workspace_check.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+namespace rig {
+
+namespace {
+
+std::string show_point(const Vec3 &p) {
+    char buf[120];
+    std::snprintf(buf, sizeof buf, "(%.10g, %.10g, %.10g)", p[0], p[1], p[2]);
+    return buf;
+}
+
+} // namespace
+
+Expected<Task> check_task(Task task) {
+    const std::vector<Vec3> &w = task.waypoints;
+    const auto &names = task.waypoint_names;
+    for (std::size_t i = 0; i < w.size(); ++i)
+        if (auto bad = check_workspace_point(task.arm, w[i]))
+            return Error{where(task, names[i]), *bad};
+    for (std::size_t i = 0; i + 1 < w.size(); ++i)
+        if ((w[i + 1] - w[i]).norm() < duplicate_distance)
+            return Error{where(task, names[i + 1]),
+                         "duplicate consecutive waypoint: " + show_point(w[i + 1]) +
+                             " is within 1 um of " + names[i]};
+    for (std::size_t i = 1; i + 1 < w.size(); ++i) {
+        const double beta = interior_angle(w[i - 1], w[i], w[i + 1]);
+        if (beta < reversal_angle) {
+            char buf[160];
+            std::snprintf(buf, sizeof buf,
+                          "reversal corner: interior angle %.6g deg at %s (below %.3g deg), the "
+                          "path folds back on itself",
+                          beta * 180.0 / M_PI, show_point(w[i]).c_str(),
+                          reversal_angle * 180.0 / M_PI);
+            return Error{where(task, names[i]), buf};
+        }
+    }
+    for (std::size_t i = 0; i + 1 < w.size(); ++i) {
+        const Vec3 a = w[i], b = w[i + 1];
+        const double length = (b - a).norm();
+        const auto at = [&](double s) { return a + (b - a) * (s / length); };
+        if (auto bad = check_workspace_along(task.arm, at, length))
+            return Error{where(task, names[i]), "segment to " + names[i + 1] + ": " + *bad};
+    }
+    return task;
+}
+
+Expected<Task> load_task(const std::string &path) {
+    auto task = read_task_file(path);
+    if (!task)
+        return task.error();
+    return check_task(std::move(task.value()));
+}
+
+} // namespace rig

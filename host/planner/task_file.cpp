@@ -1,0 +1,288 @@
+#include "task_file.hpp"
+
+#include <toml++/toml.h>
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace rig {
+
+namespace {
+
+// Reads fields of a parsed table, recording the first error with its line.
+class FieldReader {
+public:
+    FieldReader(const toml::table &root, Task &task) : root_(root), task_(task) {}
+
+    bool failed() const { return !error_.message.empty(); }
+    const Error &error() const { return error_; }
+
+    const toml::node *find(const std::string &dotted) const {
+        return root_.at_path(dotted).node();
+    }
+
+    void fail(const std::string &field, const std::string &message) {
+        if (failed())
+            return;
+        error_ = {where(task_, field), message};
+    }
+
+    void note_line(const std::string &field, const toml::node *node) {
+        if (node)
+            task_.lines[field] = static_cast<int>(node->source().begin.line);
+    }
+
+    // A required (or defaulted) finite number.
+    double number(const std::string &field, bool required, double fallback) {
+        const toml::node *node = find(field);
+        note_line(field, node);
+        if (!node) {
+            if (required)
+                fail(field, "missing (a number is required)");
+            return fallback;
+        }
+        return number_of(field, node);
+    }
+
+    double number_of(const std::string &field, const toml::node *node) {
+        note_line(field, node);
+        if (!node->is_number()) {
+            fail(field, std::string("must be a number, found ") + type_name(node));
+            return 0;
+        }
+        const double v = node->value<double>().value_or(0.0);
+        if (!std::isfinite(v))
+            fail(field, "must be finite, found " + show(v));
+        return v;
+    }
+
+    double positive(const std::string &field, bool required, double fallback) {
+        const double v = number(field, required, fallback);
+        if (!failed() && !(v > 0))
+            fail(field, "must be positive, found " + show(v));
+        return v;
+    }
+
+    // A required array of three finite numbers.
+    Vec3 vec3(const std::string &field) {
+        const toml::node *node = find(field);
+        note_line(field, node);
+        if (!node) {
+            fail(field, "missing (an array of 3 numbers is required)");
+            return Vec3::Zero();
+        }
+        return vec3_of(field, node);
+    }
+
+    Vec3 vec3_of(const std::string &field, const toml::node *node) {
+        note_line(field, node);
+        const toml::array *arr = node->as_array();
+        if (!arr || arr->size() != 3) {
+            fail(field, "must be an array of 3 numbers");
+            return Vec3::Zero();
+        }
+        Vec3 v;
+        for (std::size_t i = 0; i < 3; ++i)
+            v[static_cast<int>(i)] = number_of(field + "[" + std::to_string(i) + "]", arr->get(i));
+        // Element lines are recorded under their own names; keep the array's line too.
+        note_line(field, node);
+        return v;
+    }
+
+    std::string text(const std::string &field, bool required, const std::string &fallback) {
+        const toml::node *node = find(field);
+        note_line(field, node);
+        if (!node) {
+            if (required)
+                fail(field, "missing (a string is required)");
+            return fallback;
+        }
+        if (!node->is_string()) {
+            fail(field, std::string("must be a string, found ") + type_name(node));
+            return fallback;
+        }
+        return *node->value<std::string>();
+    }
+
+    // Refuses keys the format does not define, so a misspelt optional field is not silently
+    // replaced by its default.
+    void only_keys(const std::string &table, const std::set<std::string> &allowed) {
+        const toml::table *t = table.empty() ? &root_ : root_.at_path(table).as_table();
+        if (!t)
+            return;
+        for (const auto &[key, node] : *t) {
+            const std::string name = table.empty() ? std::string(key.str())
+                                                   : table + "." + std::string(key.str());
+            if (!allowed.count(std::string(key.str()))) {
+                task_.lines[name] = static_cast<int>(node.source().begin.line);
+                fail(name, "unknown field");
+            }
+        }
+    }
+
+    static std::string show(double v) {
+        std::ostringstream s;
+        s.precision(17);
+        s << v;
+        return s.str();
+    }
+
+private:
+    static const char *type_name(const toml::node *node) {
+        switch (node->type()) {
+        case toml::node_type::table: return "a table";
+        case toml::node_type::array: return "an array";
+        case toml::node_type::string: return "a string";
+        case toml::node_type::boolean: return "a boolean";
+        default: return "a date or time";
+        }
+    }
+
+    const toml::table &root_;
+    Task &task_;
+    Error error_;
+};
+
+void read_robot(FieldReader &in, Task &task) {
+    in.only_keys("robot", {"model", "L1", "L2", "L3", "elbow", "joint_min", "joint_max",
+                           "min_elbow_sine", "min_wrist_radius"});
+    task.robot_model = in.text("robot.model", true, "");
+    bool printable = !task.robot_model.empty() && task.robot_model.size() <= 32;
+    for (const char ch : task.robot_model)
+        printable = printable && ch >= 0x20 && ch < 0x7f;
+    if (!in.failed() && !printable)
+        in.fail("robot.model", "must be 1 to 32 printable ASCII characters (the taught data's "
+                               "identifier), found \"" + task.robot_model + "\"");
+    ArmGeometry &arm = task.arm;
+    arm.L1 = in.number("robot.L1", true, 0.0);
+    if (!in.failed() && arm.L1 < 0)
+        in.fail("robot.L1", "must not be negative, found " + FieldReader::show(arm.L1));
+    arm.L2 = in.positive("robot.L2", true, 0.0);
+    arm.L3 = in.positive("robot.L3", true, 0.0);
+    const std::string elbow = in.text("robot.elbow", true, "up");
+    if (!in.failed() && elbow != "up" && elbow != "down")
+        in.fail("robot.elbow", "must be \"up\" or \"down\", found \"" + elbow + "\"");
+    arm.elbow = elbow == "down" ? Elbow::down : Elbow::up;
+    arm.joint_min = in.vec3("robot.joint_min");
+    arm.joint_max = in.vec3("robot.joint_max");
+    for (int j = 0; j < 3 && !in.failed(); ++j)
+        if (!(arm.joint_min[j] < arm.joint_max[j]))
+            in.fail("robot.joint_max", "joint " + std::to_string(j + 1) +
+                                           ": the maximum must exceed the minimum, found [" +
+                                           FieldReader::show(arm.joint_min[j]) + ", " +
+                                           FieldReader::show(arm.joint_max[j]) + "]");
+    arm.min_elbow_sine = in.positive("robot.min_elbow_sine", false, arm.min_elbow_sine);
+    if (!in.failed() && arm.min_elbow_sine >= 1)
+        in.fail("robot.min_elbow_sine",
+                "must be below 1, found " + FieldReader::show(arm.min_elbow_sine));
+    arm.min_wrist_radius = in.positive("robot.min_wrist_radius", false, arm.min_wrist_radius);
+}
+
+void read_limits(FieldReader &in, Task &task) {
+    in.only_keys("limits", {"joint_acceleration"});
+    task.accel_limit = in.vec3("limits.joint_acceleration");
+    for (int j = 0; j < 3 && !in.failed(); ++j)
+        if (!(task.accel_limit[j] > 0))
+            in.fail("limits.joint_acceleration[" + std::to_string(j) + "]",
+                    "must be positive, found " + FieldReader::show(task.accel_limit[j]));
+}
+
+void read_path(FieldReader &in, Task &task) {
+    in.only_keys("path", {"start", "corners", "end"});
+    task.waypoints.push_back(in.vec3("path.start"));
+    task.waypoint_names.push_back("path.start");
+    const toml::node *corners = in.find("path.corners");
+    in.note_line("path.corners", corners);
+    if (corners) {
+        const toml::array *arr = corners->as_array();
+        if (!arr) {
+            in.fail("path.corners", "must be an array of points [[x, y, z], ...]");
+        } else {
+            for (std::size_t i = 0; i < arr->size(); ++i) {
+                const std::string name = "path.corners[" + std::to_string(i) + "]";
+                task.waypoints.push_back(in.vec3_of(name, arr->get(i)));
+                task.waypoint_names.push_back(name);
+            }
+        }
+    }
+    task.waypoints.push_back(in.vec3("path.end"));
+    task.waypoint_names.push_back("path.end");
+}
+
+void read_motion(FieldReader &in, Task &task) {
+    in.only_keys("motion", {"allowance", "assigned_velocity", "sample_period"});
+    task.allowance = in.positive("motion.allowance", true, 0.0);
+    task.assigned_velocity = in.positive("motion.assigned_velocity", true, 0.0);
+    task.sample_period = in.positive("motion.sample_period", true, 0.0);
+    if (in.failed())
+        return;
+    // The taught data stores the period in whole nanoseconds within the format's bounds.
+    const double ns = task.sample_period * 1e9;
+    if (std::fabs(ns - std::round(ns)) > 1e-3 || ns < 50e3 || ns > 1e9)
+        in.fail("motion.sample_period", "must be a whole number of nanoseconds between 50 us "
+                                        "and 1 s, found " +
+                                            FieldReader::show(task.sample_period) + " s");
+}
+
+void read_corner(FieldReader &in, Task &task) {
+    in.only_keys("corner", {"rule", "fit", "tracking_reserve"});
+    const std::string rule = in.text("corner.rule", false, "tube");
+    if (rule == "tube")
+        task.corner_rule = CornerRule::tube;
+    else if (rule == "vertex")
+        task.corner_rule = CornerRule::vertex;
+    else if (rule == "paper-printed")
+        task.corner_rule = CornerRule::paper_printed;
+    else if (rule == "paper-reported")
+        task.corner_rule = CornerRule::paper_reported;
+    else
+        in.fail("corner.rule", "must be \"tube\", \"vertex\", \"paper-printed\" or "
+                               "\"paper-reported\", found \"" + rule + "\"");
+    const std::string fit = in.text("corner.fit", false, "refuse");
+    if (fit != "refuse" && fit != "shrink")
+        in.fail("corner.fit", "must be \"refuse\" or \"shrink\", found \"" + fit + "\"");
+    task.corner_fit = fit == "shrink" ? CornerFit::shrink : CornerFit::refuse;
+    task.tracking_reserve = in.number("corner.tracking_reserve", false, 0.0);
+    if (!in.failed() && !(task.tracking_reserve >= 0 && task.tracking_reserve < task.allowance))
+        in.fail("corner.tracking_reserve",
+                "must be at least 0 and less than motion.allowance (" +
+                    FieldReader::show(task.allowance) + " m), found " +
+                    FieldReader::show(task.tracking_reserve));
+}
+
+} // namespace
+
+Expected<Task> parse_task(const std::string &text, const std::string &name) {
+    Task task;
+    task.file = name;
+    toml::table root;
+    try {
+        root = toml::parse(text, name);
+    } catch (const toml::parse_error &e) {
+        return Error{name + ":" + std::to_string(e.source().begin.line),
+                     "not valid TOML: " + std::string(e.description())};
+    }
+    FieldReader in(root, task);
+    in.only_keys("", {"robot", "limits", "path", "motion", "corner"});
+    read_robot(in, task);
+    read_limits(in, task);
+    read_motion(in, task);
+    read_path(in, task);
+    read_corner(in, task);
+    if (in.failed())
+        return in.error();
+    return task;
+}
+
+Expected<Task> read_task_file(const std::string &path) {
+    std::ifstream file(path, std::ios::binary);
+    if (!file)
+        return Error{path, "cannot open the task file"};
+    std::ostringstream text;
+    text << file.rdbuf();
+    return parse_task(text.str(), path);
+}
+
+} // namespace rig

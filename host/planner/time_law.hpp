@@ -1,0 +1,57 @@
+#pragma once
+// Stage 2, the time law: how fast the end effector moves along the planned path. The result
+// is a chain of spans of constant path acceleration, so any time law (the paper's here;
+// time-optimal or jerk-limited later) hands the sampler the same thing.
+
+#include "arc_speed.hpp"
+#include "expected.hpp"
+#include "path.hpp"
+
+#include <vector>
+
+namespace rig {
+
+// s(tau) = s0 + v0 tau + a tau^2 / 2 on piece `piece`, for tau in [0, duration].
+struct Span {
+    int piece = 0;
+    double t0 = 0, duration = 0;
+    double s0 = 0, v0 = 0, a = 0;
+};
+
+// Per line, how its length and time split into the paper's sub-segments.
+struct LineSummary {
+    int segment = 0; // objective segment index
+    double length = 0;
+    double entry_speed = 0, exit_speed = 0, peak_speed = 0;
+    double mjas_length = 0, mjas_time = 0; // speeding up, a joint at its limit
+    double avs_length = 0, avs_time = 0;   // at the assigned velocity, (14)
+    double mjds_length = 0, mjds_time = 0; // slowing down, a joint at its limit
+    double held_length = 0, held_time = 0; // steady below v_a: joint limits forbid v_a there
+};
+
+struct CornerSummary {
+    ArcSpeed arc;      // v_t^max by (9)
+    double speed = 0;  // the constant speed planned on the arc, <= v_t^max and v_a
+    double duration = 0;
+};
+
+struct TimeLaw {
+    std::vector<Span> spans;
+    double duration = 0;
+    std::vector<LineSummary> lines;
+    std::vector<CornerSummary> corners;
+};
+
+struct TimeLawLimits {
+    Vec3 accel_limit{0, 0, 0}; // the limits to plan with (the task's, less a margin)
+    double speed_limit = 0;    // v_a, less a margin
+    double knot_spacing = 0.5e-3; // distance between line knots, m
+};
+
+// The paper's time law: arcs at constant speed min(v_t^max, v_a) (9); lines split into MJAS,
+// AVS, MJDS (10)-(14), planned as knot-to-knot uniform accelerations along the line, each the
+// largest that keeps every joint within its limit at both knots. Starts and ends at rest.
+Expected<TimeLaw> paper_time_law(const ArmGeometry &arm, const PlannedPath &path,
+                                 const TimeLawLimits &limits);
+
+} // namespace rig

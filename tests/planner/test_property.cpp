@@ -1,0 +1,184 @@
+// Property test over random reachable tasks (fixed seed, printed): every plan meets every
+// limit on its sampled data, starts and ends at rest at the given points, and progresses
+// along the path without going back. The worst case found is printed.
+
+#include "plan.hpp"
+
+#include <cinttypes>
+#include <cmath>
+#include <random>
+#include "test_support.hpp" // last: see there
+
+using rig::Vec3;
+
+namespace {
+
+constexpr std::uint64_t seed = 20030101;
+constexpr int task_count = 300;
+
+// Uniform in [lo, hi) from 53 random bits: the same numbers on every platform.
+struct Random {
+    std::mt19937_64 engine{seed};
+    double uniform(double lo, double hi) {
+        return lo + (hi - lo) * static_cast<double>(engine() >> 11) * 0x1.0p-53;
+    }
+    double log_uniform(double lo, double hi) { return std::exp(uniform(std::log(lo), std::log(hi))); }
+    int integer(int lo, int hi) { return lo + static_cast<int>(engine() % static_cast<std::uint64_t>(hi - lo + 1)); }
+};
+
+bool in_region(const Vec3 &p) {
+    const double r = std::hypot(p[0], p[1]), a = std::atan2(p[1], p[0]);
+    return r > 0.2 && r < 0.5 && std::fabs(a) < 1.2 && p[2] > -0.05 && p[2] < 0.4;
+}
+
+rig::Task random_task(Random &rnd) {
+    rig::Task t;
+    t.file = "random";
+    t.robot_model = "rig-default-3r";
+    t.arm.joint_min = {-2.8, -1.0, 0.2};
+    t.arm.joint_max = {2.8, 1.5, 2.8};
+    const int n = rnd.integer(3, 12);
+    Vec3 p{0.35, 0.0, 0.15};
+    for (int tries = 0; tries < 1000 && !in_region(p); ++tries)
+        p = {rnd.uniform(0.25, 0.45), rnd.uniform(-0.2, 0.2), rnd.uniform(0.0, 0.35)};
+    t.waypoints.push_back(p);
+    while (static_cast<int>(t.waypoints.size()) < n) {
+        const Vec3 dir = Vec3{rnd.uniform(-1, 1), rnd.uniform(-1, 1), rnd.uniform(-1, 1)}.normalized();
+        const Vec3 next = t.waypoints.back() + dir * rnd.uniform(0.03, 0.2);
+        if (in_region(next))
+            t.waypoints.push_back(next);
+    }
+    for (int i = 0; i < n; ++i)
+        t.waypoint_names.push_back(i == 0 ? "path.start" : i == n - 1 ? "path.end"
+                                                      : "path.corners[" + std::to_string(i - 1) + "]");
+    t.allowance = rnd.uniform(0.5e-3, 10e-3);
+    t.assigned_velocity = rnd.log_uniform(0.05, 1.0);
+    for (int j = 0; j < 3; ++j)
+        t.accel_limit[j] = rnd.log_uniform(2.0, 40.0);
+    const double periods[] = {0.001, 0.002, 0.004};
+    t.sample_period = periods[rnd.integer(0, 2)];
+    t.corner_rule = rnd.integer(0, 4) == 0 ? rig::CornerRule::vertex : rig::CornerRule::tube;
+    t.corner_fit = rig::CornerFit::shrink;
+    return t;
+}
+
+// Arc length along the objective polyline of p's projection onto the nearer of its segments.
+double progress(const rig::PlannedPath &path, const std::vector<double> &segment_start,
+                const std::array<int, 2> &near, const Vec3 &p) {
+    double best_d = 1e9, best_l = 0;
+    for (int seg : near) {
+        if (seg < 0)
+            continue;
+        const Vec3 a = path.waypoints[static_cast<std::size_t>(seg)];
+        const Vec3 b = path.waypoints[static_cast<std::size_t>(seg) + 1];
+        const double t = std::clamp((p - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+        const double d = (a + t * (b - a) - p).norm();
+        if (d < best_d) {
+            best_d = d;
+            best_l = segment_start[static_cast<std::size_t>(seg)] + t * (b - a).norm();
+        }
+    }
+    return best_l;
+}
+
+struct Worst {
+    double accel = 0, speed = 0, deviation = 0, endpoint = 0, backstep = 0;
+    int accel_task = -1;
+    std::string accel_text;
+};
+
+void check_plan(const rig::Task &task, const rig::Plan &plan, int index, Worst &worst) {
+    const rig::Measures &m = plan.measures;
+    const auto &q = plan.samples.q;
+    const auto &p = plan.samples.p;
+    const double endpoint = std::max((p.front() - task.waypoints.front()).norm(),
+                                     (p.back() - task.waypoints.back()).norm());
+    std::vector<double> segment_start{0};
+    for (std::size_t i = 0; i + 1 < task.waypoints.size(); ++i)
+        segment_start.push_back(segment_start.back() + (task.waypoints[i + 1] - task.waypoints[i]).norm());
+    double backstep = 0, last = 0;
+    for (std::size_t k = 0; k < q.size(); ++k) {
+        const double l = progress(plan.path, segment_start, plan.samples.near_segments[k], p[k]);
+        if (k > 0) {
+            backstep = std::max(backstep, last - l);
+            assert_true(plan.samples.s[k] >= plan.samples.s[k - 1]);
+        }
+        last = l;
+    }
+    if (m.worst_accel_ratio() > worst.accel) {
+        worst.accel = m.worst_accel_ratio();
+        worst.accel_task = index;
+        char buf[300];
+        std::snprintf(buf, sizeof buf,
+                      "task %d: %zu waypoints, rho %.3g mm, v_a %.3g m/s, limits %.3g/%.3g/%.3g "
+                      "rad/s^2, t_s %.0f ms, %d attempt(s), duration %.3f s",
+                      index, task.waypoints.size(), task.allowance * 1e3, task.assigned_velocity,
+                      task.accel_limit[0], task.accel_limit[1], task.accel_limit[2],
+                      task.sample_period * 1e3, plan.attempts, plan.law.duration);
+        worst.accel_text = buf;
+    }
+    worst.speed = std::max(worst.speed, m.speed_ratio);
+    worst.deviation = std::max(worst.deviation, m.deviation_ratio);
+    worst.endpoint = std::max(worst.endpoint, endpoint);
+    worst.backstep = std::max(worst.backstep, backstep);
+    if (!(m.meets_limits() && plan.within_allowance() && endpoint < 1e-12 && q[0] == q[1] &&
+          q[q.size() - 1] == q[q.size() - 2] && backstep < 1e-9)) {
+        std::fprintf(stderr, "task %d fails: accel %.9f speed %.9f deviation %.9f endpoint %.3g backstep %.3g\n",
+                     index, m.worst_accel_ratio(), m.speed_ratio, m.deviation_ratio, endpoint, backstep);
+        fail();
+    }
+}
+
+// Plans `count` random tasks with `options`; returns how many needed more than one plan.
+int plan_random_tasks(const rig::PaperOptions &options, int count) {
+    std::printf("seed %" PRIu64 ", %d tasks, initial margin %.3g, knot spacing %.3g mm\n", seed,
+                count, options.initial_margin, options.knot_spacing * 1e3);
+    Random rnd;
+    Worst worst;
+    int rejected = 0, replanned = 0;
+    for (int i = 0; i < count;) {
+        auto task = rig::check_task(random_task(rnd));
+        if (!task) {
+            ++rejected; // not a reachable task: draw another
+            continue;
+        }
+        auto plan = rig::plan_paper(task.value(), options);
+        if (!plan) {
+            std::fprintf(stderr, "task %d refused: %s\n", i, plan.error().text().c_str());
+            fail();
+        }
+        replanned += plan->attempts > 1;
+        check_plan(task.value(), plan.value(), i, worst);
+        ++i;
+    }
+    std::printf("%d drawn tasks were not reachable and were redrawn; %d needed more than one plan\n",
+                rejected, replanned);
+    std::printf("worst peak |qdd|/limit %.9f (%s)\n", worst.accel, worst.accel_text.c_str());
+    std::printf("worst speed/v_a %.12f, deviation/rho %.9f, end-point error %.3g m, backstep %.3g m\n",
+                worst.speed, worst.deviation, worst.endpoint, worst.backstep);
+    return replanned;
+}
+
+void random_tasks_meet_every_limit_on_their_samples(void **) {
+    plan_random_tasks(rig::PaperOptions{}, task_count);
+}
+
+// The guarantee does not rest on the margin: with none, and knots ten times coarser, some
+// plans overshoot between knots; the planner must measure that and re-plan them within limits.
+void replanning_brings_overshooting_plans_within_limits(void **) {
+    rig::PaperOptions options;
+    options.initial_margin = 0.0;
+    options.knot_spacing = 5e-3;
+    const int replanned = plan_random_tasks(options, 100);
+    assert_true(replanned > 0); // the loop was exercised, not only the margin
+}
+
+} // namespace
+
+int main(void) {
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(random_tasks_meet_every_limit_on_their_samples),
+        cmocka_unit_test(replanning_brings_overshooting_plans_within_limits),
+    };
+    return cmocka_run_group_tests(tests, nullptr, nullptr);
+}
