@@ -3,3 +3,4 @@
 add_subdirectory(common)
 add_subdirectory(planner)
 add_subdirectory(apps)
+add_subdirectory(simulation)

@@ -1,18 +1,60 @@
 #!/usr/bin/env bash
-# The main job: builds rig, makes a plan, plays it through the runtime on the simulated servo
-# plant with the paper's device file, and prints a summary. Output goes to ${RIG_OUT:-out/demo}.
+# The main job. Plans the paper's test task with the proposed method and the conventional
+# one, simulates both through the firmware's runtime on the paper's servos, prints a
+# comparison table and a reproduction table beside the paper's numbers, and draws the figures.
+# Everything goes to ${RIG_OUT:-out/demo}.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 tools/setup-deps.sh
 build=${RIG_DEMO_BUILD:-build/release}
 out=${RIG_OUT:-out/demo}
+task=examples/paper_task.toml
+device=examples/paper_device.toml
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build "$build" --target rig-fixture rig-play rig-td >/dev/null
-mkdir -p "$out"
+cmake --build "$build" --target rig-plan rig-simulate rig-td >/dev/null
+rm -rf "$out"
+mkdir -p "$out/tasks"
 
-"$build"/host/apps/rig-fixture "$out/plan.rtd"
-"$build"/host/apps/rig-td info "$out/plan.rtd"
-"$build"/host/apps/rig-play "$out/plan.rtd" --device examples/paper_device.toml --fast \
-  --telemetry "$out/telemetry.csv"
-echo "demo: plan, telemetry and summary in $out/"
+# Variants of the paper task: the paper's reported radii, and a part of the allowance kept
+# for the servo's tracking error.
+sed 's/^rule = "tube".*/rule = "paper-reported"/' "$task" >"$out/tasks/reported_radii.toml"
+sed 's/^rule = "tube".*/rule = "tube"\ntracking_reserve = 0.001/' "$task" >"$out/tasks/reserve.toml"
+
+plan() { # plan NAME TASK METHOD: rig-plan exits 2 for a plan that breaks its limits, which
+         # is what the conventional method is expected to do
+  local status=0
+  "$build"/host/planner/rig-plan "$2" --method "$3" --out-dir "$out/plan/$1" >"$out/plan/$1.log" 2>&1 ||
+    status=$?
+  if [ "$status" -ne 0 ] && ! { [ "$3" = conventional ] && [ "$status" -eq 2 ]; }; then
+    cat "$out/plan/$1.log"
+    exit 1
+  fi
+}
+simulate() { # simulate NAME PLAN TASK [OPTIONS]
+  local name=$1 plan_dir=$2 task_file=$3
+  shift 3
+  local status=0
+  "$build"/host/simulation/rig-simulate --task "$task_file" --plan "$out/plan/$plan_dir/plan.rtd" \
+    --device "$device" --out-dir "$out/sim/$name" "$@" >/dev/null || status=$?
+  [ "$status" -le 1 ] || { echo "demo: simulation $name refused its input"; exit 1; }
+}
+
+mkdir -p "$out/plan"
+plan paper "$task" paper
+plan conventional "$task" conventional
+plan reported_radii "$out/tasks/reported_radii.toml" paper
+plan reserve "$out/tasks/reserve.toml" paper
+"$build"/host/apps/rig-td validate "$out/plan/paper/plan.rtd"
+
+simulate paper paper "$task"
+simulate paper_no_compensator paper "$task" --no-compensator
+simulate conventional conventional "$task" --accept-plan-limits
+simulate reported_radii reported_radii "$out/tasks/reported_radii.toml"
+simulate reserve reserve "$out/tasks/reserve.toml"
+
+python3 tools/plot_figures.py --task "$task" --proposed-plan "$out/plan/paper" \
+  --conventional-plan "$out/plan/conventional" --proposed-sim "$out/sim/paper" \
+  --conventional-sim "$out/sim/conventional" --out "$out/figures"
+python3 tools/demo_report.py "$out" | tee "$out/report.md"
+echo "demo: plans in $out/plan, simulations in $out/sim, figures in $out/figures, tables in $out/report.md"

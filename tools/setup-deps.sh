@@ -25,3 +25,11 @@ if ((${#missing[@]})); then
   $sudo apt-get update -qq
   $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
+
+# Python packages for the figures (tools/plot_figures.py), for the python3 on PATH.
+python_packages=("matplotlib>=3.7,<4")
+if ! python3 -c "import matplotlib, numpy" 2>/dev/null; then
+  echo "setup-deps: installing ${python_packages[*]} with pip" >&2
+  python3 -m pip install --quiet --disable-pip-version-check --root-user-action=ignore \
+    "${python_packages[@]}"
+fi

@@ -33,6 +33,7 @@ static int joint_usable(const rig_sim_config *config, int j)
     const rig_sim_joint_config *c = &config->joint[j];
     if (!isfinite(c->initial_position)) return 0;
     if (!(c->drive_velocity_limit >= 0.0) || !isfinite(c->drive_velocity_limit)) return 0;
+    if (!(c->accel_saturation >= 0.0) || !isfinite(c->accel_saturation)) return 0;
     if (config->mode == RIG_OUTPUT_VELOCITY) {
         if (!(c->velocity_per_volt > 0.0) || !isfinite(c->velocity_per_volt)) return 0;
         if (!(c->dac_range_volts > 0.0) || !isfinite(c->dac_range_volts)) return 0;
@@ -65,19 +66,42 @@ int rig_sim_init(rig_sim *sim, const rig_sim_config *config, int *bad_joint)
     return 0;
 }
 
-/* A drive whose internal velocity command is limited: the limit makes the loop nonlinear, so
- * the period is split into substeps over which w is held (the drive's own faster loop). */
-static void step_limited_drive(rig_sim *sim, int j, double u)
+static double clamp(double x, double limit)
 {
+    return x > limit ? limit : (x < -limit ? -limit : x);
+}
+
+/* One substep of the velocity loop with w held: exact while the loop asks for no more than
+ * the torque limit allows, at the saturated acceleration otherwise. */
+static void velocity_substep(rig_plant *fine, double w, double accel_saturation, double h)
+{
+    double demand = fine->kv * (w - fine->velocity);
+    if (accel_saturation > 0.0 && fabs(demand) > accel_saturation) {
+        double a = clamp(demand, accel_saturation);
+        fine->position += fine->velocity * h + 0.5 * a * h * h;
+        fine->velocity += a * h;
+    } else {
+        rig_plant_step_velocity(fine, w);
+    }
+}
+
+/* The nonlinear cases (a drive that limits its velocity command, a torque limit): the period
+ * is split into substeps over which the drive's w is held (a drive's own loop runs faster than
+ * the setpoint rate); in velocity mode w is the runtime's command, held all period. */
+static void step_nonlinear(rig_sim *sim, int j, double setpoint, double w_commanded)
+{
+    const rig_sim_joint_config *c = &sim->config.joint[j];
     rig_plant *fine = &sim->substep_plant[j];
-    double limit = sim->config.joint[j].drive_velocity_limit;
+    double h = sim->config.period_s / RIG_SIM_SUBSTEPS;
     fine->position = sim->plant[j].position;
     fine->velocity = sim->plant[j].velocity;
     for (int s = 0; s < RIG_SIM_SUBSTEPS; s++) {
-        double w = fine->kp * (u - fine->position);
-        if (w > limit) w = limit;
-        if (w < -limit) w = -limit;
-        rig_plant_step_velocity(fine, w);
+        double w = w_commanded;
+        if (sim->config.mode == RIG_OUTPUT_POSITION) {
+            w = fine->kp * (setpoint - fine->position);
+            if (c->drive_velocity_limit > 0.0) w = clamp(w, c->drive_velocity_limit);
+        }
+        velocity_substep(fine, w, c->accel_saturation, h);
     }
     sim->plant[j].position = fine->position;
     sim->plant[j].velocity = fine->velocity;
@@ -88,15 +112,21 @@ static void advance_one_period(rig_sim *sim)
     const rig_hal_command *cmd = &sim->command;
     for (int j = 0; j < sim->config.joint_count; j++) {
         const rig_sim_joint_config *c = &sim->config.joint[j];
+        bool linear = c->drive_velocity_limit == 0.0 && c->accel_saturation == 0.0;
         if (sim->config.mode == RIG_OUTPUT_POSITION) {
-            if (c->drive_velocity_limit > 0.0) {
-                step_limited_drive(sim, j, cmd->position[j]);
-            } else {
+            if (linear) {
                 rig_plant_step_position(&sim->plant[j], cmd->position[j]);
+            } else {
+                step_nonlinear(sim, j, cmd->position[j], 0.0);
             }
         } else {
             double volts = rig_sim_dac_output(c, (double)cmd->volts[j]);
-            rig_plant_step_velocity(&sim->plant[j], volts * c->velocity_per_volt);
+            double w = volts * c->velocity_per_volt;
+            if (linear) {
+                rig_plant_step_velocity(&sim->plant[j], w);
+            } else {
+                step_nonlinear(sim, j, 0.0, w);
+            }
         }
     }
     sim->steps++;

@@ -26,6 +26,10 @@ typedef struct rig_sim_joint_config {
     /* Position mode only: the drive limits its internal velocity command to +/- this
      * (rad/s, 0: no limit). With a limit the period is split into substeps, each exact. */
     double drive_velocity_limit;
+    /* The motor's torque limit as an acceleration bound, rad/s^2 (0: none). Beyond it the
+     * servo is no longer the linear plant of eq. (4): the joint lags and overshoots, which is
+     * what a plan that ignores the acceleration limit runs into. Substepped like the above. */
+    double accel_saturation;
 } rig_sim_joint_config;
 
 typedef struct rig_sim_config {

@@ -11,7 +11,7 @@
 int main(int argc, char **argv)
 {
     CLI::App app{"Write a smooth joint-space move as a taught-data file"};
-    std::string path, model = "paper-3r";
+    std::string path, model = "rig-default-3r";
     double period = 0.001, duration = 1.5, accel_limit = 11.8, rest = 0.2;
     std::vector<double> start = {0.0, 0.6, 1.2}, move = {0.5, -0.3, 0.4};
     app.add_option("output", path, "taught-data file to write")->required();

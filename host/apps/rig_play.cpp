@@ -15,6 +15,7 @@
 #include <CLI/CLI.hpp>
 
 #include "device_file.hpp"
+#include "plan_player.hpp"
 #include "taught_data_file.hpp"
 
 extern "C" {
@@ -67,9 +68,9 @@ bool make_hal(const Options &options, const rig::DeviceFile &device, const rig::
 
 // Everything the loop's hooks need: the plan to feed, the CSV to write, the figures to sum.
 struct Session {
-    const rig::TaughtData *plan = nullptr;
-    std::size_t next_sample = 0;
-    bool started = false;
+    explicit Session(const rig::TaughtData &p) : plan(&p), player(p) {}
+    const rig::TaughtData *plan;
+    rig::PlanPlayer player;
     uint32_t settle_ticks = 0;
     uint32_t ticks_since_end = 0;
     std::ofstream csv;
@@ -77,25 +78,10 @@ struct Session {
     uint64_t saturated_ticks = 0;
 };
 
-void feed_samples(rig_runtime *rt, Session &s)
-{
-    while (s.next_sample < s.plan->samples() && rig_runtime_fifo_space(rt) > 0) {
-        rig_runtime_push_sample(rt, s.plan->sample(s.next_sample));
-        s.next_sample++;
-    }
-}
-
 bool before_tick(rig_runtime *rt, void *context)
 {
     Session &s = *static_cast<Session *>(context);
-    if (rt->state == RIG_STATE_IDLE || rt->state == RIG_STATE_ARMED ||
-        rt->state == RIG_STATE_RUNNING) {
-        feed_samples(rt, s);
-    }
-    if (!s.started && rt->state == RIG_STATE_IDLE && rt->have_feedback) {
-        s.started = true;
-        if (rig_runtime_arm(rt, &s.plan->header) == RIG_OK) rig_runtime_start(rt);
-    }
+    s.player.before_tick(*rt);
     if (interrupted && rt->state == RIG_STATE_RUNNING) rig_runtime_request_stop(rt);
     if (interrupted && rt->state == RIG_STATE_IDLE) return false;
     return true;
@@ -149,9 +135,7 @@ bool after_tick(rig_runtime *rt, void *context)
         if (s.csv.is_open()) write_csv_record(s, rec, joints, rt->config.period_ns * 1e-9);
         summarise(s, rec, joints);
     }
-    bool ended = rt->state == RIG_STATE_DONE || rt->state == RIG_STATE_FAULT ||
-                 rt->state == RIG_STATE_STOPPED;
-    if (ended && ++s.ticks_since_end > s.settle_ticks) return false;
+    if (rig::PlanPlayer::ended(*rt) && ++s.ticks_since_end > s.settle_ticks) return false;
     return true;
 }
 
@@ -264,8 +248,7 @@ int main(int argc, char **argv)
         return EXIT_REFUSED;
     }
 
-    Session session;
-    session.plan = &plan;
+    Session session(plan);
     session.settle_ticks = static_cast<uint32_t>(std::lround(options.settle_s / (rt->config.period_ns * 1e-9)));
     session.worst_following.assign(rt->config.joint_count, 0.0);
     session.worst_command.assign(rt->config.joint_count, 0.0);

@@ -238,11 +238,15 @@ void read_sim(const std::string &path, const toml::table &root, DeviceFile &out)
     const toml::table *table = root["sim"].as_table();
     if (!table) return;
     Fields f(path, *table, "[sim]");
-    f.allow_only({"dac_bits", "encoder_counts_per_rev", "drive_velocity_limit", "kp_scale",
-                  "kv_scale"});
+    f.allow_only({"dac_bits", "encoder_counts_per_rev", "drive_velocity_limit",
+                  "accel_saturation", "kp_scale", "kv_scale"});
     out.sim.dac_bits = f.count("dac_bits", 16, 0, 24);
     out.sim.encoder_counts_per_rev = f.count("encoder_counts_per_rev", 0, 0, 1u << 30);
     out.sim.drive_velocity_limit = f.number("drive_velocity_limit", 0.0);
+    out.sim.accel_saturation = f.number("accel_saturation", 0.0);
+    if (out.sim.accel_saturation < 0.0) {
+        f.fail(f.require("accel_saturation"), "field 'accel_saturation' must not be negative");
+    }
     out.sim.kp_scale = f.number("kp_scale", 1.0);
     out.sim.kv_scale = f.number("kv_scale", 1.0);
     if (!(out.sim.kp_scale > 0.0)) f.fail(f.require("kp_scale"), "field 'kp_scale' must be positive");
@@ -250,6 +254,58 @@ void read_sim(const std::string &path, const toml::table &root, DeviceFile &out)
     if (out.sim.drive_velocity_limit < 0.0) {
         f.fail(f.require("drive_velocity_limit"), "field 'drive_velocity_limit' must not be negative");
     }
+}
+
+// [can]: interface, node ids and scales per joint, timeouts, lockstep (docs/can-bus.md).
+void read_can(const std::string &path, const toml::table &root, DeviceFile &out)
+{
+    const toml::table *table = root["can"].as_table();
+    if (!table) return;
+    Fields f(path, *table, "[can]");
+    f.allow_only({"interface", "node_ids", "counts_per_rad", "heartbeat_producer_ms",
+                  "heartbeat_timeout_ms", "silent_cycles", "boot_timeout_ms", "sdo_timeout_ms",
+                  "enable_timeout_ms", "lockstep", "lockstep_timeout_ms"});
+    CanOptions &c = out.can;
+    c.present = true;
+    unsigned joints = out.device.joint_count;
+    if (table->get("interface")) c.interface = f.name("interface", 15);
+    if (c.interface.empty()) f.fail(f.require("interface"), "field 'interface' must not be empty");
+    auto list = [&](const std::string &key) -> const toml::array & {
+        const toml::node &node = f.require(key);
+        const toml::array *array = node.as_array();
+        if (!array || array->size() != joints) {
+            f.fail(node, "field '" + key + "' must be an array of one value per joint (" +
+                             std::to_string(joints) + ")");
+        }
+        return *array;
+    };
+    if (table->get("node_ids")) {
+        std::set<int64_t> seen;
+        for (const toml::node &n : list("node_ids")) {
+            std::optional<int64_t> id = n.value_exact<int64_t>();
+            if (!id || *id < 1 || *id > 127 || !seen.insert(*id).second) {
+                f.fail(n, "field 'node_ids' must hold distinct integers from 1 to 127");
+            }
+            c.node_ids.push_back(static_cast<unsigned>(*id));
+        }
+    } else {
+        for (unsigned j = 0; j < joints; j++) c.node_ids.push_back(j + 1);
+    }
+    for (const toml::node &n : list("counts_per_rad")) {
+        std::optional<double> v = n.value<double>();
+        if (!v || !std::isfinite(*v) || *v == 0.0) {
+            f.fail(n, "field 'counts_per_rad' must hold finite nonzero numbers");
+        }
+        c.counts_per_rad.push_back(*v);
+    }
+    c.heartbeat_producer_ms = f.count("heartbeat_producer_ms", 100, 0, 65535);
+    c.heartbeat_timeout_ms = f.count("heartbeat_timeout_ms", 350, 0, 600000);
+    c.silent_cycles = f.count("silent_cycles", 10, 1, 100000);
+    c.boot_timeout_ms = f.count("boot_timeout_ms", 2000, 1, 600000);
+    c.sdo_timeout_ms = f.count("sdo_timeout_ms", 500, 1, 600000);
+    c.enable_timeout_ms = f.count("enable_timeout_ms", 2000, 1, 600000);
+    c.lockstep = f.flag("lockstep", false);
+    c.lockstep_timeout_ms = f.count("lockstep_timeout_ms", 200, 1, 600000);
 }
 
 } // namespace
@@ -262,7 +318,8 @@ std::optional<DeviceFile> load_device_file(const std::string &path, std::string 
         toml::table root = toml::parse_file(path);
         for (const auto &[key, node] : root) {
             std::string k(key.str());
-            if (k != "device" && k != "joint" && k != "joint_defaults" && k != "sim") {
+            if (k != "device" && k != "joint" && k != "joint_defaults" && k != "sim" &&
+                k != "can") {
                 std::ostringstream message;
                 message << path << ":" << node.source().begin.line << ":"
                         << node.source().begin.column << ": unknown table '" << k << "'";
@@ -272,6 +329,7 @@ std::optional<DeviceFile> load_device_file(const std::string &path, std::string 
         read_device(path, root, out);
         read_joints(path, root, out);
         read_sim(path, root, out);
+        read_can(path, root, out);
     } catch (const toml::parse_error &e) {
         std::ostringstream message;
         message << path << ":" << e.source().begin.line << ":" << e.source().begin.column
@@ -310,6 +368,7 @@ rig_sim_config make_sim_config(const DeviceFile &file, const double *start)
         s.dac_bits = file.sim.dac_bits;
         s.encoder_counts_per_rev = file.sim.encoder_counts_per_rev;
         s.drive_velocity_limit = file.sim.drive_velocity_limit;
+        s.accel_saturation = file.sim.accel_saturation;
     }
     return sim;
 }

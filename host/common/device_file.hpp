@@ -4,6 +4,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 extern "C" {
 #include "rig_runtime.h"
@@ -16,14 +17,32 @@ struct SimOptions {
     unsigned dac_bits = 16;
     unsigned encoder_counts_per_rev = 0; // 0: ideal
     double drive_velocity_limit = 0.0;   // rad/s, position mode; 0: none
+    double accel_saturation = 0.0;       // rad/s^2, the motors' torque limit; 0: none
     double kp_scale = 1.0;               // the simulated servo's gains against the model's
     double kv_scale = 1.0;
+};
+
+// [can]: the SocketCAN back-end (docs/can-bus.md). present is false without the section.
+struct CanOptions {
+    bool present = false;
+    std::string interface = "can0";
+    std::vector<unsigned> node_ids;     // one per joint (default 1..N)
+    std::vector<double> counts_per_rad; // one per joint
+    unsigned heartbeat_producer_ms = 100;
+    unsigned heartbeat_timeout_ms = 350;
+    unsigned silent_cycles = 10;
+    unsigned boot_timeout_ms = 2000;
+    unsigned sdo_timeout_ms = 500;
+    unsigned enable_timeout_ms = 2000;
+    bool lockstep = false; // a test mode: every tick waits for every answer
+    unsigned lockstep_timeout_ms = 200;
 };
 
 struct DeviceFile {
     std::string path;
     rig_device_config device{};
     SimOptions sim;
+    CanOptions can;
 };
 
 // Parses and checks a device file. On failure returns nothing and sets error to

@@ -184,6 +184,31 @@ static void drive_velocity_limit_caps_speed(void **state)
     assert_true(fastest > 0.29);
 }
 
+static void torque_limit_caps_acceleration(void **state)
+{
+    (void)state;
+    const rig_output_mode modes[] = {RIG_OUTPUT_POSITION, RIG_OUTPUT_VELOCITY};
+    for (int m = 0; m < 2; m++) {
+        rig_sim sim;
+        rig_sim_config c = one_joint(modes[m]);
+        c.joint[0].accel_saturation = 4.0;
+        rig_sim_init(&sim, &c, NULL);
+        rig_hal hal = rig_sim_hal(&sim);
+        rig_hal_command cmd = {.mode = modes[m], .position = {1.0}, .volts = {2.0f}};
+        double previous = 0.0, peak = 0.0;
+        for (int k = 0; k < 300; k++) {
+            tick(hal, &cmd);
+            double v = rig_sim_velocity(&sim, 0);
+            peak = fmax(peak, fabs(v - previous) / 0.001);
+            previous = v;
+        }
+        printf("# torque limit 4 rad/s^2 (%s mode): peak acceleration %.6f rad/s^2\n",
+               m ? "velocity" : "position", peak);
+        assert_true(peak <= 4.0 + 1e-9);
+        assert_true(peak > 3.99);
+    }
+}
+
 static void silent_and_faulted_joints_are_reported(void **state)
 {
     (void)state;
@@ -231,6 +256,7 @@ int main(void)
         cmocka_unit_test(encoder_quantises_feedback),
         cmocka_unit_test(velocity_mode_scales_volts_to_speed),
         cmocka_unit_test(drive_velocity_limit_caps_speed),
+        cmocka_unit_test(torque_limit_caps_acceleration),
         cmocka_unit_test(silent_and_faulted_joints_are_reported),
         cmocka_unit_test(sim_refuses_unusable_joint),
     };

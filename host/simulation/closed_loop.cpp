@@ -1,0 +1,83 @@
+#include "closed_loop.hpp"
+
+#include <memory>
+
+#include "plan_player.hpp"
+
+extern "C" {
+#include "rig_sim_hal.h"
+}
+
+namespace rig {
+
+namespace {
+
+TickRecord record_tick(rig_runtime &rt, const rig_sim &sim, double t)
+{
+    rig_telemetry_record rec;
+    TickRecord out;
+    out.t = t;
+    out.state = rt.state;
+    // The runtime's own record of the tick just run; the ring is drained every tick.
+    while (rig_telemetry_pop(&rt.telemetry, &rec)) {
+        out.saturated = rec.saturated_mask;
+        for (int j = 0; j < rt.config.joint_count; j++) {
+            out.reference[j] = rec.reference[j];
+            out.compensated[j] = rec.compensated[j];
+            const rig_joint_config &c = rt.config.joint[j];
+            out.velocity_command[j] = rt.config.mode == RIG_OUTPUT_VELOCITY
+                                          ? rec.command[j] / c.volts_per_rad_s
+                                          : c.kp * (rec.compensated[j] - rec.feedback[j]);
+            out.volts[j] = rt.config.mode == RIG_OUTPUT_VELOCITY ? rec.command[j] : 0.0;
+        }
+    }
+    for (int j = 0; j < rt.config.joint_count; j++) out.position[j] = rig_sim_position(&sim, j);
+    return out;
+}
+
+} // namespace
+
+SimulationRun simulate(const TaughtData &plan, const DeviceFile &device, double settle_s,
+                       bool compensator)
+{
+    DeviceFile file = device;
+    if (!compensator) {
+        for (int j = 0; j < file.device.joint_count; j++) file.device.joint[j].compensator = false;
+    }
+    rig_sim_config config = make_sim_config(file, plan.sample(0));
+    auto sim = std::make_unique<rig_sim>();
+    auto rt = std::make_unique<rig_runtime>();
+    SimulationRun run;
+    run.period = file.device.period_ns * 1e-9;
+    run.joints = file.device.joint_count;
+    run.mode = file.device.mode;
+    if (rig_sim_init(sim.get(), &config, nullptr) != 0 ||
+        rig_runtime_init(rt.get(), &file.device, rig_sim_hal(sim.get())) != RIG_OK) {
+        run.final_state = RIG_STATE_FAULT;
+        return run;
+    }
+    PlanPlayer player(plan);
+    std::size_t settle_ticks = static_cast<std::size_t>(settle_s / run.period + 0.5);
+    std::size_t after_end = 0;
+    bool running_seen = false;
+    run.ticks.reserve(plan.samples() + settle_ticks + 8);
+    // Bounded: a plan plays one sample per tick; a few ticks more to arm.
+    for (std::size_t k = 0; k < plan.samples() + settle_ticks + 16; k++) {
+        player.before_tick(*rt);
+        rig_runtime_tick(rt.get());
+        run.ticks.push_back(record_tick(*rt, *sim, static_cast<double>(k) * run.period));
+        if (!running_seen && rt->state == RIG_STATE_RUNNING) {
+            running_seen = true;
+            run.first_running_tick = run.ticks.size() - 1;
+        }
+        if (PlanPlayer::ended(*rt)) {
+            if (after_end == 0) run.last_sample_tick = run.ticks.size() - 1;
+            if (++after_end > settle_ticks) break;
+        }
+    }
+    run.final_state = rt->state;
+    run.fault = rt->fault;
+    return run;
+}
+
+} // namespace rig

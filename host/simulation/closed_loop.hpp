@@ -1,0 +1,43 @@
+#pragma once
+// The closed loop in one process: the firmware's own runtime core (rig_runtime) ticking
+// against the simulated servo HAL (hal/sim), on a virtual clock. Nothing here re-implements
+// the runtime or the plant: this only plays the plan and records what happened.
+
+#include <array>
+#include <vector>
+
+#include "device_file.hpp"
+#include "taught_data_file.hpp"
+
+namespace rig {
+
+using JointValues = std::array<double, RIG_MAX_JOINTS>;
+
+struct TickRecord {
+    double t = 0;            // s since the first tick
+    rig_state state = RIG_STATE_IDLE;
+    uint16_t saturated = 0;  // bit j: joint j's command at its bound
+    JointValues reference{}; // r, rad
+    JointValues compensated{}; // u, rad
+    JointValues position{};  // the plant's true theta at this tick, rad
+    JointValues velocity_command{}; // w = Kp (u - theta measured), rad/s
+    JointValues volts{};     // velocity mode: the voltage sent, V
+};
+
+struct SimulationRun {
+    double period = 0;
+    int joints = 0;
+    rig_output_mode mode = RIG_OUTPUT_VELOCITY;
+    std::vector<TickRecord> ticks;
+    rig_state final_state = RIG_STATE_IDLE;
+    rig_fault fault{};
+    std::size_t first_running_tick = 0; // index into ticks
+    std::size_t last_sample_tick = 0;   // index of the tick that played the last sample
+};
+
+// Plays plan on the device's simulated servos, starting at the plan's first sample, and
+// keeps ticking settle_s after the end. compensator = false overrides the device file.
+SimulationRun simulate(const TaughtData &plan, const DeviceFile &device, double settle_s,
+                       bool compensator);
+
+} // namespace rig

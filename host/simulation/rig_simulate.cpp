@@ -1,0 +1,86 @@
+// rig-simulate: plays a taught-data file through the firmware's runtime core on the
+// simulated servos of a device file, and measures the realized motion against the plan and
+// the task's objective path. Writes DIR/simulation.csv, .txt and .json.
+// Exit status: 0 the plan played to DONE, 1 the runtime faulted, 2 refused input.
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "closed_loop.hpp"
+#include "motion_metrics.hpp"
+#include "simulation_report.hpp"
+#include "task_file.hpp"
+
+int main(int argc, char **argv)
+{
+    CLI::App app{"Simulate a plan on a device's servos and measure the realized motion"};
+    std::string task_path, plan_path, device_path, out_dir, label;
+    bool no_compensator = false, accept_plan_limits = false;
+    double settle = 0.3;
+    app.add_option("--task", task_path, "task file (TOML): the objective path and allowance")->required();
+    app.add_option("--plan", plan_path, "taught-data file")->required();
+    app.add_option("--device", device_path, "device file (TOML)")->required();
+    app.add_option("--out-dir", out_dir, "where to write simulation.csv/.txt/.json")->required();
+    app.add_option("--label", label, "name of this run in the reports");
+    app.add_flag("--no-compensator", no_compensator, "play without the compensator of eq. (15)");
+    app.add_flag("--accept-plan-limits", accept_plan_limits,
+                 "comparison only: raise the device's acceleration limits to what the plan "
+                 "claims, so that a plan a device would refuse (the conventional one) can be "
+                 "simulated");
+    app.add_option("--settle", settle, "seconds simulated after the last sample")->check(CLI::Range(0.0, 10.0));
+    CLI11_PARSE(app, argc, argv);
+
+    rig::Expected<rig::Task> task = rig::read_task_file(task_path);
+    if (!task) {
+        std::fprintf(stderr, "rig-simulate: %s\n", task.error().text().c_str());
+        return 2;
+    }
+    std::string error;
+    std::optional<rig::DeviceFile> device = rig::load_device_file(device_path, error);
+    if (!device) {
+        std::fprintf(stderr, "rig-simulate: %s\n", error.c_str());
+        return 2;
+    }
+    rig::TaughtData plan;
+    if (!rig::read_taught_data(plan_path, plan, error)) {
+        std::fprintf(stderr, "rig-simulate: %s\n", error.c_str());
+        return 2;
+    }
+    if (accept_plan_limits) {
+        for (int j = 0; j < device->device.joint_count && j < plan.header.joint_count; j++) {
+            double &limit = device->device.joint[j].accel_limit;
+            limit = std::max(limit, plan.header.accel_limit[j]);
+        }
+    }
+    std::string mismatch =
+        rig::describe_device_mismatch(plan.header, rig::device_expectation(device->device));
+    if (plan.joints() != 3) mismatch = "the paper's arm has 3 joints, the plan " + std::to_string(plan.joints());
+    if (!mismatch.empty()) {
+        std::fprintf(stderr, "rig-simulate: %s does not fit %s: %s\n", plan_path.c_str(),
+                     device_path.c_str(), mismatch.c_str());
+        return 2;
+    }
+    if (label.empty()) label = plan.header.planner;
+    if (no_compensator) label += " (no compensator)";
+
+    rig::SimulationRun run = rig::simulate(plan, *device, settle, !no_compensator);
+    rig::CartesianTrace trace = rig::trace_cartesian(run, task.value());
+    rig::MotionMetrics metrics = rig::measure_motion(run, trace, task.value(), *device);
+
+    std::filesystem::create_directories(out_dir);
+    std::ofstream csv(out_dir + "/simulation.csv"), text(out_dir + "/simulation.txt"),
+        json(out_dir + "/simulation.json");
+    rig::write_simulation_csv(csv, run, trace);
+    rig::write_metrics_text(text, metrics, label);
+    rig::write_metrics_json(json, metrics, label);
+    if (!csv || !text || !json) {
+        std::fprintf(stderr, "rig-simulate: cannot write into %s\n", out_dir.c_str());
+        return 2;
+    }
+    rig::write_metrics_text(std::cout, metrics, label);
+    return run.final_state == RIG_STATE_DONE ? 0 : 1;
+}

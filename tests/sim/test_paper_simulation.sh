@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# The paper task end to end, as the demo runs it: plan (proposed, conventional, proposed with
+# a tracking reserve), simulate on the paper's device, check the figures the simulation
+# reaches (check_paper_simulation.py), and draw the figures.
+# Usage: test_paper_simulation.sh BUILD_DIR SOURCE_DIR
+set -euo pipefail
+build=$1
+source=$2
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+task=$source/examples/paper_task.toml
+device=$source/examples/paper_device.toml
+sed 's/^rule = "tube".*/rule = "tube"\ntracking_reserve = 0.001/' "$task" >"$work/reserve.toml"
+
+plan() { # plan NAME TASK METHOD ALLOWED_STATUS
+  local status=0
+  "$build"/host/planner/rig-plan "$2" --method "$3" --out-dir "$work/plan/$1" >/dev/null || status=$?
+  [ "$status" -eq "$4" ] || { echo "rig-plan $1: exit $status, expected $4"; exit 1; }
+}
+simulate() { # simulate NAME PLAN TASK [OPTIONS]
+  local name=$1 plan_name=$2 task_file=$3
+  shift 3
+  "$build"/host/simulation/rig-simulate --task "$task_file" --plan "$work/plan/$plan_name/plan.rtd" \
+    --device "$device" --out-dir "$work/sim/$name" "$@" >/dev/null
+}
+
+plan paper "$task" paper 0
+plan conventional "$task" conventional 2
+plan reserve "$work/reserve.toml" paper 0
+simulate paper paper "$task"
+simulate paper_no_compensator paper "$task" --no-compensator
+simulate conventional conventional "$task" --accept-plan-limits
+simulate reserve reserve "$work/reserve.toml"
+
+# A device configured with the task's limits refuses the conventional plan.
+status=0
+"$build"/host/simulation/rig-simulate --task "$task" --plan "$work/plan/conventional/plan.rtd" \
+  --device "$device" --out-dir "$work/sim/refused" >/dev/null 2>"$work/refused.txt" || status=$?
+grep -q "plan honours .* device allows" "$work/refused.txt" && [ "$status" -eq 2 ] ||
+  { echo "the conventional plan was not refused by the paper's device"; cat "$work/refused.txt"; exit 1; }
+
+python3 "$source/tests/sim/check_paper_simulation.py" "$work"
+python3 "$source/tools/plot_figures.py" --task "$task" --proposed-plan "$work/plan/paper" \
+  --conventional-plan "$work/plan/conventional" --proposed-sim "$work/sim/paper" \
+  --conventional-sim "$work/sim/conventional" --out "$work/figures" >/dev/null
+python3 "$source/tests/sim/check_figures.py" "$work/figures" 1200 800 \
+  fig6_control_input.png fig7_locus.png fig8_xyz_error.png fig9_accel_speed.png speed_profile.png
