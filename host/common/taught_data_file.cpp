@@ -66,35 +66,41 @@ bool read_taught_data(const std::string &path, TaughtData &out, std::string &err
     return true;
 }
 
-bool write_taught_data(const std::string &path, const TaughtData &data, std::string &error)
+bool encode_taught_data(const TaughtData &data, std::vector<uint8_t> &bytes, std::string &error)
 {
     if (data.positions.size() != data.samples() * data.joints()) {
-        error = path + ": " + std::to_string(data.positions.size()) +
-                " positions given for " + std::to_string(data.samples()) + " samples of " +
-                std::to_string(data.joints()) + " joints";
+        error = std::to_string(data.positions.size()) + " positions given for " +
+                std::to_string(data.samples()) + " samples of " + std::to_string(data.joints()) +
+                " joints";
         return false;
     }
     rig_td_writer writer;
-    uint8_t header[RIG_TD_HEADER_SIZE];
-    rig_td_result result = rig_td_writer_begin(&writer, &data.header, header);
+    bytes.assign(static_cast<std::size_t>(rig_td_file_size(&data.header)), 0);
+    rig_td_result result = rig_td_writer_begin(&writer, &data.header, bytes.data());
     if (result != RIG_TD_HEADER) {
-        error = path + ": header refused: " + rig_td_result_text(result);
+        error = std::string("header refused: ") + rig_td_result_text(result);
         return false;
     }
-    std::vector<uint8_t> bytes(header, header + RIG_TD_HEADER_SIZE);
-    std::vector<uint8_t> sample(rig_td_sample_size(data.header.joint_count));
+    std::size_t at = RIG_TD_HEADER_SIZE;
     for (std::size_t k = 0; k < data.samples(); k++) {
-        result = rig_td_writer_sample(&writer, data.sample(k), sample.data());
+        result = rig_td_writer_sample(&writer, data.sample(k), bytes.data() + at);
         if (result != RIG_TD_SAMPLE) {
-            error = path + ": sample " + std::to_string(k) + " refused: " +
-                    rig_td_result_text(result);
+            error = "sample " + std::to_string(k) + " refused: " + rig_td_result_text(result);
             return false;
         }
-        bytes.insert(bytes.end(), sample.begin(), sample.end());
+        at += rig_td_sample_size(data.header.joint_count);
     }
-    uint8_t trailer[RIG_TD_TRAILER_SIZE];
-    rig_td_writer_end(&writer, trailer);
-    bytes.insert(bytes.end(), trailer, trailer + RIG_TD_TRAILER_SIZE);
+    rig_td_writer_end(&writer, bytes.data() + at);
+    return true;
+}
+
+bool write_taught_data(const std::string &path, const TaughtData &data, std::string &error)
+{
+    std::vector<uint8_t> bytes;
+    if (!encode_taught_data(data, bytes, error)) {
+        error = path + ": " + error;
+        return false;
+    }
     // Write beside the target and rename, so a reader never sees half a file.
     std::string temporary = path + ".partial";
     {

@@ -25,7 +25,11 @@ struct TaughtData {
 // the file, the byte offset, the field and (for samples) the sample and joint.
 bool read_taught_data(const std::string &path, TaughtData &out, std::string &error);
 
-// Writes header and positions (which must hold sample_count x joint_count values).
+// Encodes header and positions (which must hold sample_count x joint_count values) through
+// the firmware's writer. On failure returns false with a sentence in error.
+bool encode_taught_data(const TaughtData &data, std::vector<uint8_t> &bytes, std::string &error);
+
+// Encodes and writes a file (beside the target, then renamed into place).
 bool write_taught_data(const std::string &path, const TaughtData &data, std::string &error);
 
 // One sentence for a device mismatch, or "" if the plan fits.
