@@ -48,7 +48,8 @@ plan reserve "$out/tasks/reserve.toml" paper
 "$build"/host/apps/rig-td validate "$out/plan/paper/plan.rtd"
 
 simulate paper paper "$task"
-simulate paper_no_compensator paper "$task" --no-compensator
+simulate paper_no_compensator paper "$task" --compensator off
+simulate paper_preview paper "$task" --compensator preview-inverse
 simulate conventional conventional "$task" --accept-plan-limits
 simulate reported_radii reported_radii "$out/tasks/reported_radii.toml"
 simulate reserve reserve "$out/tasks/reserve.toml"

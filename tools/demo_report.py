@@ -35,10 +35,11 @@ def row(cells):
 def comparison(out):
     plans = {name: load(out, "plan", name, "report.json") for name in ("paper", "conventional", "reserve")}
     sims = {name: load(out, "sim", name, "simulation.json")
-            for name in ("paper", "conventional", "paper_no_compensator", "reserve")}
+            for name in ("paper", "conventional", "paper_no_compensator", "reserve", "paper_preview")}
     columns = [("proposed", "paper", "paper"), ("conventional", "conventional", "conventional"),
                ("proposed, no compensator", "paper", "paper_no_compensator"),
-               ("proposed, 1 mm tracking reserve", "reserve", "reserve")]
+               ("proposed, 1 mm tracking reserve", "reserve", "reserve"),
+               ("proposed, preview-inverse compensator", "paper", "paper_preview")]
     lines = ["## Proposed against conventional, paper task (rho 4 mm, v_a 0.4 m/s, 11.8 rad/s^2)", "",
              row(["figure"] + [c[0] for c in columns]), row(["---"] * (len(columns) + 1))]
 

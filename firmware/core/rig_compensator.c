@@ -48,14 +48,22 @@ int rig_compensator_design_matched(double kp, double kv, double mu1, double mu2,
     return 0;
 }
 
-int rig_compensator_init(rig_compensator *comp, bool enabled, double kp, double kv, double mu1,
-                         double mu2, double period_s)
+int rig_compensator_init(rig_compensator *comp, rig_compensator_mode mode, double kp, double kv,
+                         double mu1, double mu2, double period_s)
 {
-    comp->enabled = enabled;
+    comp->mode = mode;
+    comp->kp = kp;
+    comp->kv = kv;
     comp->g0 = comp->g1 = comp->a1 = comp->a2 = 0.0f;
     rig_compensator_reset(comp, 0.0);
-    if (!enabled) {
+    if (mode == RIG_COMPENSATOR_OFF) {
         return 0;
+    }
+    if (mode == RIG_COMPENSATOR_PREVIEW_INVERSE) {
+        return usable(kp) && usable(kv) && usable(period_s) ? 0 : -1;
+    }
+    if (mode != RIG_COMPENSATOR_POLE_ZERO) {
+        return -1;
     }
     rig_compensator_design d;
     if (rig_compensator_design_matched(kp, kv, mu1, mu2, period_s, &d) != 0) {
@@ -79,7 +87,7 @@ void rig_compensator_reset(rig_compensator *comp, double r0)
 
 double rig_compensator_step(rig_compensator *comp, double reference)
 {
-    if (!comp->enabled) {
+    if (comp->mode != RIG_COMPENSATOR_POLE_ZERO) {
         return reference;
     }
     float increment = (float)(reference - comp->previous_reference);
@@ -88,4 +96,14 @@ double rig_compensator_step(rig_compensator *comp, double reference)
     comp->s1 = comp->g1 * increment - comp->a1 * correction + comp->s2;
     comp->s2 = -comp->a2 * correction;
     return reference + (double)correction;
+}
+
+double rig_compensator_preview(const rig_compensator *comp, const double window[4],
+                               double period_s)
+{
+    /* Centred on t_k + T/2: the held command acts, on average, half a period late. */
+    double position = 0.5 * (window[1] + window[2]);
+    double rate = (window[2] - window[1]) / period_s;
+    double accel = (window[3] - window[2] - window[1] + window[0]) / (2.0 * period_s * period_s);
+    return position + rate / comp->kp + accel / (comp->kp * comp->kv);
 }

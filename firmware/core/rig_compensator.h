@@ -17,8 +17,19 @@
 
 #include <stdbool.h>
 
+typedef enum rig_compensator_mode {
+    RIG_COMPENSATOR_OFF = 0,       /* u = r */
+    RIG_COMPENSATOR_POLE_ZERO = 1, /* the paper's eq. (15) */
+    /* Beyond the paper: the plan is known ahead, so the servo can be inverted outright,
+     * u = r + r'/Kp + r''/(Kp Kv) (the inverse of eq. 4), with r' and r'' from the samples
+     * around t_k + t_s/2 (the zero-order hold delays by half a period). It needs two samples
+     * of look-ahead and removes the servo's lag instead of shortening it. */
+    RIG_COMPENSATOR_PREVIEW_INVERSE = 2
+} rig_compensator_mode;
+
 typedef struct rig_compensator {
-    bool enabled;
+    rig_compensator_mode mode;
+    double kp, kv;
     /* G(z) = (g0 + g1 z^-1) / (1 + a1 z^-1 + a2 z^-2), transposed direct form II. */
     float g0, g1, a1, a2;
     float s1, s2;
@@ -35,14 +46,18 @@ typedef struct rig_compensator_design {
 int rig_compensator_design_matched(double kp, double kv, double mu1, double mu2,
                                    double period_s, rig_compensator_design *design);
 
-/* Sets up the filter; a disabled compensator passes the reference through (u = r). */
-int rig_compensator_init(rig_compensator *comp, bool enabled, double kp, double kv,
+/* Sets up the compensator; RIG_COMPENSATOR_OFF passes the reference through (u = r). */
+int rig_compensator_init(rig_compensator *comp, rig_compensator_mode mode, double kp, double kv,
                          double mu1, double mu2, double period_s);
 
 /* Starts from rest at reference r0 (no transient at the first sample). */
 void rig_compensator_reset(rig_compensator *comp, double r0);
 
-/* One tick: the compensated reference u[k] for the reference r[k]. */
+/* One tick of eq. (15) (or of OFF): the compensated reference u[k] for the reference r[k]. */
 double rig_compensator_step(rig_compensator *comp, double reference);
+
+/* One tick of RIG_COMPENSATOR_PREVIEW_INVERSE: window holds r[k-1], r[k], r[k+1], r[k+2]. */
+double rig_compensator_preview(const rig_compensator *comp, const double window[4],
+                               double period_s);
 
 #endif

@@ -1,4 +1,5 @@
 #include <math.h>
+#include <stdbool.h>
 #include <stddef.h>
 
 #include "rig_runtime.h"
@@ -14,8 +15,13 @@ static const char *joint_problem(const rig_device_config *config, int j)
     const rig_joint_config *c = &config->joint[j];
     if (!positive(c->kp)) return "kp";
     if (!positive(c->kv)) return "kv";
-    if (c->compensator && !positive(-c->mu1)) return "mu1";
-    if (c->compensator && !positive(-c->mu2)) return "mu2";
+    if (c->compensator != RIG_COMPENSATOR_OFF && c->compensator != RIG_COMPENSATOR_POLE_ZERO &&
+        c->compensator != RIG_COMPENSATOR_PREVIEW_INVERSE) {
+        return "compensator";
+    }
+    bool poles = c->compensator == RIG_COMPENSATOR_POLE_ZERO;
+    if (poles && !positive(-c->mu1)) return "mu1";
+    if (poles && !positive(-c->mu2)) return "mu2";
     if (!positive(c->accel_limit)) return "accel_limit";
     if (!isfinite(c->position_min) || !isfinite(c->position_max) ||
         !(c->position_min < c->position_max)) {

@@ -18,9 +18,15 @@ static void fifo_clear(rig_runtime *rt)
     rt->fifo_tail = rt->fifo_head;
 }
 
+/* The queued sample `ahead` places after the next one to play. */
+static const double *fifo_peek_at(const rig_runtime *rt, uint32_t ahead)
+{
+    return rt->sample_fifo[(rt->fifo_tail + ahead) % RIG_SAMPLE_FIFO_CAPACITY];
+}
+
 static const double *fifo_peek(const rig_runtime *rt)
 {
-    return rt->sample_fifo[rt->fifo_tail % RIG_SAMPLE_FIFO_CAPACITY];
+    return fifo_peek_at(rt, 0);
 }
 
 static void copy_positions(double *to, const double *from, int joints)
@@ -151,6 +157,7 @@ rig_result rig_runtime_arm(rig_runtime *rt, const rig_td_header *plan)
     rt->samples_played = 0;
     copy_positions(rt->hold, first, rt->config.joint_count);
     copy_positions(rt->reference, first, rt->config.joint_count);
+    copy_positions(rt->previous_reference, first, rt->config.joint_count);
     restart_compensators(rt, first);
     rt->state = RIG_STATE_ARMED;
     return RIG_OK;
@@ -290,15 +297,20 @@ static void play_next_sample(rig_runtime *rt)
     rt->samples_played++;
 }
 
-/* One tick of the stop ramp: each joint's rate falls by its share of the deceleration. */
+/* The stop ramp's rate one tick on: less by the joint's share of the deceleration. */
+static double ramp_rate_after(double rate, double step)
+{
+    return fabs(rate) <= step ? 0.0 : rate - copysign(step, rate);
+}
+
+/* One tick of the stop ramp. */
 static void ramp_down(rig_runtime *rt)
 {
     double t = period_s(rt);
     bool moving = false;
     for (int j = 0; j < rt->config.joint_count; j++) {
         double rate = rt->reference_rate[j];
-        double step = rt->stop_decel[j] * t;
-        double next = fabs(rate) <= step ? 0.0 : rate - copysign(step, rate);
+        double next = ramp_rate_after(rate, rt->stop_decel[j] * t);
         rt->reference[j] += 0.5 * (rate + next) * t;
         rt->reference_rate[j] = next;
         moving = moving || next != 0.0;
@@ -309,8 +321,7 @@ static void ramp_down(rig_runtime *rt)
     }
 }
 
-/* r[k] for this tick, by state. Returns false when nothing is to be tracked (IDLE with no
- * feedback yet, FAULT). */
+/* r[k] for this tick, by state. */
 static void advance_reference(rig_runtime *rt)
 {
     switch (rt->state) {
@@ -352,11 +363,55 @@ static void supervise_following(rig_runtime *rt)
     }
 }
 
+/* r[k+1] and r[k+2] of joint j, for the preview compensator: the queued samples, the stop
+ * ramp's next two steps, or the held reference. False if a sample that is due is not queued. */
+static bool look_ahead(const rig_runtime *rt, int j, double ahead[2])
+{
+    double r = rt->reference[j];
+    ahead[0] = ahead[1] = r;
+    if (rt->state == RIG_STATE_RUNNING) {
+        uint32_t due = rt->plan_samples - rt->samples_played;
+        uint32_t wanted = due < 2u ? due : 2u;
+        if (fifo_count(rt) < wanted) {
+            return false;
+        }
+        for (uint32_t i = 0; i < wanted; i++) {
+            ahead[i] = fifo_peek_at(rt, i)[j];
+        }
+        if (wanted == 1u) {
+            ahead[1] = ahead[0]; /* the plan ends at rest */
+        }
+    } else if (rt->state == RIG_STATE_STOPPING) {
+        double t = period_s(rt), step = rt->stop_decel[j] * t, rate = rt->reference_rate[j];
+        for (int i = 0; i < 2; i++) {
+            double next = ramp_rate_after(rate, step);
+            r += 0.5 * (rate + next) * t;
+            ahead[i] = r;
+            rate = next;
+        }
+    }
+    return true;
+}
+
 static void compensate(rig_runtime *rt, double *u)
 {
     for (int j = 0; j < rt->config.joint_count; j++) {
-        u[j] = tracking(rt->state) ? rig_compensator_step(&rt->compensator[j], rt->reference[j])
-                                   : rt->reference[j];
+        rig_compensator *comp = &rt->compensator[j];
+        double r = rt->reference[j];
+        if (!tracking(rt->state)) {
+            u[j] = r;
+        } else if (comp->mode != RIG_COMPENSATOR_PREVIEW_INVERSE) {
+            u[j] = rig_compensator_step(comp, r);
+        } else {
+            double ahead[2];
+            if (!look_ahead(rt, j, ahead)) {
+                enter_fault(rt, RIG_FAULT_PLAN_UNDERRUN, j, (double)fifo_count(rt), 2.0, 0);
+                u[j] = r;
+                continue;
+            }
+            double window[4] = {rt->previous_reference[j], r, ahead[0], ahead[1]};
+            u[j] = rig_compensator_preview(comp, window, period_s(rt));
+        }
     }
 }
 
@@ -471,6 +526,7 @@ void rig_runtime_tick(rig_runtime *rt)
 
     read_feedback(rt);
     supervise_feedback(rt);
+    copy_positions(rt->previous_reference, rt->reference, rt->config.joint_count);
     advance_reference(rt);
     supervise_following(rt);
     compensate(rt, u);

@@ -82,7 +82,7 @@ typedef enum rig_result {
 typedef struct rig_joint_config {
     double kp, kv;          /* the servo's gains, eq. (4), 1/s */
     double mu1, mu2;        /* compensator poles, eq. (15), 1/s, < 0 */
-    bool compensator;       /* false: u = r */
+    rig_compensator_mode compensator;
     double accel_limit;     /* rad/s^2: a plan may not claim more */
     double position_min, position_max; /* rad */
     double following_error_limit;      /* rad */
@@ -123,6 +123,7 @@ typedef struct rig_runtime {
     volatile uint32_t fifo_tail; /* the tick reads here */
 
     double reference[RIG_MAX_JOINTS];     /* r of the last tick */
+    double previous_reference[RIG_MAX_JOINTS]; /* r of the tick before */
     double reference_rate[RIG_MAX_JOINTS]; /* rad/s, from the last two samples */
     double hold[RIG_MAX_JOINTS];          /* the position held outside RUNNING */
     double stop_decel[RIG_MAX_JOINTS];    /* rad/s^2 used by STOPPING */
@@ -141,7 +142,7 @@ int rig_device_config_check(const rig_device_config *config, int *joint, const c
  * be queued, and the last feedback must be within start_tolerance of it. A mismatch puts the
  * runtime in FAULT(PLAN_MISMATCH) and returns RIG_ERR_MISMATCH. */
 rig_result rig_runtime_arm(rig_runtime *rt, const rig_td_header *plan);
-/* ARMED -> RUNNING at the next tick. */
+/* ARMED -> RUNNING: the next tick plays the first sample. */
 rig_result rig_runtime_start(rig_runtime *rt);
 /* ARMED -> IDLE. */
 rig_result rig_runtime_disarm(rig_runtime *rt);
@@ -151,7 +152,8 @@ rig_result rig_runtime_request_stop(rig_runtime *rt);
 /* FAULT, DONE, STOPPED -> IDLE. */
 rig_result rig_runtime_reset(rig_runtime *rt);
 
-/* Queues the next plan sample (joint_count radians). RIG_ERR_FULL if there is no room. */
+/* Queues the next plan sample (joint_count radians). RIG_ERR_FULL if there is no room. The
+ * preview-inverse compensator looks two samples ahead: keep at least three queued. */
 rig_result rig_runtime_push_sample(rig_runtime *rt, const double *positions);
 uint32_t rig_runtime_fifo_space(const rig_runtime *rt);
 

@@ -84,6 +84,12 @@ public:
         return *value;
     }
 
+    std::string word(const std::string &key, const std::set<std::string> &choices,
+                     const std::string &fallback) const
+    {
+        return find(key) ? word(key, choices) : fallback;
+    }
+
     std::string word(const std::string &key, const std::set<std::string> &choices) const
     {
         const toml::node &node = require(key);
@@ -172,8 +178,8 @@ rig_joint_config read_joint(const Fields &f, rig_output_mode mode)
     rig_joint_config j{};
     j.kp = f.positive("kp");
     j.kv = f.positive("kv");
-    j.compensator = f.flag("compensator", true);
-    if (j.compensator) {
+    j.compensator = *compensator_mode(f.word("compensator", {"off", "pole-zero", "preview-inverse"}, "pole-zero"));
+    if (j.compensator == RIG_COMPENSATOR_POLE_ZERO) {
         j.mu1 = f.negative("mu1");
         j.mu2 = f.negative("mu2");
     }
@@ -371,6 +377,14 @@ rig_sim_config make_sim_config(const DeviceFile &file, const double *start)
         s.accel_saturation = file.sim.accel_saturation;
     }
     return sim;
+}
+
+std::optional<rig_compensator_mode> compensator_mode(const std::string &name)
+{
+    if (name == "off") return RIG_COMPENSATOR_OFF;
+    if (name == "pole-zero") return RIG_COMPENSATOR_POLE_ZERO;
+    if (name == "preview-inverse") return RIG_COMPENSATOR_PREVIEW_INVERSE;
+    return std::nullopt;
 }
 
 rig_td_device_expectation device_expectation(const rig_device_config &device)

@@ -52,6 +52,9 @@ std::optional<DeviceFile> load_device_file(const std::string &path, std::string 
 // The simulated HAL for a device, its joints starting at start (radians).
 rig_sim_config make_sim_config(const DeviceFile &file, const double *start);
 
+// "off", "pole-zero" (eq. 15) or "preview-inverse"; nothing for another word.
+std::optional<rig_compensator_mode> compensator_mode(const std::string &name);
+
 // What a device accepts of a plan, for rig_td_check_device.
 rig_td_device_expectation device_expectation(const rig_device_config &device);
 

@@ -38,11 +38,11 @@ TickRecord record_tick(rig_runtime &rt, const rig_sim &sim, double t)
 } // namespace
 
 SimulationRun simulate(const TaughtData &plan, const DeviceFile &device, double settle_s,
-                       bool compensator)
+                       std::optional<rig_compensator_mode> compensator)
 {
     DeviceFile file = device;
-    if (!compensator) {
-        for (int j = 0; j < file.device.joint_count; j++) file.device.joint[j].compensator = false;
+    if (compensator) {
+        for (int j = 0; j < file.device.joint_count; j++) file.device.joint[j].compensator = *compensator;
     }
     rig_sim_config config = make_sim_config(file, plan.sample(0));
     auto sim = std::make_unique<rig_sim>();

@@ -4,6 +4,7 @@
 // the runtime or the plant: this only plays the plan and records what happened.
 
 #include <array>
+#include <optional>
 #include <vector>
 
 #include "device_file.hpp"
@@ -36,8 +37,8 @@ struct SimulationRun {
 };
 
 // Plays plan on the device's simulated servos, starting at the plan's first sample, and
-// keeps ticking settle_s after the end. compensator = false overrides the device file.
+// keeps ticking settle_s after the end. A compensator mode, if given, overrides the device's.
 SimulationRun simulate(const TaughtData &plan, const DeviceFile &device, double settle_s,
-                       bool compensator);
+                       std::optional<rig_compensator_mode> compensator);
 
 } // namespace rig

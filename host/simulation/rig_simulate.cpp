@@ -19,14 +19,16 @@ int main(int argc, char **argv)
 {
     CLI::App app{"Simulate a plan on a device's servos and measure the realized motion"};
     std::string task_path, plan_path, device_path, out_dir, label;
-    bool no_compensator = false, accept_plan_limits = false;
+    bool accept_plan_limits = false;
+    std::string compensator;
     double settle = 0.3;
     app.add_option("--task", task_path, "task file (TOML): the objective path and allowance")->required();
     app.add_option("--plan", plan_path, "taught-data file")->required();
     app.add_option("--device", device_path, "device file (TOML)")->required();
     app.add_option("--out-dir", out_dir, "where to write simulation.csv/.txt/.json")->required();
     app.add_option("--label", label, "name of this run in the reports");
-    app.add_flag("--no-compensator", no_compensator, "play without the compensator of eq. (15)");
+    app.add_option("--compensator", compensator, "override the device file's compensator for every joint")
+        ->check(CLI::IsMember({"off", "pole-zero", "preview-inverse"}));
     app.add_flag("--accept-plan-limits", accept_plan_limits,
                  "comparison only: raise the device's acceleration limits to what the plan "
                  "claims, so that a plan a device would refuse (the conventional one) can be "
@@ -65,9 +67,11 @@ int main(int argc, char **argv)
         return 2;
     }
     if (label.empty()) label = plan.header.planner;
-    if (no_compensator) label += " (no compensator)";
+    if (!compensator.empty()) label += " (compensator " + compensator + ")";
 
-    rig::SimulationRun run = rig::simulate(plan, *device, settle, !no_compensator);
+    std::optional<rig_compensator_mode> mode;
+    if (!compensator.empty()) mode = rig::compensator_mode(compensator);
+    rig::SimulationRun run = rig::simulate(plan, *device, settle, mode);
     rig::CartesianTrace trace = rig::trace_cartesian(run, task.value());
     rig::MotionMetrics metrics = rig::measure_motion(run, trace, task.value(), *device);
 

@@ -85,7 +85,7 @@ void loads_defaults_and_overrides(void **)
     assert_int_equal(file->device.mode, RIG_OUTPUT_VELOCITY);
     assert_true(file->device.joint[0].kv == 150.0);
     assert_true(file->device.joint[1].kv == 140.0);
-    assert_true(file->device.joint[2].compensator);
+    assert_int_equal(file->device.joint[2].compensator, RIG_COMPENSATOR_POLE_ZERO);
     assert_string_equal(file->device.robot_model, "paper-3r");
 }
 

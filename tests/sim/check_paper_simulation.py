@@ -25,6 +25,7 @@ def check(name, ok, figure):
 
 paper, reserve, conventional, uncompensated = (
     load("sim", n, "simulation.json") for n in ("paper", "reserve", "conventional", "paper_no_compensator"))
+preview = load("sim", "paper_preview", "simulation.json")
 DEVICE_TORQUE_LIMIT = 23.6  # examples/paper_device.toml, [sim] accel_saturation
 
 for name, sim in (("paper", paper), ("reserve", reserve), ("conventional", conventional)):
@@ -65,6 +66,14 @@ check("compensator reduces |y - r|", with_c < 0.85 * without_c,
 with_c, without_c = paper["contour_error_rms_m"], uncompensated["contour_error_rms_m"]
 check("compensator reduces the contour error", with_c < 0.6 * without_c,
       f"RMS {1e3 * with_c:.3f} mm with, {1e3 * without_c:.3f} mm without")
+
+# Beyond the paper: the preview inverse removes the lag, and the realized path stays within
+# rho without a reserve.
+check("preview inverse: |y - r| far below eq. (15)'s",
+      preview["cartesian_error_rms_m"] < 0.05 * paper["cartesian_error_rms_m"],
+      f"RMS {1e3 * preview['cartesian_error_rms_m']:.3f} mm, eq. (15) {1e3 * paper['cartesian_error_rms_m']:.2f} mm")
+ratio = preview["path_deviation_peak_m"] / preview["allowance_m"]
+check("preview inverse: realized deviation within rho", ratio < 1.0, f"{ratio:.3f} of rho")
 
 print(f"{checked - len(failures)} passed, {len(failures)} failed")
 sys.exit(1 if failures else 0)

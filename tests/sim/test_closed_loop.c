@@ -33,7 +33,7 @@ static double plan_position(uint32_t k, int j)
     return 0.2 * j + amplitude[j] * s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
 }
 
-static tracking play(rig_output_mode mode, bool compensator, double mu)
+static tracking play(rig_output_mode mode, rig_compensator_mode compensator, double mu)
 {
     rig_device_config device = {.joint_count = JOINTS, .period_ns = 1000000, .mode = mode,
                                 .feedback_stale_ticks = 3, .saturation_fault_ticks = 20};
@@ -97,22 +97,28 @@ static void compensator_reduces_tracking_error(void **state)
     const char *names[] = {"position", "velocity"};
     for (int m = 0; m < 2; m++) {
         char label[64];
-        tracking off = play(modes[m], false, -60.0);
+        tracking off = play(modes[m], RIG_COMPENSATOR_OFF, -60.0);
         snprintf(label, sizeof label, "%s mode, no compensator:", names[m]);
         report(label, off);
-        tracking paper = play(modes[m], true, -60.0);
+        tracking paper = play(modes[m], RIG_COMPENSATOR_POLE_ZERO, -60.0);
         snprintf(label, sizeof label, "%s mode, compensator mu = -60 (paper):", names[m]);
         report(label, paper);
-        tracking fast = play(modes[m], true, -250.0);
+        tracking fast = play(modes[m], RIG_COMPENSATOR_POLE_ZERO, -250.0);
         snprintf(label, sizeof label, "%s mode, compensator mu = -250:", names[m]);
         report(label, fast);
-        printf("# %s mode: paper poles cut RMS error to %.0f %%, mu = -250 to %.0f %%\n",
-               names[m], 100.0 * paper.rms / off.rms, 100.0 * fast.rms / off.rms);
+        tracking preview = play(modes[m], RIG_COMPENSATOR_PREVIEW_INVERSE, -60.0);
+        snprintf(label, sizeof label, "%s mode, preview inverse:", names[m]);
+        report(label, preview);
+        printf("# %s mode: RMS error against none: paper poles %.0f %%, mu = -250 %.0f %%, "
+               "preview inverse %.2f %%\n", names[m], 100.0 * paper.rms / off.rms,
+               100.0 * fast.rms / off.rms, 100.0 * preview.rms / off.rms);
         assert_int_equal(off.final_state, RIG_STATE_DONE);
         assert_int_equal(paper.final_state, RIG_STATE_DONE);
         assert_int_equal(fast.final_state, RIG_STATE_DONE);
+        assert_int_equal(preview.final_state, RIG_STATE_DONE);
         assert_true(paper.rms < 0.85 * off.rms);
         assert_true(fast.rms < 0.3 * off.rms);
+        assert_true(preview.rms < 0.02 * off.rms);
         assert_true(paper.peak < 0.05);
     }
 }

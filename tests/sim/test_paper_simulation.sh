@@ -28,7 +28,8 @@ plan paper "$task" paper 0
 plan conventional "$task" conventional 2
 plan reserve "$work/reserve.toml" paper 0
 simulate paper paper "$task"
-simulate paper_no_compensator paper "$task" --no-compensator
+simulate paper_no_compensator paper "$task" --compensator off
+simulate paper_preview paper "$task" --compensator preview-inverse
 simulate conventional conventional "$task" --accept-plan-limits
 simulate reserve reserve "$work/reserve.toml"
 

@@ -127,7 +127,7 @@ static void time_response_error_against_the_continuous_design(void **state)
 {
     (void)state;
     rig_compensator comp;
-    assert_int_equal(rig_compensator_init(&comp, true, KP, KV, MU, MU, T), 0);
+    assert_int_equal(rig_compensator_init(&comp, RIG_COMPENSATOR_POLE_ZERO, KP, KV, MU, MU, T), 0);
     rig_compensator_reset(&comp, 0.0);
     second_order f = continuous_compensator();
     const int fine = 50;
@@ -150,7 +150,7 @@ static void compensated_servo_follows_the_designed_response(void **state)
 {
     (void)state;
     rig_compensator comp;
-    rig_compensator_init(&comp, true, KP, KV, MU, MU, T);
+    rig_compensator_init(&comp, RIG_COMPENSATOR_POLE_ZERO, KP, KV, MU, MU, T);
     rig_compensator_reset(&comp, 0.0);
     rig_plant plant;
     rig_plant_init(&plant, KP, KV, T, 0.0);
@@ -189,7 +189,7 @@ static void float32_increment_form_matches_double_filter(void **state)
     rig_compensator_design d;
     rig_compensator_design_matched(KP, KV, MU, MU, T, &d);
     rig_compensator comp;
-    rig_compensator_init(&comp, true, KP, KV, MU, MU, T);
+    rig_compensator_init(&comp, RIG_COMPENSATOR_POLE_ZERO, KP, KV, MU, MU, T);
     const double offset = 2.9; /* far from zero, where a float32 radian is 2.4e-7 coarse */
     rig_compensator_reset(&comp, offset);
     naive_float_filter naive = {(float)d.b0, (float)d.b1, (float)d.b2, (float)d.a1, (float)d.a2,
@@ -216,7 +216,7 @@ static void disabled_compensator_passes_reference_through(void **state)
 {
     (void)state;
     rig_compensator comp;
-    assert_int_equal(rig_compensator_init(&comp, false, 0.0, 0.0, 0.0, 0.0, 0.0), 0);
+    assert_int_equal(rig_compensator_init(&comp, RIG_COMPENSATOR_OFF, 0.0, 0.0, 0.0, 0.0, 0.0), 0);
     for (int k = 0; k < 10; k++) {
         assert_true(rig_compensator_step(&comp, 0.1 * k) == 0.1 * k);
     }
@@ -226,11 +226,11 @@ static void refuses_unusable_parameters(void **state)
 {
     (void)state;
     rig_compensator comp;
-    assert_int_equal(rig_compensator_init(&comp, true, 0.0, KV, MU, MU, T), -1);
-    assert_int_equal(rig_compensator_init(&comp, true, KP, -1.0, MU, MU, T), -1);
-    assert_int_equal(rig_compensator_init(&comp, true, KP, KV, 60.0, MU, T), -1);
-    assert_int_equal(rig_compensator_init(&comp, true, KP, KV, MU, NAN, T), -1);
-    assert_int_equal(rig_compensator_init(&comp, true, KP, KV, MU, MU, 0.0), -1);
+    assert_int_equal(rig_compensator_init(&comp, RIG_COMPENSATOR_POLE_ZERO, 0.0, KV, MU, MU, T), -1);
+    assert_int_equal(rig_compensator_init(&comp, RIG_COMPENSATOR_POLE_ZERO, KP, -1.0, MU, MU, T), -1);
+    assert_int_equal(rig_compensator_init(&comp, RIG_COMPENSATOR_POLE_ZERO, KP, KV, 60.0, MU, T), -1);
+    assert_int_equal(rig_compensator_init(&comp, RIG_COMPENSATOR_POLE_ZERO, KP, KV, MU, NAN, T), -1);
+    assert_int_equal(rig_compensator_init(&comp, RIG_COMPENSATOR_POLE_ZERO, KP, KV, MU, MU, 0.0), -1);
 }
 
 int main(void)

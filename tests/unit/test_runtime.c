@@ -45,7 +45,7 @@ static void setup_device(rig_output_mode mode)
     rig_sim_config sim = {.joint_count = JOINTS, .period_s = T, .mode = mode};
     for (int j = 0; j < JOINTS; j++) {
         f.device.joint[j] = (rig_joint_config){
-            .kp = 23.0, .kv = 150.0, .mu1 = -60.0, .mu2 = -60.0, .compensator = true,
+            .kp = 23.0, .kv = 150.0, .mu1 = -60.0, .mu2 = -60.0, .compensator = RIG_COMPENSATOR_POLE_ZERO,
             .accel_limit = 11.8, .position_min = -3.0, .position_max = 3.0,
             .following_error_limit = 0.05, .start_tolerance = 0.01,
             .volts_per_rad_s = 1.0, .volts_limit = 5.0};
@@ -469,7 +469,7 @@ static void refuses_unusable_configuration(void **state)
     c.joint[0].mu2 = 5.0;
     assert_int_equal(rig_device_config_check(&c, &joint, &field), -1);
     assert_string_equal(field, "mu2");
-    c.joint[0].compensator = false; /* poles do not matter then */
+    c.joint[0].compensator = RIG_COMPENSATOR_OFF; /* poles do not matter then */
     assert_int_equal(rig_device_config_check(&c, &joint, &field), 0);
 }
 
