@@ -9,6 +9,5 @@ rig_c_warnings(rig_hal_sim)
 if(NOT CMAKE_CROSSCOMPILING)
   target_link_libraries(rig_hal_sim PUBLIC m)
 endif()
-if(RIG_HOST_BUILD AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/socketcan/CMakeLists.txt)
-  add_subdirectory(socketcan)
-endif()
+# The CANopen protocol logic builds for the Cortex-M too; its socket layer only on Linux.
+add_subdirectory(socketcan)

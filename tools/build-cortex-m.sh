@@ -8,4 +8,4 @@ cmake -S "$top" -B "$build" -G Ninja -DCMAKE_TOOLCHAIN_FILE="$top/cmake/arm-none
   -DCMAKE_BUILD_TYPE=MinSizeRel >/dev/null
 cmake --build "$build"
 echo "Cortex-M4F libraries (text/data/bss, bytes):"
-arm-none-eabi-size -t "$build"/firmware/*.a "$build"/hal/*.a | tail -n 1
+arm-none-eabi-size -t "$build"/firmware/*.a "$build"/hal/*.a "$build"/hal/socketcan/*.a | tail -n 1

@@ -10,4 +10,4 @@ endfunction()
 
 rig_tool(rig-td rig_td.cpp)
 rig_tool(rig-fixture rig_fixture.cpp)
-rig_tool(rig-play rig_play.cpp rig_port_linux)
+rig_tool(rig-play rig_play.cpp rig_port_linux rig_hal_socketcan)

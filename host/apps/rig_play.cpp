@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cmath>
 #include <csignal>
+#include <cstring>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -19,6 +20,7 @@
 #include "taught_data_file.hpp"
 
 extern "C" {
+#include "rig_can_hal.h"
 #include "rig_linux_loop.h"
 #include "rig_sim_hal.h"
 }
@@ -40,9 +42,14 @@ struct Options {
 };
 
 // A HAL back-end and whatever it owns.
+struct CanHalCloser {
+    void operator()(rig_can_hal *can) const { rig_can_hal_close(can); delete can; }
+};
+
 struct HalInstance {
     rig_hal hal{};
     std::unique_ptr<rig_sim> sim;
+    std::unique_ptr<rig_can_hal, CanHalCloser> can;
 };
 
 bool make_hal(const Options &options, const rig::DeviceFile &device, const rig::TaughtData &plan,
@@ -62,7 +69,65 @@ bool make_hal(const Options &options, const rig::DeviceFile &device, const rig::
         out.hal = rig_sim_hal(out.sim.get());
         return true;
     }
-    error = "unknown HAL '" + options.hal + "' (available: sim)";
+    if (options.hal == "socketcan") {
+        // The CANopen master (docs/can-bus.md): open the interface, bring every drive to
+        // operation enabled, and only then hand the HAL to the runtime.
+        const rig::CanOptions &c = device.can;
+        if (!c.present) {
+            error = device.path + ": --hal socketcan needs a [can] section (docs/can-bus.md)";
+            return false;
+        }
+        if (device.device.period_ns % 1000u != 0) {
+            error = device.path + ": [can]: period_s must be a whole number of microseconds "
+                                  "(0x60C2 takes 1..255 us or 1..255 ms)";
+            return false;
+        }
+        rig_can_hal_config config{};
+        rig_can_master_config_defaults(&config.master);
+        config.master.axis_count = device.device.joint_count;
+        config.master.period_us = device.device.period_ns / 1000u;
+        config.master.heartbeat_producer_ms = static_cast<uint16_t>(c.heartbeat_producer_ms);
+        config.master.heartbeat_timeout_ms = c.heartbeat_timeout_ms;
+        config.master.silent_cycles = c.silent_cycles;
+        config.master.boot_timeout_ms = c.boot_timeout_ms;
+        config.master.sdo_timeout_ms = c.sdo_timeout_ms;
+        config.master.enable_timeout_ms = c.enable_timeout_ms;
+        for (int j = 0; j < device.device.joint_count; j++) {
+            config.master.axis[j].node_id = static_cast<uint8_t>(c.node_ids[j]);
+            config.master.axis[j].counts_per_rad = c.counts_per_rad[j];
+        }
+        std::snprintf(config.ifname, sizeof config.ifname, "%s", c.interface.c_str());
+        config.lockstep = c.lockstep;
+        config.lockstep_timeout_ms = c.lockstep_timeout_ms;
+        out.can.reset(new rig_can_hal);
+        int rc = rig_can_hal_open(out.can.get(), &config);
+        if (rc != RIG_HAL_OK) {
+            error = rc == RIG_HAL_ERR_IO
+                        ? "CAN interface " + c.interface + ": " +
+                              std::strerror(-out.can->last_io_error)
+                        : device.path + ": [can]: the CAN master refuses this configuration "
+                                        "(node ids, scales, period_s)";
+            return false;
+        }
+        uint32_t max_ticks = (c.boot_timeout_ms + 5 * c.sdo_timeout_ms + c.enable_timeout_ms) *
+                             1000u / config.master.period_us + 100u;
+        rc = rig_can_hal_bring_up(out.can.get(), max_ticks,
+                                  c.lockstep ? 0u : config.master.period_us);
+        if (rc != RIG_HAL_OK) {
+            const rig_can_master &m = out.can->master;
+            char detail[32];
+            std::snprintf(detail, sizeof detail, "0x%x", m.fault_detail);
+            error = "CAN start-up failed: " + std::string(rig_can_fault_name(m.fault)) +
+                    (m.fault_axis >= 0 ? ", joint " + std::to_string(m.fault_axis + 1) +
+                                             " (node " + std::to_string(c.node_ids[m.fault_axis]) + ")"
+                                       : std::string()) +
+                    ", detail " + detail;
+            return false;
+        }
+        out.hal = rig_can_hal_as_hal(out.can.get());
+        return true;
+    }
+    error = "unknown HAL '" + options.hal + "' (available: sim, socketcan)";
     return false;
 }
 
@@ -208,7 +273,7 @@ int main(int argc, char **argv)
     CLI::App app{"Play a taught-data file through the rig runtime"};
     app.add_option("plan", options.plan_path, "taught-data file")->required();
     app.add_option("-d,--device", options.device_path, "device file (TOML)")->required();
-    app.add_option("--hal", options.hal, "HAL back-end: sim");
+    app.add_option("--hal", options.hal, "HAL back-end: sim or socketcan");
     app.add_option("-t,--telemetry", options.telemetry_path, "write per-tick telemetry CSV");
     app.add_flag("--fast", options.fast, "no real-time pacing: tick back to back (simulation)");
     app.add_option("--priority", options.priority, "SCHED_FIFO priority")->check(CLI::Range(1, 99));

@@ -1,0 +1,658 @@
+#include "rig_can_drive.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "rig_can_master.h"
+#include "rig_canopen.h"
+
+#define DEVICE_TYPE 0x00020192u  /* CiA 402, servo drive */
+#define DEFAULT_FAULT_CODE 0x5000u /* device hardware */
+
+static void push(rig_can_outbox *out, const rig_can_frame *frame)
+{
+    if (out->count >= RIG_CAN_OUTBOX_CAPACITY) {
+        out->overflow++;
+        return;
+    }
+    out->frame[out->count++] = *frame;
+}
+
+double rig_can_drive_period_s(const rig_can_drive *d)
+{
+    double scale;
+    switch (d->ip_index) {
+    case -3:
+        scale = 1e-3;
+        break;
+    case -4:
+        scale = 1e-4;
+        break;
+    case -5:
+        scale = 1e-5;
+        break;
+    case -6:
+        scale = 1e-6;
+        break;
+    default:
+        return 0.0;
+    }
+    return (double)d->ip_value * scale;
+}
+
+/* Re-discretises the plant for the configured period, keeping its state. */
+static int plant_set_period(rig_can_drive *d)
+{
+    double period = rig_can_drive_period_s(d);
+    if (period <= 0.0) {
+        return -1;
+    }
+    double velocity = d->plant.velocity;
+    if (rig_plant_init(&d->plant, d->config.kp, d->config.kv, period, d->plant.position) != 0) {
+        return -1;
+    }
+    d->plant.velocity = velocity;
+    return 0;
+}
+
+int rig_can_drive_init(rig_can_drive *d, const rig_can_drive_config *config,
+                       const rig_can_drive_faults *faults)
+{
+    if (config->node_id < RIG_CO_NODE_MIN || config->node_id > RIG_CO_NODE_MAX ||
+        !isfinite(config->counts_per_rad) || config->counts_per_rad == 0.0) {
+        return -1;
+    }
+    memset(d, 0, sizeof *d);
+    d->config = *config;
+    if (faults) {
+        d->faults = *faults;
+    }
+    if (d->faults.fault_code == 0) {
+        d->faults.fault_code = DEFAULT_FAULT_CODE;
+    }
+    d->ip_value = 1;
+    d->ip_index = -3;
+    if (rig_plant_init(&d->plant, config->kp, config->kv, 1e-3, config->initial_position) != 0) {
+        return -1;
+    }
+    d->hold = config->initial_position;
+    d->nmt = RIG_CO_NMT_STATE_BOOTUP;
+    d->state = RIG_CIA402_NOT_READY;
+    return 0;
+}
+
+int32_t rig_can_drive_actual_counts(const rig_can_drive *d)
+{
+    return rig_can_rad_to_counts(d->plant.position, d->config.counts_per_rad, 0);
+}
+
+uint16_t rig_can_drive_statusword(const rig_can_drive *d)
+{
+    uint16_t sw = rig_cia402_statusword_of(d->state);
+    sw |= RIG_CIA402_SW_REMOTE;
+    if (d->state == RIG_CIA402_SWITCHED_ON || d->state == RIG_CIA402_OPERATION_ENABLED ||
+        d->state == RIG_CIA402_QUICK_STOP_ACTIVE) {
+        sw |= RIG_CIA402_SW_VOLTAGE_ENABLED;
+    }
+    if (d->state == RIG_CIA402_OPERATION_ENABLED && d->mode == RIG_CO_MODE_CSP) {
+        sw |= RIG_CIA402_SW_CSP_TARGET_FOLLOWED;
+    }
+    if (d->following_error) {
+        sw |= RIG_CIA402_SW_CSP_FOLLOWING_ERROR;
+    }
+    return sw;
+}
+
+static void send(rig_can_drive *d, const rig_can_frame *f, rig_can_outbox *out)
+{
+    if (!d->silent) {
+        push(out, f);
+    }
+}
+
+static void send_emcy(rig_can_drive *d, uint16_t code, rig_can_outbox *out)
+{
+    rig_can_frame f;
+    /* Error register 0x1001: bit 0 generic error, set while any error is present. */
+    if (rig_co_encode_emcy(&f, d->config.node_id, code, code ? 0x01u : 0x00u) == RIG_CO_OK) {
+        d->stats.emcys++;
+        send(d, &f, out);
+    }
+}
+
+static void raise_fault(rig_can_drive *d, uint16_t code, rig_can_outbox *out)
+{
+    if (d->state == RIG_CIA402_FAULT) {
+        return;
+    }
+    /* The fault reaction (transition 13) is instantaneous here: FAULT at once. */
+    d->state = RIG_CIA402_FAULT;
+    d->error_code = code;
+    d->hold = d->plant.position;
+    send_emcy(d, code, out);
+}
+
+static void boot(rig_can_drive *d, uint64_t now_us, bool application, rig_can_outbox *out)
+{
+    /* Reset communication puts the communication objects back to their defaults. */
+    d->heartbeat_ms = 0;
+    d->late_count = 0;
+    d->stats.syncs = 0;
+    d->stats.answers = 0;
+    d->rpdo_pending = false;
+    d->silent = false;
+    d->heartbeat_muted = false;
+    if (application) {
+        d->mode = 0;
+    }
+    if (d->state != RIG_CIA402_FAULT) {
+        d->state = RIG_CIA402_SWITCH_ON_DISABLED;
+    }
+    d->hold = d->plant.position;
+    d->following_error = false;
+    rig_can_frame f;
+    (void)rig_co_encode_heartbeat(&f, d->config.node_id, RIG_CO_NMT_STATE_BOOTUP);
+    push(out, &f);
+    d->nmt = RIG_CO_NMT_STATE_PRE_OPERATIONAL;
+    d->next_heartbeat_us = now_us;
+}
+
+void rig_can_drive_power_on(rig_can_drive *d, uint64_t now_us, rig_can_outbox *out)
+{
+    boot(d, now_us, true, out);
+    if (d->config.boot_in_fault) {
+        raise_fault(d, d->faults.fault_code, out);
+    }
+}
+
+/* ---- SDO server ---- */
+
+typedef enum access { RO, RW } access;
+
+typedef struct object {
+    uint16_t index;
+    uint8_t subindex;
+    uint8_t size;
+    access rw;
+} object;
+
+static const object objects[] = {
+    {0x1000, 0, 4, RO}, /* device type */
+    {0x1001, 0, 1, RO}, /* error register */
+    {RIG_CO_OBJ_HEARTBEAT_PRODUCER, 0, 2, RW},
+    {0x1018, 0, 1, RO}, /* identity: number of entries */
+    {0x1018, 1, 4, RO}, /* vendor id */
+    {0x1400, 0, 1, RO}, {0x1400, 1, 4, RO}, {0x1400, 2, 1, RO}, /* RPDO1 communication */
+    {0x1600, 0, 1, RO}, {0x1600, 1, 4, RO}, {0x1600, 2, 4, RO}, /* RPDO1 mapping */
+    {0x1800, 0, 1, RO}, {0x1800, 1, 4, RO}, {0x1800, 2, 1, RO}, /* TPDO1 communication */
+    {0x1A00, 0, 1, RO}, {0x1A00, 1, 4, RO}, {0x1A00, 2, 4, RO}, /* TPDO1 mapping */
+    {RIG_CO_OBJ_ERROR_CODE, 0, 2, RO},
+    {RIG_CO_OBJ_CONTROLWORD, 0, 2, RW},
+    {RIG_CO_OBJ_STATUSWORD, 0, 2, RO},
+    {RIG_CO_OBJ_MODES_OF_OPERATION, 0, 1, RW},
+    {RIG_CO_OBJ_MODES_DISPLAY, 0, 1, RO},
+    {RIG_CO_OBJ_POSITION_ACTUAL, 0, 4, RO},
+    {RIG_CO_OBJ_TARGET_POSITION, 0, 4, RW},
+    {RIG_CO_OBJ_INTERPOLATION_PERIOD, 0, 1, RO},
+    {RIG_CO_OBJ_INTERPOLATION_PERIOD, 1, 1, RW},
+    {RIG_CO_OBJ_INTERPOLATION_PERIOD, 2, 1, RW},
+    {0x6502, 0, 4, RO}, /* supported drive modes: bit 7 = CSP */
+};
+
+static const object *find_object(uint16_t index, uint8_t subindex, bool *index_known)
+{
+    *index_known = false;
+    for (size_t i = 0; i < sizeof objects / sizeof objects[0]; i++) {
+        if (objects[i].index == index) {
+            *index_known = true;
+            if (objects[i].subindex == subindex) {
+                return &objects[i];
+            }
+        }
+    }
+    return NULL;
+}
+
+static uint32_t i32_bits(int32_t v)
+{
+    return v < 0 ? (uint32_t)(-(v + 1)) ^ 0xFFFFFFFFu : (uint32_t)v;
+}
+
+static uint32_t read_object(const rig_can_drive *d, const object *o)
+{
+    uint8_t node = d->config.node_id;
+    switch (o->index) {
+    case 0x1000:
+        return DEVICE_TYPE;
+    case 0x1001:
+        return d->state == RIG_CIA402_FAULT ? 0x01u : 0x00u;
+    case RIG_CO_OBJ_HEARTBEAT_PRODUCER:
+        return d->heartbeat_ms;
+    case 0x1018:
+        return o->subindex == 0 ? 1u : 0u;
+    case 0x1400:
+        return o->subindex == 0 ? 2u : o->subindex == 1 ? RIG_CO_COB_RPDO1 + node : 1u;
+    case 0x1800:
+        return o->subindex == 0 ? 2u : o->subindex == 1 ? RIG_CO_COB_TPDO1 + node : 1u;
+    case 0x1600:
+        return o->subindex == 0 ? 2u : o->subindex == 1 ? 0x60400010u : 0x607A0020u;
+    case 0x1A00:
+        return o->subindex == 0 ? 2u : o->subindex == 1 ? 0x60410010u : 0x60640020u;
+    case RIG_CO_OBJ_ERROR_CODE:
+        return d->error_code;
+    case RIG_CO_OBJ_CONTROLWORD:
+        return d->controlword;
+    case RIG_CO_OBJ_STATUSWORD:
+        return rig_can_drive_statusword(d);
+    case RIG_CO_OBJ_MODES_OF_OPERATION:
+    case RIG_CO_OBJ_MODES_DISPLAY:
+        return (uint8_t)d->mode;
+    case RIG_CO_OBJ_POSITION_ACTUAL:
+        return i32_bits(rig_can_drive_actual_counts(d));
+    case RIG_CO_OBJ_TARGET_POSITION:
+        return i32_bits(d->target);
+    case RIG_CO_OBJ_INTERPOLATION_PERIOD:
+        return o->subindex == 0 ? 2u : o->subindex == 1 ? d->ip_value : (uint8_t)d->ip_index;
+    case 0x6502:
+        return 0x00000080u;
+    default:
+        return 0;
+    }
+}
+
+static int32_t bits_i32(uint32_t v)
+{
+    return v > 0x7FFFFFFFu ? -(int32_t)(~v) - 1 : (int32_t)v;
+}
+
+/* Returns 0 or an SDO abort code. */
+static uint32_t write_object(rig_can_drive *d, const object *o, uint32_t v)
+{
+    switch (o->index) {
+    case RIG_CO_OBJ_HEARTBEAT_PRODUCER:
+        d->heartbeat_ms = (uint16_t)v;
+        return 0;
+    case RIG_CO_OBJ_CONTROLWORD:
+        /* Through SDO the controlword acts at once (no SYNC to wait for). */
+        d->state = rig_cia402_drive_transition(d->state, (uint16_t)v, d->controlword);
+        d->controlword = (uint16_t)v;
+        return 0;
+    case RIG_CO_OBJ_MODES_OF_OPERATION: {
+        int8_t mode = (int8_t)(v > 127u ? (int)v - 256 : (int)v);
+        if (mode != 0 && mode != RIG_CO_MODE_CSP) {
+            return RIG_CO_SDO_ABORT_RANGE; /* the simulator knows CSP only */
+        }
+        d->mode = mode;
+        return 0;
+    }
+    case RIG_CO_OBJ_TARGET_POSITION:
+        d->target = bits_i32(v);
+        return 0;
+    case RIG_CO_OBJ_INTERPOLATION_PERIOD: {
+        uint8_t value = d->ip_value;
+        int8_t index = d->ip_index;
+        if (o->subindex == 1) {
+            value = (uint8_t)v;
+        } else {
+            index = (int8_t)(v > 127u ? (int)v - 256 : (int)v);
+        }
+        uint8_t old_value = d->ip_value;
+        int8_t old_index = d->ip_index;
+        d->ip_value = value;
+        d->ip_index = index;
+        /* Between the writes of value and index the pair may be odd: accept it, use it
+         * only when it makes a period. */
+        if (rig_can_drive_period_s(d) > 0.0 && plant_set_period(d) != 0) {
+            d->ip_value = old_value;
+            d->ip_index = old_index;
+            return RIG_CO_SDO_ABORT_RANGE;
+        }
+        return 0;
+    }
+    default:
+        return RIG_CO_SDO_ABORT_READ_ONLY;
+    }
+}
+
+static void sdo_answer(rig_can_drive *d, const rig_co_sdo *answer, rig_can_outbox *out)
+{
+    rig_can_frame f;
+    if (answer->kind == RIG_CO_SDO_ABORT) {
+        d->stats.sdo_aborts++;
+    }
+    if (rig_co_encode_sdo(&f, d->config.node_id, answer, false) == RIG_CO_OK) {
+        send(d, &f, out);
+    }
+}
+
+static void sdo_abort(rig_can_drive *d, uint16_t index, uint8_t subindex, uint32_t code,
+                      rig_can_outbox *out)
+{
+    rig_co_sdo a = {.kind = RIG_CO_SDO_ABORT, .index = index, .subindex = subindex, .value = code};
+    sdo_answer(d, &a, out);
+}
+
+static void serve_sdo(rig_can_drive *d, const rig_can_frame *frame, rig_can_outbox *out)
+{
+    uint8_t node;
+    bool to_server;
+    rig_co_sdo req;
+    int rc = rig_co_decode_sdo(frame, &node, &to_server, &req);
+    if (rc == RIG_CO_ERR_MALFORMED && frame->len == 8) {
+        d->stats.malformed++;
+        sdo_abort(d, rig_co_get_u16(&frame->data[1]), frame->data[3], RIG_CO_SDO_ABORT_COMMAND,
+                  out);
+        return;
+    }
+    if (rc != RIG_CO_OK) {
+        d->stats.malformed++;
+        return;
+    }
+    d->stats.sdo_requests++;
+    if (req.kind == RIG_CO_SDO_ABORT) {
+        return; /* the client gave up: nothing is in progress with expedited transfers */
+    }
+    if (d->nmt == RIG_CO_NMT_STATE_STOPPED) {
+        return; /* no SDO in STOPPED */
+    }
+    bool index_known;
+    const object *o = find_object(req.index, req.subindex, &index_known);
+    if (o == NULL) {
+        sdo_abort(d, req.index, req.subindex,
+                  index_known ? RIG_CO_SDO_ABORT_NO_SUBINDEX : RIG_CO_SDO_ABORT_NO_OBJECT, out);
+        return;
+    }
+    rig_co_sdo answer = {.index = req.index, .subindex = req.subindex};
+    if (req.kind == RIG_CO_SDO_UPLOAD_REQUEST) {
+        answer.kind = RIG_CO_SDO_UPLOAD_RESPONSE;
+        answer.size = o->size;
+        answer.value = read_object(d, o);
+        sdo_answer(d, &answer, out);
+        return;
+    }
+    if (o->rw == RO) {
+        sdo_abort(d, req.index, req.subindex, RIG_CO_SDO_ABORT_READ_ONLY, out);
+        return;
+    }
+    if (req.size != o->size) {
+        sdo_abort(d, req.index, req.subindex, RIG_CO_SDO_ABORT_LENGTH, out);
+        return;
+    }
+    uint32_t abort_code = write_object(d, o, req.value);
+    if (abort_code != 0) {
+        sdo_abort(d, req.index, req.subindex, abort_code, out);
+        return;
+    }
+    answer.kind = RIG_CO_SDO_DOWNLOAD_RESPONSE;
+    sdo_answer(d, &answer, out);
+}
+
+/* ---- NMT, PDO, SYNC ---- */
+
+static void handle_nmt(rig_can_drive *d, const rig_can_frame *f, uint64_t now_us,
+                       rig_can_outbox *out)
+{
+    if (f->len != 2) {
+        d->stats.malformed++;
+        return;
+    }
+    if (f->data[1] != 0 && f->data[1] != d->config.node_id) {
+        return;
+    }
+    switch (f->data[0]) {
+    case RIG_CO_NMT_START:
+        d->nmt = RIG_CO_NMT_STATE_OPERATIONAL;
+        break;
+    case RIG_CO_NMT_STOP:
+        d->nmt = RIG_CO_NMT_STATE_STOPPED;
+        break;
+    case RIG_CO_NMT_PRE_OPERATIONAL:
+        d->nmt = RIG_CO_NMT_STATE_PRE_OPERATIONAL;
+        break;
+    case RIG_CO_NMT_RESET_NODE:
+        boot(d, now_us, true, out);
+        break;
+    case RIG_CO_NMT_RESET_COMMUNICATION:
+        boot(d, now_us, false, out);
+        break;
+    default:
+        d->stats.malformed++;
+        break;
+    }
+}
+
+/* One malformed frame of a rotating kind: what a buggy or hostile node might send. */
+static void send_garbage(rig_can_drive *d, rig_can_outbox *out)
+{
+    rig_can_frame f;
+    uint8_t node = d->config.node_id;
+    memset(&f, 0, sizeof f);
+    switch (d->garbage_kind++ % 8u) {
+    case 0: /* a TPDO that is too short */
+        f.id = RIG_CO_COB_TPDO1 + node;
+        f.len = 3;
+        break;
+    case 1: /* an EMCY that is too short: must not be taken for a fault */
+        f.id = RIG_CO_COB_EMCY + node;
+        f.len = 2;
+        f.data[0] = 0x10;
+        break;
+    case 2: /* a heartbeat with an undefined state */
+        f.id = RIG_CO_COB_HEARTBEAT + node;
+        f.len = 1;
+        f.data[0] = 0x42;
+        break;
+    case 3: /* an SDO response nobody asked for */
+        f.id = RIG_CO_COB_SDO_TX + node;
+        f.len = 8;
+        f.data[0] = 0x60;
+        f.data[1] = 0x00;
+        f.data[2] = 0x20;
+        break;
+    case 4: /* an SDO response with a segmented command byte */
+        f.id = RIG_CO_COB_SDO_TX + node;
+        f.len = 8;
+        f.data[0] = 0x00;
+        break;
+    case 5: /* a remote request on the TPDO identifier */
+        f.id = RIG_CO_COB_TPDO1 + node;
+        f.flags = RIG_CAN_FLAG_RTR;
+        f.len = 6;
+        break;
+    case 6: /* an extended identifier */
+        f.id = 0x1ABCDE00u + node;
+        f.flags = RIG_CAN_FLAG_EFF;
+        f.len = 8;
+        break;
+    default: /* an identifier outside the pre-defined set, too long a heartbeat */
+        f.id = RIG_CO_COB_HEARTBEAT + node;
+        f.len = 4;
+        break;
+    }
+    d->stats.garbage++;
+    send(d, &f, out);
+}
+
+static bool after(uint32_t syncs, uint32_t threshold)
+{
+    return threshold != 0 && syncs >= threshold;
+}
+
+static void flush_late(rig_can_drive *d, rig_can_outbox *out)
+{
+    uint32_t kept = 0;
+    for (uint32_t i = 0; i < d->late_count; i++) {
+        if (d->late_due[i] <= d->stats.syncs) {
+            send(d, &d->late[i], out);
+        } else {
+            d->late[kept] = d->late[i];
+            d->late_due[kept] = d->late_due[i];
+            kept++;
+        }
+    }
+    d->late_count = kept;
+}
+
+static void answer_sync(rig_can_drive *d, rig_can_outbox *out)
+{
+    rig_can_frame f;
+    (void)rig_co_encode_tpdo(&f, d->config.node_id, rig_can_drive_statusword(d),
+                             rig_can_drive_actual_counts(d));
+    d->stats.answers++;
+    const rig_can_drive_faults *inj = &d->faults;
+    if (inj->drop_every != 0 && d->stats.answers % inj->drop_every == 0) {
+        d->stats.dropped++;
+        return;
+    }
+    if (after(d->stats.syncs, inj->late_after) && inj->late_cycles > 0) {
+        if (d->late_count < RIG_CAN_DRIVE_LATE_MAX) {
+            d->late[d->late_count] = f;
+            d->late_due[d->late_count] = d->stats.syncs + inj->late_cycles;
+            d->late_count++;
+            d->stats.delayed++;
+        } else {
+            d->stats.dropped++;
+        }
+        return;
+    }
+    send(d, &f, out);
+}
+
+static void advance_plant(rig_can_drive *d)
+{
+    double cpr = d->config.counts_per_rad;
+    if (d->state == RIG_CIA402_OPERATION_ENABLED && d->mode == RIG_CO_MODE_CSP) {
+        double u = rig_can_counts_to_rad(d->target, cpr);
+        rig_plant_step_position(&d->plant, u);
+        d->hold = u;
+        double window = d->config.following_error_window;
+        d->following_error = window > 0.0 && fabs(u - d->plant.position) > window;
+    } else if (d->state == RIG_CIA402_OPERATION_ENABLED ||
+               d->state == RIG_CIA402_QUICK_STOP_ACTIVE) {
+        rig_plant_step_position(&d->plant, d->hold); /* hold where it was told last */
+    } else {
+        rig_plant_step_velocity(&d->plant, 0.0); /* no torque: the velocity loop brakes */
+    }
+}
+
+static void handle_sync(rig_can_drive *d, const rig_can_frame *f, rig_can_outbox *out)
+{
+    if (f->len > 1) {
+        d->stats.malformed++;
+        return;
+    }
+    if (d->nmt != RIG_CO_NMT_STATE_OPERATIONAL) {
+        return; /* PDOs only in OPERATIONAL */
+    }
+    d->stats.syncs++;
+    const rig_can_drive_faults *inj = &d->faults;
+    uint32_t n = d->stats.syncs;
+    if (inj->silent_after != 0 && n == inj->silent_after) {
+        d->silent = true;
+    }
+    if (inj->mute_heartbeat_after != 0 && n == inj->mute_heartbeat_after) {
+        d->heartbeat_muted = true;
+    }
+
+    /* The RPDO received since the last SYNC takes effect now. */
+    if (d->rpdo_pending) {
+        rig_cia402_state before = d->state;
+        d->state = rig_cia402_drive_transition(d->state, d->rpdo_controlword, d->controlword);
+        d->controlword = d->rpdo_controlword;
+        if (d->state == RIG_CIA402_OPERATION_ENABLED) {
+            d->target = d->rpdo_target;
+        }
+        if (before == RIG_CIA402_FAULT && d->state != RIG_CIA402_FAULT) {
+            d->error_code = 0;
+            send_emcy(d, 0, out); /* "error reset": the fault has cleared */
+        }
+        if (before == RIG_CIA402_OPERATION_ENABLED && d->state == RIG_CIA402_QUICK_STOP_ACTIVE) {
+            d->hold = d->plant.position;
+        }
+        d->rpdo_pending = false;
+    }
+    if (d->state == RIG_CIA402_NOT_READY || d->state == RIG_CIA402_FAULT_REACTION_ACTIVE) {
+        d->state = rig_cia402_drive_transition(d->state, 0, 0);
+    }
+
+    if (inj->fault_after != 0 && n == inj->fault_after) {
+        raise_fault(d, inj->fault_code, out);
+    }
+    advance_plant(d);
+    if (inj->following_error_after != 0 && n >= inj->following_error_after &&
+        d->state == RIG_CIA402_OPERATION_ENABLED) {
+        d->following_error = true;
+    }
+    flush_late(d, out);
+    answer_sync(d, out);
+    if (inj->garbage_every != 0 && n % inj->garbage_every == 0) {
+        send_garbage(d, out);
+    }
+}
+
+static void handle_rpdo(rig_can_drive *d, const rig_can_frame *f)
+{
+    uint8_t node;
+    uint16_t cw;
+    int32_t target;
+    if (rig_co_decode_rpdo(f, &node, &cw, &target) != RIG_CO_OK) {
+        d->stats.malformed++;
+        return;
+    }
+    if (d->nmt != RIG_CO_NMT_STATE_OPERATIONAL) {
+        d->stats.unexpected++;
+        return;
+    }
+    d->rpdo_pending = true;
+    d->rpdo_controlword = cw;
+    d->rpdo_target = target;
+}
+
+void rig_can_drive_receive(rig_can_drive *d, const rig_can_frame *f, uint64_t now_us,
+                           rig_can_outbox *out)
+{
+    if (!rig_co_is_base_data_frame(f)) {
+        return; /* error frames, RTR and extended frames: none is for a CiA 402 slave */
+    }
+    uint8_t node = d->config.node_id;
+    if (f->id == RIG_CO_COB_NMT) {
+        d->stats.rx_frames++;
+        handle_nmt(d, f, now_us, out);
+    } else if (f->id == RIG_CO_COB_SYNC) {
+        d->stats.rx_frames++;
+        handle_sync(d, f, out);
+    } else if (f->id == RIG_CO_COB_RPDO1 + node) {
+        d->stats.rx_frames++;
+        handle_rpdo(d, f);
+    } else if (f->id == RIG_CO_COB_SDO_RX + node) {
+        d->stats.rx_frames++;
+        serve_sdo(d, f, out);
+    }
+}
+
+void rig_can_drive_poll(rig_can_drive *d, uint64_t now_us, rig_can_outbox *out)
+{
+    if (d->heartbeat_ms == 0 || d->nmt == RIG_CO_NMT_STATE_BOOTUP) {
+        return;
+    }
+    if (now_us >= d->next_heartbeat_us) {
+        if (!d->heartbeat_muted) {
+            rig_can_frame f;
+            (void)rig_co_encode_heartbeat(&f, d->config.node_id, d->nmt);
+            send(d, &f, out);
+        }
+        /* Keep the cadence, but never try to catch up a backlog after a stall. */
+        d->next_heartbeat_us += (uint64_t)d->heartbeat_ms * 1000u;
+        if (d->next_heartbeat_us <= now_us) {
+            d->next_heartbeat_us = now_us + (uint64_t)d->heartbeat_ms * 1000u;
+        }
+    }
+}
+
+uint64_t rig_can_drive_next_event_us(const rig_can_drive *d, uint64_t now_us)
+{
+    if (d->heartbeat_ms == 0) {
+        return UINT64_MAX;
+    }
+    return d->next_heartbeat_us > now_us ? d->next_heartbeat_us - now_us : 0;
+}

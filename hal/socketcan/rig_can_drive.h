@@ -1,0 +1,117 @@
+#ifndef RIG_CAN_DRIVE_H
+#define RIG_CAN_DRIVE_H
+
+/* One simulated CiA 402 drive (a CANopen slave) in cyclic synchronous position mode, around
+ * the simulated joint of hal/sim (rig_plant) in position-setpoint mode.
+ *
+ * Like the master, it does no I/O and reads no clock: the program (drive_sim/) or a test feeds
+ * it frames and the time and sends what it puts in the outbox. It implements:
+ *   - boot-up, NMT (start, stop, pre-operational, reset node, reset communication);
+ *   - heartbeat producer (0x1017);
+ *   - an expedited SDO server for the objects in docs/rig-drive-sim.eds;
+ *   - the CiA 402 state machine, with fault (EMCY on entry) and fault reset;
+ *   - RPDO1 (controlword, target) latched on SYNC; on SYNC the plant advances one
+ *     interpolation period (0x60C2) with the latched target held, and TPDO1 (statusword,
+ *     position actual) reports the position at the end of that period. So the position read
+ *     at tick k+1 is the plant after u[k] was held for one period, exactly as the in-process
+ *     simulated HAL does it. (A real drive samples at the SYNC: one period older.)
+ *   - fault injection (rig_can_drive_faults), all counted in SYNCs since the last boot-up.
+ * Not implemented: segmented SDO, PDO re-mapping (the mapping is fixed), node guarding. */
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "rig_can_frame.h"
+#include "rig_cia402.h"
+#include "rig_plant.h"
+
+#define RIG_CAN_DRIVE_LATE_MAX 32u /* answers held back at most */
+
+typedef struct rig_can_drive_config {
+    uint8_t node_id;            /* 1..127 */
+    double counts_per_rad;      /* nonzero */
+    double kp, kv;              /* the plant's gains, 1/s */
+    double initial_position;    /* rad */
+    double following_error_window; /* rad: statusword bit 13 above this (0: never) */
+    bool boot_in_fault;         /* power on in FAULT (with EMCY), to exercise fault reset */
+} rig_can_drive_config;
+
+typedef struct rig_can_drive_faults {
+    uint32_t silent_after;      /* SYNCs: then send nothing at all (0: never) */
+    uint32_t mute_heartbeat_after; /* SYNCs: then send no heartbeat (0: never) */
+    uint32_t fault_after;       /* SYNCs: then raise a fault, EMCY fault_code (0: never) */
+    uint16_t fault_code;        /* EMCY error code of that fault (0: 0x5000 "device hardware") */
+    uint32_t drop_every;        /* drop every n-th TPDO (0: never) */
+    uint32_t late_after;        /* SYNCs: then answer late (0: never) ... */
+    uint32_t late_cycles;       /* ... by this many SYNCs */
+    uint32_t garbage_every;     /* after every n-th SYNC send one malformed frame (0: never) */
+    uint32_t following_error_after; /* SYNCs: then report bit 13 (0: never) */
+} rig_can_drive_faults;
+
+typedef struct rig_can_drive_stats {
+    uint32_t rx_frames;
+    uint32_t malformed;
+    uint32_t unexpected;
+    uint32_t syncs;          /* SYNCs since the last boot-up */
+    uint32_t answers;        /* TPDOs due */
+    uint32_t dropped;        /* TPDOs dropped by injection */
+    uint32_t delayed;        /* TPDOs sent late by injection */
+    uint32_t garbage;        /* malformed frames sent by injection */
+    uint32_t sdo_requests;
+    uint32_t sdo_aborts;
+    uint32_t emcys;
+} rig_can_drive_stats;
+
+typedef struct rig_can_drive {
+    rig_can_drive_config config;
+    rig_can_drive_faults faults;
+    rig_plant plant;
+    uint8_t nmt;                 /* RIG_CO_NMT_STATE_* */
+    rig_cia402_state state;
+    uint16_t controlword;        /* applied at the last SYNC */
+    bool rpdo_pending;           /* an RPDO arrived since the last SYNC */
+    uint16_t rpdo_controlword;
+    int32_t rpdo_target;
+    int32_t target;              /* counts, latched */
+    double hold;                 /* rad: the setpoint held outside operation enabled */
+    int8_t mode;                 /* 0x6060 */
+    uint8_t ip_value;            /* 0x60C2:01 */
+    int8_t ip_index;             /* 0x60C2:02 */
+    uint16_t heartbeat_ms;       /* 0x1017 */
+    uint64_t next_heartbeat_us;
+    uint16_t error_code;         /* 0x603F */
+    bool following_error;
+    bool silent;
+    bool heartbeat_muted;
+    uint32_t garbage_kind;
+    rig_can_frame late[RIG_CAN_DRIVE_LATE_MAX];
+    uint32_t late_due[RIG_CAN_DRIVE_LATE_MAX]; /* the SYNC count at which to send */
+    uint32_t late_count;
+    rig_can_drive_stats stats;
+} rig_can_drive;
+
+/* Returns 0, or -1 if the configuration is not usable (node id, scale, gains). */
+int rig_can_drive_init(rig_can_drive *drive, const rig_can_drive_config *config,
+                       const rig_can_drive_faults *faults);
+
+/* Power on: the boot-up message, then pre-operational. */
+void rig_can_drive_power_on(rig_can_drive *drive, uint64_t now_us, rig_can_outbox *out);
+
+/* One received frame. Frames for other nodes are ignored without counting. */
+void rig_can_drive_receive(rig_can_drive *drive, const rig_can_frame *frame, uint64_t now_us,
+                           rig_can_outbox *out);
+
+/* Time-driven output (the heartbeat). Call at least every millisecond or so. */
+void rig_can_drive_poll(rig_can_drive *drive, uint64_t now_us, rig_can_outbox *out);
+
+/* The microseconds until the next heartbeat is due (UINT64_MAX if none), for a program's
+ * poll timeout. */
+uint64_t rig_can_drive_next_event_us(const rig_can_drive *drive, uint64_t now_us);
+
+/* The interpolation period in seconds as configured (0x60C2), or 0 if unusable. */
+double rig_can_drive_period_s(const rig_can_drive *drive);
+
+uint16_t rig_can_drive_statusword(const rig_can_drive *drive);
+int32_t rig_can_drive_actual_counts(const rig_can_drive *drive);
+
+#endif

@@ -1,0 +1,81 @@
+#ifndef RIG_CAN_HAL_H
+#define RIG_CAN_HAL_H
+
+/* The SocketCAN back-end behind the rig_hal interface (Linux): the CANopen master
+ * (rig_can_master) on a CAN_RAW socket (rig_socketcan).
+ *
+ *   read_feedback:  takes in what arrived since the last tick (real time: what is there, at
+ *                   once; lockstep: waiting until every axis has answered the last SYNC, or
+ *                   lockstep_timeout_ms), closes the cycle and reports the positions. A drive
+ *                   fault is a drive_fault_mask bit with code (rig_can_fault_reason << 16) |
+ *                   (detail & 0xFFFF) and RIG_HAL_OK; bus-off or a socket error is
+ *                   RIG_HAL_ERR_IO. A silent axis clears its fresh bit.
+ *   write_command:  one RPDO per axis, then SYNC. When the transmit queue is full (ENOBUFS)
+ *                   the rest of this tick's cyclic frames are dropped, NMT/SDO requests are
+ *                   kept for the next tick, the event is counted, and it returns RIG_HAL_OK:
+ *                   the next tick sends fresh targets.
+ *
+ * Pacing: in real time the port calls the tick every period and a missing answer is a late
+ * answer. Lockstep (a test mode for slow or emulated machines, where timing means nothing):
+ * every tick waits for all answers; the port may call ticks back to back. */
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "rig_can_master.h"
+#include "rig_hal.h"
+#include "rig_socketcan.h"
+
+#define RIG_CAN_HAL_RETRY_CAPACITY 16u
+
+typedef struct rig_can_hal_config {
+    rig_can_master_config master;
+    char ifname[RIG_SOCKETCAN_IFNAME_SIZE];
+    bool lockstep;
+    uint32_t lockstep_timeout_ms;
+} rig_can_hal_config;
+
+typedef struct rig_can_hal_stats {
+    uint32_t ticks;
+    uint32_t tx_busy_ticks;       /* ticks on which the transmit queue was full */
+    uint32_t tx_dropped;          /* cyclic frames not sent because of it */
+    uint32_t lockstep_timeouts;   /* lockstep waits that ran out */
+    uint32_t io_errors;
+    uint32_t outbox_overflow;
+} rig_can_hal_stats;
+
+typedef struct rig_can_hal {
+    rig_can_hal_config config;
+    rig_can_master master;
+    rig_socketcan can;
+    rig_can_outbox outbox;
+    rig_can_frame retry[RIG_CAN_HAL_RETRY_CAPACITY];
+    uint32_t retry_count;
+    int last_io_error; /* negative errno, 0 if none */
+    rig_can_hal_stats stats;
+    /* Test hook: if set, called with every frame sent (after it was accepted). */
+    void (*on_send)(void *user, const rig_can_frame *frame);
+    void *on_send_user;
+} rig_can_hal;
+
+/* Opens the interface with filters for the configured nodes. Returns 0, RIG_HAL_ERR_ARGUMENT
+ * for an unusable configuration, or RIG_HAL_ERR_IO (see last_io_error). */
+int rig_can_hal_open(rig_can_hal *hal, const rig_can_hal_config *config);
+void rig_can_hal_close(rig_can_hal *hal);
+
+rig_hal rig_can_hal_as_hal(rig_can_hal *hal);
+
+/* Runs ticks of its own (holding every axis) until all axes are operational, a fault, or
+ * max_ticks. period_us paces them in real time (0: back to back, for lockstep). Returns 0 when
+ * ready, RIG_HAL_ERR_DRIVE with the master's fault set, or RIG_HAL_ERR_IO. */
+int rig_can_hal_bring_up(rig_can_hal *hal, uint32_t max_ticks, uint32_t period_us);
+
+/* Clears faults (rig_can_master_reset) after the runtime's own reset. */
+int rig_can_hal_reset(rig_can_hal *hal);
+
+/* The socket filters for a master of these nodes: TPDO1, SDO response, heartbeat and EMCY of
+ * each. Returns the number written (4 per axis). */
+unsigned rig_can_hal_master_filters(const rig_can_master_config *config,
+                                    rig_socketcan_filter *filters, unsigned capacity);
+
+#endif

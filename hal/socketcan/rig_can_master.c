@@ -1,0 +1,729 @@
+#include "rig_can_master.h"
+
+#include <math.h>
+#include <string.h>
+
+#include "rig_canopen.h"
+
+/* The SDO configuration of one axis, in order. */
+typedef struct sdo_step {
+    uint16_t index;
+    uint8_t subindex;
+    bool read;    /* an upload whose value is checked against `value` */
+    uint8_t size; /* bytes of a write */
+} sdo_step;
+
+enum {
+    STEP_MODE = 0,
+    STEP_MODE_DISPLAY,
+    STEP_PERIOD_VALUE,
+    STEP_PERIOD_INDEX,
+    STEP_HEARTBEAT,
+    STEP_COUNT
+};
+
+static const sdo_step steps[STEP_COUNT] = {
+    [STEP_MODE] = {RIG_CO_OBJ_MODES_OF_OPERATION, 0, false, 1},
+    [STEP_MODE_DISPLAY] = {RIG_CO_OBJ_MODES_DISPLAY, 0, true, 1},
+    [STEP_PERIOD_VALUE] = {RIG_CO_OBJ_INTERPOLATION_PERIOD, 1, false, 1},
+    [STEP_PERIOD_INDEX] = {RIG_CO_OBJ_INTERPOLATION_PERIOD, 2, false, 1},
+    [STEP_HEARTBEAT] = {RIG_CO_OBJ_HEARTBEAT_PRODUCER, 0, false, 2},
+};
+
+void rig_can_master_config_defaults(rig_can_master_config *config)
+{
+    config->heartbeat_producer_ms = 100;
+    config->heartbeat_timeout_ms = 350; /* three and a half periods of the producer */
+    config->silent_cycles = 10;
+    config->boot_timeout_ms = 2000;
+    config->sdo_timeout_ms = 500;
+    config->enable_timeout_ms = 2000;
+    config->fault_reset_attempts = 2;
+}
+
+int rig_can_interpolation_period(uint32_t period_us, uint8_t *value, int8_t *index)
+{
+    if (period_us >= 1 && period_us <= 255) {
+        *value = (uint8_t)period_us;
+        *index = -6;
+        return 0;
+    }
+    if (period_us % 1000u == 0 && period_us / 1000u >= 1 && period_us / 1000u <= 255) {
+        *value = (uint8_t)(period_us / 1000u);
+        *index = -3;
+        return 0;
+    }
+    return -1;
+}
+
+int32_t rig_can_rad_to_counts(double rad, double counts_per_rad, int32_t fallback)
+{
+    double c = rad * counts_per_rad;
+    if (!isfinite(c)) {
+        return fallback;
+    }
+    if (c >= 2147483647.0) {
+        return INT32_MAX;
+    }
+    if (c <= -2147483648.0) {
+        return INT32_MIN;
+    }
+    return (int32_t)lround(c);
+}
+
+double rig_can_counts_to_rad(int32_t counts, double counts_per_rad)
+{
+    return (double)counts / counts_per_rad;
+}
+
+int rig_can_master_init(rig_can_master *master, const rig_can_master_config *config)
+{
+    uint8_t v;
+    int8_t i;
+    if (config->axis_count < 1 || config->axis_count > RIG_MAX_JOINTS ||
+        config->silent_cycles < 1 || rig_can_interpolation_period(config->period_us, &v, &i)) {
+        return RIG_CAN_ERR_CONFIG;
+    }
+    for (uint16_t a = 0; a < config->axis_count; a++) {
+        const rig_can_axis_config *ax = &config->axis[a];
+        if (ax->node_id < RIG_CO_NODE_MIN || ax->node_id > RIG_CO_NODE_MAX ||
+            !isfinite(ax->counts_per_rad) || ax->counts_per_rad == 0.0) {
+            return RIG_CAN_ERR_CONFIG;
+        }
+        for (uint16_t b = 0; b < a; b++) {
+            if (config->axis[b].node_id == ax->node_id) {
+                return RIG_CAN_ERR_CONFIG;
+            }
+        }
+    }
+    memset(master, 0, sizeof *master);
+    master->config = *config;
+    master->fault_axis = -1;
+    return RIG_CAN_OK;
+}
+
+static void enter_phase(rig_can_master *m, rig_can_axis *ax, rig_can_axis_phase phase)
+{
+    ax->phase = phase;
+    ax->phase_since_us = m->now_us;
+}
+
+static void axis_fault(rig_can_master *m, int a, rig_can_fault_reason reason, uint32_t detail)
+{
+    rig_can_axis *ax = &m->axis[a];
+    if (ax->fault == RIG_CAN_FAULT_NONE) {
+        ax->fault = reason;
+        ax->fault_detail = detail;
+        enter_phase(m, ax, RIG_CAN_AXIS_FAULT);
+    }
+    if (m->fault == RIG_CAN_FAULT_NONE) {
+        m->fault = reason;
+        m->fault_axis = a;
+        m->fault_detail = detail;
+        m->fault_cycle = m->cycle;
+    }
+}
+
+static void bus_fault(rig_can_master *m, rig_can_fault_reason reason)
+{
+    if (m->fault == RIG_CAN_FAULT_NONE) {
+        m->fault = reason;
+        m->fault_axis = -1;
+        m->fault_detail = 0;
+        m->fault_cycle = m->cycle;
+    }
+}
+
+static int axis_of_node(const rig_can_master *m, uint8_t node)
+{
+    for (int a = 0; a < (int)m->config.axis_count; a++) {
+        if (m->config.axis[a].node_id == node) {
+            return a;
+        }
+    }
+    return -1;
+}
+
+static void receive_error(rig_can_master *m, uint32_t bits)
+{
+    m->stats.error_frames++;
+    if (bits & RIG_CAN_ERR_BUS_OFF) {
+        m->bus_off = true;
+        bus_fault(m, RIG_CAN_FAULT_BUS_OFF);
+    }
+    if (bits & RIG_CAN_ERR_PASSIVE) {
+        m->stats.error_passive++;
+    }
+    if (bits & RIG_CAN_ERR_WARNING) {
+        m->stats.error_warning++;
+    }
+    if (bits & RIG_CAN_ERR_NO_ACK) {
+        m->stats.no_ack++;
+    }
+    if (bits & RIG_CAN_ERR_RESTARTED) {
+        m->stats.restarted++;
+        m->bus_off = false; /* the fault stays latched until reset */
+    }
+    if (bits & RIG_CAN_ERR_OTHER) {
+        m->stats.bus_errors_other++;
+    }
+}
+
+static void receive_tpdo(rig_can_master *m, int a, uint16_t sw, int32_t actual)
+{
+    rig_can_axis *ax = &m->axis[a];
+    if (!ax->started) {
+        m->stats.unexpected++; /* PDOs before NMT start: not ours to trust */
+        return;
+    }
+    if (ax->answered) {
+        ax->extra_answers++; /* a late answer came in with this one: the newest wins */
+    }
+    ax->answered = true;
+    ax->tpdos++;
+    ax->statusword = sw;
+    ax->actual = actual;
+    ax->have_actual = true;
+}
+
+static void receive_heartbeat(rig_can_master *m, int a, uint8_t state)
+{
+    rig_can_axis *ax = &m->axis[a];
+    if (state == RIG_CO_NMT_STATE_BOOTUP) {
+        if (ax->phase == RIG_CAN_AXIS_WAIT_BOOT) {
+            ax->step = 0;
+            ax->sdo_pending = false;
+            enter_phase(m, ax, RIG_CAN_AXIS_CONFIGURE);
+        } else if (ax->started && ax->fault == RIG_CAN_FAULT_NONE) {
+            axis_fault(m, a, RIG_CAN_FAULT_NMT_STATE, state); /* the drive restarted */
+        } else {
+            m->stats.unexpected++;
+        }
+        return;
+    }
+    ax->last_heartbeat_us = m->now_us;
+    ax->nmt_state = state;
+    if (ax->phase == RIG_CAN_AXIS_OPERATIONAL && state != RIG_CO_NMT_STATE_OPERATIONAL) {
+        axis_fault(m, a, RIG_CAN_FAULT_NMT_STATE, state);
+    }
+}
+
+static void receive_emcy(rig_can_master *m, int a, uint16_t code)
+{
+    rig_can_axis *ax = &m->axis[a];
+    ax->emcys++;
+    ax->last_emcy = code;
+    if (code == 0) {
+        return; /* "error reset or no error": the drive says a fault has cleared */
+    }
+    if (ax->phase == RIG_CAN_AXIS_OPERATIONAL) {
+        axis_fault(m, a, RIG_CAN_FAULT_EMCY, code);
+    } else if (ax->fault == RIG_CAN_FAULT_DRIVE_FAULT) {
+        /* The statusword said fault first: the EMCY says which. */
+        ax->fault = RIG_CAN_FAULT_EMCY;
+        ax->fault_detail = code;
+        if (m->fault_axis == a && m->fault == RIG_CAN_FAULT_DRIVE_FAULT) {
+            m->fault = RIG_CAN_FAULT_EMCY;
+            m->fault_detail = code;
+        }
+    }
+    /* During start-up an EMCY is expected from a drive that boots in FAULT: the walk resets it. */
+}
+
+static void receive_sdo(rig_can_master *m, int a, const rig_co_sdo *sdo)
+{
+    rig_can_axis *ax = &m->axis[a];
+    if (ax->phase != RIG_CAN_AXIS_CONFIGURE || !ax->sdo_pending) {
+        m->stats.unexpected++;
+        return;
+    }
+    const sdo_step *st = &steps[ax->step];
+    if (sdo->index != st->index || sdo->subindex != st->subindex) {
+        m->stats.unexpected++;
+        return;
+    }
+    if (sdo->kind == RIG_CO_SDO_ABORT) {
+        axis_fault(m, a, RIG_CAN_FAULT_SDO_ABORT, sdo->value);
+        return;
+    }
+    rig_co_sdo_kind want = st->read ? RIG_CO_SDO_UPLOAD_RESPONSE : RIG_CO_SDO_DOWNLOAD_RESPONSE;
+    if (sdo->kind != want) {
+        m->stats.unexpected++;
+        return;
+    }
+    ax->sdo_pending = false;
+    if (ax->step == STEP_MODE_DISPLAY && sdo->value != (uint32_t)RIG_CO_MODE_CSP) {
+        axis_fault(m, a, RIG_CAN_FAULT_MODE, sdo->value);
+        return;
+    }
+    ax->step++;
+    if (ax->step >= STEP_COUNT) {
+        enter_phase(m, ax, RIG_CAN_AXIS_START);
+    }
+}
+
+void rig_can_master_receive(rig_can_master *m, const rig_can_frame *frame, uint64_t now_us)
+{
+    m->stats.rx_frames++;
+    if (now_us > m->now_us) {
+        m->now_us = now_us;
+    }
+    if (frame->flags & RIG_CAN_FLAG_ERR) {
+        receive_error(m, frame->id);
+        return;
+    }
+    if (!rig_co_is_base_data_frame(frame)) {
+        m->stats.unexpected++; /* RTR or extended: nothing rig talks */
+        return;
+    }
+    uint8_t node = 0;
+    int rc;
+    uint16_t word;
+    int32_t value;
+    uint8_t state;
+    uint8_t reg;
+    bool to_server;
+    rig_co_sdo sdo;
+
+    if ((rc = rig_co_decode_tpdo(frame, &node, &word, &value)) != RIG_CO_ERR_NOT_MINE) {
+        int a = axis_of_node(m, node);
+        if (rc != RIG_CO_OK) {
+            m->stats.malformed++;
+        } else if (a < 0) {
+            m->stats.unexpected++;
+        } else {
+            receive_tpdo(m, a, word, value);
+        }
+    } else if ((rc = rig_co_decode_heartbeat(frame, &node, &state)) != RIG_CO_ERR_NOT_MINE) {
+        int a = axis_of_node(m, node);
+        if (rc != RIG_CO_OK) {
+            m->stats.malformed++;
+        } else if (a < 0) {
+            m->stats.unexpected++;
+        } else {
+            receive_heartbeat(m, a, state);
+        }
+    } else if ((rc = rig_co_decode_emcy(frame, &node, &word, &reg)) != RIG_CO_ERR_NOT_MINE) {
+        int a = axis_of_node(m, node);
+        if (rc != RIG_CO_OK) {
+            m->stats.malformed++;
+        } else if (a < 0) {
+            m->stats.unexpected++;
+        } else {
+            receive_emcy(m, a, word);
+        }
+    } else if ((rc = rig_co_decode_sdo(frame, &node, &to_server, &sdo)) != RIG_CO_ERR_NOT_MINE) {
+        int a = axis_of_node(m, node);
+        if (rc != RIG_CO_OK) {
+            m->stats.malformed++;
+        } else if (a < 0 || to_server) {
+            m->stats.unexpected++; /* another client's request */
+        } else {
+            receive_sdo(m, a, &sdo);
+        }
+    } else {
+        m->stats.unexpected++; /* SYNC, NMT, RPDO of another master, unknown identifiers */
+    }
+}
+
+static bool elapsed_ms(const rig_can_master *m, uint64_t since_us, uint32_t ms)
+{
+    return m->now_us - since_us > (uint64_t)ms * 1000u;
+}
+
+/* The statusword of an OPERATIONAL axis, checked every cycle it answers. */
+static void check_operational(rig_can_master *m, int a)
+{
+    rig_can_axis *ax = &m->axis[a];
+    uint16_t sw = ax->statusword;
+    rig_cia402_state st = rig_cia402_decode(sw);
+    if (sw & RIG_CIA402_SW_FAULT) {
+        axis_fault(m, a, RIG_CAN_FAULT_DRIVE_FAULT, sw);
+    } else if (sw & RIG_CIA402_SW_CSP_FOLLOWING_ERROR) {
+        axis_fault(m, a, RIG_CAN_FAULT_FOLLOWING_ERROR, sw);
+    } else if (st != RIG_CIA402_OPERATION_ENABLED || !(sw & RIG_CIA402_SW_CSP_TARGET_FOLLOWED)) {
+        axis_fault(m, a, RIG_CAN_FAULT_NOT_ENABLED, sw);
+    }
+}
+
+static void close_axis_cycle(rig_can_master *m, int a)
+{
+    rig_can_axis *ax = &m->axis[a];
+    const rig_can_master_config *c = &m->config;
+
+    ax->fresh = ax->answered;
+    if (ax->expect_answer) {
+        if (ax->answered) {
+            ax->missed_in_row = 0;
+        } else {
+            ax->missed++;
+            ax->missed_in_row++;
+            if (ax->missed_in_row >= c->silent_cycles && ax->fault == RIG_CAN_FAULT_NONE) {
+                axis_fault(m, a, RIG_CAN_FAULT_SILENT, ax->missed_in_row);
+            }
+        }
+    }
+    ax->answered = false;
+
+    if (ax->heartbeat_watch && c->heartbeat_timeout_ms > 0 && ax->fault == RIG_CAN_FAULT_NONE &&
+        elapsed_ms(m, ax->last_heartbeat_us, c->heartbeat_timeout_ms)) {
+        axis_fault(m, a, RIG_CAN_FAULT_HEARTBEAT_LOST, 0);
+    }
+
+    switch (ax->phase) {
+    case RIG_CAN_AXIS_WAIT_BOOT:
+        if (elapsed_ms(m, ax->phase_since_us, c->boot_timeout_ms)) {
+            axis_fault(m, a, RIG_CAN_FAULT_BOOT_TIMEOUT, 0);
+        }
+        break;
+    case RIG_CAN_AXIS_CONFIGURE:
+        if (ax->sdo_pending && elapsed_ms(m, ax->sdo_sent_us, c->sdo_timeout_ms)) {
+            const sdo_step *st = &steps[ax->step];
+            axis_fault(m, a, RIG_CAN_FAULT_SDO_TIMEOUT,
+                       (uint32_t)st->index << 8 | st->subindex);
+        }
+        break;
+    case RIG_CAN_AXIS_ENABLE:
+        if (ax->fresh) {
+            uint16_t sw = ax->statusword;
+            if (rig_cia402_decode(sw) == RIG_CIA402_OPERATION_ENABLED &&
+                (sw & RIG_CIA402_SW_CSP_TARGET_FOLLOWED) &&
+                !(sw & RIG_CIA402_SW_CSP_FOLLOWING_ERROR)) {
+                enter_phase(m, ax, RIG_CAN_AXIS_OPERATIONAL);
+                break;
+            }
+        }
+        if (elapsed_ms(m, ax->phase_since_us, c->enable_timeout_ms)) {
+            axis_fault(m, a, RIG_CAN_FAULT_ENABLE_TIMEOUT, ax->statusword);
+        }
+        break;
+    case RIG_CAN_AXIS_OPERATIONAL:
+        /* Once the master has a fault it quick-stops every axis itself: that is no news. */
+        if (ax->fresh && m->fault == RIG_CAN_FAULT_NONE) {
+            check_operational(m, a);
+        }
+        break;
+    case RIG_CAN_AXIS_RESET:
+    case RIG_CAN_AXIS_START:
+    case RIG_CAN_AXIS_FAULT:
+    default:
+        break;
+    }
+}
+
+void rig_can_master_begin_cycle(rig_can_master *m, uint64_t now_us)
+{
+    if (now_us > m->now_us) {
+        m->now_us = now_us;
+    }
+    for (int a = 0; a < (int)m->config.axis_count; a++) {
+        close_axis_cycle(m, a);
+    }
+}
+
+int rig_can_master_feedback(const rig_can_master *m, rig_hal_feedback *feedback)
+{
+    memset(feedback, 0, sizeof *feedback);
+    int rc = 0;
+    for (int a = 0; a < (int)m->config.axis_count; a++) {
+        const rig_can_axis *ax = &m->axis[a];
+        if (ax->have_actual) {
+            feedback->position[a] =
+                rig_can_counts_to_rad(ax->actual, m->config.axis[a].counts_per_rad);
+        }
+        if (ax->fresh && ax->have_actual) {
+            feedback->fresh_mask |= 1u << a;
+        }
+        if (ax->fault != RIG_CAN_FAULT_NONE) {
+            feedback->drive_fault_mask |= 1u << a;
+            feedback->drive_fault_code[a] = (uint32_t)ax->fault << 16 | (ax->fault_detail & 0xFFFFu);
+            rc = RIG_HAL_ERR_DRIVE;
+        }
+    }
+    if (m->fault == RIG_CAN_FAULT_BUS_OFF) {
+        rc = RIG_HAL_ERR_IO;
+    }
+    return rc;
+}
+
+void rig_can_master_set_command(rig_can_master *m, const double *position)
+{
+    if (position == NULL) {
+        m->command_valid = false;
+        return;
+    }
+    for (int a = 0; a < (int)m->config.axis_count; a++) {
+        m->command[a] = position[a];
+    }
+    m->command_valid = true;
+}
+
+static void push(rig_can_outbox *out, const rig_can_frame *frame)
+{
+    if (out->count >= RIG_CAN_OUTBOX_CAPACITY) {
+        out->overflow++;
+        return;
+    }
+    out->frame[out->count++] = *frame;
+}
+
+static void send_sdo_step(rig_can_master *m, int a, rig_can_outbox *out)
+{
+    rig_can_axis *ax = &m->axis[a];
+    const sdo_step *st = &steps[ax->step];
+    rig_co_sdo sdo = {.index = st->index, .subindex = st->subindex, .size = st->size};
+    uint8_t pv = 0;
+    int8_t pi = 0;
+    (void)rig_can_interpolation_period(m->config.period_us, &pv, &pi);
+    if (st->read) {
+        sdo.kind = RIG_CO_SDO_UPLOAD_REQUEST;
+        sdo.size = 0;
+    } else {
+        sdo.kind = RIG_CO_SDO_DOWNLOAD_REQUEST;
+        switch (ax->step) {
+        case STEP_MODE:
+            sdo.value = (uint32_t)RIG_CO_MODE_CSP;
+            break;
+        case STEP_PERIOD_VALUE:
+            sdo.value = pv;
+            break;
+        case STEP_PERIOD_INDEX:
+            sdo.value = (uint8_t)pi; /* the i8 as its byte */
+            break;
+        case STEP_HEARTBEAT:
+        default:
+            sdo.value = m->config.heartbeat_producer_ms;
+            break;
+        }
+    }
+    rig_can_frame f;
+    if (rig_co_encode_sdo(&f, m->config.axis[a].node_id, &sdo, true) == RIG_CO_OK) {
+        push(out, &f);
+        ax->sdo_pending = true;
+        ax->sdo_sent_us = m->now_us;
+    }
+}
+
+static void send_nmt(rig_can_outbox *out, uint8_t command, uint8_t node)
+{
+    rig_can_frame f;
+    if (rig_co_encode_nmt(&f, command, node) == RIG_CO_OK) {
+        push(out, &f);
+    }
+}
+
+/* The RPDO of a started axis: what to command, and where. */
+static void send_rpdo(rig_can_master *m, int a, rig_can_outbox *out)
+{
+    rig_can_axis *ax = &m->axis[a];
+    const rig_can_axis_config *ac = &m->config.axis[a];
+    if (!ax->have_actual) {
+        return; /* no target is safe before the actual position is known */
+    }
+    uint16_t cw;
+    int32_t target;
+    if (m->fault != RIG_CAN_FAULT_NONE) {
+        cw = RIG_CIA402_CW_QUICK_STOP;
+        target = ax->actual;
+    } else if (ax->phase == RIG_CAN_AXIS_OPERATIONAL) {
+        cw = RIG_CIA402_CW_ENABLE_OPERATION;
+        target = m->command_valid ? rig_can_rad_to_counts(m->command[a], ac->counts_per_rad,
+                                                          ax->target)
+                                  : ax->target;
+    } else {
+        /* The walk: the target sits on the actual position until the drive follows it. */
+        rig_cia402_state st = rig_cia402_decode(ax->statusword);
+        cw = rig_cia402_next_controlword(st, ax->controlword);
+        if (cw == RIG_CIA402_CW_FAULT_RESET) {
+            if (ax->fault_resets >= m->config.fault_reset_attempts) {
+                axis_fault(m, a, RIG_CAN_FAULT_DRIVE_FAULT, ax->statusword);
+                cw = RIG_CIA402_CW_QUICK_STOP;
+            } else {
+                ax->fault_resets++;
+            }
+        }
+        target = ax->actual;
+    }
+    rig_can_frame f;
+    if (rig_co_encode_rpdo(&f, ac->node_id, cw, target) == RIG_CO_OK) {
+        push(out, &f);
+        ax->controlword = cw;
+        ax->target = target;
+    }
+}
+
+void rig_can_master_end_cycle(rig_can_master *m, rig_can_outbox *out)
+{
+    for (int a = 0; a < (int)m->config.axis_count; a++) {
+        rig_can_axis *ax = &m->axis[a];
+        uint8_t node = m->config.axis[a].node_id;
+        switch (ax->phase) {
+        case RIG_CAN_AXIS_RESET:
+            if (m->fault == RIG_CAN_FAULT_NONE) {
+                send_nmt(out, RIG_CO_NMT_RESET_COMMUNICATION, node);
+                ax->started = false;
+                ax->expect_answer = false;
+                ax->heartbeat_watch = false;
+                ax->have_actual = false;
+                ax->fault_resets = 0;
+                enter_phase(m, ax, RIG_CAN_AXIS_WAIT_BOOT);
+            }
+            break;
+        case RIG_CAN_AXIS_CONFIGURE:
+            if (!ax->sdo_pending && m->fault == RIG_CAN_FAULT_NONE) {
+                send_sdo_step(m, a, out);
+            }
+            break;
+        case RIG_CAN_AXIS_START:
+            if (m->fault == RIG_CAN_FAULT_NONE) {
+                send_nmt(out, RIG_CO_NMT_START, node);
+                ax->started = true;
+                ax->start_cycle = m->cycle;
+                ax->statusword = 0;
+                ax->controlword = 0;
+                /* The drive produces heartbeats from the 0x1017 write on. */
+                ax->heartbeat_watch = m->config.heartbeat_producer_ms > 0;
+                ax->last_heartbeat_us = m->now_us;
+                enter_phase(m, ax, RIG_CAN_AXIS_ENABLE);
+            }
+            break;
+        case RIG_CAN_AXIS_ENABLE:
+        case RIG_CAN_AXIS_OPERATIONAL:
+        case RIG_CAN_AXIS_FAULT:
+            if (ax->started) {
+                send_rpdo(m, a, out);
+            }
+            break;
+        case RIG_CAN_AXIS_WAIT_BOOT:
+        default:
+            break;
+        }
+    }
+    rig_can_frame sync;
+    rig_co_encode_sync(&sync);
+    push(out, &sync);
+    m->stats.syncs++;
+    for (int a = 0; a < (int)m->config.axis_count; a++) {
+        rig_can_axis *ax = &m->axis[a];
+        /* A silent axis stays expected after its fault: fresh bits must keep telling. */
+        ax->expect_answer = ax->started;
+    }
+    m->cycle++;
+}
+
+bool rig_can_master_ready(const rig_can_master *m)
+{
+    if (m->fault != RIG_CAN_FAULT_NONE) {
+        return false;
+    }
+    for (int a = 0; a < (int)m->config.axis_count; a++) {
+        if (m->axis[a].phase != RIG_CAN_AXIS_OPERATIONAL) {
+            return false;
+        }
+    }
+    return true;
+}
+
+bool rig_can_master_waiting(const rig_can_master *m)
+{
+    for (int a = 0; a < (int)m->config.axis_count; a++) {
+        const rig_can_axis *ax = &m->axis[a];
+        if (ax->fault != RIG_CAN_FAULT_NONE) {
+            continue;
+        }
+        if (ax->phase == RIG_CAN_AXIS_WAIT_BOOT || (ax->sdo_pending) ||
+            (ax->expect_answer && !ax->answered)) {
+            return true;
+        }
+    }
+    return false;
+}
+
+int rig_can_master_reset(rig_can_master *m)
+{
+    if (m->bus_off) {
+        return RIG_CAN_ERR_BUS;
+    }
+    for (int a = 0; a < (int)m->config.axis_count; a++) {
+        rig_can_axis *ax = &m->axis[a];
+        rig_can_fault_reason why = ax->fault;
+        ax->fault = RIG_CAN_FAULT_NONE;
+        ax->fault_detail = 0;
+        ax->missed_in_row = 0;
+        /* A drive that still talks is walked back to operation enabled (from FAULT or
+         * the quick stop the master sent); one that went silent or restarted, or never
+         * finished start-up, starts again from the NMT reset. */
+        bool reachable = ax->started && why != RIG_CAN_FAULT_HEARTBEAT_LOST &&
+                         why != RIG_CAN_FAULT_NMT_STATE && why != RIG_CAN_FAULT_SILENT;
+        if (reachable) {
+            ax->fault_resets = 0;
+            ax->last_heartbeat_us = m->now_us;
+            enter_phase(m, ax, RIG_CAN_AXIS_ENABLE);
+        } else {
+            enter_phase(m, ax, RIG_CAN_AXIS_RESET);
+        }
+    }
+    m->fault = RIG_CAN_FAULT_NONE;
+    m->fault_axis = -1;
+    m->fault_detail = 0;
+    return RIG_CAN_OK;
+}
+
+const char *rig_can_fault_name(rig_can_fault_reason reason)
+{
+    switch (reason) {
+    case RIG_CAN_FAULT_NONE:
+        return "none";
+    case RIG_CAN_FAULT_SILENT:
+        return "axis silent";
+    case RIG_CAN_FAULT_HEARTBEAT_LOST:
+        return "heartbeat lost";
+    case RIG_CAN_FAULT_EMCY:
+        return "emergency";
+    case RIG_CAN_FAULT_DRIVE_FAULT:
+        return "drive fault";
+    case RIG_CAN_FAULT_FOLLOWING_ERROR:
+        return "following error";
+    case RIG_CAN_FAULT_NOT_ENABLED:
+        return "left operation enabled";
+    case RIG_CAN_FAULT_NMT_STATE:
+        return "nmt state";
+    case RIG_CAN_FAULT_BUS_OFF:
+        return "bus off";
+    case RIG_CAN_FAULT_BOOT_TIMEOUT:
+        return "boot-up timeout";
+    case RIG_CAN_FAULT_SDO_ABORT:
+        return "sdo abort";
+    case RIG_CAN_FAULT_SDO_TIMEOUT:
+        return "sdo timeout";
+    case RIG_CAN_FAULT_MODE:
+        return "mode of operation";
+    case RIG_CAN_FAULT_ENABLE_TIMEOUT:
+        return "enable timeout";
+    case RIG_CAN_FAULT_COUNT:
+    default:
+        return "unknown";
+    }
+}
+
+const char *rig_can_axis_phase_name(rig_can_axis_phase phase)
+{
+    switch (phase) {
+    case RIG_CAN_AXIS_RESET:
+        return "reset";
+    case RIG_CAN_AXIS_WAIT_BOOT:
+        return "wait boot-up";
+    case RIG_CAN_AXIS_CONFIGURE:
+        return "configure";
+    case RIG_CAN_AXIS_START:
+        return "start";
+    case RIG_CAN_AXIS_ENABLE:
+        return "enable";
+    case RIG_CAN_AXIS_OPERATIONAL:
+        return "operational";
+    case RIG_CAN_AXIS_FAULT:
+        return "fault";
+    default:
+        return "unknown";
+    }
+}

@@ -1,0 +1,204 @@
+#ifndef RIG_CAN_MASTER_H
+#define RIG_CAN_MASTER_H
+
+/* A CANopen master driving N CiA 402 drives in cyclic synchronous position (CSP).
+ *
+ * The protocol logic only: it does no I/O and reads no clock. The port feeds it every
+ * received frame (rig_can_master_receive) and, once per tick, the time; it hands back the
+ * frames to send in a rig_can_outbox. So a CMocka test drives it without a socket, and the
+ * same code runs on a Cortex-M with its own CAN controller.
+ *
+ * One tick (cycle) is, in order:
+ *   rig_can_master_begin_cycle(now)   closes the cycle before: which axes answered the last
+ *                                     SYNC, timeouts, state machine steps, faults;
+ *   rig_can_master_feedback(...)      the joint positions as of this tick (rig_hal_feedback);
+ *   rig_can_master_set_command(...)   the target positions to stream (rad);
+ *   rig_can_master_end_cycle(outbox)  NMT/SDO requests, one RPDO per started axis, then SYNC.
+ * The TPDOs that answer the SYNC are fed with rig_can_master_receive before the next tick.
+ *
+ * Start-up of each axis:
+ *   NMT reset communication -> boot-up (0x700+id, 0x00) -> expedited SDO: 0x6060 = 8,
+ *   read back 0x6061 == 8, 0x60C2:01/02 = the cycle, 0x1017 = heartbeat period ->
+ *   NMT start -> CiA 402 walk through the controlword (a fault-reset edge if the drive is in
+ *   FAULT, then shutdown, switch on, enable operation) with the target set to the actual
+ *   position -> OPERATIONAL once the statusword says operation enabled and "target followed"
+ *   (bit 12). The RPDO target follows the command only in OPERATIONAL.
+ *
+ * Faults latch per axis with a reason (rig_can_fault_reason) and a detail; the first one is
+ * also the master's. Once the master has a fault every started axis is sent a quick stop with
+ * its target at its last actual position, and stays so until rig_can_master_reset. Malformed
+ * or unexpected frames are counted and never acted on.
+ *
+ * Budget per call: O(axis count); no heap, no recursion. */
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "rig_can_frame.h"
+#include "rig_cia402.h"
+#include "rig_hal.h"
+#include "rig_joints.h"
+
+typedef enum rig_can_fault_reason {
+    RIG_CAN_FAULT_NONE = 0,
+    RIG_CAN_FAULT_SILENT = 1,          /* no TPDO for silent_cycles cycles in a row */
+    RIG_CAN_FAULT_HEARTBEAT_LOST = 2,  /* no heartbeat within heartbeat_timeout_ms */
+    RIG_CAN_FAULT_EMCY = 3,            /* an EMCY in operation; detail: its error code */
+    RIG_CAN_FAULT_DRIVE_FAULT = 4,     /* statusword fault bit; detail: the statusword */
+    RIG_CAN_FAULT_FOLLOWING_ERROR = 5, /* statusword bit 13; detail: the statusword */
+    RIG_CAN_FAULT_NOT_ENABLED = 6,     /* left operation enabled or stopped following */
+    RIG_CAN_FAULT_NMT_STATE = 7,       /* not operational any more, or an unexpected boot-up */
+    RIG_CAN_FAULT_BUS_OFF = 8,         /* the controller went bus-off (axis -1) */
+    RIG_CAN_FAULT_BOOT_TIMEOUT = 9,    /* no boot-up after the NMT reset */
+    RIG_CAN_FAULT_SDO_ABORT = 10,      /* detail: the abort code */
+    RIG_CAN_FAULT_SDO_TIMEOUT = 11,    /* detail: index << 8 | subindex */
+    RIG_CAN_FAULT_MODE = 12,           /* 0x6061 is not 8; detail: the mode reported */
+    RIG_CAN_FAULT_ENABLE_TIMEOUT = 13, /* not operation enabled in time; detail: statusword */
+    RIG_CAN_FAULT_COUNT = 14
+} rig_can_fault_reason;
+
+typedef enum rig_can_master_error {
+    RIG_CAN_OK = 0,
+    RIG_CAN_ERR_CONFIG = -1,
+    RIG_CAN_ERR_FAULT = -2, /* the master holds a fault */
+    RIG_CAN_ERR_BUS = -3    /* bus-off */
+} rig_can_master_error;
+
+typedef enum rig_can_axis_phase {
+    RIG_CAN_AXIS_RESET = 0,       /* about to send NMT reset communication */
+    RIG_CAN_AXIS_WAIT_BOOT = 1,   /* waiting for the boot-up message */
+    RIG_CAN_AXIS_CONFIGURE = 2,   /* expedited SDO configuration steps */
+    RIG_CAN_AXIS_START = 3,       /* about to send NMT start */
+    RIG_CAN_AXIS_ENABLE = 4,      /* walking the CiA 402 state machine */
+    RIG_CAN_AXIS_OPERATIONAL = 5, /* streaming targets */
+    RIG_CAN_AXIS_FAULT = 6
+} rig_can_axis_phase;
+
+typedef struct rig_can_axis_config {
+    uint8_t node_id;       /* 1..127 */
+    double counts_per_rad; /* encoder counts per radian at the joint, nonzero */
+} rig_can_axis_config;
+
+typedef struct rig_can_master_config {
+    uint16_t axis_count; /* 1..RIG_MAX_JOINTS */
+    rig_can_axis_config axis[RIG_MAX_JOINTS];
+    uint32_t period_us;             /* the cycle, written to 0x60C2; 1..255 us or n ms */
+    uint16_t heartbeat_producer_ms; /* written to 0x1017 of each drive (0: none) */
+    uint32_t heartbeat_timeout_ms;  /* consumer: 0 disables the check */
+    uint32_t silent_cycles;         /* fault after this many cycles without a TPDO (>= 1) */
+    uint32_t boot_timeout_ms;
+    uint32_t sdo_timeout_ms;
+    uint32_t enable_timeout_ms;
+    uint8_t fault_reset_attempts;   /* fault-reset edges tried during start-up */
+} rig_can_master_config;
+
+/* Defaults for everything but axis_count, axis[] and period_us. */
+void rig_can_master_config_defaults(rig_can_master_config *config);
+
+typedef struct rig_can_axis {
+    rig_can_axis_phase phase;
+    uint64_t phase_since_us;
+    uint8_t step;            /* CONFIGURE: the SDO step */
+    bool sdo_pending;        /* a request is out, its answer not in */
+    uint64_t sdo_sent_us;
+    bool started;            /* NMT start sent: PDOs flow */
+    uint32_t start_cycle;    /* the cycle in which NMT start was sent */
+    bool expect_answer;      /* a SYNC went out since start: a TPDO is due */
+    bool answered;           /* a TPDO arrived in this cycle */
+    bool fresh;              /* the last closed cycle had a TPDO */
+    bool have_actual;
+    uint16_t statusword;
+    int32_t actual;          /* counts */
+    int32_t target;          /* counts, last sent */
+    uint16_t controlword;    /* last sent */
+    uint32_t missed_in_row;
+    uint8_t fault_resets;    /* fault-reset edges sent in this start-up */
+    bool heartbeat_watch;    /* heartbeat consumer armed */
+    uint64_t last_heartbeat_us;
+    uint8_t nmt_state;       /* from the last heartbeat */
+    uint16_t last_emcy;      /* last EMCY error code (0 after an error reset) */
+    rig_can_fault_reason fault;
+    uint32_t fault_detail;
+    /* Counters. */
+    uint32_t tpdos;
+    uint32_t missed;         /* cycles without an answer, in total */
+    uint32_t extra_answers;  /* more than one TPDO in a cycle: a late one came in */
+    uint32_t emcys;
+} rig_can_axis;
+
+typedef struct rig_can_master_stats {
+    uint32_t rx_frames;
+    uint32_t malformed;      /* a frame whose identifier promises something it is not */
+    uint32_t unexpected;     /* a valid frame nobody asked for: counted, ignored */
+    uint32_t error_frames;
+    uint32_t error_passive;
+    uint32_t error_warning;
+    uint32_t no_ack;
+    uint32_t restarted;
+    uint32_t bus_errors_other;
+    uint32_t syncs;
+} rig_can_master_stats;
+
+typedef struct rig_can_master {
+    rig_can_master_config config;
+    rig_can_axis axis[RIG_MAX_JOINTS];
+    uint64_t now_us;
+    uint32_t cycle;
+    bool command_valid;
+    double command[RIG_MAX_JOINTS]; /* rad */
+    rig_can_fault_reason fault;     /* the first fault */
+    int fault_axis;                 /* -1: the bus */
+    uint32_t fault_detail;
+    uint32_t fault_cycle;
+    bool bus_off;                   /* until the controller reports a restart */
+    rig_can_master_stats stats;
+} rig_can_master;
+
+/* Returns 0 or RIG_CAN_ERR_CONFIG (a node id out of range or repeated, a zero scale, an
+ * unusable period). The master starts every axis from RESET at the first end_cycle. */
+int rig_can_master_init(rig_can_master *master, const rig_can_master_config *config);
+
+/* Feeds one received frame (data or error frame) at time now_us. */
+void rig_can_master_receive(rig_can_master *master, const rig_can_frame *frame, uint64_t now_us);
+
+/* Closes the cycle: see the file comment. */
+void rig_can_master_begin_cycle(rig_can_master *master, uint64_t now_us);
+
+/* Fills feedback for the axes (positions in rad, fresh bits from the closed cycle, drive
+ * faults with code (reason << 16) | (detail & 0xFFFF)). Returns 0, RIG_HAL_ERR_IO on bus-off,
+ * RIG_HAL_ERR_DRIVE if an axis has a fault. */
+int rig_can_master_feedback(const rig_can_master *master, rig_hal_feedback *feedback);
+
+/* The target positions (rad) to stream to the OPERATIONAL axes from the next end_cycle on.
+ * NULL stops streaming: each axis then holds its last target. */
+void rig_can_master_set_command(rig_can_master *master, const double *position);
+
+/* Appends this tick's frames to outbox (which the caller empties before). */
+void rig_can_master_end_cycle(rig_can_master *master, rig_can_outbox *outbox);
+
+/* All axes OPERATIONAL and no fault. */
+bool rig_can_master_ready(const rig_can_master *master);
+
+/* Lockstep: true while an answer due in this cycle (a TPDO after the SYNC, an SDO response,
+ * a boot-up) has not arrived from some axis without a fault. */
+bool rig_can_master_waiting(const rig_can_master *master);
+
+/* Clears the faults. Axes whose drive is still reachable go back to the CiA 402 walk (a
+ * fault-reset edge, then enable); those that lost their heartbeat or NMT state, or never
+ * finished start-up, start again from the NMT reset. Returns RIG_CAN_ERR_BUS while bus-off
+ * has not been followed by a controller restart. */
+int rig_can_master_reset(rig_can_master *master);
+
+const char *rig_can_fault_name(rig_can_fault_reason reason);
+const char *rig_can_axis_phase_name(rig_can_axis_phase phase);
+
+/* rad <-> counts with the axis' scale: rounding to nearest, saturating at the int32 range; a
+ * non-finite position gives `fallback`. */
+int32_t rig_can_rad_to_counts(double rad, double counts_per_rad, int32_t fallback);
+double rig_can_counts_to_rad(int32_t counts, double counts_per_rad);
+
+/* The CiA 402 interpolation period 0x60C2 encoding of period_us: value and power of ten.
+ * Returns 0, or -1 if period_us is neither 1..255 us nor a whole 1..255 ms. */
+int rig_can_interpolation_period(uint32_t period_us, uint8_t *value, int8_t *index);
+
+#endif

@@ -1,0 +1,135 @@
+#ifndef RIG_CANOPEN_H
+#define RIG_CANOPEN_H
+
+/* CiA 301 framing: the pre-defined connection set, NMT, SYNC, heartbeat, EMCY, expedited SDO
+ * and the fixed PDO mapping rig uses. Pure encode/decode functions on rig_can_frame: no state,
+ * no I/O, plain C11 (string.h, stdint.h), so the Cortex-M build uses the same code.
+ *
+ * The fixed PDO mapping (stated in docs/can-bus.md and docs/rig-drive-sim.eds):
+ *   RPDO1, COB-ID 0x200 + node, 6 bytes: controlword 0x6040 (u16), target position 0x607A (i32)
+ *   TPDO1, COB-ID 0x180 + node, 6 bytes: statusword 0x6041 (u16), position actual 0x6064 (i32)
+ * both synchronous (transmission type 1: latched / sent on every SYNC). All multi-byte values
+ * are little-endian, as CiA 301 says. */
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "rig_can_frame.h"
+
+/* Function codes of the pre-defined connection set (COB-ID = base + node id). */
+#define RIG_CO_COB_NMT 0x000u
+#define RIG_CO_COB_SYNC 0x080u
+#define RIG_CO_COB_EMCY 0x080u /* + node 1..127 */
+#define RIG_CO_COB_TPDO1 0x180u
+#define RIG_CO_COB_RPDO1 0x200u
+#define RIG_CO_COB_SDO_TX 0x580u /* server -> client (the drive answers) */
+#define RIG_CO_COB_SDO_RX 0x600u /* client -> server (the master asks) */
+#define RIG_CO_COB_HEARTBEAT 0x700u
+
+#define RIG_CO_NODE_MIN 1u
+#define RIG_CO_NODE_MAX 127u
+
+/* NMT commands (byte 0 of the NMT frame). */
+#define RIG_CO_NMT_START 0x01u
+#define RIG_CO_NMT_STOP 0x02u
+#define RIG_CO_NMT_PRE_OPERATIONAL 0x80u
+#define RIG_CO_NMT_RESET_NODE 0x81u
+#define RIG_CO_NMT_RESET_COMMUNICATION 0x82u
+
+/* NMT states as a heartbeat reports them. */
+#define RIG_CO_NMT_STATE_BOOTUP 0x00u
+#define RIG_CO_NMT_STATE_STOPPED 0x04u
+#define RIG_CO_NMT_STATE_OPERATIONAL 0x05u
+#define RIG_CO_NMT_STATE_PRE_OPERATIONAL 0x7Fu
+
+/* Objects the master configures (CiA 301 and CiA 402). */
+#define RIG_CO_OBJ_HEARTBEAT_PRODUCER 0x1017u
+#define RIG_CO_OBJ_CONTROLWORD 0x6040u
+#define RIG_CO_OBJ_STATUSWORD 0x6041u
+#define RIG_CO_OBJ_MODES_OF_OPERATION 0x6060u
+#define RIG_CO_OBJ_MODES_DISPLAY 0x6061u
+#define RIG_CO_OBJ_POSITION_ACTUAL 0x6064u
+#define RIG_CO_OBJ_TARGET_POSITION 0x607Au
+#define RIG_CO_OBJ_INTERPOLATION_PERIOD 0x60C2u /* sub 1: value (u8), sub 2: index (i8) */
+#define RIG_CO_OBJ_ERROR_CODE 0x603Fu
+
+#define RIG_CO_MODE_CSP 8 /* cyclic synchronous position */
+
+/* SDO abort codes the simulator uses. */
+#define RIG_CO_SDO_ABORT_TIMEOUT 0x05040000u
+#define RIG_CO_SDO_ABORT_COMMAND 0x05040001u
+#define RIG_CO_SDO_ABORT_READ_ONLY 0x06010002u
+#define RIG_CO_SDO_ABORT_NO_OBJECT 0x06020000u
+#define RIG_CO_SDO_ABORT_LENGTH 0x06070010u
+#define RIG_CO_SDO_ABORT_NO_SUBINDEX 0x06090011u
+#define RIG_CO_SDO_ABORT_RANGE 0x06090030u
+#define RIG_CO_SDO_ABORT_STATE 0x08000022u
+
+#define RIG_CO_PDO_LEN 6u
+
+typedef enum rig_co_error {
+    RIG_CO_OK = 0,
+    RIG_CO_ERR_ARGUMENT = -1,  /* a value that cannot be encoded (node id, length) */
+    RIG_CO_ERR_MALFORMED = -2, /* the frame is not what its identifier promises */
+    RIG_CO_ERR_NOT_MINE = -3   /* a valid frame, but not of the asked-for kind or node */
+} rig_co_error;
+
+/* Little-endian helpers. */
+void rig_co_put_u16(uint8_t *p, uint16_t v);
+void rig_co_put_u32(uint8_t *p, uint32_t v);
+uint16_t rig_co_get_u16(const uint8_t *p);
+uint32_t rig_co_get_u32(const uint8_t *p);
+
+/* A data frame with an 11-bit identifier (not RTR, not error, not extended). */
+bool rig_co_is_base_data_frame(const rig_can_frame *frame);
+
+/* NMT: command to node (0 = all nodes). */
+int rig_co_encode_nmt(rig_can_frame *frame, uint8_t command, uint8_t node);
+/* SYNC without counter (DLC 0). */
+void rig_co_encode_sync(rig_can_frame *frame);
+/* Heartbeat / boot-up (state RIG_CO_NMT_STATE_BOOTUP) of node. */
+int rig_co_encode_heartbeat(rig_can_frame *frame, uint8_t node, uint8_t state);
+/* Decodes a heartbeat or boot-up: *node and *state. */
+int rig_co_decode_heartbeat(const rig_can_frame *frame, uint8_t *node, uint8_t *state);
+
+/* EMCY: error code (0 = error reset), error register (0x1001), 5 manufacturer bytes zero. */
+int rig_co_encode_emcy(rig_can_frame *frame, uint8_t node, uint16_t code, uint8_t reg);
+int rig_co_decode_emcy(const rig_can_frame *frame, uint8_t *node, uint16_t *code, uint8_t *reg);
+
+/* Expedited SDO. A request carries index/subindex and, for a download (write), 1..4 bytes. */
+typedef enum rig_co_sdo_kind {
+    RIG_CO_SDO_DOWNLOAD_REQUEST = 0, /* write: client -> server, with data */
+    RIG_CO_SDO_DOWNLOAD_RESPONSE = 1,/* write acknowledged: server -> client */
+    RIG_CO_SDO_UPLOAD_REQUEST = 2,   /* read: client -> server */
+    RIG_CO_SDO_UPLOAD_RESPONSE = 3,  /* read answered, expedited with data: server -> client */
+    RIG_CO_SDO_ABORT = 4             /* either direction: data holds the abort code */
+} rig_co_sdo_kind;
+
+typedef struct rig_co_sdo {
+    rig_co_sdo_kind kind;
+    uint16_t index;
+    uint8_t subindex;
+    uint8_t size;   /* 1..4 data bytes (download request, upload response) */
+    uint32_t value; /* the data, little-endian zero-extended; the abort code for ABORT */
+} rig_co_sdo;
+
+/* Encodes sdo to node: the request COB-ID (0x600+) for requests, the response one (0x580+)
+ * for responses; an abort goes the way to_server says. */
+int rig_co_encode_sdo(rig_can_frame *frame, uint8_t node, const rig_co_sdo *sdo, bool to_server);
+/* Decodes an SDO frame of either direction. *to_server says which COB-ID range it came on.
+ * Only expedited transfers and aborts are understood: a segmented or block transfer is
+ * RIG_CO_ERR_MALFORMED (rig never starts one). */
+int rig_co_decode_sdo(const rig_can_frame *frame, uint8_t *node, bool *to_server, rig_co_sdo *sdo);
+
+/* The fixed PDO mapping. */
+int rig_co_encode_rpdo(rig_can_frame *frame, uint8_t node, uint16_t controlword, int32_t target);
+int rig_co_decode_rpdo(const rig_can_frame *frame, uint8_t *node, uint16_t *controlword,
+                       int32_t *target);
+int rig_co_encode_tpdo(rig_can_frame *frame, uint8_t node, uint16_t statusword, int32_t actual);
+int rig_co_decode_tpdo(const rig_can_frame *frame, uint8_t *node, uint16_t *statusword,
+                       int32_t *actual);
+
+/* The node id of a frame in the pre-defined set for base `cob`, or 0 if it is not one. */
+uint8_t rig_co_node_of(const rig_can_frame *frame, uint32_t cob);
+
+#endif

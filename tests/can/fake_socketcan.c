@@ -1,0 +1,60 @@
+/* A stand-in for rig_socketcan.c, linked into test_can_hal in its place: frames "sent" are
+ * recorded, sends can be made to fail with a chosen errno, and frames to "receive" are
+ * queued by the test. The clock is virtual. */
+#include <errno.h>
+#include <string.h>
+
+#include "fake_socketcan.h"
+
+fake_can fake;
+
+uint64_t rig_socketcan_now_us(void)
+{
+    return fake.now_us;
+}
+
+int rig_socketcan_open(rig_socketcan *can, const char *ifname, const rig_socketcan_filter *filters,
+                       unsigned filter_count, bool error_frames)
+{
+    memset(can, 0, sizeof *can);
+    can->fd = 3;
+    strncpy(can->ifname, ifname, sizeof can->ifname - 1);
+    fake.filters = filter_count;
+    fake.error_frames = error_frames;
+    (void)filters;
+    return fake.open_error;
+}
+
+int rig_socketcan_send(rig_socketcan *can, const rig_can_frame *frame)
+{
+    fake.send_calls++;
+    if (fake.fail_from != 0 && fake.send_calls >= fake.fail_from &&
+        fake.send_calls < fake.fail_from + fake.fail_count) {
+        if (fake.fail_errno == ENOBUFS || fake.fail_errno == EAGAIN) {
+            can->tx_busy++;
+        }
+        return -fake.fail_errno;
+    }
+    if (fake.sent_count < FAKE_MAX) {
+        fake.sent[fake.sent_count++] = *frame;
+    }
+    can->tx_frames++;
+    return 0;
+}
+
+int rig_socketcan_receive(rig_socketcan *can, rig_can_frame *frame, uint64_t timeout_us)
+{
+    if (fake.rx_head < fake.rx_count) {
+        *frame = fake.rx[fake.rx_head++];
+        can->rx_frames++;
+        return 1;
+    }
+    fake.now_us += timeout_us; /* nothing comes: the whole wait passes */
+    fake.waited_us += timeout_us;
+    return fake.rx_error;
+}
+
+void rig_socketcan_close(rig_socketcan *can)
+{
+    can->fd = -1;
+}

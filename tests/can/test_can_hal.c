@@ -1,0 +1,161 @@
+/* The rig_hal adapter of the CAN back-end over a fake socket: ENOBUFS is a retry next tick
+ * (cyclic frames dropped and counted, requests kept and sent first), other send errors and
+ * bus-off are HAL errors, lockstep waits for the answers and times out, the filters. */
+#include <errno.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+#include <cmocka.h>
+
+#include "fake_socketcan.h"
+#include "rig_can_hal.h"
+#include "rig_canopen.h"
+
+static rig_can_hal hal;
+
+static void open_hal(bool lockstep)
+{
+    memset(&fake, 0, sizeof fake);
+    rig_can_hal_config c;
+    memset(&c, 0, sizeof c);
+    rig_can_master_config_defaults(&c.master);
+    c.master.axis_count = 2;
+    c.master.period_us = 1000;
+    c.master.axis[0] = (rig_can_axis_config){1, 1000.0};
+    c.master.axis[1] = (rig_can_axis_config){2, 1000.0};
+    strcpy(c.ifname, "vcan0");
+    c.lockstep = lockstep;
+    c.lockstep_timeout_ms = 50;
+    assert_int_equal(rig_can_hal_open(&hal, &c), RIG_HAL_OK);
+}
+
+static int tick(rig_hal_feedback *fb)
+{
+    rig_hal h = rig_can_hal_as_hal(&hal);
+    rig_hal_feedback local;
+    fake.now_us += 1000;
+    int rc = h.ops->read_feedback(h.context, fb ? fb : &local);
+    if (rc != RIG_HAL_OK) {
+        return rc;
+    }
+    rig_hal_command cmd = {.mode = RIG_OUTPUT_POSITION};
+    return h.ops->write_command(h.context, &cmd);
+}
+
+static void opens_with_filters_and_error_frames(void **state)
+{
+    (void)state;
+    open_hal(false);
+    assert_int_equal(fake.filters, 8); /* TPDO, SDO answer, heartbeat, EMCY per node */
+    assert_true(fake.error_frames);
+    rig_socketcan_filter f[16];
+    unsigned n = rig_can_hal_master_filters(&hal.config.master, f, 16);
+    assert_int_equal(n, 8);
+    assert_int_equal(f[0].id, 0x181);
+    assert_int_equal(f[4].id, 0x182);
+    assert_int_equal(f[7].id, 0x082);
+    assert_int_equal(f[7].mask, 0x7FF);
+    fake.open_error = -ENODEV;
+    rig_can_hal_config c = hal.config;
+    assert_int_equal(rig_can_hal_open(&hal, &c), RIG_HAL_ERR_IO);
+    assert_int_equal(hal.last_io_error, -ENODEV);
+}
+
+static void enobufs_drops_cyclic_frames_and_retries_requests(void **state)
+{
+    (void)state;
+    open_hal(false);
+    /* Tick 1 sends NMT reset to both nodes and the SYNC. Make the second NMT fail. */
+    fake.fail_from = 2;
+    fake.fail_count = 1; /* the NMT of node 2; the SYNC after it is not even tried */
+    fake.fail_errno = ENOBUFS;
+    assert_int_equal(tick(NULL), RIG_HAL_OK);
+    assert_int_equal(fake.sent_count, 1);
+    assert_int_equal(hal.stats.tx_busy_ticks, 1);
+    assert_int_equal(hal.stats.tx_dropped, 1);   /* the SYNC */
+    assert_int_equal(hal.retry_count, 1);        /* the NMT to node 2 */
+    /* Next tick: the kept request goes out first, then this tick's SYNC. */
+    assert_int_equal(tick(NULL), RIG_HAL_OK);
+    assert_int_equal(fake.sent_count, 3);
+    assert_int_equal(fake.sent[1].id, 0x000);
+    assert_int_equal(fake.sent[1].data[0], 0x82);
+    assert_int_equal(fake.sent[1].data[1], 2);
+    assert_int_equal(fake.sent[2].id, 0x080);
+    assert_int_equal(hal.retry_count, 0);
+    printf("ENOBUFS: %u busy tick, %u cyclic frame dropped, request retried next tick\n",
+           hal.stats.tx_busy_ticks, hal.stats.tx_dropped);
+}
+
+static void other_send_errors_are_io_errors(void **state)
+{
+    (void)state;
+    open_hal(false);
+    fake.fail_from = 1;
+    fake.fail_count = 1;
+    fake.fail_errno = ENETDOWN;
+    assert_int_equal(tick(NULL), RIG_HAL_ERR_IO);
+    assert_int_equal(hal.last_io_error, -ENETDOWN);
+    fake.rx_error = -EBADF;
+    assert_int_equal(tick(NULL), RIG_HAL_ERR_IO);
+}
+
+static void bus_off_error_frame_is_an_io_error(void **state)
+{
+    (void)state;
+    open_hal(false);
+    fake.rx[fake.rx_count++] = (rig_can_frame){.id = RIG_CAN_ERR_BUS_OFF,
+                                               .flags = RIG_CAN_FLAG_ERR};
+    rig_hal_feedback fb;
+    assert_int_equal(tick(&fb), RIG_HAL_ERR_IO);
+    assert_int_equal(hal.master.fault, RIG_CAN_FAULT_BUS_OFF);
+}
+
+static void position_only(void **state)
+{
+    (void)state;
+    open_hal(false);
+    rig_hal h = rig_can_hal_as_hal(&hal);
+    rig_hal_command cmd = {.mode = RIG_OUTPUT_VELOCITY};
+    assert_int_equal(h.ops->write_command(h.context, &cmd), RIG_HAL_ERR_ARGUMENT);
+}
+
+static void lockstep_waits_then_times_out(void **state)
+{
+    (void)state;
+    open_hal(true);
+    rig_hal_feedback fb;
+    tick(&fb); /* NMT resets out; now both boot-ups are due */
+    uint64_t before = fake.waited_us;
+    tick(&fb);
+    printf("lockstep: waited %llu us for boot-ups that did not come (timeout 50 ms)\n",
+           (unsigned long long)(fake.waited_us - before));
+    assert_int_equal(fake.waited_us - before, 50000);
+    assert_int_equal(hal.stats.lockstep_timeouts, 1);
+    /* With the answers queued, no wait at all. */
+    rig_can_frame boot1, boot2;
+    rig_co_encode_heartbeat(&boot1, 1, 0);
+    rig_co_encode_heartbeat(&boot2, 2, 0);
+    fake.rx[fake.rx_count++] = boot1;
+    fake.rx[fake.rx_count++] = boot2;
+    before = fake.waited_us;
+    tick(&fb);
+    assert_int_equal(fake.waited_us - before, 0);
+    assert_int_equal(hal.master.axis[0].phase, RIG_CAN_AXIS_CONFIGURE);
+    assert_int_equal(hal.master.axis[1].phase, RIG_CAN_AXIS_CONFIGURE);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(opens_with_filters_and_error_frames),
+        cmocka_unit_test(enobufs_drops_cyclic_frames_and_retries_requests),
+        cmocka_unit_test(other_send_errors_are_io_errors),
+        cmocka_unit_test(bus_off_error_frame_is_an_io_error),
+        cmocka_unit_test(position_only),
+        cmocka_unit_test(lockstep_waits_then_times_out),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

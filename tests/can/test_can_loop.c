@@ -1,0 +1,272 @@
+/* The runtime in the loop with the CANopen master and simulated CiA 402 drives exchanging
+ * frames in memory, against the same runtime on the in-process simulated HAL: the realized
+ * joint positions agree, and each CAN fault ends in the runtime fault it maps onto. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+#include <cmocka.h>
+
+#include "can_bus_fixture.h"
+#include "rig_canopen.h"
+#include "rig_runtime.h"
+#include "rig_sim_hal.h"
+
+#define JOINTS 3
+#define SAMPLES 1500
+#define COUNTS_PER_RAD 10000.0
+
+static can_bus bus;
+static rig_sim sim;
+static rig_runtime rt;
+static double realized[2][SAMPLES + 200][JOINTS];
+
+static double plan_position(uint32_t k, int j)
+{
+    const double amplitude[JOINTS] = {0.6, -0.4, 0.8};
+    double s = fmin(1.0, (double)k / 1200.0);
+    return 0.1 * j + amplitude[j] * s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
+}
+
+static void runtime_on(rig_hal hal)
+{
+    rig_device_config device = {.joint_count = JOINTS, .period_ns = 1000000,
+                                .mode = RIG_OUTPUT_POSITION, .feedback_stale_ticks = 3,
+                                .saturation_fault_ticks = 20};
+    for (int j = 0; j < JOINTS; j++) {
+        device.joint[j] = (rig_joint_config){
+            .kp = 23.0, .kv = 150.0, .mu1 = -60.0, .mu2 = -60.0, .compensator = RIG_COMPENSATOR_POLE_ZERO,
+            .accel_limit = 11.8, .position_min = -3.0, .position_max = 3.0,
+            .following_error_limit = 0.5, .start_tolerance = 1e-3};
+    }
+    assert_int_equal(rig_runtime_init(&rt, &device, hal), RIG_OK);
+}
+
+/* Plays the plan for `ticks` ticks (or until FAULT), recording the feedback; returns the
+ * ticks played. */
+static uint32_t play(uint32_t ticks, double out[][JOINTS])
+{
+    rig_td_header plan = {.format_version = 1, .joint_count = JOINTS, .period_ns = 1000000,
+                          .sample_count = SAMPLES, .accel_limit = {11.8, 11.8, 11.8}};
+    uint32_t pushed = 0;
+    rig_runtime_tick(&rt); /* first feedback */
+    uint32_t t;
+    for (t = 0; t < ticks; t++) {
+        while (pushed < SAMPLES && rig_runtime_fifo_space(&rt) > 0) {
+            double q[JOINTS];
+            for (int j = 0; j < JOINTS; j++) {
+                q[j] = plan_position(pushed, j);
+            }
+            rig_runtime_push_sample(&rt, q);
+            pushed++;
+        }
+        if (t == 0) {
+            assert_int_equal(rig_runtime_arm(&rt, &plan), RIG_OK);
+            assert_int_equal(rig_runtime_start(&rt), RIG_OK);
+        }
+        rig_runtime_tick(&rt);
+        rig_telemetry_record rec;
+        while (rig_telemetry_pop(&rt.telemetry, &rec)) {
+        }
+        if (out) {
+            for (int j = 0; j < JOINTS; j++) {
+                out[t][j] = rt.feedback.position[j];
+            }
+        }
+        if (rt.state == RIG_STATE_FAULT) {
+            break;
+        }
+    }
+    return t;
+}
+
+static void can_drives_match_the_in_process_simulation(void **state)
+{
+    (void)state;
+    rig_sim_config sc = {.joint_count = JOINTS, .period_s = 0.001, .mode = RIG_OUTPUT_POSITION};
+    for (int j = 0; j < JOINTS; j++) {
+        sc.joint[j] = (rig_sim_joint_config){.kp = 23.0, .kv = 150.0,
+                                             .initial_position = plan_position(0, j)};
+    }
+    assert_int_equal(rig_sim_init(&sim, &sc, NULL), 0);
+    runtime_on(rig_sim_hal(&sim));
+    uint32_t n = play(SAMPLES + 100, realized[0]);
+    assert_int_equal(rt.state, RIG_STATE_DONE);
+
+    bus_init(&bus, JOINTS, NULL);
+    bus_bring_up(&bus, 100);
+    runtime_on(bus_hal(&bus));
+    assert_int_equal(play(SAMPLES + 100, realized[1]), n);
+    assert_int_equal(rt.state, RIG_STATE_DONE);
+
+    double worst = 0.0;
+    uint32_t worst_tick = 0;
+    for (uint32_t t = 0; t < n; t++) {
+        for (int j = 0; j < JOINTS; j++) {
+            double d = fabs(realized[0][t][j] - realized[1][t][j]);
+            if (d > worst) {
+                worst = d;
+                worst_tick = t;
+            }
+        }
+    }
+    /* Both ends quantise to 1/10000 rad: the target (rounding, 0.5 count) and the reported
+     * position (0.5 count); the plant's response to the rounding error stays below it. */
+    double bound = 1.5 / COUNTS_PER_RAD;
+    printf("CAN vs in-process: worst |theta_can - theta_sim| = %.3g rad at tick %u over %u "
+           "ticks (bound %.3g rad = 1.5 counts)\n", worst, worst_tick, n, bound);
+    assert_true(worst <= bound);
+    for (int a = 0; a < JOINTS; a++) {
+        assert_int_equal(bus.master.axis[a].missed, 0);
+    }
+}
+
+static uint32_t run_to_fault(int faulty, const rig_can_drive_faults *f, uint32_t *at_sync)
+{
+    bus_init_one_faulty(&bus, JOINTS, faulty, f);
+    bus_bring_up(&bus, 100);
+    *at_sync = bus.drive[faulty < 0 ? 0 : faulty].stats.syncs;
+    runtime_on(bus_hal(&bus));
+    return play(SAMPLES, NULL);
+}
+
+/* The runtime's last command and the last RPDOs on the bus are safe: the runtime holds the
+ * position at the fault; the master quick-stops at the actual position if it saw the fault. */
+static void assert_last_command_safe(void)
+{
+    double hold[JOINTS];
+    memcpy(hold, rt.hold, sizeof hold);
+    rig_runtime_tick(&rt);
+    for (int a = 0; a < JOINTS; a++) {
+        uint16_t cw;
+        int32_t target;
+        assert_true(bus_last_rpdo(&bus, a, &cw, &target));
+        if (bus.master.fault != RIG_CAN_FAULT_NONE) {
+            assert_int_equal(cw, RIG_CIA402_CW_QUICK_STOP);
+            assert_int_equal(target, bus.actual_at_write[a]);
+        } else {
+            assert_int_equal(cw, RIG_CIA402_CW_ENABLE_OPERATION);
+            assert_int_equal(target, rig_can_rad_to_counts(hold[a], COUNTS_PER_RAD, 0));
+        }
+    }
+}
+
+/* injected: the runtime tick whose SYNC is the drive's injected one (drive SYNC K is sent
+ * by runtime tick K - at - 1, where at is the drive's SYNC count at the end of bring-up). */
+static void report(const char *what, uint32_t injected, uint32_t lo, uint32_t hi)
+{
+    printf("%-26s -> %-16s joint %d detail 0x%06x at tick %u, %u ticks after the injection "
+           "(allowed %u..%u)\n", what, rig_fault_name(rt.fault.reason), rt.fault.joint,
+           rt.fault.detail, rt.fault.tick, rt.fault.tick - injected, lo, hi);
+    assert_in_range(rt.fault.tick - injected, lo, hi);
+}
+
+static void emcy_ends_in_drive_fault(void **state)
+{
+    (void)state;
+    rig_can_drive_faults f = {.fault_after = 300, .fault_code = 0x7121};
+    uint32_t at;
+    run_to_fault(1, &f, &at);
+    assert_int_equal(rt.state, RIG_STATE_FAULT);
+    assert_int_equal(rt.fault.reason, RIG_FAULT_DRIVE);
+    assert_int_equal(rt.fault.joint, 1);
+    assert_int_equal(rt.fault.detail, (uint32_t)RIG_CAN_FAULT_EMCY << 16 | 0x7121);
+    report("drive fault + EMCY", 300 - at - 1, 1, 2);
+    assert_last_command_safe();
+}
+
+static void silent_drive_ends_in_stale_feedback(void **state)
+{
+    (void)state;
+    rig_can_drive_faults f = {.silent_after = 300};
+    uint32_t at;
+    run_to_fault(2, &f, &at);
+    assert_int_equal(rt.fault.reason, RIG_FAULT_FEEDBACK_STALE);
+    assert_int_equal(rt.fault.joint, 2);
+    report("drive silent", 300 - at - 1, 3, 4);
+    assert_last_command_safe();
+}
+
+static void late_answers_end_in_stale_feedback(void **state)
+{
+    (void)state;
+    rig_can_drive_faults f = {.late_after = 300, .late_cycles = 20};
+    uint32_t at;
+    run_to_fault(0, &f, &at);
+    assert_int_equal(rt.fault.reason, RIG_FAULT_FEEDBACK_STALE);
+    assert_int_equal(rt.fault.joint, 0);
+    report("answers 20 cycles late", 300 - at - 1, 3, 4);
+    assert_last_command_safe();
+}
+
+static void dropped_and_garbage_frames_do_not_fault(void **state)
+{
+    (void)state;
+    rig_can_drive_faults f = {.drop_every = 7, .garbage_every = 3};
+    uint32_t at;
+    run_to_fault(-1, &f, &at);
+    printf("drop every 7th + garbage every 3rd: state %s, %u missed on axis 0, %u malformed, "
+           "%u unexpected\n", rig_state_name(rt.state), bus.master.axis[0].missed,
+           bus.master.stats.malformed, bus.master.stats.unexpected);
+    assert_int_equal(rt.state, RIG_STATE_DONE);
+    assert_true(bus.master.axis[0].missed > 100);
+}
+
+static void following_error_bit_ends_in_drive_fault(void **state)
+{
+    (void)state;
+    rig_can_drive_faults f = {.following_error_after = 500};
+    uint32_t at;
+    run_to_fault(0, &f, &at);
+    assert_int_equal(rt.fault.reason, RIG_FAULT_DRIVE);
+    assert_int_equal(rt.fault.detail >> 16, RIG_CAN_FAULT_FOLLOWING_ERROR);
+    report("following error bit", 500 - at - 1, 1, 2);
+    assert_last_command_safe();
+}
+
+static void heartbeat_loss_ends_in_drive_fault(void **state)
+{
+    (void)state;
+    rig_can_drive_faults f = {.mute_heartbeat_after = 300};
+    uint32_t at;
+    run_to_fault(2, &f, &at);
+    assert_int_equal(rt.fault.reason, RIG_FAULT_DRIVE);
+    assert_int_equal(rt.fault.detail >> 16, RIG_CAN_FAULT_HEARTBEAT_LOST);
+    /* The last heartbeat came up to one producer period (100 ms) before the mute. */
+    report("heartbeat muted", 300 - at - 1, 251, 352);
+    assert_last_command_safe();
+}
+
+static void bus_off_ends_in_hal_fault(void **state)
+{
+    (void)state;
+    bus_init(&bus, JOINTS, NULL);
+    bus_bring_up(&bus, 100);
+    runtime_on(bus_hal(&bus));
+    rig_runtime_tick(&rt);
+    rig_can_frame err = {.id = RIG_CAN_ERR_BUS_OFF, .flags = RIG_CAN_FLAG_ERR};
+    bus_to_master(&bus, &err);
+    rig_runtime_tick(&rt);
+    assert_int_equal(rt.state, RIG_STATE_FAULT);
+    assert_int_equal(rt.fault.reason, RIG_FAULT_HAL);
+    printf("bus-off -> %s detail %u at the next tick\n", rig_fault_name(rt.fault.reason),
+           rt.fault.detail);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(can_drives_match_the_in_process_simulation),
+        cmocka_unit_test(emcy_ends_in_drive_fault),
+        cmocka_unit_test(silent_drive_ends_in_stale_feedback),
+        cmocka_unit_test(late_answers_end_in_stale_feedback),
+        cmocka_unit_test(dropped_and_garbage_frames_do_not_fault),
+        cmocka_unit_test(following_error_bit_ends_in_drive_fault),
+        cmocka_unit_test(heartbeat_loss_ends_in_drive_fault),
+        cmocka_unit_test(bus_off_ends_in_hal_fault),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

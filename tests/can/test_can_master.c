@@ -1,0 +1,780 @@
+/* The CANopen master, fed frames and ticks: the start-up sequence byte for byte, the CiA 402
+ * walk including fault and fault reset, streaming, every fault path with its reason and the
+ * cycles it took, the safe command after a fault, malformed and unexpected frames. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+#include <cmocka.h>
+
+#include "can_bus_fixture.h"
+#include "rig_canopen.h"
+
+static can_bus bus; /* large: off the stack */
+
+/* ---- the start-up sequence against a hand-played drive ---- */
+
+static rig_can_master m;
+static rig_can_outbox out;
+static uint64_t now;
+
+static void master_one_axis(void)
+{
+    rig_can_master_config c;
+    memset(&c, 0, sizeof c);
+    rig_can_master_config_defaults(&c);
+    c.axis_count = 1;
+    c.period_us = 1000;
+    c.axis[0].node_id = 5;
+    c.axis[0].counts_per_rad = 1000.0;
+    assert_int_equal(rig_can_master_init(&m, &c), 0);
+    now = 0;
+}
+
+static void tick(void)
+{
+    now += 1000;
+    rig_can_master_begin_cycle(&m, now);
+    out.count = 0;
+    rig_can_master_end_cycle(&m, &out);
+}
+
+static void feed(uint32_t id, uint8_t len, const uint8_t *data)
+{
+    rig_can_frame f = {.id = id, .len = len};
+    memcpy(f.data, data, len);
+    rig_can_master_receive(&m, &f, now);
+}
+
+static void expect_frame(uint32_t i, uint32_t id, uint8_t len, const uint8_t *data)
+{
+    assert_true(out.count > i);
+    assert_int_equal(out.frame[i].id, id);
+    assert_int_equal(out.frame[i].len, len);
+    if (len) {
+        assert_memory_equal(out.frame[i].data, data, len);
+    }
+}
+
+static void expect_sync_last(void)
+{
+    assert_true(out.count >= 1);
+    assert_int_equal(out.frame[out.count - 1].id, 0x080);
+    assert_int_equal(out.frame[out.count - 1].len, 0);
+}
+
+static void startup_sequence_byte_for_byte(void **state)
+{
+    (void)state;
+    master_one_axis();
+    tick(); /* NMT reset communication, SYNC */
+    expect_frame(0, 0x000, 2, (const uint8_t[]){0x82, 5});
+    expect_sync_last();
+    assert_int_equal(out.count, 2);
+    tick(); /* nothing yet: waiting for the boot-up */
+    assert_int_equal(out.count, 1);
+    assert_true(rig_can_master_waiting(&m));
+    feed(0x705, 1, (const uint8_t[]){0x00});
+
+    struct {
+        uint8_t request[8];
+        uint8_t answer[8];
+    } sdo[] = {
+        {{0x2F, 0x60, 0x60, 0x00, 0x08, 0, 0, 0}, {0x60, 0x60, 0x60, 0x00, 0, 0, 0, 0}},
+        {{0x40, 0x61, 0x60, 0x00, 0, 0, 0, 0}, {0x4F, 0x61, 0x60, 0x00, 0x08, 0, 0, 0}},
+        {{0x2F, 0xC2, 0x60, 0x01, 0x01, 0, 0, 0}, {0x60, 0xC2, 0x60, 0x01, 0, 0, 0, 0}},
+        {{0x2F, 0xC2, 0x60, 0x02, 0xFD, 0, 0, 0}, {0x60, 0xC2, 0x60, 0x02, 0, 0, 0, 0}},
+        {{0x2B, 0x17, 0x10, 0x00, 100, 0, 0, 0}, {0x60, 0x17, 0x10, 0x00, 0, 0, 0, 0}},
+    };
+    for (size_t i = 0; i < sizeof sdo / sizeof sdo[0]; i++) {
+        tick();
+        assert_int_equal(m.axis[0].phase, RIG_CAN_AXIS_CONFIGURE);
+        expect_frame(0, 0x605, 8, sdo[i].request);
+        expect_sync_last();
+        assert_true(rig_can_master_waiting(&m));
+        feed(0x585, 8, sdo[i].answer);
+        assert_false(rig_can_master_waiting(&m));
+    }
+    tick(); /* NMT start */
+    expect_frame(0, 0x000, 2, (const uint8_t[]){0x01, 5});
+    expect_sync_last();
+    assert_int_equal(m.axis[0].phase, RIG_CAN_AXIS_ENABLE);
+    feed(0x705, 1, (const uint8_t[]){0x05});
+
+    /* The walk: switch on disabled -> shutdown, ready -> switch on, switched on -> enable;
+     * the target is the actual position (1234 counts) throughout. */
+    struct {
+        uint16_t sw;
+        uint16_t cw;
+    } walk[] = {{0x0250, 0x0006}, {0x0231, 0x0007}, {0x0233, 0x000F}};
+    for (size_t i = 0; i < sizeof walk / sizeof walk[0]; i++) {
+        uint8_t tpdo[6] = {(uint8_t)walk[i].sw, (uint8_t)(walk[i].sw >> 8), 0xD2, 0x04, 0, 0};
+        feed(0x185, 6, tpdo);
+        tick();
+        uint8_t rpdo[6] = {(uint8_t)walk[i].cw, 0, 0xD2, 0x04, 0, 0};
+        expect_frame(0, 0x205, 6, rpdo);
+        expect_sync_last();
+        assert_false(rig_can_master_ready(&m));
+    }
+    /* Operation enabled without "target followed" is not yet streaming. */
+    feed(0x185, 6, (const uint8_t[]){0x37, 0x02, 0xD2, 0x04, 0, 0});
+    tick();
+    assert_int_equal(m.axis[0].phase, RIG_CAN_AXIS_ENABLE);
+    feed(0x185, 6, (const uint8_t[]){0x37, 0x12, 0xD2, 0x04, 0, 0});
+    now += 1000;
+    rig_can_master_begin_cycle(&m, now);
+    assert_true(rig_can_master_ready(&m));
+    double cmd[1] = {1.5};
+    rig_can_master_set_command(&m, cmd);
+    out.count = 0;
+    rig_can_master_end_cycle(&m, &out);
+    expect_frame(0, 0x205, 6, (const uint8_t[]){0x0F, 0x00, 0xDC, 0x05, 0, 0}); /* 1500 */
+    printf("start-up of one axis: %u cycles, %u SYNCs (one per cycle)\n", m.cycle,
+           m.stats.syncs);
+    assert_int_equal(m.stats.syncs, m.cycle);
+    assert_int_equal(m.stats.malformed + m.stats.unexpected, 0);
+}
+
+static void sdo_abort_is_a_fault_with_its_code(void **state)
+{
+    (void)state;
+    master_one_axis();
+    tick();
+    feed(0x705, 1, (const uint8_t[]){0x00});
+    tick();
+    feed(0x585, 8, (const uint8_t[]){0x80, 0x60, 0x60, 0x00, 0x30, 0x00, 0x09, 0x06});
+    tick();
+    assert_int_equal(m.fault, RIG_CAN_FAULT_SDO_ABORT);
+    assert_int_equal(m.fault_detail, 0x06090030u);
+    assert_int_equal(m.fault_axis, 0);
+}
+
+static void wrong_mode_display_is_a_fault(void **state)
+{
+    (void)state;
+    master_one_axis();
+    tick();
+    feed(0x705, 1, (const uint8_t[]){0x00});
+    tick();
+    feed(0x585, 8, (const uint8_t[]){0x60, 0x60, 0x60, 0x00, 0, 0, 0, 0});
+    tick();
+    feed(0x585, 8, (const uint8_t[]){0x4F, 0x61, 0x60, 0x00, 0x01, 0, 0, 0}); /* profile pos. */
+    assert_int_equal(m.fault, RIG_CAN_FAULT_MODE);
+    assert_int_equal(m.fault_detail, 1);
+}
+
+static void sdo_timeout_and_boot_timeout(void **state)
+{
+    (void)state;
+    master_one_axis();
+    uint32_t c;
+    for (c = 0; c < 5000 && m.fault == RIG_CAN_FAULT_NONE; c++) {
+        tick();
+    }
+    printf("boot-up timeout after %u cycles (limit %u ms)\n", c, m.config.boot_timeout_ms);
+    assert_int_equal(m.fault, RIG_CAN_FAULT_BOOT_TIMEOUT);
+    assert_in_range(c, m.config.boot_timeout_ms, m.config.boot_timeout_ms + 2);
+
+    master_one_axis();
+    tick();
+    feed(0x705, 1, (const uint8_t[]){0x00});
+    for (c = 0; c < 5000 && m.fault == RIG_CAN_FAULT_NONE; c++) {
+        tick();
+    }
+    printf("sdo timeout after %u cycles (limit %u ms)\n", c, m.config.sdo_timeout_ms);
+    assert_int_equal(m.fault, RIG_CAN_FAULT_SDO_TIMEOUT);
+    assert_int_equal(m.fault_detail, 0x606000u);
+    assert_in_range(c, m.config.sdo_timeout_ms, m.config.sdo_timeout_ms + 2);
+}
+
+static void rejects_unusable_configurations(void **state)
+{
+    (void)state;
+    rig_can_master_config c;
+    memset(&c, 0, sizeof c);
+    rig_can_master_config_defaults(&c);
+    c.axis_count = 2;
+    c.period_us = 1000;
+    c.axis[0] = (rig_can_axis_config){1, 100.0};
+    c.axis[1] = (rig_can_axis_config){2, 100.0};
+    assert_int_equal(rig_can_master_init(&m, &c), 0);
+    c.axis[1].node_id = 1;
+    assert_int_equal(rig_can_master_init(&m, &c), RIG_CAN_ERR_CONFIG);
+    c.axis[1].node_id = 128;
+    assert_int_equal(rig_can_master_init(&m, &c), RIG_CAN_ERR_CONFIG);
+    c.axis[1].node_id = 2;
+    c.axis[1].counts_per_rad = 0.0;
+    assert_int_equal(rig_can_master_init(&m, &c), RIG_CAN_ERR_CONFIG);
+    c.axis[1].counts_per_rad = 100.0;
+    c.period_us = 300; /* neither 1..255 us nor whole ms */
+    assert_int_equal(rig_can_master_init(&m, &c), RIG_CAN_ERR_CONFIG);
+    c.period_us = 250;
+    assert_int_equal(rig_can_master_init(&m, &c), 0);
+    c.axis_count = 0;
+    assert_int_equal(rig_can_master_init(&m, &c), RIG_CAN_ERR_CONFIG);
+}
+
+static void converts_radians_to_counts(void **state)
+{
+    (void)state;
+    assert_int_equal(rig_can_rad_to_counts(1.00005, 10000.0, 0), 10001);
+    assert_int_equal(rig_can_rad_to_counts(-1.00005, 10000.0, 0), -10001);
+    assert_int_equal(rig_can_rad_to_counts(1e12, 10000.0, 0), INT32_MAX);
+    assert_int_equal(rig_can_rad_to_counts(-1e12, 10000.0, 0), INT32_MIN);
+    assert_int_equal(rig_can_rad_to_counts(NAN, 10000.0, 77), 77);
+    assert_true(fabs((rig_can_counts_to_rad(-5000, 10000.0)) - (-0.5)) <= 1e-15);
+    uint8_t v;
+    int8_t i;
+    assert_int_equal(rig_can_interpolation_period(1000, &v, &i), 0);
+    assert_int_equal(v, 1);
+    assert_int_equal(i, -3);
+    assert_int_equal(rig_can_interpolation_period(250, &v, &i), 0);
+    assert_int_equal(v, 250);
+    assert_int_equal(i, -6);
+    assert_int_equal(rig_can_interpolation_period(256000, &v, &i), -1);
+}
+
+/* ---- with simulated drives ---- */
+
+static const double zero3[3] = {0.0, 0.1, 0.2};
+
+static void three_drives_come_up_and_stream(void **state)
+{
+    (void)state;
+    bus_init(&bus, 3, NULL);
+    uint32_t cycles = bus_bring_up(&bus, 100);
+    printf("three drives operational after %u cycles\n", cycles);
+    assert_in_range(cycles, 8, 20);
+    rig_hal_feedback fb;
+    for (int k = 0; k < 200; k++) {
+        double cmd[3];
+        for (int a = 0; a < 3; a++) {
+            cmd[a] = zero3[a] + 0.001 * k;
+        }
+        assert_int_equal(bus_cycle(&bus, cmd, &fb), 0);
+        assert_int_equal(fb.fresh_mask, 0x7);
+        assert_false(rig_can_master_waiting(&bus.master));
+    }
+    for (int a = 0; a < 3; a++) {
+        /* A type-1 loop lags a 1 rad/s ramp by v / Kp = 1/23 rad in steady state. */
+        double lag = zero3[a] + 0.199 - fb.position[a];
+        printf("axis %d: %.4f rad, %.4f rad behind the ramp (v/Kp = %.4f)\n", a,
+               fb.position[a], lag, 1.0 / 23.0);
+        assert_true(fabs(lag - 1.0 / 23.0) < 0.002);
+        assert_int_equal(bus.master.axis[a].missed, 0);
+    }
+    assert_int_equal(bus.master.stats.malformed, 0);
+    assert_int_equal(bus.master.stats.syncs, bus.master.cycle);
+}
+
+static void drive_booting_in_fault_is_reset_with_an_edge(void **state)
+{
+    (void)state;
+    bus_init(&bus, 1, NULL);
+    bus.drive[0].config.boot_in_fault = true;
+    uint32_t cycles = bus_bring_up(&bus, 100);
+    printf("fault reset at start-up: operational after %u cycles, %u reset edge(s)\n", cycles,
+           bus.master.axis[0].fault_resets);
+    assert_int_equal(bus.master.axis[0].fault_resets, 1);
+    assert_int_equal(bus.drive[0].error_code, 0);
+}
+
+static void drive_that_stays_in_fault_fails_start_up(void **state)
+{
+    (void)state;
+    bus_init(&bus, 1, NULL);
+    /* A fault that comes back at once after every reset. */
+    rig_can_drive_faults f = {.fault_after = 1};
+    bus.drive[0].faults = f;
+    bus.drive[0].faults.fault_code = 0x3210;
+    bus.drive[0].config.boot_in_fault = true;
+    rig_can_drive *d = &bus.drive[0];
+    rig_can_outbox o = {0};
+    rig_can_drive_power_on(d, 0, &o);
+    for (int c = 0; c < 200 && bus.master.fault == RIG_CAN_FAULT_NONE; c++) {
+        bus_cycle(&bus, NULL, NULL);
+        if (d->state == RIG_CIA402_SWITCH_ON_DISABLED) {
+            d->state = RIG_CIA402_FAULT; /* the fault persists */
+        }
+    }
+    assert_int_equal(bus.master.fault, RIG_CAN_FAULT_DRIVE_FAULT);
+    assert_int_equal(bus.master.axis[0].fault_resets, bus.master.config.fault_reset_attempts);
+}
+
+static void enable_timeout_when_drive_ignores_controlword(void **state)
+{
+    (void)state;
+    bus_init(&bus, 1, NULL);
+    rig_can_outbox o = {0};
+    rig_can_drive_power_on(&bus.drive[0], 0, &o);
+    uint32_t c;
+    for (c = 0; c < 5000 && bus.master.fault == RIG_CAN_FAULT_NONE; c++) {
+        bus_cycle(&bus, NULL, NULL);
+        bus.drive[0].state = RIG_CIA402_SWITCH_ON_DISABLED; /* stuck */
+    }
+    printf("enable timeout after %u cycles\n", c);
+    assert_int_equal(bus.master.fault, RIG_CAN_FAULT_ENABLE_TIMEOUT);
+    assert_int_equal(bus.master.fault_detail & 0x6F, 0x40);
+}
+
+/* Runs a streaming axis until a fault; returns the cycles from the start of streaming. */
+static uint32_t stream_until_fault(uint32_t max)
+{
+    double cmd[3] = {0.0, 0.1, 0.2};
+    uint32_t c;
+    for (c = 1; c <= max; c++) {
+        bus_cycle(&bus, cmd, NULL);
+        if (bus.master.fault != RIG_CAN_FAULT_NONE) {
+            return c;
+        }
+    }
+    return c;
+}
+
+/* After a master fault every started axis is sent quick stop, target = its last actual. */
+static void assert_safe_command(void)
+{
+    rig_hal_feedback fb;
+    bus_cycle(&bus, (const double[]){1.0, 1.0, 1.0}, &fb);
+    for (int a = 0; a < bus.axes; a++) {
+        uint16_t cw;
+        int32_t target;
+        assert_true(bus_last_rpdo(&bus, a, &cw, &target));
+        assert_int_equal(cw, RIG_CIA402_CW_QUICK_STOP);
+        assert_int_equal(target, bus.actual_at_write[a]);
+    }
+}
+
+static void check_fault(const char *what, rig_can_fault_reason reason, int axis, uint32_t cycles,
+                        uint32_t lo, uint32_t hi)
+{
+    printf("%-28s -> %-20s axis %d after %u cycles (allowed %u..%u)\n", what,
+           rig_can_fault_name(bus.master.fault), bus.master.fault_axis, cycles, lo, hi);
+    assert_int_equal(bus.master.fault, reason);
+    assert_int_equal(bus.master.fault_axis, axis);
+    assert_in_range(cycles, lo, hi);
+    assert_safe_command();
+}
+
+static void silent_axis_faults_after_silent_cycles(void **state)
+{
+    (void)state;
+    bus_init(&bus, 3, NULL);
+    bus_bring_up(&bus, 100);
+    bus.cut[1] = true;
+    rig_hal_feedback fb;
+    bus_cycle(&bus, zero3, &fb); /* the answers to the last SYNC before the cut are in */
+    bus_cycle(&bus, zero3, &fb);
+    assert_int_equal(fb.fresh_mask, 0x5); /* stale at once, fault later */
+    uint32_t c = 1 + stream_until_fault(100);
+    uint32_t n = bus.master.config.silent_cycles;
+    check_fault("axis 1 silent", RIG_CAN_FAULT_SILENT, 1, c, n, n + 1);
+    assert_int_equal(rig_can_master_feedback(&bus.master, &fb), RIG_HAL_ERR_DRIVE);
+    assert_int_equal(fb.drive_fault_mask, 0x2);
+    assert_int_equal(fb.drive_fault_code[1] >> 16, RIG_CAN_FAULT_SILENT);
+}
+
+static void heartbeat_lost(void **state)
+{
+    (void)state;
+    rig_can_drive_faults f = {.mute_heartbeat_after = 30};
+    bus_init_one_faulty(&bus, 3, 2, &f);
+    bus_bring_up(&bus, 100);
+    uint32_t c = stream_until_fault(2000);
+    /* Muted at the drive's 30th SYNC; the timeout counts from the last heartbeat. */
+    check_fault("heartbeat muted", RIG_CAN_FAULT_HEARTBEAT_LOST, 2, c, 1,
+                30 + bus.master.config.heartbeat_timeout_ms + 1);
+}
+
+static void emcy_fault_with_code(void **state)
+{
+    (void)state;
+    rig_can_drive_faults f = {.fault_after = 50, .fault_code = 0x2310};
+    bus_init_one_faulty(&bus, 3, 0, &f);
+    uint32_t up = bus_bring_up(&bus, 100);
+    uint32_t at = bus.drive[0].stats.syncs;
+    uint32_t c = stream_until_fault(200);
+    check_fault("EMCY 0x2310", RIG_CAN_FAULT_EMCY, 0, c + at, 50, 51);
+    assert_int_equal(bus.master.fault_detail, 0x2310);
+    rig_hal_feedback fb;
+    rig_can_master_feedback(&bus.master, &fb);
+    assert_int_equal(fb.drive_fault_code[0], (uint32_t)RIG_CAN_FAULT_EMCY << 16 | 0x2310);
+    (void)up;
+}
+
+static void statusword_fault_without_emcy(void **state)
+{
+    (void)state;
+    rig_can_drive_faults f = {.fault_after = 40};
+    bus_init_one_faulty(&bus, 3, 1, &f);
+    bus_bring_up(&bus, 100);
+    bus.drop_emcy[1] = true;
+    uint32_t at = bus.drive[1].stats.syncs;
+    uint32_t c = stream_until_fault(200);
+    check_fault("statusword fault bit", RIG_CAN_FAULT_DRIVE_FAULT, 1, c + at, 40, 41);
+    assert_true(bus.master.fault_detail & RIG_CIA402_SW_FAULT);
+}
+
+static void following_error_bit(void **state)
+{
+    (void)state;
+    rig_can_drive_faults f = {.following_error_after = 60};
+    bus_init_one_faulty(&bus, 3, 2, &f);
+    bus_bring_up(&bus, 100);
+    uint32_t at = bus.drive[2].stats.syncs;
+    uint32_t c = stream_until_fault(200);
+    check_fault("following error bit", RIG_CAN_FAULT_FOLLOWING_ERROR, 2, c + at, 60, 61);
+}
+
+static void leaving_operation_enabled(void **state)
+{
+    (void)state;
+    bus_init(&bus, 3, NULL);
+    bus_bring_up(&bus, 100);
+    bus_cycle(&bus, zero3, NULL);
+    /* E.g. a local "disable voltage" on the drive: enable operation does not undo it. */
+    bus.drive[0].state = RIG_CIA402_SWITCH_ON_DISABLED;
+    uint32_t c = stream_until_fault(10);
+    check_fault("switched off locally", RIG_CAN_FAULT_NOT_ENABLED, 0, c, 1, 2);
+}
+
+static void nmt_state_change_and_unexpected_boot_up(void **state)
+{
+    (void)state;
+    bus_init(&bus, 3, NULL);
+    bus_bring_up(&bus, 100);
+    rig_can_frame hb;
+    rig_co_encode_heartbeat(&hb, 2, RIG_CO_NMT_STATE_PRE_OPERATIONAL);
+    bus_to_master(&bus, &hb);
+    uint32_t c = stream_until_fault(10);
+    check_fault("heartbeat says pre-op", RIG_CAN_FAULT_NMT_STATE, 1, c, 1, 1);
+
+    bus_init(&bus, 3, NULL);
+    bus_bring_up(&bus, 100);
+    rig_co_encode_heartbeat(&hb, 3, RIG_CO_NMT_STATE_BOOTUP);
+    bus_to_master(&bus, &hb);
+    c = stream_until_fault(10);
+    check_fault("boot-up while streaming", RIG_CAN_FAULT_NMT_STATE, 2, c, 1, 1);
+}
+
+static void bus_off_is_an_io_error_until_restart(void **state)
+{
+    (void)state;
+    bus_init(&bus, 3, NULL);
+    bus_bring_up(&bus, 100);
+    rig_can_frame err = {.id = RIG_CAN_ERR_BUS_OFF, .flags = RIG_CAN_FLAG_ERR};
+    bus_to_master(&bus, &err);
+    rig_hal_feedback fb;
+    assert_int_equal(bus_cycle(&bus, zero3, &fb), RIG_HAL_ERR_IO);
+    check_fault("bus-off error frame", RIG_CAN_FAULT_BUS_OFF, -1, 1, 1, 1);
+    assert_int_equal(rig_can_master_reset(&bus.master), RIG_CAN_ERR_BUS);
+    err.id = RIG_CAN_ERR_RESTARTED;
+    bus_to_master(&bus, &err);
+    assert_int_equal(rig_can_master_reset(&bus.master), 0);
+    for (int c = 0; c < 20 && !rig_can_master_ready(&bus.master); c++) {
+        bus_cycle(&bus, NULL, NULL);
+    }
+    assert_true(rig_can_master_ready(&bus.master));
+}
+
+static void error_passive_and_no_ack_are_counted_not_faults(void **state)
+{
+    (void)state;
+    bus_init(&bus, 3, NULL);
+    bus_bring_up(&bus, 100);
+    rig_can_frame err = {.id = RIG_CAN_ERR_PASSIVE | RIG_CAN_ERR_NO_ACK | RIG_CAN_ERR_WARNING,
+                         .flags = RIG_CAN_FLAG_ERR};
+    bus_to_master(&bus, &err);
+    err.id = RIG_CAN_ERR_OTHER;
+    bus_to_master(&bus, &err);
+    stream_until_fault(20);
+    assert_int_equal(bus.master.fault, RIG_CAN_FAULT_NONE);
+    assert_int_equal(bus.master.stats.error_passive, 1);
+    assert_int_equal(bus.master.stats.no_ack, 1);
+    assert_int_equal(bus.master.stats.error_warning, 1);
+    assert_int_equal(bus.master.stats.bus_errors_other, 1);
+}
+
+static void reset_after_emcy_walks_back_to_operation(void **state)
+{
+    (void)state;
+    rig_can_drive_faults f = {.fault_after = 30};
+    bus_init_one_faulty(&bus, 3, 1, &f);
+    bus_bring_up(&bus, 100);
+    stream_until_fault(100);
+    assert_int_equal(bus.master.fault, RIG_CAN_FAULT_EMCY);
+    assert_int_equal(bus.drive[1].state, RIG_CIA402_FAULT);
+    bus_cycle(&bus, zero3, NULL);
+    assert_int_equal(bus.drive[0].state, RIG_CIA402_QUICK_STOP_ACTIVE);
+    assert_int_equal(rig_can_master_reset(&bus.master), 0);
+    uint32_t c;
+    for (c = 1; c < 50 && !rig_can_master_ready(&bus.master); c++) {
+        bus_cycle(&bus, zero3, NULL);
+    }
+    printf("reset: all axes operational again after %u cycles\n", c);
+    assert_true(rig_can_master_ready(&bus.master));
+    assert_int_equal(bus.drive[1].error_code, 0);
+    stream_until_fault(50);
+    assert_int_equal(bus.master.fault, RIG_CAN_FAULT_NONE);
+}
+
+static void reset_after_silence_restarts_the_axis(void **state)
+{
+    (void)state;
+    bus_init(&bus, 2, NULL);
+    bus_bring_up(&bus, 100);
+    bus.cut[0] = true;
+    stream_until_fault(100);
+    assert_int_equal(bus.master.fault, RIG_CAN_FAULT_SILENT);
+    bus.cut[0] = false;
+    assert_int_equal(rig_can_master_reset(&bus.master), 0);
+    assert_int_equal(bus.master.axis[0].phase, RIG_CAN_AXIS_RESET);
+    uint32_t c;
+    for (c = 1; c < 100 && !rig_can_master_ready(&bus.master); c++) {
+        bus_cycle(&bus, NULL, NULL);
+    }
+    printf("silent axis restarted from NMT reset in %u cycles\n", c);
+    assert_true(rig_can_master_ready(&bus.master));
+}
+
+static void malformed_and_unexpected_frames_are_counted_and_ignored(void **state)
+{
+    (void)state;
+    bus_init(&bus, 3, NULL);
+    bus_bring_up(&bus, 100);
+    rig_hal_feedback before, after;
+    bus_cycle(&bus, zero3, &before);
+    rig_can_master_stats s0 = bus.master.stats;
+    const rig_can_frame junk[] = {
+        {.id = 0x181, .len = 5},                                   /* TPDO too short */
+        {.id = 0x181, .len = 8},                                   /* TPDO too long */
+        {.id = 0x181, .len = 6, .flags = RIG_CAN_FLAG_RTR},        /* RTR */
+        {.id = 0x181, .len = 6, .flags = RIG_CAN_FLAG_EFF},        /* extended */
+        {.id = 0x081, .len = 3, .data = {0x10, 0x23}},             /* EMCY too short */
+        {.id = 0x701, .len = 1, .data = {0x42}},                   /* heartbeat: no state */
+        {.id = 0x701, .len = 2, .data = {0x05}},                   /* heartbeat too long */
+        {.id = 0x581, .len = 8, .data = {0x60, 0x00, 0x20}},       /* SDO nobody asked for */
+        {.id = 0x581, .len = 8, .data = {0x00}},                   /* SDO segmented */
+        {.id = 0x581, .len = 3, .data = {0x60}},                   /* SDO too short */
+        {.id = 0x601, .len = 8, .data = {0x40, 0x41, 0x60}},       /* another client */
+        {.id = 0x18F, .len = 6},                                   /* TPDO of a stranger */
+        {.id = 0x08F, .len = 8, .data = {0x10, 0x23}},             /* EMCY of a stranger */
+        {.id = 0x201, .len = 6, .data = {0x00}},                   /* another master's RPDO */
+        {.id = 0x000, .len = 2, .data = {0x82, 0x00}},             /* another master's NMT */
+        {.id = 0x080, .len = 0},                                   /* another SYNC */
+        {.id = 0x7F0, .len = 1},                                   /* not a node id */
+        {.id = 0x123, .len = 9},                                   /* impossible length */
+    };
+    uint32_t n = sizeof junk / sizeof junk[0];
+    for (uint32_t i = 0; i < n; i++) {
+        bus_to_master(&bus, &junk[i]);
+    }
+    bus_cycle(&bus, zero3, &after);
+    uint32_t counted = (bus.master.stats.malformed - s0.malformed) +
+                       (bus.master.stats.unexpected - s0.unexpected);
+    printf("%u junk frames: %u malformed, %u unexpected\n", n,
+           bus.master.stats.malformed - s0.malformed, bus.master.stats.unexpected - s0.unexpected);
+    assert_int_equal(counted, n);
+    assert_int_equal(bus.master.fault, RIG_CAN_FAULT_NONE);
+    assert_true(rig_can_master_ready(&bus.master));
+    assert_int_equal(after.fresh_mask, 0x7);
+    for (int a = 0; a < 3; a++) {
+        assert_true(fabs((after.position[a]) - (before.position[a])) <= 1e-3);
+    }
+}
+
+static void drive_garbage_never_acted_on(void **state)
+{
+    (void)state;
+    rig_can_drive_faults f = {.garbage_every = 1};
+    bus_init(&bus, 3, &f);
+    bus_bring_up(&bus, 100);
+    rig_can_master_stats s0 = bus.master.stats;
+    uint32_t g0 = bus.drive[0].stats.garbage + bus.drive[1].stats.garbage +
+                  bus.drive[2].stats.garbage;
+    stream_until_fault(400);
+    uint32_t g = bus.drive[0].stats.garbage + bus.drive[1].stats.garbage +
+                 bus.drive[2].stats.garbage - g0;
+    uint32_t counted = (bus.master.stats.malformed - s0.malformed) +
+                       (bus.master.stats.unexpected - s0.unexpected);
+    printf("drive garbage: %u frames sent, %u counted by the master, fault %s\n", g, counted,
+           rig_can_fault_name(bus.master.fault));
+    assert_int_equal(bus.master.fault, RIG_CAN_FAULT_NONE);
+    assert_int_equal(counted, g);
+}
+
+static void dropped_answers_are_counted_and_stale(void **state)
+{
+    (void)state;
+    rig_can_drive_faults f = {.drop_every = 4};
+    bus_init_one_faulty(&bus, 3, 0, &f);
+    bus_bring_up(&bus, 100);
+    uint32_t m0 = bus.master.axis[0].missed;
+    uint32_t stale = 0;
+    for (int k = 0; k < 400; k++) {
+        rig_hal_feedback fb;
+        bus_cycle(&bus, zero3, &fb);
+        stale += (fb.fresh_mask & 1u) ? 0u : 1u;
+    }
+    printf("drop every 4th: %u missed of 400, %u stale ticks, fault %s\n",
+           bus.master.axis[0].missed - m0, stale, rig_can_fault_name(bus.master.fault));
+    assert_int_equal(bus.master.fault, RIG_CAN_FAULT_NONE);
+    assert_int_equal(bus.master.axis[0].missed - m0, 100);
+    assert_int_equal(stale, 100);
+}
+
+static void late_answers_are_missing_answers(void **state)
+{
+    (void)state;
+    /* Held back by more cycles than the silence budget: the axis faults as silent. */
+    rig_can_drive_faults f = {.late_after = 40, .late_cycles = 12};
+    bus_init_one_faulty(&bus, 3, 1, &f);
+    bus_bring_up(&bus, 100);
+    uint32_t at = bus.drive[1].stats.syncs;
+    uint32_t c = stream_until_fault(200);
+    check_fault("answers 12 cycles late", RIG_CAN_FAULT_SILENT, 1, c + at, 40 + 9, 40 + 11);
+
+    /* Late by one cycle: one missed cycle, then one answer a cycle, a cycle old. */
+    rig_can_drive_faults g = {.late_after = 40, .late_cycles = 1};
+    bus_init_one_faulty(&bus, 3, 1, &g);
+    bus_bring_up(&bus, 100);
+    stream_until_fault(200);
+    printf("answers 1 cycle late: %u missed, fault %s\n", bus.master.axis[1].missed,
+           rig_can_fault_name(bus.master.fault));
+    assert_int_equal(bus.master.fault, RIG_CAN_FAULT_NONE);
+    assert_int_equal(bus.master.axis[1].missed, 1);
+}
+
+static void lockstep_waiting_tracks_answers(void **state)
+{
+    (void)state;
+    bus_init(&bus, 3, NULL);
+    bus_bring_up(&bus, 100);
+    /* Deliver by hand to see the waiting flag between SYNC and answers. */
+    rig_can_master_begin_cycle(&bus.master, bus.now_us += 1000);
+    rig_can_outbox o = {0};
+    rig_can_master_end_cycle(&bus.master, &o);
+    assert_true(rig_can_master_waiting(&bus.master));
+    for (int a = 0; a < 3; a++) {
+        for (uint32_t i = 0; i < o.count; i++) {
+            rig_can_outbox r = {0};
+            rig_can_drive_receive(&bus.drive[a], &o.frame[i], bus.now_us, &r);
+            for (uint32_t j = 0; j < r.count; j++) {
+                bus_to_master(&bus, &r.frame[j]);
+            }
+        }
+        assert_int_equal(rig_can_master_waiting(&bus.master), a < 2);
+    }
+}
+
+/* The simulator's SDO server: expedited reads and writes, and each abort code. */
+static uint32_t sdo_exchange(rig_can_drive *d, rig_co_sdo *req, rig_co_sdo *answer)
+{
+    rig_can_frame f;
+    assert_int_equal(rig_co_encode_sdo(&f, d->config.node_id, req, true), 0);
+    rig_can_outbox o = {0};
+    rig_can_drive_receive(d, &f, 0, &o);
+    assert_int_equal(o.count, 1);
+    uint8_t node;
+    bool to_server;
+    assert_int_equal(rig_co_decode_sdo(&o.frame[0], &node, &to_server, answer), 0);
+    assert_false(to_server);
+    return answer->kind == RIG_CO_SDO_ABORT ? answer->value : 0;
+}
+
+static void drive_sdo_server_answers_and_aborts(void **state)
+{
+    (void)state;
+    rig_can_drive d;
+    rig_can_drive_config dc = {.node_id = 7, .counts_per_rad = 1000.0, .kp = 23.0, .kv = 150.0,
+                               .initial_position = 0.5};
+    assert_int_equal(rig_can_drive_init(&d, &dc, NULL), 0);
+    rig_can_outbox o = {0};
+    rig_can_drive_power_on(&d, 0, &o);
+    assert_int_equal(o.count, 1); /* boot-up */
+    assert_int_equal(o.frame[0].id, 0x707);
+    rig_co_sdo a;
+    rig_co_sdo rd = {.kind = RIG_CO_SDO_UPLOAD_REQUEST, .index = 0x1000};
+    assert_int_equal(sdo_exchange(&d, &rd, &a), 0);
+    assert_int_equal(a.value, 0x00020192);
+    rd.index = 0x6064;
+    assert_int_equal(sdo_exchange(&d, &rd, &a), 0);
+    assert_int_equal(a.size, 4);
+    assert_int_equal(a.value, 500); /* 0.5 rad at 1000 counts/rad */
+    rd.index = 0x1A00;
+    rd.subindex = 2;
+    assert_int_equal(sdo_exchange(&d, &rd, &a), 0);
+    assert_int_equal(a.value, 0x60640020);
+    rig_co_sdo wr = {.kind = RIG_CO_SDO_DOWNLOAD_REQUEST, .index = 0x6060, .size = 1, .value = 8};
+    assert_int_equal(sdo_exchange(&d, &wr, &a), 0);
+    assert_int_equal(a.kind, RIG_CO_SDO_DOWNLOAD_RESPONSE);
+    rd.index = 0x6061;
+    rd.subindex = 0;
+    assert_int_equal(sdo_exchange(&d, &rd, &a), 0);
+    assert_int_equal(a.value, 8);
+    wr.value = 1; /* profile position: not simulated */
+    assert_int_equal(sdo_exchange(&d, &wr, &a), RIG_CO_SDO_ABORT_RANGE);
+    wr = (rig_co_sdo){.kind = RIG_CO_SDO_DOWNLOAD_REQUEST, .index = 0x6041, .size = 2};
+    assert_int_equal(sdo_exchange(&d, &wr, &a), RIG_CO_SDO_ABORT_READ_ONLY);
+    wr = (rig_co_sdo){.kind = RIG_CO_SDO_DOWNLOAD_REQUEST, .index = 0x1017, .size = 4};
+    assert_int_equal(sdo_exchange(&d, &wr, &a), RIG_CO_SDO_ABORT_LENGTH);
+    rd = (rig_co_sdo){.kind = RIG_CO_SDO_UPLOAD_REQUEST, .index = 0x2000};
+    assert_int_equal(sdo_exchange(&d, &rd, &a), RIG_CO_SDO_ABORT_NO_OBJECT);
+    rd.index = 0x60C2;
+    rd.subindex = 9;
+    assert_int_equal(sdo_exchange(&d, &rd, &a), RIG_CO_SDO_ABORT_NO_SUBINDEX);
+    /* A segmented download initiate: refused with "command specifier". */
+    rig_can_frame seg = {.id = 0x607, .len = 8, .data = {0x21, 0x00, 0x10, 0x00, 4, 0, 0, 0}};
+    o.count = 0;
+    rig_can_drive_receive(&d, &seg, 0, &o);
+    assert_int_equal(o.count, 1);
+    assert_int_equal(rig_co_get_u32(&o.frame[0].data[4]), RIG_CO_SDO_ABORT_COMMAND);
+    /* The period: 250 us re-discretises the plant. */
+    wr = (rig_co_sdo){.kind = RIG_CO_SDO_DOWNLOAD_REQUEST, .index = 0x60C2, .subindex = 1,
+                      .size = 1, .value = 250};
+    assert_int_equal(sdo_exchange(&d, &wr, &a), 0);
+    wr.subindex = 2;
+    wr.value = 0xFA; /* -6 */
+    assert_int_equal(sdo_exchange(&d, &wr, &a), 0);
+    assert_true(fabs(rig_can_drive_period_s(&d) - 250e-6) < 1e-12);
+    printf("SDO server: reads, writes, and aborts 0x%08x 0x%08x 0x%08x 0x%08x 0x%08x 0x%08x\n",
+           RIG_CO_SDO_ABORT_RANGE, RIG_CO_SDO_ABORT_READ_ONLY, RIG_CO_SDO_ABORT_LENGTH,
+           RIG_CO_SDO_ABORT_NO_OBJECT, RIG_CO_SDO_ABORT_NO_SUBINDEX, RIG_CO_SDO_ABORT_COMMAND);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(startup_sequence_byte_for_byte),
+        cmocka_unit_test(sdo_abort_is_a_fault_with_its_code),
+        cmocka_unit_test(wrong_mode_display_is_a_fault),
+        cmocka_unit_test(sdo_timeout_and_boot_timeout),
+        cmocka_unit_test(rejects_unusable_configurations),
+        cmocka_unit_test(converts_radians_to_counts),
+        cmocka_unit_test(three_drives_come_up_and_stream),
+        cmocka_unit_test(drive_booting_in_fault_is_reset_with_an_edge),
+        cmocka_unit_test(drive_that_stays_in_fault_fails_start_up),
+        cmocka_unit_test(enable_timeout_when_drive_ignores_controlword),
+        cmocka_unit_test(silent_axis_faults_after_silent_cycles),
+        cmocka_unit_test(heartbeat_lost),
+        cmocka_unit_test(emcy_fault_with_code),
+        cmocka_unit_test(statusword_fault_without_emcy),
+        cmocka_unit_test(following_error_bit),
+        cmocka_unit_test(leaving_operation_enabled),
+        cmocka_unit_test(nmt_state_change_and_unexpected_boot_up),
+        cmocka_unit_test(bus_off_is_an_io_error_until_restart),
+        cmocka_unit_test(error_passive_and_no_ack_are_counted_not_faults),
+        cmocka_unit_test(reset_after_emcy_walks_back_to_operation),
+        cmocka_unit_test(reset_after_silence_restarts_the_axis),
+        cmocka_unit_test(malformed_and_unexpected_frames_are_counted_and_ignored),
+        cmocka_unit_test(drive_garbage_never_acted_on),
+        cmocka_unit_test(dropped_answers_are_counted_and_stale),
+        cmocka_unit_test(late_answers_are_missing_answers),
+        cmocka_unit_test(lockstep_waiting_tracks_answers),
+        cmocka_unit_test(drive_sdo_server_answers_and_aborts),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -1,0 +1,623 @@
+#!/usr/bin/env python3
+"""vcan loopback integration tests of the SocketCAN back-end (ctest label `vcan`).
+
+Runs inside tools/vm/run.sh (or directly where the host has vcan0). Each scenario runs, as
+separate processes on vcan0: candump -l (recording the bus), a drive side (rig-drive-sim with
+a fault injected from its command line, or canopen_drive.py) and a master side (can_play:
+the runtime on the SocketCAN HAL in lockstep; or canopen_master.py). Then it checks what the
+master side printed (end state, fault reason and joint, ticks to fault, the last command,
+the agreement with the in-process simulation) and the candump log (identifiers, lengths, one
+SYNC per tick, the start-up sequence of each node, the last command on the wire).
+
+Lockstep is used throughout: under qemu TCG timing means nothing.
+"""
+import argparse
+import glob
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+
+NODES = [1, 2, 3]
+CPR = 10000.0
+STALE = 3          # can_play --stale-ticks (the runtime's feedback_stale_ticks)
+INJECT = 600       # drive SYNC count at which faults are injected
+
+# name: drive-side options, can_play options, expectations
+# Wall-clock timeouts under TCG: the guest stalls for over a second now and then, so the
+# heartbeat consumer gets 5 s, and a lockstep wait 2 s where no answer is meant to be missing
+# (each missing answer costs a whole wait, so the fault scenarios use 300 ms).
+SLOW = ["--heartbeat-timeout-ms", "5000", "--lockstep-timeout-ms", "2000"]
+FAST = ["--heartbeat-timeout-ms", "5000", "--lockstep-timeout-ms", "300"]
+SCENARIOS = {
+    "nominal": dict(drive=[], play=SLOW + ["--compare"], expect=dict(state="DONE", compare=True)),
+    "boot_in_fault": dict(drive=["--boot-in-fault"], play=SLOW + ["--compare"],
+                          expect=dict(state="DONE", compare=True, fault_reset=True)),
+    "emcy": dict(drive=["--fault-node", "2", "--fault-after", str(INJECT), "--fault-code",
+                        "0x2310"], play=SLOW,
+                 expect=dict(state="FAULT", fault="drive fault", joint=1,
+                             detail=0x032310, ticks=(1, 2), master_fault="emergency")),
+    "silent": dict(drive=["--fault-node", "3", "--silent-after", str(INJECT)], play=FAST,
+                   expect=dict(state="FAULT", fault="feedback missing or stale", joint=2,
+                               ticks=(STALE, STALE + 1))),
+    "late": dict(drive=["--fault-node", "1", "--late-after", str(INJECT), "--late-cycles", "20"],
+                 play=FAST, expect=dict(state="FAULT", fault="feedback missing or stale",
+                                        joint=0, ticks=(STALE, STALE + 1))),
+    "following_error": dict(drive=["--fault-node", "1", "--following-error-after", str(INJECT)],
+                            play=SLOW, expect=dict(state="FAULT", fault="drive fault", joint=0,
+                                                   detail_reason=5, ticks=(1, 2),
+                                                 master_fault="following error")),
+    "heartbeat": dict(drive=["--fault-node", "2", "--mute-heartbeat-after", str(INJECT)],
+                      # 1.5 s of heartbeat timeout, ticks of at least 1 ms: 1500 ticks or more.
+                      play=["--heartbeat-timeout-ms", "1500", "--lockstep-timeout-ms", "2000",
+                            "--pace-us", "1000", "--samples", "6000"],
+                      expect=dict(state="FAULT", fault="drive fault", joint=1,
+                                  detail_reason=2, ticks=(1, 1600),
+                                           master_fault="heartbeat lost")),
+    "drop_and_garbage": dict(drive=["--drop-every", "20", "--garbage-every", "5"], play=FAST,
+                             expect=dict(state="DONE", garbage=True, drops=True)),
+}
+
+
+def parse_kv(text):
+    """can_play's key=value lines: a list of dicts, one per line."""
+    lines = []
+    for line in text.splitlines():
+        kv = dict(m.groups() for m in re.finditer(r"(\w+)=(\S+)", line))
+        if kv:
+            lines.append(kv)
+    return lines
+
+
+def parse_candump(path):
+    """candump -l lines '(ts) if ID#DATA' as (ts, id, data bytes, rtr, extended)."""
+    frames = []
+    for line in open(path):
+        m = re.match(r"\((\d+\.\d+)\)\s+\S+\s+([0-9A-Fa-f]+)#(R?)([0-9A-Fa-f]*)", line)
+        if not m:
+            continue
+        ts, ident, rtr, data = m.groups()
+        if rtr:
+            data = ""  # '#R6': a remote frame of DLC 6 carries no data
+        frames.append((float(ts), int(ident, 16), bytes.fromhex(data), rtr == "R",
+                       len(ident) > 3))
+    return frames
+
+
+class Checks:
+    def __init__(self, name):
+        self.name = name
+        self.failed = []
+        self.passed = 0
+
+    def __call__(self, what, ok, detail=""):
+        if ok:
+            self.passed += 1
+        else:
+            self.failed.append(f"{what}: {detail}")
+        print(f"  {'ok  ' if ok else 'FAIL'} {what} {detail}", flush=True)
+        return ok
+
+
+def check_wire(c, frames, nodes, syncs_sent, garbage_allowed, expect_fault_reset, last_safe):
+    """The candump log: identifiers, lengths, one SYNC per tick, the start-up sequence."""
+    def kind(fid):
+        if fid == 0x000:
+            return "nmt", None
+        if fid == 0x080:
+            return "sync", None
+        for base, name in ((0x080, "emcy"), (0x180, "tpdo"), (0x200, "rpdo"), (0x580, "sdo_tx"),
+                           (0x600, "sdo_rx"), (0x700, "heartbeat")):
+            if fid - base in nodes:
+                return name, fid - base
+        return None, None
+
+    lengths = {"nmt": 2, "sync": 0, "emcy": 8, "tpdo": 6, "rpdo": 6, "sdo_tx": 8, "sdo_rx": 8,
+               "heartbeat": 1}
+    master_kinds = ("nmt", "sync", "rpdo", "sdo_rx")
+    bad_ids, bad_len, master_bad = [], [], []
+    for ts, fid, data, rtr, ext in frames:
+        k, _ = (None, None) if (rtr or ext) else kind(fid)
+        if k is None:
+            bad_ids.append(hex(fid))
+            continue
+        if len(data) != lengths[k]:
+            bad_len.append(f"{fid:03x}#{data.hex()}")
+            if k in master_kinds:
+                master_bad.append(f"{fid:03x}#{data.hex()}")
+    if garbage_allowed:
+        c("master frames have the right lengths", not master_bad, str(master_bad[:5]))
+        c("garbage seen on the wire (injected)", bad_ids or bad_len,
+          f"{len(bad_ids)} odd ids, {len(bad_len)} odd lengths")
+    else:
+        c("identifiers all in the pre-defined set of the nodes", not bad_ids, str(bad_ids[:5]))
+        c("lengths as the mapping says", not bad_len, str(bad_len[:5]))
+
+    syncs = [f for f in frames if f[1] == 0x080 and not f[3] and not f[4]]
+    c("one SYNC per tick", len(syncs) == syncs_sent, f"{len(syncs)} on the wire, "
+      f"{syncs_sent} ticks")
+    # Between two SYNCs the master sends at most one RPDO per node.
+    counts, worst = {}, 0
+    for ts, fid, data, rtr, ext in frames:
+        if fid == 0x080 and not rtr and not ext:
+            worst = max([worst] + list(counts.values()))
+            counts = {}
+        elif 0x200 < fid <= 0x27F and not rtr and not ext:
+            counts[fid] = counts.get(fid, 0) + 1
+    c("at most one RPDO per node per tick", worst <= 1, f"worst {worst}")
+
+    for n in nodes:
+        seq = []
+        last_actual = None
+        first_rpdo_target_ok = None
+        cws = []
+        last_rpdo = None
+        for ts, fid, data, rtr, ext in frames:
+            if rtr or ext:
+                continue
+            if fid == 0x000 and len(data) == 2 and data[1] in (0, n):
+                seq.append(("nmt", data[0]))
+            elif fid == 0x700 + n and data == b"\x00":
+                seq.append(("boot",))
+            elif fid == 0x600 + n and len(data) == 8:
+                seq.append(("sdo", data[0], int.from_bytes(data[1:3], "little"), data[3],
+                            data[4:8].hex()))
+            elif fid == 0x580 + n and len(data) == 8:
+                seq.append(("sdo_answer", data[0]))
+            elif fid == 0x180 + n and len(data) == 6:
+                last_actual = int.from_bytes(data[2:6], "little", signed=True)
+            elif fid == 0x200 + n and len(data) == 6:
+                cw = int.from_bytes(data[0:2], "little")
+                target = int.from_bytes(data[2:6], "little", signed=True)
+                last_rpdo = (cw, target)
+                if first_rpdo_target_ok is None:
+                    first_rpdo_target_ok = target == last_actual
+                if not cws or cws[-1][0] != cw:
+                    cws.append((cw, target, last_actual))
+        # NMT reset, boot-up, the five SDO requests each answered, NMT start.
+        i = next((k for k, s in enumerate(seq) if s == ("nmt", 0x82)), None)
+        ok = i is not None
+        want = [("boot",), ("sdo", 0x2F, 0x6060, 0, "08000000"), ("sdo_answer", 0x60),
+                ("sdo", 0x40, 0x6061, 0, "00000000"), ("sdo_answer", 0x4F),
+                ("sdo", 0x2F, 0x60C2, 1, "01000000"), ("sdo_answer", 0x60),
+                ("sdo", 0x2F, 0x60C2, 2, "fd000000"), ("sdo_answer", 0x60),
+                ("sdo", 0x2B, 0x1017, 0, "64000000"), ("sdo_answer", 0x60), ("nmt", 0x01)]
+        got = seq[i + 1:i + 1 + len(want)] if ok else []
+        c(f"node {n}: NMT reset, boot-up, SDO 6060=8, 6061?, 60C2:01/02, 1017, NMT start",
+          got == want, "" if got == want else f"got {got[:14]}")
+        walk = [cw for cw, _, _ in cws[:5]]
+        want_walk = ([0x0080, 0x0006, 0x0007, 0x000F] if expect_fault_reset
+                     else [0x0006, 0x0007, 0x000F])
+        c(f"node {n}: controlwords {' '.join(f'{w:04x}' for w in want_walk)}",
+          walk[:len(want_walk)] == want_walk, f"got {' '.join(f'{w:04x}' for w in walk)}")
+        c(f"node {n}: target = actual position before enabling", first_rpdo_target_ok is True)
+        if last_safe is not None:
+            cw, target = last_safe[n]
+            c(f"node {n}: last command on the wire is the safe one",
+              last_rpdo is not None and last_rpdo[0] == cw and
+              (target is None or last_rpdo[1] == target),
+              f"last cw {last_rpdo[0]:04x} target {last_rpdo[1]}, want {cw:04x} {target}")
+
+
+def start(cmd, log, **kw):
+    return subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, **kw)
+
+
+def stop(p, sig=signal.SIGTERM, timeout=20):
+    if p.poll() is None:
+        p.send_signal(sig)
+    try:
+        p.wait(timeout)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        p.wait()
+
+
+def wait_file(path, timeout=30.0):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if os.path.exists(path):
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def candump_start(d, ifname):
+    # -r: a receive buffer large enough that candump loses nothing while the guest stalls.
+    cd = subprocess.Popen(["candump", "-l", "-r", "16777216", ifname], cwd=d, stdout=subprocess.DEVNULL,
+                          stderr=subprocess.DEVNULL)
+    time.sleep(1.0)  # candump has no ready signal; it opens the socket at once
+    return cd
+
+
+def candump_stop(cd, d):
+    time.sleep(1.0)  # let it read what is still queued
+    stop(cd, signal.SIGINT)
+    logs = sorted(glob.glob(os.path.join(d, "candump-*.log")))
+    return logs[-1] if logs else None
+
+
+def run_play_scenario(name, spec, args):
+    c = Checks(name)
+    d = os.path.join(args.out, name)
+    os.makedirs(d, exist_ok=True)
+    for old in glob.glob(os.path.join(d, "*")):
+        os.remove(old)
+    cd = candump_start(d, args.interface)
+    drive_log = open(os.path.join(d, "drive.txt"), "w")
+    ready = os.path.join(d, "ready")
+    drive = start([args.drive_sim, "--interface", args.interface, "--nodes",
+                   ",".join(map(str, NODES)), "--initial", "0,0.1,0.2", "--ready-file", ready,
+                   "--log", os.path.join(d, "drive-positions.txt")] + spec["drive"], drive_log)
+    if not c("drive simulator started", wait_file(ready)):
+        stop(drive)
+        candump_stop(cd, d)
+        return c
+    t0 = time.monotonic()
+    play = subprocess.run([args.can_play, "--interface", args.interface, "--lockstep",
+                           "--stale-ticks", str(STALE), "--nodes", ",".join(map(str, NODES))]
+                          + spec["play"], capture_output=True, text=True, timeout=args.timeout)
+    elapsed = time.monotonic() - t0
+    stop(drive)
+    drive_log.close()
+    log = candump_stop(cd, d)
+    open(os.path.join(d, "play.txt"), "w").write(play.stdout + play.stderr)
+    print(f"  can_play exit {play.returncode} in {elapsed:.1f} s", flush=True)
+    if not c("can_play ran", play.returncode == 0, play.stderr[-500:]):
+        return c
+    kv = parse_kv(play.stdout)
+    head = next(x for x in kv if "bringup" in x)
+    res = next(x for x in kv if "state" in x)
+    mst = next(x for x in kv if "master_fault_axis" in x)
+    cnt = next(x for x in kv if "syncs_sent" in x)
+    axes = [x for x in kv if "axis" in x and "node" in x]
+    e = spec["expect"]
+    c("bring-up", head["bringup"] == "ok", f"{head['bringup_ticks']} ticks")
+    c("end state", res["state"] == e["state"], f"{res['state']} ({res['fault']})")
+    if "fault" in e:
+        c("fault reason", res["fault"] == e["fault"].replace(" ", "_"), res["fault"])
+        c("fault joint", int(res["joint"]) == e["joint"], res["joint"])
+        if "detail" in e:
+            c("fault detail", int(res["detail"], 16) == e["detail"], res["detail"])
+        if "detail_reason" in e:
+            c("fault detail reason", int(res["detail"], 16) >> 16 == e["detail_reason"],
+              res["detail"])
+        if "master_fault" in e:
+            c("master fault", mst["master_fault"] == e["master_fault"].replace(" ", "_"),
+              mst["master_fault"])
+        # The drive counts SYNCs from its NMT start; the runtime's tick 0 is the tick after
+        # bring-up.
+        ax = axes[e["joint"]]
+        # Drive SYNC k goes out with master cycle start_cycle + k - 1; the runtime's tick t
+        # sends master cycle bringup_ticks + 1 + t: the injected SYNC is tick
+        # start_cycle + INJECT - bringup_ticks - 2, and its answer is read one tick later.
+        injected_tick = int(ax["start_cycle"]) + INJECT - int(head["bringup_ticks"]) - 2
+        dt = int(res["fault_tick"]) - injected_tick
+        lo, hi = e["ticks"]
+        c("ticks from injection to FAULT", lo <= dt <= hi, f"{dt} (allowed {lo}..{hi})")
+    if e.get("compare"):
+        cmp_ = next(x for x in kv if "worst_rad" in x)
+        c("positions agree with the in-process simulation",
+          float(cmp_["worst_rad"]) <= float(cmp_["bound_rad"]),
+          f"worst {cmp_['worst_rad']} rad at tick {cmp_['worst_tick']}, bound "
+          f"{cmp_['bound_rad']} rad over {cmp_['common_ticks']} ticks")
+    if e.get("garbage"):
+        c("garbage counted, not acted on", int(cnt["malformed"]) + int(cnt["unexpected"]) > 0,
+          f"malformed {cnt['malformed']} unexpected {cnt['unexpected']}")
+    if e.get("drops"):
+        c("dropped answers counted", all(int(a["missed"]) > 0 for a in axes),
+          str([a["missed"] for a in axes]))
+    # The last command: quick stop at the actual position once the master saw a fault; the
+    # runtime's hold otherwise.
+    last_safe = None
+    if e["state"] == "FAULT":
+        last_safe = {}
+        for a in axes:
+            n = int(a["node"])
+            if mst["master_fault"] != "none":
+                last_safe[n] = (0x0002, None)
+            else:
+                last_safe[n] = (0x000F, int(a["hold"]))
+            c(f"node {n}: last command sent is safe",
+              int(a["last_cw"], 16) == last_safe[n][0] and
+              (last_safe[n][1] is None or int(a["last_target"]) == last_safe[n][1]) and
+              (last_safe[n][1] is not None or int(a["last_target"]) == int(a["actual"]) or
+               abs(int(a["last_target"]) - int(a["actual"])) < 50),
+              f"cw {a['last_cw']} target {a['last_target']} actual {a['actual']} "
+              f"hold {a['hold']}")
+    if not c("candump log written", log is not None):
+        return c
+    frames = parse_candump(log)
+    print(f"  candump: {len(frames)} frames", flush=True)
+    check_wire(c, frames, NODES, int(cnt["syncs_sent"]), e.get("garbage", False),
+               e.get("fault_reset", False), last_safe)
+    return c
+
+
+def run_canopen_master(args):
+    """canopen (PyPI) as master against rig-drive-sim."""
+    c = Checks("canopen_master")
+    d = os.path.join(args.out, "canopen_master")
+    os.makedirs(d, exist_ok=True)
+    for old in glob.glob(os.path.join(d, "*")):
+        os.remove(old)
+    cd = candump_start(d, args.interface)
+    ready = os.path.join(d, "ready")
+    drive_log = open(os.path.join(d, "drive.txt"), "w")
+    drive = start([args.drive_sim, "--interface", args.interface, "--nodes", "4",
+                   "--fault-after", "1000", "--fault-code", "0x3210", "--ready-file", ready],
+                  drive_log)
+    c("drive simulator started", wait_file(ready))
+    here = os.path.dirname(os.path.abspath(__file__))
+    m = subprocess.run([sys.executable, os.path.join(here, "canopen_master.py"), "--interface",
+                        args.interface, "--node", "4", "--eds", args.eds, "--fault-after", "1000",
+                        "--fault-code", "0x3210"], capture_output=True, text=True,
+                       timeout=args.timeout)
+    stop(drive)
+    drive_log.close()
+    log = candump_stop(cd, d)
+    open(os.path.join(d, "master.txt"), "w").write(m.stdout + m.stderr)
+    for line in m.stdout.splitlines():
+        print("   ", line)
+    c("canopen master: all its checks passed", m.returncode == 0, m.stderr[-800:])
+    if c("candump log written", log is not None):
+        frames = parse_candump(log)
+        ids = {f[1] for f in frames}
+        c("wire: only node 4's identifiers, SYNC and NMT",
+          ids <= {0x000, 0x080, 0x084, 0x184, 0x204, 0x584, 0x604, 0x704},
+          str(sorted(hex(i) for i in ids)))
+        c("wire: TPDOs 6 bytes", all(len(f[2]) == 6 for f in frames if f[1] == 0x184))
+        c("wire: EMCY 8 bytes with code 0x3210 then 0x0000",
+          [f[2][:2] for f in frames if f[1] == 0x084] == [b"\x10\x32", b"\x00\x00"],
+          str([f[2].hex() for f in frames if f[1] == 0x084]))
+    return c
+
+
+def run_canopen_drive(args):
+    """canopen (PyPI) as the drives of the runtime's master."""
+    c = Checks("canopen_drive")
+    d = os.path.join(args.out, "canopen_drive")
+    os.makedirs(d, exist_ok=True)
+    for old in glob.glob(os.path.join(d, "*")):
+        os.remove(old)
+    cd = candump_start(d, args.interface)
+    ready = os.path.join(d, "ready")
+    report = os.path.join(d, "report.json")
+    here = os.path.dirname(os.path.abspath(__file__))
+    drive_log = open(os.path.join(d, "drive.txt"), "w")
+    drive = start([sys.executable, os.path.join(here, "canopen_drive.py"), "--interface",
+                   args.interface, "--nodes", ",".join(map(str, NODES)), "--eds", args.eds,
+                   "--report", report, "--ready-file", ready, "--idle-exit", "10"], drive_log)
+    c("canopen drives started", wait_file(ready, 60))
+    play = subprocess.run([args.can_play, "--interface", args.interface, "--lockstep",
+                           "--lockstep-timeout-ms", "2000", "--no-plant", "--samples", "600",
+                           "--startup-timeout-ms", "20000",
+                           "--heartbeat-timeout-ms", "2000", "--nodes",
+                           ",".join(map(str, NODES))],
+                          capture_output=True, text=True, timeout=args.timeout)
+    try:
+        drive.wait(30)
+    except subprocess.TimeoutExpired:
+        stop(drive)
+    drive_log.close()
+    log = candump_stop(cd, d)
+    open(os.path.join(d, "play.txt"), "w").write(play.stdout + play.stderr)
+    kv = parse_kv(play.stdout)
+    res = next((x for x in kv if "state" in x), {})
+    c("runtime played the plan on canopen drives", res.get("state") == "DONE",
+      f"{res} {play.stderr[-300:]}")
+    if not c("report written", os.path.exists(report)):
+        return c
+    rep = json.load(open(report))
+    for n in NODES:
+        ev = rep.get(str(n), [])
+        writes = [tuple(e[1:]) for e in ev if e[0] == "sdo_write"]
+        c(f"node {n}: SDO writes 6060=8, 60C2:01=1, 60C2:02=-3, 1017=100",
+          writes == [(0x6060, 0, 8), (0x60C2, 1, 1), (0x60C2, 2, -3), (0x1017, 0, 100)],
+          str(writes))
+        c(f"node {n}: 6061 read back", any(e[0] == "sdo_read" and e[1] == 0x6061 for e in ev))
+        nmt = [e[1] for e in ev if e[0] == "nmt"]
+        c(f"node {n}: NMT reset communication then start", nmt[:2] == [0x82, 0x01], str(nmt))
+        cws = [e for e in ev if e[0] == "cw"]
+        c(f"node {n}: controlwords 0006 0007 000f", [e[1] for e in cws[:3]] == [6, 7, 15],
+          str([e[1] for e in cws[:4]]))
+        c(f"node {n}: target = actual when enabling", cws and all(e[2] == e[3] for e in cws[:3]),
+          str([(e[2], e[3]) for e in cws[:3]]))
+        fin = rep.get("final", {}).get(str(n), {})
+        # The fixture plan of can_play: a minimum-jerk move over 1200 samples; 600 played.
+        sv = min(1.0, 599 / 1200.0)
+        blend = sv ** 3 * (10.0 - 15.0 * sv + 6.0 * sv * sv)
+        want = round((0.1 * (n - 1) + [0.6, -0.4, 0.8][n - 1] * blend) * CPR)
+        c(f"node {n}: ends at the plan's last sample", abs(fin.get("position", 1e9) - want) <= 1,
+          f"{fin.get('position')} vs {want} counts, {fin.get('state')}")
+    if c("candump log written", log is not None):
+        frames = parse_candump(log)
+        syncs = sum(1 for f in frames if f[1] == 0x080)
+        cnt = next((x for x in kv if "syncs_sent" in x), {"syncs_sent": "-1"})
+        c("one SYNC per tick", syncs == int(cnt["syncs_sent"]), f"{syncs} vs {cnt['syncs_sent']}")
+        c("TPDOs from canopen are 6 bytes", all(len(f[2]) == 6 for f in frames
+                                               if 0x180 < f[1] <= 0x1FF))
+    return c
+
+
+RIG_PLAY_DEVICE = """# Written by tests/can/vcan_test.py: the paper's servo in position mode, on CAN.
+[device]
+robot_model = "rig-default-3r"
+period_s = 0.001
+output_mode = "position"
+feedback_stale_ticks = 3
+saturation_fault_ticks = 50
+
+[joint_defaults]
+kp = 23.0
+kv = 150.0
+compensator = "pole-zero"
+mu1 = -60.0
+mu2 = -60.0
+accel_limit = 11.8
+position_min = -2.8
+position_max = 2.8
+following_error_limit = 0.1
+start_tolerance = 0.005
+volts_per_rad_s = 2.5
+volts_limit = 5.0
+
+[[joint]]
+[[joint]]
+[[joint]]
+
+[sim]
+encoder_counts_per_rev = 0
+
+[can]
+interface = "{ifname}"
+node_ids = [1, 2, 3]
+counts_per_rad = [10000.0, 10000.0, 10000.0]
+heartbeat_timeout_ms = 5000
+lockstep = true
+lockstep_timeout_ms = 2000
+"""
+
+
+def read_csv_y(path):
+    import csv
+    rows = {}
+    with open(path) as f:
+        for row in csv.DictReader(f):
+            rows[int(row["tick"])] = (row["state"], [float(row[f"y{j}"]) for j in (1, 2, 3)])
+    return rows
+
+
+def run_rig_play(args, name, paper_task):
+    """host/apps/rig-play --hal socketcan against rig-drive-sim, and --hal sim to compare.
+    The plan: the paper task's (host/planner rig-plan on examples/paper_task.toml), or a
+    rig-fixture move."""
+    c = Checks(name)
+    d = os.path.join(args.out, name)
+    os.makedirs(d, exist_ok=True)
+    for old in glob.glob(os.path.join(d, "*")):
+        os.remove(old)
+    rig_play = os.path.join(args.build, "host/apps/rig-play")
+    fixture = os.path.join(args.build, "host/apps/rig-fixture")
+    if not c("rig-play and rig-fixture built", os.path.exists(rig_play) and os.path.exists(fixture)):
+        return c
+    device = os.path.join(d, "device.toml")
+    open(device, "w").write(RIG_PLAY_DEVICE.format(ifname=args.interface))
+    if paper_task:
+        planner = os.path.join(args.build, "host/planner/rig-plan")
+        task = os.path.join(os.path.dirname(os.path.abspath(__file__)),
+                            "../../examples/paper_task.toml")
+        r = subprocess.run([planner, task, "--out-dir", d], capture_output=True, text=True)
+        if not c("rig-plan wrote the paper task's plan", r.returncode == 0, r.stderr[-300:]):
+            return c
+        plan = os.path.join(d, "plan.rtd")
+        with open(os.path.join(d, "plan.csv")) as f:
+            f.readline()
+            first = f.readline().split(",")
+        start_q = [first[1], first[2], first[3]]  # full precision: within start_tolerance
+    else:
+        plan = os.path.join(d, "plan.td")
+        start_q = ["0", "0.6", "1.2"]
+        subprocess.run([fixture, plan, "--start"] + start_q, check=True, capture_output=True)
+    cd = candump_start(d, args.interface)
+    ready = os.path.join(d, "ready")
+    drive_log = open(os.path.join(d, "drive.txt"), "w")
+    drive = start([args.drive_sim, "--interface", args.interface, "--nodes", "1,2,3",
+                   "--initial", ",".join(start_q), "--ready-file", ready], drive_log)
+    c("drive simulator started", wait_file(ready))
+    can_csv, sim_csv = os.path.join(d, "can.csv"), os.path.join(d, "sim.csv")
+    p = subprocess.run([rig_play, plan, "-d", device, "--hal", "socketcan", "--fast", "-t",
+                        can_csv], capture_output=True, text=True, timeout=args.timeout)
+    stop(drive)
+    drive_log.close()
+    log = candump_stop(cd, d)
+    q = subprocess.run([rig_play, plan, "-d", device, "--hal", "sim", "--fast", "-t", sim_csv],
+                       capture_output=True, text=True, timeout=args.timeout)
+    open(os.path.join(d, "play.txt"), "w").write(p.stdout + p.stderr + q.stdout + q.stderr)
+    for line in p.stdout.splitlines():
+        print("   ", line)
+    c("rig-play --hal socketcan: DONE", p.returncode == 0, p.stderr[-400:])
+    c("rig-play --hal sim: DONE", q.returncode == 0, q.stderr[-400:])
+    if p.returncode or q.returncode:
+        return c
+    a, b = read_csv_y(can_csv), read_csv_y(sim_csv)
+    common = sorted(set(a) & set(b))
+    worst, at = 0.0, -1
+    for t in common:
+        for j in range(3):
+            dv = abs(a[t][1][j] - b[t][1][j])
+            if dv > worst:
+                worst, at = dv, t
+    c("rig-play: same ticks on CAN and in process", len(a) == len(b), f"{len(a)} vs {len(b)}")
+    c("rig-play: positions agree with --hal sim", worst <= 1.5 / CPR,
+      f"worst {worst:.3e} rad at tick {at} over {len(common)} ticks, bound {1.5 / CPR:.1e}")
+    if c("candump log written", log is not None):
+        frames = parse_candump(log)
+        syncs = sum(1 for f in frames if f[1] == 0x080)
+        c("a SYNC for every runtime tick, plus the bring-up", syncs >= len(a),
+          f"{syncs} SYNCs, {len(a)} runtime ticks")
+    return c
+
+
+def main():
+    here = os.path.dirname(os.path.abspath(__file__))
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--build", required=True, help="the build directory")
+    ap.add_argument("--out", help="results (default BUILD/vcan-results)")
+    ap.add_argument("--interface", default="vcan0")
+    ap.add_argument("--only", action="append", help="run only these scenarios")
+    ap.add_argument("--timeout", type=float, default=300)
+    args = ap.parse_args()
+    args.out = args.out or os.path.join(args.build, "vcan-results")
+    args.drive_sim = os.path.join(args.build, "hal/socketcan/rig-drive-sim")
+    args.can_play = os.path.join(args.build, "tests/can/can_play")
+    args.eds = os.path.join(here, "../../docs/rig-drive-sim.eds")
+    os.makedirs(args.out, exist_ok=True)
+    # Everything printed also goes to OUT/summary.txt: ctest shows output only on failure.
+    summary = open(os.path.join(args.out, "summary.txt"), "w")
+
+    class Tee:
+        def write(self, text):
+            sys.__stdout__.write(text)
+            summary.write(text)
+
+        def flush(self):
+            sys.__stdout__.flush()
+            summary.flush()
+
+    sys.stdout = Tee()
+    if subprocess.run(["ip", "link", "show", args.interface], capture_output=True).returncode:
+        print(f"vcan_test: FAILED: no interface {args.interface}: run me under tools/vm/run.sh")
+        return 1
+    names = list(SCENARIOS) + ["canopen_master", "canopen_drive", "rig_play_fixture",
+                               "rig_play_paper_task"]
+    if args.only:
+        names = [n for n in names if n in args.only]
+    results = []
+    for n in names:
+        print(f"[{n}]", flush=True)
+        t0 = time.monotonic()
+        if n == "canopen_master":
+            c = run_canopen_master(args)
+        elif n == "canopen_drive":
+            c = run_canopen_drive(args)
+        elif n.startswith("rig_play"):
+            c = run_rig_play(args, n, n == "rig_play_paper_task")
+        else:
+            c = run_play_scenario(n, SCENARIOS[n], args)
+        print(f"  {'PASSED' if not c.failed else 'FAILED'} ({c.passed} checks passed, "
+              f"{len(c.failed)} failed, {time.monotonic() - t0:.1f} s)", flush=True)
+        results.append(c)
+    bad = [c for c in results if c.failed]
+    for c in bad:
+        print(f"FAILED {c.name}: " + "; ".join(c.failed))
+    print(f"{len(results) - len(bad)} passed, {len(bad)} failed")
+    return 1 if bad else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
