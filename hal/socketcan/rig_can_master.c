@@ -144,6 +144,21 @@ static int axis_of_node(const rig_can_master *m, uint8_t node)
     return -1;
 }
 
+/* The axis a decoded frame came from, or -1 once it is counted as malformed (rc is not
+ * RIG_CO_OK) or unexpected (a node that is not one of ours). */
+static int sender_axis(rig_can_master *m, int rc, uint8_t node)
+{
+    if (rc != RIG_CO_OK) {
+        m->stats.malformed++;
+        return -1;
+    }
+    int a = axis_of_node(m, node);
+    if (a < 0) {
+        m->stats.unexpected++;
+    }
+    return a;
+}
+
 static void receive_error(rig_can_master *m, uint32_t bits)
 {
     m->stats.error_frames++;
@@ -284,41 +299,24 @@ void rig_can_master_receive(rig_can_master *m, const rig_can_frame *frame, uint6
     uint8_t reg;
     bool to_server;
     rig_co_sdo sdo;
+    int a;
 
     if ((rc = rig_co_decode_tpdo(frame, &node, &word, &value)) != RIG_CO_ERR_NOT_MINE) {
-        int a = axis_of_node(m, node);
-        if (rc != RIG_CO_OK) {
-            m->stats.malformed++;
-        } else if (a < 0) {
-            m->stats.unexpected++;
-        } else {
+        if ((a = sender_axis(m, rc, node)) >= 0) {
             receive_tpdo(m, a, word, value);
         }
     } else if ((rc = rig_co_decode_heartbeat(frame, &node, &state)) != RIG_CO_ERR_NOT_MINE) {
-        int a = axis_of_node(m, node);
-        if (rc != RIG_CO_OK) {
-            m->stats.malformed++;
-        } else if (a < 0) {
-            m->stats.unexpected++;
-        } else {
+        if ((a = sender_axis(m, rc, node)) >= 0) {
             receive_heartbeat(m, a, state);
         }
     } else if ((rc = rig_co_decode_emcy(frame, &node, &word, &reg)) != RIG_CO_ERR_NOT_MINE) {
-        int a = axis_of_node(m, node);
-        if (rc != RIG_CO_OK) {
-            m->stats.malformed++;
-        } else if (a < 0) {
-            m->stats.unexpected++;
-        } else {
+        if ((a = sender_axis(m, rc, node)) >= 0) {
             receive_emcy(m, a, word);
         }
     } else if ((rc = rig_co_decode_sdo(frame, &node, &to_server, &sdo)) != RIG_CO_ERR_NOT_MINE) {
-        int a = axis_of_node(m, node);
-        if (rc != RIG_CO_OK) {
-            m->stats.malformed++;
-        } else if (a < 0 || to_server) {
+        if ((a = sender_axis(m, rc, node)) >= 0 && to_server) {
             m->stats.unexpected++; /* another client's request */
-        } else {
+        } else if (a >= 0) {
             receive_sdo(m, a, &sdo);
         }
     } else {
