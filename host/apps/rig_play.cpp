@@ -204,7 +204,8 @@ bool after_tick(rig_runtime *rt, void *context)
     return true;
 }
 
-std::string describe_fault(const rig_runtime &rt)
+// hal names the back-end, which decides what a drive fault's code means.
+std::string describe_fault(const rig_runtime &rt, const std::string &hal)
 {
     const rig_fault &f = rt.fault;
     std::ostringstream out;
@@ -230,6 +231,16 @@ std::string describe_fault(const rig_runtime &rt)
         }
         break;
     case RIG_FAULT_DRIVE:
+        if (hal == "socketcan") {
+            // rig_can_hal: (rig_can_fault_reason << 16) | CiA 402 or EMCY detail.
+            char detail[16];
+            std::snprintf(detail, sizeof detail, "0x%04x", f.detail & 0xFFFFu);
+            out << ": " << rig_can_fault_name(static_cast<rig_can_fault_reason>(f.detail >> 16))
+                << ", detail " << detail;
+            break;
+        }
+        out << ": code " << f.detail;
+        break;
     case RIG_FAULT_HAL:
         out << ": code " << f.detail;
         break;
@@ -346,7 +357,7 @@ int main(int argc, char **argv)
     case RIG_STATE_DONE:
         return EXIT_DONE;
     case RIG_STATE_FAULT:
-        std::printf("rig-play: %s\n", describe_fault(*rt).c_str());
+        std::printf("rig-play: %s\n", describe_fault(*rt, options.hal).c_str());
         return EXIT_FAULT;
     default:
         return EXIT_STOPPED;
