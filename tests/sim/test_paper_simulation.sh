@@ -40,6 +40,20 @@ status=0
 grep -q "plan honours .* device allows" "$work/refused.txt" && [ "$status" -eq 2 ] ||
   { echo "the conventional plan was not refused by the paper's device"; cat "$work/refused.txt"; exit 1; }
 
+# Bad input is refused with what and where, and nothing is simulated.
+refuse() { # refuse PATTERN ARGS...
+  local pattern=$1 status=0
+  shift
+  "$build"/host/simulation/rig-simulate "$@" --out-dir "$work/sim/bad" >/dev/null 2>"$work/bad.txt" ||
+    status=$?
+  grep -qE -- "$pattern" "$work/bad.txt" && [ "$status" -eq 2 ] && [ ! -e "$work/sim/bad" ] ||
+    { echo "rig-simulate $*: exit $status, expected 2 and '$pattern':"; cat "$work/bad.txt"; exit 1; }
+}
+head -c 1000 "$work/plan/paper/plan.rtd" >"$work/truncated.rtd"
+refuse "truncated.rtd: byte 1000.*truncated" --task "$task" --plan "$work/truncated.rtd" --device "$device"
+refuse "no-such-task.toml" --task "$work/no-such-task.toml" --plan "$work/plan/paper/plan.rtd" --device "$device"
+refuse "paper_device.toml" --task "$device" --plan "$work/plan/paper/plan.rtd" --device "$device"
+
 python3 "$source/tests/sim/check_paper_simulation.py" "$work"
 python3 "$source/tools/plot_figures.py" --task "$task" --proposed-plan "$work/plan/paper" \
   --conventional-plan "$work/plan/conventional" --proposed-sim "$work/sim/paper" \
