@@ -29,6 +29,8 @@ static const char *joint_problem(const rig_device_config *config, int j)
     }
     if (!positive(c->following_error_limit)) return "following_error_limit";
     if (!positive(c->start_tolerance)) return "start_tolerance";
+    /* Otherwise a start the arm check accepts would fault as following error at once. */
+    if (c->start_tolerance > c->following_error_limit) return "start_tolerance";
     if (config->mode == RIG_OUTPUT_VELOCITY) {
         if (!positive(c->volts_per_rad_s)) return "volts_per_rad_s";
         if (!positive(c->volts_limit)) return "volts_limit";

@@ -1,6 +1,7 @@
 #include "rig_runtime.h"
 
 #include <math.h>
+#include <stdatomic.h>
 #include <string.h>
 
 static double period_s(const rig_runtime *rt)
@@ -8,9 +9,14 @@ static double period_s(const rig_runtime *rt)
     return (double)rt->config.period_ns * 1e-9;
 }
 
+/* The port fills the FIFO and the tick empties it, possibly from a timer interrupt: the
+ * fences keep a sample's bytes ahead of the index that publishes it. Clearing it (arm, stop,
+ * reset) is only ever done between ticks. */
 static uint32_t fifo_count(const rig_runtime *rt)
 {
-    return rt->fifo_head - rt->fifo_tail;
+    uint32_t count = rt->fifo_head - rt->fifo_tail;
+    atomic_signal_fence(memory_order_acquire);
+    return count;
 }
 
 static void fifo_clear(rig_runtime *rt)
@@ -47,9 +53,11 @@ static void enter_fault(rig_runtime *rt, rig_fault_reason reason, int joint, dou
     rt->fault.value = value;
     rt->fault.limit = limit;
     rt->fault.detail = detail;
-    /* Position mode holds where the joints are now, not where the plan wanted them. */
-    if (rt->have_feedback) {
-        copy_positions(rt->hold, rt->feedback.position, rt->config.joint_count);
+    /* Position mode holds where the joints are now, not where the plan wanted them; a joint
+     * whose feedback is not fresh holds its last reference, not a position from long ago. */
+    for (int j = 0; rt->have_feedback && j < rt->config.joint_count; j++) {
+        bool fresh = (rt->feedback.fresh_mask & (1u << j)) != 0;
+        rt->hold[j] = fresh ? rt->feedback.position[j] : rt->reference[j];
     }
 }
 
@@ -227,8 +235,14 @@ rig_result rig_runtime_push_sample(rig_runtime *rt, const double *positions)
     if (fifo_count(rt) >= RIG_SAMPLE_FIFO_CAPACITY) {
         return RIG_ERR_FULL;
     }
+    for (int j = 0; j < rt->config.joint_count; j++) {
+        if (!isfinite(positions[j])) {
+            return RIG_ERR_ARGUMENT; /* nothing that is not a number goes near a servo */
+        }
+    }
     copy_positions(rt->sample_fifo[rt->fifo_head % RIG_SAMPLE_FIFO_CAPACITY], positions,
                    rt->config.joint_count);
+    atomic_signal_fence(memory_order_release);
     rt->fifo_head = rt->fifo_head + 1u;
     return RIG_OK;
 }
@@ -249,17 +263,25 @@ static void read_feedback(rig_runtime *rt)
         enter_fault(rt, RIG_FAULT_HAL, -1, (double)status, 0.0, (uint32_t)-status);
         return;
     }
+    /* All positions first, faults after: a fault holds where every joint is now. */
     for (int j = 0; j < rt->config.joint_count; j++) {
         uint32_t bit = 1u << j;
-        if (fb.fresh_mask & bit) {
+        if ((fb.fresh_mask & bit) && isfinite(fb.position[j])) {
             rt->feedback.position[j] = fb.position[j];
             rt->stale_ticks[j] = 0;
         } else {
+            fb.fresh_mask &= ~bit; /* a position that is not a number is no position */
             rt->stale_ticks[j]++;
         }
-        if (fb.drive_fault_mask & bit) {
+    }
+    rt->feedback.fresh_mask = fb.fresh_mask;
+    for (int j = 0; j < rt->config.joint_count; j++) {
+        if (fb.drive_fault_mask & (1u << j)) {
             enter_fault(rt, RIG_FAULT_DRIVE, j, 0.0, 0.0, fb.drive_fault_code[j]);
         }
+    }
+    if (status == RIG_HAL_ERR_DRIVE && fb.drive_fault_mask == 0) {
+        enter_fault(rt, RIG_FAULT_DRIVE, -1, 0.0, 0.0, 0);
     }
     if (!rt->have_feedback && fb.fresh_mask != 0) {
         uint32_t all = (1u << rt->config.joint_count) - 1u;
@@ -419,9 +441,9 @@ static void check_position_limits(rig_runtime *rt, const double *u)
 {
     for (int j = 0; j < rt->config.joint_count; j++) {
         const rig_joint_config *c = &rt->config.joint[j];
-        if (u[j] < c->position_min) {
+        if (!(u[j] >= c->position_min)) { /* NaN fails here too */
             enter_fault(rt, RIG_FAULT_POSITION_LIMIT, j, u[j], c->position_min, 0);
-        } else if (u[j] > c->position_max) {
+        } else if (!(u[j] <= c->position_max)) {
             enter_fault(rt, RIG_FAULT_POSITION_LIMIT, j, u[j], c->position_max, 0);
         }
     }
@@ -530,7 +552,7 @@ void rig_runtime_tick(rig_runtime *rt)
     advance_reference(rt);
     supervise_following(rt);
     compensate(rt, u);
-    if (rt->state != RIG_STATE_FAULT) {
+    if (tracking(rt->state)) { /* outside tracking the command is the measured position */
         check_position_limits(rt, u);
     }
     uint16_t saturated = build_command(rt, u, &cmd);

@@ -172,7 +172,9 @@ rig_td_result rig_td_reader_feed(rig_td_reader *r, const uint8_t *data, size_t l
     size_t want = unit_size(r) - r->buffered;
     size_t take = length < want ? length : want;
     size_t before = r->buffered;
-    memcpy(r->buffer + r->buffered, data, take);
+    if (take > 0) {
+        memcpy(r->buffer + r->buffered, data, take);
+    }
     r->buffered += take;
     r->offset += take;
     *consumed = take;

@@ -163,7 +163,7 @@ void write_csv_header(Session &s, int joints)
 
 void write_csv_record(Session &s, const rig_telemetry_record &rec, int joints, double period)
 {
-    char number[40];
+    char number[96];
     std::snprintf(number, sizeof number, "%u,%.6f,%s,%u,%u,%u", rec.tick, rec.tick * period,
                   rig_state_name(static_cast<rig_state>(rec.state)), rec.fault,
                   rec.sample_index, rec.saturated_mask);

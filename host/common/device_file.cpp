@@ -44,6 +44,8 @@ public:
         return *value;
     }
 
+    bool has(const std::string &key) const { return find(key) != nullptr; }
+
     double number(const std::string &key, double fallback) const
     {
         return find(key) ? number(key) : fallback;
@@ -179,7 +181,8 @@ rig_joint_config read_joint(const Fields &f, rig_output_mode mode)
     j.kp = f.positive("kp");
     j.kv = f.positive("kv");
     j.compensator = *compensator_mode(f.word("compensator", {"off", "pole-zero", "preview-inverse"}, "pole-zero"));
-    if (j.compensator == RIG_COMPENSATOR_POLE_ZERO) {
+    // The poles are read whenever given, so that a simulation may switch eq. (15) on.
+    if (j.compensator == RIG_COMPENSATOR_POLE_ZERO || f.has("mu1") || f.has("mu2")) {
         j.mu1 = f.negative("mu1");
         j.mu2 = f.negative("mu2");
     }
@@ -191,6 +194,11 @@ rig_joint_config read_joint(const Fields &f, rig_output_mode mode)
     }
     j.following_error_limit = f.positive("following_error_limit");
     j.start_tolerance = f.positive("start_tolerance");
+    if (j.start_tolerance > j.following_error_limit) {
+        f.fail(f.require("start_tolerance"), "start_tolerance must not exceed "
+                                             "following_error_limit (an accepted start would "
+                                             "fault at once)");
+    }
     if (mode == RIG_OUTPUT_VELOCITY) {
         j.volts_per_rad_s = f.positive("volts_per_rad_s");
         j.volts_limit = f.positive("volts_limit");

@@ -1,6 +1,7 @@
 #include "taught_data_file.hpp"
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -49,8 +50,13 @@ bool read_taught_data(const std::string &path, TaughtData &out, std::string &err
             if (result < 0) break;
             if (result == RIG_TD_HEADER) {
                 out.header = reader.header;
-                out.positions.reserve(std::size_t(reader.header.sample_count) *
-                                      reader.header.joint_count);
+                // Trust the header's counts for memory only as far as the file's size backs them.
+                std::error_code ec;
+                auto size = std::filesystem::file_size(path, ec);
+                if (!ec && size == rig_td_file_size(&reader.header)) {
+                    out.positions.reserve(std::size_t(reader.header.sample_count) *
+                                          reader.header.joint_count);
+                }
             } else if (result == RIG_TD_SAMPLE) {
                 out.positions.insert(out.positions.end(), reader.sample,
                                      reader.sample + reader.header.joint_count);

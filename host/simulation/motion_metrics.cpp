@@ -91,13 +91,21 @@ MotionMetrics measure_motion(const SimulationRun &run, const CartesianTrace &tra
     m.allowance = task.allowance;
     m.assigned_velocity = task.assigned_velocity;
     std::size_t first = run.first_running_tick, n = run.ticks.size();
-    m.duration = (run.last_sample_tick - first) * run.period;
+    // The plan's own window, first to last sample: the settle time after it would dilute the
+    // RMS figures, and differently for plans of different lengths. Peaks cover the settling.
+    std::size_t last = run.last_sample_tick >= first ? run.last_sample_tick : n - 1;
+    m.duration = (last - first) * run.period;
     RunningFigure cartesian_error, contour, deviation;
-    for (std::size_t k = first; k < n; k++) {
+    for (std::size_t k = first; k <= last && k < n; k++) {
         cartesian_error.add(trace.cartesian_error[k]);
         contour.add(trace.contour_error[k]);
         deviation.add(trace.path_deviation[k]);
         if (k > first) m.peak_speed = std::max(m.peak_speed, trace.speed[k]);
+    }
+    for (std::size_t k = last + 1; k < n; k++) {
+        cartesian_error.peak = std::max(cartesian_error.peak, trace.cartesian_error[k]);
+        contour.peak = std::max(contour.peak, trace.contour_error[k]);
+        deviation.peak = std::max(deviation.peak, trace.path_deviation[k]);
     }
     m.cartesian_error_rms = cartesian_error.rms();
     m.cartesian_error_peak = cartesian_error.peak;

@@ -71,6 +71,18 @@ int main(int argc, char **argv)
 
     std::optional<rig_compensator_mode> mode;
     if (!compensator.empty()) mode = rig::compensator_mode(compensator);
+    if (mode) {
+        rig::DeviceFile overridden = *device;
+        for (int j = 0; j < overridden.device.joint_count; j++) overridden.device.joint[j].compensator = *mode;
+        int joint = -1;
+        const char *field = nullptr;
+        if (rig_device_config_check(&overridden.device, &joint, &field) != 0) {
+            std::fprintf(stderr, "rig-simulate: --compensator %s: %s: joint %d: field '%s' is "
+                                 "missing or unusable for it\n",
+                         compensator.c_str(), device_path.c_str(), joint + 1, field);
+            return 2;
+        }
+    }
     rig::SimulationRun run = rig::simulate(plan, *device, settle, mode);
     rig::CartesianTrace trace = rig::trace_cartesian(run, task.value());
     rig::MotionMetrics metrics = rig::measure_motion(run, trace, task.value(), *device);

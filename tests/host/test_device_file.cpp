@@ -155,6 +155,12 @@ void refuses_inverted_range(void **)
     contains(refusal(replace(good, "position_max = 3.0", "position_max = -4.0")), "position_max must be above");
 }
 
+void refuses_start_tolerance_above_following_limit(void **)
+{
+    contains(refusal(replace(good, "start_tolerance = 0.005", "start_tolerance = 0.2")),
+             "start_tolerance must not exceed following_error_limit");
+}
+
 void refuses_too_many_joints(void **)
 {
     std::string text = good;
@@ -192,6 +198,7 @@ int main()
         cmocka_unit_test(refuses_bad_mode),
         cmocka_unit_test(refuses_bad_period),
         cmocka_unit_test(refuses_inverted_range),
+        cmocka_unit_test(refuses_start_tolerance_above_following_limit),
         cmocka_unit_test(refuses_too_many_joints),
         cmocka_unit_test(refuses_syntax_error),
         cmocka_unit_test(refuses_missing_file),

@@ -38,7 +38,8 @@ check() { # check NAME EXPECTED_STATUS PATTERN COMMAND...
 cp "$work/plan.rtd" "$work/corrupt.rtd"
 printf '\x55' | dd of="$work/corrupt.rtd" bs=1 seek=1000 conv=notrunc status=none
 head -c 2000 "$work/plan.rtd" >"$work/truncated.rtd"
-sed 's/following_error_limit = 0.1/following_error_limit = 0.002/' "$device" >"$work/tight.toml"
+sed 's/following_error_limit = 0.1/following_error_limit = 0.002/; s/start_tolerance = 0.005/start_tolerance = 0.001/' \
+  "$device" >"$work/tight.toml"
 sed 's/kp = 23.0/kp = -23.0/' "$device" >"$work/broken.toml"
 
 check plays_to_done 0 "state DONE" "$play" "$work/plan.rtd" -d "$device" --fast -t "$work/t.csv"

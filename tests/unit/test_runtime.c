@@ -206,6 +206,99 @@ static void stop_request_brings_axes_to_rest_within_limits(void **state)
     assert_int_equal(rig_runtime_reset(&f.rt), RIG_OK);
 }
 
+static void stop_ramp_brings_joints_to_rest_together(void **state)
+{
+    (void)state;
+    /* Joint 2 has a quarter of the others' limit: it sets the stop time for all. */
+    f.rt.config.joint[1].accel_limit = 3.0;
+    f.plan.accel_limit[1] = 3.0;
+    arm_and_start();
+    for (int k = 0; k < 150; k++) tick();
+    assert_int_equal(rig_runtime_request_stop(&f.rt), RIG_OK);
+    double before[JOINTS], prev[JOINTS], worst[JOINTS] = {0};
+    int rest_tick[JOINTS] = {-1, -1, -1};
+    for (int j = 0; j < JOINTS; j++) {
+        before[j] = f.rt.reference[j];
+        prev[j] = before[j] - f.rt.reference_rate[j] * T;
+    }
+    for (int k = 0; f.rt.state == RIG_STATE_STOPPING && k < 2000; k++) {
+        tick();
+        for (int j = 0; j < JOINTS; j++) {
+            double accel = fabs(f.rt.reference[j] - 2.0 * before[j] + prev[j]) / (T * T);
+            worst[j] = fmax(worst[j], accel);
+            prev[j] = before[j];
+            before[j] = f.rt.reference[j];
+            if (rest_tick[j] < 0 && f.rt.reference_rate[j] == 0.0) rest_tick[j] = k;
+        }
+    }
+    printf("# stop with limits 11.8/3/11.8: peak %.3f/%.3f/%.3f rad/s^2, at rest on ticks "
+           "%d/%d/%d\n", worst[0], worst[1], worst[2], rest_tick[0], rest_tick[1], rest_tick[2]);
+    assert_int_equal(f.rt.state, RIG_STATE_STOPPED);
+    for (int j = 0; j < JOINTS; j++) {
+        assert_true(worst[j] <= f.rt.config.joint[j].accel_limit * (1.0 + 1e-9));
+        assert_int_equal(rest_tick[j], rest_tick[1]);
+    }
+    assert_true(worst[1] > 0.99 * 3.0); /* the slowest joint brakes at its limit */
+    assert_true(worst[0] < 0.5 * 11.8); /* the others brake only as hard as it lets them */
+}
+
+static void use_preview_inverse(void)
+{
+    for (int j = 0; j < JOINTS; j++) {
+        f.device.joint[j].compensator = RIG_COMPENSATOR_PREVIEW_INVERSE;
+    }
+    assert_int_equal(rig_runtime_init(&f.rt, &f.device, rig_sim_hal(&f.sim)), RIG_OK);
+}
+
+static void preview_inverse_plays_to_done_and_holds(void **state)
+{
+    (void)state;
+    use_preview_inverse();
+    arm_and_start();
+    double worst = 0.0;
+    while (f.rt.state == RIG_STATE_RUNNING) {
+        tick();
+        for (int j = 0; j < JOINTS; j++) {
+            worst = fmax(worst, fabs(f.rt.reference[j] - rig_sim_position(&f.sim, j)));
+        }
+    }
+    printf("# preview inverse, position mode: peak |r - theta| %.3e rad\n", worst);
+    assert_int_equal(f.rt.state, RIG_STATE_DONE);
+    assert_true(worst < 1e-5);
+    tick();
+    for (int j = 0; j < JOINTS; j++) {
+        assert_true(f.sim.command.position[j] == plan_position(499, j)); /* at rest: u = r */
+    }
+}
+
+static void preview_inverse_faults_without_look_ahead(void **state)
+{
+    (void)state;
+    use_preview_inverse();
+    rig_runtime_tick(&f.rt);
+    double q[JOINTS];
+    for (int j = 0; j < JOINTS; j++) q[j] = plan_position(0, j);
+    assert_int_equal(rig_runtime_push_sample(&f.rt, q), RIG_OK);
+    assert_int_equal(rig_runtime_push_sample(&f.rt, q), RIG_OK);
+    assert_int_equal(rig_runtime_arm(&f.rt, &f.plan), RIG_OK);
+    assert_int_equal(rig_runtime_start(&f.rt), RIG_OK);
+    rig_runtime_tick(&f.rt); /* plays sample 0; sample 1 queued, sample 2 due but missing */
+    assert_fault(RIG_FAULT_PLAN_UNDERRUN, 0);
+}
+
+static void refuses_non_finite_samples_and_feedback(void **state)
+{
+    (void)state;
+    double q[JOINTS] = {0.0, NAN, 0.0};
+    assert_int_equal(rig_runtime_push_sample(&f.rt, q), RIG_ERR_ARGUMENT);
+    assert_int_equal(rig_runtime_fifo_space(&f.rt), RIG_SAMPLE_FIFO_CAPACITY);
+    arm_and_start();
+    f.sim.plant[2].position = NAN; /* a broken encoder */
+    for (int k = 0; k < 3; k++) tick();
+    assert_fault(RIG_FAULT_FEEDBACK_STALE, 2);
+    for (int j = 0; j < JOINTS; j++) assert_true(isfinite(f.sim.command.position[j]));
+}
+
 /* ---- plan/device mismatch ---- */
 
 static void expect_mismatch(rig_mismatch why, int joint)
@@ -482,6 +575,10 @@ int main(void)
         TEST(refuses_transitions_from_wrong_states, setup_position),
         TEST(disarm_returns_to_idle_and_drops_the_plan, setup_position),
         TEST(stop_request_brings_axes_to_rest_within_limits, setup_position),
+        TEST(stop_ramp_brings_joints_to_rest_together, setup_position),
+        TEST(preview_inverse_plays_to_done_and_holds, setup_position),
+        TEST(preview_inverse_faults_without_look_ahead, setup_position),
+        TEST(refuses_non_finite_samples_and_feedback, setup_position),
         TEST(refuses_plan_of_other_period, setup_position),
         TEST(refuses_plan_of_other_joint_count, setup_position),
         TEST(refuses_plan_with_looser_limits, setup_position),
