@@ -98,6 +98,18 @@ void loads_the_paper_example(void **)
     assert_true(file->device.joint[0].kp == 23.0);
 }
 
+void loads_the_can_example(void **)
+{
+    std::string error;
+    auto file = rig::load_device_file(RIG_EXAMPLES "/cia402_device.toml", error);
+    if (!file) fail_msg("%s", error.c_str());
+    assert_int_equal(file->device.mode, RIG_OUTPUT_POSITION);
+    assert_true(file->can.present);
+    assert_string_equal(file->can.interface.c_str(), "can0");
+    assert_int_equal(file->can.node_ids.size(), 3);
+    assert_true(file->device.joint[2].position_min == 0.2);
+}
+
 void refuses_non_positive_gain(void **)
 {
     std::string e = refusal(replace(good, "kv = 140.0", "kv = -140.0"));
@@ -188,6 +200,7 @@ int main()
     const CMUnitTest tests[] = {
         cmocka_unit_test(loads_defaults_and_overrides),
         cmocka_unit_test(loads_the_paper_example),
+        cmocka_unit_test(loads_the_can_example),
         cmocka_unit_test(refuses_non_positive_gain),
         cmocka_unit_test(refuses_unstable_pole),
         cmocka_unit_test(refuses_missing_field),
