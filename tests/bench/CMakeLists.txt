@@ -2,3 +2,8 @@
 add_executable(bench_planner bench_planner.cpp)
 target_link_libraries(bench_planner PRIVATE rig_planner)
 rig_cxx_warnings(bench_planner)
+
+# Runtime tick benchmark: prints ns per tick for each compensator; not a test.
+add_executable(bench_tick bench_tick.c)
+target_link_libraries(bench_tick PRIVATE rig_core rig_hal_sim m)
+rig_c_warnings(bench_tick)
