@@ -16,6 +16,7 @@
 #include <CLI/CLI.hpp>
 
 #include "device_file.hpp"
+#include "number_text.hpp"
 #include "plan_player.hpp"
 #include "taught_data_file.hpp"
 
@@ -170,8 +171,7 @@ void write_csv_record(Session &s, const rig_telemetry_record &rec, int joints, d
     s.csv << number;
     for (const double *column : {rec.reference, rec.compensated, rec.feedback, rec.command}) {
         for (int j = 0; j < joints; j++) {
-            std::snprintf(number, sizeof number, ",%.17g", column[j]);
-            s.csv << number;
+            s.csv << ',' << rig::round_trip_text(column[j]);
         }
     }
     s.csv << "\n";

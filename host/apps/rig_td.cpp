@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "number_text.hpp"
 #include "taught_data_file.hpp"
 
 namespace {
@@ -61,9 +62,7 @@ bool write_csv(const rig::TaughtData &td, std::ostream &out)
         std::snprintf(number, sizeof number, "%.9f", k * td.header.period_ns * 1e-9);
         out << number;
         for (std::size_t j = 0; j < td.joints(); j++) {
-            // 17 significant digits round-trip a double: second differences stay exact.
-            std::snprintf(number, sizeof number, ",%.17g", td.at(k, j));
-            out << number;
+            out << ',' << rig::round_trip_text(td.at(k, j));
         }
         out << "\n";
     }

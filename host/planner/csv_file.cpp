@@ -1,21 +1,15 @@
 // The samples as CSV, every number with 17 significant digits (round-trips a double).
 #include "output.hpp"
 
-#include <cmath>
-#include <cstdio>
+#include "number_text.hpp" // host/common
+
 #include <sstream>
 
 namespace rig {
 
 namespace {
 
-std::string num(double v) {
-    if (!std::isfinite(v))
-        return "nan";
-    char buf[40];
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    return buf;
-}
+std::string num(double v) { return round_trip_text(v); }
 
 } // namespace
 

@@ -2,6 +2,7 @@
 #include "output.hpp"
 
 #include "corner.hpp"
+#include "number_text.hpp" // host/common
 
 #include <cmath>
 #include <cstdio>
@@ -11,13 +12,8 @@ namespace rig {
 
 namespace {
 
-std::string num(double v) {
-    if (!std::isfinite(v))
-        return "null";
-    char buf[40];
-    std::snprintf(buf, sizeof buf, "%.17g", v);
-    return buf;
-}
+// JSON has no NaN or infinity.
+std::string num(double v) { return std::isfinite(v) ? round_trip_text(v) : "null"; }
 
 std::string fixed(const char *fmt, double v) {
     char buf[64];

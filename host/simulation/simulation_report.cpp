@@ -1,18 +1,16 @@
 #include "simulation_report.hpp"
 
+#include "number_text.hpp"
+
 #include <cstdio>
 
 namespace rig {
 
 namespace {
 
-// 17 significant digits: enough to round-trip a double, so figures made from the CSV see
-// exactly what the simulation computed.
 std::string number(double x)
 {
-    char text[32];
-    std::snprintf(text, sizeof text, "%.17g", x);
-    return text;
+    return round_trip_text(x);
 }
 
 std::string quoted(const std::string &s)
