@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # Sourced by tools/setup-deps.sh and tools/vm/setup.sh: installs what is missing, and prints
 # nothing when everything is there.
 
