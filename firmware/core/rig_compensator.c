@@ -26,36 +26,81 @@ static int usable(double x)
     return isfinite(x) && x > 0.0;
 }
 
-int rig_compensator_design_matched(double kp, double kv, double mu1, double mu2,
-                                   double period_s, rig_compensator_design *d)
+/* F(z) = gain (z^2 + n1 z + n0) / (z^2 + a1 z + a0) for the poles mu1, mu2 (matched,
+ * z = e^(mu T)), with the gain that makes F(1) = 1; numerator_at_one is 1 + n1 + n0. */
+static void finish_design(double n1, double n0, double numerator_at_one, double mu1, double mu2,
+                          double period_s, rig_compensator_design *d)
 {
-    if (!usable(kp) || !usable(kv) || !usable(-mu1) || !usable(-mu2) || !usable(period_s)) {
-        return -1;
-    }
-    /* Zeros: the servo's poles, s^2 + Kv s + Kp Kv = 0 (eq. 4, erratum applied). */
-    double n1, n0;
-    matched_quadratic(kv, kp * kv, period_s, &n1, &n0);
     /* Poles: mu1, mu2, i.e. s^2 - (mu1 + mu2) s + mu1 mu2 = 0. */
     double a1, a0;
     matched_quadratic(-(mu1 + mu2), mu1 * mu2, period_s, &a1, &a0);
     /* Unity DC gain, as (15) has: F(1) = 1. */
-    double gain = (1.0 + a1 + a0) / (1.0 + n1 + n0);
+    double gain = (1.0 + a1 + a0) / numerator_at_one;
     d->b0 = gain;
     d->b1 = gain * n1;
     d->b2 = gain * n0;
     d->a1 = a1;
     d->a2 = a0;
+}
+
+static int usable_design_parameters(double kp, double kv, double mu1, double mu2,
+                                    double period_s)
+{
+    return usable(kp) && usable(kv) && usable(-mu1) && usable(-mu2) && usable(period_s);
+}
+
+int rig_compensator_design_matched(double kp, double kv, double mu1, double mu2,
+                                   double period_s, rig_compensator_design *d)
+{
+    if (!usable_design_parameters(kp, kv, mu1, mu2, period_s)) {
+        return -1;
+    }
+    /* Zeros: the servo's poles, s^2 + Kv s + Kp Kv = 0 (eq. 4, erratum applied). */
+    double n1, n0;
+    matched_quadratic(kv, kp * kv, period_s, &n1, &n0);
+    finish_design(n1, n0, 1.0 + n1 + n0, mu1, mu2, period_s, d);
     return 0;
 }
 
-int rig_compensator_init(rig_compensator *comp, rig_compensator_mode mode, double kp, double kv,
-                         double mu1, double mu2, double period_s)
+int rig_compensator_design_sampled_loop(double kp, double kv, double mu1, double mu2,
+                                        double period_s, rig_compensator_design *d)
+{
+    if (!usable_design_parameters(kp, kv, mu1, mu2, period_s)) {
+        return -1;
+    }
+    /* Eq. (15) cancels the poles of the loop the runtime faces; in velocity mode that loop is
+     * sampled, so its poles are A_cl's eigenvalues, not e^(p T) of the continuous servo.
+     * The velocity loop, theta' = omega, omega' = Kv (w - omega), with w held over T:
+     *     Phi_v = [1, (1 - e)/Kv; 0, e],  Gamma_v = [T - (1 - e)/Kv; 1 - e],  e = e^(-Kv T).
+     * (expm1 keeps 1 - e exact when Kv T is small.) */
+    double decay = exp(-kv * period_s);
+    double one_minus_decay = -expm1(-kv * period_s);
+    double phi01 = one_minus_decay / kv;
+    double gamma0 = period_s - phi01;
+    double gamma1 = one_minus_decay;
+    /* A_cl = Phi_v - Kp Gamma_v [1 0]: the loop the runtime closes with w = Kp (u - theta). */
+    double a00 = 1.0 - kp * gamma0, a01 = phi01;
+    double a10 = -kp * gamma1, a11 = decay;
+    double trace = a00 + a11;
+    double det = a00 * a11 - a01 * a10;
+    /* Zeros: the eigenvalues of A_cl, the roots of z^2 - trace z + det (real or complex).
+     * At z = 1 the numerator is det(I - A_cl) = Kp T (1 - e), computed without cancellation. */
+    finish_design(-trace, det, kp * period_s * one_minus_decay, mu1, mu2, period_s, d);
+    return 0;
+}
+
+int rig_compensator_init_loop(rig_compensator *comp, rig_compensator_mode mode,
+                              rig_compensator_loop loop, double kp, double kv, double mu1,
+                              double mu2, double period_s)
 {
     comp->mode = mode;
     comp->kp = kp;
     comp->kv = kv;
     comp->g0 = comp->g1 = comp->a1 = comp->a2 = 0.0f;
     rig_compensator_reset(comp, 0.0);
+    if (loop != RIG_LOOP_IN_DRIVE && loop != RIG_LOOP_SAMPLED_KP) {
+        return -1;
+    }
     if (mode == RIG_COMPENSATOR_OFF) {
         return 0;
     }
@@ -66,7 +111,10 @@ int rig_compensator_init(rig_compensator *comp, rig_compensator_mode mode, doubl
         return -1;
     }
     rig_compensator_design d;
-    if (rig_compensator_design_matched(kp, kv, mu1, mu2, period_s, &d) != 0) {
+    int designed = loop == RIG_LOOP_SAMPLED_KP
+                       ? rig_compensator_design_sampled_loop(kp, kv, mu1, mu2, period_s, &d)
+                       : rig_compensator_design_matched(kp, kv, mu1, mu2, period_s, &d);
+    if (designed != 0) {
         return -1;
     }
     /* F(z) - 1 = (1 - z^-1) G(z): the numerator of F - 1 vanishes at z = 1 because F(1) = 1,
@@ -76,6 +124,12 @@ int rig_compensator_init(rig_compensator *comp, rig_compensator_mode mode, doubl
     comp->a1 = (float)d.a1;
     comp->a2 = (float)d.a2;
     return 0;
+}
+
+int rig_compensator_init(rig_compensator *comp, rig_compensator_mode mode, double kp, double kv,
+                         double mu1, double mu2, double period_s)
+{
+    return rig_compensator_init_loop(comp, mode, RIG_LOOP_IN_DRIVE, kp, kv, mu1, mu2, period_s);
 }
 
 void rig_compensator_reset(rig_compensator *comp, double r0)

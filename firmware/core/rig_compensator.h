@@ -5,10 +5,18 @@
  *     F(s) = mu1 mu2 (s^2 + Kv s + Kp Kv) / (Kp Kv (s - mu1)(s - mu2)),
  * which cancels the servo's poles (eq. 4) and puts new ones at mu1, mu2 < 0, unity DC gain.
  *
- * Discretised by matched pole-zero mapping (z = e^(s T) for every pole and zero, gain set so
- * that F(1) = 1): the zeros land exactly on the poles of the zero-order-hold sampled plant,
- * e^(p T), so the cancellation that (15) is built on survives sampling. docs/compensator.md
- * has the derivation and the measured error against the continuous design.
+ * In position mode, discretised by matched pole-zero mapping (z = e^(s T) for every pole and
+ * zero, gain set so that F(1) = 1): the zeros land exactly on the poles of the
+ * zero-order-hold sampled plant, e^(p T), so the cancellation that (15) is built on survives
+ * sampling. docs/compensator.md has the derivation and the measured error against the
+ * continuous design.
+ *
+ * In velocity mode the runtime closes the position loop itself, sampled: each tick it sends
+ * w[k] = Kp (u[k] - theta[k]), held for a period, into the amplifier's velocity loop. The
+ * poles of that sampled loop are not e^(p T) of the continuous servo, so for it F(z)'s zeros
+ * are put on the sampled loop's own poles instead (rig_compensator_design_sampled_loop).
+ * That makes the loop exactly the designed response to the held reference; it lags the
+ * smooth reference by T/2 more than the matched design does (docs/compensator.md).
  *
  * The tick runs in float32 on increments: F(z) = 1 + (1 - z^-1) G(z), so
  *     u[k] = r[k] + G(z) (r[k] - r[k-1]),
@@ -26,6 +34,17 @@ typedef enum rig_compensator_mode {
      * of look-ahead and removes the servo's lag instead of shortening it. */
     RIG_COMPENSATOR_PREVIEW_INVERSE = 2
 } rig_compensator_mode;
+
+/* Where the servo's position loop is closed, which decides where F(z)'s zeros go. */
+typedef enum rig_compensator_loop {
+    /* The drive closes both loops continuously (position mode, CiA 402 CSP): F(z)'s zeros at
+     * e^(p T) for the roots p of s^2 + Kv s + Kp Kv (rig_compensator_design_matched). */
+    RIG_LOOP_IN_DRIVE = 0,
+    /* The runtime closes the position loop each tick, w[k] = Kp (u[k] - theta[k]) held over
+     * the period (velocity mode, the paper's set-up): F(z)'s zeros at the eigenvalues of the
+     * sampled closed loop (rig_compensator_design_sampled_loop). */
+    RIG_LOOP_SAMPLED_KP = 1
+} rig_compensator_loop;
 
 typedef struct rig_compensator {
     rig_compensator_mode mode;
@@ -46,7 +65,25 @@ typedef struct rig_compensator_design {
 int rig_compensator_design_matched(double kp, double kv, double mu1, double mu2,
                                    double period_s, rig_compensator_design *design);
 
-/* Sets up the compensator; RIG_COMPENSATOR_OFF passes the reference through (u = r). */
+/* Eq. (15) for the sampled position loop of velocity mode. The plant the runtime faces is
+ * x = [theta, omega], the velocity loop Kv/(s + Kv) then an integrator, discretised exactly
+ * with w held over T: x[k+1] = Phi_v x[k] + Gamma_v w[k]; with w[k] = Kp (u[k] - theta[k])
+ * the loop is x[k+1] = A_cl x[k] + Kp Gamma_v u[k], A_cl = Phi_v - Kp Gamma_v [1 0].
+ * F(z)'s numerator is z^2 - trace(A_cl) z + det(A_cl) (its roots are A_cl's eigenvalues, a
+ * real or a complex pair), its poles e^(mu1 T), e^(mu2 T), and F(1) = 1. Returns 0, or -1
+ * under the same conditions as rig_compensator_design_matched. */
+int rig_compensator_design_sampled_loop(double kp, double kv, double mu1, double mu2,
+                                        double period_s, rig_compensator_design *design);
+
+/* Sets up the compensator; RIG_COMPENSATOR_OFF passes the reference through (u = r). For
+ * RIG_COMPENSATOR_POLE_ZERO, loop picks the design: RIG_LOOP_IN_DRIVE the matched one,
+ * RIG_LOOP_SAMPLED_KP the sampled-loop one; the other modes ignore it. Returns 0, or -1 if
+ * the mode, the loop or a parameter is not usable. */
+int rig_compensator_init_loop(rig_compensator *comp, rig_compensator_mode mode,
+                              rig_compensator_loop loop, double kp, double kv, double mu1,
+                              double mu2, double period_s);
+
+/* rig_compensator_init_loop with RIG_LOOP_IN_DRIVE. */
 int rig_compensator_init(rig_compensator *comp, rig_compensator_mode mode, double kp, double kv,
                          double mu1, double mu2, double period_s);
 

@@ -1,6 +1,7 @@
 /* The discretised compensator of eq. (15): its design, its error against the continuous
  * design, and the float32 tick against a double-precision reference filter. */
 #include <complex.h>
+#include <stdbool.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -120,7 +121,7 @@ static void frequency_response_follows_the_continuous_design(void **state)
         printf("# |F(e^jwT) - F(jw)| / |F(jw)| at %5.1f Hz: %.2e\n", hz[i], error);
         if (hz[i] <= 10.0 && error > worst) worst = error;
     }
-    assert_true(worst < 0.05);
+    assert_true(worst < 5e-4); /* measured 1.6e-4 */
 }
 
 static void time_response_error_against_the_continuous_design(void **state)
@@ -142,8 +143,8 @@ static void time_response_error_against_the_continuous_design(void **state)
         for (int i = 0; i < fine; i++) rk4(&f, t + i * T / fine, T / fine);
     }
     printf("# compensator output vs continuous F(s): max error %.3e rad, peak correction "
-           "u - r %.3e rad (%.1f %%)\n", worst, peak_correction, 100.0 * worst / peak_correction);
-    assert_true(worst < 0.1 * peak_correction);
+           "u - r %.3e rad (%.3f %%)\n", worst, peak_correction, 100.0 * worst / peak_correction);
+    assert_true(worst < 1e-3 * peak_correction); /* measured 2.5e-4 of it */
 }
 
 static void compensated_servo_follows_the_designed_response(void **state)
@@ -168,7 +169,240 @@ static void compensated_servo_follows_the_designed_response(void **state)
     }
     printf("# servo with F(z) vs mu1 mu2/((s-mu1)(s-mu2)): max error %.3e rad; its lag behind "
            "r: %.3e rad\n", worst, worst_lag);
-    assert_true(worst < 0.05 * worst_lag);
+    assert_true(worst < 0.03 * worst_lag); /* measured 1.5e-2 of it */
+}
+
+/* The velocity loop alone, Kv/(s + Kv) then an integrator, discretised by hal/sim's matrix
+ * exponential (independent of the closed form in rig_compensator.c), and the loop the runtime
+ * closes around it each tick: A_cl = Phi_v - Kp Gamma_v [1 0]. */
+static void sampled_closed_loop(double kp, double kv, double period_s, double a_cl[2][2],
+                                double gamma[2])
+{
+    const double a[2][2] = {{0.0, 1.0}, {0.0, -kv}};
+    const double b[2] = {0.0, kv};
+    rig_plant_step step;
+    rig_plant_discretise(a, b, period_s, &step);
+    for (int i = 0; i < 2; i++) {
+        a_cl[i][0] = step.phi[i][0] - kp * step.gamma[i];
+        a_cl[i][1] = step.phi[i][1];
+        gamma[i] = step.gamma[i];
+    }
+}
+
+/* The two roots of c2 z^2 + c1 z + c0, the one with the larger real part (then imaginary
+ * part) first. */
+static void quadratic_roots(double c2, double c1, double c0, double complex roots[2])
+{
+    double complex root = csqrt(CMPLX(c1 * c1 - 4.0 * c2 * c0, 0.0));
+    double complex x = (-c1 + root) / (2.0 * c2), y = (-c1 - root) / (2.0 * c2);
+    bool swap = creal(y) > creal(x) || (creal(y) == creal(x) && cimag(y) > cimag(x));
+    roots[0] = swap ? y : x;
+    roots[1] = swap ? x : y;
+}
+
+static void eigenvalues(const double m[2][2], double complex out[2])
+{
+    quadratic_roots(1.0, -(m[0][0] + m[1][1]), m[0][0] * m[1][1] - m[0][1] * m[1][0], out);
+}
+
+static void check_sampled_loop_design(double kp, double kv, double mu1, double mu2,
+                                      double period_s)
+{
+    rig_compensator_design d;
+    assert_int_equal(rig_compensator_design_sampled_loop(kp, kv, mu1, mu2, period_s, &d), 0);
+    double a_cl[2][2], gamma[2];
+    sampled_closed_loop(kp, kv, period_s, a_cl, gamma);
+    double complex eig[2], zeros[2];
+    eigenvalues(a_cl, eig);
+    quadratic_roots(d.b0, d.b1, d.b2, zeros);
+    for (int i = 0; i < 2; i++) {
+        /* The eigenvalue also satisfies A_cl v = lambda v: check it is one, independently of
+         * the characteristic polynomial (v = [a01, lambda - a00]). */
+        double complex v0 = a_cl[0][1], v1 = eig[i] - a_cl[0][0];
+        assert_true(cabs(a_cl[1][0] * v0 + a_cl[1][1] * v1 - eig[i] * v1) < 1e-12);
+        printf("# Kp=%g Kv=%g T=%g ms: zero %d of F(z) %.15f%+.15fi, eig(A_cl) %.15f%+.15fi "
+               "(s = %.2f%+.2fi 1/s)\n", kp, kv, period_s * 1e3, i, creal(zeros[i]),
+               cimag(zeros[i]), creal(eig[i]), cimag(eig[i]), creal(clog(eig[i])) / period_s,
+               cimag(clog(eig[i])) / period_s);
+        assert_true(cabs(zeros[i] - eig[i]) < 1e-12);
+    }
+    double complex pole[2];
+    quadratic_roots(1.0, d.a1, d.a2, pole);
+    double complex want[2] = {cexp(mu1 * period_s), cexp(mu2 * period_s)};
+    if (creal(want[1]) > creal(want[0])) {
+        double complex t = want[0];
+        want[0] = want[1];
+        want[1] = t;
+    }
+    for (int i = 0; i < 2; i++) {
+        assert_true(cabs(pole[i] - want[i]) < 1e-7); /* a double pole: sqrt(eps) sensitive */
+        assert_true(cabs(pole[i] * pole[i] + d.a1 * pole[i] + d.a2) < 1e-15);
+    }
+    double dc = (d.b0 + d.b1 + d.b2) / (1.0 + d.a1 + d.a2);
+    assert_true(fabs(dc - 1.0) < 1e-12);
+}
+
+static void sampled_loop_zeros_are_the_closed_loop_eigenvalues(void **state)
+{
+    (void)state;
+    check_sampled_loop_design(KP, KV, MU, MU, 0.001);
+    check_sampled_loop_design(KP, KV, MU, MU, 0.004);
+    check_sampled_loop_design(KP, KV, -40.0, -90.0, 0.002);
+    /* An underdamped servo: A_cl's eigenvalues are a complex pair. */
+    check_sampled_loop_design(100.0, 50.0, -80.0, -90.0, 0.001);
+    double a_cl[2][2], gamma[2];
+    sampled_closed_loop(100.0, 50.0, 0.001, a_cl, gamma);
+    double complex eig[2];
+    eigenvalues(a_cl, eig);
+    assert_true(fabs(cimag(eig[0])) > 0.01);
+}
+
+/* A minimum-jerk move of 0.5 rad over 1 s. */
+static double slow_move(double t)
+{
+    if (t <= 0.0) return 0.0;
+    if (t >= 1.0) return 0.5;
+    return 0.5 * t * t * t * (10.0 - 15.0 * t + 6.0 * t * t);
+}
+
+typedef struct {
+    double rms, peak;
+} error_figures;
+
+static void accumulate(error_figures *f, double error)
+{
+    f->rms += error * error; /* the sum of squares until finish() */
+    f->peak = fabs(error) > f->peak ? fabs(error) : f->peak;
+}
+
+static void finish(error_figures *f, int count)
+{
+    f->rms = sqrt(f->rms / count);
+}
+
+typedef struct {
+    error_figures held;       /* theta - the target driven by the held reference r[k] */
+    error_figures continuous; /* theta - the target driven by the smooth reference r(t) */
+    error_figures lag;        /* theta - r */
+} tracking_figures;
+
+static void advance_target(const rig_plant_step *target, double y[2], double r)
+{
+    double y0 = target->phi[0][0] * y[0] + target->phi[0][1] * y[1] + target->gamma[0] * r;
+    double y1 = target->phi[1][0] * y[0] + target->phi[1][1] * y[1] + target->gamma[1] * r;
+    y[0] = y0;
+    y[1] = y1;
+}
+
+/* The sampled loop of velocity mode, tick by tick, without the runtime: read theta[k], u[k]
+ * from the compensator, w[k] = Kp (u[k] - theta[k]) held over the period on the exact plant.
+ * Against two ideals: the target mu1 mu2/((s - mu1)(s - mu2)) driven by the held reference
+ * r[k] and discretised exactly (ZOH), which is what a perfect cancellation leaves; and the
+ * same target driven by the smooth reference r(t) (fine steps, midpoint input). With
+ * half_advance the compensator is fed (r[k] + r[k+1]) / 2, the reference half a period ahead
+ * (one sample of look-ahead), which offsets the hold's average delay. */
+static tracking_figures sampled_loop_tracking(rig_compensator_loop loop, double period_s,
+                                              bool half_advance)
+{
+    rig_compensator comp;
+    assert_int_equal(rig_compensator_init_loop(&comp, RIG_COMPENSATOR_POLE_ZERO, loop, KP, KV, MU,
+                                               MU, period_s), 0);
+    rig_compensator_reset(&comp, 0.0);
+    rig_plant plant;
+    assert_int_equal(rig_plant_init(&plant, KP, KV, period_s, 0.0), 0);
+    const double target_a[2][2] = {{0.0, 1.0}, {-MU * MU, MU + MU}};
+    const double target_b[2] = {0.0, MU * MU};
+    const int fine = 100;
+    rig_plant_step held_target, fine_target;
+    rig_plant_discretise(target_a, target_b, period_s, &held_target);
+    rig_plant_discretise(target_a, target_b, period_s / fine, &fine_target);
+    double held[2] = {0.0, 0.0}, smooth[2] = {0.0, 0.0};
+    const int ticks = (int)lround(1.5 / period_s);
+    tracking_figures f = {{0.0, 0.0}, {0.0, 0.0}, {0.0, 0.0}};
+    for (int k = 0; k < ticks; k++) {
+        double t = k * period_s, r = slow_move(t);
+        accumulate(&f.held, plant.position - held[0]);
+        accumulate(&f.continuous, plant.position - smooth[0]);
+        accumulate(&f.lag, plant.position - r);
+        double fed = half_advance ? 0.5 * (r + slow_move(t + period_s)) : r;
+        double u = rig_compensator_step(&comp, fed);
+        rig_plant_step_velocity(&plant, KP * (u - plant.position));
+        advance_target(&held_target, held, r);
+        for (int i = 0; i < fine; i++) {
+            advance_target(&fine_target, smooth, slow_move(t + (i + 0.5) * period_s / fine));
+        }
+    }
+    finish(&f.held, ticks);
+    finish(&f.continuous, ticks);
+    finish(&f.lag, ticks);
+    return f;
+}
+
+/* Measured within a factor 2 either way: tight enough that a regression shows. */
+static void assert_measured(double measured, double expected)
+{
+    assert_true(measured > 0.5 * expected && measured < 2.0 * expected);
+}
+
+static void sampled_loop_design_tracks_the_target_in_velocity_mode(void **state)
+{
+    (void)state;
+    /* Measured (docs/compensator.md has the table), RMS then peak, rad. */
+    static const struct {
+        double period_ms;
+        double old_held[2], new_held[2];             /* against the held-reference target */
+        double old_continuous[2], new_continuous[2]; /* against the smooth-reference target */
+        double advanced_continuous[2];               /* new design, r half a period ahead */
+        double old_lag_rms, new_lag_rms;             /* theta - r */
+    } expected[] = {
+        {1.0, {2.43e-4, 4.64e-4}, {1.19e-6, 2.27e-6}, {3.55e-5, 6.17e-5}, {2.42e-4, 4.64e-4},
+         {1.23e-6, 2.38e-6}, 1.622e-2, 1.646e-2},
+        {2.0, {4.88e-4, 9.34e-4}, {4.84e-6, 9.29e-6}, {7.08e-5, 1.25e-4}, {4.82e-4, 9.24e-4},
+         {4.96e-6, 9.59e-6}, 1.622e-2, 1.670e-2},
+        {4.0, {9.86e-4, 1.89e-3}, {1.90e-5, 3.65e-5}, {1.42e-4, 2.58e-4}, {9.54e-4, 1.83e-3},
+         {1.95e-5, 3.77e-5}, 1.622e-2, 1.717e-2},
+    };
+    for (size_t i = 0; i < sizeof expected / sizeof expected[0]; i++) {
+        double period_s = expected[i].period_ms * 1e-3;
+        tracking_figures old = sampled_loop_tracking(RIG_LOOP_IN_DRIVE, period_s, false);
+        tracking_figures new = sampled_loop_tracking(RIG_LOOP_SAMPLED_KP, period_s, false);
+        tracking_figures advanced = sampled_loop_tracking(RIG_LOOP_SAMPLED_KP, period_s, true);
+        printf("# T=%.0f ms: vs target with held r: old RMS %.3e peak %.3e, new RMS %.3e peak "
+               "%.3e rad\n", expected[i].period_ms, old.held.rms, old.held.peak, new.held.rms,
+               new.held.peak);
+        printf("# T=%.0f ms: vs target with smooth r: old RMS %.3e peak %.3e, new RMS %.3e peak "
+               "%.3e rad\n", expected[i].period_ms, old.continuous.rms, old.continuous.peak,
+               new.continuous.rms, new.continuous.peak);
+        printf("# T=%.0f ms: vs target with smooth r, new with r half a period ahead: RMS %.3e "
+               "peak %.3e rad; theta - r RMS %.4e rad\n", expected[i].period_ms,
+               advanced.continuous.rms, advanced.continuous.peak, advanced.lag.rms);
+        printf("# T=%.0f ms: theta - r: old RMS %.4e peak %.4e, new RMS %.4e peak %.4e rad\n",
+               expected[i].period_ms, old.lag.rms, old.lag.peak, new.lag.rms, new.lag.peak);
+        /* What the design is for: the sampled loop with the new F(z) is the target, driven by
+         * the held reference, up to O(T^2); the old one is off by O(T). */
+        assert_true(new.held.rms < 0.05 * old.held.rms);
+        assert_true(new.held.peak < 0.05 * old.held.peak);
+        assert_measured(new.held.rms, expected[i].new_held[0]);
+        assert_measured(new.held.peak, expected[i].new_held[1]);
+        assert_measured(old.held.rms, expected[i].old_held[0]);
+        assert_measured(old.held.peak, expected[i].old_held[1]);
+        /* What it costs: the hold delays the reference by T/2, and the old design's
+         * mis-cancellation happened to offset most of it. Against the target driven by the
+         * smooth reference, and in theta - r, the old design is the closer one. */
+        assert_true(old.continuous.rms < 0.2 * new.continuous.rms);
+        assert_true(old.lag.rms < new.lag.rms);
+        assert_measured(old.continuous.rms, expected[i].old_continuous[0]);
+        assert_measured(old.continuous.peak, expected[i].old_continuous[1]);
+        assert_measured(new.continuous.rms, expected[i].new_continuous[0]);
+        assert_measured(new.continuous.peak, expected[i].new_continuous[1]);
+        assert_true(fabs(old.lag.rms - expected[i].old_lag_rms) < 1e-4);
+        assert_true(fabs(new.lag.rms - expected[i].new_lag_rms) < 1e-4);
+        /* Both, with one sample of look-ahead: the smooth-reference target up to O(T^2). */
+        assert_true(advanced.continuous.rms < 0.2 * old.continuous.rms);
+        assert_measured(advanced.continuous.rms, expected[i].advanced_continuous[0]);
+        assert_measured(advanced.continuous.peak, expected[i].advanced_continuous[1]);
+        assert_true(fabs(advanced.lag.rms - expected[i].old_lag_rms) < 1e-4);
+    }
 }
 
 /* What the tick would do without the increment form: float32 direct form on r itself. */
@@ -208,8 +442,8 @@ static void float32_increment_form_matches_double_filter(void **state)
     }
     printf("# float32 tick vs double filter: max difference %.3e rad (float32 on r itself: "
            "%.3e rad)\n", worst, worst_naive);
-    assert_true(worst < 2e-6);
-    assert_true(worst < 0.1 * worst_naive);
+    assert_true(worst < 2e-6);               /* measured 5.3e-7 */
+    assert_true(worst < 0.02 * worst_naive); /* measured 6.7e-3 of it */
 }
 
 static void disabled_compensator_passes_reference_through(void **state)
@@ -231,6 +465,17 @@ static void refuses_unusable_parameters(void **state)
     assert_int_equal(rig_compensator_init(&comp, RIG_COMPENSATOR_POLE_ZERO, KP, KV, 60.0, MU, T), -1);
     assert_int_equal(rig_compensator_init(&comp, RIG_COMPENSATOR_POLE_ZERO, KP, KV, MU, NAN, T), -1);
     assert_int_equal(rig_compensator_init(&comp, RIG_COMPENSATOR_POLE_ZERO, KP, KV, MU, MU, 0.0), -1);
+    assert_int_equal(rig_compensator_init_loop(&comp, RIG_COMPENSATOR_POLE_ZERO,
+                                               (rig_compensator_loop)2, KP, KV, MU, MU, T), -1);
+    assert_int_equal(rig_compensator_init_loop(&comp, RIG_COMPENSATOR_POLE_ZERO,
+                                               RIG_LOOP_SAMPLED_KP, KP, 0.0, MU, MU, T), -1);
+    assert_int_equal(rig_compensator_init_loop(&comp, RIG_COMPENSATOR_POLE_ZERO,
+                                               RIG_LOOP_SAMPLED_KP, KP, KV, MU, 0.0, T), -1);
+    assert_int_equal(rig_compensator_init_loop(&comp, RIG_COMPENSATOR_POLE_ZERO,
+                                               RIG_LOOP_SAMPLED_KP, KP, KV, MU, MU, INFINITY), -1);
+    rig_compensator_design d;
+    assert_int_equal(rig_compensator_design_sampled_loop(KP, KV, MU, MU, -T, &d), -1);
+    assert_int_equal(rig_compensator_design_sampled_loop(NAN, KV, MU, MU, T, &d), -1);
 }
 
 int main(void)
@@ -241,6 +486,8 @@ int main(void)
         cmocka_unit_test(frequency_response_follows_the_continuous_design),
         cmocka_unit_test(time_response_error_against_the_continuous_design),
         cmocka_unit_test(compensated_servo_follows_the_designed_response),
+        cmocka_unit_test(sampled_loop_zeros_are_the_closed_loop_eigenvalues),
+        cmocka_unit_test(sampled_loop_design_tracks_the_target_in_velocity_mode),
         cmocka_unit_test(float32_increment_form_matches_double_filter),
         cmocka_unit_test(disabled_compensator_passes_reference_through),
         cmocka_unit_test(refuses_unusable_parameters),
