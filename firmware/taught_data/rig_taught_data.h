@@ -6,9 +6,13 @@
  * the host tools and the tests alike.
  *
  * The reader is incremental: feed it chunks of any size (a file read in pieces, a plan in
- * flash, a stream from a link). It keeps no more than one sample, uses no heap, and checks
- * every field as soon as it has it, so a bad file is refused at the first byte that proves it
- * bad, and always before its last byte has been accepted. */
+ * flash, a stream from a link). It uses no heap, and checks every field as soon as it has it,
+ * so a bad file is refused at the first byte that proves it bad, and always before its last
+ * byte has been accepted. In a version 1 file a sample is returned as soon as its bytes are
+ * in (only the trailer vouches for them). In a version 2 file the samples come in CRC-checked
+ * blocks: the reader holds one block (at most RIG_TD_MAX_BLOCK_SAMPLES samples) and returns
+ * none of its samples until the block's CRC has matched, so a device that plays what the
+ * reader returns never plays a byte of a damaged block. */
 
 #include <stdbool.h>
 #include <stddef.h>
@@ -17,9 +21,13 @@
 #include "rig_joints.h"
 
 #define RIG_TD_MAGIC_SIZE 8
-#define RIG_TD_FORMAT_VERSION 1
+#define RIG_TD_FORMAT_VERSION 2 /* the newest version; the reader also reads version 1 */
 #define RIG_TD_HEADER_SIZE 192
 #define RIG_TD_TRAILER_SIZE 4
+#define RIG_TD_BLOCK_CRC_SIZE 4 /* version 2: after each block of samples */
+/* Version 2: the most samples one CRC block may hold. The reader buffers one block, so this
+ * bounds its memory: 32 samples x 8 joints x 8 bytes = 2 KB. */
+#define RIG_TD_MAX_BLOCK_SAMPLES 32u
 #define RIG_TD_NAME_SIZE 32
 #define RIG_TD_SAMPLE_ENCODING_F64_RAD 1
 
@@ -32,10 +40,17 @@
 extern const uint8_t rig_td_magic[RIG_TD_MAGIC_SIZE];
 
 typedef struct rig_td_header {
-    uint16_t format_version;
+    uint16_t format_version; /* 1 or 2 */
     uint16_t joint_count;
     uint32_t period_ns;
     uint32_t sample_count;
+    /* Version 2 (both 0 in a version 1 header, where their bytes are reserved):
+     * stop_samples: how many samples ahead of the current one a controlled stop along the path
+     * needs in the worst case (0 = unknown; at most sample_count);
+     * block_samples: samples per CRC block, 1 to RIG_TD_MAX_BLOCK_SAMPLES (the last block of
+     * the file may be shorter). */
+    uint32_t stop_samples;
+    uint32_t block_samples;
     /* The per-joint acceleration limits the plan honours, rad/s^2 (unused slots 0). */
     double accel_limit[RIG_MAX_JOINTS];
     /* NUL-terminated identifiers, at most RIG_TD_NAME_SIZE characters each. */
@@ -46,7 +61,8 @@ typedef struct rig_td_header {
 typedef enum rig_td_result {
     RIG_TD_NEED_MORE = 0,  /* all of the chunk was taken; feed more */
     RIG_TD_HEADER = 1,     /* the header is complete and valid: reader->header is set */
-    RIG_TD_SAMPLE = 2,     /* one sample is complete: reader->sample holds it */
+    RIG_TD_SAMPLE = 2,     /* one sample is complete (version 2: and its block's CRC has
+                            * matched): reader->sample holds it */
     RIG_TD_COMPLETE = 3,   /* the trailer's CRC matched: the file is whole */
     RIG_TD_ERR_BAD_MAGIC = -1,
     RIG_TD_ERR_UNKNOWN_VERSION = -2,
@@ -68,12 +84,18 @@ typedef enum rig_td_result {
     RIG_TD_ERR_LIMIT_MISMATCH = -18,
     RIG_TD_ERR_MODEL_MISMATCH = -19,
     RIG_TD_ERR_BAD_ARGUMENT = -20,
-    RIG_TD_ERR_WRITER_STATE = -21
+    RIG_TD_ERR_WRITER_STATE = -21,
+    RIG_TD_ERR_BAD_BLOCK_SAMPLES = -22, /* block_samples 0 or above RIG_TD_MAX_BLOCK_SAMPLES */
+    RIG_TD_ERR_BAD_STOP_SAMPLES = -23,  /* stop_samples above sample_count */
+    /* A block's CRC does not match: error_sample is the block's first sample, error_offset
+     * the offset of the block's CRC. */
+    RIG_TD_ERR_BLOCK_CRC = -24
 } rig_td_result;
 
 typedef enum rig_td_stage {
     RIG_TD_STAGE_HEADER,
     RIG_TD_STAGE_SAMPLES,
+    RIG_TD_STAGE_BLOCK_CRC, /* version 2: the 4 CRC bytes after a block */
     RIG_TD_STAGE_TRAILER,
     RIG_TD_STAGE_DONE,
     RIG_TD_STAGE_FAILED
@@ -81,13 +103,22 @@ typedef enum rig_td_stage {
 
 typedef struct rig_td_reader {
     rig_td_stage stage;
-    uint8_t buffer[RIG_TD_HEADER_SIZE]; /* the part of the header or sample seen so far */
+    uint8_t buffer[RIG_TD_HEADER_SIZE]; /* the part of the header, sample or CRC seen so far */
     size_t buffered;
-    uint64_t offset; /* bytes accepted so far */
-    uint32_t crc;    /* running CRC-32 of every byte before the trailer */
-    uint32_t samples_read;
+    uint64_t offset;       /* bytes accepted so far */
+    uint32_t crc;          /* running CRC-32 of every byte before the trailer */
+    uint32_t samples_read; /* samples returned (RIG_TD_SAMPLE) so far */
+    uint32_t samples_received; /* samples whose bytes have all arrived */
     rig_td_header header;
     double sample[RIG_MAX_JOINTS];
+    /* Version 2: the current block, decoded, held until its CRC has matched and then handed
+     * out one sample per RIG_TD_SAMPLE. */
+    double block[RIG_TD_MAX_BLOCK_SAMPLES][RIG_MAX_JOINTS];
+    uint32_t block_first;   /* index of the current block's first sample */
+    uint32_t block_filled;  /* samples of the current block received so far */
+    uint32_t block_crc;     /* running CRC-32 of the current block's sample bytes */
+    uint32_t block_next;    /* next sample of a checked block to return */
+    uint32_t block_pending; /* samples of a checked block not yet returned */
     /* Where the last error was found: the byte offset of the offending field, its name and,
      * for sample errors, the sample index and joint (0-based). */
     rig_td_result error;
@@ -101,9 +132,26 @@ void rig_td_reader_init(rig_td_reader *reader);
 
 /* Takes bytes from data until a header, a sample or the end of the file is complete, or the
  * chunk is used up, or an error is found. *consumed says how many bytes were taken; call again
- * with the rest. After an error every further call returns the same error. */
+ * with the rest. After an error every further call returns the same error.
+ *
+ * Version 2: when a block's CRC matches, the call returns RIG_TD_SAMPLE with the block's first
+ * sample and keeps the others (rig_td_reader_pending says how many). While samples are
+ * pending, each call returns the next one (RIG_TD_SAMPLE, *consumed == 0) whatever data and
+ * length are, and takes no byte. A caller that keeps feeding the rest of its chunk therefore
+ * gets them in order; to drain them without more input (data may then be NULL):
+ *
+ *     while (rig_td_reader_feed(reader, NULL, 0, &consumed) == RIG_TD_SAMPLE) {
+ *         play(reader->sample);
+ *     }
+ *
+ * With no sample pending, a call with length 0 returns RIG_TD_NEED_MORE (RIG_TD_COMPLETE once
+ * the file is complete). The trailer is only read once the last block has been drained, so
+ * every sample is returned before RIG_TD_COMPLETE. */
 rig_td_result rig_td_reader_feed(rig_td_reader *reader, const uint8_t *data, size_t length,
                                  size_t *consumed);
+
+/* Version 2: samples of a checked block not yet returned (0 for version 1). */
+uint32_t rig_td_reader_pending(const rig_td_reader *reader);
 
 /* Call at the end of the input: RIG_TD_COMPLETE if the file was whole, else the error
  * (RIG_TD_ERR_TRUNCATED if it stopped early). */
@@ -124,25 +172,37 @@ typedef struct rig_td_device_expectation {
 rig_td_result rig_td_check_device(const rig_td_header *header,
                                   const rig_td_device_expectation *device, uint16_t *joint);
 
-/* Writer: the same layout, produced piece by piece into caller buffers. */
+/* Writer: the same layout, produced piece by piece into caller buffers, in the version that
+ * header->format_version names (1 or 2). */
 typedef struct rig_td_writer {
     rig_td_stage stage;
     rig_td_header header;
     uint32_t crc;
     uint32_t samples_written;
+    uint32_t block_filled; /* version 2: samples of the current block written so far */
+    uint32_t block_crc;    /* version 2: running CRC-32 of the current block's samples */
 } rig_td_writer;
 
 /* Checks the header as the reader would and encodes it. */
 rig_td_result rig_td_writer_begin(rig_td_writer *writer, const rig_td_header *header,
                                   uint8_t out[RIG_TD_HEADER_SIZE]);
+/* The most bytes one rig_td_writer_sample call writes: a sample and a block CRC. */
+#define RIG_TD_WRITER_SAMPLE_MAX(joint_count) \
+    ((size_t)(joint_count) * 8u + RIG_TD_BLOCK_CRC_SIZE)
 /* Encodes one sample of header->joint_count positions (radians) into out, which must hold
- * rig_td_sample_size(joint_count) bytes. Refuses non-finite values and extra samples. */
-rig_td_result rig_td_writer_sample(rig_td_writer *writer, const double *positions, uint8_t *out);
+ * RIG_TD_WRITER_SAMPLE_MAX(joint_count) bytes, and sets *written to the bytes put there: the
+ * sample's rig_td_sample_size(joint_count), plus, in version 2 when this sample ends a block
+ * (every block_samples samples, and the last sample of the file), the block's 4 CRC bytes.
+ * Append exactly *written bytes. Refuses non-finite values and extra samples (*written 0). */
+rig_td_result rig_td_writer_sample(rig_td_writer *writer, const double *positions, uint8_t *out,
+                                   size_t *written);
 /* Encodes the trailer once every announced sample has been written. */
 rig_td_result rig_td_writer_end(rig_td_writer *writer, uint8_t out[RIG_TD_TRAILER_SIZE]);
 
 size_t rig_td_sample_size(uint16_t joint_count);
-/* Total file size for a header's joint and sample counts. */
+/* Version 2: the number of CRC blocks, ceil(sample_count / block_samples); 0 for version 1. */
+uint32_t rig_td_block_count(const rig_td_header *header);
+/* Total file size for a header's version, joint, sample and block counts. */
 uint64_t rig_td_file_size(const rig_td_header *header);
 
 /* A fixed English sentence for each result. */

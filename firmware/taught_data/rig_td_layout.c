@@ -87,10 +87,15 @@ static rig_td_result fail(const char *name, uint32_t at, rig_td_result why, cons
     return why;
 }
 
+int rig_td_version_known(uint16_t version)
+{
+    return version == 1 || version == 2;
+}
+
 rig_td_result rig_td_validate_header(const rig_td_header *h, const char **field,
                                      uint32_t *offset)
 {
-    if (h->format_version != RIG_TD_FORMAT_VERSION) {
+    if (!rig_td_version_known(h->format_version)) {
         return fail("format_version", RIG_TD_OFF_VERSION, RIG_TD_ERR_UNKNOWN_VERSION, field,
                     offset);
     }
@@ -104,6 +109,26 @@ rig_td_result rig_td_validate_header(const rig_td_header *h, const char **field,
     if (h->sample_count < RIG_TD_MIN_SAMPLES || h->sample_count > RIG_TD_MAX_SAMPLES) {
         return fail("sample_count", RIG_TD_OFF_SAMPLE_COUNT, RIG_TD_ERR_BAD_SAMPLE_COUNT, field,
                     offset);
+    }
+    if (h->format_version == 1) {
+        /* Their bytes are reserved in version 1. */
+        if (h->stop_samples != 0) {
+            return fail("reserved", RIG_TD_OFF_STOP_SAMPLES, RIG_TD_ERR_RESERVED_NONZERO, field,
+                        offset);
+        }
+        if (h->block_samples != 0) {
+            return fail("reserved", RIG_TD_OFF_BLOCK_SAMPLES, RIG_TD_ERR_RESERVED_NONZERO, field,
+                        offset);
+        }
+    } else {
+        if (h->stop_samples > h->sample_count) {
+            return fail("stop_samples", RIG_TD_OFF_STOP_SAMPLES, RIG_TD_ERR_BAD_STOP_SAMPLES,
+                        field, offset);
+        }
+        if (h->block_samples < 1 || h->block_samples > RIG_TD_MAX_BLOCK_SAMPLES) {
+            return fail("block_samples", RIG_TD_OFF_BLOCK_SAMPLES, RIG_TD_ERR_BAD_BLOCK_SAMPLES,
+                        field, offset);
+        }
     }
     for (uint16_t j = 0; j < RIG_MAX_JOINTS; j++) {
         double a = h->accel_limit[j];
@@ -132,6 +157,10 @@ void rig_td_encode_header(const rig_td_header *h, uint8_t out[RIG_TD_HEADER_SIZE
     rig_td_put_u16(out + RIG_TD_OFF_ENCODING, RIG_TD_SAMPLE_ENCODING_F64_RAD);
     rig_td_put_u32(out + RIG_TD_OFF_PERIOD, h->period_ns);
     rig_td_put_u32(out + RIG_TD_OFF_SAMPLE_COUNT, h->sample_count);
+    if (h->format_version >= 2) {
+        rig_td_put_u32(out + RIG_TD_OFF_STOP_SAMPLES, h->stop_samples);
+        rig_td_put_u32(out + RIG_TD_OFF_BLOCK_SAMPLES, h->block_samples);
+    }
     for (int j = 0; j < RIG_MAX_JOINTS; j++) {
         rig_td_put_f64(out + RIG_TD_OFF_ACCEL_LIMIT + 8 * j, h->accel_limit[j]);
     }
@@ -145,9 +174,19 @@ size_t rig_td_sample_size(uint16_t joint_count)
     return (size_t)joint_count * 8u;
 }
 
+uint32_t rig_td_block_count(const rig_td_header *header)
+{
+    if (header->format_version < 2 || header->block_samples == 0) {
+        return 0;
+    }
+    /* In 64 bits: sample_count + block_samples - 1 may not fit in 32. */
+    return (uint32_t)(((uint64_t)header->sample_count + header->block_samples - 1u) /
+                      header->block_samples);
+}
+
 uint64_t rig_td_file_size(const rig_td_header *header)
 {
     return RIG_TD_HEADER_SIZE +
            (uint64_t)header->sample_count * rig_td_sample_size(header->joint_count) +
-           RIG_TD_TRAILER_SIZE;
+           (uint64_t)rig_td_block_count(header) * RIG_TD_BLOCK_CRC_SIZE + RIG_TD_TRAILER_SIZE;
 }

@@ -17,7 +17,9 @@ enum {
     RIG_TD_OFF_ENCODING = 14,
     RIG_TD_OFF_PERIOD = 16,
     RIG_TD_OFF_SAMPLE_COUNT = 20,
-    RIG_TD_OFF_RESERVED_A = 24, /* 8 bytes, zero */
+    RIG_TD_OFF_RESERVED_A = 24, /* version 1: 8 bytes, zero */
+    RIG_TD_OFF_STOP_SAMPLES = 24, /* version 2: u32 */
+    RIG_TD_OFF_BLOCK_SAMPLES = 28, /* version 2: u32 */
     RIG_TD_OFF_ACCEL_LIMIT = 32, /* RIG_MAX_JOINTS x f64 */
     RIG_TD_OFF_ROBOT_MODEL = 96,
     RIG_TD_OFF_PLANNER = 128,
@@ -31,6 +33,9 @@ void rig_td_put_f64(uint8_t *p, double v);
 uint16_t rig_td_get_u16(const uint8_t *p);
 uint32_t rig_td_get_u32(const uint8_t *p);
 double rig_td_get_f64(const uint8_t *p);
+
+/* True for the format versions this code reads and writes (1 and 2). */
+int rig_td_version_known(uint16_t version);
 
 /* The checks every header must pass, for the reader and the writer alike. On failure
  * *field names the offending field and *offset its byte offset. */

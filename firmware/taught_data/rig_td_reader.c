@@ -53,6 +53,10 @@ static void decode_header(const uint8_t *b, rig_td_header *h)
     h->joint_count = rig_td_get_u16(b + RIG_TD_OFF_JOINT_COUNT);
     h->period_ns = rig_td_get_u32(b + RIG_TD_OFF_PERIOD);
     h->sample_count = rig_td_get_u32(b + RIG_TD_OFF_SAMPLE_COUNT);
+    if (h->format_version >= 2) {
+        h->stop_samples = rig_td_get_u32(b + RIG_TD_OFF_STOP_SAMPLES);
+        h->block_samples = rig_td_get_u32(b + RIG_TD_OFF_BLOCK_SAMPLES);
+    }
     for (int j = 0; j < RIG_MAX_JOINTS; j++) {
         h->accel_limit[j] = rig_td_get_f64(b + RIG_TD_OFF_ACCEL_LIMIT + 8 * j);
     }
@@ -70,7 +74,7 @@ static rig_td_result check_header_prefix(rig_td_reader *r, size_t before, size_t
         return fail(r, RIG_TD_ERR_BAD_MAGIC, RIG_TD_OFF_MAGIC, "magic");
     }
     if (before < RIG_TD_OFF_HEADER_SIZE && now >= RIG_TD_OFF_HEADER_SIZE &&
-        rig_td_get_u16(b + RIG_TD_OFF_VERSION) != RIG_TD_FORMAT_VERSION) {
+        !rig_td_version_known(rig_td_get_u16(b + RIG_TD_OFF_VERSION))) {
         return fail(r, RIG_TD_ERR_UNKNOWN_VERSION, RIG_TD_OFF_VERSION, "format_version");
     }
     if (before < RIG_TD_OFF_JOINT_COUNT && now >= RIG_TD_OFF_JOINT_COUNT &&
@@ -87,7 +91,7 @@ static rig_td_result check_header_prefix(rig_td_reader *r, size_t before, size_t
 static rig_td_result finish_header(rig_td_reader *r)
 {
     const uint8_t *b = r->buffer;
-    if (!all_zero(b + RIG_TD_OFF_RESERVED_A, 8)) {
+    if (rig_td_get_u16(b + RIG_TD_OFF_VERSION) == 1 && !all_zero(b + RIG_TD_OFF_RESERVED_A, 8)) {
         return fail(r, RIG_TD_ERR_RESERVED_NONZERO, RIG_TD_OFF_RESERVED_A, "reserved");
     }
     if (!all_zero(b + RIG_TD_OFF_RESERVED_B, RIG_TD_OFF_HEADER_CRC - RIG_TD_OFF_RESERVED_B)) {
@@ -115,8 +119,90 @@ static rig_td_result finish_header(rig_td_reader *r)
     return RIG_TD_HEADER;
 }
 
+static int is_blocked(const rig_td_reader *r)
+{
+    return r->header.format_version >= 2;
+}
+
+/* Version 2: the samples of the current block, the last one possibly short. */
+static uint32_t block_length(const rig_td_reader *r)
+{
+    uint32_t left = r->header.sample_count - r->block_first;
+    return left < r->header.block_samples ? left : r->header.block_samples;
+}
+
+/* Version 2: hands out the next sample of a checked block. */
+static rig_td_result release_sample(rig_td_reader *r)
+{
+    memcpy(r->sample, r->block[r->block_next], sizeof r->sample);
+    r->block_next++;
+    r->block_pending--;
+    r->samples_read++;
+    return RIG_TD_SAMPLE;
+}
+
+/* Version 2: a sample's bytes are in; keep them, unjudged, until the block's CRC. */
+static rig_td_result take_block_sample(rig_td_reader *r)
+{
+    uint16_t joints = r->header.joint_count;
+    size_t size = rig_td_sample_size(joints);
+    double *slot = r->block[r->block_filled];
+    for (uint16_t j = 0; j < joints; j++) {
+        slot[j] = rig_td_get_f64(r->buffer + 8 * j);
+    }
+    for (uint16_t j = joints; j < RIG_MAX_JOINTS; j++) {
+        slot[j] = 0.0;
+    }
+    r->crc = rig_crc32(r->crc, r->buffer, size);
+    r->block_crc = rig_crc32(r->block_crc, r->buffer, size);
+    r->block_filled++;
+    r->samples_received++;
+    r->buffered = 0;
+    if (r->block_filled == block_length(r)) {
+        r->stage = RIG_TD_STAGE_BLOCK_CRC;
+    }
+    return RIG_TD_NEED_MORE;
+}
+
+/* Version 2: the block's CRC is in. Only a block whose CRC matches is judged sample by sample
+ * (finite) and then released; a damaged byte is reported as damage, never played. */
+static rig_td_result finish_block(rig_td_reader *r)
+{
+    uint64_t crc_offset = r->offset - RIG_TD_BLOCK_CRC_SIZE;
+    if (rig_td_get_u32(r->buffer) != r->block_crc) {
+        r->error_sample = r->block_first;
+        return fail(r, RIG_TD_ERR_BLOCK_CRC, crc_offset, "block_crc");
+    }
+    uint16_t joints = r->header.joint_count;
+    size_t size = rig_td_sample_size(joints);
+    uint64_t block_start = crc_offset - (uint64_t)r->block_filled * size;
+    for (uint32_t i = 0; i < r->block_filled; i++) {
+        for (uint16_t j = 0; j < joints; j++) {
+            if (!isfinite(r->block[i][j])) {
+                r->error_sample = r->block_first + i;
+                r->error_joint = j;
+                return fail(r, RIG_TD_ERR_NON_FINITE_SAMPLE, block_start + i * size + 8u * j,
+                            "sample");
+            }
+        }
+    }
+    r->crc = rig_crc32(r->crc, r->buffer, RIG_TD_BLOCK_CRC_SIZE);
+    r->buffered = 0;
+    r->block_pending = r->block_filled;
+    r->block_next = 0;
+    r->block_first += r->block_filled;
+    r->block_filled = 0;
+    r->block_crc = 0;
+    r->stage = r->samples_received == r->header.sample_count ? RIG_TD_STAGE_TRAILER
+                                                              : RIG_TD_STAGE_SAMPLES;
+    return release_sample(r);
+}
+
 static rig_td_result finish_sample(rig_td_reader *r)
 {
+    if (is_blocked(r)) {
+        return take_block_sample(r);
+    }
     uint16_t joints = r->header.joint_count;
     uint64_t start = r->offset - rig_td_sample_size(joints);
     for (uint16_t j = 0; j < joints; j++) {
@@ -130,6 +216,7 @@ static rig_td_result finish_sample(rig_td_reader *r)
     }
     r->crc = rig_crc32(r->crc, r->buffer, rig_td_sample_size(joints));
     r->samples_read++;
+    r->samples_received++;
     r->buffered = 0;
     if (r->samples_read == r->header.sample_count) {
         r->stage = RIG_TD_STAGE_TRAILER;
@@ -153,27 +240,24 @@ static size_t unit_size(const rig_td_reader *r)
         return RIG_TD_HEADER_SIZE;
     case RIG_TD_STAGE_SAMPLES:
         return rig_td_sample_size(r->header.joint_count);
+    case RIG_TD_STAGE_BLOCK_CRC:
+        return RIG_TD_BLOCK_CRC_SIZE;
     default:
         return RIG_TD_TRAILER_SIZE;
     }
 }
 
-rig_td_result rig_td_reader_feed(rig_td_reader *r, const uint8_t *data, size_t length,
-                                 size_t *consumed)
+/* Adds bytes to the unit being assembled (the header, a sample, a block CRC or the trailer)
+ * and, once it is whole, judges it. RIG_TD_NEED_MORE either when the chunk is used up or when
+ * a unit was taken that is no event for the caller (a sample of a block not yet checked). */
+static rig_td_result take_unit(rig_td_reader *r, const uint8_t *data, size_t start,
+                               size_t length, size_t *consumed)
 {
-    *consumed = 0;
-    if (r->stage == RIG_TD_STAGE_FAILED) {
-        return r->error;
-    }
-    if (r->stage == RIG_TD_STAGE_DONE) {
-        return length == 0 ? RIG_TD_COMPLETE
-                           : fail(r, RIG_TD_ERR_TRAILING_DATA, r->offset, "end of file");
-    }
     size_t want = unit_size(r) - r->buffered;
-    size_t take = length < want ? length : want;
+    size_t take = length - start < want ? length - start : want;
     size_t before = r->buffered;
     if (take > 0) {
-        memcpy(r->buffer + r->buffered, data, take);
+        memcpy(r->buffer + r->buffered, data + start, take);
     }
     r->buffered += take;
     r->offset += take;
@@ -192,9 +276,41 @@ rig_td_result rig_td_reader_feed(rig_td_reader *r, const uint8_t *data, size_t l
         return finish_header(r);
     case RIG_TD_STAGE_SAMPLES:
         return finish_sample(r);
+    case RIG_TD_STAGE_BLOCK_CRC:
+        return finish_block(r);
     default:
         return finish_trailer(r);
     }
+}
+
+rig_td_result rig_td_reader_feed(rig_td_reader *r, const uint8_t *data, size_t length,
+                                 size_t *consumed)
+{
+    *consumed = 0;
+    if (r->stage == RIG_TD_STAGE_FAILED) {
+        return r->error;
+    }
+    if (r->block_pending > 0) {
+        return release_sample(r);
+    }
+    if (r->stage == RIG_TD_STAGE_DONE) {
+        return length == 0 ? RIG_TD_COMPLETE
+                           : fail(r, RIG_TD_ERR_TRAILING_DATA, r->offset, "end of file");
+    }
+    /* A version 2 block is taken sample by sample without returning, up to its CRC. */
+    for (;;) {
+        size_t used = 0;
+        rig_td_result result = take_unit(r, data, *consumed, length, &used);
+        *consumed += used;
+        if (result != RIG_TD_NEED_MORE || *consumed == length) {
+            return result;
+        }
+    }
+}
+
+uint32_t rig_td_reader_pending(const rig_td_reader *r)
+{
+    return r->stage == RIG_TD_STAGE_FAILED ? 0 : r->block_pending;
 }
 
 rig_td_result rig_td_reader_finish(rig_td_reader *r)

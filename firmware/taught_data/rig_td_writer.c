@@ -23,8 +23,10 @@ rig_td_result rig_td_writer_begin(rig_td_writer *w, const rig_td_header *header,
     return RIG_TD_HEADER;
 }
 
-rig_td_result rig_td_writer_sample(rig_td_writer *w, const double *positions, uint8_t *out)
+rig_td_result rig_td_writer_sample(rig_td_writer *w, const double *positions, uint8_t *out,
+                                   size_t *written)
 {
+    *written = 0;
     if (w->stage != RIG_TD_STAGE_SAMPLES || w->samples_written >= w->header.sample_count) {
         return RIG_TD_ERR_WRITER_STATE;
     }
@@ -34,11 +36,25 @@ rig_td_result rig_td_writer_sample(rig_td_writer *w, const double *positions, ui
             return RIG_TD_ERR_NON_FINITE_SAMPLE;
         }
     }
+    size_t size = rig_td_sample_size(joints);
     for (uint16_t j = 0; j < joints; j++) {
         rig_td_put_f64(out + 8 * j, positions[j]);
     }
-    w->crc = rig_crc32(w->crc, out, rig_td_sample_size(joints));
+    w->crc = rig_crc32(w->crc, out, size);
     w->samples_written++;
+    *written = size;
+    if (w->header.format_version >= 2) {
+        w->block_crc = rig_crc32(w->block_crc, out, size);
+        w->block_filled++;
+        if (w->block_filled == w->header.block_samples ||
+            w->samples_written == w->header.sample_count) {
+            rig_td_put_u32(out + size, w->block_crc);
+            w->crc = rig_crc32(w->crc, out + size, RIG_TD_BLOCK_CRC_SIZE);
+            w->block_crc = 0;
+            w->block_filled = 0;
+            *written = size + RIG_TD_BLOCK_CRC_SIZE;
+        }
+    }
     return RIG_TD_SAMPLE;
 }
 
@@ -80,6 +96,9 @@ const char *rig_td_result_text(rig_td_result result)
     case RIG_TD_ERR_MODEL_MISMATCH: return "plan was made for another robot model";
     case RIG_TD_ERR_BAD_ARGUMENT: return "bad argument";
     case RIG_TD_ERR_WRITER_STATE: return "writer used out of order or with the wrong sample count";
+    case RIG_TD_ERR_BAD_BLOCK_SAMPLES: return "block size (samples per CRC block) out of range";
+    case RIG_TD_ERR_BAD_STOP_SAMPLES: return "stop distance (samples) above the sample count";
+    case RIG_TD_ERR_BLOCK_CRC: return "block CRC does not match (damaged block)";
     }
     return "unknown result";
 }

@@ -1,8 +1,12 @@
 #include "taught_data_file.hpp"
 
+#include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 
 namespace rig {
@@ -17,6 +21,11 @@ std::string describe_read_error(const std::string &path, const rig_td_reader &re
         message << " (" << reader.error_field;
         if (reader.error == RIG_TD_ERR_NON_FINITE_SAMPLE) {
             message << " " << reader.error_sample << ", joint " << reader.error_joint + 1;
+        } else if (reader.error == RIG_TD_ERR_BLOCK_CRC) {
+            std::uint64_t last = std::min<std::uint64_t>(
+                std::uint64_t(reader.error_sample) + reader.header.block_samples,
+                reader.header.sample_count);
+            message << " of samples " << reader.error_sample << " to " << last - 1;
         }
         message << ")";
     }
@@ -26,16 +35,35 @@ std::string describe_read_error(const std::string &path, const rig_td_reader &re
 
 } // namespace
 
-bool read_taught_data(const std::string &path, TaughtData &out, std::string &error)
+rig_td_header new_taught_data_header()
+{
+    rig_td_header header{};
+    header.format_version = RIG_TD_FORMAT_VERSION;
+    header.block_samples = kTaughtDataBlockSamples;
+    header.stop_samples = 0;
+    return header;
+}
+
+bool scan_taught_data(const std::string &path,
+                      const std::function<void(const rig_td_header &)> &on_header,
+                      const std::function<void(std::uint32_t, const double *)> &on_sample,
+                      std::string &error)
 {
     std::ifstream file(path, std::ios::binary);
     if (!file) {
         error = path + ": cannot open for reading";
         return false;
     }
-    rig_td_reader reader;
-    rig_td_reader_init(&reader);
-    out = TaughtData{};
+    // The reader holds a block of samples (2 KB at most): on the heap, not the stack.
+    auto reader = std::make_unique<rig_td_reader>();
+    rig_td_reader_init(reader.get());
+    auto deliver = [&](rig_td_result result) {
+        if (result == RIG_TD_HEADER) {
+            if (on_header) on_header(reader->header);
+        } else if (result == RIG_TD_SAMPLE) {
+            if (on_sample) on_sample(reader->samples_read - 1, reader->sample);
+        }
+    };
     std::vector<char> chunk(64 * 1024);
     rig_td_result result = RIG_TD_NEED_MORE;
     while (result >= 0 && file) {
@@ -45,31 +73,52 @@ bool read_taught_data(const std::string &path, TaughtData &out, std::string &err
         std::size_t at = 0;
         while (at < length) {
             std::size_t used = 0;
-            result = rig_td_reader_feed(&reader, bytes + at, length - at, &used);
+            result = rig_td_reader_feed(reader.get(), bytes + at, length - at, &used);
             at += used;
             if (result < 0) break;
-            if (result == RIG_TD_HEADER) {
-                out.header = reader.header;
-                // Trust the header's counts for memory only as far as the file's size backs them.
-                std::error_code ec;
-                auto size = std::filesystem::file_size(path, ec);
-                if (!ec && size == rig_td_file_size(&reader.header)) {
-                    out.positions.reserve(std::size_t(reader.header.sample_count) *
-                                          reader.header.joint_count);
-                }
-            } else if (result == RIG_TD_SAMPLE) {
-                out.positions.insert(out.positions.end(), reader.sample,
-                                     reader.sample + reader.header.joint_count);
-            }
+            deliver(result);
         }
     }
-    if (result >= 0) result = rig_td_reader_finish(&reader);
+    if (file.bad()) {
+        error = path + ": read error: " + std::strerror(errno);
+        return false;
+    }
+    // The input has ended: hand out what the last checked block still holds (a version 2 file
+    // cut after a block's CRC), then judge the end.
+    while (result >= 0) {
+        std::size_t used = 0;
+        result = rig_td_reader_feed(reader.get(), nullptr, 0, &used);
+        if (result != RIG_TD_SAMPLE) break;
+        deliver(result);
+    }
+    if (result >= 0) result = rig_td_reader_finish(reader.get());
     if (result != RIG_TD_COMPLETE) {
-        error = describe_read_error(path, reader);
-        out = TaughtData{};
+        error = describe_read_error(path, *reader);
         return false;
     }
     return true;
+}
+
+bool read_taught_data(const std::string &path, TaughtData &out, std::string &error)
+{
+    out = TaughtData{};
+    bool ok = scan_taught_data(
+        path,
+        [&](const rig_td_header &header) {
+            out.header = header;
+            // Trust the header's counts for memory only as far as the file's size backs them.
+            std::error_code ec;
+            auto size = std::filesystem::file_size(path, ec);
+            if (!ec && size == rig_td_file_size(&header)) {
+                out.positions.reserve(std::size_t(header.sample_count) * header.joint_count);
+            }
+        },
+        [&](std::uint32_t, const double *q) {
+            out.positions.insert(out.positions.end(), q, q + out.header.joint_count);
+        },
+        error);
+    if (!ok) out = TaughtData{};
+    return ok;
 }
 
 bool encode_taught_data(const TaughtData &data, std::vector<uint8_t> &bytes, std::string &error)
@@ -81,22 +130,30 @@ bool encode_taught_data(const TaughtData &data, std::vector<uint8_t> &bytes, std
         return false;
     }
     rig_td_writer writer;
-    bytes.assign(static_cast<std::size_t>(rig_td_file_size(&data.header)), 0);
-    rig_td_result result = rig_td_writer_begin(&writer, &data.header, bytes.data());
+    uint8_t header[RIG_TD_HEADER_SIZE];
+    rig_td_result result = rig_td_writer_begin(&writer, &data.header, header);
     if (result != RIG_TD_HEADER) {
         error = std::string("header refused: ") + rig_td_result_text(result);
         return false;
     }
+    // The header is valid, so its size is what the file will be.
+    bytes.assign(static_cast<std::size_t>(rig_td_file_size(&data.header)), 0);
+    std::memcpy(bytes.data(), header, RIG_TD_HEADER_SIZE);
     std::size_t at = RIG_TD_HEADER_SIZE;
     for (std::size_t k = 0; k < data.samples(); k++) {
-        result = rig_td_writer_sample(&writer, data.sample(k), bytes.data() + at);
+        std::size_t written = 0;
+        result = rig_td_writer_sample(&writer, data.sample(k), bytes.data() + at, &written);
         if (result != RIG_TD_SAMPLE) {
             error = "sample " + std::to_string(k) + " refused: " + rig_td_result_text(result);
             return false;
         }
-        at += rig_td_sample_size(data.header.joint_count);
+        at += written; // the sample, and a block's CRC after the block's last sample
     }
-    rig_td_writer_end(&writer, bytes.data() + at);
+    result = rig_td_writer_end(&writer, bytes.data() + at);
+    if (result != RIG_TD_COMPLETE || at + RIG_TD_TRAILER_SIZE != bytes.size()) {
+        error = std::string("trailer refused: ") + rig_td_result_text(result);
+        return false;
+    }
     return true;
 }
 
@@ -107,22 +164,52 @@ bool write_taught_data(const std::string &path, const TaughtData &data, std::str
         error = path + ": " + error;
         return false;
     }
+    return write_file_atomically(
+        path,
+        [&](std::ostream &out) {
+            out.write(reinterpret_cast<const char *>(bytes.data()),
+                      static_cast<std::streamsize>(bytes.size()));
+            return static_cast<bool>(out);
+        },
+        error);
+}
+
+bool write_file_atomically(const std::string &path,
+                           const std::function<bool(std::ostream &)> &write, std::string &error)
+{
     // Write beside the target and rename, so a reader never sees half a file.
-    std::string temporary = path + ".partial";
+    const std::string temporary = path + ".partial";
+    error.clear();
+    bool written = false;
     {
         std::ofstream file(temporary, std::ios::binary | std::ios::trunc);
-        file.write(reinterpret_cast<const char *>(bytes.data()),
-                   static_cast<std::streamsize>(bytes.size()));
         if (!file) {
-            error = temporary + ": cannot write";
+            error = temporary + ": cannot open for writing: " + std::strerror(errno);
             return false;
         }
+        written = write(file);
+        file.flush();
+        written = written && static_cast<bool>(file);
+        file.close();
+        written = written && !file.fail();
+    }
+    if (!written) {
+        std::remove(temporary.c_str());
+        if (error.empty()) error = temporary + ": cannot write";
+        return false;
     }
     if (std::rename(temporary.c_str(), path.c_str()) != 0) {
-        error = path + ": cannot rename " + temporary + " into place";
+        error = path + ": cannot rename " + temporary + " into place: " + std::strerror(errno);
+        std::remove(temporary.c_str());
         return false;
     }
     return true;
+}
+
+bool same_file(const std::string &a, const std::string &b)
+{
+    std::error_code ec;
+    return std::filesystem::equivalent(a, b, ec) && !ec;
 }
 
 std::string describe_device_mismatch(const rig_td_header &plan,

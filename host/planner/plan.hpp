@@ -10,6 +10,7 @@
 #include "task.hpp"
 #include "time_law.hpp"
 
+#include <cstdint>
 #include <string>
 
 namespace rig {
@@ -25,6 +26,9 @@ struct Plan {
     double limit_factor = 1;      // the time law planned with limits * limit_factor
     double speed_factor = 1;      // ... and v_a * speed_factor
     int attempts = 0;             // how many plans it took to meet the limits when sampled
+    // Written into the taught data: how many samples ahead of the current one a controlled
+    // stop along the path needs in the worst case; 0 = unknown (at most samples.q.size()).
+    std::uint32_t stop_samples = 0;
     bool within_allowance() const { return measures.deviation_ratio <= 1.0; }
 };
 

@@ -12,7 +12,9 @@ namespace rig {
 Expected<std::vector<std::uint8_t>> taught_data_bytes(const Plan &plan) {
     TaughtData data;
     rig_td_header &header = data.header;
-    header.format_version = RIG_TD_FORMAT_VERSION;
+    header.format_version = RIG_TD_FORMAT_VERSION; // 2: samples in CRC blocks
+    header.block_samples = kTaughtDataBlockSamples;
+    header.stop_samples = plan.stop_samples;
     header.joint_count = 3;
     header.period_ns = static_cast<std::uint32_t>(std::llround(plan.task.sample_period * 1e9));
     header.sample_count = static_cast<std::uint32_t>(plan.samples.q.size());

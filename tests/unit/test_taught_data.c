@@ -1,5 +1,6 @@
 /* The taught-data format: round trip through the writer and the incremental reader, and one
- * distinct refusal for every kind of bad input. */
+ * distinct refusal for every kind of bad input. Version 2 (the written version) is the
+ * default fixture; version 1 files must still read exactly as before. */
 #include <math.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -13,18 +14,29 @@
 
 #define JOINTS 3
 #define SAMPLES 50
-#define FILE_SIZE (RIG_TD_HEADER_SIZE + SAMPLES * JOINTS * 8 + RIG_TD_TRAILER_SIZE)
+#define SAMPLE_BYTES (JOINTS * 8)
+#define BLOCK 16 /* the fixture's block_samples: blocks of 16, 16, 16 and 2 samples */
+#define V1_SIZE (RIG_TD_HEADER_SIZE + SAMPLES * SAMPLE_BYTES + RIG_TD_TRAILER_SIZE)
+#define V2_SIZE (V1_SIZE + 4 * RIG_TD_BLOCK_CRC_SIZE)
 
-static uint8_t file[FILE_SIZE + 16];
+static uint8_t file[V1_SIZE + SAMPLES * RIG_TD_BLOCK_CRC_SIZE + 64]; /* room for blocks of 1 */
+static size_t file_length;  /* bytes of the file last written into `file` */
+static uint16_t file_version;
+static uint32_t file_samples;
+static uint32_t file_block; /* block_samples of the file last written (version 2) */
 
-static rig_td_header sample_header(void)
+static rig_td_header header_for(uint16_t version, uint32_t samples, uint32_t block)
 {
     rig_td_header h;
     memset(&h, 0, sizeof h);
-    h.format_version = RIG_TD_FORMAT_VERSION;
+    h.format_version = version;
     h.joint_count = JOINTS;
     h.period_ns = 1000000;
-    h.sample_count = SAMPLES;
+    h.sample_count = samples;
+    if (version >= 2) {
+        h.block_samples = block;
+        h.stop_samples = samples / 5;
+    }
     for (int j = 0; j < JOINTS; j++) {
         h.accel_limit[j] = 11.8;
     }
@@ -33,28 +45,49 @@ static rig_td_header sample_header(void)
     return h;
 }
 
+static rig_td_header sample_header(void)
+{
+    return header_for(RIG_TD_FORMAT_VERSION, SAMPLES, BLOCK);
+}
+
 static double sample_value(uint32_t k, int j)
 {
     return 0.1 * (j + 1) * sin(0.05 * (double)k) + 1e-13 * (double)k;
 }
 
-static size_t write_file(void)
+/* Writes a file through the writer, sample by sample, appending what each call says. */
+static size_t write_file_with(uint16_t version, uint32_t samples, uint32_t block)
 {
-    rig_td_header h = sample_header();
+    rig_td_header h = header_for(version, samples, block);
     rig_td_writer w;
     size_t at = 0;
+    assert_true(rig_td_file_size(&h) <= sizeof file);
     assert_int_equal(rig_td_writer_begin(&w, &h, file), RIG_TD_HEADER);
     at += RIG_TD_HEADER_SIZE;
-    for (uint32_t k = 0; k < SAMPLES; k++) {
+    for (uint32_t k = 0; k < samples; k++) {
         double q[JOINTS];
         for (int j = 0; j < JOINTS; j++) q[j] = sample_value(k, j);
-        assert_int_equal(rig_td_writer_sample(&w, q, file + at), RIG_TD_SAMPLE);
-        at += JOINTS * 8;
+        size_t written = 0;
+        assert_int_equal(rig_td_writer_sample(&w, q, file + at, &written), RIG_TD_SAMPLE);
+        int ends_block = version >= 2 && ((k + 1) % block == 0 || k + 1 == samples);
+        assert_int_equal(written, SAMPLE_BYTES + (ends_block ? RIG_TD_BLOCK_CRC_SIZE : 0));
+        at += written;
     }
     assert_int_equal(rig_td_writer_end(&w, file + at), RIG_TD_COMPLETE);
     at += RIG_TD_TRAILER_SIZE;
-    assert_int_equal(at, FILE_SIZE);
+    assert_int_equal(at, rig_td_file_size(&h));
+    file_length = at;
+    file_version = version;
+    file_samples = samples;
+    file_block = block;
     return at;
+}
+
+static size_t write_file(void)
+{
+    size_t length = write_file_with(RIG_TD_FORMAT_VERSION, SAMPLES, BLOCK);
+    assert_int_equal(length, V2_SIZE);
+    return length;
 }
 
 static void put_u16(size_t offset, uint16_t v)
@@ -68,6 +101,12 @@ static void put_u32(size_t offset, uint32_t v)
     for (int i = 0; i < 4; i++) file[offset + (size_t)i] = (uint8_t)(v >> (8 * i));
 }
 
+static uint32_t get_u32(size_t offset)
+{
+    return (uint32_t)file[offset] | ((uint32_t)file[offset + 1] << 8) |
+           ((uint32_t)file[offset + 2] << 16) | ((uint32_t)file[offset + 3] << 24);
+}
+
 static void put_f64(size_t offset, double v)
 {
     uint64_t bits;
@@ -75,34 +114,99 @@ static void put_f64(size_t offset, double v)
     for (int i = 0; i < 8; i++) file[offset + (size_t)i] = (uint8_t)(bits >> (8 * i));
 }
 
-/* After a deliberate change, make both CRCs right again so that only the change is wrong. */
-static void fix_crcs(void)
+/* Where the bytes of sample k start, in the layout of the file last written. */
+static size_t sample_offset(uint32_t k)
 {
-    put_u32(188, rig_crc32(0, file, 188));
-    size_t payload_end = FILE_SIZE - RIG_TD_TRAILER_SIZE;
+    size_t crcs = file_version >= 2 ? (size_t)(k / file_block) * RIG_TD_BLOCK_CRC_SIZE : 0;
+    return RIG_TD_HEADER_SIZE + (size_t)k * SAMPLE_BYTES + crcs;
+}
+
+/* Version 2: where the CRC of block b is. */
+static size_t block_crc_offset(uint32_t b)
+{
+    uint32_t end = (b + 1) * file_block < file_samples ? (b + 1) * file_block : file_samples;
+    return sample_offset(end - 1) + SAMPLE_BYTES;
+}
+
+static void fix_block_crcs(void)
+{
+    if (file_version < 2) return;
+    for (uint32_t first = 0, b = 0; first < file_samples; first += file_block, b++) {
+        size_t at = sample_offset(first);
+        size_t crc_at = block_crc_offset(b);
+        put_u32(crc_at, rig_crc32(0, file + at, crc_at - at));
+    }
+}
+
+static void fix_trailer(void)
+{
+    size_t payload_end = file_length - RIG_TD_TRAILER_SIZE;
     put_u32(payload_end, rig_crc32(0, file, payload_end));
 }
 
-/* Feeds `length` bytes in chunks of `chunk`; returns the first error or the final result. */
-static rig_td_result read_all(rig_td_reader *r, size_t length, size_t chunk, int *samples)
+/* After a deliberate change, make every CRC right again so that only the change is wrong. */
+static void fix_crcs(void)
+{
+    put_u32(188, rig_crc32(0, file, 188));
+    fix_block_crcs();
+    fix_trailer();
+}
+
+/* A deterministic generator for chunk sizes (xorshift32). */
+static uint32_t next_random(uint32_t *state)
+{
+    uint32_t x = *state;
+    x ^= x << 13;
+    x ^= x >> 17;
+    x ^= x << 5;
+    *state = x;
+    return x;
+}
+
+static void check_sample(const rig_td_reader *r, int index)
+{
+    for (int j = 0; j < JOINTS; j++) {
+        assert_true(r->sample[j] == sample_value((uint32_t)index, j));
+    }
+}
+
+/* Feeds `length` bytes of `file` in chunks of `chunk` (0: random sizes from 0 to 300 drawn
+ * from *seed), drains what is pending at the end of the input, and returns the first error or
+ * the final result. *samples counts the samples returned, each checked against the fixture. */
+static rig_td_result feed_file(rig_td_reader *r, size_t length, size_t chunk, uint32_t *seed,
+                               int *samples)
 {
     rig_td_reader_init(r);
     size_t at = 0;
     *samples = 0;
     while (at < length) {
-        size_t n = length - at < chunk ? length - at : chunk;
+        size_t n = chunk != 0 ? chunk : (size_t)(next_random(seed) % 301u);
+        if (n > length - at) n = length - at;
         size_t used;
         rig_td_result res = rig_td_reader_feed(r, file + at, n, &used);
+        assert_true(used <= n);
         at += used;
         if (res < 0) return res;
         if (res == RIG_TD_SAMPLE) {
-            for (int j = 0; j < JOINTS; j++) {
-                assert_true(r->sample[j] == sample_value((uint32_t)*samples, j));
-            }
+            check_sample(r, *samples);
             (*samples)++;
         }
     }
+    size_t used;
+    rig_td_result res;
+    while ((res = rig_td_reader_feed(r, NULL, 0, &used)) == RIG_TD_SAMPLE) {
+        assert_int_equal(used, 0);
+        check_sample(r, *samples);
+        (*samples)++;
+    }
+    if (res < 0) return res;
+    assert_int_equal(rig_td_reader_pending(r), 0);
     return rig_td_reader_finish(r);
+}
+
+static rig_td_result read_all(rig_td_reader *r, size_t length, size_t chunk, int *samples)
+{
+    return feed_file(r, length, chunk, NULL, samples);
 }
 
 static void crc32_matches_the_standard_check_value(void **state)
@@ -113,29 +217,196 @@ static void crc32_matches_the_standard_check_value(void **state)
     assert_int_equal(split, 0xCBF43926u);
 }
 
+static void check_fixture_header(const rig_td_reader *r)
+{
+    assert_int_equal(r->header.joint_count, JOINTS);
+    assert_int_equal(r->header.period_ns, 1000000);
+    assert_true(r->header.accel_limit[2] == 11.8);
+    assert_string_equal(r->header.robot_model, "paper-3r");
+    assert_string_equal(r->header.planner, "test fixture");
+}
+
 static void round_trip_is_bit_exact_for_any_chunk_size(void **state)
 {
     (void)state;
     size_t length = write_file();
-    const size_t chunks[] = {1, 2, 7, 24, 191, 192, 193, 1000, FILE_SIZE};
+    assert_int_equal(file_version, 2);
+    const size_t chunks[] = {1, 2, 7, 24, 191, 192, 193, 1000, V2_SIZE};
     for (size_t i = 0; i < sizeof chunks / sizeof chunks[0]; i++) {
         rig_td_reader r;
         int samples;
         assert_int_equal(read_all(&r, length, chunks[i], &samples), RIG_TD_COMPLETE);
         assert_int_equal(samples, SAMPLES);
-        assert_int_equal(r.header.joint_count, JOINTS);
-        assert_int_equal(r.header.period_ns, 1000000);
-        assert_true(r.header.accel_limit[2] == 11.8);
-        assert_string_equal(r.header.robot_model, "paper-3r");
-        assert_string_equal(r.header.planner, "test fixture");
+        check_fixture_header(&r);
+        assert_int_equal(r.header.format_version, 2);
+        assert_int_equal(r.header.block_samples, BLOCK);
+        assert_int_equal(r.header.stop_samples, SAMPLES / 5);
     }
+}
+
+static void v2_round_trip_with_random_chunks_and_block_sizes(void **state)
+{
+    (void)state;
+    const uint32_t blocks[] = {1, 2, 7, 16, 25, 31, RIG_TD_MAX_BLOCK_SAMPLES};
+    const uint32_t counts[] = {2, 3, 31, 32, 33, SAMPLES};
+    uint32_t seed = 0x9E3779B9u;
+    for (size_t b = 0; b < sizeof blocks / sizeof blocks[0]; b++) {
+        for (size_t c = 0; c < sizeof counts / sizeof counts[0]; c++) {
+            size_t length = write_file_with(2, counts[c], blocks[b]);
+            for (int trial = 0; trial < 20; trial++) {
+                rig_td_reader r;
+                int samples;
+                assert_int_equal(feed_file(&r, length, 0, &seed, &samples), RIG_TD_COMPLETE);
+                assert_int_equal(samples, counts[c]);
+                assert_int_equal(r.header.block_samples, blocks[b]);
+                assert_int_equal(r.samples_read, counts[c]);
+            }
+        }
+    }
+}
+
+/* The drain the header documents: after a block's CRC the other samples of the block come one
+ * per call, without input and without taking a byte; then the reader wants more. */
+static void pending_samples_drain_with_zero_length_calls(void **state)
+{
+    (void)state;
+    write_file();
+    rig_td_reader r;
+    rig_td_reader_init(&r);
+    size_t used;
+    assert_int_equal(rig_td_reader_feed(&r, NULL, 0, &used), RIG_TD_NEED_MORE);
+    assert_int_equal(rig_td_reader_feed(&r, file, file_length, &used), RIG_TD_HEADER);
+    assert_int_equal(used, RIG_TD_HEADER_SIZE);
+    size_t at = used;
+    assert_int_equal(rig_td_reader_feed(&r, NULL, 0, &used), RIG_TD_NEED_MORE);
+    /* All but the last byte of block 0's CRC: nothing yet. */
+    size_t crc0 = block_crc_offset(0);
+    assert_int_equal(rig_td_reader_feed(&r, file + at, crc0 + 3 - at, &used), RIG_TD_NEED_MORE);
+    assert_int_equal(used, crc0 + 3 - at);
+    at += used;
+    assert_int_equal(rig_td_reader_pending(&r), 0);
+    assert_int_equal(rig_td_reader_feed(&r, file + at, file_length - at, &used), RIG_TD_SAMPLE);
+    assert_int_equal(used, 1);
+    at += used;
+    check_sample(&r, 0);
+    assert_int_equal(rig_td_reader_pending(&r), BLOCK - 1);
+    for (int k = 1; k < BLOCK; k++) {
+        assert_int_equal(rig_td_reader_feed(&r, NULL, 0, &used), RIG_TD_SAMPLE);
+        assert_int_equal(used, 0);
+        check_sample(&r, k);
+        assert_int_equal(rig_td_reader_pending(&r), BLOCK - 1 - k);
+    }
+    assert_int_equal(rig_td_reader_feed(&r, NULL, 0, &used), RIG_TD_NEED_MORE);
+    /* With data offered while samples are pending, the data is left alone. */
+    assert_int_equal(rig_td_reader_feed(&r, file + at, file_length - at, &used), RIG_TD_SAMPLE);
+    check_sample(&r, BLOCK);
+    at += used;
+    assert_int_equal(rig_td_reader_feed(&r, file + at, file_length - at, &used), RIG_TD_SAMPLE);
+    assert_int_equal(used, 0);
+    check_sample(&r, BLOCK + 1);
+}
+
+/* The promise of version 2: a damaged byte anywhere in block b is refused with
+ * RIG_TD_ERR_BLOCK_CRC before any sample of block b is returned, so exactly b * block_samples
+ * samples come out first. Every byte of a small file, several kinds of damage, several ways of
+ * chunking. */
+static void a_damaged_block_is_refused_before_any_of_its_samples(void **state)
+{
+    (void)state;
+    const uint32_t samples = 10, block = 4; /* blocks of 4, 4 and 2 */
+    const uint8_t flips[] = {0x01, 0x80, 0xFF};
+    const size_t chunks[] = {1, 5, 64, 100000};
+    size_t length = write_file_with(2, samples, block);
+    uint8_t good[sizeof file];
+    memcpy(good, file, length);
+    for (size_t at = 0; at < length; at++) {
+        for (size_t f = 0; f < sizeof flips; f++) {
+            for (size_t c = 0; c < sizeof chunks / sizeof chunks[0]; c++) {
+                memcpy(file, good, length);
+                file[at] ^= flips[f];
+                rig_td_reader r;
+                int returned;
+                rig_td_result res = read_all(&r, length, chunks[c], &returned);
+                assert_true(res < 0);
+                if (at < RIG_TD_HEADER_SIZE) {
+                    assert_int_equal(returned, 0);
+                } else if (at >= length - RIG_TD_TRAILER_SIZE) {
+                    assert_int_equal(res, RIG_TD_ERR_PAYLOAD_CRC);
+                    assert_int_equal(returned, samples);
+                } else {
+                    /* A sample byte or a block-CRC byte of block b. */
+                    uint32_t b = 0;
+                    while (at >= block_crc_offset(b) + RIG_TD_BLOCK_CRC_SIZE) b++;
+                    assert_int_equal(res, RIG_TD_ERR_BLOCK_CRC);
+                    assert_int_equal(returned, b * block);
+                    assert_int_equal(r.error_sample, b * block);
+                    assert_int_equal(r.error_offset, block_crc_offset(b));
+                    assert_string_equal(r.error_field, "block_crc");
+                }
+            }
+        }
+    }
+}
+
+static void version_1_files_still_read(void **state)
+{
+    (void)state;
+    /* Built by hand, field by field, as docs/taught-data-format.md gives version 1. */
+    memset(file, 0, sizeof file);
+    const uint8_t magic[8] = {0x52, 0x49, 0x47, 0x54, 0x44, 0x1A, 0x0A, 0x00};
+    memcpy(file, magic, 8);
+    put_u16(8, 1);
+    put_u16(10, 192);
+    put_u16(12, JOINTS);
+    put_u16(14, 1);
+    put_u32(16, 1000000);
+    put_u32(20, SAMPLES);
+    for (int j = 0; j < JOINTS; j++) put_f64(32 + 8 * (size_t)j, 11.8);
+    memcpy(file + 96, "paper-3r", 8);
+    memcpy(file + 128, "test fixture", 12);
+    for (uint32_t k = 0; k < SAMPLES; k++) {
+        for (int j = 0; j < JOINTS; j++) {
+            put_f64(RIG_TD_HEADER_SIZE + (size_t)k * SAMPLE_BYTES + 8 * (size_t)j,
+                    sample_value(k, j));
+        }
+    }
+    file_length = V1_SIZE;
+    file_version = 1;
+    file_samples = SAMPLES;
+    fix_crcs();
+    uint8_t by_hand[V1_SIZE];
+    memcpy(by_hand, file, V1_SIZE);
+
+    const size_t chunks[] = {1, 7, 24, 193, V1_SIZE};
+    for (size_t i = 0; i < sizeof chunks / sizeof chunks[0]; i++) {
+        rig_td_reader r;
+        int samples;
+        assert_int_equal(read_all(&r, V1_SIZE, chunks[i], &samples), RIG_TD_COMPLETE);
+        assert_int_equal(samples, SAMPLES);
+        check_fixture_header(&r);
+        assert_int_equal(r.header.format_version, 1);
+        assert_int_equal(r.header.stop_samples, 0);
+        assert_int_equal(r.header.block_samples, 0);
+    }
+    /* Version 1 returns each sample as soon as its bytes are in: nothing is held back. */
+    rig_td_reader r;
+    rig_td_reader_init(&r);
+    size_t used;
+    assert_int_equal(rig_td_reader_feed(&r, file, V1_SIZE, &used), RIG_TD_HEADER);
+    assert_int_equal(rig_td_reader_feed(&r, file + used, SAMPLE_BYTES, &used), RIG_TD_SAMPLE);
+    check_sample(&r, 0);
+    assert_int_equal(rig_td_reader_pending(&r), 0);
+
+    /* The writer still writes version 1, byte for byte the same. */
+    assert_int_equal(write_file_with(1, SAMPLES, 0), V1_SIZE);
+    assert_memory_equal(file, by_hand, V1_SIZE);
 }
 
 static void expect_error(rig_td_result expected, const char *field, uint64_t offset)
 {
     rig_td_reader r;
     int samples;
-    assert_int_equal(read_all(&r, FILE_SIZE, 13, &samples), expected);
+    assert_int_equal(read_all(&r, file_length, 13, &samples), expected);
     assert_string_equal(r.error_field, field);
     assert_int_equal(r.error_offset, offset);
     /* Once failed, the reader stays failed. */
@@ -148,14 +419,30 @@ static void expect_error(rig_td_result expected, const char *field, uint64_t off
 static void rejects_truncated_file(void **state)
 {
     (void)state;
-    write_file();
-    const size_t cuts[] = {0, 5, 100, RIG_TD_HEADER_SIZE, RIG_TD_HEADER_SIZE + 11, FILE_SIZE - 1};
-    for (size_t i = 0; i < sizeof cuts / sizeof cuts[0]; i++) {
-        rig_td_reader r;
-        int samples;
-        assert_int_equal(read_all(&r, cuts[i], 64, &samples), RIG_TD_ERR_TRUNCATED);
-        assert_int_equal(r.error_offset, cuts[i]);
+    const uint16_t versions[] = {1, 2};
+    for (size_t v = 0; v < 2; v++) {
+        size_t length = write_file_with(versions[v], SAMPLES, BLOCK);
+        const size_t cuts[] = {0, 5, 100, RIG_TD_HEADER_SIZE, RIG_TD_HEADER_SIZE + 11,
+                               RIG_TD_HEADER_SIZE + 16 * SAMPLE_BYTES + 2, length - 1,
+                               length - RIG_TD_TRAILER_SIZE};
+        for (size_t i = 0; i < sizeof cuts / sizeof cuts[0]; i++) {
+            rig_td_reader r;
+            int samples;
+            assert_int_equal(read_all(&r, cuts[i], 64, &samples), RIG_TD_ERR_TRUNCATED);
+            assert_int_equal(r.error_offset, cuts[i]);
+        }
     }
+    /* Version 2 cut just after the last block's CRC: every block was whole and checked, so
+     * every sample was returned (drained), and still the file is refused. */
+    rig_td_reader r;
+    int samples;
+    write_file();
+    assert_int_equal(read_all(&r, file_length - RIG_TD_TRAILER_SIZE, 64, &samples),
+                     RIG_TD_ERR_TRUNCATED);
+    assert_int_equal(samples, SAMPLES);
+    /* Cut inside block 1: only block 0 came out. */
+    assert_int_equal(read_all(&r, sample_offset(20), 64, &samples), RIG_TD_ERR_TRUNCATED);
+    assert_int_equal(samples, BLOCK);
 }
 
 static void rejects_bad_magic(void **state)
@@ -179,10 +466,17 @@ static void rejects_text_mode_mangled_magic(void **state)
 static void rejects_unknown_version(void **state)
 {
     (void)state;
-    write_file();
-    put_u16(8, 2);
-    fix_crcs();
-    expect_error(RIG_TD_ERR_UNKNOWN_VERSION, "format_version", 8);
+    const uint16_t versions[] = {0, 3, 0xFFFF};
+    for (size_t i = 0; i < 3; i++) {
+        write_file();
+        put_u16(8, versions[i]);
+        fix_crcs();
+        expect_error(RIG_TD_ERR_UNKNOWN_VERSION, "format_version", 8);
+    }
+    rig_td_header h = sample_header();
+    h.format_version = 3;
+    rig_td_writer w;
+    assert_int_equal(rig_td_writer_begin(&w, &h, file), RIG_TD_ERR_UNKNOWN_VERSION);
 }
 
 static void rejects_bad_header_size(void **state)
@@ -239,6 +533,46 @@ static void rejects_zero_and_absurd_periods(void **state)
     }
 }
 
+static void rejects_bad_block_samples(void **state)
+{
+    (void)state;
+    const uint32_t blocks[] = {0, RIG_TD_MAX_BLOCK_SAMPLES + 1, 0xFFFFFFFFu};
+    for (size_t i = 0; i < 3; i++) {
+        write_file();
+        put_u32(28, blocks[i]);
+        fix_crcs();
+        expect_error(RIG_TD_ERR_BAD_BLOCK_SAMPLES, "block_samples", 28);
+        rig_td_header h = sample_header();
+        h.block_samples = blocks[i];
+        rig_td_writer w;
+        assert_int_equal(rig_td_writer_begin(&w, &h, file), RIG_TD_ERR_BAD_BLOCK_SAMPLES);
+    }
+}
+
+static void rejects_stop_samples_beyond_the_plan(void **state)
+{
+    (void)state;
+    write_file();
+    put_u32(24, SAMPLES + 1);
+    fix_crcs();
+    expect_error(RIG_TD_ERR_BAD_STOP_SAMPLES, "stop_samples", 24);
+    rig_td_header h = sample_header();
+    h.stop_samples = SAMPLES + 1;
+    rig_td_writer w;
+    assert_int_equal(rig_td_writer_begin(&w, &h, file), RIG_TD_ERR_BAD_STOP_SAMPLES);
+    /* 0 (unknown) and sample_count itself are allowed. */
+    const uint32_t fine[] = {0, SAMPLES};
+    for (size_t i = 0; i < 2; i++) {
+        write_file();
+        put_u32(24, fine[i]);
+        fix_crcs();
+        rig_td_reader r;
+        int samples;
+        assert_int_equal(read_all(&r, file_length, 100, &samples), RIG_TD_COMPLETE);
+        assert_int_equal(r.header.stop_samples, fine[i]);
+    }
+}
+
 static void rejects_bad_acceleration_limits(void **state)
 {
     (void)state;
@@ -271,14 +605,30 @@ static void rejects_unprintable_or_unpadded_names(void **state)
 static void rejects_nonzero_reserved_bytes(void **state)
 {
     (void)state;
-    write_file();
-    file[24] = 1;
-    fix_crcs();
-    expect_error(RIG_TD_ERR_RESERVED_NONZERO, "reserved", 24);
-    write_file();
-    file[170] = 1;
-    fix_crcs();
-    expect_error(RIG_TD_ERR_RESERVED_NONZERO, "reserved", 160);
+    /* Version 1: bytes 24 to 31 are reserved (version 2 gives them to stop_samples and
+     * block_samples). */
+    const size_t v1_reserved[] = {24, 28, 31};
+    for (size_t i = 0; i < 3; i++) {
+        write_file_with(1, SAMPLES, 0);
+        file[v1_reserved[i]] = 1;
+        fix_crcs();
+        expect_error(RIG_TD_ERR_RESERVED_NONZERO, "reserved", 24);
+    }
+    const uint16_t versions[] = {1, 2};
+    for (size_t v = 0; v < 2; v++) {
+        write_file_with(versions[v], SAMPLES, BLOCK);
+        file[170] = 1;
+        fix_crcs();
+        expect_error(RIG_TD_ERR_RESERVED_NONZERO, "reserved", 160);
+    }
+    /* The writer keeps them zero in version 1. */
+    rig_td_header h = header_for(1, SAMPLES, 0);
+    rig_td_writer w;
+    h.stop_samples = 3;
+    assert_int_equal(rig_td_writer_begin(&w, &h, file), RIG_TD_ERR_RESERVED_NONZERO);
+    h.stop_samples = 0;
+    h.block_samples = 16;
+    assert_int_equal(rig_td_writer_begin(&w, &h, file), RIG_TD_ERR_RESERVED_NONZERO);
 }
 
 static void rejects_bad_header_crc(void **state)
@@ -294,37 +644,87 @@ static void rejects_non_finite_samples(void **state)
     (void)state;
     const double bad[] = {NAN, INFINITY, -INFINITY};
     for (size_t i = 0; i < 3; i++) {
-        write_file();
-        size_t at = RIG_TD_HEADER_SIZE + (7 * JOINTS + 2) * 8;
+        /* Version 1: each sample as it arrives, the ones before it returned. */
+        write_file_with(1, SAMPLES, 0);
+        size_t at = sample_offset(7) + 2 * 8;
         put_f64(at, bad[i]);
         fix_crcs();
         rig_td_reader r;
         int samples;
-        assert_int_equal(read_all(&r, FILE_SIZE, 64, &samples), RIG_TD_ERR_NON_FINITE_SAMPLE);
+        assert_int_equal(read_all(&r, file_length, 64, &samples), RIG_TD_ERR_NON_FINITE_SAMPLE);
         assert_int_equal(samples, 7);
         assert_int_equal(r.error_sample, 7);
         assert_int_equal(r.error_joint, 2);
         assert_int_equal(r.error_offset, at);
+        assert_string_equal(r.error_field, "sample");
+
+        /* Version 2: each sample of a block whose CRC vouches for it, before any of the block
+         * is returned. Sample 20 is in block 1 (16 to 31). */
+        write_file();
+        at = sample_offset(20) + 1 * 8;
+        put_f64(at, bad[i]);
+        fix_crcs();
+        assert_int_equal(read_all(&r, file_length, 64, &samples), RIG_TD_ERR_NON_FINITE_SAMPLE);
+        assert_int_equal(samples, BLOCK);
+        assert_int_equal(r.error_sample, 20);
+        assert_int_equal(r.error_joint, 1);
+        assert_int_equal(r.error_offset, at);
+        assert_string_equal(r.error_field, "sample");
     }
 }
 
-static void rejects_bad_payload_crc(void **state)
+static void rejects_bad_block_crc(void **state)
 {
     (void)state;
     write_file();
-    file[RIG_TD_HEADER_SIZE + 100] ^= 0x01; /* a mantissa bit: still finite */
+    size_t at = block_crc_offset(2);
+    put_u32(at, get_u32(at) ^ 0x00010000u);
+    fix_trailer(); /* only the block's CRC is wrong */
     rig_td_reader r;
     int samples;
-    rig_td_reader_init(&r);
-    size_t used, at = 0;
-    rig_td_result res = RIG_TD_NEED_MORE;
-    while (at < FILE_SIZE && res >= 0) {
-        res = rig_td_reader_feed(&r, file + at, FILE_SIZE - at, &used);
-        at += used;
+    assert_int_equal(read_all(&r, file_length, 64, &samples), RIG_TD_ERR_BLOCK_CRC);
+    assert_int_equal(samples, 2 * BLOCK);
+    assert_int_equal(r.error_sample, 2 * BLOCK);
+    assert_int_equal(r.error_offset, at);
+    assert_string_equal(r.error_field, "block_crc");
+    /* The short last block is checked too. */
+    write_file();
+    at = sample_offset(SAMPLES - 1);
+    file[at] ^= 0x01;
+    fix_trailer();
+    assert_int_equal(read_all(&r, file_length, 64, &samples), RIG_TD_ERR_BLOCK_CRC);
+    assert_int_equal(samples, 3 * BLOCK);
+    assert_int_equal(r.error_sample, 3 * BLOCK);
+    assert_int_equal(r.error_offset, block_crc_offset(3));
+}
+
+/* Version 1: damage to a sample is seen by the trailer. Version 2: damage to samples is seen by
+ * their block's CRC (above); a file whose every block CRC matches also matches its trailer
+ * (CRC-32 of data followed by its own CRC is a constant), so here it is the trailer that is
+ * damaged. */
+static void rejects_bad_payload_crc(void **state)
+{
+    (void)state;
+    const uint16_t versions[] = {1, 2};
+    for (size_t v = 0; v < 2; v++) {
+        write_file_with(versions[v], SAMPLES, BLOCK);
+        if (versions[v] == 1) {
+            file[RIG_TD_HEADER_SIZE + 100] ^= 0x01; /* a mantissa bit: still finite */
+        } else {
+            file[file_length - 2] ^= 0x01;
+        }
+        rig_td_reader r;
+        rig_td_reader_init(&r);
+        size_t used, at = 0;
+        rig_td_result res = RIG_TD_NEED_MORE;
+        while (at < file_length && res >= 0) {
+            res = rig_td_reader_feed(&r, file + at, file_length - at, &used);
+            at += used;
+        }
+        assert_int_equal(res, RIG_TD_ERR_PAYLOAD_CRC);
+        assert_int_equal(r.error_offset, file_length - RIG_TD_TRAILER_SIZE);
+        assert_string_equal(r.error_field, "crc32");
     }
-    assert_int_equal(res, RIG_TD_ERR_PAYLOAD_CRC);
-    assert_int_equal(r.error_offset, FILE_SIZE - RIG_TD_TRAILER_SIZE);
-    (void)samples;
 }
 
 static void rejects_trailing_data(void **state)
@@ -333,8 +733,43 @@ static void rejects_trailing_data(void **state)
     write_file();
     rig_td_reader r;
     int samples;
-    assert_int_equal(read_all(&r, FILE_SIZE + 3, 4096, &samples), RIG_TD_ERR_TRAILING_DATA);
-    assert_int_equal(r.error_offset, FILE_SIZE);
+    assert_int_equal(read_all(&r, file_length + 3, 4096, &samples), RIG_TD_ERR_TRAILING_DATA);
+    assert_int_equal(r.error_offset, file_length);
+}
+
+static void file_size_arithmetic(void **state)
+{
+    (void)state;
+    rig_td_header h = header_for(1, SAMPLES, 0);
+    assert_int_equal(rig_td_block_count(&h), 0);
+    assert_int_equal(rig_td_file_size(&h), 192 + SAMPLES * 24 + 4);
+    h = header_for(2, SAMPLES, BLOCK);
+    assert_int_equal(rig_td_block_count(&h), 4); /* 16 + 16 + 16 + 2 */
+    assert_int_equal(rig_td_file_size(&h), 192 + SAMPLES * 24 + 4 * 4 + 4);
+    h = header_for(2, 32, 16); /* whole blocks only */
+    assert_int_equal(rig_td_block_count(&h), 2);
+    assert_int_equal(rig_td_file_size(&h), 192 + 32 * 24 + 2 * 4 + 4);
+    h = header_for(2, 2, 32); /* one short block */
+    assert_int_equal(rig_td_block_count(&h), 1);
+    assert_int_equal(rig_td_file_size(&h), 192 + 2 * 24 + 4 + 4);
+    /* The largest file: 8 joints, every sample its own block; no 32-bit overflow. */
+    h = header_for(2, RIG_TD_MAX_SAMPLES, 1);
+    h.joint_count = RIG_MAX_JOINTS;
+    assert_int_equal(rig_td_block_count(&h), RIG_TD_MAX_SAMPLES);
+    assert_true(rig_td_file_size(&h) ==
+                192u + (uint64_t)RIG_TD_MAX_SAMPLES * (8u * 8u + 4u) + 4u);
+    h.block_samples = RIG_TD_MAX_BLOCK_SAMPLES;
+    assert_int_equal(rig_td_block_count(&h), RIG_TD_MAX_SAMPLES / RIG_TD_MAX_BLOCK_SAMPLES);
+    /* The header is 192 bytes in both versions; the new fields fill the old reserved 8. */
+    assert_int_equal(RIG_TD_HEADER_SIZE, 192);
+    write_file();
+    assert_int_equal(get_u32(24), SAMPLES / 5);
+    assert_int_equal(get_u32(28), BLOCK);
+    assert_int_equal(file[8], 2);
+    /* The reader's block buffer: 32 samples x 8 joints x 8 bytes = 2 KB, and no more. */
+    rig_td_reader r;
+    assert_int_equal(sizeof r.block, 2048);
+    assert_int_equal(RIG_TD_WRITER_SAMPLE_MAX(JOINTS), SAMPLE_BYTES + 4);
 }
 
 static void device_check_refuses_each_mismatch(void **state)
@@ -368,25 +803,36 @@ static void writer_refuses_bad_use(void **state)
     rig_td_header h = sample_header();
     rig_td_writer w;
     uint8_t buffer[RIG_TD_HEADER_SIZE];
+    size_t written = 99;
     h.joint_count = 0;
     assert_int_equal(rig_td_writer_begin(&w, &h, buffer), RIG_TD_ERR_BAD_JOINT_COUNT);
+    double good[JOINTS] = {0.0, 0.0, 0.0};
+    assert_int_equal(rig_td_writer_sample(&w, good, buffer, &written), RIG_TD_ERR_WRITER_STATE);
+    assert_int_equal(written, 0);
     h = sample_header();
     h.sample_count = 2;
+    h.stop_samples = 1;
     assert_int_equal(rig_td_writer_begin(&w, &h, buffer), RIG_TD_HEADER);
     double nan_sample[JOINTS] = {0.0, NAN, 0.0};
-    double good[JOINTS] = {0.0, 0.0, 0.0};
-    assert_int_equal(rig_td_writer_sample(&w, nan_sample, buffer), RIG_TD_ERR_NON_FINITE_SAMPLE);
-    assert_int_equal(rig_td_writer_sample(&w, good, buffer), RIG_TD_SAMPLE);
+    assert_int_equal(rig_td_writer_sample(&w, nan_sample, buffer, &written),
+                     RIG_TD_ERR_NON_FINITE_SAMPLE);
+    assert_int_equal(written, 0);
+    assert_int_equal(rig_td_writer_sample(&w, good, buffer, &written), RIG_TD_SAMPLE);
+    assert_int_equal(written, SAMPLE_BYTES);
     assert_int_equal(rig_td_writer_end(&w, buffer), RIG_TD_ERR_WRITER_STATE);
-    assert_int_equal(rig_td_writer_sample(&w, good, buffer), RIG_TD_SAMPLE);
-    assert_int_equal(rig_td_writer_sample(&w, good, buffer), RIG_TD_ERR_WRITER_STATE);
+    /* The last sample ends the (short) block: its CRC comes with it. */
+    assert_int_equal(rig_td_writer_sample(&w, good, buffer, &written), RIG_TD_SAMPLE);
+    assert_int_equal(written, SAMPLE_BYTES + RIG_TD_BLOCK_CRC_SIZE);
+    assert_int_equal(rig_td_writer_sample(&w, good, buffer, &written), RIG_TD_ERR_WRITER_STATE);
+    assert_int_equal(written, 0);
     assert_int_equal(rig_td_writer_end(&w, buffer), RIG_TD_COMPLETE);
 }
 
 static void every_result_has_its_own_text(void **state)
 {
     (void)state;
-    for (int a = RIG_TD_ERR_WRITER_STATE; a <= RIG_TD_COMPLETE; a++) {
+    for (int a = RIG_TD_ERR_BLOCK_CRC; a <= RIG_TD_COMPLETE; a++) {
+        assert_string_not_equal(rig_td_result_text((rig_td_result)a), "unknown result");
         for (int b = a + 1; b <= RIG_TD_COMPLETE; b++) {
             assert_string_not_equal(rig_td_result_text((rig_td_result)a),
                                     rig_td_result_text((rig_td_result)b));
@@ -399,6 +845,10 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(crc32_matches_the_standard_check_value),
         cmocka_unit_test(round_trip_is_bit_exact_for_any_chunk_size),
+        cmocka_unit_test(v2_round_trip_with_random_chunks_and_block_sizes),
+        cmocka_unit_test(pending_samples_drain_with_zero_length_calls),
+        cmocka_unit_test(a_damaged_block_is_refused_before_any_of_its_samples),
+        cmocka_unit_test(version_1_files_still_read),
         cmocka_unit_test(rejects_truncated_file),
         cmocka_unit_test(rejects_bad_magic),
         cmocka_unit_test(rejects_text_mode_mangled_magic),
@@ -408,13 +858,17 @@ int main(void)
         cmocka_unit_test(rejects_zero_and_absurd_joint_counts),
         cmocka_unit_test(rejects_zero_and_absurd_sample_counts),
         cmocka_unit_test(rejects_zero_and_absurd_periods),
+        cmocka_unit_test(rejects_bad_block_samples),
+        cmocka_unit_test(rejects_stop_samples_beyond_the_plan),
         cmocka_unit_test(rejects_bad_acceleration_limits),
         cmocka_unit_test(rejects_unprintable_or_unpadded_names),
         cmocka_unit_test(rejects_nonzero_reserved_bytes),
         cmocka_unit_test(rejects_bad_header_crc),
         cmocka_unit_test(rejects_non_finite_samples),
+        cmocka_unit_test(rejects_bad_block_crc),
         cmocka_unit_test(rejects_bad_payload_crc),
         cmocka_unit_test(rejects_trailing_data),
+        cmocka_unit_test(file_size_arithmetic),
         cmocka_unit_test(device_check_refuses_each_mismatch),
         cmocka_unit_test(writer_refuses_bad_use),
         cmocka_unit_test(every_result_has_its_own_text),
