@@ -1,10 +1,11 @@
 // rig-td: look inside a taught-data file: its header and a summary, a full validation, or
-// the samples as CSV (t,q1,...,qN in seconds and radians).
+// the samples as CSV (t,q1,...,qN in seconds and radians). Every command streams the file
+// through the firmware's reader in fixed-size chunks, so memory does not grow with the plan.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -13,23 +14,44 @@
 
 namespace {
 
-// Peak |second difference| / t_s^2 per joint: what the servo sees as acceleration.
-std::vector<double> peak_accelerations(const rig::TaughtData &td)
-{
-    std::vector<double> peak(td.joints(), 0.0);
-    double t = td.header.period_ns * 1e-9;
-    for (std::size_t k = 1; k + 1 < td.samples(); k++) {
-        for (std::size_t j = 0; j < td.joints(); j++) {
-            double a = (td.at(k + 1, j) - 2.0 * td.at(k, j) + td.at(k - 1, j)) / (t * t);
-            peak[j] = std::max(peak[j], std::fabs(a));
-        }
-    }
-    return peak;
-}
+// What info prints, gathered sample by sample: per joint first/last/min/max position and the
+// peak |second difference| / t_s^2, what the servo sees as acceleration.
+struct Summary {
+    rig_td_header header{};
+    std::vector<double> first, last, lo, hi, peak;
+    std::vector<double> previous, before_previous; // q[k-1], q[k-2]
+    std::uint32_t seen = 0;
 
-void print_info(const std::string &path, const rig::TaughtData &td)
+    void start(const rig_td_header &h)
+    {
+        header = h;
+        std::size_t n = h.joint_count;
+        first.assign(n, 0.0);
+        last = lo = hi = peak = previous = before_previous = first;
+    }
+
+    void add(const double *q)
+    {
+        double t = header.period_ns * 1e-9;
+        for (std::size_t j = 0; j < first.size(); j++) {
+            if (seen == 0) first[j] = lo[j] = hi[j] = q[j];
+            lo[j] = std::min(lo[j], q[j]);
+            hi[j] = std::max(hi[j], q[j]);
+            last[j] = q[j];
+            if (seen >= 2) {
+                double a = (q[j] - 2.0 * previous[j] + before_previous[j]) / (t * t);
+                peak[j] = std::max(peak[j], std::fabs(a));
+            }
+            before_previous[j] = previous[j];
+            previous[j] = q[j];
+        }
+        seen++;
+    }
+};
+
+void print_info(const std::string &path, const Summary &s)
 {
-    const rig_td_header &h = td.header;
+    const rig_td_header &h = s.header;
     double t = h.period_ns * 1e-9;
     std::printf("file            %s\n", path.c_str());
     std::printf("format version  %u\n", h.format_version);
@@ -38,35 +60,52 @@ void print_info(const std::string &path, const rig::TaughtData &td)
     std::printf("joints          %u\n", h.joint_count);
     std::printf("period          %.6f s (%u ns)\n", t, h.period_ns);
     std::printf("samples         %u (%.3f s)\n", h.sample_count, (h.sample_count - 1) * t);
-    std::vector<double> peak = peak_accelerations(td);
+    if (h.stop_samples == 0) {
+        std::printf("stop samples    0 (unknown)\n");
+    } else {
+        std::printf("stop samples    %u (%.3f s)\n", h.stop_samples, h.stop_samples * t);
+    }
+    if (h.format_version >= 2) {
+        std::printf("block samples   %u (%u blocks, each with its CRC-32)\n", h.block_samples,
+                    rig_td_block_count(&h));
+    } else {
+        std::printf("block samples   0 (version 1: one CRC-32 over the file)\n");
+    }
     std::printf("joint  first [rad]     last [rad]      min [rad]       max [rad]       "
                 "peak |a| [rad/s^2]  limit [rad/s^2]\n");
-    for (std::size_t j = 0; j < td.joints(); j++) {
-        double lo = td.at(0, j), hi = lo;
-        for (std::size_t k = 0; k < td.samples(); k++) {
-            lo = std::min(lo, td.at(k, j));
-            hi = std::max(hi, td.at(k, j));
-        }
-        std::printf("q%-5zu %-15.9f %-15.9f %-15.9f %-15.9f %-19.6f %.6f\n", j + 1, td.at(0, j),
-                    td.at(td.samples() - 1, j), lo, hi, peak[j], h.accel_limit[j]);
+    for (std::size_t j = 0; j < h.joint_count; j++) {
+        std::printf("q%-5zu %-15.9f %-15.9f %-15.9f %-15.9f %-19.6f %.6f\n", j + 1, s.first[j],
+                    s.last[j], s.lo[j], s.hi[j], s.peak[j], h.accel_limit[j]);
     }
 }
 
-bool write_csv(const rig::TaughtData &td, std::ostream &out)
+// Streams the CSV of path into out; false (with error) if the file is not valid.
+bool write_csv(const std::string &path, std::ostream &out, std::string &error)
 {
-    out << "t";
-    for (std::size_t j = 0; j < td.joints(); j++) out << ",q" << j + 1;
-    out << "\n";
+    std::uint16_t joints = 0;
+    std::uint32_t period_ns = 0;
     char number[32];
-    for (std::size_t k = 0; k < td.samples(); k++) {
-        std::snprintf(number, sizeof number, "%.9f", k * td.header.period_ns * 1e-9);
-        out << number;
-        for (std::size_t j = 0; j < td.joints(); j++) {
-            out << ',' << rig::round_trip_text(td.at(k, j));
-        }
-        out << "\n";
+    bool ok = rig::scan_taught_data(
+        path,
+        [&](const rig_td_header &h) {
+            joints = h.joint_count;
+            period_ns = h.period_ns;
+            out << "t";
+            for (std::size_t j = 0; j < joints; j++) out << ",q" << j + 1;
+            out << "\n";
+        },
+        [&](std::uint32_t k, const double *q) {
+            std::snprintf(number, sizeof number, "%.9f", k * period_ns * 1e-9);
+            out << number;
+            for (std::size_t j = 0; j < joints; j++) out << ',' << rig::round_trip_text(q[j]);
+            out << "\n";
+        },
+        error);
+    if (ok && !out) {
+        error = "cannot write the CSV";
+        return false;
     }
-    return static_cast<bool>(out);
+    return ok;
 }
 
 } // namespace
@@ -82,29 +121,64 @@ int main(int argc, char **argv)
     validate->add_option("file", path, "taught-data file")->required();
     auto *csv = app.add_subcommand("csv", "export t,q1..qN (s, rad) as CSV");
     csv->add_option("file", path, "taught-data file")->required();
-    csv->add_option("-o,--output", output, "CSV file (default: standard output)");
+    csv->add_option("-o,--output", output,
+                    "CSV file, written whole or not at all (default: standard output)");
     CLI11_PARSE(app, argc, argv);
 
-    rig::TaughtData td;
     std::string error;
-    if (!rig::read_taught_data(path, td, error)) {
-        std::fprintf(stderr, "rig-td: %s\n", error.c_str());
-        return 1;
-    }
-    if (*validate) {
-        std::printf("%s: valid: %u samples of %u joints at %u ns, CRC-32 matches\n",
-                    path.c_str(), td.header.sample_count, td.header.joint_count,
-                    td.header.period_ns);
-    } else if (*info) {
-        print_info(path, td);
-    } else if (output.empty()) {
-        return write_csv(td, std::cout) ? 0 : 1;
-    } else {
-        std::ofstream file(output);
-        if (!file || !write_csv(td, file)) {
-            std::fprintf(stderr, "rig-td: %s: cannot write\n", output.c_str());
+    if (*validate || *info) {
+        Summary summary;
+        bool ok = rig::scan_taught_data(
+            path, [&](const rig_td_header &h) { summary.start(h); },
+            [&](std::uint32_t, const double *q) {
+                if (*info) summary.add(q);
+            },
+            error);
+        if (!ok) {
+            std::fprintf(stderr, "rig-td: %s\n", error.c_str());
             return 1;
         }
+        const rig_td_header &h = summary.header;
+        if (*info) {
+            print_info(path, summary);
+        } else if (h.format_version >= 2) {
+            std::printf("%s: valid: %u samples of %u joints at %u ns, CRC-32 matches "
+                        "(%u block CRCs and the file's)\n",
+                        path.c_str(), h.sample_count, h.joint_count, h.period_ns,
+                        rig_td_block_count(&h));
+        } else {
+            std::printf("%s: valid: %u samples of %u joints at %u ns, CRC-32 matches\n",
+                        path.c_str(), h.sample_count, h.joint_count, h.period_ns);
+        }
+        return 0;
+    }
+    if (output.empty()) {
+        // Nothing goes out until the whole file has been checked once; the second pass checks
+        // it again as it writes (a file changed in between fails there, with exit status 1).
+        if (!rig::scan_taught_data(path, nullptr, nullptr, error) ||
+            !write_csv(path, std::cout, error)) {
+            std::fflush(stdout);
+            std::fprintf(stderr, "rig-td: %s\n", error.c_str());
+            return 1;
+        }
+        return 0;
+    }
+    // The output is written beside its target and renamed into place: never onto the input.
+    if (rig::same_file(output, path)) {
+        std::fprintf(stderr, "rig-td: refusing to write %s: it is the input file %s\n",
+                     output.c_str(), path.c_str());
+        return 1;
+    }
+    if (rig::same_file(output + ".partial", path)) {
+        std::fprintf(stderr, "rig-td: refusing to write %s: its temporary %s.partial is the "
+                             "input file %s\n",
+                     output.c_str(), output.c_str(), path.c_str());
+        return 1;
+    }
+    if (!rig::write_file_atomically(
+            output, [&](std::ostream &out) { return write_csv(path, out, error); }, error)) {
+        std::fprintf(stderr, "rig-td: %s\n", error.c_str());
+        return 1;
     }
     return 0;
 }

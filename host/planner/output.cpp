@@ -2,19 +2,27 @@
 // render any of them writes nothing.
 #include "output.hpp"
 
-#include <fstream>
+#include "taught_data_file.hpp" // host/common: write_file_atomically
+
+#include <ostream>
 
 namespace rig {
 
 namespace {
 
+// Each file beside its target, then renamed into place: a reader sees the old file or the
+// whole new one.
 Expected<bool> write_file(const std::string &path, const void *data, std::size_t size) {
-    std::ofstream f(path, std::ios::binary | std::ios::trunc);
-    if (!f)
-        return Error{path, "cannot open for writing"};
-    f.write(static_cast<const char *>(data), static_cast<std::streamsize>(size));
-    if (!f)
-        return Error{path, "write failed"};
+    std::string error;
+    bool ok = write_file_atomically(
+        path,
+        [&](std::ostream &out) {
+            out.write(static_cast<const char *>(data), static_cast<std::streamsize>(size));
+            return static_cast<bool>(out);
+        },
+        error);
+    if (!ok)
+        return Error{"", error}; // error names the file
     return true;
 }
 

@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# rig-td end to end: info shows the version 2 fields; validate refuses a damaged block and a
+# damaged version 1 file; csv -o writes whole or not at all and never onto its input.
+# Usage: test_rig_td.sh BUILD_DIR
+set -u
+build=$1
+td=$build/host/apps/rig-td
+fixture=$build/host/apps/rig-fixture
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+failures=0
+passes=0
+
+check() { # check NAME EXPECTED_STATUS PATTERN COMMAND...
+  local name=$1 expected=$2 pattern=$3
+  shift 3
+  local output status
+  output=$("$@" 2>&1)
+  status=$?
+  if [ "$status" -ne "$expected" ] || ! grep -qE -- "$pattern" <<<"$output"; then
+    echo "FAIL $name: exit $status (expected $expected), output:"
+    echo "$output" | sed 's/^/    /'
+    failures=$((failures + 1))
+  else
+    echo "ok   $name: $(grep -E -- "$pattern" <<<"$output" | head -n 1)"
+    passes=$((passes + 1))
+  fi
+}
+
+"$fixture" "$work/plan.rtd" >/dev/null
+cp "$work/plan.rtd" "$work/damaged.rtd"
+# Byte 1000 is in samples 32 to 47 (block 2: 192 + 2 x (16 x 24 + 4) = 968 to 1355).
+printf '\x55' | dd of="$work/damaged.rtd" bs=1 seek=1000 conv=notrunc status=none
+cp "$work/plan.rtd" "$work/input.partial"
+
+check info_version 0 "^format version  2$" "$td" info "$work/plan.rtd"
+check info_block_samples 0 "^block samples   16 \(107 blocks" "$td" info "$work/plan.rtd"
+check info_stop_samples 0 "^stop samples    0 \(unknown\)$" "$td" info "$work/plan.rtd"
+check validates 0 "valid: 1701 samples .*\(107 block CRCs" "$td" validate "$work/plan.rtd"
+check refuses_damaged_block 1 "byte 1352 \(block_crc of samples 32 to 47\): block CRC does not match" \
+  "$td" validate "$work/damaged.rtd"
+check csv_to_file 0 "^1702 " bash -c "'$td' csv '$work/plan.rtd' -o '$work/plan.csv' && wc -l '$work/plan.csv'"
+check csv_file_is_stdout 0 "^same$" bash -c "'$td' csv '$work/plan.rtd' | cmp - '$work/plan.csv' && echo same"
+check csv_refuses_its_input 1 "refusing to write .*plan.rtd: it is the input file" \
+  "$td" csv "$work/plan.rtd" -o "$work/plan.rtd"
+check csv_input_untouched 0 "valid: 1701 samples" "$td" validate "$work/plan.rtd"
+ln -s plan.rtd "$work/link.rtd"
+check csv_refuses_its_input_by_link 1 "it is the input file" "$td" csv "$work/plan.rtd" -o "$work/link.rtd"
+check csv_refuses_its_input_as_temporary 1 "its temporary .*input.partial is the input file" \
+  "$td" csv "$work/input.partial" -o "$work/input"
+check csv_of_damaged_file_writes_nothing 1 "block CRC does not match" \
+  "$td" csv "$work/damaged.rtd" -o "$work/damaged.csv"
+check csv_no_output_left 0 "^none$" bash -c "ls '$work'/damaged.csv* 2>/dev/null || echo none"
+check csv_stdout_of_damaged_file_prints_nothing 0 "^0$" \
+  bash -c "'$td' csv '$work/damaged.rtd' 2>/dev/null | wc -c"
+
+echo "$passes passed, $failures failed"
+[ "$failures" -eq 0 ]
