@@ -6,7 +6,8 @@ add_library(rig_taught_data STATIC
   taught_data/rig_td_layout.c
   taught_data/rig_td_reader.c
   taught_data/rig_td_writer.c)
-target_include_directories(rig_taught_data PUBLIC taught_data core)
+target_include_directories(rig_taught_data PUBLIC taught_data)
+target_link_libraries(rig_taught_data PUBLIC rig_hal)
 rig_c_warnings(rig_taught_data)
 
 add_library(rig_core STATIC
@@ -14,6 +15,9 @@ add_library(rig_core STATIC
   core/rig_telemetry.c
   core/rig_device_config.c
   core/rig_runtime.c
+  core/rig_supervisor.c
+  core/rig_playback.c
+  core/rig_sample_check.c
   core/rig_names.c)
 target_include_directories(rig_core PUBLIC core)
 target_link_libraries(rig_core PUBLIC rig_taught_data rig_hal)

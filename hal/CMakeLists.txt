@@ -1,6 +1,6 @@
 # The HAL interface (one header) and its back-ends, one folder each.
 add_library(rig_hal INTERFACE)
-target_include_directories(rig_hal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/firmware/core)
+target_include_directories(rig_hal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_library(rig_hal_sim STATIC sim/rig_plant.c sim/rig_sim_hal.c)
 target_include_directories(rig_hal_sim PUBLIC sim)

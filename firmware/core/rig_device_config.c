@@ -2,7 +2,7 @@
 #include <stdbool.h>
 #include <stddef.h>
 
-#include "rig_runtime.h"
+#include "rig_device_config.h"
 
 static int positive(double x)
 {
@@ -31,6 +31,7 @@ static const char *joint_problem(const rig_device_config *config, int j)
     if (!positive(c->start_tolerance)) return "start_tolerance";
     /* Otherwise a start the arm check accepts would fault as following error at once. */
     if (c->start_tolerance > c->following_error_limit) return "start_tolerance";
+    if (!positive(c->encoder_frozen_motion)) return "encoder_frozen_motion";
     if (config->mode == RIG_OUTPUT_VELOCITY) {
         if (!positive(c->volts_per_rad_s)) return "volts_per_rad_s";
         if (!positive(c->volts_limit)) return "volts_limit";
@@ -49,6 +50,7 @@ static const char *device_problem(const rig_device_config *config)
     }
     if (config->feedback_stale_ticks < 1) return "feedback_stale_ticks";
     if (config->saturation_fault_ticks < 1) return "saturation_fault_ticks";
+    if (config->encoder_frozen_ticks < 1) return "encoder_frozen_ticks";
     return NULL;
 }
 

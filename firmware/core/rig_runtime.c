@@ -4,14 +4,38 @@
 #include <stdatomic.h>
 #include <string.h>
 
+/* A category 1 stop in velocity mode ends in 0 V once the velocity command it would cut is
+ * below this share of what the joint's limit allows in one step (a_max / Kv), or after this
+ * long at rest whatever the command. */
+#define SETTLED_COMMAND_SHARE 0.5
+#define SETTLE_TIMEOUT_S 1.0
+/* During a category 1 stop the following error may grow to this many times its limit before
+ * the servo is taken as lost (category 0). */
+#define STOPPING_FOLLOWING_SCALE 2.0
+/* The start ramp uses this share of each joint's acceleration limit, leaving the rest to the
+ * servo's own transient. */
+#define APPROACH_ACCEL_SHARE 0.5
+
 static double period_s(const rig_runtime *rt)
 {
     return (double)rt->config.period_ns * 1e-9;
 }
 
-/* The port fills the FIFO and the tick empties it, possibly from a timer interrupt: the
- * fences keep a sample's bytes ahead of the index that publishes it. Clearing it (arm, stop,
- * reset) is only ever done between ticks. */
+static int joints(const rig_runtime *rt)
+{
+    return rt->config.joint_count;
+}
+
+static void copy_positions(double *to, const double *from, int count)
+{
+    memcpy(to, from, (size_t)count * sizeof *to);
+}
+
+/* ---- the sample FIFO ----
+ * The port fills it and the tick empties it, possibly from a timer interrupt: the fences keep
+ * a sample's bytes ahead of the index that publishes it. The tail is the sample the playback's
+ * current segment starts at. Clearing it (arm, disarm, reset) is only ever done between ticks. */
+
 static uint32_t fifo_count(const rig_runtime *rt)
 {
     uint32_t count = rt->fifo_head - rt->fifo_tail;
@@ -19,53 +43,93 @@ static uint32_t fifo_count(const rig_runtime *rt)
     return count;
 }
 
-static void fifo_clear(rig_runtime *rt)
-{
-    rt->fifo_tail = rt->fifo_head;
-}
-
-/* The queued sample `ahead` places after the next one to play. */
-static const double *fifo_peek_at(const rig_runtime *rt, uint32_t ahead)
+static const double *fifo_at(const rig_runtime *rt, uint32_t ahead)
 {
     return rt->sample_fifo[(rt->fifo_tail + ahead) % RIG_SAMPLE_FIFO_CAPACITY];
 }
 
-static const double *fifo_peek(const rig_runtime *rt)
+/* Empties the FIFO and opens the feed for a new plan, whose first sample is checked as a
+ * plan's first (held at rest before it). */
+static void fifo_clear(rig_runtime *rt)
 {
-    return fifo_peek_at(rt, 0);
+    rt->fifo_tail = rt->fifo_head;
+    rt->samples_pushed = 0;
+    rt->plan_samples = 0;
+    rt->bad_samples = 0;
+    rt->bad_samples_taken = 0;
+    double accel[RIG_MAX_JOINTS], lo[RIG_MAX_JOINTS], hi[RIG_MAX_JOINTS];
+    for (int j = 0; j < joints(rt); j++) {
+        accel[j] = rt->config.joint[j].accel_limit;
+        lo[j] = rt->config.joint[j].position_min;
+        hi[j] = rt->config.joint[j].position_max;
+    }
+    rig_sample_check_init(&rt->sample_check, rt->config.joint_count, period_s(rt), accel, lo, hi);
 }
 
-static void copy_positions(double *to, const double *from, int joints)
+/* q[playback.index + i] for i < RIG_PLAYBACK_WINDOW; past the plan's end its last sample (the
+ * plan is held there). Returns false if a sample the window needs is not queued yet; the
+ * window then repeats the last queued one. */
+static bool fill_window(const rig_runtime *rt, const double *window[RIG_PLAYBACK_WINDOW])
 {
-    memcpy(to, from, (size_t)joints * sizeof *to);
+    uint32_t queued = fifo_count(rt);
+    uint32_t last_in_plan = rt->plan_samples - 1u - rt->playback.index;
+    bool complete = true;
+    for (uint32_t i = 0; i < RIG_PLAYBACK_WINDOW; i++) {
+        uint32_t at = i < last_in_plan ? i : last_in_plan;
+        if (at >= queued) {
+            complete = false;
+            at = queued - 1u;
+        }
+        window[i] = fifo_at(rt, at);
+    }
+    return complete;
 }
 
-static void enter_fault(rig_runtime *rt, rig_fault_reason reason, int joint, double value,
-                        double limit, uint32_t detail)
+/* ---- entering states ---- */
+
+/* Category 0: the safe command at once, holding where each joint was last measured (a stale
+ * joint where it last reported, not where its reference had gone). */
+static void enter_fault_now(rig_runtime *rt, const rig_fault *event)
 {
     if (rt->state == RIG_STATE_FAULT) {
         return; /* keep the first cause */
     }
-    rt->state = RIG_STATE_FAULT;
-    rt->fault.reason = reason;
-    rt->fault.joint = joint;
+    rt->fault = *event;
     rt->fault.tick = rt->tick;
-    rt->fault.value = value;
-    rt->fault.limit = limit;
-    rt->fault.detail = detail;
-    /* Position mode holds where the joints are now, not where the plan wanted them; a joint
-     * whose feedback is not fresh holds its last reference, not a position from long ago. */
-    for (int j = 0; rt->have_feedback && j < rt->config.joint_count; j++) {
-        bool fresh = (rt->feedback.fresh_mask & (1u << j)) != 0;
-        rt->hold[j] = fresh ? rt->feedback.position[j] : rt->reference[j];
+    rt->state = RIG_STATE_FAULT;
+    copy_positions(rt->hold, rt->supervisor.feedback.position, joints(rt));
+}
+
+static bool moving(rig_state state)
+{
+    return state == RIG_STATE_RUNNING || state == RIG_STATE_HOLDING ||
+           state == RIG_STATE_STOPPING;
+}
+
+/* An event the supervisor found, handled by its stop category. */
+static void raise_event(rig_runtime *rt, const rig_fault *event)
+{
+    if (rt->state == RIG_STATE_FAULT) {
+        return;
     }
+    if (rig_fault_category(event->reason) == RIG_STOP_CATEGORY_0 || !moving(rt->state)) {
+        enter_fault_now(rt, event);
+        return;
+    }
+    if (rt->state == RIG_STATE_STOPPING && rt->stopping_category == RIG_STOP_CATEGORY_1) {
+        return; /* already stopping for a fault: keep the first cause */
+    }
+    rt->fault = *event;
+    rt->fault.tick = rt->tick;
+    rt->state = RIG_STATE_STOPPING;
+    rt->stopping_category = RIG_STOP_CATEGORY_1;
+    rt->settle_ticks = 0;
 }
 
 static void restart_compensators(rig_runtime *rt, const double *at)
 {
-    for (int j = 0; j < rt->config.joint_count; j++) {
+    for (int j = 0; j < joints(rt); j++) {
         rig_compensator_reset(&rt->compensator[j], at[j]);
-        rt->reference_rate[j] = 0.0;
     }
 }
 
@@ -84,13 +148,22 @@ rig_result rig_runtime_init(rig_runtime *rt, const rig_device_config *config, ri
     rt->hal = hal;
     rt->state = RIG_STATE_IDLE;
     rt->fault.joint = -1;
+    double accel[RIG_MAX_JOINTS];
     for (int j = 0; j < config->joint_count; j++) {
         const rig_joint_config *c = &config->joint[j];
-        if (rig_compensator_init(&rt->compensator[j], c->compensator, c->kp, c->kv, c->mu1,
-                                 c->mu2, period_s(rt)) != 0) {
+        /* In velocity mode the runtime closes the sampled Kp loop itself, so F(z) cancels
+         * that loop's poles, not the continuous servo's (docs/compensator.md). */
+        rig_compensator_loop loop = config->mode == RIG_OUTPUT_VELOCITY ? RIG_LOOP_SAMPLED_KP
+                                                                         : RIG_LOOP_IN_DRIVE;
+        if (rig_compensator_init_loop(&rt->compensator[j], c->compensator, loop, c->kp, c->kv,
+                                      c->mu1, c->mu2, period_s(rt)) != 0) {
             return RIG_ERR_CONFIG;
         }
+        accel[j] = c->accel_limit;
     }
+    rig_playback_init(&rt->playback, config->joint_count, period_s(rt), accel);
+    rt->requests.feed_override = 1.0f;
+    fifo_clear(rt);
     rig_telemetry_init(&rt->telemetry);
     return RIG_OK;
 }
@@ -104,7 +177,7 @@ static rig_mismatch header_mismatch(const rig_runtime *rt, const rig_td_header *
         .period_ns = rt->config.period_ns,
         .robot_model = rt->config.robot_model,
     };
-    for (int j = 0; j < rt->config.joint_count; j++) {
+    for (int j = 0; j < joints(rt); j++) {
         device.accel_limit[j] = rt->config.joint[j].accel_limit;
     }
     uint16_t bad_joint = 0;
@@ -119,10 +192,46 @@ static rig_mismatch header_mismatch(const rig_runtime *rt, const rig_td_header *
     }
 }
 
-static void refuse_plan(rig_runtime *rt, rig_mismatch why, int joint, double value, double limit)
+static rig_result refuse(rig_runtime *rt, rig_fault_reason reason, uint32_t detail, int joint,
+                         double value, double limit)
 {
-    enter_fault(rt, RIG_FAULT_PLAN_MISMATCH, joint, value, limit, (uint32_t)why);
+    rig_fault event = {.reason = reason, .joint = joint, .value = value, .limit = limit,
+                       .detail = detail};
+    enter_fault_now(rt, &event);
     fifo_clear(rt);
+    return RIG_ERR_MISMATCH;
+}
+
+static rig_result refuse_plan(rig_runtime *rt, rig_mismatch why, int joint, double value,
+                              double limit)
+{
+    return refuse(rt, RIG_FAULT_PLAN_MISMATCH, (uint32_t)why, joint, value, limit);
+}
+
+static rig_result refuse_bad_sample(rig_runtime *rt)
+{
+    const rig_sample_problem *p = &rt->bad_sample;
+    return refuse(rt, RIG_FAULT_BAD_SAMPLE, (uint32_t)p->verdict, p->joint, p->value, p->limit);
+}
+
+/* Minimum jerk: s(x) = 10 x^3 - 15 x^4 + 6 x^5, peak |s''| = 10 / sqrt(3) at x = 1/2 -/+ ... */
+#define MINIMUM_JERK_PEAK_ACCEL 5.773502691896258
+
+static double minimum_jerk(double x)
+{
+    return x * x * x * (10.0 + x * (-15.0 + 6.0 * x));
+}
+
+/* Ticks for the start ramp from the measured position to r[0]. */
+static uint32_t approach_ticks(const rig_runtime *rt, const double *first)
+{
+    double longest = 0.0;
+    for (int j = 0; j < joints(rt); j++) {
+        double distance = fabs(first[j] - rt->supervisor.feedback.position[j]);
+        double accel = APPROACH_ACCEL_SHARE * rt->config.joint[j].accel_limit;
+        longest = fmax(longest, sqrt(MINIMUM_JERK_PEAK_ACCEL * distance / accel));
+    }
+    return (uint32_t)ceil(longest / period_s(rt));
 }
 
 rig_result rig_runtime_arm(rig_runtime *rt, const rig_td_header *plan)
@@ -130,43 +239,70 @@ rig_result rig_runtime_arm(rig_runtime *rt, const rig_td_header *plan)
     if (rt->state != RIG_STATE_IDLE) {
         return RIG_ERR_STATE;
     }
-    if (fifo_count(rt) == 0) {
+    if (fifo_count(rt) == 0 || rt->samples_pushed > plan->sample_count) {
         return RIG_ERR_ARGUMENT;
     }
     int joint;
     rig_mismatch why = header_mismatch(rt, plan, &joint);
+    if (why == RIG_MISMATCH_PERIOD) {
+        return refuse_plan(rt, why, -1, (double)plan->period_ns, (double)rt->config.period_ns);
+    }
+    if (why == RIG_MISMATCH_JOINT_COUNT) {
+        return refuse_plan(rt, why, -1, plan->joint_count, rt->config.joint_count);
+    }
+    if (why == RIG_MISMATCH_ACCEL_LIMIT) {
+        return refuse_plan(rt, why, joint, plan->accel_limit[joint],
+                           rt->config.joint[joint].accel_limit);
+    }
     if (why != RIG_MISMATCH_NONE) {
-        double value = joint >= 0 ? plan->accel_limit[joint] : 0.0;
-        double limit = joint >= 0 ? rt->config.joint[joint].accel_limit : 0.0;
-        if (why == RIG_MISMATCH_PERIOD) {
-            value = (double)plan->period_ns;
-            limit = (double)rt->config.period_ns;
-        } else if (why == RIG_MISMATCH_JOINT_COUNT) {
-            value = plan->joint_count;
-            limit = rt->config.joint_count;
-        }
-        refuse_plan(rt, why, joint, value, limit);
-        return RIG_ERR_MISMATCH;
+        return refuse_plan(rt, why, -1, 0.0, 0.0);
     }
-    if (!rt->have_feedback) {
-        refuse_plan(rt, RIG_MISMATCH_NO_FEEDBACK, -1, 0.0, 0.0);
-        return RIG_ERR_MISMATCH;
+    /* The FIFO must hold what the worst stop reads beyond the current sample. */
+    if (plan->stop_samples == 0 || plan->stop_samples >= RIG_SAMPLE_FIFO_CAPACITY) {
+        return refuse_plan(rt, RIG_MISMATCH_STOP_RESERVE, -1, plan->stop_samples,
+                           RIG_SAMPLE_FIFO_CAPACITY - 1u);
     }
-    const double *first = fifo_peek(rt);
-    for (int j = 0; j < rt->config.joint_count; j++) {
-        double distance = fabs(rt->feedback.position[j] - first[j]);
+    /* A port's mistake, not the plan's: a stop from the first tick on needs its reserve. */
+    uint32_t needed = plan->stop_samples + 1u < plan->sample_count ? plan->stop_samples + 1u
+                                                                   : plan->sample_count;
+    if (fifo_count(rt) < needed && rt->bad_samples == 0) {
+        return RIG_ERR_ARGUMENT;
+    }
+    if (!rt->supervisor.have_feedback) {
+        return refuse_plan(rt, RIG_MISMATCH_NO_FEEDBACK, -1, 0.0, 0.0);
+    }
+    rig_sample_problem end;
+    if (rt->bad_samples == 0 && rt->samples_pushed == plan->sample_count &&
+        rig_sample_check_finish(&rt->sample_check, &end) != RIG_SAMPLE_OK) {
+        rt->bad_sample = end;
+        rt->bad_samples = 1;
+    }
+    if (rt->bad_samples != 0) {
+        return refuse_bad_sample(rt);
+    }
+    const double *first = fifo_at(rt, 0);
+    const double *measured = rt->supervisor.feedback.position;
+    for (int j = 0; j < joints(rt); j++) {
+        double distance = fabs(measured[j] - first[j]);
         if (!(distance <= rt->config.joint[j].start_tolerance)) {
-            refuse_plan(rt, RIG_MISMATCH_START_POSITION, j, distance,
-                        rt->config.joint[j].start_tolerance);
-            return RIG_ERR_MISMATCH;
+            return refuse_plan(rt, RIG_MISMATCH_START_POSITION, j, distance,
+                               rt->config.joint[j].start_tolerance);
         }
     }
     rt->plan_samples = plan->sample_count;
-    rt->samples_played = 0;
-    copy_positions(rt->hold, first, rt->config.joint_count);
-    copy_positions(rt->reference, first, rt->config.joint_count);
-    copy_positions(rt->previous_reference, first, rt->config.joint_count);
-    restart_compensators(rt, first);
+    rt->stop_reserve = plan->stop_samples;
+    /* ARMED holds where the joints are; start ramps from there to r[0]. */
+    copy_positions(rt->hold, measured, joints(rt));
+    copy_positions(rt->reference, measured, joints(rt));
+    copy_positions(rt->previous_reference, measured, joints(rt));
+    copy_positions(rt->approach_from, measured, joints(rt));
+    rt->approach_ticks = approach_ticks(rt, first);
+    rt->approach_tick = 0;
+    rig_playback_place(&rt->playback, 0, first, first, 0.0);
+    restart_compensators(rt, measured);
+    rt->taken.stop = rt->requests.stop;
+    rt->taken.hold = rt->requests.hold;
+    rt->taken.resume = rt->requests.resume;
     rt->state = RIG_STATE_ARMED;
     return RIG_OK;
 }
@@ -192,21 +328,37 @@ rig_result rig_runtime_disarm(rig_runtime *rt)
 
 rig_result rig_runtime_request_stop(rig_runtime *rt)
 {
+    if (rt->state != RIG_STATE_RUNNING && rt->state != RIG_STATE_HOLDING) {
+        return RIG_ERR_STATE;
+    }
+    rt->requests.stop = rt->requests.stop + 1u;
+    return RIG_OK;
+}
+
+rig_result rig_runtime_request_hold(rig_runtime *rt)
+{
     if (rt->state != RIG_STATE_RUNNING) {
         return RIG_ERR_STATE;
     }
-    /* Every joint sheds its speed in the same time, the slowest joint's, so the reference
-     * stays on the line it was moving along and no joint exceeds its limit. */
-    double stop_time = 0.0;
-    for (int j = 0; j < rt->config.joint_count; j++) {
-        double t = fabs(rt->reference_rate[j]) / rt->config.joint[j].accel_limit;
-        stop_time = t > stop_time ? t : stop_time;
+    rt->requests.hold = rt->requests.hold + 1u;
+    return RIG_OK;
+}
+
+rig_result rig_runtime_resume(rig_runtime *rt)
+{
+    if (rt->state != RIG_STATE_HOLDING) {
+        return RIG_ERR_STATE;
     }
-    for (int j = 0; j < rt->config.joint_count; j++) {
-        rt->stop_decel[j] = stop_time > 0.0 ? fabs(rt->reference_rate[j]) / stop_time : 0.0;
+    rt->requests.resume = rt->requests.resume + 1u;
+    return RIG_OK;
+}
+
+rig_result rig_runtime_set_feed_override(rig_runtime *rt, double fraction)
+{
+    if (!(fraction >= 0.0 && fraction <= 1.0)) {
+        return RIG_ERR_ARGUMENT;
     }
-    fifo_clear(rt);
-    rt->state = RIG_STATE_STOPPING;
+    rt->requests.feed_override = (float)fraction;
     return RIG_OK;
 }
 
@@ -219,31 +371,47 @@ rig_result rig_runtime_reset(rig_runtime *rt)
     fifo_clear(rt);
     memset(&rt->fault, 0, sizeof rt->fault);
     rt->fault.joint = -1;
-    for (int j = 0; j < rt->config.joint_count; j++) {
-        rt->saturated_ticks[j] = 0;
-        rt->stale_ticks[j] = 0;
-    }
-    if (rt->have_feedback) {
-        copy_positions(rt->hold, rt->feedback.position, rt->config.joint_count);
-    }
+    rig_supervisor_reset(&rt->supervisor);
+    copy_positions(rt->hold, rt->supervisor.feedback.position, joints(rt));
     rt->state = RIG_STATE_IDLE;
     return RIG_OK;
 }
 
+static bool plan_ended(rig_state state)
+{
+    return state == RIG_STATE_DONE || state == RIG_STATE_STOPPED || state == RIG_STATE_FAULT;
+}
+
 rig_result rig_runtime_push_sample(rig_runtime *rt, const double *positions)
 {
+    if (plan_ended(rt->state)) {
+        return RIG_ERR_STATE;
+    }
+    if (rt->bad_samples != 0) {
+        return RIG_ERR_SAMPLE; /* the feed is closed: what follows a bad sample is unchecked */
+    }
     if (fifo_count(rt) >= RIG_SAMPLE_FIFO_CAPACITY) {
         return RIG_ERR_FULL;
     }
-    for (int j = 0; j < rt->config.joint_count; j++) {
-        if (!isfinite(positions[j])) {
-            return RIG_ERR_ARGUMENT; /* nothing that is not a number goes near a servo */
-        }
+    if (rt->plan_samples != 0 && rt->samples_pushed >= rt->plan_samples) {
+        return RIG_ERR_ARGUMENT;
+    }
+    rig_sample_problem problem;
+    rig_sample_verdict verdict = rig_sample_check_push(&rt->sample_check, positions, &problem);
+    if (verdict == RIG_SAMPLE_OK && rt->samples_pushed + 1u == rt->plan_samples) {
+        verdict = rig_sample_check_finish(&rt->sample_check, &problem); /* ends at rest? */
+    }
+    if (verdict != RIG_SAMPLE_OK) {
+        rt->bad_sample = problem;
+        atomic_signal_fence(memory_order_release);
+        rt->bad_samples = 1;
+        return RIG_ERR_SAMPLE;
     }
     copy_positions(rt->sample_fifo[rt->fifo_head % RIG_SAMPLE_FIFO_CAPACITY], positions,
-                   rt->config.joint_count);
+                   joints(rt));
     atomic_signal_fence(memory_order_release);
     rt->fifo_head = rt->fifo_head + 1u;
+    rt->samples_pushed++;
     return RIG_OK;
 }
 
@@ -259,103 +427,143 @@ static void read_feedback(rig_runtime *rt)
     rig_hal_feedback fb;
     memset(&fb, 0, sizeof fb);
     int status = rt->hal.ops->read_feedback(rt->hal.context, &fb);
-    if (status != RIG_HAL_OK && status != RIG_HAL_ERR_BUSY && status != RIG_HAL_ERR_DRIVE) {
-        enter_fault(rt, RIG_FAULT_HAL, -1, (double)status, 0.0, (uint32_t)-status);
-        return;
+    rig_fault event;
+    if (rig_supervise_feedback(&rt->supervisor, &rt->config, status, &fb, rt->reference,
+                               moving(rt->state), &event)) {
+        raise_event(rt, &event);
     }
-    /* All positions first, faults after: a fault holds where every joint is now. */
-    for (int j = 0; j < rt->config.joint_count; j++) {
-        uint32_t bit = 1u << j;
-        if ((fb.fresh_mask & bit) && isfinite(fb.position[j])) {
-            rt->feedback.position[j] = fb.position[j];
-            rt->stale_ticks[j] = 0;
-        } else {
-            fb.fresh_mask &= ~bit; /* a position that is not a number is no position */
-            rt->stale_ticks[j]++;
-        }
-    }
-    rt->feedback.fresh_mask = fb.fresh_mask;
-    for (int j = 0; j < rt->config.joint_count; j++) {
-        if (fb.drive_fault_mask & (1u << j)) {
-            enter_fault(rt, RIG_FAULT_DRIVE, j, 0.0, 0.0, fb.drive_fault_code[j]);
-        }
-    }
-    if (status == RIG_HAL_ERR_DRIVE && fb.drive_fault_mask == 0) {
-        enter_fault(rt, RIG_FAULT_DRIVE, -1, 0.0, 0.0, 0);
-    }
-    if (!rt->have_feedback && fb.fresh_mask != 0) {
-        uint32_t all = (1u << rt->config.joint_count) - 1u;
-        if ((fb.fresh_mask & all) == all) {
-            rt->have_feedback = true;
-            copy_positions(rt->hold, rt->feedback.position, rt->config.joint_count);
-        }
+    if (rt->state == RIG_STATE_IDLE && rt->supervisor.have_feedback) {
+        copy_positions(rt->hold, rt->supervisor.feedback.position, joints(rt));
     }
 }
 
-static void supervise_feedback(rig_runtime *rt)
+/* Requests the port posted since the last tick, and a bad sample it was refused. */
+static void take_requests(rig_runtime *rt)
 {
-    for (int j = 0; j < rt->config.joint_count; j++) {
-        if (rt->stale_ticks[j] >= rt->config.feedback_stale_ticks) {
-            enter_fault(rt, RIG_FAULT_FEEDBACK_STALE, j, (double)rt->stale_ticks[j],
-                        (double)rt->config.feedback_stale_ticks, 0);
-        }
+    if (rt->bad_samples != rt->bad_samples_taken && rt->state != RIG_STATE_IDLE) {
+        rt->bad_samples_taken = rt->bad_samples;
+        atomic_signal_fence(memory_order_acquire);
+        const rig_sample_problem *p = &rt->bad_sample;
+        rig_fault event = {.reason = RIG_FAULT_BAD_SAMPLE, .joint = p->joint,
+                           .value = p->value, .limit = p->limit, .detail = (uint32_t)p->verdict};
+        raise_event(rt, &event);
+    }
+    uint32_t stop = rt->requests.stop, hold = rt->requests.hold, resume = rt->requests.resume;
+    if (stop != rt->taken.stop && (rt->state == RIG_STATE_RUNNING ||
+                                   rt->state == RIG_STATE_HOLDING)) {
+        rt->state = RIG_STATE_STOPPING;
+        rt->stopping_category = RIG_STOP_CATEGORY_2;
+    }
+    if (hold != rt->taken.hold && rt->state == RIG_STATE_RUNNING) {
+        rt->state = RIG_STATE_HOLDING;
+    }
+    if (resume != rt->taken.resume && rt->state == RIG_STATE_HOLDING) {
+        rt->state = RIG_STATE_RUNNING;
+    }
+    rt->taken.stop = stop;
+    rt->taken.hold = hold;
+    rt->taken.resume = resume;
+}
+
+static bool approaching(const rig_runtime *rt)
+{
+    return rt->approach_tick < rt->approach_ticks;
+}
+
+/* The start ramp's reference at tick i of n. */
+static double approach_at(const rig_runtime *rt, int j, uint32_t i)
+{
+    if (i >= rt->approach_ticks) {
+        return fifo_at(rt, 0)[j];
+    }
+    double from = rt->approach_from[j], to = fifo_at(rt, 0)[j];
+    return from + (to - from) * minimum_jerk((double)i / (double)rt->approach_ticks);
+}
+
+static void approach(rig_runtime *rt)
+{
+    rt->approach_tick++;
+    for (int j = 0; j < joints(rt); j++) {
+        rt->reference[j] = approach_at(rt, j, rt->approach_tick);
     }
 }
 
-static void play_next_sample(rig_runtime *rt)
+/* Ends a stop that has come to rest: STOPPED keeps the loop closed; a category 1 stop gets
+ * the safe command, in velocity mode once the servo has settled (cutting a velocity command
+ * while the joint still moves would be a step of its own). */
+static void end_stop_at_rest(rig_runtime *rt)
 {
-    if (fifo_count(rt) == 0) {
-        enter_fault(rt, RIG_FAULT_PLAN_UNDERRUN, -1, (double)rt->samples_played,
-                    (double)rt->plan_samples, 0);
-        return;
-    }
-    const double *sample = fifo_peek(rt);
-    double t = period_s(rt);
-    for (int j = 0; j < rt->config.joint_count; j++) {
-        rt->reference_rate[j] = (sample[j] - rt->reference[j]) / t;
-        rt->reference[j] = sample[j];
-    }
-    rt->fifo_tail = rt->fifo_tail + 1u;
-    rt->samples_played++;
-}
-
-/* The stop ramp's rate one tick on: less by the joint's share of the deceleration. */
-static double ramp_rate_after(double rate, double step)
-{
-    return fabs(rate) <= step ? 0.0 : rate - copysign(step, rate);
-}
-
-/* One tick of the stop ramp. */
-static void ramp_down(rig_runtime *rt)
-{
-    double t = period_s(rt);
-    bool moving = false;
-    for (int j = 0; j < rt->config.joint_count; j++) {
-        double rate = rt->reference_rate[j];
-        double next = ramp_rate_after(rate, rt->stop_decel[j] * t);
-        rt->reference[j] += 0.5 * (rate + next) * t;
-        rt->reference_rate[j] = next;
-        moving = moving || next != 0.0;
-    }
-    if (!moving) {
-        copy_positions(rt->hold, rt->reference, rt->config.joint_count);
+    if (rt->stopping_category == RIG_STOP_CATEGORY_2) {
         rt->state = RIG_STATE_STOPPED;
+        return;
+    }
+    if (rt->config.mode == RIG_OUTPUT_VELOCITY) {
+        bool settled = true;
+        for (int j = 0; j < joints(rt); j++) {
+            const rig_joint_config *c = &rt->config.joint[j];
+            double w = c->kp * (rt->reference[j] - rt->supervisor.feedback.position[j]);
+            settled = settled && fabs(w) <= SETTLED_COMMAND_SHARE * c->accel_limit / c->kv;
+        }
+        rt->settle_ticks++;
+        if (!settled && (double)rt->settle_ticks * period_s(rt) < SETTLE_TIMEOUT_S) {
+            return;
+        }
+    }
+    rt->state = RIG_STATE_FAULT; /* the cause is recorded since the stop began */
+    copy_positions(rt->hold, rt->reference, joints(rt));
+}
+
+/* One tick of the playback along the plan. */
+static void play(rig_runtime *rt)
+{
+    if (approaching(rt)) {
+        approach(rt); /* short, from rest to rest: a stop or hold takes effect after it */
+        return;
+    }
+    const double *window[RIG_PLAYBACK_WINDOW];
+    if (!fill_window(rt, window)) {
+        rig_fault event = {.reason = RIG_FAULT_STOP_OVERRUN, .joint = -1,
+                           .value = (double)fifo_count(rt), .limit = RIG_PLAYBACK_WINDOW};
+        enter_fault_now(rt, &event);
+        return;
+    }
+    double target = rt->state == RIG_STATE_RUNNING ? (double)rt->requests.feed_override : 0.0;
+    uint32_t moved = rig_playback_step(&rt->playback, window, target);
+    rt->fifo_tail = rt->fifo_tail + moved;
+    copy_positions(rt->reference, rt->playback.position, joints(rt));
+
+    uint32_t last = rt->plan_samples - 1u;
+    if (rt->state == RIG_STATE_RUNNING && rt->playback.index >= last) {
+        rt->state = RIG_STATE_DONE;
+        return;
+    }
+    if (rt->state == RIG_STATE_RUNNING) {
+        /* Underrun is predicted, not met: fewer samples queued than the worst stop reads. */
+        uint32_t ahead = fifo_count(rt) - 1u, due = last - rt->playback.index;
+        uint32_t needed = rt->stop_reserve < due ? rt->stop_reserve : due;
+        if (ahead < needed) {
+            rig_fault event = {.reason = RIG_FAULT_PLAN_UNDERRUN, .joint = -1,
+                               .value = (double)ahead, .limit = (double)needed};
+            raise_event(rt, &event);
+        }
+    } else if (rt->state == RIG_STATE_STOPPING && rt->playback.rate == 0.0) {
+        end_stop_at_rest(rt);
     }
 }
 
 /* r[k] for this tick, by state. */
 static void advance_reference(rig_runtime *rt)
 {
+    copy_positions(rt->previous_reference, rt->reference, joints(rt));
     switch (rt->state) {
     case RIG_STATE_RUNNING:
-        play_next_sample(rt);
-        break;
+    case RIG_STATE_HOLDING:
     case RIG_STATE_STOPPING:
-        ramp_down(rt);
+        play(rt);
         break;
     case RIG_STATE_IDLE:
     case RIG_STATE_FAULT:
-        copy_positions(rt->reference, rt->hold, rt->config.joint_count);
+        copy_positions(rt->reference, rt->hold, joints(rt));
         break;
     case RIG_STATE_ARMED:
     case RIG_STATE_DONE:
@@ -366,8 +574,7 @@ static void advance_reference(rig_runtime *rt)
 
 static bool tracking(rig_state state)
 {
-    return state == RIG_STATE_ARMED || state == RIG_STATE_RUNNING ||
-           state == RIG_STATE_STOPPING || state == RIG_STATE_DONE || state == RIG_STATE_STOPPED;
+    return state != RIG_STATE_IDLE && state != RIG_STATE_FAULT;
 }
 
 static void supervise_following(rig_runtime *rt)
@@ -375,111 +582,112 @@ static void supervise_following(rig_runtime *rt)
     if (!tracking(rt->state)) {
         return;
     }
-    for (int j = 0; j < rt->config.joint_count; j++) {
-        double error = fabs(rt->reference[j] - rt->feedback.position[j]);
-        double limit = rt->config.joint[j].following_error_limit;
-        if (!(error <= limit)) {
-            enter_fault(rt, RIG_FAULT_FOLLOWING_ERROR, j, error, limit, 0);
-            return;
+    bool stopping_for_fault = rt->state == RIG_STATE_STOPPING &&
+                              rt->stopping_category == RIG_STOP_CATEGORY_1;
+    double scale = stopping_for_fault ? STOPPING_FOLLOWING_SCALE : 1.0;
+    rig_fault event;
+    if (rig_supervise_following(&rt->supervisor, &rt->config, rt->reference, scale, &event)) {
+        if (stopping_for_fault) {
+            enter_fault_now(rt, &event); /* the servo is lost even at rest: category 0 */
+        } else {
+            raise_event(rt, &event);
         }
     }
 }
 
-/* r[k+1] and r[k+2] of joint j, for the preview compensator: the queued samples, the stop
- * ramp's next two steps, or the held reference. False if a sample that is due is not queued. */
-static bool look_ahead(const rig_runtime *rt, int j, double ahead[2])
+/* r[k+1] and r[k+2] of joint j, for the preview compensator: the start ramp, or the plan
+ * ahead at the current rate; the held reference outside a motion. */
+static void look_ahead(const rig_runtime *rt, int j, const double *const *window, double ahead[2])
 {
-    double r = rt->reference[j];
-    ahead[0] = ahead[1] = r;
-    if (rt->state == RIG_STATE_RUNNING) {
-        uint32_t due = rt->plan_samples - rt->samples_played;
-        uint32_t wanted = due < 2u ? due : 2u;
-        if (fifo_count(rt) < wanted) {
-            return false;
-        }
-        for (uint32_t i = 0; i < wanted; i++) {
-            ahead[i] = fifo_peek_at(rt, i)[j];
-        }
-        if (wanted == 1u) {
-            ahead[1] = ahead[0]; /* the plan ends at rest */
-        }
-    } else if (rt->state == RIG_STATE_STOPPING) {
-        double t = period_s(rt), step = rt->stop_decel[j] * t, rate = rt->reference_rate[j];
-        for (int i = 0; i < 2; i++) {
-            double next = ramp_rate_after(rate, step);
-            r += 0.5 * (rate + next) * t;
-            ahead[i] = r;
-            rate = next;
+    for (int i = 0; i < 2; i++) {
+        if (!moving(rt->state)) {
+            ahead[i] = rt->reference[j];
+        } else if (approaching(rt)) {
+            ahead[i] = approach_at(rt, j, rt->approach_tick + (uint32_t)i + 1u);
+        } else {
+            ahead[i] = rig_playback_ahead(&rt->playback, window, j, i + 1);
         }
     }
-    return true;
 }
 
 static void compensate(rig_runtime *rt, double *u)
 {
-    for (int j = 0; j < rt->config.joint_count; j++) {
+    const double *window[RIG_PLAYBACK_WINDOW];
+    bool on_plan = moving(rt->state) && !approaching(rt);
+    if (on_plan) {
+        (void)fill_window(rt, window); /* short near the queue's end: repeats its last one */
+    }
+    for (int j = 0; j < joints(rt); j++) {
         rig_compensator *comp = &rt->compensator[j];
         double r = rt->reference[j];
         if (!tracking(rt->state)) {
             u[j] = r;
-        } else if (comp->mode != RIG_COMPENSATOR_PREVIEW_INVERSE) {
-            u[j] = rig_compensator_step(comp, r);
+        } else if (comp->mode == RIG_COMPENSATOR_OFF) {
+            u[j] = r;
         } else {
             double ahead[2];
-            if (!look_ahead(rt, j, ahead)) {
-                enter_fault(rt, RIG_FAULT_PLAN_UNDERRUN, j, (double)fifo_count(rt), 2.0, 0);
-                u[j] = r;
-                continue;
+            look_ahead(rt, j, on_plan ? window : NULL, ahead);
+            if (comp->mode == RIG_COMPENSATOR_PREVIEW_INVERSE) {
+                double w[4] = {rt->previous_reference[j], r, ahead[0], ahead[1]};
+                u[j] = rig_compensator_preview(comp, w, period_s(rt));
+            } else if (rt->config.mode == RIG_OUTPUT_VELOCITY) {
+                /* The sampled loop's poles are cancelled exactly, so the hold's half-period
+                 * delay shows in full: feed F(z) the reference half a period on. */
+                u[j] = rig_compensator_step(comp, 0.5 * (r + ahead[0]));
+            } else {
+                u[j] = rig_compensator_step(comp, r);
             }
-            double window[4] = {rt->previous_reference[j], r, ahead[0], ahead[1]};
-            u[j] = rig_compensator_preview(comp, window, period_s(rt));
         }
     }
 }
 
-static void check_position_limits(rig_runtime *rt, const double *u)
+/* A command outside a joint's range is not sent: it is clamped to the range while the
+ * controlled stop it starts brings the reference (inside, as every checked sample is) to
+ * rest. */
+static void check_position_limits(rig_runtime *rt, double *u)
 {
-    for (int j = 0; j < rt->config.joint_count; j++) {
+    rig_fault event;
+    if (!tracking(rt->state) || !rig_supervise_position(&rt->config, u, &event)) {
+        return;
+    }
+    raise_event(rt, &event);
+    for (int j = 0; j < joints(rt); j++) {
         const rig_joint_config *c = &rt->config.joint[j];
-        if (!(u[j] >= c->position_min)) { /* NaN fails here too */
-            enter_fault(rt, RIG_FAULT_POSITION_LIMIT, j, u[j], c->position_min, 0);
-        } else if (!(u[j] <= c->position_max)) {
-            enter_fault(rt, RIG_FAULT_POSITION_LIMIT, j, u[j], c->position_max, 0);
-        }
+        u[j] = isfinite(u[j]) ? fmin(fmax(u[j], c->position_min), c->position_max)
+                              : rt->reference[j];
     }
 }
 
 /* Velocity mode: w = Kp (u - theta) as a voltage, clamped to the DAC bound (the paper's
- * +/-5 V). A bound held for saturation_fault_ticks ticks in a row is a fault. */
+ * +/-5 V). A bound held for saturation_fault_ticks ticks in a row starts a controlled stop. */
 static uint16_t velocity_command(rig_runtime *rt, const double *u, rig_hal_command *cmd)
 {
     uint16_t saturated = 0;
-    for (int j = 0; j < rt->config.joint_count; j++) {
+    for (int j = 0; j < joints(rt); j++) {
         const rig_joint_config *c = &rt->config.joint[j];
         double volts = 0.0;
-        if (rt->state != RIG_STATE_FAULT && rt->state != RIG_STATE_IDLE) {
-            volts = c->kp * (u[j] - rt->feedback.position[j]) * c->volts_per_rad_s;
+        if (rt->state != RIG_STATE_IDLE) {
+            volts = c->kp * (u[j] - rt->supervisor.feedback.position[j]) * c->volts_per_rad_s;
         }
-        if (fabs(volts) > c->volts_limit) {
+        bool clamped = fabs(volts) > c->volts_limit;
+        if (clamped) {
             volts = copysign(c->volts_limit, volts);
             saturated = (uint16_t)(saturated | (1u << j));
-            rt->saturated_ticks[j]++;
-        } else {
-            rt->saturated_ticks[j] = 0;
         }
-        if (rt->saturated_ticks[j] >= rt->config.saturation_fault_ticks) {
-            enter_fault(rt, RIG_FAULT_SATURATION, j, volts, c->volts_limit, 0);
+        rig_fault event;
+        if (rig_supervise_saturation(&rt->supervisor, &rt->config, j, clamped, volts,
+                                     c->volts_limit, &event)) {
+            raise_event(rt, &event);
         }
         cmd->volts[j] = (float)volts;
     }
     return saturated;
 }
 
-/* The safe command: 0 V (the amplifier holds zero speed), or the position held at the
- * fault. */
+/* The safe command: 0 V (the amplifier holds zero speed), or the held position. */
 static void safe_command(rig_runtime *rt, rig_hal_command *cmd)
 {
-    for (int j = 0; j < rt->config.joint_count; j++) {
+    for (int j = 0; j < joints(rt); j++) {
         cmd->volts[j] = 0.0f;
         cmd->position[j] = rt->hold[j];
     }
@@ -494,7 +702,7 @@ static uint16_t build_command(rig_runtime *rt, const double *u, rig_hal_command 
         return 0;
     }
     if (rt->config.mode == RIG_OUTPUT_POSITION) {
-        copy_positions(cmd->position, u, rt->config.joint_count);
+        copy_positions(cmd->position, u, joints(rt));
         return 0;
     }
     uint16_t saturated = velocity_command(rt, u, cmd);
@@ -506,17 +714,13 @@ static uint16_t build_command(rig_runtime *rt, const double *u, rig_hal_command 
 
 static void send_command(rig_runtime *rt, const rig_hal_command *cmd)
 {
-    int status = rt->hal.ops->write_command(rt->hal.context, cmd);
-    if (status != RIG_HAL_OK && status != RIG_HAL_ERR_BUSY) {
-        enter_fault(rt, RIG_FAULT_HAL, -1, (double)status, 0.0, (uint32_t)-status);
+    if (!rt->supervisor.have_feedback && rt->config.mode == RIG_OUTPUT_POSITION) {
+        return; /* no position to hold yet */
     }
-}
-
-static void finish_plan_if_played(rig_runtime *rt)
-{
-    if (rt->state == RIG_STATE_RUNNING && rt->samples_played >= rt->plan_samples) {
-        copy_positions(rt->hold, rt->reference, rt->config.joint_count);
-        rt->state = RIG_STATE_DONE;
+    int status = rt->hal.ops->write_command(rt->hal.context, cmd);
+    rig_fault event;
+    if (rig_supervise_write(&rt->supervisor, status, &event)) {
+        raise_event(rt, &event);
     }
 }
 
@@ -529,11 +733,13 @@ static void record(rig_runtime *rt, const double *u, const rig_hal_command *cmd,
     rec.state = (uint8_t)rt->state;
     rec.fault = (uint8_t)rt->fault.reason;
     rec.saturated_mask = saturated;
-    rec.sample_index = rt->samples_played > 0 ? rt->samples_played - 1u : 0u;
-    int n = rt->config.joint_count;
+    rec.sample_index = rt->playback.index;
+    rec.rate = (float)rt->playback.rate;
+    rec.plan_position = (double)rt->playback.index + rt->playback.phase;
+    int n = joints(rt);
     copy_positions(rec.reference, rt->reference, n);
     copy_positions(rec.compensated, u, n);
-    copy_positions(rec.feedback, rt->feedback.position, n);
+    copy_positions(rec.feedback, rt->supervisor.feedback.position, n);
     for (int j = 0; j < n; j++) {
         rec.command[j] = cmd->mode == RIG_OUTPUT_POSITION ? cmd->position[j]
                                                           : (double)cmd->volts[j];
@@ -547,19 +753,41 @@ void rig_runtime_tick(rig_runtime *rt)
     rig_hal_command cmd;
 
     read_feedback(rt);
-    supervise_feedback(rt);
-    copy_positions(rt->previous_reference, rt->reference, rt->config.joint_count);
+    take_requests(rt);
     advance_reference(rt);
     supervise_following(rt);
     compensate(rt, u);
-    if (tracking(rt->state)) { /* outside tracking the command is the measured position */
-        check_position_limits(rt, u);
-    }
+    check_position_limits(rt, u);
     uint16_t saturated = build_command(rt, u, &cmd);
-    if (rt->have_feedback || rt->config.mode == RIG_OUTPUT_VELOCITY) {
-        send_command(rt, &cmd);
-    }
-    finish_plan_if_played(rt);
+    send_command(rt, &cmd);
     record(rt, u, &cmd, saturated);
     rt->tick++;
+}
+
+/* ---- read accessors ---- */
+
+rig_state rig_runtime_state(const rig_runtime *rt) { return rt->state; }
+const rig_fault *rig_runtime_fault(const rig_runtime *rt) { return &rt->fault; }
+const rig_device_config *rig_runtime_config(const rig_runtime *rt) { return &rt->config; }
+bool rig_runtime_has_feedback(const rig_runtime *rt) { return rt->supervisor.have_feedback; }
+const double *rig_runtime_measured(const rig_runtime *rt) { return rt->supervisor.feedback.position; }
+const double *rig_runtime_reference(const rig_runtime *rt) { return rt->reference; }
+double rig_runtime_rate(const rig_runtime *rt) { return rt->playback.rate; }
+const rig_sample_problem *rig_runtime_bad_sample(const rig_runtime *rt) { return &rt->bad_sample; }
+
+double rig_runtime_plan_position(const rig_runtime *rt)
+{
+    return (double)rt->playback.index + rt->playback.phase;
+}
+
+uint32_t rig_runtime_samples_played(const rig_runtime *rt)
+{
+    bool started = rt->state != RIG_STATE_IDLE && rt->state != RIG_STATE_ARMED &&
+                   !approaching(rt) && rt->plan_samples > 0;
+    return started ? rt->playback.index + 1u : 0u;
+}
+
+int rig_runtime_pop_telemetry(rig_runtime *rt, rig_telemetry_record *record)
+{
+    return rig_telemetry_pop(&rt->telemetry, record);
 }

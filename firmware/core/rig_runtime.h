@@ -5,14 +5,33 @@
  * per period (timer interrupt, clock_nanosleep loop, or a simulation's virtual clock). It
  * never reads a clock and never blocks, so every run is a pure function of its inputs.
  *
- * Per tick and joint: feedback from the HAL -> supervisor; next plan sample r[k] ->
- * compensator -> u[k] -> command (u itself, or w = Kp (u - theta) as a voltage) -> HAL.
+ * Per tick and joint: feedback from the HAL -> supervisor; the reference r[k], played along
+ * the plan at a time scale (rig_playback.h) -> compensator -> u[k] -> command (u itself, or
+ * w = Kp (u - theta) as a voltage) -> HAL.
  *
- * States:  IDLE --arm--> ARMED --start--> RUNNING --last sample--> DONE
- *                          |                 |--stop--> STOPPING --at rest--> STOPPED
- *                          '--disarm--> IDLE
- *          any --fault--> FAULT (holds a safe command) --reset--> IDLE
- *          DONE, STOPPED --reset--> IDLE
+ * States:
+ *   IDLE --arm--> ARMED --start--> RUNNING --last sample--> DONE
+ *                   '--disarm--> IDLE      |--hold--> HOLDING --resume--> RUNNING
+ *                                          '--stop, or a category 1 event--> STOPPING
+ *   STOPPING --at rest--> STOPPED (operator stop, category 2) or FAULT (category 1)
+ *   any --category 0 event--> FAULT (the safe command at once)
+ *   FAULT, DONE, STOPPED --reset--> IDLE
+ * Every way a motion ends other than FAULT by a category 0 event keeps every joint within its
+ * acceleration limit and every reference on the plan's polyline (docs/runtime.md).
+ *
+ * Contexts. The Cortex-M port calls rig_runtime_tick from its timer interrupt and everything
+ * else from its main loop; the Linux port calls everything from one thread.
+ *   - rig_runtime_tick: the tick context only.
+ *   - rig_runtime_push_sample, rig_runtime_fifo_space: the main loop, any time, concurrently
+ *     with the tick: the FIFO is single-producer (push) single-consumer (tick), each index
+ *     written by one side only, with fences between a sample's bytes and its index.
+ *   - rig_runtime_request_stop/hold/resume, rig_runtime_set_feed_override: the main loop,
+ *     any time. They only post a request (a counter or a 32-bit word that only the caller
+ *     writes); the next tick acts on it, so they never race with the tick's state.
+ *   - rig_runtime_arm, _start, _disarm, _reset: the main loop, between ticks only (the
+ *     Cortex-M port masks the tick interrupt around them): they change the state itself.
+ *   - the read accessors: anywhere; from the main loop they may see a tick half done, so
+ *     use them for reports, not decisions, unless the tick is masked.
  *
  * Budget per tick: O(joint count), no loops over the plan, no heap, no recursion. */
 
@@ -20,13 +39,20 @@
 #include <stdint.h>
 
 #include "rig_compensator.h"
+#include "rig_device_config.h"
 #include "rig_hal.h"
 #include "rig_joints.h"
+#include "rig_playback.h"
+#include "rig_sample_check.h"
+#include "rig_supervisor.h"
 #include "rig_taught_data.h"
 #include "rig_telemetry.h"
 
-#define RIG_SAMPLE_FIFO_CAPACITY 64u /* a power of two */
-#define RIG_MODEL_NAME_SIZE RIG_TD_NAME_SIZE
+/* The samples the port can queue ahead. A plan whose controlled stop needs more is refused
+ * at arm (RIG_MISMATCH_STOP_RESERVE). A power of two; a build may choose it. */
+#ifndef RIG_SAMPLE_FIFO_CAPACITY
+#define RIG_SAMPLE_FIFO_CAPACITY 2048u
+#endif
 
 typedef enum rig_state {
     RIG_STATE_IDLE = 0,
@@ -35,20 +61,9 @@ typedef enum rig_state {
     RIG_STATE_STOPPING = 3,
     RIG_STATE_STOPPED = 4,
     RIG_STATE_DONE = 5,
-    RIG_STATE_FAULT = 6
+    RIG_STATE_FAULT = 6,
+    RIG_STATE_HOLDING = 7 /* feed hold: decelerating along the path, or held there */
 } rig_state;
-
-typedef enum rig_fault_reason {
-    RIG_FAULT_NONE = 0,
-    RIG_FAULT_FOLLOWING_ERROR = 1, /* |r - theta| above the joint's limit */
-    RIG_FAULT_FEEDBACK_STALE = 2,  /* no fresh feedback for too many ticks */
-    RIG_FAULT_SATURATION = 3,      /* the voltage bound held for too many ticks in a row */
-    RIG_FAULT_PLAN_MISMATCH = 4,   /* plan and device disagree (see fault.detail) */
-    RIG_FAULT_PLAN_UNDERRUN = 5,   /* the port did not supply the next sample in time */
-    RIG_FAULT_POSITION_LIMIT = 6,  /* a command outside the joint's range */
-    RIG_FAULT_DRIVE = 7,           /* the HAL reports a drive fault */
-    RIG_FAULT_HAL = 8              /* a HAL call failed */
-} rig_fault_reason;
 
 /* For RIG_FAULT_PLAN_MISMATCH: which check refused the plan. */
 typedef enum rig_mismatch {
@@ -58,17 +73,9 @@ typedef enum rig_mismatch {
     RIG_MISMATCH_ACCEL_LIMIT = 3,
     RIG_MISMATCH_ROBOT_MODEL = 4,
     RIG_MISMATCH_START_POSITION = 5,
-    RIG_MISMATCH_NO_FEEDBACK = 6
+    RIG_MISMATCH_NO_FEEDBACK = 6,
+    RIG_MISMATCH_STOP_RESERVE = 7 /* the plan names no stop reserve, or more than the FIFO holds */
 } rig_mismatch;
-
-typedef struct rig_fault {
-    rig_fault_reason reason;
-    int joint;       /* -1 when not joint-specific */
-    uint32_t tick;
-    double value;    /* what was measured */
-    double limit;    /* what it was held against */
-    uint32_t detail; /* rig_mismatch, HAL error or drive fault code */
-} rig_fault;
 
 typedef enum rig_result {
     RIG_OK = 0,
@@ -76,57 +83,55 @@ typedef enum rig_result {
     RIG_ERR_MISMATCH = -2, /* the plan does not fit the device: now in FAULT */
     RIG_ERR_FULL = -3,     /* the sample FIFO is full */
     RIG_ERR_CONFIG = -4,   /* the device configuration is not usable */
-    RIG_ERR_ARGUMENT = -5
+    RIG_ERR_ARGUMENT = -5,
+    RIG_ERR_SAMPLE = -6    /* the sample failed rig_sample_check: not queued, and the feed is
+                              closed until reset; a running plan stops before it */
 } rig_result;
 
-typedef struct rig_joint_config {
-    double kp, kv;          /* the servo's gains, eq. (4), 1/s */
-    double mu1, mu2;        /* compensator poles, eq. (15), 1/s, < 0 */
-    rig_compensator_mode compensator;
-    double accel_limit;     /* rad/s^2: a plan may not claim more */
-    double position_min, position_max; /* rad */
-    double following_error_limit;      /* rad */
-    double start_tolerance; /* rad: |theta - r[0]| allowed when arming */
-    double volts_per_rad_s; /* velocity mode: volts = w * this */
-    double volts_limit;     /* velocity mode: the DAC bound, e.g. 5 V */
-} rig_joint_config;
+/* A request the port posts and the tick takes: each counter is written by one side only. */
+typedef struct rig_requests {
+    volatile uint32_t stop, hold, resume; /* incremented by the port */
+    volatile float feed_override;         /* 0..1, written by the port */
+} rig_requests;
 
-typedef struct rig_device_config {
-    uint16_t joint_count;
-    uint32_t period_ns;
-    rig_output_mode mode;
-    char robot_model[RIG_MODEL_NAME_SIZE + 1]; /* "" accepts any plan */
-    uint32_t feedback_stale_ticks;   /* fault after this many ticks without fresh feedback */
-    uint32_t saturation_fault_ticks; /* fault after this many clamped ticks in a row */
-    rig_joint_config joint[RIG_MAX_JOINTS];
-} rig_device_config;
+typedef struct rig_requests_taken {
+    uint32_t stop, hold, resume; /* by the tick */
+} rig_requests_taken;
 
 typedef struct rig_runtime {
     rig_device_config config;
     rig_hal hal;
     rig_state state;
-    rig_fault fault;
+    rig_fault fault;   /* the cause of a FAULT, or of the category 1 stop under way */
     uint32_t tick;
-    bool stop_requested;
 
     rig_compensator compensator[RIG_MAX_JOINTS];
-    rig_hal_feedback feedback;
-    bool have_feedback;
-    uint32_t stale_ticks[RIG_MAX_JOINTS];
-    uint32_t saturated_ticks[RIG_MAX_JOINTS];
+    rig_supervisor supervisor;
 
     /* The plan being played: announced by arm, fed sample by sample by the port. */
     uint32_t plan_samples;
-    uint32_t samples_played;
+    uint32_t stop_reserve; /* samples a controlled stop needs ahead (the plan's stop_samples) */
     double sample_fifo[RIG_SAMPLE_FIFO_CAPACITY][RIG_MAX_JOINTS];
     volatile uint32_t fifo_head; /* the port writes here */
-    volatile uint32_t fifo_tail; /* the tick reads here */
+    volatile uint32_t fifo_tail; /* the tick reads here: the sample at playback.index */
+    uint32_t samples_pushed;     /* by the port */
+    rig_sample_check sample_check; /* by the port, on every pushed sample */
+    rig_sample_problem bad_sample; /* the first refused one, written before bad_samples */
+    volatile uint32_t bad_samples; /* by the port */
+    uint32_t bad_samples_taken;    /* by the tick */
 
-    double reference[RIG_MAX_JOINTS];     /* r of the last tick */
+    rig_requests requests;
+    rig_requests_taken taken;
+
+    /* The reference. */
+    rig_playback playback;
+    uint32_t approach_ticks, approach_tick; /* the start ramp from the measured position */
+    double approach_from[RIG_MAX_JOINTS];
+    double reference[RIG_MAX_JOINTS];          /* r of this tick */
     double previous_reference[RIG_MAX_JOINTS]; /* r of the tick before */
-    double reference_rate[RIG_MAX_JOINTS]; /* rad/s, from the last two samples */
-    double hold[RIG_MAX_JOINTS];          /* the position held outside RUNNING */
-    double stop_decel[RIG_MAX_JOINTS];    /* rad/s^2 used by STOPPING */
+    double hold[RIG_MAX_JOINTS];               /* the position held in IDLE and FAULT */
+    rig_stop_category stopping_category;       /* of the stop under way (STOPPING) */
+    uint32_t settle_ticks;                     /* category 1: ticks at rest before the safe command */
 
     rig_telemetry telemetry;
 } rig_runtime;
@@ -135,33 +140,55 @@ typedef struct rig_runtime {
  * rig_device_config_check for the reason. */
 rig_result rig_runtime_init(rig_runtime *rt, const rig_device_config *config, rig_hal hal);
 
-/* Returns 0, or -1 with *joint (or -1 for the device) and *field naming what is wrong. */
-int rig_device_config_check(const rig_device_config *config, int *joint, const char **field);
-
-/* IDLE -> ARMED. The plan's header must match the device, at least one sample must already
- * be queued, and the last feedback must be within start_tolerance of it. A mismatch puts the
- * runtime in FAULT(PLAN_MISMATCH) and returns RIG_ERR_MISMATCH. */
+/* IDLE -> ARMED. The plan's header must match the device and name a stop reserve the FIFO
+ * can hold, at least one sample must already be queued (and every queued one checked), and
+ * the last feedback must be within start_tolerance of the first sample. ARMED holds the
+ * measured position. A mismatch puts the runtime in FAULT(PLAN_MISMATCH or BAD_SAMPLE) and
+ * returns RIG_ERR_MISMATCH. */
 rig_result rig_runtime_arm(rig_runtime *rt, const rig_td_header *plan);
-/* ARMED -> RUNNING: the next tick plays the first sample. */
+/* ARMED -> RUNNING: the reference ramps from the measured position to r[0] (minimum jerk,
+ * within half of each joint's limit), then plays the plan. */
 rig_result rig_runtime_start(rig_runtime *rt);
 /* ARMED -> IDLE. */
 rig_result rig_runtime_disarm(rig_runtime *rt);
-/* RUNNING -> STOPPING: the reference decelerates to rest along its current direction, each
- * joint within its acceleration limit, all reaching rest together. */
+/* RUNNING or HOLDING: a controlled stop along the path (category 2), ending in STOPPED. */
 rig_result rig_runtime_request_stop(rig_runtime *rt);
+/* RUNNING: feed hold, a controlled stop along the path that can be resumed. */
+rig_result rig_runtime_request_hold(rig_runtime *rt);
+/* HOLDING: back to RUNNING, speeding up along the path within the limits. */
+rig_result rig_runtime_resume(rig_runtime *rt);
+/* Feed override, 0..1 of the planned speed, any time; the playback changes its rate toward
+ * it within the limits. RIG_ERR_ARGUMENT outside [0, 1] or not a number. */
+rig_result rig_runtime_set_feed_override(rig_runtime *rt, double fraction);
 /* FAULT, DONE, STOPPED -> IDLE. */
 rig_result rig_runtime_reset(rig_runtime *rt);
 
-/* Queues the next plan sample (joint_count radians). RIG_ERR_FULL if there is no room. The
- * preview-inverse compensator looks two samples ahead: keep at least three queued. */
+/* Queues the next plan sample (joint_count radians) after rig_sample_check against the
+ * device's limits and range. RIG_ERR_FULL if there is no room, RIG_ERR_SAMPLE if it fails the
+ * check (see rig_runtime_bad_sample), RIG_ERR_STATE once the plan has ended. */
 rig_result rig_runtime_push_sample(rig_runtime *rt, const double *positions);
 uint32_t rig_runtime_fifo_space(const rig_runtime *rt);
 
 /* The tick: call once per period. */
 void rig_runtime_tick(rig_runtime *rt);
 
+/* Read accessors. */
+rig_state rig_runtime_state(const rig_runtime *rt);
+const rig_fault *rig_runtime_fault(const rig_runtime *rt);
+const rig_device_config *rig_runtime_config(const rig_runtime *rt);
+bool rig_runtime_has_feedback(const rig_runtime *rt);
+const double *rig_runtime_measured(const rig_runtime *rt); /* last measured theta, rad */
+const double *rig_runtime_reference(const rig_runtime *rt); /* r of the last tick, rad */
+double rig_runtime_plan_position(const rig_runtime *rt); /* tau, in samples */
+double rig_runtime_rate(const rig_runtime *rt);          /* lambda, samples per tick */
+uint32_t rig_runtime_samples_played(const rig_runtime *rt);
+const rig_sample_problem *rig_runtime_bad_sample(const rig_runtime *rt);
+/* Pops the oldest telemetry record: 1, or 0 if there is none. */
+int rig_runtime_pop_telemetry(rig_runtime *rt, rig_telemetry_record *record);
+
 const char *rig_state_name(rig_state state);
 const char *rig_fault_name(rig_fault_reason reason);
 const char *rig_mismatch_name(rig_mismatch mismatch);
+const char *rig_stop_category_name(rig_stop_category category);
 
 #endif

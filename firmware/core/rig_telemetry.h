@@ -16,7 +16,9 @@ typedef struct rig_telemetry_record {
     uint8_t state;         /* rig_state */
     uint8_t fault;         /* rig_fault_reason of the active fault, 0 if none */
     uint16_t saturated_mask; /* bit j: joint j's command was clamped this tick */
-    uint32_t sample_index; /* plan sample played this tick */
+    uint32_t sample_index; /* the plan sample the reference is at or just past */
+    float rate;            /* playback rate: plan samples per tick, 0..1 */
+    double plan_position;  /* tau, in samples: r lies between samples floor(tau) and the next */
     double reference[RIG_MAX_JOINTS];   /* r[k], rad */
     double compensated[RIG_MAX_JOINTS]; /* u[k], rad */
     double feedback[RIG_MAX_JOINTS];    /* measured theta, rad */

@@ -145,7 +145,10 @@ static int sim_read_feedback(void *context, rig_hal_feedback *feedback)
         if (sim->silent_mask & bit) {
             continue;
         }
-        feedback->position[j] = encoder_reading(&sim->config.joint[j], sim->plant[j].position);
+        if (!(sim->frozen_mask & bit)) {
+            sim->reported[j] = encoder_reading(&sim->config.joint[j], sim->plant[j].position);
+        }
+        feedback->position[j] = sim->reported[j];
         feedback->fresh_mask |= bit;
         if (sim->drive_fault_mask & bit) {
             feedback->drive_fault_mask |= bit;

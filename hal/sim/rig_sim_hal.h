@@ -45,9 +45,12 @@ typedef struct rig_sim {
     rig_plant substep_plant[RIG_MAX_JOINTS]; /* the same joint over period/substeps */
     bool command_pending;
     rig_hal_command command;
-    /* Test hooks: a silent joint reports no fresh feedback; a faulted one reports a drive
-     * fault with this code. */
+    /* Test hooks: a silent joint reports no fresh feedback; a frozen one reports its last
+     * reading again, as fresh, whatever the joint does; a faulted one reports a drive fault
+     * with this code. */
     uint32_t silent_mask;
+    uint32_t frozen_mask;
+    double reported[RIG_MAX_JOINTS];
     uint32_t drive_fault_mask;
     uint32_t drive_fault_code;
     uint64_t steps;

@@ -162,7 +162,8 @@ private:
 
 const std::set<std::string> joint_fields = {
     "kp", "kv", "compensator", "mu1", "mu2", "accel_limit", "position_min", "position_max",
-    "following_error_limit", "start_tolerance", "volts_per_rad_s", "volts_limit"};
+    "following_error_limit", "start_tolerance", "encoder_frozen_motion", "volts_per_rad_s",
+    "volts_limit"};
 
 const toml::table &table_at(const std::string &path, const toml::table &root,
                             const std::string &key)
@@ -199,6 +200,8 @@ rig_joint_config read_joint(const Fields &f, rig_output_mode mode)
                                              "following_error_limit (an accepted start would "
                                              "fault at once)");
     }
+    j.encoder_frozen_motion = f.has("encoder_frozen_motion") ? f.positive("encoder_frozen_motion")
+                                                             : 1e-3;
     if (mode == RIG_OUTPUT_VELOCITY) {
         j.volts_per_rad_s = f.positive("volts_per_rad_s");
         j.volts_limit = f.positive("volts_limit");
@@ -210,7 +213,7 @@ void read_device(const std::string &path, const toml::table &root, DeviceFile &o
 {
     Fields f(path, table_at(path, root, "device"), "[device]");
     f.allow_only({"robot_model", "period_s", "output_mode", "feedback_stale_ticks",
-                  "saturation_fault_ticks"});
+                  "encoder_frozen_ticks", "saturation_fault_ticks"});
     rig_device_config &d = out.device;
     std::string model = f.name("robot_model", RIG_MODEL_NAME_SIZE);
     std::copy(model.begin(), model.end(), d.robot_model);
@@ -226,6 +229,7 @@ void read_device(const std::string &path, const toml::table &root, DeviceFile &o
                  ? RIG_OUTPUT_POSITION
                  : RIG_OUTPUT_VELOCITY;
     d.feedback_stale_ticks = f.count("feedback_stale_ticks", 3, 1, 100000);
+    d.encoder_frozen_ticks = f.count("encoder_frozen_ticks", 20, 1, 100000);
     d.saturation_fault_ticks = f.count("saturation_fault_ticks", 50, 1, 100000000);
 }
 

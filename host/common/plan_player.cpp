@@ -1,26 +1,87 @@
 #include "plan_player.hpp"
 
+#include <algorithm>
+#include <sstream>
+
+extern "C" {
+#include "rig_playback.h"
+#include "rig_sample_check.h"
+}
+
 namespace rig {
+
+std::string check_plan_samples(const TaughtData &plan, const rig_device_config *device)
+{
+    const rig_td_header &h = plan.header;
+    double lo[RIG_MAX_JOINTS], hi[RIG_MAX_JOINTS];
+    for (int j = 0; device && j < h.joint_count; j++) {
+        lo[j] = device->joint[j].position_min;
+        hi[j] = device->joint[j].position_max;
+    }
+    rig_sample_check check;
+    rig_sample_check_init(&check, h.joint_count, h.period_ns * 1e-9, h.accel_limit,
+                          device ? lo : nullptr, device ? hi : nullptr);
+    rig_sample_problem p{};
+    rig_sample_verdict verdict = RIG_SAMPLE_OK;
+    for (std::size_t k = 0; k < plan.samples() && verdict == RIG_SAMPLE_OK; k++) {
+        verdict = rig_sample_check_push(&check, plan.sample(k), &p);
+    }
+    if (verdict == RIG_SAMPLE_OK) verdict = rig_sample_check_finish(&check, &p);
+    if (verdict == RIG_SAMPLE_OK) return "";
+    std::ostringstream out;
+    out.precision(9);
+    out << "sample " << p.sample << ", joint " << p.joint + 1 << ": "
+        << rig_sample_verdict_name(verdict);
+    switch (verdict) {
+    case RIG_SAMPLE_ACCEL:
+        out << ": " << p.value << " rad/s^2 against the plan's limit " << p.limit << " rad/s^2";
+        if (p.sample >= plan.samples()) out << " (the plan does not end at rest)";
+        else if (p.sample < 2) out << " (the plan does not start at rest)";
+        break;
+    case RIG_SAMPLE_OUT_OF_RANGE:
+        out << ": " << p.value << " rad, the device's range ends at " << p.limit << " rad";
+        break;
+    default:
+        break;
+    }
+    return out.str();
+}
+
+uint32_t plan_stop_reserve(const TaughtData &plan, const rig_device_config &device)
+{
+    if (plan.header.stop_samples != 0) return plan.header.stop_samples;
+    double accel[RIG_MAX_JOINTS];
+    for (int j = 0; j < device.joint_count; j++) accel[j] = device.joint[j].accel_limit;
+    rig_stop_need need =
+        rig_playback_stop_need(plan.positions.data(), plan.header.sample_count,
+                               plan.header.joint_count, device.period_ns * 1e-9, accel);
+    return std::max<uint32_t>(need.samples_ahead, 1u);
+}
 
 void PlanPlayer::before_tick(rig_runtime &rt)
 {
-    bool playing = rt.state == RIG_STATE_IDLE || rt.state == RIG_STATE_ARMED ||
-                   rt.state == RIG_STATE_RUNNING;
-    while (playing && next_sample_ < plan_.samples() && rig_runtime_fifo_space(&rt) > 0) {
-        rig_runtime_push_sample(&rt, plan_.sample(next_sample_));
+    rig_state state = rig_runtime_state(&rt);
+    bool feeding = !ended(rt);
+    while (feeding && !feed_closed_ && next_sample_ < plan_.samples() &&
+           rig_runtime_fifo_space(&rt) > 0) {
+        // A refused sample closes the feed; a running plan stops before it.
+        if (rig_runtime_push_sample(&rt, plan_.sample(next_sample_)) != RIG_OK) {
+            feed_closed_ = true;
+            break;
+        }
         next_sample_++;
     }
     // Once only: a refused arm leaves the runtime in FAULT with the reason.
-    if (!arm_attempted_ && rt.state == RIG_STATE_IDLE && rt.have_feedback) {
+    if (!arm_attempted_ && state == RIG_STATE_IDLE && rig_runtime_has_feedback(&rt)) {
         arm_attempted_ = true;
-        if (rig_runtime_arm(&rt, &plan_.header) == RIG_OK) rig_runtime_start(&rt);
+        if (rig_runtime_arm(&rt, &header_) == RIG_OK) rig_runtime_start(&rt);
     }
 }
 
 bool PlanPlayer::ended(const rig_runtime &rt)
 {
-    return rt.state == RIG_STATE_DONE || rt.state == RIG_STATE_STOPPED ||
-           rt.state == RIG_STATE_FAULT;
+    rig_state state = rig_runtime_state(&rt);
+    return state == RIG_STATE_DONE || state == RIG_STATE_STOPPED || state == RIG_STATE_FAULT;
 }
 
 } // namespace rig

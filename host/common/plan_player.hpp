@@ -1,9 +1,11 @@
 #pragma once
-// The part of a port that feeds a plan to the runtime: keeps the sample FIFO topped up, and
-// arms and starts the runtime once its feedback is complete. Shared by rig-play (the Linux
-// port) and the in-process simulation, so both play a plan the same way.
+// The part of a port that feeds a plan to the runtime: checks the whole plan before anything
+// moves, keeps the sample FIFO topped up, and arms and starts the runtime once its feedback
+// is complete. Shared by rig-play (the Linux port) and the in-process simulation, so both
+// play a plan the same way.
 
 #include <cstddef>
+#include <string>
 
 #include "taught_data_file.hpp"
 
@@ -13,9 +15,20 @@ extern "C" {
 
 namespace rig {
 
+// Every sample against the header's claimed acceleration limits (and, given a device, its
+// position ranges), rest at both ends. "" if the plan passes, else one sentence naming the
+// sample, the joint, the value and the limit.
+std::string check_plan_samples(const TaughtData &plan, const rig_device_config *device);
+
+// The samples a controlled stop needs ahead, from the plan's header, or (a version 1 file,
+// which does not carry it) computed by the runtime's own playback.
+uint32_t plan_stop_reserve(const TaughtData &plan, const rig_device_config &device);
+
 class PlanPlayer {
 public:
-    explicit PlanPlayer(const TaughtData &plan) : plan_(plan) {}
+    // header is the plan's, with stop_samples filled (plan_stop_reserve).
+    PlanPlayer(const TaughtData &plan, const rig_td_header &header)
+        : plan_(plan), header_(header) {}
 
     // Call before every tick.
     void before_tick(rig_runtime &rt);
@@ -25,8 +38,10 @@ public:
 
 private:
     const TaughtData &plan_;
+    rig_td_header header_;
     std::size_t next_sample_ = 0;
     bool arm_attempted_ = false;
+    bool feed_closed_ = false;
 };
 
 } // namespace rig

@@ -17,21 +17,22 @@ TickRecord record_tick(rig_runtime &rt, const rig_sim &sim, double t)
     rig_telemetry_record rec;
     TickRecord out;
     out.t = t;
-    out.state = rt.state;
+    out.state = rig_runtime_state(&rt);
+    const rig_device_config &config = *rig_runtime_config(&rt);
     // The runtime's own record of the tick just run; the ring is drained every tick.
-    while (rig_telemetry_pop(&rt.telemetry, &rec)) {
+    while (rig_runtime_pop_telemetry(&rt, &rec)) {
         out.saturated = rec.saturated_mask;
-        for (int j = 0; j < rt.config.joint_count; j++) {
+        for (int j = 0; j < config.joint_count; j++) {
             out.reference[j] = rec.reference[j];
             out.compensated[j] = rec.compensated[j];
-            const rig_joint_config &c = rt.config.joint[j];
-            out.velocity_command[j] = rt.config.mode == RIG_OUTPUT_VELOCITY
+            const rig_joint_config &c = config.joint[j];
+            out.velocity_command[j] = config.mode == RIG_OUTPUT_VELOCITY
                                           ? rec.command[j] / c.volts_per_rad_s
                                           : c.kp * (rec.compensated[j] - rec.feedback[j]);
-            out.volts[j] = rt.config.mode == RIG_OUTPUT_VELOCITY ? rec.command[j] : 0.0;
+            out.volts[j] = config.mode == RIG_OUTPUT_VELOCITY ? rec.command[j] : 0.0;
         }
     }
-    for (int j = 0; j < rt.config.joint_count; j++) out.position[j] = rig_sim_position(&sim, j);
+    for (int j = 0; j < config.joint_count; j++) out.position[j] = rig_sim_position(&sim, j);
     return out;
 }
 
@@ -56,17 +57,20 @@ SimulationRun simulate(const TaughtData &plan, const DeviceFile &device, double 
         run.final_state = RIG_STATE_FAULT;
         return run;
     }
-    PlanPlayer player(plan);
+    rig_td_header header = plan.header;
+    header.stop_samples = plan_stop_reserve(plan, file.device);
+    PlanPlayer player(plan, header);
     std::size_t settle_ticks = static_cast<std::size_t>(settle_s / run.period + 0.5);
     std::size_t after_end = 0;
     bool running_seen = false;
     run.ticks.reserve(plan.samples() + settle_ticks + 8);
-    // Bounded: a plan plays one sample per tick; a few ticks more to arm.
-    for (std::size_t k = 0; k < plan.samples() + settle_ticks + 16; k++) {
+    // Bounded: a plan plays one sample per tick; a few ticks more to arm and settle a stop.
+    std::size_t bound = plan.samples() + settle_ticks + static_cast<std::size_t>(2.0 / run.period);
+    for (std::size_t k = 0; k < bound; k++) {
         player.before_tick(*rt);
         rig_runtime_tick(rt.get());
         run.ticks.push_back(record_tick(*rt, *sim, static_cast<double>(k) * run.period));
-        if (!running_seen && rt->state == RIG_STATE_RUNNING) {
+        if (!running_seen && rig_runtime_state(rt.get()) == RIG_STATE_RUNNING) {
             running_seen = true;
             run.first_running_tick = run.ticks.size() - 1;
         }
@@ -75,8 +79,8 @@ SimulationRun simulate(const TaughtData &plan, const DeviceFile &device, double 
             if (++after_end > settle_ticks) break;
         }
     }
-    run.final_state = rt->state;
-    run.fault = rt->fault;
+    run.final_state = rig_runtime_state(rt.get());
+    run.fault = *rig_runtime_fault(rt.get());
     return run;
 }
 

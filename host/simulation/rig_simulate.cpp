@@ -11,6 +11,7 @@
 #include <CLI/CLI.hpp>
 
 #include "closed_loop.hpp"
+#include "plan_player.hpp"
 #include "motion_metrics.hpp"
 #include "simulation_report.hpp"
 #include "task_file.hpp"
@@ -64,6 +65,12 @@ int main(int argc, char **argv)
     if (!mismatch.empty()) {
         std::fprintf(stderr, "rig-simulate: %s does not fit %s: %s\n", plan_path.c_str(),
                      device_path.c_str(), mismatch.c_str());
+        return 2;
+    }
+    std::string bad = rig::check_plan_samples(plan, &device->device);
+    if (!bad.empty()) {
+        std::fprintf(stderr, "rig-simulate: refused before motion: %s: %s\n", plan_path.c_str(),
+                     bad.c_str());
         return 2;
     }
     if (label.empty()) label = plan.header.planner;

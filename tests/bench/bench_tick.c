@@ -32,13 +32,14 @@ static void run(rig_compensator_mode mode, const char *name, uint32_t ticks)
 {
     rig_device_config device = {.joint_count = JOINTS, .period_ns = 1000000,
                                 .mode = RIG_OUTPUT_VELOCITY, .feedback_stale_ticks = 3,
-                                .saturation_fault_ticks = 1000000};
+                                .saturation_fault_ticks = 1000000,
+                                .encoder_frozen_ticks = 20};
     rig_sim_config plant = {.joint_count = JOINTS, .period_s = 1e-3, .mode = RIG_OUTPUT_VELOCITY};
     for (int j = 0; j < JOINTS; j++) {
         device.joint[j] = (rig_joint_config){
             .kp = 23.0, .kv = 150.0, .mu1 = -60.0, .mu2 = -60.0, .compensator = mode,
             .accel_limit = 100.0, .position_min = -10.0, .position_max = 10.0,
-            .following_error_limit = 1.0, .start_tolerance = 1e-3,
+            .following_error_limit = 1.0, .start_tolerance = 1e-3, .encoder_frozen_motion = 1e-3,
             .volts_per_rad_s = 2.5, .volts_limit = 5.0};
         plant.joint[j] = (rig_sim_joint_config){.kp = 23.0, .kv = 150.0,
                                                 .velocity_per_volt = 0.4, .dac_range_volts = 5.0};
@@ -46,7 +47,8 @@ static void run(rig_compensator_mode mode, const char *name, uint32_t ticks)
     rig_sim_init(&sim, &plant, NULL);
     rig_runtime_init(&rt, &device, rig_sim_hal(&sim));
     rig_td_header plan = {.format_version = 1, .joint_count = JOINTS, .period_ns = 1000000,
-                          .sample_count = ticks, .accel_limit = {100.0, 100.0, 100.0}};
+                          .sample_count = ticks, .accel_limit = {100.0, 100.0, 100.0},
+                          .stop_samples = 200};
     uint32_t pushed = 0;
     double q[JOINTS];
     rig_runtime_tick(&rt);
@@ -67,11 +69,11 @@ static void run(rig_compensator_mode mode, const char *name, uint32_t ticks)
         total += spent;
         worst = spent > worst ? spent : worst;
         rig_telemetry_record rec;
-        while (rig_telemetry_pop(&rt.telemetry, &rec)) {
+        while (rig_runtime_pop_telemetry(&rt, &rec)) {
         }
     }
     printf("%-16s %9u ticks  mean %7.1f ns/tick  worst %9.1f ns  final state %s\n", name, ticks,
-           total / ticks, worst, rig_state_name(rt.state));
+           total / ticks, worst, rig_state_name(rig_runtime_state(&rt)));
 }
 
 int main(int argc, char **argv)

@@ -106,11 +106,13 @@ static void runtime_config(const options *o, rig_device_config *d)
     d->mode = RIG_OUTPUT_POSITION;
     d->feedback_stale_ticks = o->stale_ticks;
     d->saturation_fault_ticks = 20;
+    d->encoder_frozen_ticks = 20;
     for (int j = 0; j < o->axes; j++) {
         d->joint[j] = (rig_joint_config){
             .kp = 23.0, .kv = 150.0, .mu1 = -60.0, .mu2 = -60.0, .compensator = o->no_plant ? RIG_COMPENSATOR_OFF : RIG_COMPENSATOR_POLE_ZERO,
             .accel_limit = 11.8, .position_min = -3.0, .position_max = 3.0,
-            .following_error_limit = 0.5, .start_tolerance = 1e-3};
+            .following_error_limit = 0.5, .start_tolerance = 1e-3,
+            .encoder_frozen_motion = 1e-3};
     }
 }
 
@@ -118,7 +120,8 @@ static void runtime_config(const options *o, rig_device_config *d)
 static uint32_t play(const options *o, double out[][RIG_MAX_JOINTS], uint32_t *fault_tick)
 {
     rig_td_header plan = {.format_version = 1, .joint_count = (uint16_t)o->axes,
-                          .period_ns = o->period_us * 1000u, .sample_count = o->samples};
+                          .period_ns = o->period_us * 1000u, .sample_count = o->samples,
+                          .stop_samples = 200};
     for (int j = 0; j < o->axes; j++) {
         plan.accel_limit[j] = 11.8;
     }
@@ -156,15 +159,15 @@ static uint32_t play(const options *o, double out[][RIG_MAX_JOINTS], uint32_t *f
         }
         rig_runtime_tick(&rt);
         rig_telemetry_record rec;
-        while (rig_telemetry_pop(&rt.telemetry, &rec)) {
+        while (rig_runtime_pop_telemetry(&rt, &rec)) {
         }
         for (int j = 0; j < o->axes; j++) {
-            out[t][j] = rt.feedback.position[j];
+            out[t][j] = rig_runtime_measured(&rt)[j];
         }
-        if (rt.state == RIG_STATE_FAULT && *fault_tick == UINT32_MAX) {
+        if (rig_runtime_state(&rt) == RIG_STATE_FAULT && *fault_tick == UINT32_MAX) {
             *fault_tick = t;
         }
-        if (rt.state == RIG_STATE_FAULT || rt.state == RIG_STATE_DONE) {
+        if (rig_runtime_state(&rt) == RIG_STATE_FAULT || rig_runtime_state(&rt) == RIG_STATE_DONE) {
             if (++after > o->after_ticks) {
                 break;
             }
@@ -298,8 +301,8 @@ int main(int argc, char **argv)
     }
     const rig_can_master *m = &can.master;
     printf("state=%s fault=%s joint=%d detail=0x%06" PRIx32 " fault_tick=%d ticks=%" PRIu32 "\n",
-           word(rig_state_name(rt.state)), word(rig_fault_name(rt.fault.reason)), rt.fault.joint,
-           rt.fault.detail, fault_tick == UINT32_MAX ? -1 : (int)fault_tick, n);
+           word(rig_state_name(rig_runtime_state(&rt))), word(rig_fault_name(rig_runtime_fault(&rt)->reason)), rig_runtime_fault(&rt)->joint,
+           rig_runtime_fault(&rt)->detail, fault_tick == UINT32_MAX ? -1 : (int)fault_tick, n);
     printf("master_fault=%s master_fault_axis=%d master_fault_detail=0x%" PRIx32
            " master_fault_cycle=%" PRIu32 " cycles=%" PRIu32 "\n",
            word(rig_can_fault_name(m->fault)), m->fault_axis, m->fault_detail, m->fault_cycle,
@@ -350,7 +353,7 @@ int main(int argc, char **argv)
         }
         printf("compare sim_state=%s sim_ticks=%" PRIu32 " common_ticks=%" PRIu32
                " worst_rad=%.3e worst_tick=%" PRIu32 " bound_rad=%.3e\n",
-               word(rig_state_name(rt.state)), ns, common, worst, worst_tick, 1.5 / o.counts_per_rad);
+               word(rig_state_name(rig_runtime_state(&rt))), ns, common, worst, worst_tick, 1.5 / o.counts_per_rad);
     }
     return 0;
 }

@@ -35,12 +35,14 @@ static void runtime_on(rig_hal hal)
 {
     rig_device_config device = {.joint_count = JOINTS, .period_ns = 1000000,
                                 .mode = RIG_OUTPUT_POSITION, .feedback_stale_ticks = 3,
-                                .saturation_fault_ticks = 20};
+                                .saturation_fault_ticks = 20,
+                                .encoder_frozen_ticks = 20};
     for (int j = 0; j < JOINTS; j++) {
         device.joint[j] = (rig_joint_config){
             .kp = 23.0, .kv = 150.0, .mu1 = -60.0, .mu2 = -60.0, .compensator = RIG_COMPENSATOR_POLE_ZERO,
             .accel_limit = 11.8, .position_min = -3.0, .position_max = 3.0,
-            .following_error_limit = 0.5, .start_tolerance = 1e-3};
+            .following_error_limit = 0.5, .start_tolerance = 1e-3,
+            .encoder_frozen_motion = 1e-3};
     }
     assert_int_equal(rig_runtime_init(&rt, &device, hal), RIG_OK);
 }
@@ -50,7 +52,8 @@ static void runtime_on(rig_hal hal)
 static uint32_t play(uint32_t ticks, double out[][JOINTS])
 {
     rig_td_header plan = {.format_version = 1, .joint_count = JOINTS, .period_ns = 1000000,
-                          .sample_count = SAMPLES, .accel_limit = {11.8, 11.8, 11.8}};
+                          .sample_count = SAMPLES, .accel_limit = {11.8, 11.8, 11.8},
+                          .stop_samples = 200};
     uint32_t pushed = 0;
     rig_runtime_tick(&rt); /* first feedback */
     uint32_t t;
@@ -69,14 +72,14 @@ static uint32_t play(uint32_t ticks, double out[][JOINTS])
         }
         rig_runtime_tick(&rt);
         rig_telemetry_record rec;
-        while (rig_telemetry_pop(&rt.telemetry, &rec)) {
+        while (rig_runtime_pop_telemetry(&rt, &rec)) {
         }
         if (out) {
             for (int j = 0; j < JOINTS; j++) {
-                out[t][j] = rt.feedback.position[j];
+                out[t][j] = rig_runtime_measured(&rt)[j];
             }
         }
-        if (rt.state == RIG_STATE_FAULT) {
+        if (rig_runtime_state(&rt) == RIG_STATE_FAULT) {
             break;
         }
     }
@@ -94,13 +97,13 @@ static void can_drives_match_the_in_process_simulation(void **state)
     assert_int_equal(rig_sim_init(&sim, &sc, NULL), 0);
     runtime_on(rig_sim_hal(&sim));
     uint32_t n = play(SAMPLES + 100, realized[0]);
-    assert_int_equal(rt.state, RIG_STATE_DONE);
+    assert_int_equal(rig_runtime_state(&rt), RIG_STATE_DONE);
 
     bus_init(&bus, JOINTS, NULL);
     bus_bring_up(&bus, 100);
     runtime_on(bus_hal(&bus));
     assert_int_equal(play(SAMPLES + 100, realized[1]), n);
-    assert_int_equal(rt.state, RIG_STATE_DONE);
+    assert_int_equal(rig_runtime_state(&rt), RIG_STATE_DONE);
 
     double worst = 0.0;
     uint32_t worst_tick = 0;
@@ -138,7 +141,7 @@ static uint32_t run_to_fault(int faulty, const rig_can_drive_faults *f, uint32_t
 static void assert_last_command_safe(void)
 {
     double hold[JOINTS];
-    memcpy(hold, rt.hold, sizeof hold);
+    memcpy(hold, rt.hold, sizeof hold); /* what FAULT holds (read only) */
     rig_runtime_tick(&rt);
     for (int a = 0; a < JOINTS; a++) {
         uint16_t cw;
@@ -159,9 +162,9 @@ static void assert_last_command_safe(void)
 static void report(const char *what, uint32_t injected, uint32_t lo, uint32_t hi)
 {
     printf("%-26s -> %-16s joint %d detail 0x%06x at tick %u, %u ticks after the injection "
-           "(allowed %u..%u)\n", what, rig_fault_name(rt.fault.reason), rt.fault.joint,
-           rt.fault.detail, rt.fault.tick, rt.fault.tick - injected, lo, hi);
-    assert_in_range(rt.fault.tick - injected, lo, hi);
+           "(allowed %u..%u)\n", what, rig_fault_name(rig_runtime_fault(&rt)->reason), rig_runtime_fault(&rt)->joint,
+           rig_runtime_fault(&rt)->detail, rig_runtime_fault(&rt)->tick, rig_runtime_fault(&rt)->tick - injected, lo, hi);
+    assert_in_range(rig_runtime_fault(&rt)->tick - injected, lo, hi);
 }
 
 static void emcy_ends_in_drive_fault(void **state)
@@ -170,10 +173,10 @@ static void emcy_ends_in_drive_fault(void **state)
     rig_can_drive_faults f = {.fault_after = 300, .fault_code = 0x7121};
     uint32_t at;
     run_to_fault(1, &f, &at);
-    assert_int_equal(rt.state, RIG_STATE_FAULT);
-    assert_int_equal(rt.fault.reason, RIG_FAULT_DRIVE);
-    assert_int_equal(rt.fault.joint, 1);
-    assert_int_equal(rt.fault.detail, (uint32_t)RIG_CAN_FAULT_EMCY << 16 | 0x7121);
+    assert_int_equal(rig_runtime_state(&rt), RIG_STATE_FAULT);
+    assert_int_equal(rig_runtime_fault(&rt)->reason, RIG_FAULT_DRIVE);
+    assert_int_equal(rig_runtime_fault(&rt)->joint, 1);
+    assert_int_equal(rig_runtime_fault(&rt)->detail, (uint32_t)RIG_CAN_FAULT_EMCY << 16 | 0x7121);
     report("drive fault + EMCY", 300 - at - 1, 1, 2);
     assert_last_command_safe();
 }
@@ -184,8 +187,8 @@ static void silent_drive_ends_in_stale_feedback(void **state)
     rig_can_drive_faults f = {.silent_after = 300};
     uint32_t at;
     run_to_fault(2, &f, &at);
-    assert_int_equal(rt.fault.reason, RIG_FAULT_FEEDBACK_STALE);
-    assert_int_equal(rt.fault.joint, 2);
+    assert_int_equal(rig_runtime_fault(&rt)->reason, RIG_FAULT_FEEDBACK_STALE);
+    assert_int_equal(rig_runtime_fault(&rt)->joint, 2);
     report("drive silent", 300 - at - 1, 3, 4);
     assert_last_command_safe();
 }
@@ -196,8 +199,8 @@ static void late_answers_end_in_stale_feedback(void **state)
     rig_can_drive_faults f = {.late_after = 300, .late_cycles = 20};
     uint32_t at;
     run_to_fault(0, &f, &at);
-    assert_int_equal(rt.fault.reason, RIG_FAULT_FEEDBACK_STALE);
-    assert_int_equal(rt.fault.joint, 0);
+    assert_int_equal(rig_runtime_fault(&rt)->reason, RIG_FAULT_FEEDBACK_STALE);
+    assert_int_equal(rig_runtime_fault(&rt)->joint, 0);
     report("answers 20 cycles late", 300 - at - 1, 3, 4);
     assert_last_command_safe();
 }
@@ -209,9 +212,9 @@ static void dropped_and_garbage_frames_do_not_fault(void **state)
     uint32_t at;
     run_to_fault(-1, &f, &at);
     printf("drop every 7th + garbage every 3rd: state %s, %u missed on axis 0, %u malformed, "
-           "%u unexpected\n", rig_state_name(rt.state), bus.master.axis[0].missed,
+           "%u unexpected\n", rig_state_name(rig_runtime_state(&rt)), bus.master.axis[0].missed,
            bus.master.stats.malformed, bus.master.stats.unexpected);
-    assert_int_equal(rt.state, RIG_STATE_DONE);
+    assert_int_equal(rig_runtime_state(&rt), RIG_STATE_DONE);
     assert_true(bus.master.axis[0].missed > 100);
 }
 
@@ -221,8 +224,8 @@ static void following_error_bit_ends_in_drive_fault(void **state)
     rig_can_drive_faults f = {.following_error_after = 500};
     uint32_t at;
     run_to_fault(0, &f, &at);
-    assert_int_equal(rt.fault.reason, RIG_FAULT_DRIVE);
-    assert_int_equal(rt.fault.detail >> 16, RIG_CAN_FAULT_FOLLOWING_ERROR);
+    assert_int_equal(rig_runtime_fault(&rt)->reason, RIG_FAULT_DRIVE);
+    assert_int_equal(rig_runtime_fault(&rt)->detail >> 16, RIG_CAN_FAULT_FOLLOWING_ERROR);
     report("following error bit", 500 - at - 1, 1, 2);
     assert_last_command_safe();
 }
@@ -233,8 +236,8 @@ static void heartbeat_loss_ends_in_drive_fault(void **state)
     rig_can_drive_faults f = {.mute_heartbeat_after = 300};
     uint32_t at;
     run_to_fault(2, &f, &at);
-    assert_int_equal(rt.fault.reason, RIG_FAULT_DRIVE);
-    assert_int_equal(rt.fault.detail >> 16, RIG_CAN_FAULT_HEARTBEAT_LOST);
+    assert_int_equal(rig_runtime_fault(&rt)->reason, RIG_FAULT_DRIVE);
+    assert_int_equal(rig_runtime_fault(&rt)->detail >> 16, RIG_CAN_FAULT_HEARTBEAT_LOST);
     /* The last heartbeat came up to one producer period (100 ms) before the mute. */
     report("heartbeat muted", 300 - at - 1, 251, 352);
     assert_last_command_safe();
@@ -250,10 +253,10 @@ static void bus_off_ends_in_hal_fault(void **state)
     rig_can_frame err = {.id = RIG_CAN_ERR_BUS_OFF, .flags = RIG_CAN_FLAG_ERR};
     bus_to_master(&bus, &err);
     rig_runtime_tick(&rt);
-    assert_int_equal(rt.state, RIG_STATE_FAULT);
-    assert_int_equal(rt.fault.reason, RIG_FAULT_HAL);
-    printf("bus-off -> %s detail %u at the next tick\n", rig_fault_name(rt.fault.reason),
-           rt.fault.detail);
+    assert_int_equal(rig_runtime_state(&rt), RIG_STATE_FAULT);
+    assert_int_equal(rig_runtime_fault(&rt)->reason, RIG_FAULT_HAL);
+    printf("bus-off -> %s detail %u at the next tick\n", rig_fault_name(rig_runtime_fault(&rt)->reason),
+           rig_runtime_fault(&rt)->detail);
 }
 
 int main(void)

@@ -36,13 +36,14 @@ static double plan_position(uint32_t k, int j)
 static tracking play(rig_output_mode mode, rig_compensator_mode compensator, double mu)
 {
     rig_device_config device = {.joint_count = JOINTS, .period_ns = 1000000, .mode = mode,
-                                .feedback_stale_ticks = 3, .saturation_fault_ticks = 20};
+                                .feedback_stale_ticks = 3, .saturation_fault_ticks = 20,
+                                .encoder_frozen_ticks = 20};
     rig_sim_config plant = {.joint_count = JOINTS, .period_s = T, .mode = mode};
     for (int j = 0; j < JOINTS; j++) {
         device.joint[j] = (rig_joint_config){
             .kp = 23.0, .kv = 150.0, .mu1 = mu, .mu2 = mu, .compensator = compensator,
             .accel_limit = 11.8, .position_min = -3.0, .position_max = 3.0,
-            .following_error_limit = 0.5, .start_tolerance = 1e-3,
+            .following_error_limit = 0.5, .start_tolerance = 1e-3, .encoder_frozen_motion = 1e-3,
             .volts_per_rad_s = 2.0, .volts_limit = 5.0};
         plant.joint[j] = (rig_sim_joint_config){
             .kp = 23.0, .kv = 150.0, .initial_position = plan_position(0, j),
@@ -52,7 +53,8 @@ static tracking play(rig_output_mode mode, rig_compensator_mode compensator, dou
     assert_int_equal(rig_sim_init(&sim, &plant, NULL), 0);
     assert_int_equal(rig_runtime_init(&rt, &device, rig_sim_hal(&sim)), RIG_OK);
     rig_td_header plan = {.format_version = 1, .joint_count = JOINTS, .period_ns = 1000000,
-                          .sample_count = SAMPLES, .accel_limit = {11.8, 11.8, 11.8}};
+                          .sample_count = SAMPLES, .accel_limit = {11.8, 11.8, 11.8},
+                          .stop_samples = 200};
     uint32_t pushed = 0;
     double squares = 0.0, peak = 0.0;
     uint32_t count = 0;
@@ -70,7 +72,7 @@ static tracking play(rig_output_mode mode, rig_compensator_mode compensator, dou
         }
         rig_runtime_tick(&rt);
         rig_telemetry_record rec;
-        while (rig_telemetry_pop(&rt.telemetry, &rec)) {
+        while (rig_runtime_pop_telemetry(&rt, &rec)) {
         }
         /* theta after this tick's command has acted is compared with this tick's r. */
         for (int j = 0; j < JOINTS; j++) {
@@ -80,14 +82,15 @@ static tracking play(rig_output_mode mode, rig_compensator_mode compensator, dou
             count++;
         }
     }
-    tracking result = {sqrt(squares / count), peak, rt.state};
+    tracking result = {sqrt(squares / count), peak, rig_runtime_state(&rt)};
     return result;
 }
 
 static void report(const char *label, tracking t)
 {
-    printf("# %-44s tracking error RMS %.3e rad, peak %.3e rad, final state %s\n", label,
-           t.rms, t.peak, rig_state_name(t.final_state));
+    printf("# %-44s tracking error RMS %.3e rad, peak %.3e rad, final state %s (%s)\n", label,
+           t.rms, t.peak, rig_state_name(t.final_state),
+           rig_fault_name(rig_runtime_fault(&rt)->reason));
 }
 
 static void compensator_reduces_tracking_error(void **state)

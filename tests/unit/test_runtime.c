@@ -1,5 +1,6 @@
-/* The runtime's state machine, every transition and refusal, and each supervisor fault, on
- * the simulated HAL. */
+/* The runtime's state machine, every transition and refusal, and each supervisor event, on
+ * the simulated HAL. (What each way of ending a motion does to the servo is measured on the
+ * paper's plan in tests/sim/test_motion_endings.cpp.) */
 #include <math.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -9,6 +10,7 @@
 #include <string.h>
 #include <cmocka.h>
 
+#include "rig_playback.h"
 #include "rig_runtime.h"
 #include "rig_sim_hal.h"
 
@@ -22,15 +24,38 @@ typedef struct fixture {
     rig_device_config device;
     rig_td_header plan;
     uint32_t pushed;
+    uint32_t feed_limit; /* the port stops feeding here */
+    rig_result last_push;
 } fixture;
 
 static fixture f; /* large: keep it off the stack */
+
+/* What the reference did since watch_reset: peak |second difference| / T^2 per joint, and the
+ * largest distance of r from the plan's polyline at its recorded plan position tau. */
+static struct {
+    double r1[JOINTS], r2[JOINTS]; /* r of the last two ticks */
+    int seen;                      /* ticks recorded since the runtime was set up */
+    double peak_accel[JOINTS];
+    double off_polyline;
+} watch;
+
 
 static double plan_position(uint32_t k, int j)
 {
     /* A smooth 0.4 s move of 0.2 rad per joint, then rest; 500 samples. */
     double s = fmin(1.0, (double)k / 400.0);
     return 0.1 * j + 0.2 * s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
+}
+
+/* The stop reserve of the test plan, as rig-plan computes it for its plans. */
+static rig_stop_need stop_need(void)
+{
+    static double samples[500 * JOINTS];
+    for (uint32_t k = 0; k < 500; k++) {
+        for (int j = 0; j < JOINTS; j++) samples[(size_t)k * JOINTS + (size_t)j] = plan_position(k, j);
+    }
+    double limits[JOINTS] = {11.8, 11.8, 11.8};
+    return rig_playback_stop_need(samples, 500, JOINTS, T, limits);
 }
 
 static void setup_device(rig_output_mode mode)
@@ -41,6 +66,7 @@ static void setup_device(rig_output_mode mode)
     f.device.mode = mode;
     strcpy(f.device.robot_model, "test-arm");
     f.device.feedback_stale_ticks = 3;
+    f.device.encoder_frozen_ticks = 10;
     f.device.saturation_fault_ticks = 5;
     rig_sim_config sim = {.joint_count = JOINTS, .period_s = T, .mode = mode};
     for (int j = 0; j < JOINTS; j++) {
@@ -48,7 +74,7 @@ static void setup_device(rig_output_mode mode)
             .kp = 23.0, .kv = 150.0, .mu1 = -60.0, .mu2 = -60.0, .compensator = RIG_COMPENSATOR_POLE_ZERO,
             .accel_limit = 11.8, .position_min = -3.0, .position_max = 3.0,
             .following_error_limit = 0.05, .start_tolerance = 0.01,
-            .volts_per_rad_s = 1.0, .volts_limit = 5.0};
+            .encoder_frozen_motion = 1e-3, .volts_per_rad_s = 1.0, .volts_limit = 5.0};
         sim.joint[j] = (rig_sim_joint_config){
             .kp = 23.0, .kv = 150.0, .initial_position = plan_position(0, j),
             .velocity_per_volt = 1.0, .dac_range_volts = 10.0};
@@ -59,6 +85,17 @@ static void setup_device(rig_output_mode mode)
                              .period_ns = PERIOD_NS, .sample_count = 500};
     strcpy(f.plan.robot_model, "test-arm");
     for (int j = 0; j < JOINTS; j++) f.plan.accel_limit[j] = 11.8;
+    rig_stop_need need = stop_need();
+    f.plan.stop_samples = need.samples_ahead;
+    f.feed_limit = UINT32_MAX;
+    memset(&watch, 0, sizeof watch);
+}
+
+/* Re-initialises the runtime after a test changed f.device (the runtime keeps its own copy:
+ * nothing writes into it). */
+static void reinit(void)
+{
+    assert_int_equal(rig_runtime_init(&f.rt, &f.device, rig_sim_hal(&f.sim)), RIG_OK);
 }
 
 static int setup_position(void **state)
@@ -75,39 +112,91 @@ static int setup_velocity(void **state)
     return 0;
 }
 
+/* The port: keeps the FIFO full until the plan, or its feed limit, runs out, or a sample
+ * is refused. */
 static void top_up(void)
 {
-    while (f.pushed < f.plan.sample_count && rig_runtime_fifo_space(&f.rt) > 0) {
+    while (f.pushed < f.plan.sample_count && f.pushed < f.feed_limit &&
+           rig_runtime_fifo_space(&f.rt) > 0) {
         double q[JOINTS];
         for (int j = 0; j < JOINTS; j++) q[j] = plan_position(f.pushed, j);
-        assert_int_equal(rig_runtime_push_sample(&f.rt, q), RIG_OK);
+        f.last_push = rig_runtime_push_sample(&f.rt, q);
+        if (f.last_push != RIG_OK) return;
         f.pushed++;
     }
+}
+
+static rig_telemetry_record last_record;
+
+static void watch_reset(void)
+{
+    memset(watch.peak_accel, 0, sizeof watch.peak_accel);
+    watch.off_polyline = 0.0;
+}
+
+static void watch_record(void)
+{
+    const double *r = rig_runtime_reference(&f.rt);
+    double tau = last_record.plan_position;
+    uint32_t k = (uint32_t)tau, k1 = k + 1u < f.plan.sample_count ? k + 1u : k;
+    bool on_plan = last_record.state == RIG_STATE_RUNNING ||
+                   last_record.state == RIG_STATE_HOLDING ||
+                   last_record.state == RIG_STATE_STOPPING;
+    for (int j = 0; j < JOINTS; j++) {
+        if (watch.seen >= 2) {
+            double accel = fabs(r[j] - 2.0 * watch.r1[j] + watch.r2[j]) / (T * T);
+            watch.peak_accel[j] = fmax(watch.peak_accel[j], accel);
+        }
+        if (on_plan) {
+            double q0 = plan_position(k, j), q1 = plan_position(k1, j);
+            double on = q0 + (tau - (double)k) * (q1 - q0);
+            watch.off_polyline = fmax(watch.off_polyline, fabs(r[j] - on));
+        }
+        watch.r2[j] = watch.r1[j];
+        watch.r1[j] = r[j];
+    }
+    watch.seen++;
 }
 
 static void tick(void)
 {
     top_up();
     rig_runtime_tick(&f.rt);
-    rig_telemetry_record rec;
-    while (rig_telemetry_pop(&f.rt.telemetry, &rec)) {
+    while (rig_runtime_pop_telemetry(&f.rt, &last_record)) {
     }
+    watch_record();
+}
+
+static rig_state rt_state(void)
+{
+    return rig_runtime_state(&f.rt);
+}
+
+/* Ticks while the runtime is in `in`, at most `limit` ticks; returns how many. */
+static int tick_while(rig_state in, int limit)
+{
+    int ticks = 0;
+    while (rt_state() == in && ticks < limit) {
+        tick();
+        ticks++;
+    }
+    return ticks;
 }
 
 static void arm_and_start(void)
 {
     tick(); /* first feedback */
     assert_int_equal(rig_runtime_arm(&f.rt, &f.plan), RIG_OK);
-    assert_int_equal(f.rt.state, RIG_STATE_ARMED);
+    assert_int_equal(rt_state(), RIG_STATE_ARMED);
     assert_int_equal(rig_runtime_start(&f.rt), RIG_OK);
-    assert_int_equal(f.rt.state, RIG_STATE_RUNNING);
+    assert_int_equal(rt_state(), RIG_STATE_RUNNING);
 }
 
 static void assert_fault(rig_fault_reason reason, int joint)
 {
-    assert_int_equal(f.rt.state, RIG_STATE_FAULT);
-    assert_int_equal(f.rt.fault.reason, reason);
-    assert_int_equal(f.rt.fault.joint, joint);
+    assert_int_equal(rt_state(), RIG_STATE_FAULT);
+    assert_int_equal(rig_runtime_fault(&f.rt)->reason, reason);
+    assert_int_equal(rig_runtime_fault(&f.rt)->joint, joint);
 }
 
 /* ---- transitions ---- */
@@ -116,21 +205,18 @@ static void plays_a_plan_to_done(void **state)
 {
     (void)state;
     arm_and_start();
-    uint32_t ticks = 0;
-    while (f.rt.state == RIG_STATE_RUNNING && ticks < 1000) {
-        tick();
-        ticks++;
-    }
-    assert_int_equal(f.rt.state, RIG_STATE_DONE);
-    assert_int_equal(ticks, f.plan.sample_count);
-    assert_int_equal(f.rt.samples_played, f.plan.sample_count);
+    int ticks = tick_while(RIG_STATE_RUNNING, 1000);
+    assert_int_equal(rt_state(), RIG_STATE_DONE);
+    /* Sample 0 is where ARMED held; each tick then plays the next. */
+    assert_int_equal(ticks, f.plan.sample_count - 1);
+    assert_int_equal(rig_runtime_samples_played(&f.rt), f.plan.sample_count);
     for (int k = 0; k < 300; k++) tick(); /* DONE holds the last sample */
-    assert_int_equal(f.rt.state, RIG_STATE_DONE);
+    assert_int_equal(rt_state(), RIG_STATE_DONE);
     for (int j = 0; j < JOINTS; j++) {
         assert_true(fabs(rig_sim_position(&f.sim, j) - plan_position(499, j)) < 1e-6);
     }
     assert_int_equal(rig_runtime_reset(&f.rt), RIG_OK);
-    assert_int_equal(f.rt.state, RIG_STATE_IDLE);
+    assert_int_equal(rt_state(), RIG_STATE_IDLE);
 }
 
 static void refuses_transitions_from_wrong_states(void **state)
@@ -141,20 +227,20 @@ static void refuses_transitions_from_wrong_states(void **state)
     assert_int_equal(rig_runtime_disarm(&f.rt), RIG_ERR_STATE);
     assert_int_equal(rig_runtime_request_stop(&f.rt), RIG_ERR_STATE);
     assert_int_equal(rig_runtime_reset(&f.rt), RIG_ERR_STATE);
-    assert_int_equal(f.rt.state, RIG_STATE_IDLE);
+    assert_int_equal(rt_state(), RIG_STATE_IDLE);
     assert_int_equal(rig_runtime_arm(&f.rt, &f.plan), RIG_ERR_ARGUMENT); /* nothing queued */
     top_up();
     assert_int_equal(rig_runtime_arm(&f.rt, &f.plan), RIG_OK);
     assert_int_equal(rig_runtime_arm(&f.rt, &f.plan), RIG_ERR_STATE);
     assert_int_equal(rig_runtime_request_stop(&f.rt), RIG_ERR_STATE);
     assert_int_equal(rig_runtime_reset(&f.rt), RIG_ERR_STATE);
-    assert_int_equal(f.rt.state, RIG_STATE_ARMED);
+    assert_int_equal(rt_state(), RIG_STATE_ARMED);
     assert_int_equal(rig_runtime_start(&f.rt), RIG_OK);
     assert_int_equal(rig_runtime_arm(&f.rt, &f.plan), RIG_ERR_STATE);
     assert_int_equal(rig_runtime_start(&f.rt), RIG_ERR_STATE);
     assert_int_equal(rig_runtime_disarm(&f.rt), RIG_ERR_STATE);
     assert_int_equal(rig_runtime_reset(&f.rt), RIG_ERR_STATE);
-    assert_int_equal(f.rt.state, RIG_STATE_RUNNING);
+    assert_int_equal(rt_state(), RIG_STATE_RUNNING);
 }
 
 static void disarm_returns_to_idle_and_drops_the_plan(void **state)
@@ -164,82 +250,138 @@ static void disarm_returns_to_idle_and_drops_the_plan(void **state)
     top_up();
     assert_int_equal(rig_runtime_arm(&f.rt, &f.plan), RIG_OK);
     for (int k = 0; k < 20; k++) tick();
-    assert_int_equal(f.rt.state, RIG_STATE_ARMED); /* ARMED holds r[0]: no motion */
+    assert_int_equal(rt_state(), RIG_STATE_ARMED); /* ARMED holds r[0]: no motion */
     assert_int_equal(rig_runtime_disarm(&f.rt), RIG_OK);
-    assert_int_equal(f.rt.state, RIG_STATE_IDLE);
+    assert_int_equal(rt_state(), RIG_STATE_IDLE);
     assert_int_equal(rig_runtime_fifo_space(&f.rt), RIG_SAMPLE_FIFO_CAPACITY);
 }
 
-static void stop_request_brings_axes_to_rest_within_limits(void **state)
+static void stop_request_stops_on_the_path_within_limits(void **state)
 {
     (void)state;
     arm_and_start();
     for (int k = 0; k < 150; k++) tick(); /* mid-move, near peak speed */
-    double before[JOINTS], prev[JOINTS], rate[JOINTS];
-    for (int j = 0; j < JOINTS; j++) {
-        before[j] = f.rt.reference[j];
-        rate[j] = f.rt.reference_rate[j];
-        prev[j] = before[j] - rate[j] * T;
-    }
-    assert_true(fabs(rate[0]) > 0.1);
+    assert_true(rig_runtime_rate(&f.rt) == 1.0);
     assert_int_equal(rig_runtime_request_stop(&f.rt), RIG_OK);
-    assert_int_equal(f.rt.state, RIG_STATE_STOPPING);
-    double worst_accel = 0.0;
-    int ticks = 0;
-    while (f.rt.state == RIG_STATE_STOPPING && ticks < 2000) {
-        tick();
-        for (int j = 0; j < JOINTS; j++) {
-            double accel = fabs(f.rt.reference[j] - 2.0 * before[j] + prev[j]) / (T * T);
-            worst_accel = fmax(worst_accel, accel);
-            prev[j] = before[j];
-            before[j] = f.rt.reference[j];
-        }
-        ticks++;
-    }
-    printf("# stop ramp: %d ticks, peak reference acceleration %.3f rad/s^2 (limit 11.8)\n",
-           ticks, worst_accel);
-    assert_int_equal(f.rt.state, RIG_STATE_STOPPED);
-    assert_true(worst_accel <= 11.8 * (1.0 + 1e-9));
-    for (int j = 0; j < JOINTS; j++) assert_true(f.rt.reference_rate[j] == 0.0);
+    assert_int_equal(rt_state(), RIG_STATE_RUNNING); /* posted: the next tick takes it */
+    watch_reset();
+    tick();
+    assert_int_equal(rt_state(), RIG_STATE_STOPPING);
+    int ticks = 1 + tick_while(RIG_STATE_STOPPING, 2000);
+    printf("# stop: %d ticks, peak reference acceleration %.4f/%.4f/%.4f rad/s^2 (limit 11.8), "
+           "%.2e rad off the polyline, stopped at tau %.3f\n", ticks, watch.peak_accel[0],
+           watch.peak_accel[1], watch.peak_accel[2], watch.off_polyline,
+           rig_runtime_plan_position(&f.rt));
+    assert_int_equal(rt_state(), RIG_STATE_STOPPED);
+    for (int j = 0; j < JOINTS; j++) assert_true(watch.peak_accel[j] <= 11.8 * (1.0 + 1e-9));
+    /* The hardest stop the limits allow: some joint brakes at its limit. */
+    assert_true(fmax(watch.peak_accel[0], fmax(watch.peak_accel[1], watch.peak_accel[2])) >
+                0.99 * 11.8);
+    assert_true(watch.off_polyline < 1e-12);
+    assert_true(rig_runtime_rate(&f.rt) == 0.0);
     for (int k = 0; k < 300; k++) tick();
     for (int j = 0; j < JOINTS; j++) assert_true(fabs(rig_sim_velocity(&f.sim, j)) < 1e-4);
     assert_int_equal(rig_runtime_reset(&f.rt), RIG_OK);
 }
 
-static void stop_ramp_brings_joints_to_rest_together(void **state)
+static void stop_respects_each_joints_own_limit(void **state)
 {
     (void)state;
-    /* Joint 2 has a quarter of the others' limit: it sets the stop time for all. */
-    f.rt.config.joint[1].accel_limit = 3.0;
-    f.plan.accel_limit[1] = 3.0;
+    /* Joint 2 may brake at 8 rad/s^2 only (the plan needs 7.2): it sets the stop for all. */
+    f.device.joint[1].accel_limit = 8.0;
+    f.plan.accel_limit[1] = 8.0;
+    reinit();
     arm_and_start();
     for (int k = 0; k < 150; k++) tick();
     assert_int_equal(rig_runtime_request_stop(&f.rt), RIG_OK);
-    double before[JOINTS], prev[JOINTS], worst[JOINTS] = {0};
-    int rest_tick[JOINTS] = {-1, -1, -1};
+    watch_reset();
+    tick_while(RIG_STATE_RUNNING, 2);
+    tick_while(RIG_STATE_STOPPING, 2000);
+    printf("# stop with limits 11.8/8/11.8: peak %.3f/%.3f/%.3f rad/s^2\n", watch.peak_accel[0],
+           watch.peak_accel[1], watch.peak_accel[2]);
+    assert_int_equal(rt_state(), RIG_STATE_STOPPED);
+    assert_true(watch.peak_accel[1] <= 8.0 * (1.0 + 1e-9));
+    assert_true(watch.peak_accel[1] > 0.99 * 8.0); /* the binding joint brakes at its limit */
+    assert_true(watch.peak_accel[0] <= 11.8 * (1.0 + 1e-9));
+}
+
+static void hold_and_resume_play_the_plan_to_done(void **state)
+{
+    (void)state;
+    arm_and_start();
+    for (int k = 0; k < 120; k++) tick();
+    assert_int_equal(rig_runtime_resume(&f.rt), RIG_ERR_STATE); /* not held */
+    assert_int_equal(rig_runtime_request_hold(&f.rt), RIG_OK);
+    watch_reset();
+    tick();
+    assert_int_equal(rt_state(), RIG_STATE_HOLDING);
+    for (int k = 0; k < 400; k++) tick();
+    assert_int_equal(rt_state(), RIG_STATE_HOLDING);
+    assert_true(rig_runtime_rate(&f.rt) == 0.0);
+    double held_at = rig_runtime_plan_position(&f.rt);
+    assert_int_equal(rig_runtime_request_hold(&f.rt), RIG_ERR_STATE);
+    assert_int_equal(rig_runtime_resume(&f.rt), RIG_OK);
+    tick_while(RIG_STATE_HOLDING, 2);
+    assert_int_equal(rt_state(), RIG_STATE_RUNNING);
+    tick_while(RIG_STATE_RUNNING, 2000);
+    printf("# hold at tau %.3f, resume: peak %.4f/%.4f/%.4f rad/s^2, %.2e rad off the "
+           "polyline\n", held_at, watch.peak_accel[0], watch.peak_accel[1], watch.peak_accel[2],
+           watch.off_polyline);
+    assert_int_equal(rt_state(), RIG_STATE_DONE);
+    for (int j = 0; j < JOINTS; j++) assert_true(watch.peak_accel[j] <= 11.8 * (1.0 + 1e-9));
+    assert_true(watch.off_polyline < 1e-12);
+}
+
+static void feed_override_scales_speed_within_limits(void **state)
+{
+    (void)state;
+    assert_int_equal(rig_runtime_set_feed_override(&f.rt, 1.5), RIG_ERR_ARGUMENT);
+    assert_int_equal(rig_runtime_set_feed_override(&f.rt, -0.1), RIG_ERR_ARGUMENT);
+    assert_int_equal(rig_runtime_set_feed_override(&f.rt, NAN), RIG_ERR_ARGUMENT);
+    arm_and_start();
+    for (int k = 0; k < 100; k++) tick();
+    watch_reset();
+    assert_int_equal(rig_runtime_set_feed_override(&f.rt, 0.3), RIG_OK);
+    for (int k = 0; k < 200; k++) tick();
+    assert_true(fabs(rig_runtime_rate(&f.rt) - 0.3) < 1e-6);
+    assert_int_equal(rig_runtime_set_feed_override(&f.rt, 1.0), RIG_OK);
+    int ticks = 300 + tick_while(RIG_STATE_RUNNING, 3000);
+    printf("# override 100 -> 30 -> 100 %%: %d ticks, peak %.4f/%.4f/%.4f rad/s^2\n", ticks,
+           watch.peak_accel[0], watch.peak_accel[1], watch.peak_accel[2]);
+    assert_int_equal(rt_state(), RIG_STATE_DONE);
+    for (int j = 0; j < JOINTS; j++) assert_true(watch.peak_accel[j] <= 11.8 * (1.0 + 1e-9));
+    assert_true(watch.off_polyline < 1e-12);
+}
+
+static void start_ramps_from_the_measured_position(void **state)
+{
+    (void)state;
+    for (int j = 0; j < JOINTS; j++) f.sim.plant[j].position += (j == 1 ? -1.0 : 1.0) * 0.009;
+    tick();
+    top_up();
+    watch_reset();
+    assert_int_equal(rig_runtime_arm(&f.rt, &f.plan), RIG_OK);
+    for (int k = 0; k < 20; k++) tick();
+    assert_int_equal(rt_state(), RIG_STATE_ARMED); /* holds where the joints are */
     for (int j = 0; j < JOINTS; j++) {
-        before[j] = f.rt.reference[j];
-        prev[j] = before[j] - f.rt.reference_rate[j] * T;
+        assert_true(fabs(f.sim.command.position[j] - rig_sim_position(&f.sim, j)) < 1e-6);
     }
-    for (int k = 0; f.rt.state == RIG_STATE_STOPPING && k < 2000; k++) {
+    assert_int_equal(rig_runtime_start(&f.rt), RIG_OK);
+    int ticks = 0;
+    while (rig_runtime_samples_played(&f.rt) == 0 && ticks < 1000) {
         tick();
-        for (int j = 0; j < JOINTS; j++) {
-            double accel = fabs(f.rt.reference[j] - 2.0 * before[j] + prev[j]) / (T * T);
-            worst[j] = fmax(worst[j], accel);
-            prev[j] = before[j];
-            before[j] = f.rt.reference[j];
-            if (rest_tick[j] < 0 && f.rt.reference_rate[j] == 0.0) rest_tick[j] = k;
-        }
+        ticks++;
     }
-    printf("# stop with limits 11.8/3/11.8: peak %.3f/%.3f/%.3f rad/s^2, at rest on ticks "
-           "%d/%d/%d\n", worst[0], worst[1], worst[2], rest_tick[0], rest_tick[1], rest_tick[2]);
-    assert_int_equal(f.rt.state, RIG_STATE_STOPPED);
+    printf("# start 9 mrad off r[0]: %d ticks of ramp, peak %.3f/%.3f/%.3f rad/s^2\n", ticks,
+           watch.peak_accel[0], watch.peak_accel[1], watch.peak_accel[2]);
     for (int j = 0; j < JOINTS; j++) {
-        assert_true(worst[j] <= f.rt.config.joint[j].accel_limit * (1.0 + 1e-9));
-        assert_int_equal(rest_tick[j], rest_tick[1]);
+        assert_true(watch.peak_accel[j] <= 0.5 * 11.8 * 1.01); /* half the limit, by design */
+        assert_true(rig_runtime_reference(&f.rt)[j] == plan_position(0, j) ||
+                    rig_runtime_samples_played(&f.rt) > 0);
     }
-    assert_true(worst[1] > 0.99 * 3.0); /* the slowest joint brakes at its limit */
-    assert_true(worst[0] < 0.5 * 11.8); /* the others brake only as hard as it lets them */
+    assert_true(ticks > 10);
+    tick_while(RIG_STATE_RUNNING, 2000);
+    assert_int_equal(rt_state(), RIG_STATE_DONE);
 }
 
 static void use_preview_inverse(void)
@@ -247,7 +389,7 @@ static void use_preview_inverse(void)
     for (int j = 0; j < JOINTS; j++) {
         f.device.joint[j].compensator = RIG_COMPENSATOR_PREVIEW_INVERSE;
     }
-    assert_int_equal(rig_runtime_init(&f.rt, &f.device, rig_sim_hal(&f.sim)), RIG_OK);
+    reinit();
 }
 
 static void preview_inverse_plays_to_done_and_holds(void **state)
@@ -256,14 +398,14 @@ static void preview_inverse_plays_to_done_and_holds(void **state)
     use_preview_inverse();
     arm_and_start();
     double worst = 0.0;
-    while (f.rt.state == RIG_STATE_RUNNING) {
+    while (rt_state() == RIG_STATE_RUNNING) {
         tick();
         for (int j = 0; j < JOINTS; j++) {
-            worst = fmax(worst, fabs(f.rt.reference[j] - rig_sim_position(&f.sim, j)));
+            worst = fmax(worst, fabs(rig_runtime_reference(&f.rt)[j] - rig_sim_position(&f.sim, j)));
         }
     }
     printf("# preview inverse, position mode: peak |r - theta| %.3e rad\n", worst);
-    assert_int_equal(f.rt.state, RIG_STATE_DONE);
+    assert_int_equal(rt_state(), RIG_STATE_DONE);
     assert_true(worst < 1e-5);
     tick();
     for (int j = 0; j < JOINTS; j++) {
@@ -271,32 +413,100 @@ static void preview_inverse_plays_to_done_and_holds(void **state)
     }
 }
 
-static void preview_inverse_faults_without_look_ahead(void **state)
+static void refuses_to_arm_without_the_stop_reserve_queued(void **state)
 {
     (void)state;
-    use_preview_inverse();
     rig_runtime_tick(&f.rt);
     double q[JOINTS];
     for (int j = 0; j < JOINTS; j++) q[j] = plan_position(0, j);
     assert_int_equal(rig_runtime_push_sample(&f.rt, q), RIG_OK);
     assert_int_equal(rig_runtime_push_sample(&f.rt, q), RIG_OK);
-    assert_int_equal(rig_runtime_arm(&f.rt, &f.plan), RIG_OK);
-    assert_int_equal(rig_runtime_start(&f.rt), RIG_OK);
-    rig_runtime_tick(&f.rt); /* plays sample 0; sample 1 queued, sample 2 due but missing */
-    assert_fault(RIG_FAULT_PLAN_UNDERRUN, 0);
+    /* Two samples queued, a stop may need more: the port must queue the reserve first. */
+    assert_int_equal(rig_runtime_arm(&f.rt, &f.plan), RIG_ERR_ARGUMENT);
+    assert_int_equal(rt_state(), RIG_STATE_IDLE);
+}
+
+static void refuses_a_plan_without_a_stop_reserve(void **state)
+{
+    (void)state;
+    f.plan.stop_samples = 0;
+    tick();
+    top_up();
+    assert_int_equal(rig_runtime_arm(&f.rt, &f.plan), RIG_ERR_MISMATCH);
+    assert_int_equal(rig_runtime_fault(&f.rt)->detail, RIG_MISMATCH_STOP_RESERVE);
+    assert_int_equal(rig_runtime_reset(&f.rt), RIG_OK);
+    f.pushed = 0;
+    f.plan.stop_samples = RIG_SAMPLE_FIFO_CAPACITY; /* more than the FIFO can hold */
+    tick();
+    top_up();
+    assert_int_equal(rig_runtime_arm(&f.rt, &f.plan), RIG_ERR_MISMATCH);
+    assert_int_equal(rig_runtime_fault(&f.rt)->detail, RIG_MISMATCH_STOP_RESERVE);
 }
 
 static void refuses_non_finite_samples_and_feedback(void **state)
 {
     (void)state;
     double q[JOINTS] = {0.0, NAN, 0.0};
-    assert_int_equal(rig_runtime_push_sample(&f.rt, q), RIG_ERR_ARGUMENT);
+    assert_int_equal(rig_runtime_push_sample(&f.rt, q), RIG_ERR_SAMPLE);
     assert_int_equal(rig_runtime_fifo_space(&f.rt), RIG_SAMPLE_FIFO_CAPACITY);
+    assert_int_equal(rig_runtime_bad_sample(&f.rt)->verdict, RIG_SAMPLE_NON_FINITE);
+    assert_int_equal(rig_runtime_bad_sample(&f.rt)->joint, 1);
+    tick();
+    top_up(); /* the feed stays closed after a bad sample */
+    assert_int_equal(f.last_push, RIG_ERR_SAMPLE);
+    assert_int_equal(f.pushed, 0);
+}
+
+static void bad_feedback_counts_as_stale(void **state)
+{
+    (void)state;
     arm_and_start();
     f.sim.plant[2].position = NAN; /* a broken encoder */
     for (int k = 0; k < 3; k++) tick();
     assert_fault(RIG_FAULT_FEEDBACK_STALE, 2);
     for (int j = 0; j < JOINTS; j++) assert_true(isfinite(f.sim.command.position[j]));
+}
+
+/* The port pushes a sample with a step in it: refused at push, and the plan stops along the
+ * path before it, within the limits (category 1), then holds. */
+static void bad_sample_ahead_stops_before_it(void **state)
+{
+    (void)state;
+    f.feed_limit = 220; /* the port has pushed this far when the bad sample comes */
+    arm_and_start();
+    for (int k = 0; k < 100; k++) tick();
+    uint32_t bad = f.pushed; /* the next one the port pushes */
+    double q[JOINTS];
+    for (int j = 0; j < JOINTS; j++) q[j] = plan_position(bad, j) + (j == 0 ? 0.05 : 0.0);
+    assert_int_equal(rig_runtime_push_sample(&f.rt, q), RIG_ERR_SAMPLE);
+    assert_int_equal(rig_runtime_bad_sample(&f.rt)->verdict, RIG_SAMPLE_ACCEL);
+    assert_int_equal(rig_runtime_bad_sample(&f.rt)->sample, bad);
+    watch_reset();
+    tick();
+    assert_int_equal(rt_state(), RIG_STATE_STOPPING);
+    assert_int_equal(rig_runtime_fault(&f.rt)->reason, RIG_FAULT_BAD_SAMPLE);
+    tick_while(RIG_STATE_STOPPING, 2000);
+    printf("# bad sample %u ahead: stopped at tau %.3f, peak %.4f/%.4f/%.4f rad/s^2\n", bad,
+           rig_runtime_plan_position(&f.rt), watch.peak_accel[0], watch.peak_accel[1],
+           watch.peak_accel[2]);
+    assert_fault(RIG_FAULT_BAD_SAMPLE, 0);
+    assert_true(rig_runtime_plan_position(&f.rt) < (double)bad - 1.0);
+    for (int j = 0; j < JOINTS; j++) assert_true(watch.peak_accel[j] <= 11.8 * (1.0 + 1e-9));
+    assert_true(watch.off_polyline < 1e-12);
+}
+
+static void refuses_a_plan_with_a_bad_sample_before_arming(void **state)
+{
+    (void)state;
+    f.device.joint[0].position_max = 0.1; /* the plan's joint 1 goes to 0.2 */
+    reinit();
+    tick();
+    top_up();
+    assert_int_equal(f.last_push, RIG_ERR_SAMPLE);
+    assert_int_equal(rig_runtime_bad_sample(&f.rt)->verdict, RIG_SAMPLE_OUT_OF_RANGE);
+    assert_int_equal(rig_runtime_arm(&f.rt, &f.plan), RIG_ERR_MISMATCH);
+    assert_fault(RIG_FAULT_BAD_SAMPLE, 0);
+    assert_true(rig_runtime_fault(&f.rt)->value > 0.1);
 }
 
 /* ---- plan/device mismatch ---- */
@@ -307,7 +517,7 @@ static void expect_mismatch(rig_mismatch why, int joint)
     top_up();
     assert_int_equal(rig_runtime_arm(&f.rt, &f.plan), RIG_ERR_MISMATCH);
     assert_fault(RIG_FAULT_PLAN_MISMATCH, joint);
-    assert_int_equal(f.rt.fault.detail, why);
+    assert_int_equal(rig_runtime_fault(&f.rt)->detail, why);
     assert_int_equal(rig_runtime_fifo_space(&f.rt), RIG_SAMPLE_FIFO_CAPACITY);
 }
 
@@ -330,7 +540,7 @@ static void refuses_plan_with_looser_limits(void **state)
     (void)state;
     f.plan.accel_limit[2] = 12.0;
     expect_mismatch(RIG_MISMATCH_ACCEL_LIMIT, 2);
-    assert_true(f.rt.fault.value == 12.0 && f.rt.fault.limit == 11.8);
+    assert_true(rig_runtime_fault(&f.rt)->value == 12.0 && rig_runtime_fault(&f.rt)->limit == 11.8);
 }
 
 static void refuses_plan_for_other_robot(void **state)
@@ -345,7 +555,7 @@ static void refuses_plan_that_starts_elsewhere(void **state)
     (void)state;
     f.sim.plant[1].position += 0.02;
     expect_mismatch(RIG_MISMATCH_START_POSITION, 1);
-    assert_true(fabs(f.rt.fault.value - 0.02) < 1e-9);
+    assert_true(fabs(rig_runtime_fault(&f.rt)->value - 0.02) < 1e-9);
 }
 
 static void refuses_to_arm_without_feedback(void **state)
@@ -355,23 +565,26 @@ static void refuses_to_arm_without_feedback(void **state)
     tick(); /* joint 0 silent: no complete feedback yet */
     top_up();
     assert_int_equal(rig_runtime_arm(&f.rt, &f.plan), RIG_ERR_MISMATCH);
-    assert_int_equal(f.rt.fault.detail, RIG_MISMATCH_NO_FEEDBACK);
+    assert_int_equal(rig_runtime_fault(&f.rt)->detail, RIG_MISMATCH_NO_FEEDBACK);
 }
 
-/* ---- supervisor faults ---- */
+/* ---- supervisor events ---- */
 
-static void following_error_faults(void **state)
+static void following_error_stops_then_faults(void **state)
 {
     (void)state;
-    f.sim.plant[2].kp = 1.0; /* a sluggish joint: its model no longer holds */
-    rig_plant_init(&f.sim.plant[2], 0.5, 150.0, T, plan_position(0, 2));
+    rig_plant_init(&f.sim.plant[2], 0.5, 150.0, T, plan_position(0, 2)); /* a sluggish joint */
     arm_and_start();
-    int ticks = 0;
-    while (f.rt.state == RIG_STATE_RUNNING && ticks++ < 1000) tick();
-    assert_fault(RIG_FAULT_FOLLOWING_ERROR, 2);
-    printf("# following error fault at tick %u: %.4f rad > %.4f rad\n", f.rt.fault.tick,
-           f.rt.fault.value, f.rt.fault.limit);
-    assert_true(f.rt.fault.value > 0.05);
+    tick_while(RIG_STATE_RUNNING, 1000);
+    assert_int_equal(rt_state(), RIG_STATE_STOPPING); /* category 1 */
+    const rig_fault *fault = rig_runtime_fault(&f.rt);
+    assert_int_equal(fault->reason, RIG_FAULT_FOLLOWING_ERROR);
+    printf("# following error at tick %u: %.4f rad > %.4f rad\n", fault->tick, fault->value,
+           fault->limit);
+    assert_true(fault->value > 0.05 && fault->value < 0.06);
+    tick_while(RIG_STATE_STOPPING, 3000);
+    assert_int_equal(rt_state(), RIG_STATE_FAULT);
+    assert_int_equal(rig_runtime_fault(&f.rt)->reason, RIG_FAULT_FOLLOWING_ERROR);
 }
 
 static void stale_feedback_faults_after_configured_ticks(void **state)
@@ -382,66 +595,96 @@ static void stale_feedback_faults_after_configured_ticks(void **state)
     f.sim.silent_mask = 2;
     tick();
     tick();
-    assert_int_equal(f.rt.state, RIG_STATE_RUNNING); /* 2 stale ticks: still within 3 */
+    assert_int_equal(rt_state(), RIG_STATE_RUNNING); /* 2 stale ticks: still within 3 */
+    double last_measured = rig_runtime_measured(&f.rt)[1];
     tick();
-    assert_fault(RIG_FAULT_FEEDBACK_STALE, 1);
+    assert_fault(RIG_FAULT_FEEDBACK_STALE, 1); /* category 0 */
+    /* The stale joint is held where it last reported, not where its reference had gone. */
+    assert_true(f.sim.command.position[1] == last_measured);
 }
 
-static void sustained_saturation_faults(void **state)
+static void frozen_encoder_faults(void **state)
 {
     (void)state;
-    for (int j = 0; j < JOINTS; j++) f.rt.config.joint[j].volts_limit = 0.05;
+    arm_and_start();
+    for (int k = 0; k < 100; k++) tick();
+    f.sim.frozen_mask = 4;
+    int ticks = tick_while(RIG_STATE_RUNNING, 1000);
+    assert_fault(RIG_FAULT_ENCODER_FROZEN, 2);
+    printf("# frozen encoder found after %d ticks: the reference moved %.4f rad\n", ticks,
+           rig_runtime_fault(&f.rt)->value);
+    assert_int_equal(ticks, 10);
+    assert_true(rig_runtime_fault(&f.rt)->value > 1e-3);
+}
+
+static void a_joint_at_rest_is_not_frozen(void **state)
+{
+    (void)state;
+    arm_and_start();
+    f.sim.frozen_mask = 1; /* joint 1 "frozen" while its reference stays put */
+    for (int k = 0; k < 5; k++) tick();
+    f.sim.frozen_mask = 0;
+    tick_while(RIG_STATE_RUNNING, 1000);
+    assert_int_equal(rt_state(), RIG_STATE_DONE);
+}
+
+static void sustained_saturation_stops(void **state)
+{
+    (void)state;
+    for (int j = 0; j < JOINTS; j++) f.device.joint[j].volts_limit = 0.05;
+    reinit();
     arm_and_start();
     int ticks = 0, first_saturated = -1;
-    while (f.rt.state == RIG_STATE_RUNNING && ticks < 1000) {
+    while (rt_state() == RIG_STATE_RUNNING && ticks < 1000) {
         tick();
-        if (first_saturated < 0 && f.rt.saturated_ticks[0] > 0) first_saturated = ticks;
+        if (first_saturated < 0 && (last_record.saturated_mask & 1u)) first_saturated = ticks;
         ticks++;
     }
-    assert_fault(RIG_FAULT_SATURATION, 0);
+    assert_int_equal(rt_state(), RIG_STATE_STOPPING);
+    assert_int_equal(rig_runtime_fault(&f.rt)->reason, RIG_FAULT_SATURATION);
     assert_int_equal(ticks - first_saturated, 5);
 }
 
 static void brief_saturation_is_tolerated(void **state)
 {
     (void)state;
-    f.rt.config.saturation_fault_ticks = 1000;
+    f.device.saturation_fault_ticks = 1000;
     for (int j = 0; j < JOINTS; j++) {
-        f.rt.config.joint[j].volts_limit = 0.5;
-        f.rt.config.joint[j].following_error_limit = 0.2;
+        f.device.joint[j].volts_limit = 0.5;
+        f.device.joint[j].following_error_limit = 0.2;
     }
+    reinit();
     arm_and_start();
     uint32_t clamped = 0;
-    while (f.rt.state == RIG_STATE_RUNNING) {
+    while (rt_state() == RIG_STATE_RUNNING) {
         tick();
-        clamped += f.rt.saturated_ticks[0] > 0;
+        clamped += (last_record.saturated_mask & 1u) != 0;
     }
     printf("# brief saturation: %u clamped ticks, state %s (%s)\n", clamped,
-           rig_state_name(f.rt.state), rig_fault_name(f.rt.fault.reason));
-    assert_int_equal(f.rt.state, RIG_STATE_DONE);
+           rig_state_name(rt_state()), rig_fault_name(rig_runtime_fault(&f.rt)->reason));
+    assert_int_equal(rt_state(), RIG_STATE_DONE);
     assert_true(clamped > 0);
 }
 
-static void underrun_faults(void **state)
+/* The port stops feeding: the runtime stops along the samples it has, before they run out. */
+static void underrun_is_predicted_and_stops_on_the_queued_samples(void **state)
 {
     (void)state;
+    f.feed_limit = 250;
     arm_and_start();
-    f.rt.plan_samples = 600; /* the port announced more than it supplies */
-    int ticks = 0;
-    while (f.rt.state == RIG_STATE_RUNNING && ticks++ < 1000) tick();
+    watch_reset();
+    tick_while(RIG_STATE_RUNNING, 1000);
+    assert_int_equal(rt_state(), RIG_STATE_STOPPING);
+    const rig_fault *fault = rig_runtime_fault(&f.rt);
+    assert_int_equal(fault->reason, RIG_FAULT_PLAN_UNDERRUN);
+    assert_true(fault->value < fault->limit);
+    tick_while(RIG_STATE_STOPPING, 2000);
+    printf("# underrun: fed 250 samples, stopped at tau %.3f, peak %.4f/%.4f/%.4f rad/s^2\n",
+           rig_runtime_plan_position(&f.rt), watch.peak_accel[0], watch.peak_accel[1],
+           watch.peak_accel[2]);
     assert_fault(RIG_FAULT_PLAN_UNDERRUN, -1);
-    assert_true(f.rt.fault.value == 500.0);
-}
-
-static void position_limit_faults_before_sending(void **state)
-{
-    (void)state;
-    f.rt.config.joint[0].position_max = 0.1;
-    arm_and_start();
-    int ticks = 0;
-    while (f.rt.state == RIG_STATE_RUNNING && ticks++ < 1000) tick();
-    assert_fault(RIG_FAULT_POSITION_LIMIT, 0);
-    assert_true(f.sim.command.position[0] <= 0.1);
+    assert_true(rig_runtime_plan_position(&f.rt) < 249.0);
+    for (int j = 0; j < JOINTS; j++) assert_true(watch.peak_accel[j] <= 11.8 * (1.0 + 1e-9));
 }
 
 static void drive_fault_is_reported(void **state)
@@ -453,7 +696,7 @@ static void drive_fault_is_reported(void **state)
     f.sim.drive_fault_code = 0x2310;
     tick();
     assert_fault(RIG_FAULT_DRIVE, 2);
-    assert_int_equal(f.rt.fault.detail, 0x2310);
+    assert_int_equal(rig_runtime_fault(&f.rt)->detail, 0x2310);
 }
 
 static int failing_read(void *context, rig_hal_feedback *feedback)
@@ -461,6 +704,13 @@ static int failing_read(void *context, rig_hal_feedback *feedback)
     (void)context;
     (void)feedback;
     return RIG_HAL_ERR_IO;
+}
+
+static int busy_read(void *context, rig_hal_feedback *feedback)
+{
+    (void)context;
+    (void)feedback;
+    return RIG_HAL_ERR_BUSY;
 }
 
 static int accept_write(void *context, const rig_hal_command *command)
@@ -481,6 +731,20 @@ static void hal_error_faults(void **state)
     assert_fault(RIG_FAULT_HAL, -1);
 }
 
+static void hal_busy_is_counted_not_a_fault(void **state)
+{
+    (void)state;
+    static const rig_hal_ops busy = {.read_feedback = busy_read, .write_command = accept_write};
+    rig_hal hal = {.ops = &busy, .context = NULL};
+    assert_int_equal(rig_runtime_init(&f.rt, &f.device, hal), RIG_OK);
+    rig_runtime_tick(&f.rt);
+    rig_runtime_tick(&f.rt);
+    assert_int_equal(rt_state(), RIG_STATE_IDLE); /* no feedback, but not stale yet */
+    assert_int_equal(f.rt.supervisor.busy_reads, 2);
+    rig_runtime_tick(&f.rt);
+    assert_fault(RIG_FAULT_FEEDBACK_STALE, 0); /* busy three times in a row: no feedback */
+}
+
 static void fault_holds_safe_position_until_reset(void **state)
 {
     (void)state;
@@ -490,9 +754,12 @@ static void fault_holds_safe_position_until_reset(void **state)
     tick();
     f.sim.drive_fault_mask = 0;
     double held[JOINTS];
-    for (int j = 0; j < JOINTS; j++) held[j] = f.rt.hold[j];
+    for (int j = 0; j < JOINTS; j++) {
+        held[j] = f.sim.command.position[j];
+        assert_true(held[j] == rig_runtime_measured(&f.rt)[j]); /* category 0: where it was */
+    }
     for (int k = 0; k < 300; k++) tick();
-    assert_int_equal(f.rt.state, RIG_STATE_FAULT);
+    assert_int_equal(rt_state(), RIG_STATE_FAULT);
     for (int j = 0; j < JOINTS; j++) {
         assert_true(f.sim.command.position[j] == held[j]);
         assert_true(fabs(rig_sim_velocity(&f.sim, j)) < 1e-3);
@@ -500,8 +767,8 @@ static void fault_holds_safe_position_until_reset(void **state)
     assert_int_equal(rig_runtime_arm(&f.rt, &f.plan), RIG_ERR_STATE);
     assert_int_equal(rig_runtime_start(&f.rt), RIG_ERR_STATE);
     assert_int_equal(rig_runtime_reset(&f.rt), RIG_OK);
-    assert_int_equal(f.rt.state, RIG_STATE_IDLE);
-    assert_int_equal(f.rt.fault.reason, RIG_FAULT_NONE);
+    assert_int_equal(rt_state(), RIG_STATE_IDLE);
+    assert_int_equal(rig_runtime_fault(&f.rt)->reason, RIG_FAULT_NONE);
 }
 
 static void velocity_mode_fault_commands_zero_volts(void **state)
@@ -516,12 +783,32 @@ static void velocity_mode_fault_commands_zero_volts(void **state)
     for (int j = 0; j < JOINTS; j++) assert_true(f.sim.command.volts[j] == 0.0f);
 }
 
+static void velocity_mode_category_1_ends_in_zero_volts_once_settled(void **state)
+{
+    (void)state;
+    f.feed_limit = 200;
+    arm_and_start();
+    tick_while(RIG_STATE_RUNNING, 1000);
+    assert_int_equal(rt_state(), RIG_STATE_STOPPING);
+    int at_rest = -1, ticks = 0;
+    while (rt_state() == RIG_STATE_STOPPING && ticks < 3000) {
+        tick();
+        ticks++;
+        if (at_rest < 0 && rig_runtime_rate(&f.rt) == 0.0) at_rest = ticks;
+    }
+    printf("# velocity mode, category 1: at rest after %d ticks, 0 V after %d\n", at_rest, ticks);
+    assert_fault(RIG_FAULT_PLAN_UNDERRUN, -1);
+    assert_true(ticks > at_rest); /* it waited for the servo to settle */
+    tick();
+    for (int j = 0; j < JOINTS; j++) assert_true(f.sim.command.volts[j] == 0.0f);
+}
+
 static void velocity_mode_plays_to_done(void **state)
 {
     (void)state;
     arm_and_start();
-    while (f.rt.state == RIG_STATE_RUNNING) tick();
-    assert_int_equal(f.rt.state, RIG_STATE_DONE);
+    tick_while(RIG_STATE_RUNNING, 1000);
+    assert_int_equal(rt_state(), RIG_STATE_DONE);
     for (int k = 0; k < 500; k++) tick();
     for (int j = 0; j < JOINTS; j++) {
         assert_true(fabs(rig_sim_position(&f.sim, j) - plan_position(499, j)) < 1e-4);
@@ -535,7 +822,7 @@ static void telemetry_records_each_tick_and_counts_drops(void **state)
     assert_int_equal(f.rt.telemetry.dropped, 10);
     rig_telemetry_record rec;
     uint32_t expected = 0;
-    while (rig_telemetry_pop(&f.rt.telemetry, &rec)) {
+    while (rig_runtime_pop_telemetry(&f.rt, &rec)) {
         assert_int_equal(rec.tick, expected++);
         assert_int_equal(rec.state, RIG_STATE_IDLE);
     }
@@ -559,11 +846,35 @@ static void refuses_unusable_configuration(void **state)
     assert_int_equal(joint, -1);
     assert_string_equal(field, "period");
     c = f.device;
+    c.encoder_frozen_ticks = 0;
+    assert_int_equal(rig_device_config_check(&c, &joint, &field), -1);
+    assert_string_equal(field, "encoder_frozen_ticks");
+    c = f.device;
+    c.joint[2].encoder_frozen_motion = 0.0;
+    assert_int_equal(rig_device_config_check(&c, &joint, &field), -1);
+    assert_string_equal(field, "encoder_frozen_motion");
+    c = f.device;
     c.joint[0].mu2 = 5.0;
     assert_int_equal(rig_device_config_check(&c, &joint, &field), -1);
     assert_string_equal(field, "mu2");
     c.joint[0].compensator = RIG_COMPENSATOR_OFF; /* poles do not matter then */
     assert_int_equal(rig_device_config_check(&c, &joint, &field), 0);
+}
+
+static void categories_are_as_documented(void **state)
+{
+    (void)state;
+    const rig_fault_reason zero[] = {RIG_FAULT_FEEDBACK_STALE, RIG_FAULT_ENCODER_FROZEN,
+                                     RIG_FAULT_DRIVE, RIG_FAULT_HAL, RIG_FAULT_STOP_OVERRUN};
+    const rig_fault_reason one[] = {RIG_FAULT_FOLLOWING_ERROR, RIG_FAULT_SATURATION,
+                                    RIG_FAULT_PLAN_UNDERRUN, RIG_FAULT_POSITION_LIMIT,
+                                    RIG_FAULT_BAD_SAMPLE};
+    for (size_t i = 0; i < sizeof zero / sizeof zero[0]; i++) {
+        assert_int_equal(rig_fault_category(zero[i]), RIG_STOP_CATEGORY_0);
+    }
+    for (size_t i = 0; i < sizeof one / sizeof one[0]; i++) {
+        assert_int_equal(rig_fault_category(one[i]), RIG_STOP_CATEGORY_1);
+    }
 }
 
 #define TEST(name, setup) cmocka_unit_test_setup(name, setup)
@@ -574,30 +885,41 @@ int main(void)
         TEST(plays_a_plan_to_done, setup_position),
         TEST(refuses_transitions_from_wrong_states, setup_position),
         TEST(disarm_returns_to_idle_and_drops_the_plan, setup_position),
-        TEST(stop_request_brings_axes_to_rest_within_limits, setup_position),
-        TEST(stop_ramp_brings_joints_to_rest_together, setup_position),
+        TEST(stop_request_stops_on_the_path_within_limits, setup_position),
+        TEST(stop_respects_each_joints_own_limit, setup_position),
+        TEST(hold_and_resume_play_the_plan_to_done, setup_position),
+        TEST(feed_override_scales_speed_within_limits, setup_position),
+        TEST(start_ramps_from_the_measured_position, setup_position),
         TEST(preview_inverse_plays_to_done_and_holds, setup_position),
-        TEST(preview_inverse_faults_without_look_ahead, setup_position),
+        TEST(refuses_to_arm_without_the_stop_reserve_queued, setup_position),
+        TEST(refuses_a_plan_without_a_stop_reserve, setup_position),
         TEST(refuses_non_finite_samples_and_feedback, setup_position),
+        TEST(bad_feedback_counts_as_stale, setup_position),
+        TEST(bad_sample_ahead_stops_before_it, setup_position),
+        TEST(refuses_a_plan_with_a_bad_sample_before_arming, setup_position),
         TEST(refuses_plan_of_other_period, setup_position),
         TEST(refuses_plan_of_other_joint_count, setup_position),
         TEST(refuses_plan_with_looser_limits, setup_position),
         TEST(refuses_plan_for_other_robot, setup_position),
         TEST(refuses_plan_that_starts_elsewhere, setup_position),
         TEST(refuses_to_arm_without_feedback, setup_position),
-        TEST(following_error_faults, setup_position),
+        TEST(following_error_stops_then_faults, setup_position),
         TEST(stale_feedback_faults_after_configured_ticks, setup_position),
-        TEST(sustained_saturation_faults, setup_velocity),
+        TEST(frozen_encoder_faults, setup_position),
+        TEST(a_joint_at_rest_is_not_frozen, setup_position),
+        TEST(sustained_saturation_stops, setup_velocity),
         TEST(brief_saturation_is_tolerated, setup_velocity),
-        TEST(underrun_faults, setup_position),
-        TEST(position_limit_faults_before_sending, setup_position),
+        TEST(underrun_is_predicted_and_stops_on_the_queued_samples, setup_position),
         TEST(drive_fault_is_reported, setup_position),
         TEST(hal_error_faults, setup_position),
+        TEST(hal_busy_is_counted_not_a_fault, setup_position),
         TEST(fault_holds_safe_position_until_reset, setup_position),
         TEST(velocity_mode_fault_commands_zero_volts, setup_velocity),
+        TEST(velocity_mode_category_1_ends_in_zero_volts_once_settled, setup_velocity),
         TEST(velocity_mode_plays_to_done, setup_velocity),
         TEST(telemetry_records_each_tick_and_counts_drops, setup_position),
         TEST(refuses_unusable_configuration, setup_position),
+        TEST(categories_are_as_documented, setup_position),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

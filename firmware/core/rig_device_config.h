@@ -1,0 +1,44 @@
+#ifndef RIG_DEVICE_CONFIG_H
+#define RIG_DEVICE_CONFIG_H
+
+/* What the runtime knows of the machine: the servo model, the limits it guards, and how it
+ * supervises. Filled by the port (the Linux port from a device file, docs/device-file.md). */
+
+#include <stdint.h>
+
+#include "rig_compensator.h"
+#include "rig_hal.h"
+#include "rig_joints.h"
+#include "rig_taught_data.h"
+
+#define RIG_MODEL_NAME_SIZE RIG_TD_NAME_SIZE
+
+typedef struct rig_joint_config {
+    double kp, kv;          /* the servo's gains, eq. (4), 1/s */
+    double mu1, mu2;        /* compensator poles, eq. (15), 1/s, < 0 */
+    rig_compensator_mode compensator;
+    double accel_limit;     /* rad/s^2: a plan may not claim more; controlled stops use it */
+    double position_min, position_max; /* rad */
+    double following_error_limit;      /* rad */
+    double start_tolerance; /* rad: |theta - r[0]| allowed when arming */
+    double encoder_frozen_motion; /* rad: reference travel with unchanged feedback that
+                                     counts as a frozen encoder */
+    double volts_per_rad_s; /* velocity mode: volts = w * this */
+    double volts_limit;     /* velocity mode: the DAC bound, e.g. 5 V */
+} rig_joint_config;
+
+typedef struct rig_device_config {
+    uint16_t joint_count;
+    uint32_t period_ns;
+    rig_output_mode mode;
+    char robot_model[RIG_MODEL_NAME_SIZE + 1]; /* "" accepts any plan */
+    uint32_t feedback_stale_ticks;   /* fault after this many ticks without fresh feedback */
+    uint32_t encoder_frozen_ticks;   /* ... or with fresh but unchanged feedback while driven */
+    uint32_t saturation_fault_ticks; /* fault after this many clamped ticks in a row */
+    rig_joint_config joint[RIG_MAX_JOINTS];
+} rig_device_config;
+
+/* Returns 0, or -1 with *joint (or -1 for the device) and *field naming what is wrong. */
+int rig_device_config_check(const rig_device_config *config, int *joint, const char **field);
+
+#endif

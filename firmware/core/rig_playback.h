@@ -1,0 +1,73 @@
+#ifndef RIG_PLAYBACK_H
+#define RIG_PLAYBACK_H
+
+/* Playback of the plan at a time scale: how the runtime stops, holds, resumes and scales its
+ * speed without leaving the path or breaking a joint's acceleration limit.
+ *
+ * The taught data is the path: the polyline Q(tau) through the samples q[0], q[1], ... with
+ * tau measured in samples. Each tick the reference is r[n] = Q(tau_n), and tau advances by the
+ * rate lambda_n = tau_n - tau_(n-1) in [0, 1] samples per tick (1: the plan as planned). The
+ * next tau is the one nearest tau_n + target whose second difference
+ *     r[n+1] - 2 r[n] + r[n-1]
+ * is within a_j t_s^2 for every joint j: in plan time, q'' lambda^2 + q' lambda' within the
+ * limit. With target 0 that is the hardest stop along the path the limits allow; with a feed
+ * override it is a rate change as fast as the limits allow, and no faster.
+ *
+ * Why it can never get stuck: keeping the rate constant is always allowed. With a constant
+ * lambda <= 1, r[n+1] - 2 r[n] + r[n-1] is a weighted sum of the plan's own second differences
+ * with non-negative weights adding up to lambda, so it is within the limits whenever the
+ * plan's samples are (rig_sample_check). So every state has a feasible next step, and every
+ * reference lies on the polyline, between two samples that were checked.
+ *
+ * Work per step: O(joints), two segments at most. No heap, no recursion, no clock. */
+
+#include <stdint.h>
+
+#include "rig_joints.h"
+
+/* Samples a step reads: q[index] .. q[index + RIG_PLAYBACK_WINDOW - 1] (two segments for the
+ * step, one more for the preview compensator's look-ahead at the current rate). */
+#define RIG_PLAYBACK_WINDOW 4
+
+typedef struct rig_playback {
+    uint16_t joint_count;
+    double step_limit[RIG_MAX_JOINTS]; /* a_j t_s^2: the largest second difference, rad */
+    uint32_t index;                    /* the sample the current segment starts at */
+    double phase;                      /* tau - index, in [0, 1) */
+    double rate;                       /* lambda of the last step, samples per tick */
+    double position[RIG_MAX_JOINTS];   /* r[n] = Q(tau_n) */
+    double previous[RIG_MAX_JOINTS];   /* r[n-1] */
+} rig_playback;
+
+void rig_playback_init(rig_playback *playback, uint16_t joint_count, double period_s,
+                       const double *accel_limit);
+
+/* Places the playback at sample `index`, with r[n] = at and r[n-1] = before, moving at `rate`
+ * (0 at rest, 1 when entering the plan at full speed). */
+void rig_playback_place(rig_playback *playback, uint32_t index, const double *at,
+                        const double *before, double rate);
+
+/* One tick. window[i] is q[index + i]; beyond the plan's last sample pass the last sample
+ * again (the plan is held there). target is the wanted rate in [0, 1]. Returns how many
+ * samples the segment start moved on (0, 1 or 2): the caller may drop them. */
+uint32_t rig_playback_step(rig_playback *playback, const double *const window[RIG_PLAYBACK_WINDOW],
+                           double target);
+
+/* Q(tau_n + ahead * rate) for joint j: where the reference goes next at the current rate
+ * (ahead = 1 or 2), for the preview compensator's look-ahead. */
+double rig_playback_ahead(const rig_playback *playback,
+                          const double *const window[RIG_PLAYBACK_WINDOW], int joint, int ahead);
+
+/* What a controlled stop needs, worst case over the plan: the playback's own stop (target 0)
+ * run from every sample at full speed. samples holds count x joint_count positions,
+ * sample-major. */
+typedef struct rig_stop_need {
+    uint32_t samples_ahead; /* samples past the current one the stop reads, window included */
+    uint32_t ticks;         /* ticks to rest */
+    uint32_t from_sample;   /* where the worst one starts */
+} rig_stop_need;
+
+rig_stop_need rig_playback_stop_need(const double *samples, uint32_t count, uint16_t joint_count,
+                                     double period_s, const double *accel_limit);
+
+#endif

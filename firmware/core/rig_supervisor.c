@@ -1,0 +1,164 @@
+#include "rig_supervisor.h"
+
+#include <math.h>
+#include <string.h>
+
+rig_stop_category rig_fault_category(rig_fault_reason reason)
+{
+    switch (reason) {
+    case RIG_FAULT_FOLLOWING_ERROR:
+    case RIG_FAULT_SATURATION:
+    case RIG_FAULT_PLAN_UNDERRUN:
+    case RIG_FAULT_POSITION_LIMIT:
+    case RIG_FAULT_BAD_SAMPLE:
+        return RIG_STOP_CATEGORY_1; /* the reference is still valid: stop along it */
+    case RIG_FAULT_NONE:
+        return RIG_STOP_CATEGORY_2;
+    case RIG_FAULT_FEEDBACK_STALE:
+    case RIG_FAULT_ENCODER_FROZEN:
+    case RIG_FAULT_DRIVE:
+    case RIG_FAULT_HAL:
+    case RIG_FAULT_STOP_OVERRUN:
+    case RIG_FAULT_PLAN_MISMATCH:
+        break;
+    }
+    return RIG_STOP_CATEGORY_0;
+}
+
+void rig_supervisor_reset(rig_supervisor *sup)
+{
+    rig_hal_feedback keep = sup->feedback;
+    bool had = sup->have_feedback;
+    memset(sup, 0, sizeof *sup);
+    sup->feedback = keep; /* the joints are where they were measured */
+    sup->have_feedback = had;
+}
+
+static bool raise(rig_fault *event, rig_fault_reason reason, int joint, double value,
+                  double limit, uint32_t detail)
+{
+    memset(event, 0, sizeof *event);
+    event->reason = reason;
+    event->joint = joint;
+    event->value = value;
+    event->limit = limit;
+    event->detail = detail;
+    return true;
+}
+
+/* A joint reports "fresh" positions that do not change while its reference travels on by
+ * more than it could without the joint moving: the encoder (or its link) is frozen. Only a
+ * driven joint is judged (a joint at rest reads the same count for ever). */
+static bool frozen(rig_supervisor *sup, const rig_device_config *config, int j,
+                   double position, const double *reference, bool driven)
+{
+    if (!driven || !sup->driven || position != sup->feedback.position[j]) {
+        sup->unchanged_ticks[j] = 0;
+        sup->reference_at_change[j] = reference[j];
+        return false;
+    }
+    sup->unchanged_ticks[j]++;
+    double moved = fabs(reference[j] - sup->reference_at_change[j]);
+    return sup->unchanged_ticks[j] >= config->encoder_frozen_ticks &&
+           moved > config->joint[j].encoder_frozen_motion;
+}
+
+bool rig_supervise_feedback(rig_supervisor *sup, const rig_device_config *config,
+                            int status, const rig_hal_feedback *fb, const double *reference,
+                            bool driven, rig_fault *event)
+{
+    if (status == RIG_HAL_ERR_BUSY) {
+        sup->busy_reads++;
+    } else if (status != RIG_HAL_OK && status != RIG_HAL_ERR_DRIVE) {
+        return raise(event, RIG_FAULT_HAL, -1, (double)status, 0.0, (uint32_t)-status);
+    }
+    bool found = false;
+    uint32_t fresh = 0;
+    /* All positions first, checks after: whatever is found, the hold uses this tick's. */
+    for (int j = 0; j < config->joint_count; j++) {
+        uint32_t bit = 1u << j;
+        if ((fb->fresh_mask & bit) && isfinite(fb->position[j])) {
+            bool was_frozen = frozen(sup, config, j, fb->position[j], reference, driven);
+            if (was_frozen && !found) {
+                found = raise(event, RIG_FAULT_ENCODER_FROZEN, j,
+                              fabs(reference[j] - sup->reference_at_change[j]),
+                              config->joint[j].encoder_frozen_motion, sup->unchanged_ticks[j]);
+            }
+            sup->feedback.position[j] = fb->position[j];
+            sup->stale_ticks[j] = 0;
+            fresh |= bit; /* a position that is not a number is no position */
+        } else {
+            sup->stale_ticks[j]++;
+        }
+    }
+    sup->feedback.fresh_mask = fresh;
+    sup->driven = driven;
+    uint32_t all = (1u << config->joint_count) - 1u;
+    if (!sup->have_feedback && (fresh & all) == all) {
+        sup->have_feedback = true;
+    }
+    for (int j = 0; j < config->joint_count; j++) {
+        if (fb->drive_fault_mask & (1u << j)) {
+            return raise(event, RIG_FAULT_DRIVE, j, 0.0, 0.0, fb->drive_fault_code[j]);
+        }
+    }
+    if (status == RIG_HAL_ERR_DRIVE) {
+        return raise(event, RIG_FAULT_DRIVE, -1, 0.0, 0.0, 0);
+    }
+    for (int j = 0; j < config->joint_count && !found; j++) {
+        if (sup->stale_ticks[j] >= config->feedback_stale_ticks) {
+            found = raise(event, RIG_FAULT_FEEDBACK_STALE, j, (double)sup->stale_ticks[j],
+                          (double)config->feedback_stale_ticks, 0);
+        }
+    }
+    return found;
+}
+
+bool rig_supervise_following(const rig_supervisor *sup, const rig_device_config *config,
+                             const double *reference, double scale, rig_fault *event)
+{
+    for (int j = 0; j < config->joint_count; j++) {
+        double error = fabs(reference[j] - sup->feedback.position[j]);
+        double limit = config->joint[j].following_error_limit * scale;
+        if (!(error <= limit)) {
+            return raise(event, RIG_FAULT_FOLLOWING_ERROR, j, error, limit, 0);
+        }
+    }
+    return false;
+}
+
+bool rig_supervise_position(const rig_device_config *config, const double *u,
+                            rig_fault *event)
+{
+    for (int j = 0; j < config->joint_count; j++) {
+        if (!(u[j] >= config->joint[j].position_min)) { /* NaN fails here too */
+            return raise(event, RIG_FAULT_POSITION_LIMIT, j, u[j], config->joint[j].position_min, 0);
+        }
+        if (!(u[j] <= config->joint[j].position_max)) {
+            return raise(event, RIG_FAULT_POSITION_LIMIT, j, u[j], config->joint[j].position_max, 0);
+        }
+    }
+    return false;
+}
+
+bool rig_supervise_saturation(rig_supervisor *sup, const rig_device_config *config, int j,
+                              bool saturated, double volts, double volts_limit, rig_fault *event)
+{
+    sup->saturated_ticks[j] = saturated ? sup->saturated_ticks[j] + 1u : 0u;
+    if (sup->saturated_ticks[j] >= config->saturation_fault_ticks) {
+        return raise(event, RIG_FAULT_SATURATION, j, volts, volts_limit, 0);
+    }
+    return false;
+}
+
+bool rig_supervise_write(rig_supervisor *sup, int status, rig_fault *event)
+{
+    if (status == RIG_HAL_ERR_BUSY) {
+        sup->busy_writes++;
+        return false;
+    }
+    if (status != RIG_HAL_OK) {
+        return raise(event, RIG_FAULT_HAL, -1, (double)status, 0.0, (uint32_t)-status);
+    }
+    return false;
+}

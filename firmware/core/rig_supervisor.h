@@ -1,0 +1,90 @@
+#ifndef RIG_SUPERVISOR_H
+#define RIG_SUPERVISOR_H
+
+/* The supervisor: the runtime's checks on what the HAL reports and on what the runtime is
+ * about to send, each a pure function of its counters, the device configuration and this
+ * tick's values. It finds events; the runtime decides what they do (rig_fault_category).
+ *
+ * Work per tick: O(joints). Called from the tick only. */
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "rig_device_config.h"
+#include "rig_hal.h"
+#include "rig_joints.h"
+
+typedef enum rig_fault_reason {
+    RIG_FAULT_NONE = 0,
+    RIG_FAULT_FOLLOWING_ERROR = 1, /* |r - theta| above the joint's limit */
+    RIG_FAULT_FEEDBACK_STALE = 2,  /* no fresh feedback for too many ticks */
+    RIG_FAULT_SATURATION = 3,      /* the voltage bound held for too many ticks in a row */
+    RIG_FAULT_PLAN_MISMATCH = 4,   /* plan and device disagree (see fault.detail) */
+    RIG_FAULT_PLAN_UNDERRUN = 5,   /* fewer samples queued than a stop needs */
+    RIG_FAULT_POSITION_LIMIT = 6,  /* a command outside the joint's range */
+    RIG_FAULT_DRIVE = 7,           /* the HAL reports a drive fault */
+    RIG_FAULT_HAL = 8,             /* a HAL call failed */
+    RIG_FAULT_ENCODER_FROZEN = 9,  /* feedback "fresh" but unchanged while the joint is driven */
+    RIG_FAULT_BAD_SAMPLE = 10,     /* a pushed sample failed rig_sample_check (detail: verdict) */
+    RIG_FAULT_STOP_OVERRUN = 11    /* a controlled stop ran out of queued samples */
+} rig_fault_reason;
+
+/* IEC 60204-1 stop categories, as the runtime realises them (docs/runtime.md). */
+typedef enum rig_stop_category {
+    /* The servo or the link cannot be trusted: the safe command at once (0 V, or hold the
+     * measured position). */
+    RIG_STOP_CATEGORY_0 = 0,
+    /* A controlled stop along the path within the limits, then the safe command. */
+    RIG_STOP_CATEGORY_1 = 1,
+    /* A controlled stop along the path within the limits; the position loop stays closed. */
+    RIG_STOP_CATEGORY_2 = 2
+} rig_stop_category;
+
+rig_stop_category rig_fault_category(rig_fault_reason reason);
+
+typedef struct rig_fault {
+    rig_fault_reason reason;
+    int joint;       /* -1 when not joint-specific */
+    uint32_t tick;
+    double value;    /* what was measured */
+    double limit;    /* what it was held against */
+    uint32_t detail; /* rig_mismatch, HAL error, drive fault code or rig_sample_verdict */
+} rig_fault;
+
+typedef struct rig_supervisor {
+    rig_hal_feedback feedback; /* the last measured position of every joint, fresh or not */
+    bool have_feedback;        /* every joint has reported at least once */
+    uint32_t stale_ticks[RIG_MAX_JOINTS];
+    uint32_t unchanged_ticks[RIG_MAX_JOINTS];
+    double reference_at_change[RIG_MAX_JOINTS]; /* r when the joint's feedback last changed */
+    bool driven; /* the last tick drove the joints along a reference */
+    uint32_t saturated_ticks[RIG_MAX_JOINTS];
+    uint32_t busy_reads, busy_writes; /* HAL calls answered BUSY (retried next tick) */
+} rig_supervisor;
+
+void rig_supervisor_reset(rig_supervisor *sup);
+
+/* Takes this tick's feedback (status is read_feedback's return value) and checks it: a HAL
+ * failure, a drive fault, a stale joint, or (when the joints are driven along a reference) a
+ * frozen one. reference is the last tick's r. Returns true and fills *event for the first
+ * problem found. */
+bool rig_supervise_feedback(rig_supervisor *sup, const rig_device_config *config,
+                            int status, const rig_hal_feedback *fb, const double *reference,
+                            bool driven, rig_fault *event);
+
+/* |r - theta| within limit x scale for every joint. */
+bool rig_supervise_following(const rig_supervisor *sup, const rig_device_config *config,
+                             const double *reference, double scale, rig_fault *event);
+
+/* The command u inside every joint's range. */
+bool rig_supervise_position(const rig_device_config *config, const double *u,
+                            rig_fault *event);
+
+/* Counts joint j's clamped ticks in a row; an event once they reach the limit. */
+bool rig_supervise_saturation(rig_supervisor *sup, const rig_device_config *config, int j,
+                              bool saturated, double volts, double volts_limit, rig_fault *event);
+
+/* A write_command status: BUSY is counted and retried, anything else is an event. */
+bool rig_supervise_write(rig_supervisor *sup, int status, rig_fault *event);
+
+#endif
