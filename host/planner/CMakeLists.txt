@@ -14,6 +14,7 @@ add_library(rig_planner STATIC
   time_law.cpp
   sampling.cpp
   measure.cpp
+  stop_reserve.cpp
   plan_paper.cpp
   plan_conventional.cpp
   taught_data_file.cpp
@@ -21,7 +22,7 @@ add_library(rig_planner STATIC
   report.cpp
   output.cpp)
 target_include_directories(rig_planner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(rig_planner PUBLIC Eigen3::Eigen PkgConfig::TOMLPLUSPLUS rig_host_taught_data)
+target_link_libraries(rig_planner PUBLIC Eigen3::Eigen PkgConfig::TOMLPLUSPLUS rig_host_taught_data rig_core)
 rig_cxx_warnings(rig_planner)
 
 add_executable(rig-plan rig_plan.cpp)

@@ -27,8 +27,11 @@ struct Plan {
     double speed_factor = 1;      // ... and v_a * speed_factor
     int attempts = 0;             // how many plans it took to meet the limits when sampled
     // Written into the taught data: how many samples ahead of the current one a controlled
-    // stop along the path needs in the worst case; 0 = unknown (at most samples.q.size()).
+    // stop along the path needs in the worst case (stop_reserve.hpp); 0 = unknown.
     std::uint32_t stop_samples = 0;
+    double stop_time = 0;     // s, that worst stop's time to rest
+    double stop_distance = 0; // m along the tool path
+    std::uint32_t stop_from_sample = 0;
     bool within_allowance() const { return measures.deviation_ratio <= 1.0; }
 };
 

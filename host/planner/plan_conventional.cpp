@@ -1,4 +1,5 @@
 #include "plan.hpp"
+#include "stop_reserve.hpp"
 
 namespace rig {
 
@@ -72,6 +73,7 @@ Expected<Plan> plan_conventional(const Task &task) {
     plan.measures = measure(task, plan.path, plan.samples);
     plan.attempts = 1;
     plan.claimed_limits = task.accel_limit.cwiseMax(plan.measures.peak_accel);
+    attach_stop_reserve(plan);
     return plan;
 }
 

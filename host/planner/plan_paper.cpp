@@ -1,4 +1,5 @@
 #include "plan.hpp"
+#include "stop_reserve.hpp"
 
 #include <algorithm>
 #include <cstdio>
@@ -34,8 +35,10 @@ Expected<Plan> plan_paper(const Task &task, const PaperOptions &options) {
         plan.measures = measure(task, plan.path, plan.samples);
         if (!plan.measures.within_joint_limits)
             return Error{"sampling", "a sample breaks a joint position limit"};
-        if (plan.measures.meets_limits())
+        if (plan.measures.meets_limits()) {
+            attach_stop_reserve(plan);
             return plan;
+        }
         // Tighten by the measured excess (and a little more) and plan again.
         const double worst = plan.measures.worst_accel_ratio();
         if (worst > 1.0)

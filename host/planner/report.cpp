@@ -104,6 +104,10 @@ std::string report_text(const Plan &plan) {
         << " mm, ratio to rho " << fixed("%.6f", m.deviation_ratio)
         << (m.deviation_ratio > 1.0 ? "  OUTSIDE THE ALLOWANCE" : "") << "\n";
     out << "  joint position limits " << (m.within_joint_limits ? "met" : "VIOLATED") << "\n";
+    out << "controlled stop along the path, worst case (from sample " << plan.stop_from_sample
+        << "): " << fixed("%.6g", plan.stop_time * 1e3) << " ms, "
+        << fixed("%.6g", plan.stop_distance * 1e3) << " mm; the runtime must queue "
+        << plan.stop_samples << " samples ahead\n";
     out << "taught data claims limits " << fixed("%.6g", plan.claimed_limits[0]) << ", "
         << fixed("%.6g", plan.claimed_limits[1]) << ", " << fixed("%.6g", plan.claimed_limits[2])
         << " rad/s^2";
@@ -165,7 +169,9 @@ std::string report_json(const Plan &plan) {
       << (m.within_joint_limits ? "true" : "false") << "},\n  \"claimed_limits\": ["
       << num(plan.claimed_limits[0]) << ", " << num(plan.claimed_limits[1]) << ", "
       << num(plan.claimed_limits[2]) << "],\n  \"limit_factor\": " << num(plan.limit_factor)
-      << ",\n  \"attempts\": " << plan.attempts << "\n}\n";
+      << ",\n  \"attempts\": " << plan.attempts << ",\n  \"stop\": {\"samples_ahead\": "
+      << plan.stop_samples << ", \"time\": " << num(plan.stop_time) << ", \"distance\": "
+      << num(plan.stop_distance) << ", \"from_sample\": " << plan.stop_from_sample << "}\n}\n";
     return o.str();
 }
 
