@@ -1,5 +1,6 @@
 // rig-fixture: writes a smooth joint-space move (minimum jerk, rest to rest) as taught data,
-// for exercising the runtime without the planner.
+// for exercising the runtime without the planner. --step-at writes a deliberately bad plan
+// (a step in joint 1, every CRC correct) for the tests of the checks that must refuse it.
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -23,6 +24,11 @@ int main(int argc, char **argv)
     app.add_option("--accel-limit", accel_limit, "limit the plan honours, rad/s^2")
         ->check(CLI::PositiveNumber);
     app.add_option("--robot-model", model, "robot model identifier");
+    long step_at = -1;
+    double step = 0.05;
+    app.add_option("--step-at", step_at, "a bad plan: add --step to joint 1 from this sample on")
+        ->check(CLI::NonNegativeNumber);
+    app.add_option("--step", step, "the step, rad");
     CLI11_PARSE(app, argc, argv);
 
     if (start.size() != move.size() || start.empty() || start.size() > RIG_MAX_JOINTS) {
@@ -55,7 +61,8 @@ int main(int argc, char **argv)
         double s = std::min(1.0, static_cast<double>(k) / static_cast<double>(moving));
         double shape = s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
         for (std::size_t j = 0; j < start.size(); j++) {
-            td.positions.push_back(start[j] + move[j] * shape);
+            bool stepped = j == 0 && step_at >= 0 && k >= static_cast<std::size_t>(step_at);
+            td.positions.push_back(start[j] + move[j] * shape + (stepped ? step : 0.0));
         }
     }
     std::string error;

@@ -1,13 +1,14 @@
 // rig-play: the Linux port of the reference input generator. Plays a taught-data file
 // through the runtime on a HAL chosen on the command line, configured by a device file,
 // writes the telemetry as CSV, and tells DONE from FAULT in its exit status:
-//   0 DONE, 1 FAULT (reason printed), 2 refused input (nothing was sent), 3 stopped (SIGINT).
+//   0 DONE, 1 FAULT (reason printed), 2 refused input (nothing was sent), 3 stopped (a
+//   signal: SIGINT, SIGTERM, SIGHUP or SIGQUIT, taken from the start as a controlled stop).
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <csignal>
 #include <cstring>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <sstream>
@@ -30,9 +31,19 @@ namespace {
 
 enum ExitStatus { EXIT_DONE = 0, EXIT_FAULT = 1, EXIT_REFUSED = 2, EXIT_STOPPED = 3 };
 
-std::atomic<bool> interrupted{false};
+volatile std::sig_atomic_t interrupted = 0;
 
-void on_signal(int) { interrupted = true; }
+void on_signal(int) { interrupted = 1; }
+
+// From the very start, before any HAL exists: a signal never kills the process mid-motion;
+// it asks for a controlled stop along the path, and the process exits once at rest.
+void take_signals()
+{
+    struct sigaction action {};
+    action.sa_handler = on_signal;
+    sigemptyset(&action.sa_mask);
+    for (int signal : {SIGINT, SIGTERM, SIGHUP, SIGQUIT}) sigaction(signal, &action, nullptr);
+}
 
 struct Options {
     std::string plan_path, device_path, hal = "sim", telemetry_path;
@@ -40,6 +51,7 @@ struct Options {
     int priority = 80;
     double settle_s = 0.2;
     double sim_start_offset = 0.0;
+    double feed_override = 1.0;
 };
 
 // A HAL back-end and whatever it owns.
@@ -134,7 +146,7 @@ bool make_hal(const Options &options, const rig::DeviceFile &device, const rig::
 
 // Everything the loop's hooks need: the plan to feed, the CSV to write, the figures to sum.
 struct Session {
-    explicit Session(const rig::TaughtData &p) : plan(&p), player(p) {}
+    Session(const rig::TaughtData &p, const rig_td_header &header) : plan(&p), player(p, header) {}
     const rig::TaughtData *plan;
     rig::PlanPlayer player;
     uint32_t settle_ticks = 0;
@@ -148,9 +160,20 @@ bool before_tick(rig_runtime *rt, void *context)
 {
     Session &s = *static_cast<Session *>(context);
     s.player.before_tick(*rt);
-    if (interrupted && rt->state == RIG_STATE_RUNNING) rig_runtime_request_stop(rt);
-    if (interrupted && rt->state == RIG_STATE_IDLE) return false;
-    return true;
+    if (!interrupted) return true;
+    switch (rig_runtime_state(rt)) {
+    case RIG_STATE_RUNNING:
+    case RIG_STATE_HOLDING:
+        rig_runtime_request_stop(rt); // taken by the next tick; repeats are harmless
+        return true;
+    case RIG_STATE_ARMED:
+        rig_runtime_disarm(rt);
+        return false;
+    case RIG_STATE_IDLE:
+        return false;
+    default:
+        return true; // STOPPING, or ended: the settle time runs out in after_tick
+    }
 }
 
 void write_csv_header(Session &s, int joints)
@@ -195,9 +218,10 @@ bool after_tick(rig_runtime *rt, void *context)
 {
     Session &s = *static_cast<Session *>(context);
     rig_telemetry_record rec;
-    int joints = rt->config.joint_count;
-    while (rig_telemetry_pop(&rt->telemetry, &rec)) {
-        if (s.csv.is_open()) write_csv_record(s, rec, joints, rt->config.period_ns * 1e-9);
+    const rig_device_config &config = *rig_runtime_config(rt);
+    int joints = config.joint_count;
+    while (rig_runtime_pop_telemetry(rt, &rec)) {
+        if (s.csv.is_open()) write_csv_record(s, rec, joints, config.period_ns * 1e-9);
         summarise(s, rec, joints);
     }
     if (rig::PlanPlayer::ended(*rt) && ++s.ticks_since_end > s.settle_ticks) return false;
@@ -207,7 +231,7 @@ bool after_tick(rig_runtime *rt, void *context)
 // hal names the back-end, which decides what a drive fault's code means.
 std::string describe_fault(const rig_runtime &rt, const std::string &hal)
 {
-    const rig_fault &f = rt.fault;
+    const rig_fault &f = *rig_runtime_fault(&rt);
     std::ostringstream out;
     out << "FAULT: " << rig_fault_name(f.reason);
     if (f.reason == RIG_FAULT_PLAN_MISMATCH) {
@@ -254,18 +278,19 @@ std::string describe_fault(const rig_runtime &rt, const std::string &hal)
 void print_summary(const rig_runtime &rt, const Session &s, const rig_linux_loop_stats &stats,
                    const Options &options)
 {
-    double period = rt.config.period_ns * 1e-9;
+    const rig_device_config &config = *rig_runtime_config(&rt);
+    double period = config.period_ns * 1e-9;
     std::printf("rig-play: %s on HAL '%s', %s mode\n", options.plan_path.c_str(),
-                options.hal.c_str(), rt.config.mode == RIG_OUTPUT_POSITION ? "position" : "velocity");
+                options.hal.c_str(), config.mode == RIG_OUTPUT_POSITION ? "position" : "velocity");
     std::printf("  state %s after %llu ticks (%.3f s); %u of %u samples played\n",
-                rig_state_name(rt.state), static_cast<unsigned long long>(stats.ticks),
-                stats.ticks * period, rt.samples_played, s.plan->header.sample_count);
-    for (int j = 0; j < rt.config.joint_count; j++) {
+                rig_state_name(rig_runtime_state(&rt)), static_cast<unsigned long long>(stats.ticks),
+                stats.ticks * period, rig_runtime_samples_played(&rt), s.plan->header.sample_count);
+    for (int j = 0; j < config.joint_count; j++) {
         std::printf("  joint %d: peak |r - y| %.6f rad (limit %.6f), peak |command| %.6f %s\n",
-                    j + 1, s.worst_following[j], rt.config.joint[j].following_error_limit,
-                    s.worst_command[j], rt.config.mode == RIG_OUTPUT_POSITION ? "rad" : "V");
+                    j + 1, s.worst_following[j], config.joint[j].following_error_limit,
+                    s.worst_command[j], config.mode == RIG_OUTPUT_POSITION ? "rad" : "V");
     }
-    if (rt.config.mode == RIG_OUTPUT_VELOCITY) {
+    if (config.mode == RIG_OUTPUT_VELOCITY) {
         std::printf("  ticks with a command at its bound: %llu\n",
                     static_cast<unsigned long long>(s.saturated_ticks));
     }
@@ -273,7 +298,8 @@ void print_summary(const rig_runtime &rt, const Session &s, const rig_linux_loop
         std::printf("  overruns %llu, worst wake-up lateness %.1f us\n",
                     static_cast<unsigned long long>(stats.overruns), stats.worst_lateness_ns / 1e3);
     }
-    std::printf("  telemetry records dropped: %u\n", rt.telemetry.dropped);
+    std::printf("  telemetry records dropped: %u; HAL calls answered busy: %u reads, %u writes\n",
+                rt.telemetry.dropped, rt.supervisor.busy_reads, rt.supervisor.busy_writes);
 }
 
 } // namespace
@@ -291,7 +317,13 @@ int main(int argc, char **argv)
     app.add_option("--settle", options.settle_s, "seconds to keep ticking after the end, s")
         ->check(CLI::Range(0.0, 60.0));
     app.add_option("--sim-start-offset", options.sim_start_offset,
-                   "sim only: start every joint this far from the plan's first sample, rad");
+                   "sim only: start every joint this far from the plan's first sample, rad")
+        ->check(CLI::Range(-1.0, 1.0));
+    app.add_option("--feed-override", options.feed_override,
+                   "play at this fraction of the planned speed (0..1): a time scale along "
+                   "the path, within the limits")
+        ->check(CLI::Range(0.0, 1.0));
+    take_signals();
     CLI11_PARSE(app, argc, argv);
 
     std::string error;
@@ -312,6 +344,28 @@ int main(int argc, char **argv)
                      options.plan_path.c_str(), options.device_path.c_str(), mismatch.c_str());
         return EXIT_REFUSED;
     }
+    std::string bad = rig::check_plan_samples(plan, &device->device);
+    if (!bad.empty()) {
+        std::fprintf(stderr, "rig-play: refused before motion: %s: %s\n",
+                     options.plan_path.c_str(), bad.c_str());
+        return EXIT_REFUSED;
+    }
+    rig_td_header header = plan.header;
+    header.stop_samples = rig::plan_stop_reserve(plan, device->device);
+    if (header.stop_samples >= RIG_SAMPLE_FIFO_CAPACITY) {
+        std::fprintf(stderr, "rig-play: refused before motion: %s: a controlled stop needs %u "
+                             "samples ahead, the runtime queues at most %u\n",
+                     options.plan_path.c_str(), header.stop_samples,
+                     RIG_SAMPLE_FIFO_CAPACITY - 1u);
+        return EXIT_REFUSED;
+    }
+    if (!options.telemetry_path.empty() &&
+        std::filesystem::weakly_canonical(options.telemetry_path) ==
+            std::filesystem::weakly_canonical(options.plan_path)) {
+        std::fprintf(stderr, "rig-play: refused: --telemetry %s would overwrite the plan\n",
+                     options.telemetry_path.c_str());
+        return EXIT_REFUSED;
+    }
     HalInstance hal;
     if (!make_hal(options, *device, plan, hal, error)) {
         std::fprintf(stderr, "rig-play: %s\n", error.c_str());
@@ -324,17 +378,18 @@ int main(int argc, char **argv)
         return EXIT_REFUSED;
     }
 
-    Session session(plan);
-    session.settle_ticks = static_cast<uint32_t>(std::lround(options.settle_s / (rt->config.period_ns * 1e-9)));
-    session.worst_following.assign(rt->config.joint_count, 0.0);
-    session.worst_command.assign(rt->config.joint_count, 0.0);
+    rig_runtime_set_feed_override(rt.get(), options.feed_override);
+    Session session(plan, header);
+    session.settle_ticks = static_cast<uint32_t>(std::lround(options.settle_s / (rig_runtime_config(rt.get())->period_ns * 1e-9)));
+    session.worst_following.assign(rig_runtime_config(rt.get())->joint_count, 0.0);
+    session.worst_command.assign(rig_runtime_config(rt.get())->joint_count, 0.0);
     if (!options.telemetry_path.empty()) {
         session.csv.open(options.telemetry_path);
         if (!session.csv) {
             std::fprintf(stderr, "rig-play: %s: cannot write\n", options.telemetry_path.c_str());
             return EXIT_REFUSED;
         }
-        write_csv_header(session, rt->config.joint_count);
+        write_csv_header(session, rig_runtime_config(rt.get())->joint_count);
     }
     if (!options.fast) {
         char warning[256];
@@ -343,9 +398,6 @@ int main(int argc, char **argv)
                          warning);
         }
     }
-    std::signal(SIGINT, on_signal);
-    std::signal(SIGTERM, on_signal);
-
     rig_linux_loop loop{rt.get(), options.fast, before_tick, after_tick, &session};
     rig_linux_loop_stats stats{};
     if (rig_linux_run(&loop, &stats) != 0) {
@@ -353,7 +405,7 @@ int main(int argc, char **argv)
         return EXIT_FAULT;
     }
     print_summary(*rt, session, stats, options);
-    switch (rt->state) {
+    switch (rig_runtime_state(rt.get())) {
     case RIG_STATE_DONE:
         return EXIT_DONE;
     case RIG_STATE_FAULT:

@@ -38,12 +38,31 @@ check() { # check NAME EXPECTED_STATUS PATTERN COMMAND...
 cp "$work/plan.rtd" "$work/corrupt.rtd"
 printf '\x55' | dd of="$work/corrupt.rtd" bs=1 seek=1000 conv=notrunc status=none
 head -c 2000 "$work/plan.rtd" >"$work/truncated.rtd"
+"$fixture" --step-at 700 "$work/step.rtd" >/dev/null
 sed 's/following_error_limit = 0.1/following_error_limit = 0.002/; s/start_tolerance = 0.005/start_tolerance = 0.001/' \
   "$device" >"$work/tight.toml"
 sed 's/kp = 23.0/kp = -23.0/' "$device" >"$work/broken.toml"
 
 check plays_to_done 0 "state DONE" "$play" "$work/plan.rtd" -d "$device" --fast -t "$work/t.csv"
-check telemetry_has_every_tick 0 "^1902$" bash -c "tail -n +2 '$work/t.csv' | wc -l"
+ticks=$("$play" "$work/plan.rtd" -d "$device" --fast | sed -n 's/.* after \([0-9]*\) ticks.*/\1/p')
+check telemetry_has_every_tick 0 "^$ticks$" bash -c "tail -n +2 '$work/t.csv' | wc -l"
+check refuses_a_step_in_the_plan 2 "sample 700, joint 1: second difference beyond the acceleration limit: 5[0-9]{4}\.?[0-9]* rad/s\^2 against the plan's limit 11.8" \
+  "$play" "$work/step.rtd" -d "$device" --fast
+check refuses_to_overwrite_the_plan 2 "would overwrite the plan" "$play" "$work/plan.rtd" -d "$device" --fast -t "$work/plan.rtd"
+check td_refuses_a_step_in_the_plan 1 "sample 700, joint 1: second difference" "$td" validate "$work/step.rtd"
+check feed_override_plays_slower 0 "state DONE after ([3-9][0-9]{3}) ticks" "$play" "$work/plan.rtd" -d "$device" --fast --feed-override 0.5
+check refuses_bad_feed_override 105 "feed-override: Value 1.5 not in range" "$play" "$work/plan.rtd" -d "$device" --fast --feed-override 1.5
+# A signal during the motion (real-time pacing): a controlled stop along the path, exit 3.
+for signal in INT TERM HUP QUIT; do
+  "$play" "$work/plan.rtd" -d "$device" -t "$work/sig.csv" >"$work/sig.out" 2>&1 &
+  pid=$!
+  sleep 0.6
+  kill -s "$signal" "$pid"
+  wait "$pid"
+  status=$?
+  check "sig${signal}_stops_on_the_path" 3 "state STOPPED" bash -c "cat '$work/sig.out'; exit $status"
+  check "sig${signal}_was_a_controlled_stop" 0 "STOPPING" bash -c "[ $status -eq 3 ] && cut -d, -f3 '$work/sig.csv' | uniq"
+done
 check refuses_corrupt_plan 2 "byte .*CRC does not match" "$play" "$work/corrupt.rtd" -d "$device" --fast
 check refuses_truncated_plan 2 "byte 2000.*truncated" "$play" "$work/truncated.rtd" -d "$device" --fast
 check refuses_other_period 2 "plan period 2000000 ns, device period 1000000 ns" "$play" "$work/plan_2ms.rtd" -d "$device" --fast
