@@ -12,7 +12,10 @@
  * in (only the trailer vouches for them). In a version 2 file the samples come in CRC-checked
  * blocks: the reader holds one block (at most RIG_TD_MAX_BLOCK_SAMPLES samples) and returns
  * none of its samples until the block's CRC has matched, so a device that plays what the
- * reader returns never plays a byte of a damaged block. */
+ * reader returns never plays a byte of a damaged block. A block's CRC covers its index too, so
+ * a block out of place (swapped, repeated, or the one after a dropped block) fails the same
+ * way. In both versions the trailer is the CRC-32 of the header and the sample bytes (not the
+ * block CRCs), a check of the whole payload independent of the blocks'. */
 
 #include <stdbool.h>
 #include <stddef.h>
@@ -87,7 +90,8 @@ typedef enum rig_td_result {
     RIG_TD_ERR_WRITER_STATE = -21,
     RIG_TD_ERR_BAD_BLOCK_SAMPLES = -22, /* block_samples 0 or above RIG_TD_MAX_BLOCK_SAMPLES */
     RIG_TD_ERR_BAD_STOP_SAMPLES = -23,  /* stop_samples above sample_count */
-    /* A block's CRC does not match: error_sample is the block's first sample, error_offset
+    /* A block's CRC does not match (a damaged block, or a block out of place: its CRC covers
+     * its index): error_sample is the first sample of the block expected there, error_offset
      * the offset of the block's CRC. */
     RIG_TD_ERR_BLOCK_CRC = -24
 } rig_td_result;
@@ -106,7 +110,7 @@ typedef struct rig_td_reader {
     uint8_t buffer[RIG_TD_HEADER_SIZE]; /* the part of the header, sample or CRC seen so far */
     size_t buffered;
     uint64_t offset;       /* bytes accepted so far */
-    uint32_t crc;          /* running CRC-32 of every byte before the trailer */
+    uint32_t crc;          /* running CRC-32 of the header and sample bytes (the trailer's) */
     uint32_t samples_read; /* samples returned (RIG_TD_SAMPLE) so far */
     uint32_t samples_received; /* samples whose bytes have all arrived */
     rig_td_header header;
@@ -114,9 +118,10 @@ typedef struct rig_td_reader {
     /* Version 2: the current block, decoded, held until its CRC has matched and then handed
      * out one sample per RIG_TD_SAMPLE. */
     double block[RIG_TD_MAX_BLOCK_SAMPLES][RIG_MAX_JOINTS];
+    uint32_t block_index;   /* index of the current block (0-based) */
     uint32_t block_first;   /* index of the current block's first sample */
     uint32_t block_filled;  /* samples of the current block received so far */
-    uint32_t block_crc;     /* running CRC-32 of the current block's sample bytes */
+    uint32_t block_crc;     /* running CRC-32 of the block's index and its sample bytes */
     uint32_t block_next;    /* next sample of a checked block to return */
     uint32_t block_pending; /* samples of a checked block not yet returned */
     /* Where the last error was found: the byte offset of the offending field, its name and,
@@ -177,10 +182,11 @@ rig_td_result rig_td_check_device(const rig_td_header *header,
 typedef struct rig_td_writer {
     rig_td_stage stage;
     rig_td_header header;
-    uint32_t crc;
+    uint32_t crc; /* running CRC-32 of the header and sample bytes (the trailer's) */
     uint32_t samples_written;
+    uint32_t block_index;  /* version 2: index of the current block */
     uint32_t block_filled; /* version 2: samples of the current block written so far */
-    uint32_t block_crc;    /* version 2: running CRC-32 of the current block's samples */
+    uint32_t block_crc;    /* version 2: running CRC-32 of the block's index and samples */
 } rig_td_writer;
 
 /* Checks the header as the reader would and encodes it. */
@@ -192,11 +198,13 @@ rig_td_result rig_td_writer_begin(rig_td_writer *writer, const rig_td_header *he
 /* Encodes one sample of header->joint_count positions (radians) into out, which must hold
  * RIG_TD_WRITER_SAMPLE_MAX(joint_count) bytes, and sets *written to the bytes put there: the
  * sample's rig_td_sample_size(joint_count), plus, in version 2 when this sample ends a block
- * (every block_samples samples, and the last sample of the file), the block's 4 CRC bytes.
+ * (every block_samples samples, and the last sample of the file), the block's 4 CRC bytes
+ * (CRC-32 of the block's index, u32 little-endian, and its sample bytes).
  * Append exactly *written bytes. Refuses non-finite values and extra samples (*written 0). */
 rig_td_result rig_td_writer_sample(rig_td_writer *writer, const double *positions, uint8_t *out,
                                    size_t *written);
-/* Encodes the trailer once every announced sample has been written. */
+/* Encodes the trailer (CRC-32 of the header and sample bytes) once every announced sample has
+ * been written. */
 rig_td_result rig_td_writer_end(rig_td_writer *writer, uint8_t out[RIG_TD_TRAILER_SIZE]);
 
 size_t rig_td_sample_size(uint16_t joint_count);

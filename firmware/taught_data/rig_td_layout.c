@@ -169,6 +169,13 @@ void rig_td_encode_header(const rig_td_header *h, uint8_t out[RIG_TD_HEADER_SIZE
     rig_td_put_u32(out + RIG_TD_OFF_HEADER_CRC, rig_crc32(0, out, RIG_TD_OFF_HEADER_CRC));
 }
 
+uint32_t rig_td_block_crc_start(uint32_t block_index)
+{
+    uint8_t index[4];
+    rig_td_put_u32(index, block_index);
+    return rig_crc32(0, index, sizeof index);
+}
+
 size_t rig_td_sample_size(uint16_t joint_count)
 {
     return (size_t)joint_count * 8u;

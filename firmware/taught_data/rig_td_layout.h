@@ -44,4 +44,9 @@ rig_td_result rig_td_validate_header(const rig_td_header *header, const char **f
 
 void rig_td_encode_header(const rig_td_header *header, uint8_t out[RIG_TD_HEADER_SIZE]);
 
+/* Version 2: the running CRC-32 a block's CRC starts from, the CRC of its index as a u32
+ * little-endian, so that block b's CRC is CRC-32(u32le(b) || sample bytes of block b) and a
+ * block read in another place (swapped, repeated, one dropped before it) fails there. */
+uint32_t rig_td_block_crc_start(uint32_t block_index);
+
 #endif

@@ -114,6 +114,7 @@ static rig_td_result finish_header(rig_td_reader *r)
         return fail(r, RIG_TD_ERR_HEADER_CRC, RIG_TD_OFF_HEADER_CRC, "header_crc");
     }
     r->crc = rig_crc32(0, b, RIG_TD_HEADER_SIZE);
+    r->block_crc = rig_td_block_crc_start(0);
     r->stage = RIG_TD_STAGE_SAMPLES;
     r->buffered = 0;
     return RIG_TD_HEADER;
@@ -164,8 +165,10 @@ static rig_td_result take_block_sample(rig_td_reader *r)
     return RIG_TD_NEED_MORE;
 }
 
-/* Version 2: the block's CRC is in. Only a block whose CRC matches is judged sample by sample
- * (finite) and then released; a damaged byte is reported as damage, never played. */
+/* Version 2: the block's CRC is in. It covers the block's index and sample bytes, so a block
+ * that is damaged or out of place fails here. Only a block whose CRC matches is judged sample
+ * by sample (finite) and then released; a damaged byte is reported as damage, never played.
+ * The block CRC itself is not part of the trailer's CRC. */
 static rig_td_result finish_block(rig_td_reader *r)
 {
     uint64_t crc_offset = r->offset - RIG_TD_BLOCK_CRC_SIZE;
@@ -186,13 +189,13 @@ static rig_td_result finish_block(rig_td_reader *r)
             }
         }
     }
-    r->crc = rig_crc32(r->crc, r->buffer, RIG_TD_BLOCK_CRC_SIZE);
     r->buffered = 0;
     r->block_pending = r->block_filled;
     r->block_next = 0;
     r->block_first += r->block_filled;
     r->block_filled = 0;
-    r->block_crc = 0;
+    r->block_index++;
+    r->block_crc = rig_td_block_crc_start(r->block_index);
     r->stage = r->samples_received == r->header.sample_count ? RIG_TD_STAGE_TRAILER
                                                               : RIG_TD_STAGE_SAMPLES;
     return release_sample(r);

@@ -19,6 +19,7 @@ rig_td_result rig_td_writer_begin(rig_td_writer *w, const rig_td_header *header,
     w->header = *header;
     rig_td_encode_header(header, out);
     w->crc = rig_crc32(0, out, RIG_TD_HEADER_SIZE);
+    w->block_crc = rig_td_block_crc_start(0);
     w->stage = RIG_TD_STAGE_SAMPLES;
     return RIG_TD_HEADER;
 }
@@ -48,10 +49,11 @@ rig_td_result rig_td_writer_sample(rig_td_writer *w, const double *positions, ui
         w->block_filled++;
         if (w->block_filled == w->header.block_samples ||
             w->samples_written == w->header.sample_count) {
+            /* The block's CRC (of its index and samples) is not part of the trailer's. */
             rig_td_put_u32(out + size, w->block_crc);
-            w->crc = rig_crc32(w->crc, out + size, RIG_TD_BLOCK_CRC_SIZE);
-            w->block_crc = 0;
             w->block_filled = 0;
+            w->block_index++;
+            w->block_crc = rig_td_block_crc_start(w->block_index);
             *written = size + RIG_TD_BLOCK_CRC_SIZE;
         }
     }

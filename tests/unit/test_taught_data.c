@@ -19,7 +19,8 @@
 #define V1_SIZE (RIG_TD_HEADER_SIZE + SAMPLES * SAMPLE_BYTES + RIG_TD_TRAILER_SIZE)
 #define V2_SIZE (V1_SIZE + 4 * RIG_TD_BLOCK_CRC_SIZE)
 
-static uint8_t file[V1_SIZE + SAMPLES * RIG_TD_BLOCK_CRC_SIZE + 64]; /* room for blocks of 1 */
+/* Room for blocks of 1, and for a block repeated in a file of blocks of BLOCK. */
+static uint8_t file[V1_SIZE + SAMPLES * RIG_TD_BLOCK_CRC_SIZE + BLOCK * SAMPLE_BYTES + 64];
 static size_t file_length;  /* bytes of the file last written into `file` */
 static uint16_t file_version;
 static uint32_t file_samples;
@@ -128,20 +129,39 @@ static size_t block_crc_offset(uint32_t b)
     return sample_offset(end - 1) + SAMPLE_BYTES;
 }
 
+/* The CRCs as docs/taught-data-format.md gives them, computed here independently of the
+ * writer. Version 2: block b's CRC is CRC-32 of b as a u32 little-endian followed by the
+ * block's sample bytes. */
 static void fix_block_crcs(void)
 {
     if (file_version < 2) return;
     for (uint32_t first = 0, b = 0; first < file_samples; first += file_block, b++) {
         size_t at = sample_offset(first);
         size_t crc_at = block_crc_offset(b);
-        put_u32(crc_at, rig_crc32(0, file + at, crc_at - at));
+        const uint8_t index[4] = {(uint8_t)b, (uint8_t)(b >> 8), (uint8_t)(b >> 16),
+                                  (uint8_t)(b >> 24)};
+        put_u32(crc_at, rig_crc32(rig_crc32(0, index, 4), file + at, crc_at - at));
     }
+}
+
+/* Both versions: the trailer is CRC-32 of the header and the sample bytes, in file order; in
+ * version 2 the block CRCs between them are left out. */
+static uint32_t trailer_crc(void)
+{
+    uint32_t crc = rig_crc32(0, file, RIG_TD_HEADER_SIZE);
+    if (file_version < 2) {
+        return rig_crc32(crc, file + RIG_TD_HEADER_SIZE, (size_t)file_samples * SAMPLE_BYTES);
+    }
+    for (uint32_t first = 0, b = 0; first < file_samples; first += file_block, b++) {
+        size_t at = sample_offset(first);
+        crc = rig_crc32(crc, file + at, block_crc_offset(b) - at);
+    }
+    return crc;
 }
 
 static void fix_trailer(void)
 {
-    size_t payload_end = file_length - RIG_TD_TRAILER_SIZE;
-    put_u32(payload_end, rig_crc32(0, file, payload_end));
+    put_u32(file_length - RIG_TD_TRAILER_SIZE, trailer_crc());
 }
 
 /* After a deliberate change, make every CRC right again so that only the change is wrong. */
@@ -698,33 +718,166 @@ static void rejects_bad_block_crc(void **state)
     assert_int_equal(r.error_offset, block_crc_offset(3));
 }
 
-/* Version 1: damage to a sample is seen by the trailer. Version 2: damage to samples is seen by
- * their block's CRC (above); a file whose every block CRC matches also matches its trailer
- * (CRC-32 of data followed by its own CRC is a constant), so here it is the trailer that is
- * damaged. */
+/* Feeds the file in one piece, as far as the reader takes it, without the drain helper. */
+static rig_td_result feed_whole(rig_td_reader *r, int *samples)
+{
+    rig_td_reader_init(r);
+    size_t used, at = 0;
+    rig_td_result res = RIG_TD_NEED_MORE;
+    *samples = 0;
+    while (at < file_length && res >= 0) {
+        res = rig_td_reader_feed(r, file + at, file_length - at, &used);
+        at += used;
+        if (res == RIG_TD_SAMPLE) (*samples)++;
+    }
+    return res;
+}
+
+/* The trailer covers the sample bytes on its own. Version 1: damage to a sample. Version 2:
+ * damage to a sample whose block CRC was made to match it again (as a tool that rewrites a
+ * block would), which only the trailer can see, after every block has checked. */
 static void rejects_bad_payload_crc(void **state)
 {
     (void)state;
     const uint16_t versions[] = {1, 2};
     for (size_t v = 0; v < 2; v++) {
         write_file_with(versions[v], SAMPLES, BLOCK);
-        if (versions[v] == 1) {
-            file[RIG_TD_HEADER_SIZE + 100] ^= 0x01; /* a mantissa bit: still finite */
-        } else {
-            file[file_length - 2] ^= 0x01;
-        }
+        file[sample_offset(33) + 3] ^= 0x01; /* a mantissa bit of sample 33: still finite */
+        fix_block_crcs();
         rig_td_reader r;
-        rig_td_reader_init(&r);
-        size_t used, at = 0;
-        rig_td_result res = RIG_TD_NEED_MORE;
-        while (at < file_length && res >= 0) {
-            res = rig_td_reader_feed(&r, file + at, file_length - at, &used);
-            at += used;
-        }
-        assert_int_equal(res, RIG_TD_ERR_PAYLOAD_CRC);
+        int samples;
+        assert_int_equal(feed_whole(&r, &samples), RIG_TD_ERR_PAYLOAD_CRC);
+        assert_int_equal(samples, SAMPLES);
         assert_int_equal(r.error_offset, file_length - RIG_TD_TRAILER_SIZE);
         assert_string_equal(r.error_field, "crc32");
     }
+}
+
+/* Every bit of the trailer matters, in both versions, and the samples before it are whole. */
+static void a_damaged_trailer_is_refused(void **state)
+{
+    (void)state;
+    const uint16_t versions[] = {1, 2};
+    for (size_t v = 0; v < 2; v++) {
+        write_file_with(versions[v], SAMPLES, BLOCK);
+        size_t at = file_length - RIG_TD_TRAILER_SIZE;
+        assert_int_equal(get_u32(at), trailer_crc()); /* the writer's is the documented one */
+        for (int bit = 0; bit < 32; bit++) {
+            put_u32(at, trailer_crc() ^ (1u << bit));
+            rig_td_reader r;
+            int samples;
+            assert_int_equal(read_all(&r, file_length, 100, &samples), RIG_TD_ERR_PAYLOAD_CRC);
+            assert_int_equal(samples, SAMPLES);
+            assert_int_equal(r.error_offset, at);
+            assert_string_equal(r.error_field, "crc32");
+        }
+    }
+}
+
+/* The writer's CRCs are the ones the format defines: recomputing every CRC by hand from
+ * docs/taught-data-format.md changes no byte, for several block sizes. No block's CRC is the
+ * CRC of its samples alone: its index is in it (block 0's too). */
+static void v2_crcs_are_the_documented_ones(void **state)
+{
+    (void)state;
+    const uint32_t blocks[] = {1, 7, BLOCK, RIG_TD_MAX_BLOCK_SAMPLES};
+    for (size_t i = 0; i < sizeof blocks / sizeof blocks[0]; i++) {
+        size_t length = write_file_with(2, SAMPLES, blocks[i]);
+        uint8_t written[sizeof file];
+        memcpy(written, file, length);
+        fix_crcs();
+        assert_memory_equal(file, written, length);
+        for (uint32_t b = 0; b * blocks[i] < SAMPLES; b++) {
+            size_t at = sample_offset(b * blocks[i]);
+            size_t crc_at = block_crc_offset(b);
+            assert_int_not_equal(get_u32(crc_at), rig_crc32(0, file + at, crc_at - at));
+        }
+    }
+}
+
+/* The bytes of block b (its samples and its CRC) in the fixture of blocks of BLOCK. */
+static size_t block_start(uint32_t b) { return sample_offset(b * BLOCK); }
+static size_t block_end(uint32_t b) { return block_crc_offset(b) + RIG_TD_BLOCK_CRC_SIZE; }
+
+/* Reads the rearranged file in several chunkings and checks that it is refused at block b,
+ * with exactly the samples before block b returned (each checked against the original by
+ * feed_file, so none of a misplaced block came out). */
+static void expect_refused_at_block(size_t length, uint32_t b)
+{
+    const size_t chunks[] = {1, 13, 388, 100000};
+    for (size_t c = 0; c < sizeof chunks / sizeof chunks[0]; c++) {
+        rig_td_reader r;
+        int samples;
+        assert_int_equal(read_all(&r, length, chunks[c], &samples), RIG_TD_ERR_BLOCK_CRC);
+        assert_int_equal(samples, b * BLOCK);
+        assert_int_equal(r.samples_read, b * BLOCK);
+        assert_int_equal(r.error_sample, b * BLOCK);
+        assert_int_equal(r.error_offset, block_crc_offset(b));
+        assert_string_equal(r.error_field, "block_crc");
+    }
+}
+
+/* Two whole blocks of the same length, each with its own (correct) CRC, swapped: the first of
+ * them is refused, before any of its samples is returned. The trailer is made to match the
+ * swapped order, so only the blocks' numbering can tell. */
+static void swapped_blocks_are_refused(void **state)
+{
+    (void)state;
+    const uint32_t pairs[][2] = {{1, 2}, {0, 1}, {0, 2}};
+    for (size_t i = 0; i < sizeof pairs / sizeof pairs[0]; i++) {
+        uint32_t a = pairs[i][0], b = pairs[i][1];
+        size_t length = write_file();
+        size_t size = block_end(a) - block_start(a);
+        assert_int_equal(size, block_end(b) - block_start(b));
+        uint8_t saved[BLOCK * SAMPLE_BYTES + RIG_TD_BLOCK_CRC_SIZE];
+        memcpy(saved, file + block_start(a), size);
+        memcpy(file + block_start(a), file + block_start(b), size);
+        memcpy(file + block_start(b), saved, size);
+        fix_trailer();
+        expect_refused_at_block(length, a);
+    }
+}
+
+/* A block repeated, with its CRC: in place of the next block, and inserted after itself (the
+ * file one block longer). Refused where the copy stands. */
+static void a_repeated_block_is_refused(void **state)
+{
+    (void)state;
+    size_t length = write_file();
+    size_t size = block_end(1) - block_start(1);
+    memcpy(file + block_start(2), file + block_start(1), size);
+    fix_trailer();
+    expect_refused_at_block(length, 2);
+
+    length = write_file();
+    memmove(file + block_end(1) + size, file + block_end(1), length - block_end(1));
+    memcpy(file + block_end(1), file + block_start(1), size);
+    length += size;
+    expect_refused_at_block(length, 2);
+}
+
+/* A whole block (samples and CRC) dropped: the next block arrives in its place and is refused
+ * there. */
+static void a_dropped_block_is_refused(void **state)
+{
+    (void)state;
+    const uint32_t dropped[] = {0, 1};
+    for (size_t i = 0; i < sizeof dropped / sizeof dropped[0]; i++) {
+        uint32_t b = dropped[i];
+        size_t length = write_file();
+        size_t size = block_end(b) - block_start(b);
+        memmove(file + block_start(b), file + block_end(b), length - block_end(b));
+        expect_refused_at_block(length - size, b);
+    }
+    /* Block 2 dropped: what follows (the short block 3 and the trailer) is too short to be
+     * block 2, so the file ends early, after blocks 0 and 1. */
+    size_t length = write_file();
+    size_t size = block_end(2) - block_start(2);
+    memmove(file + block_start(2), file + block_end(2), length - block_end(2));
+    rig_td_reader r;
+    int samples;
+    assert_int_equal(read_all(&r, length - size, 64, &samples), RIG_TD_ERR_TRUNCATED);
+    assert_int_equal(samples, 2 * BLOCK);
 }
 
 static void rejects_trailing_data(void **state)
@@ -867,6 +1020,11 @@ int main(void)
         cmocka_unit_test(rejects_non_finite_samples),
         cmocka_unit_test(rejects_bad_block_crc),
         cmocka_unit_test(rejects_bad_payload_crc),
+        cmocka_unit_test(a_damaged_trailer_is_refused),
+        cmocka_unit_test(v2_crcs_are_the_documented_ones),
+        cmocka_unit_test(swapped_blocks_are_refused),
+        cmocka_unit_test(a_repeated_block_is_refused),
+        cmocka_unit_test(a_dropped_block_is_refused),
         cmocka_unit_test(rejects_trailing_data),
         cmocka_unit_test(file_size_arithmetic),
         cmocka_unit_test(device_check_refuses_each_mismatch),
