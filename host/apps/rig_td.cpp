@@ -1,6 +1,8 @@
 // rig-td: look inside a taught-data file: its header and a summary, a full validation, or
 // the samples as CSV (t,q1,...,qN in seconds and radians). Every command streams the file
 // through the firmware's reader in fixed-size chunks, so memory does not grow with the plan.
+// info and validate also put every sample through the runtime's own plan check against the
+// limits the header claims (rest at both ends; no position range: rig-td knows no device).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -10,7 +12,12 @@
 #include <CLI/CLI.hpp>
 
 #include "number_text.hpp"
+#include "sample_problem.hpp"
 #include "taught_data_file.hpp"
+
+extern "C" {
+#include "rig_sample_check.h"
+}
 
 namespace {
 
@@ -49,7 +56,36 @@ struct Summary {
     }
 };
 
-void print_info(const std::string &path, const Summary &s)
+// The runtime's check of every sample (rig_sample_check.h), streamed: the second difference
+// against the header's accel_limit, the plan held at rest before its first sample and after
+// its last, no position range. Constant memory; keeps the first problem and checks no further.
+struct PlanCheck {
+    rig_sample_check check{};
+    rig_sample_problem problem{};
+    rig_sample_verdict verdict = RIG_SAMPLE_OK;
+    std::uint32_t sample_count = 0;
+
+    void start(const rig_td_header &h)
+    {
+        rig_sample_check_init(&check, h.joint_count, h.period_ns * 1e-9, h.accel_limit, nullptr,
+                              nullptr);
+        sample_count = h.sample_count;
+    }
+
+    void add(const double *q)
+    {
+        if (verdict == RIG_SAMPLE_OK) verdict = rig_sample_check_push(&check, q, &problem);
+    }
+
+    // After the last sample: "" if every sample passed, else the sentence rig-play gives.
+    std::string finish()
+    {
+        if (verdict == RIG_SAMPLE_OK) verdict = rig_sample_check_finish(&check, &problem);
+        return verdict == RIG_SAMPLE_OK ? "" : rig::describe_sample_problem(problem, sample_count);
+    }
+};
+
+void print_info(const std::string &path, const Summary &s, const std::string &problem)
 {
     const rig_td_header &h = s.header;
     double t = h.period_ns * 1e-9;
@@ -76,6 +112,12 @@ void print_info(const std::string &path, const Summary &s)
     for (std::size_t j = 0; j < h.joint_count; j++) {
         std::printf("q%-5zu %-15.9f %-15.9f %-15.9f %-15.9f %-19.6f %.6f\n", j + 1, s.first[j],
                     s.last[j], s.lo[j], s.hi[j], s.peak[j], h.accel_limit[j]);
+    }
+    if (problem.empty()) {
+        std::printf("plan check      ok: every second difference within the plan's limits, "
+                    "at rest at both ends\n");
+    } else {
+        std::printf("plan check      %s\n", problem.c_str());
     }
 }
 
@@ -117,7 +159,9 @@ int main(int argc, char **argv)
     std::string path, output;
     auto *info = app.add_subcommand("info", "print the header and a summary");
     info->add_option("file", path, "taught-data file")->required();
-    auto *validate = app.add_subcommand("validate", "check every byte; exit 0 if valid");
+    auto *validate = app.add_subcommand(
+        "validate", "check every byte and every sample against the plan's limits; exit 0 if "
+                    "valid");
     validate->add_option("file", path, "taught-data file")->required();
     auto *csv = app.add_subcommand("csv", "export t,q1..qN (s, rad) as CSV");
     csv->add_option("file", path, "taught-data file")->required();
@@ -128,26 +172,43 @@ int main(int argc, char **argv)
     std::string error;
     if (*validate || *info) {
         Summary summary;
+        PlanCheck plan_check;
         bool ok = rig::scan_taught_data(
-            path, [&](const rig_td_header &h) { summary.start(h); },
+            path,
+            [&](const rig_td_header &h) {
+                summary.start(h);
+                plan_check.start(h);
+            },
             [&](std::uint32_t, const double *q) {
                 if (*info) summary.add(q);
+                plan_check.add(q);
             },
             error);
+        // A damaged file is reported as such, whatever its samples did before the damage.
         if (!ok) {
             std::fprintf(stderr, "rig-td: %s\n", error.c_str());
             return 1;
         }
+        std::string problem = plan_check.finish();
         const rig_td_header &h = summary.header;
         if (*info) {
-            print_info(path, summary);
-        } else if (h.format_version >= 2) {
+            // info shows the plan whatever the check says; validate is the one that refuses.
+            print_info(path, summary, problem);
+            return 0;
+        }
+        if (!problem.empty()) {
+            std::fprintf(stderr, "rig-td: %s: %s\n", path.c_str(), problem.c_str());
+            return 1;
+        }
+        if (h.format_version >= 2) {
             std::printf("%s: valid: %u samples of %u joints at %u ns, CRC-32 matches "
-                        "(%u block CRCs and the file's)\n",
+                        "(%u block CRCs and the file's); every second difference within the "
+                        "plan's limits, at rest at both ends\n",
                         path.c_str(), h.sample_count, h.joint_count, h.period_ns,
                         rig_td_block_count(&h));
         } else {
-            std::printf("%s: valid: %u samples of %u joints at %u ns, CRC-32 matches\n",
+            std::printf("%s: valid: %u samples of %u joints at %u ns, CRC-32 matches; every "
+                        "second difference within the plan's limits, at rest at both ends\n",
                         path.c_str(), h.sample_count, h.joint_count, h.period_ns);
         }
         return 0;

@@ -1,4 +1,5 @@
 #include "plan_player.hpp"
+#include "sample_problem.hpp"
 
 #include <algorithm>
 #include <sstream>
@@ -28,23 +29,7 @@ std::string check_plan_samples(const TaughtData &plan, const rig_device_config *
     }
     if (verdict == RIG_SAMPLE_OK) verdict = rig_sample_check_finish(&check, &p);
     if (verdict == RIG_SAMPLE_OK) return "";
-    std::ostringstream out;
-    out.precision(9);
-    out << "sample " << p.sample << ", joint " << p.joint + 1 << ": "
-        << rig_sample_verdict_name(verdict);
-    switch (verdict) {
-    case RIG_SAMPLE_ACCEL:
-        out << ": " << p.value << " rad/s^2 against the plan's limit " << p.limit << " rad/s^2";
-        if (p.sample >= plan.samples()) out << " (the plan does not end at rest)";
-        else if (p.sample < 2) out << " (the plan does not start at rest)";
-        break;
-    case RIG_SAMPLE_OUT_OF_RANGE:
-        out << ": " << p.value << " rad, the device's range ends at " << p.limit << " rad";
-        break;
-    default:
-        break;
-    }
-    return out.str();
+    return describe_sample_problem(p, h.sample_count);
 }
 
 uint32_t plan_stop_reserve(const TaughtData &plan, const rig_device_config &device)
