@@ -16,10 +16,10 @@ cmake --build "$build" --target rig-plan rig-simulate rig-td >/dev/null
 rm -rf "$out"
 mkdir -p "$out/tasks"
 
-# Variants of the paper task: the paper's reported radii, and a part of the allowance kept
-# for the servo's tracking error.
+# Variants of the paper task: the paper's reported radii, and the plan without the servo
+# model (no [servo]: only the reference is kept within rho, docs/planner.md "The servo model").
 sed 's/^rule = "tube".*/rule = "paper-reported"/' "$task" >"$out/tasks/reported_radii.toml"
-sed 's/^rule = "tube".*/rule = "tube"\ntracking_reserve = 0.001/' "$task" >"$out/tasks/reserve.toml"
+sed '/^\[servo\]/,$d' "$task" >"$out/tasks/reference_only.toml"
 
 plan() { # plan NAME TASK METHOD: rig-plan exits 2 for a plan that breaks its limits, which
          # is what the conventional method is expected to do
@@ -44,7 +44,7 @@ mkdir -p "$out/plan"
 plan paper "$task" paper
 plan conventional "$task" conventional
 plan reported_radii "$out/tasks/reported_radii.toml" paper
-plan reserve "$out/tasks/reserve.toml" paper
+plan reference_only "$out/tasks/reference_only.toml" paper
 "$build"/host/apps/rig-td validate "$out/plan/paper/plan.rtd"
 
 simulate paper paper "$task"
@@ -52,7 +52,7 @@ simulate paper_no_compensator paper "$task" --compensator off
 simulate paper_preview paper "$task" --compensator preview-inverse
 simulate conventional conventional "$task" --accept-plan-limits
 simulate reported_radii reported_radii "$out/tasks/reported_radii.toml"
-simulate reserve reserve "$out/tasks/reserve.toml"
+simulate reference_only reference_only "$out/tasks/reference_only.toml"
 
 python3 tools/plot_figures.py --task "$task" --proposed-plan "$out/plan/paper" \
   --conventional-plan "$out/plan/conventional" --proposed-sim "$out/sim/paper" \

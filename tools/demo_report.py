@@ -33,12 +33,12 @@ def row(cells):
 
 
 def comparison(out):
-    plans = {name: load(out, "plan", name, "report.json") for name in ("paper", "conventional", "reserve")}
+    plans = {name: load(out, "plan", name, "report.json") for name in ("paper", "conventional", "reference_only")}
     sims = {name: load(out, "sim", name, "simulation.json")
-            for name in ("paper", "conventional", "paper_no_compensator", "reserve", "paper_preview")}
+            for name in ("paper", "conventional", "paper_no_compensator", "reference_only", "paper_preview")}
     columns = [("proposed", "paper", "paper"), ("conventional", "conventional", "conventional"),
                ("proposed, no compensator", "paper", "paper_no_compensator"),
-               ("proposed, 1 mm tracking reserve", "reserve", "reserve"),
+               ("proposed without the servo model", "reference_only", "reference_only"),
                ("proposed, preview-inverse compensator", "paper", "paper_preview")]
     lines = ["## Proposed against conventional, paper task (rho 4 mm, v_a 0.4 m/s, 11.8 rad/s^2)", "",
              row(["figure"] + [c[0] for c in columns]), row(["---"] * (len(columns) + 1))]
@@ -55,6 +55,8 @@ def comparison(out):
     add("planned peak speed / v_a", lambda p, s: f"{p['measured']['speed_ratio']:.3f}")
     add("realized peak speed / v_a", lambda p, s: f"{s['peak_speed_m_s'] / s['assigned_velocity_m_s']:.3f}")
     add("planned largest deviation / rho", lambda p, s: f"{p['measured']['deviation_ratio']:.3f}")
+    add("predicted largest deviation / rho ([servo])", lambda p, s: (
+        f"{p['servo']['predicted_deviation_ratio']:.3f}" if p.get("servo") else "-"))
     add("realized largest deviation / rho", lambda p, s: f"{s['path_deviation_peak_m'] / s['allowance_m']:.3f}")
     add("peak \\|w\\| per joint [V] (bound 5 V)", lambda p, s: " / ".join(
         f"{j['peak_volts']:.2f}" for j in s["joints"]))
@@ -78,7 +80,8 @@ def reproduction(out):
     lines.append(row(["corner radii [mm]", " / ".join(f"{x:.2f}" for x in PAPER["radii_mm"]),
                       radii(reported), radii(tube),
                       "the paper's radii are the tangent arcs of a 2 mm tube (rho/(2(1-sin(beta/2)))); "
-                      "rig's default uses the whole 4 mm tube (rho/(1-sin(beta/2)))"]))
+                      "rig's default uses the 4 mm tube (rho/(1-sin(beta/2))) less what the servo's "
+                      "contour error needs at each corner ([servo], docs/planner.md)"]))
     lines.append(row(["v_t^max [m/s]", " / ".join(f"{x:.3f}" for x in PAPER["v_t_max"]),
                       speeds(reported), speeds(tube),
                       "(9) depends on the arm's Jacobian; the paper gives no link lengths, rig uses "

@@ -15,6 +15,7 @@ add_library(rig_planner STATIC
   sampling.cpp
   measure.cpp
   stop_reserve.cpp
+  servo_model.cpp
   plan_paper.cpp
   plan_conventional.cpp
   taught_data_file.cpp

@@ -54,13 +54,14 @@ std::string mm(double metres) {
 }
 
 // Corner i sits at waypoint i + 1 and may use half of each adjacent segment.
-Expected<std::vector<Corner>> make_corners(const Task &task) {
+Expected<std::vector<Corner>> make_corners(const Task &task,
+                                          const std::vector<double> &corner_allowance) {
     const std::vector<Vec3> &w = task.waypoints;
-    // A hair under the allowance, so that rounding in the samples' kinematics (~1e-16 m)
-    // cannot put an apex sample a hair outside it.
-    const double rho = planning_allowance(task) * (1.0 - 1e-9);
     std::vector<Corner> corners;
     for (std::size_t i = 1; i + 1 < w.size(); ++i) {
+        // A hair under the allowance, so that rounding in the samples' kinematics (~1e-16 m)
+        // cannot put an apex sample a hair outside it.
+        const double rho = corner_allowance[i - 1] * (1.0 - 1e-9);
         const double beta = interior_angle(w[i - 1], w[i], w[i + 1]);
         const double rule_r = corner_radius(task.corner_rule, beta, rho);
         const double share = 0.5 * std::min((w[i] - w[i - 1]).norm(), (w[i + 1] - w[i]).norm());
@@ -88,10 +89,21 @@ Expected<std::vector<Corner>> make_corners(const Task &task) {
 
 } // namespace
 
+double rule_deviation_per_allowance(CornerRule rule, double beta) {
+    return deviation_from_path(corner_radius(rule, beta, 1.0), beta);
+}
+
 Expected<PlannedPath> build_path(const Task &task) {
+    const std::size_t corners = task.waypoints.size() >= 2 ? task.waypoints.size() - 2 : 0;
+    return build_path(task, std::vector<double>(corners, planning_allowance(task)));
+}
+
+Expected<PlannedPath> build_path(const Task &task, const std::vector<double> &corner_allowance) {
     PlannedPath path;
     path.waypoints = task.waypoints;
-    auto corners = make_corners(task);
+    if (corner_allowance.size() + 2 != task.waypoints.size())
+        return Error{"planner", "build_path: one corner allowance per corner is required"};
+    auto corners = make_corners(task, corner_allowance);
     if (!corners)
         return corners.error();
     path.corners = corners.value();

@@ -37,6 +37,16 @@ Vec3 piece_curvature(const PlannedPath &path, const Piece &piece, double s);
 // arm's workspace, comes near a singularity or breaks a joint limit.
 Expected<PlannedPath> build_path(const Task &task);
 
+// The same with the allowance each corner's rule may use given per corner (one entry per
+// corner, in metres; build_path(task) gives every corner planning_allowance(task)). The servo
+// model's loop (plan_paper) narrows the corners where the predicted motion needs it.
+Expected<PlannedPath> build_path(const Task &task, const std::vector<double> &corner_allowance);
+
+// The deviation from the path of corner rule `rule`'s arc at interior angle beta, per metre
+// of the allowance it is given: 1 for tube, sin(beta/2) for vertex, 1/2 paper-reported, 2
+// paper-printed (every rule's radius is proportional to the allowance).
+double rule_deviation_per_allowance(CornerRule rule, double beta);
+
 // Distance from p to the objective segment waypoints[i] -> waypoints[i + 1].
 double distance_to_segment(const PlannedPath &path, int segment, const Vec3 &p);
 

@@ -7,11 +7,14 @@
 #include "measure.hpp"
 #include "path.hpp"
 #include "sampling.hpp"
+#include "servo_model.hpp"
 #include "task.hpp"
 #include "time_law.hpp"
 
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <vector>
 
 namespace rig {
 
@@ -32,6 +35,15 @@ struct Plan {
     double stop_time = 0;     // s, that worst stop's time to rest
     double stop_distance = 0; // m along the tool path
     std::uint32_t stop_from_sample = 0;
+    // The allowance each corner's rule was given (m, one per corner): rho - tracking_reserve,
+    // less what the servo model's contour error needs at that corner.
+    std::vector<double> corner_allowance;
+    // With a [servo] model (the paper planner): the motion it predicts for these samples, the
+    // bound it was brought within, (rho - tracking_reserve) x (1 - servo_margin), and in how
+    // many rounds of shrinking the corners.
+    std::optional<ServoPrediction> servo;
+    double servo_target = 0;
+    int servo_rounds = 0;
     bool within_allowance() const { return measures.deviation_ratio <= 1.0; }
 };
 
@@ -39,12 +51,24 @@ struct PaperOptions {
     double initial_margin = 0.005; // plan with limits * (1 - margin) at first
     int max_attempts = 12;
     double knot_spacing = 0.5e-3; // m
+    // With a [servo] model: the predicted deviation must be within
+    // (rho - tracking_reserve) x (1 - servo_margin): the margin covers what the model leaves
+    // out (the runtime's sampled compensator, DAC and encoder quantisation; 0.01 % of rho on
+    // the paper task, docs/planner.md).
+    double servo_margin = 0.002;
+    // ... and a corner is done once its prediction is within servo_band x rho below that.
+    double servo_band = 0.004;
+    int max_servo_rounds = 12;
 };
 
 // The paper's method with the gaps closed. The limits are guaranteed on the sampled data:
 // the time law is planned with a margin, the samples are measured, and while any ratio
 // exceeds 1 the plan is redone with the limits tightened by the measured excess. A plan that
 // cannot be brought within the limits is an error, never a file.
+// With task.servo, the motion the servo model predicts is measured too, and every corner
+// whose predicted deviation exceeds the bound is narrowed by its excess and the task planned
+// again (up to max_servo_rounds); a task whose prediction the corners cannot bring within the
+// bound is refused.
 Expected<Plan> plan_paper(const Task &task, const PaperOptions &options = {});
 
 // The conventional method of the paper's comparison: the raw polyline sampled uniformly at

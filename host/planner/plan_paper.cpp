@@ -2,18 +2,30 @@
 #include "stop_reserve.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <optional>
 
 namespace rig {
 
-Expected<Plan> plan_paper(const Task &task, const PaperOptions &options) {
-    auto path = build_path(task);
-    if (!path)
-        return path.error();
+namespace {
+
+std::string mm(double metres) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.4g mm", metres * 1e3);
+    return buf;
+}
+
+// The paper's method on a given planned path: the time law, sampled and measured, redone with
+// tighter limits until the samples meet them.
+Expected<Plan> plan_on_path(const Task &task, const PlannedPath &path,
+                            const std::vector<double> &corner_allowance,
+                            const PaperOptions &options) {
     Plan plan;
     plan.planner = "rig-plan/paper";
     plan.task = task;
-    plan.path = path.value();
+    plan.path = path;
+    plan.corner_allowance = corner_allowance;
     plan.claimed_limits = task.accel_limit;
     plan.limit_factor = 1.0 - options.initial_margin;
     // Rounding in the samples' forward kinematics is ~1e-16 m on steps of ~1e-4 m: a margin of
@@ -53,6 +65,98 @@ Expected<Plan> plan_paper(const Task &task, const PaperOptions &options) {
                   options.max_attempts, plan.measures.worst_accel_ratio(),
                   plan.measures.speed_ratio);
     return Error{"planner", buf};
+}
+
+Error servo_refusal(const Task &task, const Plan &plan, const std::string &why) {
+    const ServoPrediction &p = *plan.servo;
+    char buf[400];
+    std::snprintf(buf, sizeof buf,
+                  "servo model mu1 = %.6g, mu2 = %.6g 1/s: the predicted motion reaches %s from "
+                  "the path at (%.6g, %.6g, %.6g) m, %.4g s into the plan, and the bound is %s "
+                  "(rho - tracking_reserve, less %.3g %%); ",
+                  p.poles.mu1, p.poles.mu2, mm(p.peak_deviation).c_str(), p.peak_point[0],
+                  p.peak_point[1], p.peak_point[2],
+                  p.peak_time,
+                  mm(plan.servo_target).c_str(), 100.0 * (1.0 - plan.servo_target /
+                                                         planning_allowance(task)));
+    return Error{where(task, "servo"), buf + why +
+                                           ": lower motion.assigned_velocity or the joint "
+                                           "limits, or raise motion.allowance"};
+}
+
+} // namespace
+
+Expected<Plan> plan_paper(const Task &task, const PaperOptions &options) {
+    const std::size_t corners = task.waypoints.size() >= 2 ? task.waypoints.size() - 2 : 0;
+    const double full = planning_allowance(task);
+    std::vector<double> allowance(corners, full);
+    const double target = full * (1.0 - options.servo_margin);
+    // A corner is done when its predicted motion is within [target - tolerance, target], or
+    // below it with the whole allowance given to its rule.
+    const double tolerance = options.servo_band * full, aim = target - 0.5 * tolerance;
+    std::optional<Plan> best; // the last plan whose prediction is within the bound
+    for (int round = 1;; ++round) {
+        auto path = build_path(task, allowance);
+        if (!path)
+            return path.error();
+        auto planned = plan_on_path(task, path.value(), allowance, options);
+        if (!planned || !task.servo)
+            return planned;
+        Plan &plan = planned.value();
+        plan.servo = predict_servo(task, plan.path, plan.samples, *task.servo);
+        plan.servo_target = target;
+        plan.servo_rounds = round;
+        // paper-printed is eq. (8) as printed, there to show that it leaves the allowance:
+        // it is planned as printed and the prediction only reported.
+        if (task.corner_rule == CornerRule::paper_printed)
+            return planned;
+        const bool within = plan.servo->peak_deviation <= target;
+        if (within)
+            best = plan;
+        // Move each corner's arc by its predicted excess (or shortfall). The servo's contour
+        // error changes little with the radius (the corner speed falls with it, v_t^max^2 / r
+        // is set by the joint limits), so this converges in a round or two; the band keeps
+        // it from chasing the small changes the new samples bring.
+        bool settled = true;
+        std::vector<double> next = allowance;
+        int hopeless = -1; // the corner whose arc is furthest from absorbing its excess
+        double hopeless_by = 0;
+        for (std::size_t c = 0; c < corners; ++c) {
+            const Corner &k = plan.path.corners[c];
+            const double peak = plan.servo->corner_peak[c];
+            if (k.collinear || (peak <= target && (peak >= target - tolerance || allowance[c] >= full)))
+                continue;
+            const double arc = deviation_from_path(k.radius, k.beta);
+            const double wanted = arc - (peak - aim);
+            if (wanted <= 0) {
+                if (!within && -wanted >= hopeless_by) {
+                    hopeless = static_cast<int>(c);
+                    hopeless_by = -wanted;
+                }
+                continue;
+            }
+            next[c] = std::min(full, wanted / rule_deviation_per_allowance(task.corner_rule, k.beta));
+            settled = settled && next[c] == allowance[c];
+        }
+        if (hopeless >= 0) {
+            const std::size_t c = static_cast<std::size_t>(hopeless);
+            const Corner &k = plan.path.corners[c];
+            const double arc = deviation_from_path(k.radius, k.beta);
+            return servo_refusal(task, plan, "at " + task.waypoint_names[c + 1] + " it is " +
+                                                  mm(plan.servo->corner_peak[c]) +
+                                                  ", of which the arc is only " + mm(arc));
+        }
+        if (settled || round == options.max_servo_rounds) {
+            if (best)
+                return *best;
+            return servo_refusal(task, plan, settled ? "not at a corner, so narrowing the "
+                                                       "corners cannot help"
+                                                     : "it is still there after " +
+                                                           std::to_string(round) +
+                                                           " rounds of narrowing the corners");
+        }
+        allowance = next;
+    }
 }
 
 } // namespace rig

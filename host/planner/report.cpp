@@ -104,6 +104,23 @@ std::string report_text(const Plan &plan) {
         << " mm, ratio to rho " << fixed("%.6f", m.deviation_ratio)
         << (m.deviation_ratio > 1.0 ? "  OUTSIDE THE ALLOWANCE" : "") << "\n";
     out << "  joint position limits " << (m.within_joint_limits ? "met" : "VIOLATED") << "\n";
+    if (plan.servo) {
+        const ServoPrediction &s = *plan.servo;
+        out << "servo model [servo] mu1 " << fixed("%.6g", s.poles.mu1) << ", mu2 "
+            << fixed("%.6g", s.poles.mu2) << " 1/s: predicted motion's largest deviation "
+            << fixed("%.6g", s.peak_deviation * 1e3) << " mm, ratio to rho "
+            << fixed("%.6f", s.peak_deviation / task.allowance) << " (bound "
+            << fixed("%.6g", plan.servo_target * 1e3) << " mm), at "
+            << fixed("%.4g", s.peak_time)
+            << " s; " << plan.servo_rounds << " round(s)\n";
+        for (std::size_t i = 0; i < s.corner_peak.size(); ++i)
+            out << "  corner " << i << ": rule given " << fixed("%.6g", plan.corner_allowance[i] * 1e3)
+                << " mm, predicted motion " << fixed("%.6g", s.corner_peak[i] * 1e3)
+                << " mm from the path\n";
+    } else if (plan.planner != "rig-plan/conventional") {
+        out << "no servo model ([servo]): the plan is within the allowance, the servo's tracking "
+               "error comes on top\n";
+    }
     out << "controlled stop along the path, worst case (from sample " << plan.stop_from_sample
         << "): " << fixed("%.6g", plan.stop_time * 1e3) << " ms, "
         << fixed("%.6g", plan.stop_distance * 1e3) << " mm; the runtime must queue "
@@ -168,7 +185,25 @@ std::string report_json(const Plan &plan) {
       << num(m.deviation_ratio) << ", \"within_joint_limits\": "
       << (m.within_joint_limits ? "true" : "false") << "},\n  \"claimed_limits\": ["
       << num(plan.claimed_limits[0]) << ", " << num(plan.claimed_limits[1]) << ", "
-      << num(plan.claimed_limits[2]) << "],\n  \"limit_factor\": " << num(plan.limit_factor)
+      << num(plan.claimed_limits[2]) << "],\n  \"servo\": ";
+    if (plan.servo) {
+        const ServoPrediction &s = *plan.servo;
+        o << "{\"mu1\": " << num(s.poles.mu1) << ", \"mu2\": " << num(s.poles.mu2)
+          << ", \"predicted_max_deviation\": " << num(s.peak_deviation)
+          << ", \"predicted_deviation_ratio\": " << num(s.peak_deviation / task.allowance)
+          << ", \"bound\": " << num(plan.servo_target) << ", \"peak_time\": "
+          << num(s.peak_time)
+          << ", \"rounds\": " << plan.servo_rounds << ", \"corner_predicted_deviation\": [";
+        for (std::size_t i = 0; i < s.corner_peak.size(); ++i)
+            o << (i ? ", " : "") << num(s.corner_peak[i]);
+        o << "]}";
+    } else {
+        o << "null";
+    }
+    o << ",\n  \"corner_allowance\": [";
+    for (std::size_t i = 0; i < plan.corner_allowance.size(); ++i)
+        o << (i ? ", " : "") << num(plan.corner_allowance[i]);
+    o << "],\n  \"limit_factor\": " << num(plan.limit_factor)
       << ",\n  \"attempts\": " << plan.attempts << ",\n  \"stop\": {\"samples_ahead\": "
       << plan.stop_samples << ", \"time\": " << num(plan.stop_time) << ", \"distance\": "
       << num(plan.stop_distance) << ", \"from_sample\": " << plan.stop_from_sample << "}\n}\n";

@@ -6,6 +6,7 @@
 #include "kinematics.hpp"
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,13 @@ enum class CornerRule {
 // What to do when a corner's tangent length does not fit its share (half) of a segment.
 enum class CornerFit { refuse, shrink };
 
+// The servo's closed loop as the planner models it (task file [servo]): every joint realises
+// y = G(s) r with G(s) = mu1 mu2 / ((s - mu1)(s - mu2)), two real stable poles in 1/s. With
+// eq. (15)'s pole-zero compensator these are the device file's mu1, mu2 (docs/task-file.md).
+struct ServoPoles {
+    double mu1 = 0, mu2 = 0;
+};
+
 struct Task {
     std::string file; // where it was read from, for messages
     std::string robot_model;
@@ -29,11 +37,14 @@ struct Task {
     Vec3 accel_limit{0, 0, 0};           // theta_j^max of (5), rad/s^2
     std::vector<Vec3> waypoints;         // start, corners..., end (m)
     double allowance = 0;                // rho of (7), m
-    double tracking_reserve = 0;         // part of rho kept for the servo's tracking error, m
+    double tracking_reserve = 0;         // part of rho kept for tracking error not modelled, m
     double assigned_velocity = 0;        // v_a of (6), m/s
     double sample_period = 0;            // t_s, s
     CornerRule corner_rule = CornerRule::tube;
     CornerFit corner_fit = CornerFit::refuse;
+    // Given: the planner shrinks the corners until the servo model's realized path stays within
+    // rho - tracking_reserve (plan_paper, servo_model.hpp). Absent: only the plan is within rho.
+    std::optional<ServoPoles> servo;
     // Where each field was found: "path.corners[0]" -> line. 0 when unknown.
     std::map<std::string, int> lines;
     std::vector<std::string> waypoint_names; // "path.start", "path.corners[0]", ..., "path.end"

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <utility>
 
 namespace rig {
 
@@ -252,6 +253,32 @@ void read_corner(FieldReader &in, Task &task) {
                     FieldReader::show(task.tracking_reserve));
 }
 
+// [servo]: the closed loop's two poles. A pole slower than -0.1 1/s (a time constant over
+// 10 s) is no servo, and the prediction would have to follow it for hours of settling.
+void read_servo(FieldReader &in, Task &task) {
+    const toml::node *table = in.find("servo");
+    in.note_line("servo", table);
+    if (!table)
+        return;
+    if (!table->is_table()) {
+        in.fail("servo", "must be a table ([servo] with mu1 and mu2)");
+        return;
+    }
+    in.only_keys("servo", {"mu1", "mu2"});
+    // A missing pole is reported at the table's line (a present one at its own).
+    in.note_line("servo.mu1", table);
+    in.note_line("servo.mu2", table);
+    ServoPoles poles;
+    poles.mu1 = in.number("servo.mu1", true, 0.0);
+    poles.mu2 = in.number("servo.mu2", true, 0.0);
+    for (const auto &[field, mu] : {std::pair{"servo.mu1", poles.mu1}, std::pair{"servo.mu2", poles.mu2}})
+        if (!in.failed() && !(mu <= -0.1))
+            in.fail(field, std::string("must be a stable pole of -0.1 1/s or faster (negative, a "
+                                       "time constant of at most 10 s), found ") +
+                               FieldReader::show(mu));
+    task.servo = poles;
+}
+
 } // namespace
 
 Expected<Task> parse_task(const std::string &text, const std::string &name) {
@@ -265,12 +292,13 @@ Expected<Task> parse_task(const std::string &text, const std::string &name) {
                      "not valid TOML: " + std::string(e.description())};
     }
     FieldReader in(root, task);
-    in.only_keys("", {"robot", "limits", "path", "motion", "corner"});
+    in.only_keys("", {"robot", "limits", "path", "motion", "corner", "servo"});
     read_robot(in, task);
     read_limits(in, task);
     read_motion(in, task);
     read_path(in, task);
     read_corner(in, task);
+    read_servo(in, task);
     if (in.failed())
         return in.error();
     return task;

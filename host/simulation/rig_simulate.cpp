@@ -90,6 +90,25 @@ int main(int argc, char **argv)
             return 2;
         }
     }
+    // The task's [servo] is the closed loop the plan's corners were narrowed for: say so when
+    // a joint plays with another (the allowance is then promised for a servo not simulated).
+    if (task->servo) {
+        for (int j = 0; j < device->device.joint_count; j++) {
+            const auto &joint = device->device.joint[j];
+            const rig_compensator_mode used = mode ? *mode : joint.compensator;
+            const bool same = used == RIG_COMPENSATOR_POLE_ZERO && joint.mu1 == task->servo->mu1 &&
+                              joint.mu2 == task->servo->mu2;
+            if (!same && used != RIG_COMPENSATOR_PREVIEW_INVERSE) {
+                std::fprintf(stderr, "rig-simulate: note: the plan's corners are for the servo of "
+                                     "%s's [servo] (mu1 %g, mu2 %g 1/s), joint %d plays %s: the "
+                                     "realized path may leave the allowance\n",
+                             task_path.c_str(), task->servo->mu1, task->servo->mu2, j + 1,
+                             used == RIG_COMPENSATOR_OFF ? "without the compensator"
+                                                         : "with other compensator poles");
+                break;
+            }
+        }
+    }
     rig::SimulationRun run = rig::simulate(plan, *device, settle, mode);
     rig::CartesianTrace trace = rig::trace_cartesian(run, task.value());
     rig::MotionMetrics metrics = rig::measure_motion(run, trace, task.value(), *device);

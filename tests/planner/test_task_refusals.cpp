@@ -162,6 +162,65 @@ void refuses_unknown_corner_rule(void **) {
                    {"test.toml:20", "corner.rule", "round"});
 }
 
+// [servo], appended to the paper task: lines 21 to 23.
+std::string with_servo(const std::string &mu1, const std::string &mu2) {
+    return paper_task_toml() + "[servo]\nmu1 = " + mu1 + "\nmu2 = " + mu2 + "\n";
+}
+
+void refuses_unstable_servo_pole(void **) {
+    expect_refusal(with_servo("-60.0", "60.0"),
+                   {"test.toml:23", "servo.mu2", "stable pole", "found 60"});
+}
+
+void refuses_servo_pole_at_zero(void **) {
+    expect_refusal(with_servo("0", "-60.0"), {"test.toml:22", "servo.mu1", "stable pole", "found 0"});
+}
+
+void refuses_servo_pole_slower_than_a_servo(void **) {
+    expect_refusal(with_servo("-0.05", "-60.0"),
+                   {"test.toml:22", "servo.mu1", "-0.1 1/s or faster", "found -0.05"});
+}
+
+void refuses_non_finite_servo_pole(void **) {
+    expect_refusal(with_servo("-60.0", "-inf"), {"test.toml:23", "servo.mu2", "finite", "-inf"});
+}
+
+void refuses_servo_pole_of_wrong_type(void **) {
+    expect_refusal(with_servo("\"-60\"", "-60.0"),
+                   {"test.toml:22", "servo.mu1", "must be a number", "a string"});
+}
+
+void refuses_servo_without_its_second_pole(void **) {
+    expect_refusal(paper_task_toml() + "[servo]\nmu1 = -60.0\n",
+                   {"test.toml:21", "servo.mu2", "missing"});
+}
+
+void refuses_unknown_servo_field(void **) {
+    expect_refusal(with_servo("-60.0", "-60.0") + "kv = 150\n",
+                   {"test.toml:24", "servo.kv", "unknown field"});
+}
+
+void refuses_servo_that_is_not_a_table(void **) {
+    expect_refusal("servo = -60.0\n" + paper_task_toml(),
+                   {"test.toml:1", "servo", "must be a table"});
+}
+
+void refuses_servo_whose_error_the_corners_cannot_absorb(void **) {
+    // A servo ten times slower than the paper's: its contour error at a corner is several
+    // times rho, more than any arc could give back.
+    const rig::Task task = rig_test::task_from(with_servo("-6.0", "-6.0"));
+    auto plan = rig::plan_paper(task);
+    assert_false(plan.ok());
+    const std::string message = plan.error().text();
+    std::printf("refused: %s\n", message.c_str());
+    for (const char *part : {"test.toml:21: servo", "mu1 = -6", "predicted motion", "bound",
+                             "of which the arc is only"})
+        if (message.find(part) == std::string::npos) {
+            std::fprintf(stderr, "message lacks \"%s\"\n", part);
+            fail();
+        }
+}
+
 void accepts_collinear_corner(void **) {
     // A waypoint in the middle of the first segment: angle pi, not an error, no arc.
     const std::string toml = edit(paper_task_toml(), "corners = [[0.41, 0.10, 0.15],",
@@ -205,6 +264,15 @@ int main(void) {
         cmocka_unit_test(refuses_segment_too_short_for_its_corners),
         cmocka_unit_test(refuses_reserve_not_below_allowance),
         cmocka_unit_test(refuses_unknown_corner_rule),
+        cmocka_unit_test(refuses_unstable_servo_pole),
+        cmocka_unit_test(refuses_servo_pole_at_zero),
+        cmocka_unit_test(refuses_servo_pole_slower_than_a_servo),
+        cmocka_unit_test(refuses_non_finite_servo_pole),
+        cmocka_unit_test(refuses_servo_pole_of_wrong_type),
+        cmocka_unit_test(refuses_servo_without_its_second_pole),
+        cmocka_unit_test(refuses_unknown_servo_field),
+        cmocka_unit_test(refuses_servo_that_is_not_a_table),
+        cmocka_unit_test(refuses_servo_whose_error_the_corners_cannot_absorb),
         cmocka_unit_test(accepts_collinear_corner),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
