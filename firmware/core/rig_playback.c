@@ -33,11 +33,12 @@ static double path_at(const double *const w[RIG_PLAYBACK_WINDOW], int j, double 
     return w[s][j] + (x - (double)s) * (w[s + 1][j] - w[s][j]);
 }
 
-static int allowed(const rig_playback *p, const double *const w[RIG_PLAYBACK_WINDOW], double x)
+static int allowed(const rig_playback *p, const double *const w[RIG_PLAYBACK_WINDOW], double x,
+                   double share)
 {
     for (int j = 0; j < p->joint_count; j++) {
         double second = path_at(w, j, x) - 2.0 * p->position[j] + p->previous[j];
-        if (!(fabs(second) <= p->step_limit[j] * (1.0 + 1e-12))) {
+        if (!(fabs(second) <= share * p->step_limit[j] * (1.0 + 1e-12))) {
             return 0;
         }
     }
@@ -47,12 +48,12 @@ static int allowed(const rig_playback *p, const double *const w[RIG_PLAYBACK_WIN
 /* The x in [lo, hi] on segment s (x - s in [0, 1]) whose second difference is allowed for
  * every joint: an interval, since Q is linear there. Returns 0 if it is empty. */
 static int allowed_interval(const rig_playback *p, const double *const w[RIG_PLAYBACK_WINDOW],
-                            int s, double *lo, double *hi)
+                            int s, double share, double *lo, double *hi)
 {
     for (int j = 0; j < p->joint_count; j++) {
         double predicted = 2.0 * p->position[j] - p->previous[j];
-        double below = predicted - p->step_limit[j] - w[s][j];
-        double above = predicted + p->step_limit[j] - w[s][j];
+        double below = predicted - share * p->step_limit[j] - w[s][j];
+        double above = predicted + share * p->step_limit[j] - w[s][j];
         double slope = w[s + 1][j] - w[s][j];
         if (slope == 0.0) {
             if (below > 0.0 || above < 0.0) return 0;
@@ -78,27 +79,28 @@ static double clamp(double x, double lo, double hi)
 
 /* The allowed x nearest the wanted one, in [first, last]. */
 static double choose(const rig_playback *p, const double *const w[RIG_PLAYBACK_WINDOW],
-                     double first, double last, double wanted)
+                     double first, double last, double wanted, double share)
 {
-    if (allowed(p, w, wanted)) {
+    if (allowed(p, w, wanted, share)) {
         return wanted; /* the usual case: the plan at its rate, or a rate change within limits */
     }
     double best = -1.0;
     for (int s = 0; s < 2; s++) {
         double lo = fmax(first, (double)s), hi = fmin(last, (double)s + 1.0);
-        if (lo > hi || !allowed_interval(p, w, s, &lo, &hi)) continue;
+        if (lo > hi || !allowed_interval(p, w, s, share, &lo, &hi)) continue;
         double x = clamp(wanted, lo, hi);
         if (best < 0.0 || fabs(x - wanted) < fabs(best - wanted)) best = x;
     }
-    /* Rounding can empty both intervals at an edge; the constant rate is always allowed. */
+    /* Rounding can empty both intervals at an edge, and a share below 1 can ask for less than
+     * the plan itself needs; the constant rate is always within the full limits. */
     return best >= 0.0 ? best : fmin(first + p->rate, last);
 }
 
 uint32_t rig_playback_step(rig_playback *p, const double *const w[RIG_PLAYBACK_WINDOW],
-                           double target)
+                           double target, double share)
 {
     double first = p->phase, last = p->phase + 1.0;
-    double x = choose(p, w, first, last, clamp(first + target, first, last));
+    double x = choose(p, w, first, last, clamp(first + target, first, last), share);
     for (int j = 0; j < p->joint_count; j++) {
         p->previous[j] = p->position[j];
         p->position[j] = path_at(w, j, x);
@@ -134,7 +136,7 @@ rig_stop_need rig_playback_stop_need(const double *samples, uint32_t count, uint
                 uint32_t at = p.index + i < count ? p.index + i : count - 1u;
                 w[i] = samples + at * stride;
             }
-            rig_playback_step(&p, w, 0.0);
+            rig_playback_step(&p, w, 0.0, RIG_PLAYBACK_GENTLE_STOP);
             ticks++;
         }
         uint32_t ahead = p.index - k + RIG_PLAYBACK_WINDOW - 1u;

@@ -29,6 +29,11 @@
  * step, one more for the preview compensator's look-ahead at the current rate). */
 #define RIG_PLAYBACK_WINDOW 4
 
+/* The gentlest controlled stop the runtime makes, as a share of the limits: after a
+ * following error, when the servo is already behind, it is not asked for all it has. The
+ * stop reserve a plan declares is computed for this stop, the longest. */
+#define RIG_PLAYBACK_GENTLE_STOP 0.5
+
 typedef struct rig_playback {
     uint16_t joint_count;
     double step_limit[RIG_MAX_JOINTS]; /* a_j t_s^2: the largest second difference, rad */
@@ -48,19 +53,21 @@ void rig_playback_place(rig_playback *playback, uint32_t index, const double *at
                         const double *before, double rate);
 
 /* One tick. window[i] is q[index + i]; beyond the plan's last sample pass the last sample
- * again (the plan is held there). target is the wanted rate in [0, 1]. Returns how many
- * samples the segment start moved on (0, 1 or 2): the caller may drop them. */
+ * again (the plan is held there). target is the wanted rate in [0, 1]; share (0, 1] scales
+ * the limits for a gentler change (never below what the plan itself needs at a constant
+ * rate). Returns how many samples the segment start moved on (0, 1 or 2): the caller may
+ * drop them. */
 uint32_t rig_playback_step(rig_playback *playback, const double *const window[RIG_PLAYBACK_WINDOW],
-                           double target);
+                           double target, double share);
 
 /* Q(tau_n + ahead * rate) for joint j: where the reference goes next at the current rate
  * (ahead = 1 or 2), for the preview compensator's look-ahead. */
 double rig_playback_ahead(const rig_playback *playback,
                           const double *const window[RIG_PLAYBACK_WINDOW], int joint, int ahead);
 
-/* What a controlled stop needs, worst case over the plan: the playback's own stop (target 0)
- * run from every sample at full speed. samples holds count x joint_count positions,
- * sample-major. */
+/* What a controlled stop needs, worst case over the plan: the playback's gentlest stop
+ * (target 0, RIG_PLAYBACK_GENTLE_STOP) run from every sample at full speed. samples holds
+ * count x joint_count positions, sample-major. */
 typedef struct rig_stop_need {
     uint32_t samples_ahead; /* samples past the current one the stop reads, window included */
     uint32_t ticks;         /* ticks to rest */

@@ -528,7 +528,11 @@ static void play(rig_runtime *rt)
         return;
     }
     double target = rt->state == RIG_STATE_RUNNING ? (double)rt->requests.feed_override : 0.0;
-    uint32_t moved = rig_playback_step(&rt->playback, window, target);
+    bool servo_behind = rt->state == RIG_STATE_STOPPING &&
+                        rt->stopping_category == RIG_STOP_CATEGORY_1 &&
+                        rt->fault.reason == RIG_FAULT_FOLLOWING_ERROR;
+    double share = servo_behind ? RIG_PLAYBACK_GENTLE_STOP : 1.0;
+    uint32_t moved = rig_playback_step(&rt->playback, window, target, share);
     rt->fifo_tail = rt->fifo_tail + moved;
     copy_positions(rt->reference, rt->playback.position, joints(rt));
 

@@ -472,7 +472,7 @@ static void bad_feedback_counts_as_stale(void **state)
 static void bad_sample_ahead_stops_before_it(void **state)
 {
     (void)state;
-    f.feed_limit = 220; /* the port has pushed this far when the bad sample comes */
+    f.feed_limit = 350; /* the port has pushed this far when the bad sample comes */
     arm_and_start();
     for (int k = 0; k < 100; k++) tick();
     uint32_t bad = f.pushed; /* the next one the port pushes */
