@@ -47,8 +47,8 @@ void PlanPlayer::before_tick(rig_runtime &rt)
 {
     rig_state state = rig_runtime_state(&rt);
     bool feeding = !ended(rt);
-    while (feeding && !feed_closed_ && next_sample_ < plan_.samples() &&
-           rig_runtime_fifo_space(&rt) > 0) {
+    while (feeding && !feed_closed_ && next_sample_ < std::min(plan_.samples(), feed_limit_) &&
+           RIG_SAMPLE_FIFO_CAPACITY - rig_runtime_fifo_space(&rt) < queue_limit_) {
         // A refused sample closes the feed; a running plan stops before it.
         if (rig_runtime_push_sample(&rt, plan_.sample(next_sample_)) != RIG_OK) {
             feed_closed_ = true;

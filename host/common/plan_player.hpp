@@ -5,6 +5,7 @@
 // play a plan the same way.
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 
 #include "taught_data_file.hpp"
@@ -33,6 +34,12 @@ public:
     // Call before every tick.
     void before_tick(rig_runtime &rt);
 
+    // The port stops feeding after this many samples (a test of a port that falls behind).
+    void limit_feed(std::size_t samples) { feed_limit_ = samples; }
+    // Keep at most this many samples queued (a port that streams the plan as it plays, as a
+    // device fed over a link does), instead of filling the FIFO.
+    void limit_queue(std::uint32_t samples) { queue_limit_ = samples; }
+
     // DONE, STOPPED or FAULT: nothing more will be played.
     static bool ended(const rig_runtime &rt);
 
@@ -42,6 +49,8 @@ private:
     std::size_t next_sample_ = 0;
     bool arm_attempted_ = false;
     bool feed_closed_ = false;
+    std::size_t feed_limit_ = SIZE_MAX;
+    std::uint32_t queue_limit_ = RIG_SAMPLE_FIFO_CAPACITY;
 };
 
 } // namespace rig

@@ -18,10 +18,13 @@ TickRecord record_tick(rig_runtime &rt, const rig_sim &sim, double t)
     TickRecord out;
     out.t = t;
     out.state = rig_runtime_state(&rt);
+    out.fault = rig_runtime_fault(&rt)->reason;
     const rig_device_config &config = *rig_runtime_config(&rt);
     // The runtime's own record of the tick just run; the ring is drained every tick.
     while (rig_runtime_pop_telemetry(&rt, &rec)) {
         out.saturated = rec.saturated_mask;
+        out.plan_position = rec.plan_position;
+        out.rate = rec.rate;
         for (int j = 0; j < config.joint_count; j++) {
             out.reference[j] = rec.reference[j];
             out.compensated[j] = rec.compensated[j];
@@ -39,13 +42,16 @@ TickRecord record_tick(rig_runtime &rt, const rig_sim &sim, double t)
 } // namespace
 
 SimulationRun simulate(const TaughtData &plan, const DeviceFile &device, double settle_s,
-                       std::optional<rig_compensator_mode> compensator)
+                       std::optional<rig_compensator_mode> compensator,
+                       const SimulationHooks &hooks)
 {
     DeviceFile file = device;
     if (compensator) {
         for (int j = 0; j < file.device.joint_count; j++) file.device.joint[j].compensator = *compensator;
     }
-    rig_sim_config config = make_sim_config(file, plan.sample(0));
+    std::array<double, RIG_MAX_JOINTS> start{};
+    for (std::size_t j = 0; j < plan.joints(); j++) start[j] = plan.sample(0)[j] + hooks.start_offset[j];
+    rig_sim_config config = make_sim_config(file, start.data());
     auto sim = std::make_unique<rig_sim>();
     auto rt = std::make_unique<rig_runtime>();
     SimulationRun run;
@@ -67,6 +73,7 @@ SimulationRun simulate(const TaughtData &plan, const DeviceFile &device, double 
     // Bounded: a plan plays one sample per tick; a few ticks more to arm and settle a stop.
     std::size_t bound = plan.samples() + settle_ticks + static_cast<std::size_t>(2.0 / run.period);
     for (std::size_t k = 0; k < bound; k++) {
+        if (hooks.before_tick) hooks.before_tick(*rt, *sim, player, k);
         player.before_tick(*rt);
         rig_runtime_tick(rt.get());
         run.ticks.push_back(record_tick(*rt, *sim, static_cast<double>(k) * run.period));
