@@ -25,7 +25,7 @@ static double now_ns(void)
 
 static double sample(uint32_t k, int j)
 {
-    return 0.3 * (j + 1) * sin(1e-3 * (double)k);
+    return 0.3 * (j + 1) * (1.0 - cos(1e-3 * (double)k)); /* starts at rest */
 }
 
 static void run(rig_compensator_mode mode, const char *name, uint32_t ticks)
@@ -47,14 +47,15 @@ static void run(rig_compensator_mode mode, const char *name, uint32_t ticks)
     rig_sim_init(&sim, &plant, NULL);
     rig_runtime_init(&rt, &device, rig_sim_hal(&sim));
     rig_td_header plan = {.format_version = 1, .joint_count = JOINTS, .period_ns = 1000000,
-                          .sample_count = ticks, .accel_limit = {100.0, 100.0, 100.0},
+                          /* longer than the run: it measures RUNNING, not the end */
+                          .sample_count = ticks + 4096u, .accel_limit = {100.0, 100.0, 100.0},
                           .stop_samples = 200};
     uint32_t pushed = 0;
     double q[JOINTS];
     rig_runtime_tick(&rt);
     double worst = 0.0, total = 0.0;
     for (uint32_t k = 0; k < ticks; k++) {
-        while (pushed < ticks && rig_runtime_fifo_space(&rt) > 0) {
+        while (pushed < plan.sample_count && rig_runtime_fifo_space(&rt) > 0) {
             for (int j = 0; j < JOINTS; j++) q[j] = sample(pushed, j);
             rig_runtime_push_sample(&rt, q);
             pushed++;
@@ -72,8 +73,9 @@ static void run(rig_compensator_mode mode, const char *name, uint32_t ticks)
         while (rig_runtime_pop_telemetry(&rt, &rec)) {
         }
     }
-    printf("%-16s %9u ticks  mean %7.1f ns/tick  worst %9.1f ns  final state %s\n", name, ticks,
-           total / ticks, worst, rig_state_name(rig_runtime_state(&rt)));
+    printf("%-16s %9u ticks  mean %7.1f ns/tick  worst %9.1f ns  final state %s (%s)\n", name,
+           ticks, total / ticks, worst, rig_state_name(rig_runtime_state(&rt)),
+           rig_fault_name(rig_runtime_fault(&rt)->reason));
 }
 
 int main(int argc, char **argv)
