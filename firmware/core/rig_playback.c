@@ -119,7 +119,7 @@ double rig_playback_ahead(const rig_playback *p, const double *const w[RIG_PLAYB
 }
 
 rig_stop_need rig_playback_stop_need(const double *samples, uint32_t count, uint16_t joint_count,
-                                     double period_s, const double *accel_limit)
+                                     double period_s, const double *accel_limit, double share)
 {
     rig_stop_need worst = {0, 0, 0};
     rig_playback p;
@@ -136,7 +136,7 @@ rig_stop_need rig_playback_stop_need(const double *samples, uint32_t count, uint
                 uint32_t at = p.index + i < count ? p.index + i : count - 1u;
                 w[i] = samples + at * stride;
             }
-            rig_playback_step(&p, w, 0.0, RIG_PLAYBACK_GENTLE_STOP);
+            rig_playback_step(&p, w, 0.0, share);
             ticks++;
         }
         uint32_t ahead = p.index - k + RIG_PLAYBACK_WINDOW - 1u;

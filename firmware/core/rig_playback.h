@@ -65,8 +65,9 @@ uint32_t rig_playback_step(rig_playback *playback, const double *const window[RI
 double rig_playback_ahead(const rig_playback *playback,
                           const double *const window[RIG_PLAYBACK_WINDOW], int joint, int ahead);
 
-/* What a controlled stop needs, worst case over the plan: the playback's gentlest stop
- * (target 0, RIG_PLAYBACK_GENTLE_STOP) run from every sample at full speed. samples holds
+/* What a controlled stop needs, worst case over the plan: the playback's stop (target 0) at
+ * `share` of the limits, run from every sample at full speed. The plan's stop reserve is
+ * this at RIG_PLAYBACK_GENTLE_STOP, the longest stop the runtime makes. samples holds
  * count x joint_count positions, sample-major. */
 typedef struct rig_stop_need {
     uint32_t samples_ahead; /* samples past the current one the stop reads, window included */
@@ -75,6 +76,6 @@ typedef struct rig_stop_need {
 } rig_stop_need;
 
 rig_stop_need rig_playback_stop_need(const double *samples, uint32_t count, uint16_t joint_count,
-                                     double period_s, const double *accel_limit);
+                                     double period_s, const double *accel_limit, double share);
 
 #endif

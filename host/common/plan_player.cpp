@@ -39,7 +39,8 @@ uint32_t plan_stop_reserve(const TaughtData &plan, const rig_device_config &devi
     for (int j = 0; j < device.joint_count; j++) accel[j] = device.joint[j].accel_limit;
     rig_stop_need need =
         rig_playback_stop_need(plan.positions.data(), plan.header.sample_count,
-                               plan.header.joint_count, device.period_ns * 1e-9, accel);
+                               plan.header.joint_count, device.period_ns * 1e-9, accel,
+                               RIG_PLAYBACK_GENTLE_STOP);
     return std::max<uint32_t>(need.samples_ahead, 1u);
 }
 

@@ -32,9 +32,10 @@ struct Plan {
     // Written into the taught data: how many samples ahead of the current one a controlled
     // stop along the path needs in the worst case (stop_reserve.hpp); 0 = unknown.
     std::uint32_t stop_samples = 0;
-    double stop_time = 0;     // s, that worst stop's time to rest
+    double stop_time = 0;     // s, the worst stop at the full limits: time to rest
     double stop_distance = 0; // m along the tool path
     std::uint32_t stop_from_sample = 0;
+    double gentle_stop_time = 0, gentle_stop_distance = 0; // the same at half the limits
     // The allowance each corner's rule was given (m, one per corner): rho - tracking_reserve,
     // less what the servo model's contour error needs at that corner.
     std::vector<double> corner_allowance;

@@ -122,8 +122,10 @@ std::string report_text(const Plan &plan) {
                "error comes on top\n";
     }
     out << "controlled stop along the path, worst case (from sample " << plan.stop_from_sample
-        << "): " << fixed("%.6g", plan.stop_time * 1e3) << " ms, "
-        << fixed("%.6g", plan.stop_distance * 1e3) << " mm; the runtime must queue "
+        << "): " << fixed("%.6g", plan.stop_time * 1e3) << " ms, at most "
+        << fixed("%.6g", plan.stop_distance * 1e3) << " mm; at half the limits (after a "
+        << "following error) " << fixed("%.6g", plan.gentle_stop_time * 1e3) << " ms, at most "
+        << fixed("%.6g", plan.gentle_stop_distance * 1e3) << " mm: the runtime must queue "
         << plan.stop_samples << " samples ahead\n";
     out << "taught data claims limits " << fixed("%.6g", plan.claimed_limits[0]) << ", "
         << fixed("%.6g", plan.claimed_limits[1]) << ", " << fixed("%.6g", plan.claimed_limits[2])
@@ -206,7 +208,9 @@ std::string report_json(const Plan &plan) {
     o << "],\n  \"limit_factor\": " << num(plan.limit_factor)
       << ",\n  \"attempts\": " << plan.attempts << ",\n  \"stop\": {\"samples_ahead\": "
       << plan.stop_samples << ", \"time\": " << num(plan.stop_time) << ", \"distance\": "
-      << num(plan.stop_distance) << ", \"from_sample\": " << plan.stop_from_sample << "}\n}\n";
+      << num(plan.stop_distance) << ", \"from_sample\": " << plan.stop_from_sample
+      << ", \"gentle_time\": " << num(plan.gentle_stop_time) << ", \"gentle_distance\": "
+      << num(plan.gentle_stop_distance) << "}\n}\n";
     return o.str();
 }
 

@@ -11,7 +11,7 @@ extern "C" {
 
 namespace rig {
 
-StopReserve stop_reserve(const Plan &plan)
+StopReserve stop_reserve(const Plan &plan, double share)
 {
     const std::vector<Vec3> &q = plan.samples.q;
     std::vector<double> flat;
@@ -19,7 +19,7 @@ StopReserve stop_reserve(const Plan &plan)
     for (const Vec3 &p : q) flat.insert(flat.end(), {p[0], p[1], p[2]});
     double limits[3] = {plan.claimed_limits[0], plan.claimed_limits[1], plan.claimed_limits[2]};
     rig_stop_need need = rig_playback_stop_need(flat.data(), static_cast<uint32_t>(q.size()), 3,
-                                                plan.task.sample_period, limits);
+                                                plan.task.sample_period, limits, share);
     StopReserve reserve;
     reserve.samples_ahead = need.samples_ahead > 0 ? need.samples_ahead : 1;
     reserve.ticks = need.ticks;
@@ -36,11 +36,14 @@ StopReserve stop_reserve(const Plan &plan)
 
 void attach_stop_reserve(Plan &plan)
 {
-    StopReserve reserve = stop_reserve(plan);
-    plan.stop_samples = reserve.samples_ahead;
-    plan.stop_time = reserve.ticks * plan.task.sample_period;
-    plan.stop_distance = reserve.distance;
-    plan.stop_from_sample = reserve.from_sample;
+    StopReserve stop = stop_reserve(plan, 1.0);
+    plan.stop_time = stop.ticks * plan.task.sample_period;
+    plan.stop_distance = stop.distance;
+    plan.stop_from_sample = stop.from_sample;
+    StopReserve gentle = stop_reserve(plan, RIG_PLAYBACK_GENTLE_STOP);
+    plan.stop_samples = gentle.samples_ahead;
+    plan.gentle_stop_time = gentle.ticks * plan.task.sample_period;
+    plan.gentle_stop_distance = gentle.distance;
 }
 
 } // namespace rig

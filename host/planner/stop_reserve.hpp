@@ -15,7 +15,9 @@ struct StopReserve {
     double distance = 0;             // m along the tool path, for that stop
 };
 
-StopReserve stop_reserve(const Plan &plan);
+// The worst stop at `share` of the claimed limits (1: an operator stop; the runtime's
+// gentlest, RIG_PLAYBACK_GENTLE_STOP, sets the reserve).
+StopReserve stop_reserve(const Plan &plan, double share);
 
 // Fills plan.stop_* from stop_reserve(plan).
 void attach_stop_reserve(Plan &plan);

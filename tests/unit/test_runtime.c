@@ -55,7 +55,7 @@ static rig_stop_need stop_need(void)
         for (int j = 0; j < JOINTS; j++) samples[(size_t)k * JOINTS + (size_t)j] = plan_position(k, j);
     }
     double limits[JOINTS] = {11.8, 11.8, 11.8};
-    return rig_playback_stop_need(samples, 500, JOINTS, T, limits);
+    return rig_playback_stop_need(samples, 500, JOINTS, T, limits, RIG_PLAYBACK_GENTLE_STOP);
 }
 
 static void setup_device(rig_output_mode mode)
