@@ -12,7 +12,7 @@ out=${RIG_OUT:-out/demo}
 task=examples/paper_task.toml
 device=examples/paper_device.toml
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build "$build" --target rig-plan rig-simulate rig-td >/dev/null
+cmake --build "$build" --target rig-plan rig-simulate rig-td rig-play >/dev/null
 rm -rf "$out"
 mkdir -p "$out/tasks"
 
