@@ -14,8 +14,9 @@
  * none of its samples until the block's CRC has matched, so a device that plays what the
  * reader returns never plays a byte of a damaged block. A block's CRC covers its index too, so
  * a block out of place (swapped, repeated, or the one after a dropped block) fails the same
- * way. In both versions the trailer is the CRC-32 of the header and the sample bytes (not the
- * block CRCs), a check of the whole payload independent of the blocks'. */
+ * way. The trailer is the CRC-32 of the header and the sample bytes (not the block CRCs), a
+ * check of the whole payload independent of the blocks'; in version 2 it leaves out the
+ * header's own CRC (bytes 188 to 191), so that it ties the header to the samples. */
 
 #include <stdbool.h>
 #include <stddef.h>
@@ -110,7 +111,7 @@ typedef struct rig_td_reader {
     uint8_t buffer[RIG_TD_HEADER_SIZE]; /* the part of the header, sample or CRC seen so far */
     size_t buffered;
     uint64_t offset;       /* bytes accepted so far */
-    uint32_t crc;          /* running CRC-32 of the header and sample bytes (the trailer's) */
+    uint32_t crc;          /* running CRC-32 of the header (v2: but its CRC) and sample bytes */
     uint32_t samples_read; /* samples returned (RIG_TD_SAMPLE) so far */
     uint32_t samples_received; /* samples whose bytes have all arrived */
     rig_td_header header;
@@ -182,7 +183,7 @@ rig_td_result rig_td_check_device(const rig_td_header *header,
 typedef struct rig_td_writer {
     rig_td_stage stage;
     rig_td_header header;
-    uint32_t crc; /* running CRC-32 of the header and sample bytes (the trailer's) */
+    uint32_t crc; /* running CRC-32 of the header (v2: but its CRC) and sample bytes */
     uint32_t samples_written;
     uint32_t block_index;  /* version 2: index of the current block */
     uint32_t block_filled; /* version 2: samples of the current block written so far */
@@ -203,8 +204,8 @@ rig_td_result rig_td_writer_begin(rig_td_writer *writer, const rig_td_header *he
  * Append exactly *written bytes. Refuses non-finite values and extra samples (*written 0). */
 rig_td_result rig_td_writer_sample(rig_td_writer *writer, const double *positions, uint8_t *out,
                                    size_t *written);
-/* Encodes the trailer (CRC-32 of the header and sample bytes) once every announced sample has
- * been written. */
+/* Encodes the trailer (CRC-32 of the header, in version 2 bytes 0 to 187 only, and the sample
+ * bytes) once every announced sample has been written. */
 rig_td_result rig_td_writer_end(rig_td_writer *writer, uint8_t out[RIG_TD_TRAILER_SIZE]);
 
 size_t rig_td_sample_size(uint16_t joint_count);

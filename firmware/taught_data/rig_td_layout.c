@@ -176,6 +176,13 @@ uint32_t rig_td_block_crc_start(uint32_t block_index)
     return rig_crc32(0, index, sizeof index);
 }
 
+uint32_t rig_td_trailer_crc_start(uint16_t format_version,
+                                  const uint8_t header[RIG_TD_HEADER_SIZE])
+{
+    size_t covered = format_version >= 2 ? RIG_TD_OFF_HEADER_CRC : RIG_TD_HEADER_SIZE;
+    return rig_crc32(0, header, covered);
+}
+
 size_t rig_td_sample_size(uint16_t joint_count)
 {
     return (size_t)joint_count * 8u;

@@ -49,4 +49,11 @@ void rig_td_encode_header(const rig_td_header *header, uint8_t out[RIG_TD_HEADER
  * block read in another place (swapped, repeated, one dropped before it) fails there. */
 uint32_t rig_td_block_crc_start(uint32_t block_index);
 
+/* The running CRC-32 the trailer starts from, over the encoded header: version 2, bytes 0 to
+ * 187 (all but header_crc); version 1, all 192 bytes. A CRC run on through the header's own
+ * CRC ends in the residue whatever the header says, so only without header_crc does the
+ * trailer bind the header to the samples. The sample bytes follow (not the block CRCs). */
+uint32_t rig_td_trailer_crc_start(uint16_t format_version,
+                                  const uint8_t header[RIG_TD_HEADER_SIZE]);
+
 #endif

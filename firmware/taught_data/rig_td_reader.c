@@ -113,7 +113,7 @@ static rig_td_result finish_header(rig_td_reader *r)
     if (rig_td_get_u32(b + RIG_TD_OFF_HEADER_CRC) != rig_crc32(0, b, RIG_TD_OFF_HEADER_CRC)) {
         return fail(r, RIG_TD_ERR_HEADER_CRC, RIG_TD_OFF_HEADER_CRC, "header_crc");
     }
-    r->crc = rig_crc32(0, b, RIG_TD_HEADER_SIZE);
+    r->crc = rig_td_trailer_crc_start(r->header.format_version, b);
     r->block_crc = rig_td_block_crc_start(0);
     r->stage = RIG_TD_STAGE_SAMPLES;
     r->buffered = 0;

@@ -18,7 +18,7 @@ rig_td_result rig_td_writer_begin(rig_td_writer *w, const rig_td_header *header,
     }
     w->header = *header;
     rig_td_encode_header(header, out);
-    w->crc = rig_crc32(0, out, RIG_TD_HEADER_SIZE);
+    w->crc = rig_td_trailer_crc_start(header->format_version, out);
     w->block_crc = rig_td_block_crc_start(0);
     w->stage = RIG_TD_STAGE_SAMPLES;
     return RIG_TD_HEADER;

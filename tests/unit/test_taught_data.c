@@ -144,14 +144,16 @@ static void fix_block_crcs(void)
     }
 }
 
-/* Both versions: the trailer is CRC-32 of the header and the sample bytes, in file order; in
- * version 2 the block CRCs between them are left out. */
+/* The trailer is CRC-32 of the header and the sample bytes, in file order. Version 1: all 192
+ * header bytes. Version 2: header bytes 0 to 187 (not header_crc), and the block CRCs between
+ * the samples are left out. */
 static uint32_t trailer_crc(void)
 {
-    uint32_t crc = rig_crc32(0, file, RIG_TD_HEADER_SIZE);
     if (file_version < 2) {
+        uint32_t crc = rig_crc32(0, file, RIG_TD_HEADER_SIZE);
         return rig_crc32(crc, file + RIG_TD_HEADER_SIZE, (size_t)file_samples * SAMPLE_BYTES);
     }
+    uint32_t crc = rig_crc32(0, file, 188);
     for (uint32_t first = 0, b = 0; first < file_samples; first += file_block, b++) {
         size_t at = sample_offset(first);
         crc = rig_crc32(crc, file + at, block_crc_offset(b) - at);
@@ -774,6 +776,61 @@ static void a_damaged_trailer_is_refused(void **state)
     }
 }
 
+/* Another valid header put in front of a plan's samples: same joint count, sample count and
+ * block size (so every block CRC still matches), other contents, its own header CRC correct.
+ * Version 2's trailer leaves out header_crc, so it covers what the header says and refuses the
+ * file at the trailer, after every sample has come out. Version 1 reads exactly as before: its
+ * trailer runs through header_crc into the CRC's residue, and the same swap passes. */
+static void a_v2_header_swapped_for_another_is_refused_at_the_trailer(void **state)
+{
+    (void)state;
+    const size_t chunks[] = {1, 13, 192, 100000};
+    for (int variant = 0; variant < 6; variant++) {
+        const uint16_t versions[] = {1, 2};
+        for (size_t v = 0; v < 2; v++) {
+            uint32_t block = versions[v] >= 2 ? BLOCK : 0;
+            rig_td_header other = header_for(versions[v], SAMPLES, block);
+            switch (variant) {
+            case 0: strcpy(other.planner, "rig-plan/other"); break;
+            case 1: other.accel_limit[1] = 20.0; break;
+            case 2: strcpy(other.robot_model, "other-3r"); break;
+            case 3: other.period_ns = 2000000; break;
+            case 4: other.stop_samples = versions[v] >= 2 ? SAMPLES : 0; break;
+            default: /* the same header: nothing to catch */ break;
+            }
+            uint8_t replacement[RIG_TD_HEADER_SIZE];
+            rig_td_writer w;
+            assert_int_equal(rig_td_writer_begin(&w, &other, replacement), RIG_TD_HEADER);
+            size_t length = write_file_with(versions[v], SAMPLES, block);
+            int same = memcmp(file, replacement, RIG_TD_HEADER_SIZE) == 0;
+            assert_int_equal(same, variant == 4 ? versions[v] < 2 : variant == 5);
+            memcpy(file, replacement, RIG_TD_HEADER_SIZE); /* header CRC right, trailer kept */
+            int caught = versions[v] >= 2 && !same;
+            for (size_t c = 0; c < sizeof chunks / sizeof chunks[0]; c++) {
+                rig_td_reader r;
+                int samples;
+                rig_td_result res = read_all(&r, length, chunks[c], &samples);
+                assert_int_equal(samples, SAMPLES); /* every header and block check passed */
+                if (caught) {
+                    assert_int_equal(res, RIG_TD_ERR_PAYLOAD_CRC);
+                    assert_int_equal(r.error_offset, length - RIG_TD_TRAILER_SIZE);
+                    assert_string_equal(r.error_field, "crc32");
+                } else {
+                    assert_int_equal(res, RIG_TD_COMPLETE);
+                }
+            }
+        }
+    }
+    /* Version 2's trailer is not version 1's rule (the whole header) applied to the file. */
+    write_file();
+    uint32_t whole_header = rig_crc32(0, file, RIG_TD_HEADER_SIZE);
+    for (uint32_t first = 0, b = 0; first < SAMPLES; first += BLOCK, b++) {
+        whole_header = rig_crc32(whole_header, file + sample_offset(first),
+                                 block_crc_offset(b) - sample_offset(first));
+    }
+    assert_int_not_equal(get_u32(file_length - RIG_TD_TRAILER_SIZE), whole_header);
+}
+
 /* The writer's CRCs are the ones the format defines: recomputing every CRC by hand from
  * docs/taught-data-format.md changes no byte, for several block sizes. No block's CRC is the
  * CRC of its samples alone: its index is in it (block 0's too). */
@@ -1021,6 +1078,7 @@ int main(void)
         cmocka_unit_test(rejects_bad_block_crc),
         cmocka_unit_test(rejects_bad_payload_crc),
         cmocka_unit_test(a_damaged_trailer_is_refused),
+        cmocka_unit_test(a_v2_header_swapped_for_another_is_refused_at_the_trailer),
         cmocka_unit_test(v2_crcs_are_the_documented_ones),
         cmocka_unit_test(swapped_blocks_are_refused),
         cmocka_unit_test(a_repeated_block_is_refused),
