@@ -428,7 +428,7 @@ static void read_feedback(rig_runtime *rt)
     memset(&fb, 0, sizeof fb);
     int status = rt->hal.ops->read_feedback(rt->hal.context, &fb);
     rig_fault event;
-    if (rig_supervise_feedback(&rt->supervisor, &rt->config, status, &fb, rt->reference,
+    if (rig_supervise_feedback(&rt->supervisor, &rt->config, status, &fb, rt->commanded,
                                moving(rt->state), &event)) {
         raise_event(rt, &event);
     }
@@ -764,6 +764,7 @@ void rig_runtime_tick(rig_runtime *rt)
     check_position_limits(rt, u);
     uint16_t saturated = build_command(rt, u, &cmd);
     send_command(rt, &cmd);
+    copy_positions(rt->commanded, u, joints(rt));
     record(rt, u, &cmd, saturated);
     rt->tick++;
 }

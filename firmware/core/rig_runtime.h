@@ -130,6 +130,7 @@ typedef struct rig_runtime {
     double reference[RIG_MAX_JOINTS];          /* r of this tick */
     double previous_reference[RIG_MAX_JOINTS]; /* r of the tick before */
     double hold[RIG_MAX_JOINTS];               /* the position held in IDLE and FAULT */
+    double commanded[RIG_MAX_JOINTS];          /* u of the last tick */
     rig_stop_category stopping_category;       /* of the stop under way (STOPPING) */
     uint32_t settle_ticks;                     /* category 1: ticks at rest before the safe command */
 

@@ -46,25 +46,30 @@ static bool raise(rig_fault *event, rig_fault_reason reason, int joint, double v
     return true;
 }
 
-/* A joint reports "fresh" positions that do not change while its reference travels on by
- * more than it could without the joint moving: the encoder (or its link) is frozen. Only a
- * driven joint is judged (a joint at rest reads the same count for ever). */
+/* A joint reports "fresh" positions that do not change while the servo is told to move it:
+ * the encoder (or its link) is frozen. What the servo is told is the position loop's
+ * velocity command, Kp (u - theta), in either output mode; its integral over the unchanged
+ * ticks is the motion the joint should have made. Judged on that, not on the reference's
+ * travel, so a servo that is slow to start (theta grows as t^4 while r grows as t^2) is not
+ * taken for a frozen one. Only a driven joint is judged. */
 static bool frozen(rig_supervisor *sup, const rig_device_config *config, int j,
-                   double position, const double *reference, bool driven)
+                   double position, const double *commanded, bool driven)
 {
     if (!driven || !sup->driven || position != sup->feedback.position[j]) {
         sup->unchanged_ticks[j] = 0;
-        sup->reference_at_change[j] = reference[j];
+        sup->expected_motion[j] = 0.0;
         return false;
     }
+    const rig_joint_config *c = &config->joint[j];
     sup->unchanged_ticks[j]++;
-    double moved = fabs(reference[j] - sup->reference_at_change[j]);
+    sup->expected_motion[j] += c->kp * fabs(commanded[j] - position) *
+                               (double)config->period_ns * 1e-9;
     return sup->unchanged_ticks[j] >= config->encoder_frozen_ticks &&
-           moved > config->joint[j].encoder_frozen_motion;
+           sup->expected_motion[j] > c->encoder_frozen_motion;
 }
 
 bool rig_supervise_feedback(rig_supervisor *sup, const rig_device_config *config,
-                            int status, const rig_hal_feedback *fb, const double *reference,
+                            int status, const rig_hal_feedback *fb, const double *commanded,
                             bool driven, rig_fault *event)
 {
     if (status == RIG_HAL_ERR_BUSY) {
@@ -78,10 +83,9 @@ bool rig_supervise_feedback(rig_supervisor *sup, const rig_device_config *config
     for (int j = 0; j < config->joint_count; j++) {
         uint32_t bit = 1u << j;
         if ((fb->fresh_mask & bit) && isfinite(fb->position[j])) {
-            bool was_frozen = frozen(sup, config, j, fb->position[j], reference, driven);
+            bool was_frozen = frozen(sup, config, j, fb->position[j], commanded, driven);
             if (was_frozen && !found) {
-                found = raise(event, RIG_FAULT_ENCODER_FROZEN, j,
-                              fabs(reference[j] - sup->reference_at_change[j]),
+                found = raise(event, RIG_FAULT_ENCODER_FROZEN, j, sup->expected_motion[j],
                               config->joint[j].encoder_frozen_motion, sup->unchanged_ticks[j]);
             }
             sup->feedback.position[j] = fb->position[j];

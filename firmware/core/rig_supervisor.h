@@ -56,7 +56,8 @@ typedef struct rig_supervisor {
     bool have_feedback;        /* every joint has reported at least once */
     uint32_t stale_ticks[RIG_MAX_JOINTS];
     uint32_t unchanged_ticks[RIG_MAX_JOINTS];
-    double reference_at_change[RIG_MAX_JOINTS]; /* r when the joint's feedback last changed */
+    double expected_motion[RIG_MAX_JOINTS]; /* rad the servo was told to move it since its
+                                               feedback last changed */
     bool driven; /* the last tick drove the joints along a reference */
     uint32_t saturated_ticks[RIG_MAX_JOINTS];
     uint32_t busy_reads, busy_writes; /* HAL calls answered BUSY (retried next tick) */
@@ -66,10 +67,10 @@ void rig_supervisor_reset(rig_supervisor *sup);
 
 /* Takes this tick's feedback (status is read_feedback's return value) and checks it: a HAL
  * failure, a drive fault, a stale joint, or (when the joints are driven along a reference) a
- * frozen one. reference is the last tick's r. Returns true and fills *event for the first
- * problem found. */
+ * frozen one. commanded is the last tick's compensated reference u. Returns true and fills
+ * *event for the first problem found. */
 bool rig_supervise_feedback(rig_supervisor *sup, const rig_device_config *config,
-                            int status, const rig_hal_feedback *fb, const double *reference,
+                            int status, const rig_hal_feedback *fb, const double *commanded,
                             bool driven, rig_fault *event);
 
 /* |r - theta| within limit x scale for every joint. */
