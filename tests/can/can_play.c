@@ -91,11 +91,16 @@ static const char *word(const char *name)
     return b;
 }
 
-static double plan_position(uint32_t k, int j)
+/* A minimum-jerk move over min(1200, samples - 100) samples, then rest: a plan the runtime's
+ * checks accept (it ends at rest, and the amplitude shrinks with the square of a shorter
+ * move so the peak acceleration stays under 11.8 rad/s^2). vcan_test.py predicts the same. */
+static double plan_position(uint32_t k, int j, uint32_t samples)
 {
     const double amplitude[RIG_MAX_JOINTS] = {0.6, -0.4, 0.8, 0.5, -0.5, 0.3, -0.3, 0.2};
-    double s = fmin(1.0, (double)k / (0.8 * 1500.0));
-    return 0.1 * j + amplitude[j] * s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
+    double move = fmin(1200.0, (double)samples - 100.0);
+    double scale = (move / 1200.0) * (move / 1200.0);
+    double s = fmin(1.0, (double)k / move);
+    return 0.1 * j + scale * amplitude[j] * s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
 }
 
 static void runtime_config(const options *o, rig_device_config *d)
@@ -147,7 +152,7 @@ static uint32_t play(const options *o, double out[][RIG_MAX_JOINTS], uint32_t *f
         while (pushed < o->samples && rig_runtime_fifo_space(&rt) > 0) {
             double q[RIG_MAX_JOINTS];
             for (int j = 0; j < o->axes; j++) {
-                q[j] = plan_position(pushed, j);
+                q[j] = plan_position(pushed, j, o->samples);
             }
             rig_runtime_push_sample(&rt, q);
             pushed++;
@@ -329,7 +334,7 @@ int main(int argc, char **argv)
                              .mode = RIG_OUTPUT_POSITION};
         for (int j = 0; j < o.axes; j++) {
             sc.joint[j] = (rig_sim_joint_config){.kp = 23.0, .kv = 150.0,
-                                                 .initial_position = plan_position(0, j)};
+                                                 .initial_position = plan_position(0, j, o.samples)};
         }
         rig_device_config dc;
         runtime_config(&o, &dc);

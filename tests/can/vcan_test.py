@@ -427,10 +427,10 @@ def run_canopen_drive(args):
         c(f"node {n}: target = actual when enabling", cws and all(e[2] == e[3] for e in cws[:3]),
           str([(e[2], e[3]) for e in cws[:3]]))
         fin = rep.get("final", {}).get(str(n), {})
-        # The fixture plan of can_play: a minimum-jerk move over 1200 samples; 600 played.
-        sv = min(1.0, 599 / 1200.0)
-        blend = sv ** 3 * (10.0 - 15.0 * sv + 6.0 * sv * sv)
-        want = round((0.1 * (n - 1) + [0.6, -0.4, 0.8][n - 1] * blend) * CPR)
+        # can_play's plan for 600 samples: a minimum-jerk move over 500, amplitude x
+        # (500/1200)^2, then rest; its last sample is the end of the move.
+        scale = (500 / 1200.0) ** 2
+        want = round((0.1 * (n - 1) + scale * [0.6, -0.4, 0.8][n - 1]) * CPR)
         c(f"node {n}: ends at the plan's last sample", abs(fin.get("position", 1e9) - want) <= 1,
           f"{fin.get('position')} vs {want} counts, {fin.get('state')}")
     if c("candump log written", log is not None):
