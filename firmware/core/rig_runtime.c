@@ -13,8 +13,11 @@
  * the servo is taken as lost (category 0). */
 #define STOPPING_FOLLOWING_SCALE 2.0
 /* The start ramp uses this share of each joint's acceleration limit, leaving the rest to the
- * servo's own transient. */
+ * servo's own transient. An offset so small that the servo's answer to it as a step, about
+ * Kp Kv times the step, is within STEP_START_SHARE of the limit (an encoder count, a drive's
+ * position quantum) is taken in one step: no ramp. */
 #define APPROACH_ACCEL_SHARE 0.5
+#define STEP_START_SHARE 0.1
 
 static double period_s(const rig_runtime *rt)
 {
@@ -222,16 +225,20 @@ static double minimum_jerk(double x)
     return x * x * x * (10.0 + x * (-15.0 + 6.0 * x));
 }
 
-/* Ticks for the start ramp from the measured position to r[0]. */
+/* Ticks for the start ramp from the measured position to r[0]; 0 if a step will do. */
 static uint32_t approach_ticks(const rig_runtime *rt, const double *first)
 {
     double longest = 0.0;
+    bool step_will_do = true;
     for (int j = 0; j < joints(rt); j++) {
+        const rig_joint_config *c = &rt->config.joint[j];
         double distance = fabs(first[j] - rt->supervisor.feedback.position[j]);
-        double accel = APPROACH_ACCEL_SHARE * rt->config.joint[j].accel_limit;
-        longest = fmax(longest, sqrt(MINIMUM_JERK_PEAK_ACCEL * distance / accel));
+        longest = fmax(longest, sqrt(MINIMUM_JERK_PEAK_ACCEL * distance /
+                                     (APPROACH_ACCEL_SHARE * c->accel_limit)));
+        step_will_do = step_will_do &&
+                       distance <= STEP_START_SHARE * c->accel_limit / (c->kp * c->kv);
     }
-    return (uint32_t)ceil(longest / period_s(rt));
+    return step_will_do ? 0u : (uint32_t)ceil(longest / period_s(rt));
 }
 
 rig_result rig_runtime_arm(rig_runtime *rt, const rig_td_header *plan)
@@ -291,15 +298,17 @@ rig_result rig_runtime_arm(rig_runtime *rt, const rig_td_header *plan)
     }
     rt->plan_samples = plan->sample_count;
     rt->stop_reserve = plan->stop_samples;
-    /* ARMED holds where the joints are; start ramps from there to r[0]. */
-    copy_positions(rt->hold, measured, joints(rt));
-    copy_positions(rt->reference, measured, joints(rt));
-    copy_positions(rt->previous_reference, measured, joints(rt));
-    copy_positions(rt->approach_from, measured, joints(rt));
+    /* ARMED holds where the joints are and start ramps from there to r[0]; or, for an offset
+     * a step will do, ARMED holds r[0] itself. */
     rt->approach_ticks = approach_ticks(rt, first);
     rt->approach_tick = 0;
+    const double *held = rt->approach_ticks > 0 ? measured : first;
+    copy_positions(rt->hold, held, joints(rt));
+    copy_positions(rt->reference, held, joints(rt));
+    copy_positions(rt->previous_reference, held, joints(rt));
+    copy_positions(rt->approach_from, held, joints(rt));
     rig_playback_place(&rt->playback, 0, first, first, 0.0);
-    restart_compensators(rt, measured);
+    restart_compensators(rt, held);
     rt->taken.stop = rt->requests.stop;
     rt->taken.hold = rt->requests.hold;
     rt->taken.resume = rt->requests.resume;
