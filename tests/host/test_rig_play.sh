@@ -11,24 +11,8 @@ td=$build/host/apps/rig-td
 device=$source/examples/paper_device.toml
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-failures=0
-passes=0
-
-check() { # check NAME EXPECTED_STATUS PATTERN COMMAND...
-  local name=$1 expected=$2 pattern=$3
-  shift 3
-  local output status
-  output=$("$@" 2>&1)
-  status=$?
-  if [ "$status" -ne "$expected" ] || ! grep -qE -- "$pattern" <<<"$output"; then
-    echo "FAIL $name: exit $status (expected $expected), output:"
-    echo "$output" | sed 's/^/    /'
-    failures=$((failures + 1))
-  else
-    echo "ok   $name: $(grep -E -- "$pattern" <<<"$output" | head -n 1)"
-    passes=$((passes + 1))
-  fi
-}
+# shellcheck source=check.sh
+. "$(dirname "$0")/check.sh"
 
 "$fixture" "$work/plan.rtd" >/dev/null
 "$fixture" --period 0.002 "$work/plan_2ms.rtd" >/dev/null
@@ -76,5 +60,4 @@ check td_validates 0 "valid: 1701 samples" "$td" validate "$work/plan.rtd"
 check td_rejects_corrupt 1 "CRC does not match" "$td" validate "$work/corrupt.rtd"
 check td_exports_csv 0 "^t,q1,q2,q3$" bash -c "'$td' csv '$work/plan.rtd' | head -n 1"
 
-echo "$passes passed, $failures failed"
-[ "$failures" -eq 0 ]
+finish_checks

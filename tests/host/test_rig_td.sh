@@ -10,24 +10,8 @@ td=$build/host/apps/rig-td
 fixture=$build/host/apps/rig-fixture
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-failures=0
-passes=0
-
-check() { # check NAME EXPECTED_STATUS PATTERN COMMAND...
-  local name=$1 expected=$2 pattern=$3
-  shift 3
-  local output status
-  output=$("$@" 2>&1)
-  status=$?
-  if [ "$status" -ne "$expected" ] || ! grep -qE -- "$pattern" <<<"$output"; then
-    echo "FAIL $name: exit $status (expected $expected), output:"
-    echo "$output" | sed 's/^/    /'
-    failures=$((failures + 1))
-  else
-    echo "ok   $name: $(grep -E -- "$pattern" <<<"$output" | head -n 1)"
-    passes=$((passes + 1))
-  fi
-}
+# shellcheck source=check.sh
+. "$(dirname "$0")/check.sh"
 
 "$fixture" "$work/plan.rtd" >/dev/null
 cp "$work/plan.rtd" "$work/damaged.rtd"
@@ -80,5 +64,4 @@ check csv_no_output_left 0 "^none$" bash -c "ls '$work'/damaged.csv* 2>/dev/null
 check csv_stdout_of_damaged_file_prints_nothing 0 "^0$" \
   bash -c "'$td' csv '$work/damaged.rtd' 2>/dev/null | wc -c"
 
-echo "$passes passed, $failures failed"
-[ "$failures" -eq 0 ]
+finish_checks
