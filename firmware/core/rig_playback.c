@@ -1,6 +1,8 @@
 #include "rig_playback.h"
 
 #include <math.h>
+
+#include "rig_sample_check.h" /* RIG_SAMPLE_ACCEL_TOLERANCE: the samples are held to the same */
 #include <stddef.h>
 #include <string.h>
 
@@ -38,7 +40,7 @@ static int allowed(const rig_playback *p, const double *const w[RIG_PLAYBACK_WIN
 {
     for (int j = 0; j < p->joint_count; j++) {
         double second = path_at(w, j, x) - 2.0 * p->position[j] + p->previous[j];
-        if (!(fabs(second) <= share * p->step_limit[j] * (1.0 + 1e-12))) {
+        if (!(fabs(second) <= share * p->step_limit[j] * (1.0 + RIG_SAMPLE_ACCEL_TOLERANCE))) {
             return 0;
         }
     }
@@ -52,8 +54,10 @@ static int allowed_interval(const rig_playback *p, const double *const w[RIG_PLA
 {
     for (int j = 0; j < p->joint_count; j++) {
         double predicted = 2.0 * p->position[j] - p->previous[j];
-        double below = predicted - share * p->step_limit[j] - w[s][j];
-        double above = predicted + share * p->step_limit[j] - w[s][j];
+        /* The edges at the limit itself: a stop brakes at the limit, not at its tolerance. */
+        double limit = share * p->step_limit[j];
+        double below = predicted - limit - w[s][j];
+        double above = predicted + limit - w[s][j];
         double slope = w[s + 1][j] - w[s][j];
         if (slope == 0.0) {
             if (below > 0.0 || above < 0.0) return 0;
@@ -139,7 +143,9 @@ rig_stop_need rig_playback_stop_need(const double *samples, uint32_t count, uint
             rig_playback_step(&p, w, 0.0, share);
             ticks++;
         }
-        uint32_t ahead = p.index - k + RIG_PLAYBACK_WINDOW - 1u;
+        /* The window beyond the index, and one sample more: a stop that starts part-way
+         * along a segment (after a feed override or a hold) reads one further. */
+        uint32_t ahead = p.index - k + RIG_PLAYBACK_WINDOW;
         if (ahead > worst.samples_ahead || (ahead == worst.samples_ahead && ticks > worst.ticks)) {
             worst.samples_ahead = ahead;
             worst.ticks = ticks;

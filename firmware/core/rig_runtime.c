@@ -69,18 +69,23 @@ static void fifo_clear(rig_runtime *rt)
     rig_sample_check_init(&rt->sample_check, rt->config.joint_count, period_s(rt), accel, lo, hi);
 }
 
+/* The samples a step reads: the step itself reads the first three; the fourth is only the
+ * preview compensator's look-ahead at the current rate. */
+#define STEP_SAMPLES 3u
+
 /* q[playback.index + i] for i < RIG_PLAYBACK_WINDOW; past the plan's end its last sample (the
- * plan is held there). Returns false if a sample the window needs is not queued yet; the
- * window then repeats the last queued one. */
+ * plan is held there). Returns false if a sample the step reads is not queued yet; a missing
+ * one repeats the last queued one. */
 static bool fill_window(const rig_runtime *rt, const double *window[RIG_PLAYBACK_WINDOW])
 {
     uint32_t queued = fifo_count(rt);
-    uint32_t last_in_plan = rt->plan_samples - 1u - rt->playback.index;
+    uint32_t last = rt->plan_samples - 1u;
+    uint32_t last_in_plan = rt->playback.index < last ? last - rt->playback.index : 0u;
     bool complete = true;
     for (uint32_t i = 0; i < RIG_PLAYBACK_WINDOW; i++) {
         uint32_t at = i < last_in_plan ? i : last_in_plan;
         if (at >= queued) {
-            complete = false;
+            complete = complete && i >= STEP_SAMPLES;
             at = queued - 1u;
         }
         window[i] = fifo_at(rt, at);
@@ -115,8 +120,15 @@ static void raise_event(rig_runtime *rt, const rig_fault *event)
     if (rt->state == RIG_STATE_FAULT) {
         return;
     }
-    if (rig_fault_category(event->reason) == RIG_STOP_CATEGORY_0 || !moving(rt->state)) {
+    if (rig_fault_category(event->reason) == RIG_STOP_CATEGORY_0) {
         enter_fault_now(rt, event);
+        return;
+    }
+    if (!moving(rt->state)) {
+        /* Category 1 with nothing moving: the reference is still valid, so FAULT holds it
+         * rather than step to where the joints were measured. */
+        enter_fault_now(rt, event);
+        copy_positions(rt->hold, rt->reference, joints(rt));
         return;
     }
     if (rt->state == RIG_STATE_STOPPING && rt->stopping_category == RIG_STOP_CATEGORY_1) {
@@ -433,6 +445,7 @@ uint32_t rig_runtime_fifo_space(const rig_runtime *rt)
 
 static void read_feedback(rig_runtime *rt)
 {
+    copy_positions(rt->previous_measured, rt->supervisor.feedback.position, joints(rt));
     rig_hal_feedback fb;
     memset(&fb, 0, sizeof fb);
     int status = rt->hal.ops->read_feedback(rt->hal.context, &fb);
@@ -474,9 +487,11 @@ static void take_requests(rig_runtime *rt)
     rt->taken.resume = resume;
 }
 
+/* The ramp's ticks, and one more at r[0]: the plan then starts from rest there, with the
+ * reference's last two values what the playback takes them to be. */
 static bool approaching(const rig_runtime *rt)
 {
-    return rt->approach_tick < rt->approach_ticks;
+    return rt->approach_ticks > 0 && rt->approach_tick <= rt->approach_ticks;
 }
 
 /* The start ramp's reference at tick i of n. */
@@ -507,11 +522,16 @@ static void end_stop_at_rest(rig_runtime *rt)
         return;
     }
     if (rt->config.mode == RIG_OUTPUT_VELOCITY) {
+        /* Cutting w to 0 steps the velocity loop's acceleration by Kv w and leaves it at
+         * Kv times the joint's speed: both must be small. */
         bool settled = true;
+        const double *measured = rt->supervisor.feedback.position;
         for (int j = 0; j < joints(rt); j++) {
             const rig_joint_config *c = &rt->config.joint[j];
-            double w = c->kp * (rt->reference[j] - rt->supervisor.feedback.position[j]);
-            settled = settled && fabs(w) <= SETTLED_COMMAND_SHARE * c->accel_limit / c->kv;
+            double w = c->kp * (rt->commanded[j] - measured[j]);
+            double speed = (measured[j] - rt->previous_measured[j]) / period_s(rt);
+            double allowed = SETTLED_COMMAND_SHARE * c->accel_limit / c->kv;
+            settled = settled && fabs(w) <= allowed && fabs(speed) <= allowed;
         }
         rt->settle_ticks++;
         if (!settled && (double)rt->settle_ticks * period_s(rt) < SETTLE_TIMEOUT_S) {
@@ -542,10 +562,16 @@ static void play(rig_runtime *rt)
                         rt->fault.reason == RIG_FAULT_FOLLOWING_ERROR;
     double share = servo_behind ? RIG_PLAYBACK_GENTLE_STOP : 1.0;
     uint32_t moved = rig_playback_step(&rt->playback, window, target, share);
+    uint32_t last = rt->plan_samples - 1u;
+    if (rt->playback.index > last) {
+        /* Past the last sample the plan is held there: keep that sample queued. */
+        moved -= rt->playback.index - last;
+        rt->playback.index = last;
+        rt->playback.phase = 0.0;
+    }
     rt->fifo_tail = rt->fifo_tail + moved;
     copy_positions(rt->reference, rt->playback.position, joints(rt));
 
-    uint32_t last = rt->plan_samples - 1u;
     if (rt->state == RIG_STATE_RUNNING && rt->playback.index >= last) {
         rt->state = RIG_STATE_DONE;
         return;
@@ -732,7 +758,7 @@ static void send_command(rig_runtime *rt, const rig_hal_command *cmd)
     }
     int status = rt->hal.ops->write_command(rt->hal.context, cmd);
     rig_fault event;
-    if (rig_supervise_write(&rt->supervisor, status, &event)) {
+    if (rig_supervise_write(&rt->supervisor, &rt->config, status, &event)) {
         raise_event(rt, &event);
     }
 }

@@ -101,7 +101,7 @@ typedef struct rig_requests_taken {
 typedef struct rig_runtime {
     rig_device_config config;
     rig_hal hal;
-    rig_state state;
+    volatile rig_state state; /* written by the tick (and between ticks); read anywhere */
     rig_fault fault;   /* the cause of a FAULT, or of the category 1 stop under way */
     uint32_t tick;
 
@@ -131,6 +131,7 @@ typedef struct rig_runtime {
     double previous_reference[RIG_MAX_JOINTS]; /* r of the tick before */
     double hold[RIG_MAX_JOINTS];               /* the position held in IDLE and FAULT */
     double commanded[RIG_MAX_JOINTS];          /* u of the last tick */
+    double previous_measured[RIG_MAX_JOINTS];  /* theta of the tick before */
     rig_stop_category stopping_category;       /* of the stop under way (STOPPING) */
     uint32_t settle_ticks;                     /* category 1: ticks at rest before the safe command */
 

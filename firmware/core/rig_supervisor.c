@@ -155,12 +155,19 @@ bool rig_supervise_saturation(rig_supervisor *sup, const rig_device_config *conf
     return false;
 }
 
-bool rig_supervise_write(rig_supervisor *sup, int status, rig_fault *event)
+bool rig_supervise_write(rig_supervisor *sup, const rig_device_config *config, int status,
+                         rig_fault *event)
 {
     if (status == RIG_HAL_ERR_BUSY) {
         sup->busy_writes++;
+        /* A transmit queue that stays full sends nothing, safe commands included. */
+        if (++sup->busy_writes_in_a_row >= config->feedback_stale_ticks) {
+            return raise(event, RIG_FAULT_HAL, -1, (double)sup->busy_writes_in_a_row,
+                         (double)config->feedback_stale_ticks, (uint32_t)-status);
+        }
         return false;
     }
+    sup->busy_writes_in_a_row = 0;
     if (status != RIG_HAL_OK) {
         return raise(event, RIG_FAULT_HAL, -1, (double)status, 0.0, (uint32_t)-status);
     }

@@ -61,6 +61,7 @@ typedef struct rig_supervisor {
     bool driven; /* the last tick drove the joints along a reference */
     uint32_t saturated_ticks[RIG_MAX_JOINTS];
     uint32_t busy_reads, busy_writes; /* HAL calls answered BUSY (retried next tick) */
+    uint32_t busy_writes_in_a_row;
 } rig_supervisor;
 
 void rig_supervisor_reset(rig_supervisor *sup);
@@ -85,7 +86,9 @@ bool rig_supervise_position(const rig_device_config *config, const double *u,
 bool rig_supervise_saturation(rig_supervisor *sup, const rig_device_config *config, int j,
                               bool saturated, double volts, double volts_limit, rig_fault *event);
 
-/* A write_command status: BUSY is counted and retried, anything else is an event. */
-bool rig_supervise_write(rig_supervisor *sup, int status, rig_fault *event);
+/* A write_command status: BUSY is counted and retried (an event once it lasts
+ * feedback_stale_ticks in a row), anything else is an event. */
+bool rig_supervise_write(rig_supervisor *sup, const rig_device_config *config, int status,
+                         rig_fault *event);
 
 #endif

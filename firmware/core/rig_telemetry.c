@@ -33,6 +33,7 @@ int rig_telemetry_pop(rig_telemetry *t, rig_telemetry_record *record)
     }
     atomic_signal_fence(memory_order_acquire);
     *record = t->ring[tail % RIG_TELEMETRY_CAPACITY];
+    atomic_signal_fence(memory_order_release); /* the copy is done before the slot is freed */
     t->tail = tail + 1u;
     return 1;
 }
