@@ -162,6 +162,8 @@ Measured measure(const Event &e, bool torque_cap)
             if (t.position[j] < c.position_min || t.position[j] > c.position_max) m.within_range = false;
         }
         if (!on_plan(t.state) || t.plan_position == 0.0) continue; // (the start ramp is not)
+        assert_true(t.plan_position >= m.max_tau); // never backwards along the plan
+        assert_true(t.rate >= 0.0 && t.rate <= 1.0);
         m.max_tau = std::max(m.max_tau, t.plan_position);
         std::size_t i = static_cast<std::size_t>(t.plan_position);
         std::size_t i1 = std::min(i + 1, plan.samples() - 1);
@@ -351,11 +353,11 @@ Event bad_sample_event(const std::string &name, double value_or_nan)
 void bad_sample_ahead(void **state, const Event &e, rig_sample_verdict verdict)
 {
     (void)state;
-    (void)verdict;
     for (bool cap : {false, true}) {
         Measured m = measure(e, cap);
         report(e, cap, m);
         assert_int_equal(m.reason, RIG_FAULT_BAD_SAMPLE);
+        assert_int_equal(m.fault.detail, verdict);
         assert_int_equal(m.final_state, RIG_STATE_FAULT);
         assert_true(m.ref_peak <= 1.0 + 1e-9);
         assert_true(m.plant_peak <= std::max(1.0, m.nominal_plant_peak) * 1.03);
@@ -390,7 +392,13 @@ Event inject(const std::string &name, std::size_t at,
 void stale_joint(void **)
 {
     Event e = inject("stale joint (joint 2 silent)", 800, [](rig_runtime &, rig_sim &sim) { sim.silent_mask = 2; });
-    run_both(e, false, RIG_STATE_FAULT);
+    for (bool cap : {false, true}) {
+        Measured m = measure(e, cap);
+        report(e, cap, m);
+        assert_int_equal(m.reason, RIG_FAULT_FEEDBACK_STALE);
+        assert_int_equal(m.fault.joint, 1);
+        assert_int_equal(m.category, RIG_STOP_CATEGORY_0);
+    }
 }
 
 void frozen_encoder(void **)
@@ -409,7 +417,9 @@ void following_error(void **)
 {
     // Joint 3's motor can suddenly give only 3 rad/s^2 (a failing amplifier, a heavy load):
     // it falls behind until the following error passes its limit, and the runtime stops the
-    // reference along the path, gently (RIG_PLAYBACK_GENTLE_STOP), so the joint keeps up.
+    // reference along the path, gently (RIG_PLAYBACK_GENTLE_STOP). The tool is far off the
+    // path by then (the joint cannot follow, which no stop undoes); what is asserted is the
+    // runtime's part: the reference within the limits and on the path.
     Event e = inject("following error (joint 3 weakens)", 300, [](rig_runtime &, rig_sim &sim) {
         sim.config.joint[2].accel_saturation = 3.0;
     });
@@ -432,7 +442,13 @@ void drive_fault(void **)
         sim.drive_fault_mask = 1;
         sim.drive_fault_code = 0x2310;
     });
-    run_both(e, false, RIG_STATE_FAULT);
+    for (bool cap : {false, true}) {
+        Measured m = measure(e, cap);
+        report(e, cap, m);
+        assert_int_equal(m.reason, RIG_FAULT_DRIVE);
+        assert_int_equal(m.fault.detail, 0x2310);
+        assert_int_equal(m.react_ticks, 0);
+    }
 }
 
 void start_offset_at_the_tolerance(void **)

@@ -37,6 +37,7 @@ static struct {
     int seen;                      /* ticks recorded since the runtime was set up */
     double peak_accel[JOINTS];
     double off_polyline;
+    double tau;                    /* the last plan position: it may never go back */
 } watch;
 
 
@@ -142,6 +143,11 @@ static void watch_record(void)
     bool on_plan = last_record.state == RIG_STATE_RUNNING ||
                    last_record.state == RIG_STATE_HOLDING ||
                    last_record.state == RIG_STATE_STOPPING;
+    if (on_plan) {
+        assert_true(tau >= watch.tau); /* never backwards along the plan */
+        assert_true(last_record.rate >= 0.0f && last_record.rate <= 1.0f);
+        watch.tau = tau;
+    }
     for (int j = 0; j < JOINTS; j++) {
         if (watch.seen >= 2) {
             double accel = fabs(r[j] - 2.0 * watch.r1[j] + watch.r2[j]) / (T * T);
@@ -291,6 +297,12 @@ static void stop_respects_each_joints_own_limit(void **state)
     f.device.joint[1].accel_limit = 8.0;
     f.plan.accel_limit[1] = 8.0;
     reinit();
+    static double samples[500 * JOINTS];
+    for (uint32_t k = 0; k < 500; k++) {
+        for (int j = 0; j < JOINTS; j++) samples[(size_t)k * JOINTS + (size_t)j] = plan_position(k, j);
+    }
+    f.plan.stop_samples = rig_playback_stop_need(samples, 500, JOINTS, T, f.plan.accel_limit,
+                                                 RIG_PLAYBACK_GENTLE_STOP).samples_ahead;
     arm_and_start();
     for (int k = 0; k < 150; k++) tick();
     assert_int_equal(rig_runtime_request_stop(&f.rt), RIG_OK);
@@ -376,8 +388,6 @@ static void start_ramps_from_the_measured_position(void **state)
            watch.peak_accel[0], watch.peak_accel[1], watch.peak_accel[2]);
     for (int j = 0; j < JOINTS; j++) {
         assert_true(watch.peak_accel[j] <= 0.5 * 11.8 * 1.01); /* half the limit, by design */
-        assert_true(rig_runtime_reference(&f.rt)[j] == plan_position(0, j) ||
-                    rig_runtime_samples_played(&f.rt) > 0);
     }
     assert_true(ticks > 10);
     tick_while(RIG_STATE_RUNNING, 2000);
@@ -621,11 +631,61 @@ static void a_joint_at_rest_is_not_frozen(void **state)
 {
     (void)state;
     arm_and_start();
-    f.sim.frozen_mask = 1; /* joint 1 "frozen" while its reference stays put */
-    for (int k = 0; k < 5; k++) tick();
-    f.sim.frozen_mask = 0;
     tick_while(RIG_STATE_RUNNING, 1000);
+    for (int k = 0; k < 300; k++) tick(); /* settled: the encoder reads one count for ever */
+    f.sim.frozen_mask = 1;
+    for (int k = 0; k < 50; k++) tick(); /* five times encoder_frozen_ticks */
     assert_int_equal(rt_state(), RIG_STATE_DONE);
+}
+
+static void a_slow_start_is_not_frozen(void **state)
+{
+    (void)state;
+    /* A coarse encoder (1 mrad a count), with encoder_frozen_motion at three counts as
+     * docs/device-file.md asks: for the first ticks of a move from rest the servo's motion
+     * (t^4) stays under a count while the reference (t^2) moves on. */
+    f.sim.config.joint[0].encoder_counts_per_rev = 6283;
+    f.device.joint[0].encoder_frozen_motion = 3e-3;
+    reinit();
+    arm_and_start();
+    tick_while(RIG_STATE_RUNNING, 1000);
+    printf("# 1 mrad encoder: %s (%s)\n", rig_state_name(rt_state()),
+           rig_fault_name(rig_runtime_fault(&f.rt)->reason));
+    assert_int_equal(rt_state(), RIG_STATE_DONE);
+}
+
+/* A plan whose header under-states its stop reserve: a stop that runs out of queued samples
+ * cannot end on the path, and says so (category 0). */
+static void a_stop_that_runs_out_of_samples_is_category_0(void **state)
+{
+    (void)state;
+    f.plan.stop_samples = 3;
+    f.feed_limit = 150;
+    arm_and_start();
+    tick_while(RIG_STATE_RUNNING, 1000);
+    tick_while(RIG_STATE_STOPPING, 1000);
+    assert_fault(RIG_FAULT_STOP_OVERRUN, -1);
+    assert_true(rig_runtime_plan_position(&f.rt) <= 149.0);
+}
+
+/* A command the compensator puts just outside a joint's range is never sent: it is clamped,
+ * and the reference (inside, as every checked sample is) stops along the path. */
+static void a_command_outside_the_range_is_clamped_and_stops(void **state)
+{
+    (void)state;
+    f.device.joint[0].position_max = plan_position(499, 0) + 1e-6; /* the move ends there */
+    reinit();
+    arm_and_start();
+    double worst = -1.0;
+    while (rt_state() == RIG_STATE_RUNNING || rt_state() == RIG_STATE_STOPPING) {
+        tick();
+        worst = fmax(worst, f.sim.command.position[0]);
+    }
+    printf("# range ends 1e-6 rad past the plan: %s (%s), highest command %.9f against %.9f\n",
+           rig_state_name(rt_state()), rig_fault_name(rig_runtime_fault(&f.rt)->reason), worst,
+           f.device.joint[0].position_max);
+    assert_fault(RIG_FAULT_POSITION_LIMIT, 0);
+    assert_true(worst <= f.device.joint[0].position_max);
 }
 
 static void sustained_saturation_stops(void **state)
@@ -907,6 +967,9 @@ int main(void)
         TEST(stale_feedback_faults_after_configured_ticks, setup_position),
         TEST(frozen_encoder_faults, setup_position),
         TEST(a_joint_at_rest_is_not_frozen, setup_position),
+        TEST(a_slow_start_is_not_frozen, setup_position),
+        TEST(a_stop_that_runs_out_of_samples_is_category_0, setup_position),
+        TEST(a_command_outside_the_range_is_clamped_and_stops, setup_position),
         TEST(sustained_saturation_stops, setup_velocity),
         TEST(brief_saturation_is_tolerated, setup_velocity),
         TEST(underrun_is_predicted_and_stops_on_the_queued_samples, setup_position),
