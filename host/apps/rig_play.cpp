@@ -159,8 +159,10 @@ struct Session {
 bool before_tick(rig_runtime *rt, void *context)
 {
     Session &s = *static_cast<Session *>(context);
-    s.player.before_tick(*rt);
-    if (!interrupted) return true;
+    if (!interrupted) {
+        s.player.before_tick(*rt); // feeds, and arms and starts once feedback is complete
+        return true;
+    }
     switch (rig_runtime_state(rt)) {
     case RIG_STATE_RUNNING:
     case RIG_STATE_HOLDING:

@@ -34,14 +34,15 @@ std::string check_plan_samples(const TaughtData &plan, const rig_device_config *
 
 uint32_t plan_stop_reserve(const TaughtData &plan, const rig_device_config &device)
 {
-    if (plan.header.stop_samples != 0) return plan.header.stop_samples;
+    // The header's figure, but never less than what the runtime's own playback finds on
+    // these samples with this device's limits: a header is trusted only as far as it checks.
     double accel[RIG_MAX_JOINTS];
     for (int j = 0; j < device.joint_count; j++) accel[j] = device.joint[j].accel_limit;
     rig_stop_need need =
         rig_playback_stop_need(plan.positions.data(), plan.header.sample_count,
                                plan.header.joint_count, device.period_ns * 1e-9, accel,
                                RIG_PLAYBACK_GENTLE_STOP);
-    return std::max<uint32_t>(need.samples_ahead, 1u);
+    return std::max<uint32_t>({need.samples_ahead, plan.header.stop_samples, 1u});
 }
 
 void PlanPlayer::before_tick(rig_runtime &rt)

@@ -21,8 +21,9 @@ namespace rig {
 // sample, the joint, the value and the limit.
 std::string check_plan_samples(const TaughtData &plan, const rig_device_config *device);
 
-// The samples a controlled stop needs ahead, from the plan's header, or (a version 1 file,
-// which does not carry it) computed by the runtime's own playback.
+// The samples a controlled stop needs ahead: the larger of the plan's header (0 in a version
+// 1 file, which does not carry it) and what the runtime's own playback computes on the
+// samples with the device's limits.
 uint32_t plan_stop_reserve(const TaughtData &plan, const rig_device_config &device);
 
 class PlanPlayer {
