@@ -173,6 +173,27 @@ void refuses_start_tolerance_above_following_limit(void **)
              "start_tolerance must not exceed following_error_limit");
 }
 
+void refuses_bad_frozen_encoder_fields(void **)
+{
+    std::string e = refusal(replace(good, "kp = 23.0", "kp = 23.0\nencoder_frozen_motion = -0.001"));
+    contains(e, "'encoder_frozen_motion'");
+    contains(e, "-0.001");
+    contains(refusal(replace(good, "kp = 23.0", "kp = 23.0\nencoder_frozen_motion = nan")),
+             "'encoder_frozen_motion' must be a finite number");
+    contains(refusal(replace(good, "period_s = 0.001", "period_s = 0.001\nencoder_frozen_ticks = 0")),
+             "'encoder_frozen_ticks'");
+}
+
+void loads_frozen_encoder_defaults(void **)
+{
+    std::string path = write_temp(good), error;
+    auto file = rig::load_device_file(path, error);
+    std::remove(path.c_str());
+    assert_true(file.has_value());
+    assert_int_equal(file->device.encoder_frozen_ticks, 20);
+    assert_true(file->device.joint[1].encoder_frozen_motion == 1e-3);
+}
+
 void refuses_too_many_joints(void **)
 {
     std::string text = good;
@@ -212,6 +233,8 @@ int main()
         cmocka_unit_test(refuses_bad_period),
         cmocka_unit_test(refuses_inverted_range),
         cmocka_unit_test(refuses_start_tolerance_above_following_limit),
+        cmocka_unit_test(refuses_bad_frozen_encoder_fields),
+        cmocka_unit_test(loads_frozen_encoder_defaults),
         cmocka_unit_test(refuses_too_many_joints),
         cmocka_unit_test(refuses_syntax_error),
         cmocka_unit_test(refuses_missing_file),
