@@ -446,12 +446,13 @@ uint32_t rig_runtime_fifo_space(const rig_runtime *rt)
 static void read_feedback(rig_runtime *rt)
 {
     copy_positions(rt->previous_measured, rt->supervisor.feedback.position, joints(rt));
+    rt->previous_fresh_mask = rt->supervisor.feedback.fresh_mask;
     rig_hal_feedback fb;
     memset(&fb, 0, sizeof fb);
     int status = rt->hal.ops->read_feedback(rt->hal.context, &fb);
     rig_fault event;
-    if (rig_supervise_feedback(&rt->supervisor, &rt->config, status, &fb, rt->commanded,
-                               moving(rt->state), &event)) {
+    if (rig_supervise_feedback(&rt->supervisor, &rt->config, status, &fb, rt->reference,
+                               rt->commanded, moving(rt->state), &event)) {
         raise_event(rt, &event);
     }
     if (rt->state == RIG_STATE_IDLE && rt->supervisor.have_feedback) {
@@ -524,7 +525,10 @@ static void end_stop_at_rest(rig_runtime *rt)
     if (rt->config.mode == RIG_OUTPUT_VELOCITY) {
         /* Cutting w to 0 steps the velocity loop's acceleration by Kv w and leaves it at
          * Kv times the joint's speed: both must be small. */
-        bool settled = true;
+        /* Only fresh positions, this tick and the last, say how fast a joint goes. */
+        uint32_t all = (1u << joints(rt)) - 1u;
+        bool settled = (rt->supervisor.feedback.fresh_mask & all) == all &&
+                       (rt->previous_fresh_mask & all) == all;
         const double *measured = rt->supervisor.feedback.position;
         for (int j = 0; j < joints(rt); j++) {
             const rig_joint_config *c = &rt->config.joint[j];

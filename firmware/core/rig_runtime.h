@@ -132,6 +132,7 @@ typedef struct rig_runtime {
     double hold[RIG_MAX_JOINTS];               /* the position held in IDLE and FAULT */
     double commanded[RIG_MAX_JOINTS];          /* u of the last tick */
     double previous_measured[RIG_MAX_JOINTS];  /* theta of the tick before */
+    uint32_t previous_fresh_mask;              /* and which joints were fresh then */
     rig_stop_category stopping_category;       /* of the stop under way (STOPPING) */
     uint32_t settle_ticks;                     /* category 1: ticks at rest before the safe command */
 

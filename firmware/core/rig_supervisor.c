@@ -46,31 +46,38 @@ static bool raise(rig_fault *event, rig_fault_reason reason, int joint, double v
     return true;
 }
 
-/* A joint reports "fresh" positions that do not change while the servo is told to move it:
- * the encoder (or its link) is frozen. What the servo is told is the position loop's
- * velocity command, Kp (u - theta), in either output mode; its integral over the unchanged
- * ticks is the motion the joint should have made. Judged on that, not on the reference's
- * travel, so a servo that is slow to start (theta grows as t^4 while r grows as t^2) is not
- * taken for a frozen one. Only a driven joint is judged. */
+/* A joint reports "fresh" positions that do not change while it is driven along a moving
+ * reference: the encoder (or its link) is frozen. Two conditions, each over the ticks since
+ * the reading last changed, and both past encoder_frozen_motion:
+ *   - the reference travelled that far: a joint held still (feed hold, override 0, a joint
+ *     the plan does not move) is never judged, whatever small command holds it there;
+ *   - the position loop's velocity command, Kp |u - theta|, integrates to that far: the motion
+ *     the joint was told to make, so a servo slow to start (theta grows as t^4 while r grows
+ *     as t^2) is not taken for a frozen one.
+ * Only a driven joint is judged. */
 static bool frozen(rig_supervisor *sup, const rig_device_config *config, int j,
-                   double position, const double *commanded, bool driven)
+                   double position, const double *reference, const double *commanded,
+                   bool driven)
 {
     if (!driven || !sup->driven || position != sup->feedback.position[j]) {
         sup->unchanged_ticks[j] = 0;
         sup->expected_motion[j] = 0.0;
+        sup->reference_at_change[j] = reference[j];
         return false;
     }
     const rig_joint_config *c = &config->joint[j];
     sup->unchanged_ticks[j]++;
     sup->expected_motion[j] += c->kp * fabs(commanded[j] - position) *
                                (double)config->period_ns * 1e-9;
+    double travelled = fabs(reference[j] - sup->reference_at_change[j]);
     return sup->unchanged_ticks[j] >= config->encoder_frozen_ticks &&
+           travelled > c->encoder_frozen_motion &&
            sup->expected_motion[j] > c->encoder_frozen_motion;
 }
 
 bool rig_supervise_feedback(rig_supervisor *sup, const rig_device_config *config,
-                            int status, const rig_hal_feedback *fb, const double *commanded,
-                            bool driven, rig_fault *event)
+                            int status, const rig_hal_feedback *fb, const double *reference,
+                            const double *commanded, bool driven, rig_fault *event)
 {
     if (status == RIG_HAL_ERR_BUSY) {
         sup->busy_reads++;
@@ -83,7 +90,7 @@ bool rig_supervise_feedback(rig_supervisor *sup, const rig_device_config *config
     for (int j = 0; j < config->joint_count; j++) {
         uint32_t bit = 1u << j;
         if ((fb->fresh_mask & bit) && isfinite(fb->position[j])) {
-            bool was_frozen = frozen(sup, config, j, fb->position[j], commanded, driven);
+            bool was_frozen = frozen(sup, config, j, fb->position[j], reference, commanded, driven);
             if (was_frozen && !found) {
                 found = raise(event, RIG_FAULT_ENCODER_FROZEN, j, sup->expected_motion[j],
                               config->joint[j].encoder_frozen_motion, sup->unchanged_ticks[j]);
@@ -158,16 +165,18 @@ bool rig_supervise_saturation(rig_supervisor *sup, const rig_device_config *conf
 bool rig_supervise_write(rig_supervisor *sup, const rig_device_config *config, int status,
                          rig_fault *event)
 {
+    /* A transmit queue that stays full sends nothing, safe commands included. Counted as a
+     * debt that each sent command pays back one of, so that mostly-BUSY (two in three)
+     * escalates too, and an occasional BUSY never does. */
     if (status == RIG_HAL_ERR_BUSY) {
         sup->busy_writes++;
-        /* A transmit queue that stays full sends nothing, safe commands included. */
-        if (++sup->busy_writes_in_a_row >= config->feedback_stale_ticks) {
-            return raise(event, RIG_FAULT_HAL, -1, (double)sup->busy_writes_in_a_row,
+        if (++sup->busy_write_debt >= config->feedback_stale_ticks) {
+            return raise(event, RIG_FAULT_HAL, -1, (double)sup->busy_write_debt,
                          (double)config->feedback_stale_ticks, (uint32_t)-status);
         }
         return false;
     }
-    sup->busy_writes_in_a_row = 0;
+    if (sup->busy_write_debt > 0) sup->busy_write_debt--;
     if (status != RIG_HAL_OK) {
         return raise(event, RIG_FAULT_HAL, -1, (double)status, 0.0, (uint32_t)-status);
     }

@@ -58,21 +58,22 @@ typedef struct rig_supervisor {
     uint32_t unchanged_ticks[RIG_MAX_JOINTS];
     double expected_motion[RIG_MAX_JOINTS]; /* rad the servo was told to move it since its
                                                feedback last changed */
+    double reference_at_change[RIG_MAX_JOINTS]; /* r when its feedback last changed */
     bool driven; /* the last tick drove the joints along a reference */
     uint32_t saturated_ticks[RIG_MAX_JOINTS];
     uint32_t busy_reads, busy_writes; /* HAL calls answered BUSY (retried next tick) */
-    uint32_t busy_writes_in_a_row;
+    uint32_t busy_write_debt; /* BUSY writes not yet paid back by sent ones */
 } rig_supervisor;
 
 void rig_supervisor_reset(rig_supervisor *sup);
 
 /* Takes this tick's feedback (status is read_feedback's return value) and checks it: a HAL
  * failure, a drive fault, a stale joint, or (when the joints are driven along a reference) a
- * frozen one. commanded is the last tick's compensated reference u. Returns true and fills
+ * frozen one. reference and commanded are the last tick's r and u. Returns true and fills
  * *event for the first problem found. */
 bool rig_supervise_feedback(rig_supervisor *sup, const rig_device_config *config,
-                            int status, const rig_hal_feedback *fb, const double *commanded,
-                            bool driven, rig_fault *event);
+                            int status, const rig_hal_feedback *fb, const double *reference,
+                            const double *commanded, bool driven, rig_fault *event);
 
 /* |r - theta| within limit x scale for every joint. */
 bool rig_supervise_following(const rig_supervisor *sup, const rig_device_config *config,
@@ -86,8 +87,8 @@ bool rig_supervise_position(const rig_device_config *config, const double *u,
 bool rig_supervise_saturation(rig_supervisor *sup, const rig_device_config *config, int j,
                               bool saturated, double volts, double volts_limit, rig_fault *event);
 
-/* A write_command status: BUSY is counted and retried (an event once it lasts
- * feedback_stale_ticks in a row), anything else is an event. */
+/* A write_command status: BUSY is counted and retried (an event once BUSY writes outnumber
+ * sent ones by feedback_stale_ticks), anything else is an event. */
 bool rig_supervise_write(rig_supervisor *sup, const rig_device_config *config, int status,
                          rig_fault *event);
 

@@ -380,9 +380,16 @@ static void start_ramps_from_the_measured_position(void **state)
     }
     assert_int_equal(rig_runtime_start(&f.rt), RIG_OK);
     int ticks = 0;
+    double ramp_end[JOINTS] = {0};
     while (rig_runtime_samples_played(&f.rt) == 0 && ticks < 1000) {
         tick();
         ticks++;
+        if (rig_runtime_samples_played(&f.rt) == 0) {
+            for (int j = 0; j < JOINTS; j++) ramp_end[j] = rig_runtime_reference(&f.rt)[j];
+        }
+    }
+    for (int j = 0; j < JOINTS; j++) {
+        assert_true(ramp_end[j] == plan_position(0, j)); /* the ramp ends on r[0] exactly */
     }
     printf("# start 9 mrad off r[0]: %d ticks of ramp, peak %.3f/%.3f/%.3f rad/s^2\n", ticks,
            watch.peak_accel[0], watch.peak_accel[1], watch.peak_accel[2]);
@@ -621,7 +628,7 @@ static void frozen_encoder_faults(void **state)
     f.sim.frozen_mask = 4;
     int ticks = tick_while(RIG_STATE_RUNNING, 1000);
     assert_fault(RIG_FAULT_ENCODER_FROZEN, 2);
-    printf("# frozen encoder found after %d ticks: the reference moved %.4f rad\n", ticks,
+    printf("# frozen encoder found after %d ticks: the servo was told to move %.4f rad\n", ticks,
            rig_runtime_fault(&f.rt)->value);
     assert_int_equal(ticks, 10);
     assert_true(rig_runtime_fault(&f.rt)->value > 1e-3);
@@ -636,6 +643,49 @@ static void a_joint_at_rest_is_not_frozen(void **state)
     f.sim.frozen_mask = 1;
     for (int k = 0; k < 50; k++) tick(); /* five times encoder_frozen_ticks */
     assert_int_equal(rt_state(), RIG_STATE_DONE);
+}
+
+/* A long feed hold on a 20-bit encoder: the joints stand still while driven, held by a
+ * command that never quite vanishes (a continuous u against a quantised theta). */
+static void a_long_hold_is_not_frozen(void **state)
+{
+    (void)state;
+    for (int j = 0; j < JOINTS; j++) f.sim.config.joint[j].encoder_counts_per_rev = 1u << 20;
+    arm_and_start();
+    for (int k = 0; k < 150; k++) tick();
+    assert_int_equal(rig_runtime_request_hold(&f.rt), RIG_OK);
+    for (int k = 0; k < 30000; k++) tick(); /* 30 s */
+    printf("# 30 s feed hold, 20-bit encoder: %s (%s)\n", rig_state_name(rt_state()),
+           rig_fault_name(rig_runtime_fault(&f.rt)->reason));
+    assert_int_equal(rt_state(), RIG_STATE_HOLDING);
+}
+
+static int mostly_busy_write(void *context, const rig_hal_command *command)
+{
+    static unsigned calls;
+    (void)context;
+    (void)command;
+    return (calls++ % 3u) != 0 ? RIG_HAL_ERR_BUSY : RIG_HAL_OK;
+}
+
+static int sim_read(void *context, rig_hal_feedback *feedback)
+{
+    return rig_sim_hal((rig_sim *)context).ops->read_feedback(context, feedback);
+}
+
+/* Two writes in three BUSY: most setpoints never reach the drive. */
+static void mostly_busy_writes_are_a_hal_fault(void **state)
+{
+    (void)state;
+    static const rig_hal_ops ops = {.read_feedback = sim_read, .write_command = mostly_busy_write};
+    rig_hal hal = {.ops = &ops, .context = &f.sim};
+    assert_int_equal(rig_runtime_init(&f.rt, &f.device, hal), RIG_OK);
+    arm_and_start();
+    int ticks = tick_while(RIG_STATE_RUNNING, 100);
+    printf("# two writes in three BUSY: %s after %d ticks, %u BUSY\n",
+           rig_fault_name(rig_runtime_fault(&f.rt)->reason), ticks, f.rt.supervisor.busy_writes);
+    assert_fault(RIG_FAULT_HAL, -1);
+    assert_true(ticks <= 3 * (int)f.device.feedback_stale_ticks);
 }
 
 static void a_slow_start_is_not_frozen(void **state)
@@ -968,6 +1018,8 @@ int main(void)
         TEST(frozen_encoder_faults, setup_position),
         TEST(a_joint_at_rest_is_not_frozen, setup_position),
         TEST(a_slow_start_is_not_frozen, setup_position),
+        TEST(a_long_hold_is_not_frozen, setup_position),
+        TEST(mostly_busy_writes_are_a_hal_fault, setup_position),
         TEST(a_stop_that_runs_out_of_samples_is_category_0, setup_position),
         TEST(a_command_outside_the_range_is_clamped_and_stops, setup_position),
         TEST(sustained_saturation_stops, setup_velocity),
