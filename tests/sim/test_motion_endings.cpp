@@ -241,14 +241,23 @@ Event stop_at(const std::string &name, const rig::TaughtData &plan, std::size_t 
     return e;
 }
 
-void run_both(const Event &e, bool controlled, rig_state expected_end)
+// Runs the event on the linear servo and on the one with the torque cap, reports each, and
+// holds each to check.
+void on_both_plants(const Event &e, const std::function<void(const Measured &)> &check)
 {
     for (bool cap : {false, true}) {
         Measured m = measure(e, cap);
         report(e, cap, m);
+        check(m);
+    }
+}
+
+void run_both(const Event &e, bool controlled, rig_state expected_end)
+{
+    on_both_plants(e, [&](const Measured &m) {
         assert_int_equal(m.final_state, expected_end);
         if (controlled) assert_controlled(m);
-    }
+    });
 }
 
 // ---- the events ----
@@ -324,15 +333,13 @@ void underrun(void **)
         if (k == 600) player.limit_feed(0); // nothing more after what is queued
     };
     // The reaction comes when the queue falls below the reserve, not at once.
-    for (bool cap : {false, true}) {
-        Measured m = measure(e, cap);
-        report(e, cap, m);
+    on_both_plants(e, [&](const Measured &m) {
         assert_int_equal(m.reason, RIG_FAULT_PLAN_UNDERRUN);
         assert_int_equal(m.final_state, RIG_STATE_FAULT);
         assert_true(m.ref_peak <= 1.0 + 1e-9);
         assert_true(m.plant_peak <= std::max(1.0, m.nominal_plant_peak) * 1.03);
         assert_true(m.off_polyline < 1e-9);
-    }
+    });
 }
 
 Event bad_sample_event(const std::string &name, double value_or_nan)
@@ -353,16 +360,14 @@ Event bad_sample_event(const std::string &name, double value_or_nan)
 void bad_sample_ahead(void **state, const Event &e, rig_sample_verdict verdict)
 {
     (void)state;
-    for (bool cap : {false, true}) {
-        Measured m = measure(e, cap);
-        report(e, cap, m);
+    on_both_plants(e, [&](const Measured &m) {
         assert_int_equal(m.reason, RIG_FAULT_BAD_SAMPLE);
         assert_int_equal(m.fault.detail, verdict);
         assert_int_equal(m.final_state, RIG_STATE_FAULT);
         assert_true(m.ref_peak <= 1.0 + 1e-9);
         assert_true(m.plant_peak <= std::max(1.0, m.nominal_plant_peak) * 1.03);
         assert_true(m.off_polyline < 1e-9);
-    }
+    });
 }
 
 void step_ahead(void **state)
@@ -392,25 +397,21 @@ Event inject(const std::string &name, std::size_t at,
 void stale_joint(void **)
 {
     Event e = inject("stale joint (joint 2 silent)", 800, [](rig_runtime &, rig_sim &sim) { sim.silent_mask = 2; });
-    for (bool cap : {false, true}) {
-        Measured m = measure(e, cap);
-        report(e, cap, m);
+    on_both_plants(e, [&](const Measured &m) {
         assert_int_equal(m.reason, RIG_FAULT_FEEDBACK_STALE);
         assert_int_equal(m.fault.joint, 1);
         assert_int_equal(m.category, RIG_STOP_CATEGORY_0);
-    }
+    });
 }
 
 void frozen_encoder(void **)
 {
     Event e = inject("frozen encoder (joint 3)", 800, [](rig_runtime &, rig_sim &sim) { sim.frozen_mask = 4; });
-    for (bool cap : {false, true}) {
-        Measured m = measure(e, cap);
-        report(e, cap, m);
+    on_both_plants(e, [&](const Measured &m) {
         assert_int_equal(m.reason, RIG_FAULT_ENCODER_FROZEN);
         assert_int_equal(m.category, RIG_STOP_CATEGORY_0);
         assert_true(m.react_ticks <= 25); // encoder_frozen_ticks (20) and a few
-    }
+    });
 }
 
 void following_error(void **)
@@ -426,14 +427,12 @@ void following_error(void **)
     // The paper device allows 0.1 rad, above which this joint never falls; 0.09 is still
     // above the 0.07 rad that eq. (15)'s servo lags on this plan.
     e.device_change = [](rig::DeviceFile &d) { d.device.joint[2].following_error_limit = 0.09; };
-    for (bool cap : {false, true}) {
-        Measured m = measure(e, cap);
-        report(e, cap, m);
+    on_both_plants(e, [&](const Measured &m) {
         assert_int_equal(m.reason, RIG_FAULT_FOLLOWING_ERROR);
         assert_int_equal(m.final_state, RIG_STATE_FAULT);
         assert_true(m.ref_peak <= 1.0 + 1e-9);
         assert_true(m.off_polyline < 1e-9);
-    }
+    });
 }
 
 void drive_fault(void **)
@@ -442,13 +441,11 @@ void drive_fault(void **)
         sim.drive_fault_mask = 1;
         sim.drive_fault_code = 0x2310;
     });
-    for (bool cap : {false, true}) {
-        Measured m = measure(e, cap);
-        report(e, cap, m);
+    on_both_plants(e, [&](const Measured &m) {
         assert_int_equal(m.reason, RIG_FAULT_DRIVE);
         assert_int_equal(m.fault.detail, 0x2310);
         assert_int_equal(m.react_ticks, 0);
-    }
+    });
 }
 
 void start_offset_at_the_tolerance(void **)
@@ -459,13 +456,11 @@ void start_offset_at_the_tolerance(void **)
     e.at = 0;
     double tolerance = in.device.device.joint[0].start_tolerance * 0.999;
     e.start_offset = {tolerance, -tolerance, tolerance};
-    for (bool cap : {false, true}) {
-        Measured m = measure(e, cap);
-        report(e, cap, m);
+    on_both_plants(e, [&](const Measured &m) {
         assert_int_equal(m.final_state, RIG_STATE_DONE);
         assert_true(m.ref_peak <= 1.0 + 1e-9);
         assert_true(m.plant_peak <= std::max(1.0, m.nominal_plant_peak) * 1.03);
-    }
+    });
 }
 
 void feed_override_steps(void **)
@@ -478,12 +473,10 @@ void feed_override_steps(void **)
         if (k == 400) rig_runtime_set_feed_override(&rt, 0.3);
         if (k == 900) rig_runtime_set_feed_override(&rt, 1.0);
     };
-    for (bool cap : {false, true}) {
-        Measured m = measure(e, cap);
-        report(e, cap, m);
+    on_both_plants(e, [&](const Measured &m) {
         assert_int_equal(m.final_state, RIG_STATE_DONE);
         assert_controlled(m);
-    }
+    });
 }
 
 void hold_then_resume(void **)
@@ -496,12 +489,10 @@ void hold_then_resume(void **)
         if (k == 700) rig_runtime_request_hold(&rt);
         if (k == 1100) rig_runtime_resume(&rt);
     };
-    for (bool cap : {false, true}) {
-        Measured m = measure(e, cap);
-        report(e, cap, m);
+    on_both_plants(e, [&](const Measured &m) {
         assert_int_equal(m.final_state, RIG_STATE_DONE);
         assert_controlled(m);
-    }
+    });
 }
 
 bool load(const char *task, const char *paper, const char *fast, const char *device)
