@@ -144,9 +144,11 @@ typedef struct rig_runtime {
 rig_result rig_runtime_init(rig_runtime *rt, const rig_device_config *config, rig_hal hal);
 
 /* IDLE -> ARMED. The plan's header must match the device and name a stop reserve the FIFO
- * can hold, at least one sample must already be queued (and every queued one checked), and
+ * can hold; the reserve (or the whole plan, if shorter) must already be queued, else
+ * RIG_ERR_ARGUMENT and nothing changes; no queued sample may have been refused; and
  * the last feedback must be within start_tolerance of the first sample. ARMED holds the
- * measured position. A mismatch puts the runtime in FAULT(PLAN_MISMATCH or BAD_SAMPLE) and
+ * measured position (or r[0] itself when the offset is one a step will do: its step response
+ * within 10 % of the limit). A mismatch puts the runtime in FAULT(PLAN_MISMATCH or BAD_SAMPLE) and
  * returns RIG_ERR_MISMATCH. */
 rig_result rig_runtime_arm(rig_runtime *rt, const rig_td_header *plan);
 /* ARMED -> RUNNING: the reference ramps from the measured position to r[0] (minimum jerk,
