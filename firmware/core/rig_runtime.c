@@ -318,7 +318,6 @@ rig_result rig_runtime_arm(rig_runtime *rt, const rig_td_header *plan)
     copy_positions(rt->hold, held, joints(rt));
     copy_positions(rt->reference, held, joints(rt));
     copy_positions(rt->previous_reference, held, joints(rt));
-    copy_positions(rt->approach_from, held, joints(rt));
     rig_playback_place(&rt->playback, 0, first, first, 0.0);
     restart_compensators(rt, held);
     rt->taken.stop = rt->requests.stop;
@@ -501,7 +500,7 @@ static double approach_at(const rig_runtime *rt, int j, uint32_t i)
     if (i >= rt->approach_ticks) {
         return fifo_at(rt, 0)[j];
     }
-    double from = rt->approach_from[j], to = fifo_at(rt, 0)[j];
+    double from = rt->hold[j], to = fifo_at(rt, 0)[j]; /* the ramp starts where ARMED held */
     return from + (to - from) * minimum_jerk((double)i / (double)rt->approach_ticks);
 }
 

@@ -126,10 +126,10 @@ typedef struct rig_runtime {
     /* The reference. */
     rig_playback playback;
     uint32_t approach_ticks, approach_tick; /* the start ramp from the measured position */
-    double approach_from[RIG_MAX_JOINTS];
     double reference[RIG_MAX_JOINTS];          /* r of this tick */
     double previous_reference[RIG_MAX_JOINTS]; /* r of the tick before */
-    double hold[RIG_MAX_JOINTS];               /* the position held in IDLE and FAULT */
+    double hold[RIG_MAX_JOINTS];               /* the position held in IDLE, ARMED (where the
+                                                  start ramp begins) and FAULT */
     double commanded[RIG_MAX_JOINTS];          /* u of the last tick */
     double previous_measured[RIG_MAX_JOINTS];  /* theta of the tick before */
     uint32_t previous_fresh_mask;              /* and which joints were fresh then */
