@@ -2,7 +2,6 @@
 #include "sample_problem.hpp"
 
 #include <algorithm>
-#include <sstream>
 
 extern "C" {
 #include "rig_playback.h"
