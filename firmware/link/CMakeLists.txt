@@ -3,7 +3,9 @@
 
 add_library(rig_link STATIC
   rig_link_frame.c
-  rig_link_messages.c)
+  rig_link_messages.c
+  rig_link_plan.c
+  rig_link_server.c)
 target_include_directories(rig_link PUBLIC .)
 target_link_libraries(rig_link PUBLIC rig_taught_data rig_core)
 rig_c_warnings(rig_link)

@@ -51,8 +51,8 @@ void rig_link_put_refusal(rig_link_frame *frame, const rig_link_refusal *refusal
     frame->length = RIG_LINK_REFUSAL_SIZE;
     p[0] = refusal->command;
     p[1] = refusal->reason;
-    p[2] = 0;
-    p[3] = 0;
+    p[2] = refusal->kind;
+    p[3] = refusal->joint;
     rig_td_put_u32(p + 4, refusal->detail);
     rig_td_put_u32(p + 8, refusal->where);
 }
@@ -63,6 +63,8 @@ int rig_link_get_refusal(const rig_link_frame *frame, rig_link_refusal *refusal)
     if (frame->type != RIG_LINK_REPLY_REFUSED || frame->length != RIG_LINK_REFUSAL_SIZE) return -1;
     refusal->command = p[0];
     refusal->reason = p[1];
+    refusal->kind = p[2];
+    refusal->joint = p[3];
     refusal->detail = rig_td_get_u32(p + 4);
     refusal->where = rig_td_get_u32(p + 8);
     return 0;

@@ -64,6 +64,8 @@ typedef struct rig_link_status {
 typedef struct rig_link_refusal {
     uint8_t command; /* the type refused, 0 if the frame was unreadable */
     uint8_t reason;  /* rig_link_reason */
+    uint8_t kind;    /* a finer code, per reason (PLAN_INVALID: rig_link_plan_problem) */
+    uint8_t joint;   /* 0-based, 0xFF when not joint-specific */
     uint32_t detail; /* what was found, per reason (rig_link_frame.h) */
     uint32_t where;  /* a byte offset or sample index, per reason */
 } rig_link_refusal;

@@ -239,11 +239,13 @@ static void messages_round_trip(void **state)
     assert_memory_equal(&s, &s2, sizeof s);
     assert_int_equal(rig_link_get_refusal(&f, &(rig_link_refusal){0}), -1);
 
-    rig_link_refusal r = {RIG_LINK_CMD_ARM, RIG_LINK_NO_PLAN, 9, 1000}, r2;
+    rig_link_refusal r = {RIG_LINK_CMD_ARM, RIG_LINK_PLAN_INVALID, 2, 1, 9, 1000}, r2;
     rig_link_put_refusal(&f, &r);
     assert_int_equal(rig_link_get_refusal(&f, &r2), 0);
     assert_int_equal(r2.command, r.command);
     assert_int_equal(r2.reason, r.reason);
+    assert_int_equal(r2.kind, r.kind);
+    assert_int_equal(r2.joint, r.joint);
     assert_int_equal(r2.detail, r.detail);
     assert_int_equal(r2.where, r.where);
 
