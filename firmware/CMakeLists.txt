@@ -18,6 +18,7 @@ add_library(rig_core STATIC
   core/rig_supervisor.c
   core/rig_playback.c
   core/rig_sample_check.c
+  core/rig_plan_check.c
   core/rig_names.c)
 target_include_directories(rig_core PUBLIC core)
 target_link_libraries(rig_core PUBLIC rig_taught_data rig_hal)
@@ -27,7 +28,10 @@ if(NOT CMAKE_CROSSCOMPILING)
 endif()
 
 add_subdirectory(link)
+add_subdirectory(device_record)
 
 if(RIG_HOST_BUILD)
   add_subdirectory(ports/linux)
+else()
+  add_subdirectory(ports/stm32f4)
 endif()

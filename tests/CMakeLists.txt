@@ -21,15 +21,15 @@ function(rig_cmocka_test name)
 endfunction()
 
 # The Cortex-M build is part of the suite: the same sources must build for the device with the
-# same warnings.
-find_program(ARM_GCC arm-none-eabi-gcc)
-if(ARM_GCC)
-  add_test(NAME cortex_m_build
-           COMMAND ${PROJECT_SOURCE_DIR}/tools/build-cortex-m.sh ${CMAKE_BINARY_DIR}/cortex-m)
-  set_tests_properties(cortex_m_build PROPERTIES LABELS "build")
-endif()
+# same warnings, into the image the QEMU tests boot. No toolchain is a failure, not a skip
+# (tools/setup-deps.sh installs it).
+find_program(ARM_GCC arm-none-eabi-gcc REQUIRED)
+add_test(NAME cortex_m_build
+         COMMAND ${PROJECT_SOURCE_DIR}/tools/build-cortex-m.sh ${CMAKE_BINARY_DIR}/cortex-m)
+set_tests_properties(cortex_m_build PROPERTIES LABELS "build" FIXTURES_SETUP cortex_m_image)
 
 add_subdirectory(unit)
+add_subdirectory(firmware)
 add_subdirectory(sim)
 add_subdirectory(host)
 add_subdirectory(planner)

@@ -7,9 +7,10 @@ set -euo pipefail
 install_debian_packages setup-deps \
   build-essential cmake ninja-build pkg-config \
   libcmocka-dev \
-  gcc-arm-none-eabi libnewlib-arm-none-eabi \
+  gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm \
   libeigen3-dev libtomlplusplus-dev libcli11-dev
-# (unit tests; the Cortex-M4F build; the host planner and tools)
+# (unit tests; the Cortex-M4F build and the emulator its image runs in; the host planner and
+# tools)
 
 # For the figures (tools/plot_figures.py).
 install_python_packages setup-deps "matplotlib,numpy" "matplotlib>=3.7,<4"

@@ -1,6 +1,7 @@
 #include <math.h>
 #include <stdbool.h>
 #include <stddef.h>
+#include <string.h>
 
 #include "rig_device_config.h"
 
@@ -69,4 +70,15 @@ int rig_device_config_check(const rig_device_config *config, int *joint, const c
         }
     }
     return 0;
+}
+
+rig_td_device_expectation rig_device_config_expectation(const rig_device_config *config)
+{
+    rig_td_device_expectation e;
+    memset(&e, 0, sizeof e);
+    e.joint_count = config->joint_count;
+    e.period_ns = config->period_ns;
+    for (int j = 0; j < config->joint_count; j++) e.accel_limit[j] = config->joint[j].accel_limit;
+    e.robot_model = config->robot_model;
+    return e;
 }

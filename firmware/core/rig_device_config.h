@@ -38,6 +38,9 @@ typedef struct rig_device_config {
     rig_joint_config joint[RIG_MAX_JOINTS];
 } rig_device_config;
 
+/* What this device accepts of a plan's header (rig_td_check_device). */
+rig_td_device_expectation rig_device_config_expectation(const rig_device_config *config);
+
 /* Returns 0, or -1 with *joint (or -1 for the device) and *field naming what is wrong. */
 int rig_device_config_check(const rig_device_config *config, int *joint, const char **field);
 

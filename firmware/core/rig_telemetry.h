@@ -9,7 +9,11 @@
 
 #include "rig_joints.h"
 
-#define RIG_TELEMETRY_CAPACITY 256u /* a power of two */
+/* Records the ring holds: a power of two, a build option (the Cortex-M image keeps few: its
+ * main loop drains the ring between ticks). */
+#ifndef RIG_TELEMETRY_CAPACITY
+#define RIG_TELEMETRY_CAPACITY 256u
+#endif
 
 typedef struct rig_telemetry_record {
     uint32_t tick;

@@ -1,6 +1,7 @@
 // rig-fixture: writes a smooth joint-space move (minimum jerk, rest to rest) as taught data,
 // for exercising the runtime without the planner. --step-at writes a deliberately bad plan
 // (a step in joint 1, every CRC correct) for the tests of the checks that must refuse it.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -8,6 +9,10 @@
 #include <CLI/CLI.hpp>
 
 #include "taught_data_file.hpp"
+
+extern "C" {
+#include "rig_playback.h"
+}
 
 int main(int argc, char **argv)
 {
@@ -29,6 +34,9 @@ int main(int argc, char **argv)
     app.add_option("--step-at", step_at, "a bad plan: add --step to joint 1 from this sample on")
         ->check(CLI::NonNegativeNumber);
     app.add_option("--step", step, "the step, rad");
+    bool with_reserve = false;
+    app.add_flag("--stop-reserve", with_reserve,
+                 "name the stop reserve in the header, as rig-plan does (default: 0, unknown)");
     CLI11_PARSE(app, argc, argv);
 
     if (start.size() != move.size() || start.empty() || start.size() > RIG_MAX_JOINTS) {
@@ -64,6 +72,14 @@ int main(int argc, char **argv)
             bool stepped = j == 0 && step_at >= 0 && k >= static_cast<std::size_t>(step_at);
             td.positions.push_back(start[j] + move[j] * shape + (stepped ? step : 0.0));
         }
+    }
+    if (with_reserve) {
+        // The gentlest stop's need, as rig-plan computes it (host/planner/stop_reserve.cpp).
+        std::vector<double> limits(start.size(), accel_limit);
+        rig_stop_need need = rig_playback_stop_need(
+            td.positions.data(), td.header.sample_count, td.header.joint_count, period,
+            limits.data(), RIG_PLAYBACK_GENTLE_STOP);
+        td.header.stop_samples = std::max<uint32_t>(need.samples_ahead, 1u);
     }
     std::string error;
     if (!rig::write_taught_data(path, td, error)) {

@@ -401,12 +401,7 @@ std::optional<rig_compensator_mode> compensator_mode(const std::string &name)
 
 rig_td_device_expectation device_expectation(const rig_device_config &device)
 {
-    rig_td_device_expectation e{};
-    e.joint_count = device.joint_count;
-    e.period_ns = device.period_ns;
-    for (int j = 0; j < device.joint_count; j++) e.accel_limit[j] = device.joint[j].accel_limit;
-    e.robot_model = device.robot_model;
-    return e;
+    return rig_device_config_expectation(&device);
 }
 
 } // namespace rig

@@ -1,0 +1,43 @@
+#ifndef RIG_PLAN_CHECK_H
+#define RIG_PLAN_CHECK_H
+
+/* The whole-plan check a generator runs on a plan in its own memory (a flash partition) before
+ * it may arm: the format and every CRC (rig_td_reader), the header against the device
+ * (rig_td_check_device), every sample against the claimed limits and the device's range
+ * (rig_sample_check), and a stop reserve the sample FIFO can hold. Constant memory: the caller
+ * lends the reader. */
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "rig_device_config.h"
+#include "rig_sample_check.h"
+#include "rig_taught_data.h"
+
+typedef enum rig_plan_verdict {
+    RIG_PLAN_OK = 0,
+    RIG_PLAN_FORMAT = 1,  /* the bytes are not a whole, intact taught-data file */
+    RIG_PLAN_DEVICE = 2,  /* the header does not fit the device */
+    RIG_PLAN_SAMPLE = 3,  /* a sample breaks a limit or the range */
+    RIG_PLAN_RESERVE = 4  /* no stop reserve, or more than the FIFO holds */
+} rig_plan_verdict;
+
+typedef struct rig_plan_report {
+    rig_plan_verdict verdict;
+    rig_td_result format_error;  /* FORMAT, DEVICE: the reader's or the device check's result */
+    uint64_t error_offset;       /* FORMAT: byte offset of the offending field */
+    const char *error_field;     /* FORMAT: its name */
+    uint16_t joint;              /* DEVICE: the joint of a limit mismatch */
+    rig_sample_problem sample;   /* SAMPLE */
+    uint32_t fifo_capacity;      /* RESERVE: what the FIFO holds */
+    rig_td_header header;        /* once the header has been read */
+    size_t length;               /* OK: the file's length in bytes */
+} rig_plan_report;
+
+rig_plan_verdict rig_plan_check(rig_td_reader *reader, const uint8_t *bytes, size_t size,
+                                const rig_device_config *device, uint32_t fifo_capacity,
+                                rig_plan_report *report);
+
+const char *rig_plan_verdict_name(rig_plan_verdict verdict);
+
+#endif

@@ -1,0 +1,240 @@
+#include "rig_device_record.h"
+
+#include <string.h>
+
+#include "rig_crc32.h"
+
+static const uint8_t record_magic[8] = {'R', 'I', 'G', 'D', 'E', 'V', 0, 1};
+
+/* Sizes of the fixed parts (see the layout in the header). */
+#define HEAD_BYTES 20u   /* magic, version, hal, length, flags */
+#define DEVICE_BYTES 54u /* joint_count, period_ns, mode, model, three tick counts */
+#define DEVICE_JOINT_BYTES (12u * 8u + 4u)
+#define SIM_JOINT_BYTES (7u * 8u + 2u * 4u)
+#define CRC_BYTES 4u
+
+static size_t record_length(rig_record_hal hal, uint16_t joints)
+{
+    size_t n = HEAD_BYTES + DEVICE_BYTES + joints * DEVICE_JOINT_BYTES + CRC_BYTES;
+    if (hal == RIG_RECORD_HAL_SIM) n += joints * SIM_JOINT_BYTES;
+    return n;
+}
+
+typedef struct cursor {
+    uint8_t *out;       /* writing */
+    const uint8_t *in;  /* reading */
+    size_t at;
+} cursor;
+
+static void put_u16(cursor *c, uint16_t v)
+{
+    c->out[c->at++] = (uint8_t)v;
+    c->out[c->at++] = (uint8_t)(v >> 8);
+}
+
+static void put_u32(cursor *c, uint32_t v)
+{
+    for (int i = 0; i < 4; i++) c->out[c->at++] = (uint8_t)(v >> (8 * i));
+}
+
+static void put_f64(cursor *c, double v)
+{
+    uint64_t bits;
+    memcpy(&bits, &v, sizeof bits);
+    for (int i = 0; i < 8; i++) c->out[c->at++] = (uint8_t)(bits >> (8 * i));
+}
+
+static uint16_t get_u16(cursor *c)
+{
+    uint16_t v = (uint16_t)(c->in[c->at] | (c->in[c->at + 1] << 8));
+    c->at += 2;
+    return v;
+}
+
+static uint32_t get_u32(cursor *c)
+{
+    uint32_t v = 0;
+    for (int i = 0; i < 4; i++) v |= (uint32_t)c->in[c->at++] << (8 * i);
+    return v;
+}
+
+static double get_f64(cursor *c)
+{
+    uint64_t bits = 0;
+    for (int i = 0; i < 8; i++) bits |= (uint64_t)c->in[c->at++] << (8 * i);
+    double v;
+    memcpy(&v, &bits, sizeof v);
+    return v;
+}
+
+int32_t rig_device_record_write(const rig_device_record *record, uint8_t *out, size_t size)
+{
+    const rig_device_config *d = &record->device;
+    if (d->joint_count < 1 || d->joint_count > RIG_MAX_JOINTS) return RIG_RECORD_ERR_FIELD;
+    if (record->hal < RIG_RECORD_HAL_SIM || record->hal > RIG_RECORD_HAL_CAN) {
+        return RIG_RECORD_ERR_FIELD;
+    }
+    if (record->hal == RIG_RECORD_HAL_SIM && record->sim.joint_count != d->joint_count) {
+        return RIG_RECORD_ERR_FIELD;
+    }
+    size_t length = record_length(record->hal, d->joint_count);
+    if (length > size || length > RIG_DEVICE_RECORD_MAX_SIZE) return RIG_RECORD_ERR_SPACE;
+
+    cursor c = {.out = out, .in = NULL, .at = 0};
+    memcpy(out, record_magic, sizeof record_magic);
+    c.at = sizeof record_magic;
+    put_u16(&c, RIG_DEVICE_RECORD_VERSION);
+    put_u16(&c, (uint16_t)record->hal);
+    put_u32(&c, (uint32_t)length);
+    put_u32(&c, record->flags);
+
+    put_u16(&c, d->joint_count);
+    put_u32(&c, d->period_ns);
+    put_u32(&c, (uint32_t)d->mode);
+    for (size_t i = 0, ended = 0; i < RIG_MODEL_NAME_SIZE; i++) {
+        ended = ended || d->robot_model[i] == '\0';
+        out[c.at++] = ended ? 0u : (uint8_t)d->robot_model[i]; /* NUL-padded */
+    }
+    put_u32(&c, d->feedback_stale_ticks);
+    put_u32(&c, d->encoder_frozen_ticks);
+    put_u32(&c, d->saturation_fault_ticks);
+    for (int j = 0; j < d->joint_count; j++) {
+        const rig_joint_config *q = &d->joint[j];
+        put_f64(&c, q->kp);
+        put_f64(&c, q->kv);
+        put_f64(&c, q->mu1);
+        put_f64(&c, q->mu2);
+        put_u32(&c, (uint32_t)q->compensator);
+        put_f64(&c, q->accel_limit);
+        put_f64(&c, q->position_min);
+        put_f64(&c, q->position_max);
+        put_f64(&c, q->following_error_limit);
+        put_f64(&c, q->start_tolerance);
+        put_f64(&c, q->encoder_frozen_motion);
+        put_f64(&c, q->volts_per_rad_s);
+        put_f64(&c, q->volts_limit);
+    }
+    if (record->hal == RIG_RECORD_HAL_SIM) {
+        for (int j = 0; j < d->joint_count; j++) {
+            const rig_sim_joint_config *s = &record->sim.joint[j];
+            put_f64(&c, s->kp);
+            put_f64(&c, s->kv);
+            put_f64(&c, s->initial_position);
+            put_f64(&c, s->velocity_per_volt);
+            put_f64(&c, s->dac_range_volts);
+            put_u32(&c, s->dac_bits);
+            put_u32(&c, s->encoder_counts_per_rev);
+            put_f64(&c, s->drive_velocity_limit);
+            put_f64(&c, s->accel_saturation);
+        }
+    }
+    if (c.at + CRC_BYTES != length) return RIG_RECORD_ERR_SPACE; /* the layout's own sizes */
+    put_u32(&c, rig_crc32(0u, out, c.at));
+    return (int32_t)c.at;
+}
+
+static rig_record_result field_error(rig_record_error *error, const char *field, int joint)
+{
+    error->field = field;
+    error->joint = joint;
+    return RIG_RECORD_ERR_FIELD;
+}
+
+rig_record_result rig_device_record_read(const uint8_t *bytes, size_t size,
+                                         rig_device_record *record, rig_record_error *error)
+{
+    error->field = "";
+    error->joint = -1;
+    memset(record, 0, sizeof *record);
+    if (size < HEAD_BYTES + DEVICE_BYTES) return RIG_RECORD_ERR_MAGIC;
+    if (memcmp(bytes, record_magic, sizeof record_magic) != 0) return RIG_RECORD_ERR_MAGIC;
+    cursor c = {.out = NULL, .in = bytes, .at = sizeof record_magic};
+    if (get_u16(&c) != RIG_DEVICE_RECORD_VERSION) return RIG_RECORD_ERR_VERSION;
+    uint16_t hal = get_u16(&c);
+    if (hal < RIG_RECORD_HAL_SIM || hal > RIG_RECORD_HAL_CAN) return field_error(error, "hal", -1);
+    record->hal = (rig_record_hal)hal;
+    uint32_t length = get_u32(&c);
+    record->flags = get_u32(&c);
+    if (record->flags & ~RIG_RECORD_FLAG_AUTOSTART) return field_error(error, "flags", -1);
+
+    rig_device_config *d = &record->device;
+    d->joint_count = get_u16(&c);
+    if (d->joint_count < 1 || d->joint_count > RIG_MAX_JOINTS) {
+        return field_error(error, "joint_count", -1);
+    }
+    if (length != record_length(record->hal, d->joint_count) || length > size) {
+        return RIG_RECORD_ERR_LENGTH;
+    }
+    cursor crc_at = {.out = NULL, .in = bytes, .at = length - CRC_BYTES};
+    if (rig_crc32(0u, bytes, length - CRC_BYTES) != get_u32(&crc_at)) return RIG_RECORD_ERR_CRC;
+
+    d->period_ns = get_u32(&c);
+    uint32_t mode = get_u32(&c);
+    if (mode > RIG_OUTPUT_VELOCITY) return field_error(error, "mode", -1);
+    d->mode = (rig_output_mode)mode;
+    memcpy(d->robot_model, bytes + c.at, RIG_MODEL_NAME_SIZE);
+    d->robot_model[RIG_MODEL_NAME_SIZE] = '\0';
+    c.at += RIG_MODEL_NAME_SIZE;
+    d->feedback_stale_ticks = get_u32(&c);
+    d->encoder_frozen_ticks = get_u32(&c);
+    d->saturation_fault_ticks = get_u32(&c);
+    for (int j = 0; j < d->joint_count; j++) {
+        rig_joint_config *q = &d->joint[j];
+        q->kp = get_f64(&c);
+        q->kv = get_f64(&c);
+        q->mu1 = get_f64(&c);
+        q->mu2 = get_f64(&c);
+        uint32_t compensator = get_u32(&c);
+        if (compensator > RIG_COMPENSATOR_PREVIEW_INVERSE) {
+            return field_error(error, "compensator", j);
+        }
+        q->compensator = (rig_compensator_mode)compensator;
+        q->accel_limit = get_f64(&c);
+        q->position_min = get_f64(&c);
+        q->position_max = get_f64(&c);
+        q->following_error_limit = get_f64(&c);
+        q->start_tolerance = get_f64(&c);
+        q->encoder_frozen_motion = get_f64(&c);
+        q->volts_per_rad_s = get_f64(&c);
+        q->volts_limit = get_f64(&c);
+    }
+    int joint = -1;
+    const char *field = "";
+    if (rig_device_config_check(d, &joint, &field) != 0) return field_error(error, field, joint);
+
+    if (record->hal == RIG_RECORD_HAL_SIM) {
+        rig_sim_config *s = &record->sim;
+        s->joint_count = d->joint_count;
+        s->period_s = (double)d->period_ns * 1e-9;
+        s->mode = d->mode;
+        for (int j = 0; j < d->joint_count; j++) {
+            rig_sim_joint_config *q = &s->joint[j];
+            q->kp = get_f64(&c);
+            q->kv = get_f64(&c);
+            q->initial_position = get_f64(&c);
+            q->velocity_per_volt = get_f64(&c);
+            q->dac_range_volts = get_f64(&c);
+            q->dac_bits = get_u32(&c);
+            q->encoder_counts_per_rev = get_u32(&c);
+            q->drive_velocity_limit = get_f64(&c);
+            q->accel_saturation = get_f64(&c);
+        }
+        rig_sim probe;
+        if (rig_sim_init(&probe, s, &joint) != 0) return field_error(error, "sim", joint);
+    }
+    return RIG_RECORD_OK;
+}
+
+const char *rig_record_result_name(rig_record_result result)
+{
+    switch (result) {
+    case RIG_RECORD_OK: return "ok";
+    case RIG_RECORD_ERR_SPACE: return "no room for the record";
+    case RIG_RECORD_ERR_MAGIC: return "no device record (erased, or not a record)";
+    case RIG_RECORD_ERR_VERSION: return "unknown record version";
+    case RIG_RECORD_ERR_LENGTH: return "record length does not match its joint count";
+    case RIG_RECORD_ERR_CRC: return "record CRC mismatch";
+    case RIG_RECORD_ERR_FIELD: return "unusable value";
+    }
+    return "unknown";
+}

@@ -1,0 +1,66 @@
+#ifndef RIG_DEVICE_RECORD_H
+#define RIG_DEVICE_RECORD_H
+
+/* The device record: what a generator needs to know of its machine, as bytes in its own flash
+ * partition (rig_stm32f4_layout.h), apart from the firmware and the plan, so each is flashed
+ * on its own. The host writes it from a device file (rig-image), the firmware reads it at
+ * boot: one codec for both, here. Layout (little-endian, every field at a fixed place given
+ * its joint count; docs/firmware.md):
+ *   magic "RIGDEV\0\1", u16 version, u16 hal, u32 length (bytes, the CRC included),
+ *   u32 flags, the device configuration (rig_device_config), the simulated servo
+ *   (rig_sim_config, hal = RIG_RECORD_HAL_SIM only), u32 CRC-32 of every byte before it. */
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "rig_device_config.h"
+#include "rig_sim_hal.h"
+
+#define RIG_DEVICE_RECORD_VERSION 1u
+#define RIG_DEVICE_RECORD_MAX_SIZE 2048u
+
+typedef enum rig_record_hal {
+    RIG_RECORD_HAL_SIM = 1, /* the simulated PI servo of eq. (4) inside the generator */
+    RIG_RECORD_HAL_DAC = 2, /* analogue velocity commands and encoders (drivers/) */
+    RIG_RECORD_HAL_CAN = 3  /* CiA 402 drives on bxCAN */
+} rig_record_hal;
+
+/* Flag: arm and start the plan at boot, without a host. For the emulator test and bench
+ * demonstrations only: a cell starts motion from its host (docs/serial-link.md). */
+#define RIG_RECORD_FLAG_AUTOSTART 1u
+
+typedef struct rig_device_record {
+    rig_record_hal hal;
+    uint32_t flags;
+    rig_device_config device;
+    rig_sim_config sim; /* hal == RIG_RECORD_HAL_SIM */
+} rig_device_record;
+
+typedef enum rig_record_result {
+    RIG_RECORD_OK = 0,
+    RIG_RECORD_ERR_SPACE = -1,     /* the buffer cannot hold the record */
+    RIG_RECORD_ERR_MAGIC = -2,     /* no record here (an erased partition, or another thing) */
+    RIG_RECORD_ERR_VERSION = -3,
+    RIG_RECORD_ERR_LENGTH = -4,    /* the length field disagrees with the joint count */
+    RIG_RECORD_ERR_CRC = -5,
+    RIG_RECORD_ERR_FIELD = -6      /* a value no generator can use: see error_field */
+} rig_record_result;
+
+/* Encodes; returns the record's length in bytes, or RIG_RECORD_ERR_SPACE/FIELD. */
+int32_t rig_device_record_write(const rig_device_record *record, uint8_t *out, size_t size);
+
+/* Where a record is wrong: the field (rig_device_config_check's names, or "hal", "flags",
+ * "sim") and the joint (0-based, -1 for the device as a whole). */
+typedef struct rig_record_error {
+    const char *field;
+    int joint;
+} rig_record_error;
+
+/* Decodes and checks a record that starts at bytes (size: what may be read): the layout, the
+ * CRC, rig_device_config_check, and for a simulated servo rig_sim_init's checks. */
+rig_record_result rig_device_record_read(const uint8_t *bytes, size_t size,
+                                         rig_device_record *record, rig_record_error *error);
+
+const char *rig_record_result_name(rig_record_result result);
+
+#endif

@@ -1,0 +1,360 @@
+/* The reference input generator on an STM32F405/407: boot, the checks before any motion, the
+ * tick, and the main loop that feeds the plan from flash and serves the link.
+ *
+ * Contexts (rig_runtime.h): SysTick calls rig_runtime_tick and nothing else; the main loop does
+ * everything else, masking the tick around the between-ticks calls (arm, start). */
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "rig_device_record.h"
+#include "rig_link_frame.h"
+#include "rig_link_messages.h"
+#include "rig_plan_check.h"
+#include "rig_runtime.h"
+#include "rig_sim_hal.h"
+#include "rig_stm32f4_layout.h"
+#include "semihosting.h"
+#include "stm32f4_clock.h"
+#include "stm32f4_console.h"
+#include "stm32f4_port.h"
+#include "stm32f4_system_regs.h"
+#include "stm32f4_tick.h"
+#include "stm32f4_usart.h"
+#include "stm32f4_watchdog.h"
+
+_Static_assert(RIG_SAMPLE_FIFO_CAPACITY == RIG_STM32F4_SAMPLE_FIFO_CAPACITY,
+               "rig-image checks plans against RIG_STM32F4_SAMPLE_FIFO_CAPACITY");
+
+#define LINK_BAUD 921600u
+#define WATCHDOG_MS 100u
+
+/* How the image ends under an emulator (the semihosting exit code; docs/firmware.md). On a
+ * board the generator stays up instead, outputs safe, for the link to ask why. */
+typedef enum generator_exit {
+    EXIT_DONE = 0,
+    EXIT_STOPPED = 1,
+    EXIT_FAULT = 2,
+    EXIT_PLAN_REFUSED = 3,
+    EXIT_DEVICE_REFUSED = 4,
+    EXIT_BOOT_FAILED = 5,
+    EXIT_FATAL = 6
+} generator_exit;
+
+static rig_runtime runtime;
+static rig_sim sim;
+static rig_device_record record;
+static rig_td_reader reader; /* the plan check at boot, then the feed */
+static bool emulated;
+static volatile bool ticking;
+static volatile uint32_t ticks_run;
+
+void rig_port_tick_handler(void)
+{
+    if (ticking) {
+        rig_runtime_tick(&runtime);
+        ticks_run++;
+    }
+}
+
+/* The plan in flash, fed to the runtime's FIFO as room appears. */
+typedef struct plan_feed {
+    const uint8_t *bytes;
+    size_t length;
+    size_t at;
+    bool sample_waiting; /* reader.sample is read but not yet queued */
+    bool ended;
+} plan_feed;
+
+static void feed(plan_feed *f)
+{
+    while (!f->ended) {
+        if (!f->sample_waiting) {
+            size_t consumed = 0;
+            rig_td_result r = rig_td_reader_feed(&reader, f->bytes + f->at, f->length - f->at,
+                                                 &consumed);
+            f->at += consumed;
+            if (r == RIG_TD_HEADER) continue;
+            if (r != RIG_TD_SAMPLE) {
+                /* COMPLETE, or an error the boot check would have found: either way, no more
+                 * samples; the runtime's predicted underrun stops a plan that is cut short. */
+                f->ended = true;
+                return;
+            }
+            f->sample_waiting = true;
+        }
+        rig_result pushed = rig_runtime_push_sample(&runtime, reader.sample);
+        if (pushed == RIG_ERR_FULL) return;
+        f->sample_waiting = false;
+        if (pushed != RIG_OK) {
+            f->ended = true; /* refused: the runtime has recorded why and will stop */
+            return;
+        }
+    }
+}
+
+static uint32_t telemetry_sequence;
+
+/* Sends queued telemetry records as link frames while the wire has room for one. */
+static void send_telemetry(void)
+{
+    static rig_link_frame frame;
+    static uint8_t encoded[RIG_LINK_MAX_ENCODED];
+    rig_telemetry_record r;
+    while (rig_usart_tx_space(&rig_usart_link) >= RIG_LINK_MAX_ENCODED &&
+           rig_runtime_pop_telemetry(&runtime, &r)) {
+        rig_link_put_telemetry(&frame, &r, runtime.config.joint_count);
+        frame.version = RIG_LINK_VERSION;
+        frame.sequence = telemetry_sequence++;
+        size_t n = rig_link_encode(&frame, encoded, sizeof encoded);
+        (void)rig_usart_write(&rig_usart_link, encoded, n);
+        rig_usart_poll_tx(&rig_usart_link);
+    }
+    rig_usart_poll_tx(&rig_usart_link);
+    rig_console_poll();
+}
+
+/* The end of the generator's work: under an emulator, the exit code; on a board, outputs held
+ * safe by the runtime's own state (FAULT or DONE hold), the console drained, until reset. */
+__attribute__((noreturn)) static void finish(generator_exit code)
+{
+    /* Every queued telemetry record reaches the wire (the tick is stopped or holding). */
+    for (uint32_t i = 0; i < 1000000u && (!rig_usart_tx_idle(&rig_usart_link) ||
+                                          runtime.telemetry.head != runtime.telemetry.tail);
+         i++) {
+        send_telemetry();
+    }
+    rig_console_flush_blocking("");
+    if (emulated) rig_semihosting_exit((uint32_t)code);
+    for (;;) {
+        send_telemetry();
+        rig_stm32f4_watchdog_refresh(); /* the tick still holds the outputs */
+        __asm volatile("wfi");
+    }
+}
+
+static void report_record_error(rig_record_result result, const rig_record_error *error)
+{
+    rig_console_text("device record refused: ");
+    rig_console_text(rig_record_result_name(result));
+    if (result == RIG_RECORD_ERR_FIELD) {
+        rig_console_text(": ");
+        if (error->joint >= 0) {
+            rig_console_text("joint ");
+            rig_console_u32((uint32_t)error->joint + 1u);
+            rig_console_text(" ");
+        }
+        rig_console_text("field '");
+        rig_console_text(error->field);
+        rig_console_text("'");
+    }
+    rig_console_text("\r\n");
+}
+
+static void report_plan(const rig_plan_report *p)
+{
+    if (p->verdict == RIG_PLAN_OK) {
+        rig_console_text("plan: ");
+        rig_console_u32(p->header.sample_count);
+        rig_console_text(" samples of ");
+        rig_console_u32(p->header.joint_count);
+        rig_console_text(" joints, period ");
+        rig_console_u32(p->header.period_ns);
+        rig_console_text(" ns, stop reserve ");
+        rig_console_u32(p->header.stop_samples);
+        rig_console_text(", ");
+        rig_console_u32((uint32_t)p->length);
+        rig_console_text(" bytes: valid\r\n");
+        return;
+    }
+    rig_console_text("plan refused: ");
+    rig_console_text(rig_plan_verdict_name(p->verdict));
+    switch (p->verdict) {
+    case RIG_PLAN_FORMAT:
+        rig_console_text(": ");
+        rig_console_text(rig_td_result_text(p->format_error));
+        rig_console_text(" at byte ");
+        rig_console_u32((uint32_t)p->error_offset);
+        if (p->error_field) {
+            rig_console_text(" (");
+            rig_console_text(p->error_field);
+            rig_console_text(")");
+        }
+        break;
+    case RIG_PLAN_DEVICE:
+        rig_console_text(": ");
+        rig_console_text(rig_td_result_text(p->format_error));
+        if (p->format_error == RIG_TD_ERR_LIMIT_MISMATCH) {
+            rig_console_text(" at joint ");
+            rig_console_u32(p->joint + 1u);
+        }
+        break;
+    case RIG_PLAN_SAMPLE:
+        rig_console_text(": sample ");
+        rig_console_u32(p->sample.sample);
+        rig_console_text(" joint ");
+        rig_console_i32(p->sample.joint + 1);
+        rig_console_text(": ");
+        rig_console_text(rig_sample_verdict_name(p->sample.verdict));
+        rig_console_text(", found ");
+        rig_console_decimal(p->sample.value);
+        rig_console_text(", limit ");
+        rig_console_decimal(p->sample.limit);
+        break;
+    case RIG_PLAN_RESERVE:
+        rig_console_text(": the plan names ");
+        rig_console_u32(p->header.stop_samples);
+        rig_console_text(" samples, the FIFO holds ");
+        rig_console_u32(p->fifo_capacity - 1u);
+        break;
+    case RIG_PLAN_OK:
+        break;
+    }
+    rig_console_text("\r\n");
+}
+
+static void report_final(void)
+{
+    rig_state state = rig_runtime_state(&runtime);
+    rig_console_text("final: ");
+    rig_console_text(rig_state_name(state));
+    if (state == RIG_STATE_FAULT) {
+        rig_console_text(" (");
+        rig_console_text(rig_fault_name(rig_runtime_fault(&runtime)->reason));
+        rig_console_text(")");
+    }
+    rig_console_text(" at tick ");
+    rig_console_u32(runtime.tick);
+    rig_console_text(", samples played ");
+    rig_console_u32(rig_runtime_samples_played(&runtime));
+    rig_console_text(", telemetry dropped ");
+    rig_console_u32(runtime.telemetry.dropped);
+    rig_console_text("\r\n");
+}
+
+/* Runs a between-ticks call with the tick masked. */
+static rig_result between_ticks(rig_result (*call)(rig_runtime *))
+{
+    uint32_t mask = rig_stm32f4_mask_tick();
+    rig_result r = call(&runtime);
+    rig_stm32f4_unmask_tick(mask);
+    return r;
+}
+
+static rig_result arm(rig_runtime *rt)
+{
+    return rig_runtime_arm(rt, &reader.header);
+}
+
+int main(void)
+{
+    rig_clock_status clock = rig_stm32f4_clock_init();
+    emulated = clock == RIG_CLOCK_EMULATED;
+    bool watchdog_reset = rig_stm32f4_watchdog_caused_reset();
+    rig_console_init(RIG_STM32_APB1_HZ, !emulated);
+    rig_usart_init(&rig_usart_link, USART1_BASE, RIG_STM32_APB2_HZ, LINK_BAUD, true, !emulated);
+    rig_console_text("rig generator, STM32F405: clock ");
+    rig_console_text(rig_clock_status_name(clock));
+    rig_console_text(watchdog_reset ? "; reset by the watchdog\r\n" : "\r\n");
+    if (clock != RIG_CLOCK_PLL && clock != RIG_CLOCK_EMULATED) finish(EXIT_BOOT_FAILED);
+
+    rig_record_error record_error;
+    rig_record_result got = rig_device_record_read(
+        (const uint8_t *)RIG_DEVICE_RECORD_ADDRESS, RIG_DEVICE_RECORD_SIZE, &record, &record_error);
+    if (got != RIG_RECORD_OK) {
+        report_record_error(got, &record_error);
+        finish(EXIT_DEVICE_REFUSED);
+    }
+    if (record.hal != RIG_RECORD_HAL_SIM) {
+        rig_console_text("device record refused: this image drives the simulated servo only\r\n");
+        finish(EXIT_DEVICE_REFUSED);
+    }
+    int bad_joint = -1;
+    if (rig_sim_init(&sim, &record.sim, &bad_joint) != 0 ||
+        rig_runtime_init(&runtime, &record.device, rig_sim_hal(&sim)) != RIG_OK) {
+        rig_console_text("device record refused: the runtime cannot use it\r\n");
+        finish(EXIT_DEVICE_REFUSED);
+    }
+    rig_console_text("device: ");
+    rig_console_u32(record.device.joint_count);
+    rig_console_text(" joints, simulated servo, model '");
+    rig_console_text(record.device.robot_model);
+    rig_console_text("'\r\n");
+
+    static rig_plan_report plan;
+    const uint8_t *plan_bytes = (const uint8_t *)RIG_PLAN_ADDRESS;
+    rig_plan_check(&reader, plan_bytes, RIG_PLAN_SIZE, &record.device, RIG_SAMPLE_FIFO_CAPACITY,
+                   &plan);
+    report_plan(&plan);
+    if (plan.verdict != RIG_PLAN_OK) finish(EXIT_PLAN_REFUSED);
+
+    plan_feed f = {.bytes = plan_bytes, .length = plan.length, .at = 0, .sample_waiting = false,
+                   .ended = false};
+    rig_td_reader_init(&reader);
+    feed(&f);
+
+    if (rig_stm32f4_tick_start(RIG_STM32_SYSCLK_HZ, record.device.period_ns) != 0) {
+        rig_console_text("the period cannot be made from the core clock\r\n");
+        finish(EXIT_BOOT_FAILED);
+    }
+    ticking = true;
+    rig_stm32f4_watchdog_start(WATCHDOG_MS);
+    uint32_t ticks_seen = ticks_run;
+
+    bool started = false, reported = false;
+    if (!(record.flags & RIG_RECORD_FLAG_AUTOSTART)) {
+        rig_console_text("waiting for the host (no autostart)\r\n");
+    }
+    for (;;) {
+        feed(&f);
+        send_telemetry();
+        uint32_t now = ticks_run;
+        if (now != ticks_seen) {
+            /* Only a running tick keeps the watchdog from resetting the generator. */
+            rig_stm32f4_watchdog_refresh();
+            ticks_seen = now;
+        }
+        rig_state state = rig_runtime_state(&runtime);
+        if (!started && (record.flags & RIG_RECORD_FLAG_AUTOSTART) &&
+            rig_runtime_has_feedback(&runtime)) {
+            started = true;
+            rig_result r = between_ticks(arm);
+            if (r == RIG_OK) r = between_ticks(rig_runtime_start);
+            rig_console_text(r == RIG_OK ? "autostart: running\r\n" : "autostart: refused\r\n");
+        }
+        if (started && !reported && (state == RIG_STATE_DONE || state == RIG_STATE_STOPPED ||
+                                     state == RIG_STATE_FAULT)) {
+            reported = true;
+            if (emulated) {
+                /* The test is over: stop the tick so that the telemetry ends, send it all. */
+                ticking = false;
+                report_final();
+                finish(state == RIG_STATE_DONE      ? EXIT_DONE
+                       : state == RIG_STATE_STOPPED ? EXIT_STOPPED
+                                                    : EXIT_FAULT);
+            }
+            /* On a board the tick goes on: it holds the joints where the motion ended. */
+            report_final();
+        }
+        /* Until the next interrupt: the tick (every period) or a byte of the link. Under
+         * QEMU's -icount sleep=off this also skips the idle time. */
+        __asm volatile("wfi");
+    }
+}
+
+void rig_port_fatal(const char *what, uint32_t detail)
+{
+    /* Nothing more reaches a servo: the tick is off. The simulated servo needs nothing more; a
+     * board with real outputs puts them safe here (docs/firmware.md). */
+    ticking = false;
+    rig_stm32f4_tick_stop();
+    rig_console_flush_blocking("\r\nfatal: ");
+    rig_console_flush_blocking(what);
+    rig_console_flush_blocking(" ");
+    rig_console_hex(detail);
+    rig_console_flush_blocking("\r\n");
+    if (emulated) rig_semihosting_exit(EXIT_FATAL);
+    for (;;) {
+        /* The watchdog resets the part. */
+    }
+}

@@ -1,0 +1,253 @@
+#!/usr/bin/env python3
+"""The STM32F405 image in QEMU's netduinoplus2, against the host.
+
+Each scenario flashes the image and the partitions that rig-image writes (-device loader at the
+partition addresses), boots it deterministically (-icount shift=0), and reads what the board
+says: the semihosting exit code, the console (USART2) and the link (USART1).
+
+  paper    the paper plan, autostarted: the image plays it through the SysTick interrupt with the
+           simulated servo inside and streams every tick's telemetry over the link. Every tick's
+           u and theta must match rig-play's run of the same plan and device on the host (the
+           same C, compiled for x86-64) within the stated bound, and the run must end DONE.
+  corrupt  the same plan with one sample byte flipped: the image refuses to arm and names the
+           block whose CRC failed.
+  limits   a device whose acceleration limit is below the plan's: refused at boot, named.
+  record   no device record flashed (erased flash): refused, named.
+
+Usage: qemu_generator_test.py --build HOST_BUILD --image ELF [--only NAME ...]
+"""
+import argparse
+import csv
+import os
+import re
+import struct
+import subprocess
+import sys
+import tempfile
+import zlib
+
+SOURCE = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+DEVICE_RECORD_ADDRESS = 0x08020000  # firmware/ports/stm32f4/rig_stm32f4_layout.h
+PLAN_ADDRESS = 0x08040000
+TELEMETRY = 0x83                    # firmware/link/rig_link_messages.h
+
+# The largest |difference| allowed between the device's and the host's u and theta, rad. Both run
+# the same C in IEEE double (the M4F in software); what may differ is libm at initialisation
+# (newlib against glibc, in the compensator's exp()): measured 0 on the paper plan.
+BOUND_RAD = 1e-12
+
+
+def run(command, **kwargs):
+    return subprocess.run(command, check=False, capture_output=True, text=True, **kwargs)
+
+
+def must(command, what):
+    result = run(command)
+    if result.returncode != 0:
+        sys.exit(f"FAIL: {what}: exit {result.returncode}\n{result.stdout}{result.stderr}")
+    return result
+
+
+def cobs_decode(data):
+    out = bytearray()
+    i = 0
+    while i < len(data):
+        code = data[i]
+        if code == 0 or i + code > len(data) + 0:
+            raise ValueError("bad COBS")
+        out += data[i + 1:i + code]
+        i += code
+        if code < 0xFF and i < len(data):
+            out.append(0)
+    return bytes(out)
+
+
+def link_frames(raw):
+    """Every frame on the wire: (type, sequence, payload), each CRC-checked."""
+    frames = []
+    for chunk in raw.split(b"\x00"):
+        if not chunk:
+            continue
+        frame = cobs_decode(chunk)
+        body, crc = frame[:-4], struct.unpack("<I", frame[-4:])[0]
+        if zlib.crc32(body) != crc:
+            raise ValueError("bad CRC on the link")
+        version, kind, sequence, length = struct.unpack("<BBIH", body[:8])
+        if version != 1 or length != len(body) - 8:
+            raise ValueError("bad frame header on the link")
+        frames.append((kind, sequence, body[8:]))
+    return frames
+
+
+def telemetry(raw):
+    records = []
+    expected = 0
+    for kind, sequence, payload in link_frames(raw):
+        if kind != TELEMETRY:
+            continue
+        if sequence != expected:
+            raise ValueError(f"telemetry record {expected} missing (got {sequence})")
+        expected += 1
+        tick, state, fault, saturated, sample, rate, tau, joints = struct.unpack(
+            "<IBBHIfdB", payload[:25])
+        values = struct.unpack(f"<{4 * joints}d", payload[25:25 + 32 * joints])
+        records.append({"tick": tick, "state": state, "fault": fault,
+                        "r": values[0:joints], "u": values[joints:2 * joints],
+                        "theta": values[2 * joints:3 * joints]})
+    return records
+
+
+def host_run(build, plan, device, work):
+    out = os.path.join(work, "host.csv")
+    must([os.path.join(build, "host/apps/rig-play"), plan, "-d", device, "--fast",
+          "-t", out], "rig-play on the host")
+    rows = {}
+    with open(out) as f:
+        reader = csv.reader(f)
+        header = next(reader)
+        joints = (len(header) - 6) // 4
+        for row in reader:
+            v = [float(x) for x in row[6:]]
+            rows[int(row[0])] = {"state": row[2], "r": v[0:joints],
+                                 "u": v[joints:2 * joints], "theta": v[2 * joints:3 * joints]}
+    return rows
+
+
+def boot(image, work, device_bin, plan_bin):
+    link = os.path.join(work, "link.bin")
+    console = os.path.join(work, "console.txt")
+    for path in (link, console):
+        if os.path.exists(path):
+            os.remove(path)
+    command = ["timeout", "300", "qemu-system-arm", "-M", "netduinoplus2", "-nographic",
+               "-monitor", "none", "-semihosting-config", "enable=on,target=native",
+               "-icount", "shift=0,align=off,sleep=off", "-kernel", image,
+               "-serial", f"file:{link}", "-serial", f"file:{console}"]
+    if device_bin:
+        command += ["-device", f"loader,file={device_bin},addr={DEVICE_RECORD_ADDRESS:#x}"]
+    if plan_bin:
+        command += ["-device", f"loader,file={plan_bin},addr={PLAN_ADDRESS:#x}"]
+    result = run(command)
+    with open(link, "rb") as f:
+        raw = f.read()
+    with open(console) as f:
+        text = f.read()
+    return result.returncode, text, raw
+
+
+def make_partitions(build, device, plan, out, autostart=True):
+    command = [os.path.join(build, "host/apps/rig-image"), "-d", device, "-p", plan, "-o", out]
+    if autostart:
+        command.append("--autostart")
+    must(command, "rig-image")
+    return os.path.join(out, "device.bin"), os.path.join(out, "plan.bin")
+
+
+def expect(condition, what, detail=""):
+    if not condition:
+        sys.exit(f"FAIL: {what}\n{detail}")
+
+
+def scenario_paper(args, work, plan, device):
+    device_bin, plan_bin = make_partitions(args.build, device, plan, os.path.join(work, "paper"))
+    code, console, raw = boot(args.image, work, device_bin, plan_bin)
+    expect(code == 0, f"paper: the image should end DONE (exit 0), got {code}", console)
+    expect("final: DONE" in console, "paper: no 'final: DONE' on the console", console)
+    device_ticks = {r["tick"]: r for r in telemetry(raw)}
+    host = host_run(args.build, plan, device, work)
+    done = [t for t, r in host.items() if r["state"] == "DONE"]
+    expect(done, "paper: the host run never reached DONE")
+    last = min(done)
+    worst = {"u": 0.0, "theta": 0.0}
+    for tick in range(0, last + 1):
+        expect(tick in device_ticks, f"paper: the device sent no telemetry for tick {tick}")
+        for key in worst:
+            for a, b in zip(device_ticks[tick][key], host[tick][key]):
+                worst[key] = max(worst[key], abs(a - b))
+    print(f"paper: {last + 1} ticks compared; max |du| = {worst['u']:.3g} rad, "
+          f"max |dtheta| = {worst['theta']:.3g} rad (bound {BOUND_RAD:g})")
+    expect(worst["u"] <= BOUND_RAD and worst["theta"] <= BOUND_RAD,
+           "paper: the device and the host differ beyond the bound")
+    print(console.strip().splitlines()[-1])
+
+
+def scenario_corrupt(args, work, plan, device):
+    device_bin, plan_bin = make_partitions(args.build, device, plan, os.path.join(work, "bad"))
+    with open(plan_bin, "rb") as f:
+        data = bytearray(f.read())
+    data[192 + 100] ^= 0x40  # a byte of an early sample, past the 192-byte header
+    bad = os.path.join(work, "bad", "corrupt.bin")
+    with open(bad, "wb") as f:
+        f.write(data)
+    code, console, raw = boot(args.image, work, device_bin, bad)
+    expect(code == 3, f"corrupt: the image should refuse the plan (exit 3), got {code}", console)
+    expect("plan refused: not an intact taught-data file" in console and "CRC" in console,
+           "corrupt: the console does not say why", console)
+    expect(not telemetry(raw), "corrupt: telemetry was sent: something ran")
+    print("corrupt:", [line for line in console.splitlines() if "refused" in line][0])
+
+
+def scenario_limits(args, work, plan, device):
+    """A device record whose joints accept less acceleration than the plan claims: a field
+    mistake (the record of another cell) that rig-image refuses, and the image must too."""
+    with open(device) as f:
+        text = f.read()
+    low = os.path.join(work, "low_limit.toml")
+    text = re.sub(r"accel_limit\s*=\s*([0-9.eE+-]+)",
+                  lambda m: f"accel_limit = {float(m.group(1)) / 2}", text)
+    with open(low, "w") as f:
+        f.write(text)
+    result = run([os.path.join(args.build, "host/apps/rig-image"), "-d", low, "-p", plan,
+                  "-o", os.path.join(work, "lim_refused")])
+    expect(result.returncode == 2 and "device allows 5.9 rad/s^2" in result.stderr,
+           "limits: rig-image should refuse the plan for the low device", result.stderr)
+    # The low device's record, made with a plan that fits it, then flashed with the paper plan.
+    fits = os.path.join(work, "fits.rtd")
+    must([os.path.join(args.build, "host/apps/rig-fixture"), fits, "--period", "0.001",
+          "--accel-limit", "5.9", "--robot-model", "rig-default-3r", "--stop-reserve"],
+         "rig-fixture")
+    low_bin, _ = make_partitions(args.build, low, fits, os.path.join(work, "lim"))
+    _, plan_bin = make_partitions(args.build, device, plan, os.path.join(work, "lim_plan"))
+    code, console, raw = boot(args.image, work, low_bin, plan_bin)
+    expect(code == 3, f"limits: the image should refuse the plan (exit 3), got {code}", console)
+    expect("plan refused: does not fit the device" in console and "joint 1" in console,
+           "limits: the console does not name the mismatch", console)
+    expect(not telemetry(raw), "limits: telemetry was sent: something ran")
+    print("limits:", [line for line in console.splitlines() if "refused" in line][0])
+
+
+def scenario_record(args, work, plan, device):
+    _, plan_bin = make_partitions(args.build, device, plan, os.path.join(work, "rec"))
+    code, console, raw = boot(args.image, work, None, plan_bin)
+    expect(code == 4, f"record: the image should refuse to run (exit 4), got {code}", console)
+    expect("device record refused: no device record" in console, "record: no reason given",
+           console)
+    print("record:", [line for line in console.splitlines() if "refused" in line][0])
+
+
+SCENARIOS = {"paper": scenario_paper, "corrupt": scenario_corrupt, "limits": scenario_limits,
+             "record": scenario_record}
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--build", required=True, help="the host build directory")
+    parser.add_argument("--image", required=True, help="rig_generator_stm32f405.elf")
+    parser.add_argument("--only", action="append", default=[])
+    args = parser.parse_args()
+    unknown = [name for name in args.only if name not in SCENARIOS]
+    if unknown:
+        sys.exit(f"FAIL: unknown scenario {unknown}; known: {sorted(SCENARIOS)}")
+    with tempfile.TemporaryDirectory() as work:
+        plan_dir = os.path.join(work, "plan")
+        must([os.path.join(args.build, "host/planner/rig-plan"),
+              os.path.join(SOURCE, "examples/paper_task.toml"), "--out-dir", plan_dir], "rig-plan")
+        plan = os.path.join(plan_dir, "plan.rtd")
+        device = os.path.join(SOURCE, "examples/paper_device.toml")
+        for name in args.only or SCENARIOS:
+            SCENARIOS[name](args, work, plan, device)
+    print("qemu_generator_test: OK")
+
+
+if __name__ == "__main__":
+    main()

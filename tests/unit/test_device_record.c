@@ -1,0 +1,167 @@
+/* The device record (firmware/device_record): what rig-image writes is what the generator
+ * reads, bit for bit, and every kind of damage or unusable value is refused with its name. */
+#include <math.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <setjmp.h>
+#include <stdint.h>
+#include <string.h>
+#include <cmocka.h>
+
+#include "rig_crc32.h"
+#include "rig_device_record.h"
+
+static rig_device_record sample_record(void)
+{
+    rig_device_record r;
+    memset(&r, 0, sizeof r);
+    r.hal = RIG_RECORD_HAL_SIM;
+    r.flags = RIG_RECORD_FLAG_AUTOSTART;
+    rig_device_config *d = &r.device;
+    d->joint_count = 3;
+    d->period_ns = 1000000u;
+    d->mode = RIG_OUTPUT_VELOCITY;
+    strcpy(d->robot_model, "paper-3dof");
+    d->feedback_stale_ticks = 5;
+    d->encoder_frozen_ticks = 20;
+    d->saturation_fault_ticks = 3;
+    r.sim.joint_count = 3;
+    r.sim.period_s = 1e-3;
+    r.sim.mode = RIG_OUTPUT_VELOCITY;
+    for (int j = 0; j < 3; j++) {
+        rig_joint_config *q = &d->joint[j];
+        q->kp = 30.0 + j;
+        q->kv = 200.0 + j;
+        q->mu1 = -60.0;
+        q->mu2 = -400.0 - j;
+        q->compensator = RIG_COMPENSATOR_POLE_ZERO;
+        q->accel_limit = 11.8;
+        q->position_min = -3.0;
+        q->position_max = 3.0 + 0.1 * j;
+        q->following_error_limit = 0.05;
+        q->start_tolerance = 0.01;
+        q->encoder_frozen_motion = 1e-3;
+        q->volts_per_rad_s = 0.5;
+        q->volts_limit = 5.0;
+        rig_sim_joint_config *s = &r.sim.joint[j];
+        s->kp = q->kp;
+        s->kv = q->kv;
+        s->initial_position = 0.1 * j - 0.123456789;
+        s->velocity_per_volt = 2.0;
+        s->dac_range_volts = 5.0;
+        s->dac_bits = 16;
+        s->encoder_counts_per_rev = 1u << 20;
+    }
+    return r;
+}
+
+static uint8_t bytes[RIG_DEVICE_RECORD_MAX_SIZE];
+
+static size_t written(const rig_device_record *r)
+{
+    int32_t n = rig_device_record_write(r, bytes, sizeof bytes);
+    assert_true(n > 0);
+    return (size_t)n;
+}
+
+/* Rewrites the CRC after a deliberate change, so that the field check itself is reached. */
+static void reseal(size_t length)
+{
+    uint32_t crc = rig_crc32(0u, bytes, length - 4u);
+    for (int i = 0; i < 4; i++) bytes[length - 4u + (size_t)i] = (uint8_t)(crc >> (8 * i));
+}
+
+static void round_trip_is_exact(void **state)
+{
+    (void)state;
+    rig_device_record in = sample_record(), out;
+    size_t n = written(&in);
+    assert_int_equal(n, 20 + 54 + 3 * 100 + 3 * 64 + 4);
+    rig_record_error error;
+    assert_int_equal(rig_device_record_read(bytes, sizeof bytes, &out, &error), RIG_RECORD_OK);
+    assert_int_equal(out.hal, in.hal);
+    assert_int_equal(out.flags, in.flags);
+    assert_memory_equal(&out.device, &in.device, sizeof in.device);
+    assert_memory_equal(&out.sim, &in.sim, sizeof in.sim);
+}
+
+static void damage_is_refused(void **state)
+{
+    (void)state;
+    rig_device_record in = sample_record(), out;
+    rig_record_error error;
+    size_t n = written(&in);
+
+    memset(bytes, 0, sizeof bytes); /* QEMU's unprogrammed flash */
+    assert_int_equal(rig_device_record_read(bytes, sizeof bytes, &out, &error),
+                     RIG_RECORD_ERR_MAGIC);
+    memset(bytes, 0xFF, sizeof bytes); /* a real part's erased flash */
+    assert_int_equal(rig_device_record_read(bytes, sizeof bytes, &out, &error),
+                     RIG_RECORD_ERR_MAGIC);
+
+    n = written(&in);
+    bytes[8] = 2; /* version */
+    assert_int_equal(rig_device_record_read(bytes, n, &out, &error), RIG_RECORD_ERR_VERSION);
+
+    n = written(&in);
+    assert_int_equal(rig_device_record_read(bytes, n - 1u, &out, &error), RIG_RECORD_ERR_LENGTH);
+
+    for (size_t at = 12; at < n; at += 37) { /* any flipped bit after the magic and version */
+        n = written(&in);
+        bytes[at] ^= 0x10;
+        rig_record_result r = rig_device_record_read(bytes, n, &out, &error);
+        assert_true(r == RIG_RECORD_ERR_CRC || r == RIG_RECORD_ERR_LENGTH ||
+                    r == RIG_RECORD_ERR_FIELD);
+        assert_int_not_equal(r, RIG_RECORD_OK);
+    }
+}
+
+static void unusable_values_are_named(void **state)
+{
+    (void)state;
+    rig_device_record in = sample_record(), out;
+    rig_record_error error;
+
+    in.device.joint[1].kp = -1.0;
+    in.sim.joint[1].kp = -1.0;
+    size_t n = written(&in);
+    assert_int_equal(rig_device_record_read(bytes, n, &out, &error), RIG_RECORD_ERR_FIELD);
+    assert_string_equal(error.field, "kp");
+    assert_int_equal(error.joint, 1);
+
+    in = sample_record();
+    in.sim.joint[2].kv = NAN;
+    n = written(&in);
+    assert_int_equal(rig_device_record_read(bytes, n, &out, &error), RIG_RECORD_ERR_FIELD);
+    assert_string_equal(error.field, "sim");
+    assert_int_equal(error.joint, 2);
+
+    in = sample_record();
+    n = written(&in);
+    bytes[16] = 0x80; /* an unknown flag */
+    reseal(n);
+    assert_int_equal(rig_device_record_read(bytes, n, &out, &error), RIG_RECORD_ERR_FIELD);
+    assert_string_equal(error.field, "flags");
+
+    n = written(&in);
+    bytes[10] = 9; /* hal */
+    reseal(n);
+    assert_int_equal(rig_device_record_read(bytes, n, &out, &error), RIG_RECORD_ERR_FIELD);
+    assert_string_equal(error.field, "hal");
+
+    in = sample_record();
+    in.device.joint_count = 0;
+    assert_int_equal(rig_device_record_write(&in, bytes, sizeof bytes), RIG_RECORD_ERR_FIELD);
+    in = sample_record();
+    assert_int_equal(rig_device_record_write(&in, bytes, 100), RIG_RECORD_ERR_SPACE);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(round_trip_is_exact),
+        cmocka_unit_test(damage_is_refused),
+        cmocka_unit_test(unusable_values_are_named),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
