@@ -28,6 +28,7 @@ if(NOT CMAKE_CROSSCOMPILING)
 endif()
 
 add_subdirectory(link)
+add_subdirectory(ports/stm32f4/drivers) # host and Cortex-M: tests/stm32 runs them on models
 add_subdirectory(device_record)
 
 if(RIG_HOST_BUILD)

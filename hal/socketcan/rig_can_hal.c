@@ -1,13 +1,9 @@
-/* CLOCK_MONOTONIC, clock_nanosleep, poll and the SocketCAN headers are POSIX and Linux, not C11. */
-#ifndef _GNU_SOURCE
-#define _GNU_SOURCE
-#endif
-
+/* Plain C11: the clock and the wait are the frame transport's (rig_socketcan.h), so this
+ * adapter builds for the Cortex-M too, on another transport (stm32f4_can_socketcan.c). */
 #include "rig_can_hal.h"
 
 #include <errno.h>
 #include <string.h>
-#include <time.h>
 
 #include "rig_canopen.h"
 
@@ -179,14 +175,6 @@ rig_hal rig_can_hal_as_hal(rig_can_hal *hal)
     return h;
 }
 
-static void sleep_until(uint64_t t_us)
-{
-    struct timespec ts = {.tv_sec = (time_t)(t_us / 1000000u),
-                          .tv_nsec = (long)((t_us % 1000000u) * 1000u)};
-    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL) == EINTR) {
-    }
-}
-
 int rig_can_hal_bring_up(rig_can_hal *hal, uint32_t max_ticks, uint32_t period_us)
 {
     uint64_t next = rig_socketcan_now_us();
@@ -209,7 +197,7 @@ int rig_can_hal_bring_up(rig_can_hal *hal, uint32_t max_ticks, uint32_t period_u
         }
         if (period_us > 0) {
             next += period_us;
-            sleep_until(next);
+            rig_socketcan_sleep_until_us(next);
         }
     }
     return RIG_HAL_ERR_DRIVE;

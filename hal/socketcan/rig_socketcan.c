@@ -25,6 +25,14 @@ uint64_t rig_socketcan_now_us(void)
     return (uint64_t)ts.tv_sec * 1000000u + (uint64_t)ts.tv_nsec / 1000u;
 }
 
+void rig_socketcan_sleep_until_us(uint64_t t_us)
+{
+    struct timespec ts = {.tv_sec = (time_t)(t_us / 1000000u),
+                          .tv_nsec = (long)((t_us % 1000000u) * 1000u)};
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, NULL) == EINTR) {
+    }
+}
+
 static int set_filters(int fd, const rig_socketcan_filter *filters, unsigned count)
 {
     if (count == 0) {

@@ -46,4 +46,7 @@ void rig_socketcan_close(rig_socketcan *can);
 /* CLOCK_MONOTONIC in microseconds. */
 uint64_t rig_socketcan_now_us(void);
 
+/* Waits until rig_socketcan_now_us() reaches t_us (paces rig_can_hal_bring_up). */
+void rig_socketcan_sleep_until_us(uint64_t t_us);
+
 #endif

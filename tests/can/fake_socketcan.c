@@ -13,6 +13,11 @@ uint64_t rig_socketcan_now_us(void)
     return fake.now_us;
 }
 
+void rig_socketcan_sleep_until_us(uint64_t t_us)
+{
+    (void)t_us; /* virtual time: the tests move the clock themselves */
+}
+
 int rig_socketcan_open(rig_socketcan *can, const char *ifname, const rig_socketcan_filter *filters,
                        unsigned filter_count, bool error_frames)
 {
