@@ -67,43 +67,54 @@ static bool is_exact(const stm32f4_bxcan_filter *f)
     return (f->mask & 0x7FFu) == 0x7FFu;
 }
 
-/* Packs the filters of one FIFO, exact ones four to a list bank, masked ones two to a mask
- * bank. Unused list slots repeat the bank's first identifier. Returns banks used, or -1. */
+/* Appends a bank of n entries (of 4 in a list bank, 2 in a mask bank; the rest repeat the
+ * first, which matches nothing new). False when the controller has no bank left. */
+static bool add_bank(bank_plan *plan, unsigned *used, unsigned room, uint32_t *slot, unsigned n,
+                     bool list, uint8_t fifo)
+{
+    if (*used == room) {
+        return false;
+    }
+    for (unsigned k = n; k < (list ? 4u : 2u); k++) {
+        slot[k] = slot[0];
+    }
+    bank_plan *b = &plan[(*used)++];
+    b->list = list;
+    b->scale32 = false;
+    b->fifo = fifo;
+    /* list: two identifiers per register; mask: one identifier/mask pair per register */
+    b->fr1 = list ? (slot[0] | (slot[1] << 16)) : slot[0];
+    b->fr2 = list ? (slot[2] | (slot[3] << 16)) : slot[1];
+    return true;
+}
+
+/* Packs the filters of one FIFO: exact ones four to a 16-bit list bank, masked ones two to a
+ * 16-bit mask bank. Returns the banks used, or -1 when they do not fit in room. */
 static int plan_fifo(const stm32f4_bxcan_filter *filters, unsigned count, uint8_t fifo,
                      bank_plan *plan, unsigned room)
 {
     unsigned used = 0;
-    uint32_t slot[4];
-    unsigned n = 0;
     for (unsigned pass = 0; pass < 2; pass++) {
-        bool exact = pass == 0;
-        unsigned per_bank = exact ? 4u : 2u;
-        n = 0;
-        for (unsigned i = 0; i <= count; i++) {
-            bool last = i == count;
-            if (!last) {
-                const stm32f4_bxcan_filter *f = &filters[i];
-                if (f->fifo != fifo || is_exact(f) != exact) {
-                    continue;
-                }
-                slot[n++] = exact ? entry16(f->id)
-                                  : (entry16(f->id & f->mask) | (mask16(f->mask) << 16));
+        bool list = pass == 0;
+        unsigned per_bank = list ? 4u : 2u;
+        uint32_t slot[4];
+        unsigned n = 0;
+        for (unsigned i = 0; i < count; i++) {
+            const stm32f4_bxcan_filter *f = &filters[i];
+            if (f->fifo != fifo || is_exact(f) != list) {
+                continue;
             }
-            if (n == per_bank || (last && n > 0)) {
-                if (used == room) {
+            slot[n++] = list ? entry16(f->id)
+                             : (entry16(f->id & f->mask) | (mask16(f->mask) << 16));
+            if (n == per_bank) {
+                if (!add_bank(plan, &used, room, slot, n, list, fifo)) {
                     return -1;
                 }
-                for (unsigned k = n; k < per_bank; k++) {
-                    slot[k] = slot[0];
-                }
-                bank_plan *b = &plan[used++];
-                b->list = exact;
-                b->scale32 = false;
-                b->fifo = fifo;
-                b->fr1 = exact ? (slot[0] | (slot[1] << 16)) : slot[0];
-                b->fr2 = exact ? (slot[2] | (slot[3] << 16)) : slot[1];
                 n = 0;
             }
+        }
+        if (n > 0 && !add_bank(plan, &used, room, slot, n, list, fifo)) {
+            return -1;
         }
     }
     return (int)used;
@@ -220,8 +231,9 @@ void stm32f4_bxcan_close(stm32f4_bxcan *dev)
         return;
     }
     stm32f4_can_regs *can = dev->config.can;
-    write_reg(dev, &can->TSR, STM32F4_CAN_TSR_ABRQ0 | (STM32F4_CAN_TSR_ABRQ0 << 8) |
-                                  (STM32F4_CAN_TSR_ABRQ0 << 16));
+    write_reg(dev, &can->TSR, (STM32F4_CAN_TSR_ABRQ0 << STM32F4_CAN_TSR_MAILBOX_SHIFT(0)) |
+                                  (STM32F4_CAN_TSR_ABRQ0 << STM32F4_CAN_TSR_MAILBOX_SHIFT(1)) |
+                                  (STM32F4_CAN_TSR_ABRQ0 << STM32F4_CAN_TSR_MAILBOX_SHIFT(2)));
     can->IER = 0;
     (void)enter_init(dev);
     dev->tx_tail = dev->tx_head;
@@ -380,7 +392,7 @@ void stm32f4_bxcan_service(stm32f4_bxcan *dev)
 
 stm32f4_bxcan_error_state stm32f4_bxcan_errors(const stm32f4_bxcan *dev)
 {
-    uint32_t esr = dev->config.can->ESR;
+    uint32_t esr = dev->config.can != NULL ? dev->config.can->ESR : 0u;
     stm32f4_bxcan_error_state s = {
         .tec = (uint8_t)(esr >> STM32F4_CAN_ESR_TEC_SHIFT),
         .rec = (uint8_t)(esr >> STM32F4_CAN_ESR_REC_SHIFT),
