@@ -1,7 +1,7 @@
 #ifndef STM32F4_REGS_H
 #define STM32F4_REGS_H
 
-/* The STM32F405/407 register blocks the drivers use, laid out as in RM0090 (Rev 19), and the
+/* The STM32F405/407 register blocks the drivers use, laid out as in RM0090 (Rev 11), and the
  * bit names they touch. Only what the drivers use is named here; everything else is padding.
  * A driver takes a pointer to one of these blocks: the image passes the peripheral's address
  * (below), a host test passes a register model (tests/stm32/). */
