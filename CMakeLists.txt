@@ -19,6 +19,11 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 include(cmake/warnings.cmake)
 
+# The Cortex-M build records each function's stack use and calls (tools/firmware_budget.py).
+if(CMAKE_CROSSCOMPILING)
+  add_compile_options(-fcallgraph-info=su)
+endif()
+
 option(RIG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 if(RIG_SANITIZE AND RIG_HOST_BUILD)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)

@@ -19,8 +19,9 @@ import sys
 
 IMAGE = "firmware/ports/stm32f4/rig_generator_stm32f405.elf"
 TICK_ISR = "rig_port_tick_handler"
-# What the runtime calls through rig_hal_ops in this image: the simulated servo.
-HAL_OPS = ["sim_read_feedback", "sim_write_command"]
+# What the runtime calls through rig_hal_ops in this image: the simulated servo behind the
+# port's timing wrappers (which call it through its table in turn).
+HAL_OPS = ["timed_read_feedback", "timed_write_command", "sim_read_feedback", "sim_write_command"]
 # An exception entry with an active FP context stacks 26 words (ARM DDI 0403, B1.5.7).
 EXCEPTION_FRAME = 104
 MAIN_STACK = 8 * 1024  # stm32f405.ld's rig_stack_size

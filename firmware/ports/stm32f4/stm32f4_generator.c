@@ -49,10 +49,40 @@ static bool emulated;
 static volatile bool ticking;
 static volatile uint32_t ticks_run;
 
+/* The cost of the ticks that played the plan (RUNNING): the whole tick, and the runtime's part
+ * without the HAL's calls (here the simulated servo, which a real back-end replaces). */
+static rig_tick_cost tick_cost, runtime_cost;
+static uint32_t hal_counts; /* of the tick under way */
+
+static int timed_read_feedback(void *context, rig_hal_feedback *feedback)
+{
+    uint32_t begin = rig_stm32f4_tick_cost_now();
+    int r = rig_sim_hal(context).ops->read_feedback(context, feedback);
+    hal_counts += rig_stm32f4_tick_cost_now() - begin;
+    return r;
+}
+
+static int timed_write_command(void *context, const rig_hal_command *command)
+{
+    uint32_t begin = rig_stm32f4_tick_cost_now();
+    int r = rig_sim_hal(context).ops->write_command(context, command);
+    hal_counts += rig_stm32f4_tick_cost_now() - begin;
+    return r;
+}
+
+static const rig_hal_ops timed_sim_ops = {timed_read_feedback, timed_write_command};
+
 void rig_port_tick_handler(void)
 {
     if (ticking) {
+        hal_counts = 0u;
+        uint32_t begin = rig_stm32f4_tick_cost_now();
         rig_runtime_tick(&runtime);
+        uint32_t cost = rig_stm32f4_tick_cost_now() - begin;
+        if (runtime.state == RIG_STATE_RUNNING) {
+            rig_stm32f4_tick_cost_add(&tick_cost, cost);
+            rig_stm32f4_tick_cost_add(&runtime_cost, cost - hal_counts);
+        }
         ticks_run++;
     }
 }
@@ -213,6 +243,23 @@ static void report_plan(const rig_plan_report *p)
     rig_console_text("\r\n");
 }
 
+static void report_cost(const char *what, const rig_tick_cost *cost)
+{
+    if (cost->ticks == 0u) return;
+    rig_console_text(what);
+    rig_console_text(", TIM2 counts (");
+    rig_console_text(emulated ? "instructions" : "2 core cycles each");
+    rig_console_text("): min ");
+    rig_console_u32(cost->min);
+    rig_console_text(", mean ");
+    rig_console_u32((uint32_t)(cost->sum / cost->ticks));
+    rig_console_text(", max ");
+    rig_console_u32(cost->max);
+    rig_console_text(" over ");
+    rig_console_u32(cost->ticks);
+    rig_console_text(" ticks\r\n");
+}
+
 static void report_final(void)
 {
     rig_state state = rig_runtime_state(&runtime);
@@ -230,6 +277,8 @@ static void report_final(void)
     rig_console_text(", telemetry dropped ");
     rig_console_u32(runtime.telemetry.dropped);
     rig_console_text("\r\n");
+    report_cost("tick cost while running", &tick_cost);
+    report_cost("runtime without the HAL", &runtime_cost);
 }
 
 /* Runs a between-ticks call with the tick masked. */
@@ -271,7 +320,8 @@ int main(void)
     }
     int bad_joint = -1;
     if (rig_sim_init(&sim, &record.sim, &bad_joint) != 0 ||
-        rig_runtime_init(&runtime, &record.device, rig_sim_hal(&sim)) != RIG_OK) {
+        rig_runtime_init(&runtime, &record.device,
+                         (rig_hal){.ops = &timed_sim_ops, .context = &sim}) != RIG_OK) {
         rig_console_text("device record refused: the runtime cannot use it\r\n");
         finish(EXIT_DEVICE_REFUSED);
     }
@@ -297,6 +347,8 @@ int main(void)
         rig_console_text("the period cannot be made from the core clock\r\n");
         finish(EXIT_BOOT_FAILED);
     }
+    rig_stm32f4_tick_cost_start(&tick_cost);
+    runtime_cost = tick_cost;
     ticking = true;
     rig_stm32f4_watchdog_start(WATCHDOG_MS);
     uint32_t ticks_seen = ticks_run;

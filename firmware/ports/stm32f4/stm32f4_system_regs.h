@@ -93,6 +93,15 @@
 #define USART1_IRQ 37u
 #define USART2_IRQ 38u
 
+/* TIM2, a 32-bit timer, free-running as the tick's cost meter (RM0090 section 18.4). */
+#define TIM2_CR1 RIG_REG(0x40000000u)
+#define TIM2_EGR RIG_REG(0x40000014u)
+#define TIM2_CNT RIG_REG(0x40000024u)
+#define TIM2_PSC RIG_REG(0x40000028u)
+#define TIM2_ARR RIG_REG(0x4000002Cu)
+#define TIM_CR1_CEN (1u << 0)
+#define RCC_APB1ENR_TIM2EN (1u << 0)
+
 /* Independent watchdog. */
 #define IWDG_KR RIG_REG(0x40003000u)
 #define IWDG_PR RIG_REG(0x40003004u)

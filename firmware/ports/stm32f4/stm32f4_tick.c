@@ -27,3 +27,14 @@ void rig_stm32f4_tick_stop(void)
 {
     SYST_CSR = 0u;
 }
+
+void rig_stm32f4_tick_cost_start(rig_tick_cost *cost)
+{
+    cost->ticks = cost->min = cost->max = 0u;
+    cost->sum = 0u;
+    RCC_APB1ENR |= RCC_APB1ENR_TIM2EN;
+    TIM2_PSC = 0u;
+    TIM2_ARR = 0xFFFFFFFFu;
+    TIM2_EGR = 1u; /* load the prescaler */
+    TIM2_CR1 = TIM_CR1_CEN;
+}

@@ -13,6 +13,28 @@
 int rig_stm32f4_tick_start(uint32_t core_hz, uint32_t period_ns);
 void rig_stm32f4_tick_stop(void);
 
+/* What each tick costs, in TIM2 counts: with prescaler 0 a count is one APB1 timer clock
+ * (84 MHz, two core cycles) on the part, and exactly one instruction under QEMU -icount
+ * shift=0 (../shared/design/qemu-stm32f405.md). */
+typedef struct rig_tick_cost {
+    uint32_t ticks;
+    uint32_t min, max;
+    uint64_t sum;
+} rig_tick_cost;
+
+void rig_stm32f4_tick_cost_start(rig_tick_cost *cost);
+static inline uint32_t rig_stm32f4_tick_cost_now(void)
+{
+    return *(volatile uint32_t *)0x40000024u; /* TIM2_CNT */
+}
+static inline void rig_stm32f4_tick_cost_add(rig_tick_cost *cost, uint32_t counts)
+{
+    if (cost->ticks == 0u || counts < cost->min) cost->min = counts;
+    if (counts > cost->max) cost->max = counts;
+    cost->sum += counts;
+    cost->ticks++;
+}
+
 /* Masks the tick for a few instructions (rig_runtime_arm/start/reset are between-ticks
  * calls): PRIMASK, so a tick that falls due meanwhile is taken at once afterwards, not lost. */
 static inline uint32_t rig_stm32f4_mask_tick(void)
