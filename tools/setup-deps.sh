@@ -12,5 +12,10 @@ install_debian_packages setup-deps \
 # (unit tests; the Cortex-M4F build and the emulator its image runs in; the host planner and
 # tools)
 
+# python3 and pip: the test drivers (tests/firmware, tests/can) and the figures. A bare Debian
+# has neither; where a python3 is already on PATH (pyenv, say), that one is used for the pip
+# installs below and Debian's stays unused.
+install_debian_packages setup-deps python3 python3-pip
+
 # For the figures (tools/plot_figures.py).
 install_python_packages setup-deps "matplotlib,numpy" "matplotlib>=3.7,<4"
