@@ -5,6 +5,8 @@ add_library(rig_planner STATIC
   task.cpp
   task_file.cpp
   task_check.cpp
+  gcode_lexer.cpp
+  gcode_task.cpp
   workspace_check.cpp
   kinematics.cpp
   corner.cpp
@@ -13,6 +15,7 @@ add_library(rig_planner STATIC
   line_profile.cpp
   time_law.cpp
   sampling.cpp
+  event_samples.cpp
   measure.cpp
   stop_reserve.cpp
   servo_model.cpp

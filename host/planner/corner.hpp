@@ -42,6 +42,7 @@ struct Corner {
     Vec3 out_dir{0, 0, 0};     // unit direction of BC
     bool collinear = false;
     bool shrunk = false; // the rule's radius did not fit its share and was reduced
+    bool exact_stop = false; // allowance 0 (G61): no arc, the arm comes to rest at the vertex
 
     double arc_length() const { return radius * turn; }
 };

@@ -5,6 +5,54 @@
 
 namespace rig {
 
+namespace {
+
+// Sample k lies on line i (near_segments {i, -1}, piece 2 i) or on the arc of corner c
+// ({c, c + 1}, piece 2 c + 1).
+std::size_t piece_of(const SampledTrajectory &x, std::size_t k) {
+    const auto &near = x.near_segments[k];
+    return near[1] < 0 ? 2 * static_cast<std::size_t>(near[0])
+                       : 2 * static_cast<std::size_t>(near[0]) + 1;
+}
+
+double piece_speed_limit(const Task &task, std::size_t piece) {
+    const std::size_t i = piece / 2;
+    return piece % 2 == 0 ? segment_velocity(task, i)
+                          : std::min(segment_velocity(task, i), segment_velocity(task, i + 1));
+}
+
+} // namespace
+
+// The step from sample k - 1 to k moves no faster than the fastest point between them, so
+// its speed is held against the highest v_a of the pieces it crosses.
+double step_speed_limit(const Task &task, const SampledTrajectory &x, std::size_t k) {
+    double limit = 0;
+    for (std::size_t piece = piece_of(x, k - 1); piece <= piece_of(x, k); ++piece)
+        limit = std::max(limit, piece_speed_limit(task, piece));
+    return limit;
+}
+
+// A sample on corner c's arc is held against that corner's rho; one on a line (where the
+// plan lies on the objective segment) against the larger rho of the corners at its ends. An
+// exact stop (rho 0) is held to within exact_stop_tolerance.
+double sample_allowance(const Task &task, const SampledTrajectory &x, std::size_t k) {
+    const auto &near = x.near_segments[k];
+    const std::size_t corners = task.waypoints.size() - 2;
+    double rho = 0;
+    if (near[1] >= 0) {
+        rho = corner_rho(task, static_cast<std::size_t>(near[0]));
+    } else {
+        const std::size_t i = static_cast<std::size_t>(near[0]);
+        if (corners == 0)
+            rho = task.allowance;
+        if (i > 0)
+            rho = std::max(rho, corner_rho(task, i - 1));
+        if (i < corners)
+            rho = std::max(rho, corner_rho(task, i));
+    }
+    return std::max(rho, exact_stop_tolerance);
+}
+
 Measures measure(const Task &task, const PlannedPath &path, const SampledTrajectory &x) {
     Measures m;
     const double ts = x.period;
@@ -25,6 +73,7 @@ Measures measure(const Task &task, const PlannedPath &path, const SampledTraject
             m.peak_speed = v;
             m.peak_speed_sample = k;
         }
+        m.speed_ratio = std::max(m.speed_ratio, v / step_speed_limit(task, x, k));
     }
     for (std::size_t k = 0; k < n; ++k) {
         // The nearest of the objective segments beside the sample: an upper bound on the
@@ -36,13 +85,12 @@ Measures measure(const Task &task, const PlannedPath &path, const SampledTraject
             m.max_deviation = e;
             m.max_deviation_sample = k;
         }
+        m.deviation_ratio = std::max(m.deviation_ratio, e / sample_allowance(task, x, k));
         for (int j = 0; j < 3; ++j)
             if (x.q[k][j] < task.arm.joint_min[j] || x.q[k][j] > task.arm.joint_max[j])
                 m.within_joint_limits = false;
     }
     m.accel_ratio = m.peak_accel.cwiseQuotient(task.accel_limit);
-    m.speed_ratio = m.peak_speed / task.assigned_velocity;
-    m.deviation_ratio = m.max_deviation / task.allowance;
     return m;
 }
 

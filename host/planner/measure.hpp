@@ -17,9 +17,10 @@ struct Measures {
     Vec3 accel_ratio{0, 0, 0}; // peak_accel / qdd_j^max
     std::array<std::size_t, 3> peak_accel_sample{0, 0, 0};
     std::size_t over_limit_samples = 0; // samples where some joint exceeds its limit
-    double peak_speed = 0, speed_ratio = 0; // m/s, / v_a
+    double peak_speed = 0, speed_ratio = 0; // m/s; the largest step speed / its v_a
     std::size_t peak_speed_sample = 0;
-    double max_deviation = 0, deviation_ratio = 0; // m, / rho (the whole allowance)
+    // m; the largest deviation / the whole allowance of its sample (sample_allowance)
+    double max_deviation = 0, deviation_ratio = 0;
     std::size_t max_deviation_sample = 0;
     bool within_joint_limits = true;
     double worst_accel_ratio() const { return accel_ratio.maxCoeff(); }
@@ -29,5 +30,15 @@ struct Measures {
 };
 
 Measures measure(const Task &task, const PlannedPath &path, const SampledTrajectory &samples);
+
+// How close to its vertex the plan must pass an exact-stop corner (rho 0, G61), m: rounding.
+constexpr double exact_stop_tolerance = 1e-9;
+
+// The speed the step into sample k (k >= 1) may have: the highest v_a of the pieces it
+// crosses (per segment when the speed changes along the path, task.segment_velocity).
+double step_speed_limit(const Task &task, const SampledTrajectory &samples, std::size_t k);
+// The allowance sample k is held against: its corner's rho (per corner when it changes
+// along the path, task.corner_rho), at least exact_stop_tolerance.
+double sample_allowance(const Task &task, const SampledTrajectory &samples, std::size_t k);
 
 } // namespace rig

@@ -79,9 +79,12 @@ Expected<std::vector<Corner>> make_corners(const Task &task,
             r = share * std::tan(beta / 2.0);
             shrunk = true;
         }
-        Corner k = make_corner(w[i - 1], w[i], w[i + 1], r);
-        k.rule_radius = rule_r;
+        // An exact stop (allowance 0, G61) has no arc: the lines meet at the vertex at rest.
+        const bool stop = corner_rho(task, i - 1) <= 0.0;
+        Corner k = make_corner(w[i - 1], w[i], w[i + 1], stop ? 0.0 : r);
+        k.rule_radius = stop ? 0.0 : rule_r;
         k.shrunk = shrunk;
+        k.exact_stop = stop;
         corners.push_back(k);
     }
     return corners;
@@ -95,7 +98,10 @@ double rule_deviation_per_allowance(CornerRule rule, double beta) {
 
 Expected<PlannedPath> build_path(const Task &task) {
     const std::size_t corners = task.waypoints.size() >= 2 ? task.waypoints.size() - 2 : 0;
-    return build_path(task, std::vector<double>(corners, planning_allowance(task)));
+    std::vector<double> allowance(corners);
+    for (std::size_t c = 0; c < corners; ++c)
+        allowance[c] = corner_planning_allowance(task, c);
+    return build_path(task, allowance);
 }
 
 Expected<PlannedPath> build_path(const Task &task, const std::vector<double> &corner_allowance) {

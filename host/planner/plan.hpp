@@ -3,6 +3,7 @@
 //   task -> build_path (geometry) -> time law -> sample_time_law (sampling) -> measure
 // Output (output.hpp) only writes a Plan; nothing is written for a task that fails a stage.
 
+#include "event_samples.hpp"
 #include "expected.hpp"
 #include "measure.hpp"
 #include "path.hpp"
@@ -45,6 +46,8 @@ struct Plan {
     std::optional<ServoPrediction> servo;
     double servo_target = 0;
     int servo_rounds = 0;
+    // The task's events (a program's M3/M5 ...) at the samples where they fire.
+    std::vector<PlannedEvent> events;
     bool within_allowance() const { return measures.deviation_ratio <= 1.0; }
 };
 

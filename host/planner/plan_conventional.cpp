@@ -74,6 +74,7 @@ Expected<Plan> plan_conventional(const Task &task) {
     plan.attempts = 1;
     plan.claimed_limits = task.accel_limit.cwiseMax(plan.measures.peak_accel);
     attach_stop_reserve(plan);
+    plan.events = place_events(task, plan.path, plan.samples);
     return plan;
 }
 

@@ -35,7 +35,12 @@ Expected<Plan> plan_on_path(const Task &task, const PlannedPath &path,
         TimeLawLimits limits;
         limits.accel_limit = task.accel_limit * plan.limit_factor;
         limits.speed_limit = task.assigned_velocity * plan.speed_factor;
+        for (const double v : task.segment_velocity)
+            limits.segment_speed_limit.push_back(v * plan.speed_factor);
         limits.knot_spacing = options.knot_spacing;
+        // At an exact stop the servo is given time to settle: ten of its slower time constants.
+        if (task.servo)
+            limits.stop_dwell = 10.0 / std::min(std::fabs(task.servo->mu1), std::fabs(task.servo->mu2));
         auto law = paper_time_law(task.arm, plan.path, limits);
         if (!law)
             return law.error();
@@ -49,6 +54,7 @@ Expected<Plan> plan_on_path(const Task &task, const PlannedPath &path,
             return Error{"sampling", "a sample breaks a joint position limit"};
         if (plan.measures.meets_limits()) {
             attach_stop_reserve(plan);
+            plan.events = place_events(task, plan.path, plan.samples);
             return plan;
         }
         // Tighten by the measured excess (and a little more) and plan again.
@@ -88,12 +94,19 @@ Error servo_refusal(const Task &task, const Plan &plan, const std::string &why) 
 
 Expected<Plan> plan_paper(const Task &task, const PaperOptions &options) {
     const std::size_t corners = task.waypoints.size() >= 2 ? task.waypoints.size() - 2 : 0;
-    const double full = planning_allowance(task);
-    std::vector<double> allowance(corners, full);
-    const double target = full * (1.0 - options.servo_margin);
-    // A corner is done when its predicted motion is within [target - tolerance, target], or
-    // below it with the whole allowance given to its rule.
-    const double tolerance = options.servo_band * full, aim = target - 0.5 * tolerance;
+    // Per corner (a program's G64 P changes along the path): what its rule may use, and the
+    // bound its predicted motion is brought within. An exact stop (0) has no arc to narrow:
+    // its prediction is reported, not bounded.
+    std::vector<double> full(corners), target(corners), tolerance(corners);
+    for (std::size_t c = 0; c < corners; ++c) {
+        full[c] = corner_planning_allowance(task, c);
+        target[c] = full[c] * (1.0 - options.servo_margin);
+        // A corner is done when its predicted motion is within [target - tolerance, target],
+        // or below it with the whole allowance given to its rule.
+        tolerance[c] = options.servo_band * full[c];
+    }
+    std::vector<double> allowance = full;
+    const double path_target = planning_allowance(task) * (1.0 - options.servo_margin);
     std::optional<Plan> best; // the last plan whose prediction is within the bound
     for (int round = 1;; ++round) {
         auto path = build_path(task, allowance);
@@ -104,13 +117,18 @@ Expected<Plan> plan_paper(const Task &task, const PaperOptions &options) {
             return planned;
         Plan &plan = planned.value();
         plan.servo = predict_servo(task, plan.path, plan.samples, *task.servo);
-        plan.servo_target = target;
+        plan.servo_target = path_target;
         plan.servo_rounds = round;
         // paper-printed is eq. (8) as printed, there to show that it leaves the allowance:
         // it is planned as printed and the prediction only reported.
         if (task.corner_rule == CornerRule::paper_printed)
             return planned;
-        const bool within = plan.servo->peak_deviation <= target;
+        // Every predicted point counts for its nearest corner, so with corners the peak is
+        // some corner's; without, the whole path is held to the one bound.
+        bool within = corners > 0 || plan.servo->peak_deviation <= path_target;
+        for (std::size_t c = 0; c < corners; ++c)
+            within = within && (plan.path.corners[c].exact_stop ||
+                                plan.servo->corner_peak[c] <= target[c]);
         if (within)
             best = plan;
         // Move each corner's arc by its predicted excess (or shortfall). The servo's contour
@@ -124,10 +142,11 @@ Expected<Plan> plan_paper(const Task &task, const PaperOptions &options) {
         for (std::size_t c = 0; c < corners; ++c) {
             const Corner &k = plan.path.corners[c];
             const double peak = plan.servo->corner_peak[c];
-            if (k.collinear || (peak <= target && (peak >= target - tolerance || allowance[c] >= full)))
+            if (k.collinear || k.exact_stop ||
+                (peak <= target[c] && (peak >= target[c] - tolerance[c] || allowance[c] >= full[c])))
                 continue;
             const double arc = deviation_from_path(k.radius, k.beta);
-            const double wanted = arc - (peak - aim);
+            const double wanted = arc - (peak - (target[c] - 0.5 * tolerance[c]));
             if (wanted <= 0) {
                 if (!within && -wanted >= hopeless_by) {
                     hopeless = static_cast<int>(c);
@@ -135,7 +154,7 @@ Expected<Plan> plan_paper(const Task &task, const PaperOptions &options) {
                 }
                 continue;
             }
-            next[c] = std::min(full, wanted / rule_deviation_per_allowance(task.corner_rule, k.beta));
+            next[c] = std::min(full[c], wanted / rule_deviation_per_allowance(task.corner_rule, k.beta));
             settled = settled && next[c] == allowance[c];
         }
         if (hopeless >= 0) {

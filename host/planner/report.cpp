@@ -73,7 +73,11 @@ std::string report_text(const Plan &plan) {
                 << " mm from the path, " << fixed("%.4g", deviation_from_vertex(k.radius, k.beta) * 1e3)
                 << " mm from the vertex, v_t^max " << fixed("%.4g", task_v_t_max(plan, c))
                 << " m/s (joint " << c.arc.binding_joint + 1 << "), planned speed "
-                << fixed("%.4g", c.speed) << " m/s\n";
+                << fixed("%.4g", c.speed) << " m/s";
+            if (!task.corner_rho.empty())
+                out << (k.exact_stop ? "; exact stop (G61)"
+                                     : "; rho " + fixed("%.4g", corner_rho(task, i) * 1e3) + " mm");
+            out << "\n";
         }
     }
     out << "lines (length / duration)\n";
@@ -86,7 +90,11 @@ std::string report_text(const Plan &plan) {
         if (l.held_length > 0)
             out << ", held below v_a " << fixed("%.4g", l.held_length * 1e3) << " mm / "
                 << fixed("%.4g", l.held_time * 1e3) << " ms";
-        out << "; peak " << fixed("%.4g", l.peak_speed) << " m/s\n";
+        out << "; peak " << fixed("%.4g", l.peak_speed) << " m/s";
+        if (!task.segment_velocity.empty())
+            out << " (v_a " << fixed("%.4g", segment_velocity(task, static_cast<std::size_t>(l.segment)))
+                << " m/s)";
+        out << "\n";
     }
     out << "\ntotal duration " << fixed("%.6g", plan.law.duration) << " s, "
         << plan.samples.q.size() << " samples\n";
@@ -127,6 +135,11 @@ std::string report_text(const Plan &plan) {
         << "following error) " << fixed("%.6g", plan.gentle_stop_time * 1e3) << " ms, at most "
         << fixed("%.6g", plan.gentle_stop_distance * 1e3) << " mm: the runtime must queue "
         << plan.stop_samples << " samples ahead\n";
+    for (const PlannedEvent &e : plan.events)
+        out << "event " << e.event.word << " (line " << e.event.line << "): output "
+            << e.event.output << (e.event.on ? " on" : " off") << ", value "
+            << fixed("%.6g", e.event.value) << ", at sample " << e.sample << " ("
+            << fixed("%.6g", e.sample * task.sample_period) << " s)\n";
     out << "taught data claims limits " << fixed("%.6g", plan.claimed_limits[0]) << ", "
         << fixed("%.6g", plan.claimed_limits[1]) << ", " << fixed("%.6g", plan.claimed_limits[2])
         << " rad/s^2";
@@ -210,7 +223,24 @@ std::string report_json(const Plan &plan) {
       << plan.stop_samples << ", \"time\": " << num(plan.stop_time) << ", \"distance\": "
       << num(plan.stop_distance) << ", \"from_sample\": " << plan.stop_from_sample
       << ", \"gentle_time\": " << num(plan.gentle_stop_time) << ", \"gentle_distance\": "
-      << num(plan.gentle_stop_distance) << "}\n}\n";
+      << num(plan.gentle_stop_distance) << "}";
+    // A program's path (docs/gcode.md): its per-segment v_a, per-corner rho and events.
+    o << ",\n  \"segment_velocity\": [";
+    for (std::size_t i = 0; i < task.segment_velocity.size(); ++i)
+        o << (i ? ", " : "") << num(task.segment_velocity[i]);
+    o << "],\n  \"corner_rho\": [";
+    for (std::size_t i = 0; i < task.corner_rho.size(); ++i)
+        o << (i ? ", " : "") << num(task.corner_rho[i]);
+    o << "],\n  \"events\": [";
+    for (std::size_t i = 0; i < plan.events.size(); ++i) {
+        const PlannedEvent &e = plan.events[i];
+        o << (i ? ", " : "") << "{\"sample\": " << e.sample << ", \"time\": "
+          << num(e.sample * task.sample_period) << ", \"output\": " << e.event.output
+          << ", \"on\": " << (e.event.on ? "true" : "false") << ", \"value\": "
+          << num(e.event.value) << ", \"word\": " << quote(e.event.word)
+          << ", \"line\": " << e.event.line << "}";
+    }
+    o << "]\n}\n";
     return o.str();
 }
 

@@ -1,9 +1,11 @@
 // rig-plan: plans a task file into taught data, a CSV of the samples and a report.
 //   rig-plan TASK.toml [--method paper|conventional] [--out-dir DIR]
+//   rig-plan PROGRAM.ngc --robot ROBOT.toml [...]   (the path from G-code, docs/gcode.md)
 // Exit status: 0 planned and written; 1 refused (bad task or a plan that cannot meet its
 // limits), nothing written; 2 the plan was written but leaves the allowance or the limits
 // (the conventional method, or the paper-printed corner rule), which the report shows.
 
+#include "gcode_task.hpp"
 #include "output.hpp"
 #include "plan.hpp"
 #include "task_check.hpp"
@@ -15,15 +17,19 @@
 
 int main(int argc, char **argv) {
     CLI::App app{"rig-plan: reference input generator planner (issue 3)"};
-    std::string task_path, method = "paper", out_dir = ".";
-    app.add_option("task", task_path, "task file (TOML, docs/task-file.md)")->required();
+    std::string task_path, robot_path, method = "paper", out_dir = ".";
+    app.add_option("task", task_path, "task file (TOML, docs/task-file.md), or a G-code "
+                                      "program with --robot (docs/gcode.md)")->required();
+    app.add_option("--robot", robot_path, "robot file (TOML without [path]): the task is the "
+                                          "G-code program given as the first argument");
     app.add_option("--method", method, "paper (default) or conventional")
         ->check(CLI::IsMember({"paper", "conventional"}));
     app.add_option("--out-dir", out_dir, "directory for plan.rtd, plan.csv, report.txt, "
                                          "report.json (created if missing)");
     CLI11_PARSE(app, argc, argv);
 
-    auto task = rig::load_task(task_path);
+    auto task = robot_path.empty() ? rig::load_task(task_path)
+                                   : rig::load_gcode_task(task_path, robot_path);
     if (!task) {
         std::cerr << "rig-plan: refused: " << task.error().text() << "\n";
         return 1;

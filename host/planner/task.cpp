@@ -4,10 +4,25 @@ namespace rig {
 
 std::string where(const Task &task, const std::string &field) {
     const auto it = task.lines.find(field);
-    std::string out = task.file;
+    const auto source = task.sources.find(field);
+    std::string out = source != task.sources.end() ? source->second : task.file;
     if (it != task.lines.end() && it->second > 0)
         out += ":" + std::to_string(it->second);
     return out + ": " + field;
+}
+
+double segment_velocity(const Task &task, std::size_t segment) {
+    return task.segment_velocity.empty() ? task.assigned_velocity
+                                         : task.segment_velocity.at(segment);
+}
+
+double corner_rho(const Task &task, std::size_t corner) {
+    return task.corner_rho.empty() ? task.allowance : task.corner_rho.at(corner);
+}
+
+double corner_planning_allowance(const Task &task, std::size_t corner) {
+    const double rho = corner_rho(task, corner);
+    return rho > 0 ? rho - task.tracking_reserve : 0.0;
 }
 
 const char *corner_rule_name(CornerRule rule) {

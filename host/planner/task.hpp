@@ -5,6 +5,8 @@
 
 #include "kinematics.hpp"
 
+#include <cstddef>
+#include <cstdint>
 #include <map>
 #include <optional>
 #include <string>
@@ -48,6 +50,34 @@ struct Task {
     // Where each field was found: "path.corners[0]" -> line. 0 when unknown.
     std::map<std::string, int> lines;
     std::vector<std::string> waypoint_names; // "path.start", "path.corners[0]", ..., "path.end"
+    // The file a field was read from when it is not `file` (a G-code program's waypoints).
+    std::map<std::string, std::string> sources;
+
+    // A path whose speed and allowance change along it (a G-code program's F and G64 P,
+    // docs/gcode.md). Empty: every segment at assigned_velocity, every corner at allowance;
+    // otherwise one entry per segment (waypoint i -> i + 1) and per corner (at waypoint c + 1).
+    // A corner allowance of 0 is an exact stop (G61): no arc, the arm comes to rest there.
+    // assigned_velocity and allowance are then the largest of these.
+    std::vector<double> segment_velocity; // m/s
+    std::vector<double> corner_rho;       // m
+    // Where the path came from a program: [path] gcode in the task file (resolved against the
+    // task file's folder), or rig-plan's program argument. Empty for a path in the task file.
+    std::string gcode_program;
+    // From the task file: the speed of G0 (rapid) moves, m/s; 0 when not given.
+    double rapid_velocity = 0;
+    // Outputs switched along the path (a program's M3/M5, M7/M8/M9): each at the waypoint where
+    // the tool is when it is read (docs/gcode.md, "Events").
+    struct Event {
+        std::size_t waypoint = 0; // the event happens where the tool reaches this waypoint
+        // 0 spindle or dispenser (M3, M4 on; M5 off; value: S), 1 mist (M7), 2 flood (M8;
+        // M9 turns both off), 3 tool select (T; value: the tool number)
+        std::uint16_t output = 0;
+        bool on = false;
+        double value = 0;
+        std::string word; // "M3", for messages and reports
+        int line = 0;     // in the program
+    };
+    std::vector<Event> events;
 };
 
 // "file:line: field" for messages about a field of the task.
@@ -57,6 +87,12 @@ std::string where(const Task &task, const std::string &field);
 inline double planning_allowance(const Task &task) {
     return task.allowance - task.tracking_reserve;
 }
+
+// The assigned velocity of segment i and the allowance of corner c (0: an exact stop).
+double segment_velocity(const Task &task, std::size_t segment);
+double corner_rho(const Task &task, std::size_t corner);
+// What corner c's rule may use: its rho less the tracking reserve (0 at an exact stop).
+double corner_planning_allowance(const Task &task, std::size_t corner);
 
 const char *corner_rule_name(CornerRule rule);
 

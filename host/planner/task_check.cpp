@@ -1,6 +1,7 @@
 #include "task_check.hpp"
 
 #include "corner.hpp"
+#include "gcode_task.hpp"
 #include "task_file.hpp"
 #include "workspace_check.hpp"
 
@@ -32,7 +33,8 @@ Expected<Task> check_task(Task task) {
                              " is within 1 um of " + names[i]};
     for (std::size_t i = 1; i + 1 < w.size(); ++i) {
         const double beta = interior_angle(w[i - 1], w[i], w[i + 1]);
-        if (beta < reversal_angle) {
+        // At an exact stop (G61) the arm is at rest and may go back the way it came.
+        if (beta < reversal_angle && corner_rho(task, i - 1) > 0) {
             char buf[160];
             std::snprintf(buf, sizeof buf,
                           "reversal corner: interior angle %.6g deg at %s (below %.3g deg), the "
@@ -56,6 +58,13 @@ Expected<Task> load_task(const std::string &path) {
     auto task = read_task_file(path);
     if (!task)
         return task.error();
+    if (!task->gcode_program.empty()) { // [path] gcode: the path is the program's
+        const std::string program = task->gcode_program;
+        auto text = read_text_file(program, "G-code program");
+        if (!text)
+            return text.error();
+        return task_from_gcode(text.value(), program, std::move(task.value()));
+    }
     return check_task(std::move(task.value()));
 }
 

@@ -3,6 +3,7 @@
 #include <toml++/toml.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -190,7 +191,33 @@ void read_limits(FieldReader &in, Task &task) {
                     "must be positive, found " + FieldReader::show(task.accel_limit[j]));
 }
 
-void read_path(FieldReader &in, Task &task) {
+// Where the task's path comes from.
+enum class PathSource {
+    task_or_program, // [path] start/corners/end, or [path] gcode = "program.ngc"
+    program,         // a robot file: the program is given beside it, [path] must be absent
+};
+
+void read_path(FieldReader &in, Task &task, PathSource source) {
+    const toml::node *table = in.find("path");
+    in.note_line("path", table);
+    if (source == PathSource::program) {
+        if (table)
+            in.fail("path", "must be left out of a robot file: the path comes from the G-code "
+                            "program");
+        return;
+    }
+    if (in.find("path.gcode")) {
+        in.only_keys("path", {"gcode"});
+        const std::string program = in.text("path.gcode", true, "");
+        if (!in.failed() && program.empty())
+            in.fail("path.gcode", "must name a G-code program, found \"\"");
+        // Relative to the task file, so a task and its program can move together.
+        const std::filesystem::path dir = std::filesystem::path(task.file).parent_path();
+        task.gcode_program = (std::filesystem::path(program).is_absolute() || dir.empty())
+                                 ? program
+                                 : (dir / program).string();
+        return;
+    }
     in.only_keys("path", {"start", "corners", "end"});
     task.waypoints.push_back(in.vec3("path.start"));
     task.waypoint_names.push_back("path.start");
@@ -212,10 +239,16 @@ void read_path(FieldReader &in, Task &task) {
     task.waypoint_names.push_back("path.end");
 }
 
-void read_motion(FieldReader &in, Task &task) {
-    in.only_keys("motion", {"allowance", "assigned_velocity", "sample_period"});
-    task.allowance = in.positive("motion.allowance", true, 0.0);
-    task.assigned_velocity = in.positive("motion.assigned_velocity", true, 0.0);
+void read_motion(FieldReader &in, Task &task, bool from_program) {
+    in.only_keys("motion", {"allowance", "assigned_velocity", "sample_period", "rapid_velocity"});
+    // With a program these are optional: its G64 P and F set them (docs/gcode.md); given, they
+    // are what is in force before its first G64 P or F.
+    const auto optional_positive = [&](const std::string &field, bool required) {
+        return required || in.find(field) ? in.positive(field, required, 0.0) : 0.0;
+    };
+    task.allowance = optional_positive("motion.allowance", !from_program);
+    task.assigned_velocity = optional_positive("motion.assigned_velocity", !from_program);
+    task.rapid_velocity = optional_positive("motion.rapid_velocity", false);
     task.sample_period = in.positive("motion.sample_period", true, 0.0);
     if (in.failed())
         return;
@@ -227,7 +260,7 @@ void read_motion(FieldReader &in, Task &task) {
                                             FieldReader::show(task.sample_period) + " s");
 }
 
-void read_corner(FieldReader &in, Task &task) {
+void read_corner(FieldReader &in, Task &task, bool from_program) {
     in.only_keys("corner", {"rule", "fit", "tracking_reserve"});
     const std::string rule = in.text("corner.rule", false, "tube");
     if (rule == "tube")
@@ -246,7 +279,12 @@ void read_corner(FieldReader &in, Task &task) {
         in.fail("corner.fit", "must be \"refuse\" or \"shrink\", found \"" + fit + "\"");
     task.corner_fit = fit == "shrink" ? CornerFit::shrink : CornerFit::refuse;
     task.tracking_reserve = in.number("corner.tracking_reserve", false, 0.0);
-    if (!in.failed() && !(task.tracking_reserve >= 0 && task.tracking_reserve < task.allowance))
+    // With a program, the reserve is checked against each G64 P by the program's reader.
+    if (!in.failed() && from_program && !(task.tracking_reserve >= 0))
+        in.fail("corner.tracking_reserve",
+                "must not be negative, found " + FieldReader::show(task.tracking_reserve));
+    if (!in.failed() && !from_program &&
+        !(task.tracking_reserve >= 0 && task.tracking_reserve < task.allowance))
         in.fail("corner.tracking_reserve",
                 "must be at least 0 and less than motion.allowance (" +
                     FieldReader::show(task.allowance) + " m), found " +
@@ -279,9 +317,7 @@ void read_servo(FieldReader &in, Task &task) {
     task.servo = poles;
 }
 
-} // namespace
-
-Expected<Task> parse_task(const std::string &text, const std::string &name) {
+Expected<Task> parse(const std::string &text, const std::string &name, PathSource source) {
     Task task;
     task.file = name;
     toml::table root;
@@ -295,22 +331,47 @@ Expected<Task> parse_task(const std::string &text, const std::string &name) {
     in.only_keys("", {"robot", "limits", "path", "motion", "corner", "servo"});
     read_robot(in, task);
     read_limits(in, task);
-    read_motion(in, task);
-    read_path(in, task);
-    read_corner(in, task);
+    const bool from_program = source == PathSource::program || in.find("path.gcode");
+    read_motion(in, task, from_program);
+    read_path(in, task, source);
+    read_corner(in, task, from_program);
     read_servo(in, task);
     if (in.failed())
         return in.error();
     return task;
 }
 
-Expected<Task> read_task_file(const std::string &path) {
+} // namespace
+
+Expected<std::string> read_text_file(const std::string &path, const char *what) {
     std::ifstream file(path, std::ios::binary);
     if (!file)
-        return Error{path, "cannot open the task file"};
+        return Error{path, std::string("cannot open the ") + what};
     std::ostringstream text;
     text << file.rdbuf();
-    return parse_task(text.str(), path);
+    return text.str();
+}
+
+Expected<Task> parse_task(const std::string &text, const std::string &name) {
+    return parse(text, name, PathSource::task_or_program);
+}
+
+Expected<Task> parse_robot(const std::string &text, const std::string &name) {
+    return parse(text, name, PathSource::program);
+}
+
+Expected<Task> read_task_file(const std::string &path) {
+    auto text = read_text_file(path, "task file");
+    if (!text)
+        return text.error();
+    return parse_task(text.value(), path);
+}
+
+Expected<Task> read_robot_file(const std::string &path) {
+    auto text = read_text_file(path, "robot file");
+    if (!text)
+        return text.error();
+    return parse_robot(text.value(), path);
 }
 
 } // namespace rig

@@ -76,15 +76,19 @@ Expected<TimeLaw> paper_time_law(const ArmGeometry &arm, const PlannedPath &path
                                  const TimeLawLimits &limits) {
     TimeLaw law;
     const std::size_t corners = path.corners.size();
-    const double cap_x = limits.speed_limit * limits.speed_limit;
+    const auto line_limit = [&](std::size_t i) {
+        return limits.segment_speed_limit.empty() ? limits.speed_limit
+                                                  : limits.segment_speed_limit.at(i);
+    };
 
-    // Corners: constant speed within v_t^max (9) and v_a (6).
+    // Corners: constant speed within v_t^max (9) and the v_a (6) of both lines beside it; at
+    // rest at an exact stop.
     std::vector<double> corner_x(corners);
     for (std::size_t i = 0; i < corners; ++i) {
         CornerSummary c;
         c.arc = max_tangential_velocity(arm, path.corners[i], limits.accel_limit);
-        const double v = std::min(limits.speed_limit, c.arc.v_t_max);
-        corner_x[i] = v * v;
+        const double v = std::min({line_limit(i), line_limit(i + 1), c.arc.v_t_max});
+        corner_x[i] = path.corners[i].exact_stop ? 0.0 : v * v;
         law.corners.push_back(c);
     }
 
@@ -101,6 +105,7 @@ Expected<TimeLaw> paper_time_law(const ArmGeometry &arm, const PlannedPath &path
     // Backward sweep (MJDS): a corner speed the next line cannot shed is lowered.
     std::vector<std::vector<double>> reach(corners + 1);
     for (std::size_t i = corners + 1; i-- > 0;) {
+        const double cap_x = line_limit(i) * line_limit(i);
         reach[i] = mjds_backward(knots[i], limits.accel_limit, cap_x, exit_x(i));
         if (i > 0)
             corner_x[i - 1] = std::min(corner_x[i - 1], reach[i][0]);
@@ -109,6 +114,8 @@ Expected<TimeLaw> paper_time_law(const ArmGeometry &arm, const PlannedPath &path
     std::vector<std::vector<double>> x(corners + 1);
     for (std::size_t i = 0; i <= corners; ++i) {
         x[i] = mjas_forward(knots[i], limits.accel_limit, reach[i], entry_x(i));
+        if (i < corners && path.corners[i].exact_stop)
+            x[i].back() = 0.0; // at rest at the vertex, exactly
         if (i < corners)
             corner_x[i] = x[i].back();
     }
@@ -116,7 +123,7 @@ Expected<TimeLaw> paper_time_law(const ArmGeometry &arm, const PlannedPath &path
 
     for (std::size_t i = 0; i <= corners; ++i) {
         auto line = add_line_spans(knots[i], x[i], static_cast<int>(2 * i), static_cast<int>(i),
-                                   cap_x, law);
+                                   line_limit(i) * line_limit(i), law);
         if (!line)
             return line.error();
         law.lines.push_back(line.value());
@@ -125,8 +132,17 @@ Expected<TimeLaw> paper_time_law(const ArmGeometry &arm, const PlannedPath &path
         const Piece &arc = path.pieces[2 * i + 1];
         CornerSummary &c = law.corners[i];
         c.speed = std::sqrt(corner_x[i]);
+        if (path.corners[i].exact_stop && limits.stop_dwell > 0) {
+            Span rest; // at the vertex, the start of the next line
+            rest.piece = static_cast<int>(2 * i + 2);
+            rest.t0 = law.duration;
+            rest.duration = limits.stop_dwell;
+            law.spans.push_back(rest);
+            law.duration += rest.duration;
+            c.duration = rest.duration;
+        }
         if (arc.length <= 0.0)
-            continue; // collinear: no arc
+            continue; // collinear or an exact stop: no arc
         if (c.speed <= 0.0)
             return Error{"time law", "corner " + std::to_string(i) + " would be crossed at rest"};
         Span span;

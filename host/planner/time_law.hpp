@@ -45,12 +45,20 @@ struct TimeLaw {
 struct TimeLawLimits {
     Vec3 accel_limit{0, 0, 0}; // the limits to plan with (the task's, less a margin)
     double speed_limit = 0;    // v_a, less a margin
+    // Per segment (line i), when the speed changes along the path (a program's F): v_a of
+    // each line, less the same margin; empty: speed_limit everywhere. A corner's arc runs at
+    // no more than the lower of its two lines' limits.
+    std::vector<double> segment_speed_limit;
+    // How long the arm rests at an exact-stop corner before the next line, s: with a servo
+    // model, long enough for the servo to settle there, so the motion stops at the vertex too.
+    double stop_dwell = 0;
     double knot_spacing = 0.5e-3; // distance between line knots, m
 };
 
 // The paper's time law: arcs at constant speed min(v_t^max, v_a) (9); lines split into MJAS,
 // AVS, MJDS (10)-(14), planned as knot-to-knot uniform accelerations along the line, each the
-// largest that keeps every joint within its limit at both knots. Starts and ends at rest.
+// largest that keeps every joint within its limit at both knots. Starts and ends at rest, and
+// rests at every exact-stop corner (Corner::exact_stop).
 Expected<TimeLaw> paper_time_law(const ArmGeometry &arm, const PlannedPath &path,
                                  const TimeLawLimits &limits);
 
