@@ -7,7 +7,8 @@ add_library(rig_stm32f4_drivers STATIC
   stm32f4_dac.c
   stm32f4_encoder.c
   stm32f4_servo_hal.c
-  stm32f4_bxcan.c)
+  stm32f4_bxcan.c
+  stm32f4_flash.c)
 target_include_directories(rig_stm32f4_drivers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # rig_canopen for rig_can_frame.h only: the driver speaks the master's frame type.
 target_link_libraries(rig_stm32f4_drivers PUBLIC rig_hal rig_canopen)

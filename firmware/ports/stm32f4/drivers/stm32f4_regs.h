@@ -205,4 +205,37 @@ _Static_assert(offsetof(stm32f4_can_regs, bank) == 0x240, "CAN_F0R1 offset");
 #define STM32F4_CAN_F16_RTR (1u << 4)
 #define STM32F4_CAN_F16_IDE (1u << 3)
 
+/* ---- Flash interface, RM0090 section 3.9 (base 0x40023C00) ------------------------------ */
+
+typedef struct stm32f4_flash_regs {
+    volatile uint32_t ACR;     /* 0x00 access control (latency, caches: the port's clock) */
+    volatile uint32_t KEYR;    /* 0x04 key: KEY1 then KEY2 unlocks CR */
+    volatile uint32_t OPTKEYR; /* 0x08 */
+    volatile uint32_t SR;      /* 0x0C status */
+    volatile uint32_t CR;      /* 0x10 control */
+    volatile uint32_t OPTCR;   /* 0x14 */
+} stm32f4_flash_regs;
+
+_Static_assert(offsetof(stm32f4_flash_regs, CR) == 0x10, "FLASH_CR offset");
+
+#define STM32F4_FLASH_REGS_BASE 0x40023C00u
+#define STM32F4_FLASH_MEMORY_BASE 0x08000000u
+#define STM32F4_FLASH_KEY1 0x45670123u
+#define STM32F4_FLASH_KEY2 0xCDEF89ABu
+#define STM32F4_FLASH_SR_EOP (1u << 0)
+#define STM32F4_FLASH_SR_OPERR (1u << 1)
+#define STM32F4_FLASH_SR_WRPERR (1u << 4)
+#define STM32F4_FLASH_SR_PGAERR (1u << 5)
+#define STM32F4_FLASH_SR_PGPERR (1u << 6)
+#define STM32F4_FLASH_SR_PGSERR (1u << 7)
+#define STM32F4_FLASH_SR_BSY (1u << 16)
+#define STM32F4_FLASH_SR_ERRORS 0xF2u /* PGSERR, PGPERR, PGAERR, WRPERR, OPERR */
+#define STM32F4_FLASH_CR_PG (1u << 0)
+#define STM32F4_FLASH_CR_SER (1u << 1)
+#define STM32F4_FLASH_CR_SNB_SHIFT 3u /* sector number, bits 6:3 */
+#define STM32F4_FLASH_CR_PSIZE_X8 (0u << 8)
+#define STM32F4_FLASH_CR_PSIZE_X32 (2u << 8)
+#define STM32F4_FLASH_CR_STRT (1u << 16)
+#define STM32F4_FLASH_CR_LOCK (1u << 31)
+
 #endif
