@@ -11,3 +11,7 @@ if(NOT CMAKE_CROSSCOMPILING)
 endif()
 # The CANopen protocol logic builds for the Cortex-M too; its socket layer only on Linux.
 add_subdirectory(socketcan)
+# The Comedi DAQ back-end (docs/dac.md): Linux hosts only.
+if(RIG_HOST_BUILD AND CMAKE_SYSTEM_NAME STREQUAL "Linux")
+  add_subdirectory(comedi)
+endif()

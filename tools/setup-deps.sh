@@ -8,9 +8,10 @@ install_debian_packages setup-deps \
   build-essential cmake ninja-build pkg-config \
   libcmocka-dev \
   gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm \
-  libeigen3-dev libtomlplusplus-dev libcli11-dev
+  libeigen3-dev libtomlplusplus-dev libcli11-dev \
+  libcomedi-dev libcomedi0
 # (unit tests; the Cortex-M4F build and the emulator its image runs in; the host planner and
-# tools)
+# tools; comedilib and its tools, comedi_config among them, for the DAQ back-end, docs/dac.md)
 
 # python3 and pip: the test drivers (tests/firmware, tests/can) and the figures. A bare Debian
 # has neither; where a python3 is already on PATH (pyenv, say), that one is used for the pip

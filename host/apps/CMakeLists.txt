@@ -10,7 +10,7 @@ endfunction()
 
 rig_tool(rig-td rig_td.cpp)
 rig_tool(rig-fixture rig_fixture.cpp)
-rig_tool(rig-play rig_play.cpp rig_port_linux rig_hal_socketcan)
+rig_tool(rig-play rig_play.cpp rig_port_linux rig_hal_socketcan rig_hal_comedi)
 rig_tool(rig-image rig_image.cpp rig_device_record)
 target_include_directories(rig-image PRIVATE ${PROJECT_SOURCE_DIR}/firmware/ports/stm32f4)
 rig_tool(rig-link rig_link.cpp rig_link)

@@ -4,6 +4,7 @@
 //   0 DONE, 1 FAULT (reason printed), 2 refused input (nothing was sent), 3 stopped (a
 //   signal: SIGINT, SIGTERM, SIGHUP or SIGQUIT, taken from the start as a controlled stop).
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <csignal>
 #include <cstring>
@@ -23,6 +24,8 @@
 
 extern "C" {
 #include "rig_can_hal.h"
+#include "rig_comedi_hal.h"
+#include "rig_comedi_lockstep.h"
 #include "rig_linux_loop.h"
 #include "rig_sim_hal.h"
 }
@@ -48,6 +51,7 @@ void take_signals()
 struct Options {
     std::string plan_path, device_path, hal = "sim", telemetry_path;
     bool fast = false;
+    bool print_position = false;
     int priority = 80;
     double settle_s = 0.2;
     double sim_start_offset = 0.0;
@@ -59,11 +63,90 @@ struct CanHalCloser {
     void operator()(rig_can_hal *can) const { rig_can_hal_close(can); delete can; }
 };
 
+struct ComediHalCloser {
+    void operator()(rig_comedi_hal *comedi) const { rig_comedi_hal_close(comedi); delete comedi; }
+};
+struct LockstepCloser {
+    void operator()(rig_comedi_lockstep *lockstep) const
+    {
+        rig_comedi_lockstep_close(lockstep);
+        delete lockstep;
+    }
+};
+
 struct HalInstance {
     rig_hal hal{};
     std::unique_ptr<rig_sim> sim;
     std::unique_ptr<rig_can_hal, CanHalCloser> can;
+    // Declared after the lockstep so that it is closed first (0 V on every channel).
+    std::unique_ptr<rig_comedi_lockstep, LockstepCloser> lockstep;
+    std::unique_ptr<rig_comedi_hal, ComediHalCloser> comedi;
 };
+
+// The Comedi DAQ back-end (docs/dac.md): every check against the card happens in
+// rig_comedi_hal_open, before anything is written to it.
+bool make_comedi_hal(const rig::DeviceFile &device, HalInstance &out, std::string &error)
+{
+    const rig::ComediOptions &c = device.comedi;
+    if (!c.present) {
+        error = device.path + ": --hal comedi needs a [comedi] section (docs/dac.md)";
+        return false;
+    }
+    rig_comedi_config config{};
+    std::snprintf(config.device, sizeof config.device, "%s", c.device.c_str());
+    std::snprintf(config.feedback_device, sizeof config.feedback_device, "%s",
+                  c.feedback_device.c_str());
+    config.ao_subdevice = c.ao_subdevice;
+    config.ao_range = c.ao_range;
+    config.feedback = c.feedback == "analog" ? RIG_COMEDI_FEEDBACK_ANALOG
+                                             : RIG_COMEDI_FEEDBACK_COUNTER;
+    config.ai_subdevice = c.ai_subdevice;
+    config.ai_range = c.ai_range;
+    config.ai_reference = c.ai_reference == "common"         ? AREF_COMMON
+                          : c.ai_reference == "differential" ? AREF_DIFF
+                                                             : AREF_GROUND;
+    config.joint_count = device.device.joint_count;
+    for (int j = 0; j < device.device.joint_count; j++) {
+        rig_comedi_joint_config &jc = config.joint[j];
+        const rig_joint_config &limits = device.device.joint[j];
+        jc.ao_channel = c.ao_channels[j];
+        jc.sign = c.sign[j];
+        jc.offset_volts = c.output_offset_volts[j];
+        jc.volts_limit = limits.volts_limit;
+        jc.position_min = limits.position_min;
+        jc.position_max = limits.position_max;
+        if (config.feedback == RIG_COMEDI_FEEDBACK_COUNTER) {
+            jc.counter_subdevice = c.counter_subdevices.empty() ? RIG_COMEDI_FIND
+                                                                : c.counter_subdevices[j];
+            jc.counts_per_rad = c.counts_per_rad[j];
+            jc.position_at_open = c.position_at_open[j];
+        } else {
+            jc.ai_channel = c.ai_channels[j];
+            jc.ai_volts_per_rad = c.ai_volts_per_rad[j];
+            jc.ai_volts_at_zero = c.ai_volts_at_zero[j];
+        }
+    }
+    out.comedi.reset(new rig_comedi_hal);
+    if (rig_comedi_hal_open(out.comedi.get(), &config, &rig_comedilib) != RIG_HAL_OK) {
+        error = "refused before motion: " + std::string(out.comedi->error);
+        out.comedi.reset();
+        return false;
+    }
+    if (c.lockstep) {
+        auto lockstep = std::make_unique<rig_comedi_lockstep>();
+        if (rig_comedi_lockstep_open(lockstep.get(), c.lockstep_name.c_str(),
+                                     c.lockstep_timeout_ms) != 0) {
+            error = device.path + ": [comedi] lockstep '" + c.lockstep_name +
+                    "': " + std::strerror(errno);
+            return false;
+        }
+        out.lockstep.reset(lockstep.release());
+        out.comedi->hooks = {rig_comedi_lockstep_command_written,
+                             rig_comedi_lockstep_await_feedback, out.lockstep.get()};
+    }
+    out.hal = rig_comedi_hal_as_hal(out.comedi.get());
+    return true;
+}
 
 bool make_hal(const Options &options, const rig::DeviceFile &device, const rig::TaughtData &plan,
               HalInstance &out, std::string &error)
@@ -140,7 +223,8 @@ bool make_hal(const Options &options, const rig::DeviceFile &device, const rig::
         out.hal = rig_can_hal_as_hal(out.can.get());
         return true;
     }
-    error = "unknown HAL '" + options.hal + "' (available: sim, socketcan)";
+    if (options.hal == "comedi") return make_comedi_hal(device, out, error);
+    error = "unknown HAL '" + options.hal + "' (available: sim, socketcan, comedi)";
     return false;
 }
 
@@ -312,7 +396,10 @@ int main(int argc, char **argv)
     CLI::App app{"Play a taught-data file through the rig runtime"};
     app.add_option("plan", options.plan_path, "taught-data file")->required();
     app.add_option("-d,--device", options.device_path, "device file (TOML)")->required();
-    app.add_option("--hal", options.hal, "HAL back-end: sim or socketcan");
+    app.add_option("--hal", options.hal, "HAL back-end: sim, socketcan or comedi");
+    app.add_flag("--print-position", options.print_position,
+                 "read the joints' positions once through the HAL, print them and exit "
+                 "(nothing moves; docs/dac.md, checking the polarity)");
     app.add_option("-t,--telemetry", options.telemetry_path, "write per-tick telemetry CSV");
     app.add_flag("--fast", options.fast, "no real-time pacing: tick back to back (simulation)");
     app.add_option("--priority", options.priority, "SCHED_FIFO priority")->check(CLI::Range(1, 99));
@@ -373,6 +460,17 @@ int main(int argc, char **argv)
         std::fprintf(stderr, "rig-play: %s\n", error.c_str());
         return EXIT_REFUSED;
     }
+    if (options.print_position) {
+        rig_hal_feedback feedback{};
+        int rc = hal.hal.ops->read_feedback(hal.hal.context, &feedback);
+        for (int j = 0; j < device->device.joint_count; j++) {
+            bool fresh = feedback.fresh_mask & (1u << j);
+            std::printf("joint %d: %s\n", j + 1,
+                        fresh ? rig::round_trip_text(feedback.position[j]).c_str() : "no reading");
+        }
+        if (hal.comedi && hal.comedi->error[0]) std::printf("rig-play: %s\n", hal.comedi->error);
+        return rc == RIG_HAL_OK ? EXIT_DONE : EXIT_FAULT;
+    }
     auto rt = std::make_unique<rig_runtime>();
     if (rig_runtime_init(rt.get(), &device->device, hal.hal) != RIG_OK) {
         std::fprintf(stderr, "rig-play: %s: runtime refused the configuration\n",
@@ -412,6 +510,9 @@ int main(int argc, char **argv)
         return EXIT_DONE;
     case RIG_STATE_FAULT:
         std::printf("rig-play: %s\n", describe_fault(*rt, options.hal).c_str());
+        if (hal.comedi && hal.comedi->error[0]) {
+            std::printf("rig-play: Comedi: %s\n", hal.comedi->error);
+        }
         return EXIT_FAULT;
     default:
         return EXIT_STOPPED;

@@ -1,6 +1,7 @@
 #include "device_file.hpp"
 
 #include <cmath>
+#include <functional>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -147,6 +148,7 @@ private:
         return defaults_ ? defaults_->get(key) : nullptr;
     }
 
+public:
     static std::string text(const toml::node &node)
     {
         std::ostringstream out;
@@ -154,6 +156,7 @@ private:
         return out.str();
     }
 
+private:
     std::string path_;
     const toml::table &table_;
     std::string where_;
@@ -326,6 +329,117 @@ void read_can(const std::string &path, const toml::table &root, DeviceFile &out)
     c.lockstep_timeout_ms = f.count("lockstep_timeout_ms", 200, 1, 600000);
 }
 
+// One value per joint from an array field of [comedi]; fallback fills a missing field (an
+// empty fallback: the field is required). check returns what is wrong with a value, or "".
+template <typename T>
+std::vector<T> per_joint(const Fields &f, const toml::table &table, const std::string &key,
+                         unsigned joints, const std::vector<T> &fallback,
+                         const std::function<std::string(const toml::node &, T &)> &take)
+{
+    if (!table.get(key) && !fallback.empty()) return fallback;
+    const toml::node &node = f.require(key);
+    const toml::array *array = node.as_array();
+    if (!array || array->size() != joints) {
+        f.fail(node, "field '" + key + "' must be an array of one value per joint (" +
+                         std::to_string(joints) + ")");
+    }
+    std::vector<T> out;
+    for (const toml::node &n : *array) {
+        T value{};
+        std::string problem = take(n, value);
+        if (!problem.empty()) f.fail(n, "field '" + key + "' " + problem + ", got " + Fields::text(n));
+        out.push_back(value);
+    }
+    return out;
+}
+
+std::string take_index(const toml::node &n, unsigned &out, int64_t high)
+{
+    std::optional<int64_t> v = n.value_exact<int64_t>();
+    if (!v || *v < 0 || *v > high) return "must hold integers from 0 to " + std::to_string(high);
+    out = static_cast<unsigned>(*v);
+    return "";
+}
+
+std::string take_finite(const toml::node &n, double &out, bool nonzero)
+{
+    std::optional<double> v = n.value<double>();
+    if (!v || !std::isfinite(*v) || (nonzero && *v == 0.0)) {
+        return nonzero ? "must hold finite nonzero numbers" : "must hold finite numbers";
+    }
+    out = *v;
+    return "";
+}
+
+// [comedi]: device, subdevices, channels, ranges and scales per joint (docs/dac.md).
+void read_comedi(const std::string &path, const toml::table &root, DeviceFile &out)
+{
+    const toml::table *table = root["comedi"].as_table();
+    if (!table) return;
+    Fields f(path, *table, "[comedi]");
+    f.allow_only({"device", "feedback_device", "ao_subdevice", "ao_range", "ao_channels", "sign",
+                  "output_offset_volts", "feedback", "counter_subdevices", "counts_per_rad",
+                  "position_at_open", "ai_subdevice", "ai_range", "ai_reference", "ai_channels",
+                  "ai_volts_per_rad", "ai_volts_at_zero", "lockstep", "lockstep_name",
+                  "lockstep_timeout_ms"});
+    ComediOptions &c = out.comedi;
+    c.present = true;
+    if (out.device.mode != RIG_OUTPUT_VELOCITY) {
+        f.fail(*table, "the Comedi back-end sends velocity commands as volts: [device] "
+                       "output_mode must be \"velocity\"");
+    }
+    unsigned joints = out.device.joint_count;
+    if (table->get("device")) c.device = f.name("device", 63);
+    if (c.device.empty()) f.fail(f.require("device"), "field 'device' must not be empty");
+    c.feedback_device = f.name("feedback_device", 63);
+    auto subdevice = [&](const std::string &key) {
+        return table->get(key) ? static_cast<int>(f.count(key, 0, 0, 255)) : -1;
+    };
+    c.ao_subdevice = subdevice("ao_subdevice");
+    c.ao_range = subdevice("ao_range");
+    c.ai_subdevice = subdevice("ai_subdevice");
+    c.ai_range = subdevice("ai_range");
+    using Take = std::function<std::string(const toml::node &, unsigned &)>;
+    using TakeNumber = std::function<std::string(const toml::node &, double &)>;
+    Take channel = [](const toml::node &n, unsigned &v) { return take_index(n, v, 65535); };
+    TakeNumber nonzero = [](const toml::node &n, double &v) { return take_finite(n, v, true); };
+    TakeNumber any = [](const toml::node &n, double &v) { return take_finite(n, v, false); };
+    c.ao_channels = per_joint<unsigned>(f, *table, "ao_channels", joints, {}, channel);
+    c.sign = per_joint<int>(f, *table, "sign", joints, std::vector<int>(joints, 1),
+                            [](const toml::node &n, int &v) -> std::string {
+                                std::optional<int64_t> s = n.value_exact<int64_t>();
+                                if (!s || (*s != 1 && *s != -1)) return "must hold 1 or -1";
+                                v = static_cast<int>(*s);
+                                return "";
+                            });
+    c.output_offset_volts = per_joint<double>(f, *table, "output_offset_volts", joints,
+                                              std::vector<double>(joints, 0.0), any);
+    c.feedback = f.word("feedback", {"counter", "analog"}, "counter");
+    if (c.feedback == "counter") {
+        if (table->get("counter_subdevices")) {
+            Take index = [](const toml::node &n, unsigned &v) { return take_index(n, v, 31); };
+            for (unsigned s : per_joint<unsigned>(f, *table, "counter_subdevices", joints, {}, index)) {
+                c.counter_subdevices.push_back(static_cast<int>(s));
+            }
+        }
+        c.counts_per_rad = per_joint<double>(f, *table, "counts_per_rad", joints, {}, nonzero);
+        c.position_at_open = per_joint<double>(f, *table, "position_at_open", joints, {}, any);
+    } else {
+        c.ai_channels = per_joint<unsigned>(f, *table, "ai_channels", joints, {}, channel);
+        c.ai_volts_per_rad = per_joint<double>(f, *table, "ai_volts_per_rad", joints, {}, nonzero);
+        c.ai_volts_at_zero = per_joint<double>(f, *table, "ai_volts_at_zero", joints,
+                                               std::vector<double>(joints, 0.0), any);
+        c.ai_reference = f.word("ai_reference", {"ground", "common", "differential"}, "ground");
+    }
+    c.lockstep = f.flag("lockstep", false);
+    if (table->get("lockstep_name")) c.lockstep_name = f.name("lockstep_name", 40);
+    if (c.lockstep_name.empty() || c.lockstep_name.find('/') != std::string::npos) {
+        f.fail(f.require("lockstep_name"), "field 'lockstep_name' must be a non-empty name "
+                                           "without '/'");
+    }
+    c.lockstep_timeout_ms = f.count("lockstep_timeout_ms", 2000, 1, 600000);
+}
+
 } // namespace
 
 std::optional<DeviceFile> load_device_file(const std::string &path, std::string &error)
@@ -337,7 +451,7 @@ std::optional<DeviceFile> load_device_file(const std::string &path, std::string 
         for (const auto &[key, node] : root) {
             std::string k(key.str());
             if (k != "device" && k != "joint" && k != "joint_defaults" && k != "sim" &&
-                k != "can") {
+                k != "can" && k != "comedi") {
                 std::ostringstream message;
                 message << path << ":" << node.source().begin.line << ":"
                         << node.source().begin.column << ": unknown table '" << k << "'";
@@ -348,6 +462,7 @@ std::optional<DeviceFile> load_device_file(const std::string &path, std::string 
         read_joints(path, root, out);
         read_sim(path, root, out);
         read_can(path, root, out);
+        read_comedi(path, root, out);
     } catch (const toml::parse_error &e) {
         std::ostringstream message;
         message << path << ":" << e.source().begin.line << ":" << e.source().begin.column

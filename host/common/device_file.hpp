@@ -38,11 +38,38 @@ struct CanOptions {
     unsigned lockstep_timeout_ms = 200;
 };
 
+// [comedi]: the Comedi DAQ back-end (docs/dac.md). present is false without the section.
+// Per-joint lists hold one value per joint; an empty optional list takes its default.
+struct ComediOptions {
+    bool present = false;
+    std::string device = "/dev/comedi0";
+    std::string feedback_device;          // analogue feedback on another card; "" the same
+    int ao_subdevice = -1;                // -1: the first analogue output subdevice
+    int ao_range = -1;                    // -1: the narrowest range that holds the bound
+    std::vector<unsigned> ao_channels;
+    std::vector<int> sign;                // +1 or -1 per joint (default +1)
+    std::vector<double> output_offset_volts; // V per joint (default 0)
+    std::string feedback = "counter";     // "counter" (quadrature encoders) or "analog"
+    std::vector<int> counter_subdevices;  // per joint; empty: the counter subdevices in order
+    std::vector<double> counts_per_rad;
+    std::vector<double> position_at_open; // rad per joint (counter feedback)
+    int ai_subdevice = -1;
+    int ai_range = -1;
+    std::string ai_reference = "ground"; // "ground", "common" or "differential"
+    std::vector<unsigned> ai_channels;
+    std::vector<double> ai_volts_per_rad;
+    std::vector<double> ai_volts_at_zero; // default 0
+    bool lockstep = false;                // a test mode: a loopback plant takes turns
+    std::string lockstep_name = "rig-comedi";
+    unsigned lockstep_timeout_ms = 2000;
+};
+
 struct DeviceFile {
     std::string path;
     rig_device_config device{};
     SimOptions sim;
     CanOptions can;
+    ComediOptions comedi;
 };
 
 // Parses and checks a device file. On failure returns nothing and sets error to

@@ -32,9 +32,14 @@ esac
 # virtio_pci: the PCI transport (pulls in virtio, virtio_ring and the legacy/modern helpers);
 # 9pnet_virtio + 9p: the host's root and the shares; virtio_console: the command's
 # stdout/stderr ports; virtio-rng: entropy, so getrandom() does not stall under TCG;
-# can_raw, can_bcm (python-can's periodic sends), can_isotp, can_gw, vcan.
+# can_raw, can_bcm (python-can's periodic sends), can_isotp, can_gw, vcan; comedi and
+# comedi_test (the DAQ back-end's tests, docs/dac.md).
 wanted_modules=(virtio_pci 9pnet_virtio 9p virtio_console virtio_rng
-                can can_raw can_bcm can_isotp can_gw vcan)
+                can can_raw can_bcm can_isotp can_gw vcan comedi comedi_test)
+# Parameters given to insmod. comedi: four unconfigured legacy devices, /dev/comedi0..3, for
+# comedi_config to attach a driver to; comedi_test: no device of its own (it would take
+# the next minor), only what comedi_config attaches.
+declare -A module_params=([comedi]="comedi_num_legacy_minors=4" [comedi_test]="noauto=1")
 
 step="start"
 die() {
@@ -89,8 +94,9 @@ resolve_kernel() {
 
 # What the image is built from, besides the kernel: the init script, the module list, the
 # busybox binary, and image_format, to be raised when this script changes what it builds.
-image_format=1
-inputs_hash=$( { cat "$here/init" /bin/busybox; echo "modules=${wanted_modules[*]} format=$image_format"; } |
+image_format=2
+inputs_hash=$( { cat "$here/init" /bin/busybox; echo "modules=${wanted_modules[*]} format=$image_format";
+                 for m in "${!module_params[@]}"; do echo "$m ${module_params[$m]}"; done | LC_ALL=C sort; } |
               sha256sum | cut -c1-12) || die "cannot read $here/init or /bin/busybox"
 
 is_valid() {  # is_valid DIR: a complete image whose files still match their checksums
@@ -196,7 +202,9 @@ visit() {  # depth-first: dependencies first
   order+=("$m")
 }
 for m in "${wanted_modules[@]}"; do visit "$m"; done
-printf '%s\n' "${order[@]}" > "$work/root/lib/modules/load-order"
+for m in "${order[@]}"; do
+  echo "$m ${module_params[$m]:-}"
+done > "$work/root/lib/modules/load-order"
 
 # --- initramfs ----------------------------------------------------------------------------
 step="build initramfs"
