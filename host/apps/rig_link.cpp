@@ -151,6 +151,9 @@ private:
         case 230400: return B230400;
         case 460800: return B460800;
         case 921600: return B921600;
+        case 1500000: return B1500000;
+        case 2000000: return B2000000;
+        case 3000000: return B3000000;
         default: return 0;
         }
     }
@@ -618,7 +621,8 @@ int main(int argc, char **argv)
                    "the device: a serial port or pty (/dev/ttyUSB0, /dev/pts/N) or a unix socket")
         ->required();
     app.add_option("--baud", options.baud, "serial speed (ignored for a pty or a socket)")
-        ->check(CLI::IsMember({9600, 19200, 38400, 57600, 115200, 230400, 460800, 921600}));
+        ->check(CLI::IsMember({9600, 19200, 38400, 57600, 115200, 230400, 460800, 921600,
+                                  1500000, 2000000, 3000000}));
     app.add_option("--timeout", options.timeout, "seconds to wait for each answer")
         ->check(CLI::Range(0.01, 600.0));
     app.add_option("--until-timeout", options.until_timeout, "seconds an until=STATE step may wait")
