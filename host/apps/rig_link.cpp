@@ -166,6 +166,15 @@ struct TelemetryRow {
     uint16_t joints;
 };
 
+// Keeps a telemetry frame's record. False if the frame is not a well-formed record.
+bool keep_telemetry(const rig_link_frame &frame, std::vector<TelemetryRow> &rows)
+{
+    TelemetryRow row{};
+    if (rig_link_get_telemetry(&frame, &row.record, &row.joints) != 0) return false;
+    rows.push_back(row);
+    return true;
+}
+
 std::string describe_refusal(const rig_link_refusal &r)
 {
     auto reason = static_cast<rig_link_reason>(r.reason);
@@ -267,6 +276,8 @@ public:
 
     bool recording = false;
     std::vector<TelemetryRow> telemetry;
+    bool capturing = false;
+    std::vector<uint8_t> capture; // every byte received, when capturing
     rig_link_status last_status{};
 
     // Sends a command and waits for its answer. nullopt (error set) if none came in time.
@@ -342,10 +353,7 @@ private:
                 at_ += consumed;
                 if (r != RIG_LINK_DECODE_FRAME) continue; // a damaged frame from the device: skipped
                 if (frame.type != RIG_LINK_TELEMETRY) return true;
-                TelemetryRow row{};
-                if (recording && rig_link_get_telemetry(&frame, &row.record, &row.joints) == 0) {
-                    telemetry.push_back(row);
-                }
+                if (recording) keep_telemetry(frame, telemetry);
             }
             auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
             if (left.count() <= 0) return false;
@@ -355,6 +363,7 @@ private:
                 return false;
             }
             filled_ = static_cast<std::size_t>(n);
+            if (capturing) capture.insert(capture.end(), buffer_, buffer_ + filled_);
             at_ = 0;
         }
     }
@@ -611,6 +620,48 @@ std::size_t missing_ticks(const std::vector<TelemetryRow> &rows)
     return span > rows.size() ? span - rows.size() : 0;
 }
 
+// The telemetry of a captured byte stream (QEMU's -serial file:PATH, or run --capture), as
+// CSV. EXIT_REFUSED if any frame in it was damaged (the CSV still holds the good ones).
+int decode_capture(const std::string &capture_path, const std::string &csv_path)
+{
+    std::ifstream in(capture_path, std::ios::binary);
+    std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (!in.good() && !in.eof()) {
+        std::fprintf(stderr, "rig-link: %s: cannot read\n", capture_path.c_str());
+        return EXIT_ERROR;
+    }
+    rig_link_decoder decoder;
+    rig_link_decoder_init(&decoder);
+    std::vector<TelemetryRow> rows;
+    std::size_t others = 0, damaged = 0;
+    std::string first_damage;
+    for (std::size_t at = 0; at < bytes.size();) {
+        std::size_t consumed = 0;
+        rig_link_frame frame{};
+        rig_link_reason reason;
+        uint32_t detail;
+        rig_link_decode_result r = rig_link_decoder_feed(&decoder, bytes.data() + at, bytes.size() - at,
+                                                         &consumed, &frame, &reason, &detail);
+        if (r == RIG_LINK_DECODE_REFUSED && damaged++ == 0) {
+            first_damage = "; the first ends at byte " + std::to_string(at + consumed - 1) + ": " +
+                           rig_link_reason_text(reason);
+        }
+        if (r == RIG_LINK_DECODE_FRAME && !(frame.type == RIG_LINK_TELEMETRY && keep_telemetry(frame, rows))) {
+            others++;
+        }
+        at += consumed;
+    }
+    std::string error;
+    if (!write_telemetry_csv(csv_path, rows, error)) {
+        std::fprintf(stderr, "rig-link: %s\n", error.c_str());
+        return EXIT_ERROR;
+    }
+    std::printf("decode: %zu telemetry records, %zu ticks missing, %zu other frames, %zu damaged%s; "
+                "written to %s\n",
+                rows.size(), missing_ticks(rows), others, damaged, first_damage.c_str(), csv_path.c_str());
+    return damaged == 0 ? EXIT_OK : EXIT_REFUSED;
+}
+
 } // namespace
 
 int main(int argc, char **argv)
@@ -618,8 +669,8 @@ int main(int argc, char **argv)
     CLI::App app{"rig-link: drive a reference input generator over its serial link"};
     Options options;
     app.add_option("-p,--port", options.device,
-                   "the device: a serial port or pty (/dev/ttyUSB0, /dev/pts/N) or a unix socket")
-        ->required();
+                   "the device: a serial port or pty (/dev/ttyUSB0, /dev/pts/N) or a unix socket "
+                   "(every subcommand but decode)");
     app.add_option("--baud", options.baud, "serial speed (ignored for a pty or a socket)")
         ->check(CLI::IsMember({9600, 19200, 38400, 57600, 115200, 230400, 460800, 921600,
                                   1500000, 2000000, 3000000}));
@@ -651,6 +702,14 @@ int main(int argc, char **argv)
     run_cmd->add_option("steps", step_texts, "e.g. arm start wait=0.5 hold until=HOLDING resume until=DONE")
         ->required();
     run_cmd->add_option("-t,--telemetry", telemetry_path, "record telemetry meanwhile, as CSV");
+    std::string capture_path;
+    run_cmd->add_option("--capture", capture_path, "save every byte received, for decode");
+
+    auto *decode_cmd = app.add_subcommand("decode", "the telemetry of a captured byte stream, as CSV");
+    std::string decode_in, decode_out;
+    decode_cmd->add_option("capture", decode_in, "bytes from the device (QEMU -serial file:PATH, run --capture)")
+        ->required()->check(CLI::ExistingFile);
+    decode_cmd->add_option("-o,--out", decode_out, "CSV file")->required();
 
     auto *telemetry_cmd = app.add_subcommand("telemetry", "record telemetry to CSV");
     std::string telemetry_out;
@@ -672,6 +731,17 @@ int main(int argc, char **argv)
         steps.push_back(*step);
     }
     std::string csv_path = run_cmd->parsed() ? telemetry_path : telemetry_out;
+    if (decode_cmd->parsed()) {
+        if (rig::same_file(decode_out, decode_in)) {
+            std::fprintf(stderr, "rig-link: refused: %s would overwrite the capture\n", decode_out.c_str());
+            return EXIT_ERROR;
+        }
+        return decode_capture(decode_in, decode_out);
+    }
+    if (options.device.empty()) {
+        std::fprintf(stderr, "rig-link: --port is required\n");
+        return EXIT_ERROR;
+    }
 
     Connection connection;
     if (!connection.open(options.device, options.baud, error)) {
@@ -700,6 +770,7 @@ int main(int argc, char **argv)
                                     : Step{"until the motion ends", "end", 0});
     }
     int status = EXIT_OK;
+    session.capturing = !capture_path.empty();
     if (!csv_path.empty()) {
         session.recording = true;
         status = driver.command(RIG_LINK_CMD_TELEMETRY, {1}, "telemetry on");
@@ -716,6 +787,17 @@ int main(int argc, char **argv)
         }
         std::printf("telemetry: %zu records, %zu ticks missing, written to %s\n",
                     session.telemetry.size(), missing_ticks(session.telemetry), csv_path.c_str());
+    }
+    if (session.capturing) {
+        bool written = rig::write_file_atomically(capture_path, [&](std::ostream &out) {
+            out.write(reinterpret_cast<const char *>(session.capture.data()),
+                      static_cast<std::streamsize>(session.capture.size()));
+            return static_cast<bool>(out);
+        }, error);
+        if (!written) {
+            std::fprintf(stderr, "rig-link: %s\n", error.c_str());
+            return EXIT_ERROR;
+        }
     }
     return status;
 }
