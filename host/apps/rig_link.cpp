@@ -451,9 +451,10 @@ class Driver {
 public:
     Driver(Session &session, const Options &options) : session_(session), options_(options) {}
 
-    // Runs one command; prints its answer. EXIT_OK, EXIT_REFUSED or EXIT_ERROR.
+    // Runs one command; prints its answer (an accepted one only if print_status: not each
+    // chunk of an upload). EXIT_OK, EXIT_REFUSED or EXIT_ERROR.
     int command(uint8_t type, const std::vector<uint8_t> &payload, const std::string &name,
-                double timeout_s = 0)
+                double timeout_s = 0, bool print_status = true)
     {
         std::string error;
         auto reply = session_.request(type, payload, timeout_s > 0 ? timeout_s : options_.timeout, error);
@@ -466,7 +467,7 @@ public:
                          describe_refusal(reply->refusal).c_str());
             return EXIT_REFUSED;
         }
-        std::printf("%s: %s\n", name.c_str(), describe_status(reply->status).c_str());
+        if (print_status) std::printf("%s: %s\n", name.c_str(), describe_status(reply->status).c_str());
         return EXIT_OK;
     }
 
@@ -546,14 +547,15 @@ public:
         }
         std::vector<uint8_t> payload;
         put_u32(payload, static_cast<uint32_t>(bytes.size()));
-        int status = quiet(RIG_LINK_CMD_UPLOAD_BEGIN, payload, "upload begin");
+        int status = command(RIG_LINK_CMD_UPLOAD_BEGIN, payload, "upload begin", 0, false);
         for (std::size_t at = 0; status == EXIT_OK && at < bytes.size(); at += RIG_LINK_CHUNK_MAX) {
             std::size_t n = std::min<std::size_t>(RIG_LINK_CHUNK_MAX, bytes.size() - at);
             payload.clear();
             put_u32(payload, static_cast<uint32_t>(at));
             payload.insert(payload.end(), bytes.begin() + static_cast<long>(at),
                            bytes.begin() + static_cast<long>(at + n));
-            status = quiet(RIG_LINK_CMD_UPLOAD_CHUNK, payload, "upload chunk at byte " + std::to_string(at));
+            status = command(RIG_LINK_CMD_UPLOAD_CHUNK, payload,
+                             "upload chunk at byte " + std::to_string(at), 0, false);
         }
         if (status != EXIT_OK) return status;
         payload.clear();
@@ -563,22 +565,6 @@ public:
     }
 
 private:
-    // A command whose success is not worth a line (each chunk of an upload).
-    int quiet(uint8_t type, const std::vector<uint8_t> &payload, const std::string &name)
-    {
-        std::string error;
-        auto reply = session_.request(type, payload, options_.timeout, error);
-        if (!reply) {
-            std::fprintf(stderr, "rig-link: %s: %s\n", name.c_str(), error.c_str());
-            return EXIT_ERROR;
-        }
-        if (reply->refused) {
-            std::fprintf(stderr, "rig-link: %s refused: %s\n", name.c_str(),
-                         describe_refusal(reply->refusal).c_str());
-            return EXIT_REFUSED;
-        }
-        return EXIT_OK;
-    }
 
     Session &session_;
     const Options &options_;
