@@ -99,12 +99,8 @@ static rig_td_result pass_step(rig_link_plan *plan, rig_link_plan_pass *pass, bo
     return result;
 }
 
-rig_link_reason rig_link_plan_commit(rig_link_plan *plan, uint32_t crc,
-                                     const rig_device_config *device)
+static void check_begin(rig_link_plan *plan, const rig_device_config *device)
 {
-    if (plan->state != RIG_LINK_PLAN_STATE_UPLOADING) return RIG_LINK_NO_PLAN;
-    if (plan->received != plan->size) return RIG_LINK_UPLOAD_OFFSET;
-    plan->expected_crc = crc;
     for (uint16_t j = 0; j < RIG_MAX_JOINTS; j++) {
         plan->position_min[j] = j < device->joint_count ? device->joint[j].position_min : 0.0;
         plan->position_max[j] = j < device->joint_count ? device->joint[j].position_max : 0.0;
@@ -112,7 +108,29 @@ rig_link_reason rig_link_plan_commit(rig_link_plan *plan, uint32_t crc,
     memset(&plan->problem, 0, sizeof plan->problem);
     pass_begin(&plan->pass);
     plan->state = RIG_LINK_PLAN_STATE_CHECKING;
+}
+
+rig_link_reason rig_link_plan_commit(rig_link_plan *plan, uint32_t crc,
+                                     const rig_device_config *device)
+{
+    if (plan->state != RIG_LINK_PLAN_STATE_UPLOADING) return RIG_LINK_NO_PLAN;
+    if (plan->received != plan->size) return RIG_LINK_UPLOAD_OFFSET;
+    plan->expected_crc = crc;
+    plan->host_crc = true;
+    check_begin(plan, device);
     return RIG_LINK_OK;
+}
+
+void rig_link_plan_check_stored(rig_link_plan *plan, uint32_t size,
+                                const rig_device_config *device)
+{
+    plan->feeding = false;
+    plan->state = RIG_LINK_PLAN_STATE_NONE;
+    if (size == 0 || size > plan->store.capacity) return;
+    plan->size = size;
+    plan->received = size;
+    plan->host_crc = false;
+    check_begin(plan, device);
 }
 
 static rig_link_plan_state refuse(rig_link_plan *plan, rig_link_plan_problem kind,
@@ -164,7 +182,7 @@ rig_link_plan_state rig_link_plan_check_step(rig_link_plan *plan)
         return refuse(plan, RIG_LINK_PLAN_PROBLEM_SAMPLE, (uint32_t)problem.verdict,
                       problem.sample, (uint8_t)problem.joint);
     }
-    if (pass->crc != plan->expected_crc) {
+    if (plan->host_crc && pass->crc != plan->expected_crc) {
         return refuse(plan, RIG_LINK_PLAN_PROBLEM_CRC, pass->crc, plan->size, 0xFF);
     }
     plan->crc = pass->crc;

@@ -65,6 +65,7 @@ typedef struct rig_link_plan {
     uint32_t size;     /* announced by begin */
     uint32_t received; /* bytes written in order so far */
     uint32_t expected_crc;
+    bool host_crc; /* a commit: the bytes must have the host's CRC (not so for a stored plan) */
     uint32_t crc; /* CRC-32 of the plan's bytes as stored, once valid */
     rig_td_header header; /* once valid */
     rig_link_plan_pass pass;
@@ -85,6 +86,10 @@ rig_link_reason rig_link_plan_chunk(rig_link_plan *plan, uint32_t offset, const 
  * position ranges; crc is the host's CRC-32 of the whole plan. */
 rig_link_reason rig_link_plan_commit(rig_link_plan *plan, uint32_t crc,
                                      const rig_device_config *device);
+/* A plan already in the partition (flashed with the image, or kept from an earlier upload),
+ * size bytes from offset 0: starts the same check as a commit, with no host CRC to compare. */
+void rig_link_plan_check_stored(rig_link_plan *plan, uint32_t size,
+                                const rig_device_config *device);
 /* One bounded step of the check. Returns the state: CHECKING while under way, then VALID,
  * or INVALID with plan->problem filled. */
 rig_link_plan_state rig_link_plan_check_step(rig_link_plan *plan);

@@ -183,6 +183,7 @@ static void upload(rig_link_server *server, const rig_link_frame *frame)
         reason = rig_link_plan_commit(plan, value, rig_runtime_config(server->rt));
         if (reason == RIG_LINK_OK) {
             server->commit_sequence = frame->sequence; /* answered when the check ends */
+            server->commit_reply_due = true;
             return;
         }
     }
@@ -292,9 +293,11 @@ static void serve_commit(rig_link_server *server)
     rig_link_plan *plan = &server->plan;
     if (plan->state != RIG_LINK_PLAN_STATE_CHECKING || !tx_idle(server)) return;
     rig_link_plan_state state = rig_link_plan_check_step(plan);
+    if (state == RIG_LINK_PLAN_STATE_CHECKING || !server->commit_reply_due) return;
+    server->commit_reply_due = false;
     if (state == RIG_LINK_PLAN_STATE_VALID) {
         send_status(server, server->commit_sequence);
-    } else if (state == RIG_LINK_PLAN_STATE_INVALID) {
+    } else {
         send_refusal(server, &plan->problem, server->commit_sequence);
     }
 }
@@ -311,6 +314,12 @@ static void serve_telemetry(rig_link_server *server)
         rig_link_put_telemetry(&server->reply, &record, joints);
         send_frame(server, server->telemetry_sequence++);
     }
+}
+
+void rig_link_server_check_stored(rig_link_server *server, uint32_t size)
+{
+    server->commit_reply_due = false;
+    rig_link_plan_check_stored(&server->plan, size, rig_runtime_config(server->rt));
 }
 
 void rig_link_server_poll(rig_link_server *server)

@@ -10,6 +10,7 @@
  *
  *   static rig_link_server link;             // about 6 KB; static, never on the stack
  *   rig_link_server_init(&link, &rt, &io, &store);   // after rig_runtime_init
+ *   rig_link_server_check_stored(&link, size);       // optional: a plan flashed with the image
  *   for (;;) {                                // the main loop, NOT the tick interrupt
  *       rig_link_server_poll(&link);
  *       ...                                   // the port's other work; WFI if idle
@@ -75,6 +76,7 @@ typedef struct rig_link_server {
     rig_link_frame reply; /* the frame being built */
     uint32_t next_sequence;
     uint32_t commit_sequence; /* of the commit whose check is under way */
+    bool commit_reply_due;    /* a commit (not a stored plan's check) waits for its answer */
     uint32_t telemetry_sequence;
     uint32_t last_tick; /* of the newest telemetry record taken */
     bool telemetry_on;
@@ -84,6 +86,10 @@ typedef struct rig_link_server {
  * sequence number 1. */
 void rig_link_server_init(rig_link_server *server, rig_runtime *rt, const rig_link_io *io,
                           const rig_link_store *store);
+
+/* A plan already in the partition at boot (flashed with the image), size bytes: the following
+ * polls check it as a commit would, silently; once valid, ARM may use it, as STATUS shows. */
+void rig_link_server_check_stored(rig_link_server *server, uint32_t size);
 
 /* One bounded round of work (see above). Call from the main loop. */
 void rig_link_server_poll(rig_link_server *server);

@@ -288,6 +288,28 @@ static void plays_an_uploaded_plan_to_done(void **state)
     assert_int_equal(rig_runtime_state(&f.rt), RIG_STATE_FAULT);
 }
 
+static void arms_a_plan_found_in_the_partition(void **state)
+{
+    (void)state;
+    run_ticks(2);
+    memcpy(f.partition, f.plan, f.plan_size); /* flashed with the image */
+    rig_link_server_check_stored(&f.server, f.plan_size);
+    run_ticks(200); /* the check runs in the polls, and says nothing */
+    assert_int_equal(f.from_device_filled, 0);
+    rig_link_status s = expect_status(command(RIG_LINK_CMD_STATUS, NULL, 0));
+    assert_int_equal(s.plan_state, RIG_LINK_PLAN_STATE_VALID);
+    assert_int_equal(s.plan_crc, rig_crc32(0, f.plan, f.plan_size));
+    assert_int_equal(expect_status(command(RIG_LINK_CMD_ARM, NULL, 0)).state, RIG_STATE_ARMED);
+    /* A damaged one is found the same way, and never arms. */
+    expect_status(command(RIG_LINK_CMD_DISARM, NULL, 0));
+    f.partition[2000] ^= 0x10;
+    rig_link_server_check_stored(&f.server, f.plan_size);
+    run_ticks(200);
+    assert_int_equal(expect_status(command(RIG_LINK_CMD_STATUS, NULL, 0)).plan_state,
+                     RIG_LINK_PLAN_STATE_INVALID);
+    expect_refusal(command(RIG_LINK_CMD_ARM, NULL, 0), RIG_LINK_NO_PLAN);
+}
+
 static void refuses_a_replayed_or_out_of_order_command(void **state)
 {
     (void)state;
@@ -475,6 +497,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test_setup(plays_an_uploaded_plan_to_done, setup),
+        cmocka_unit_test_setup(arms_a_plan_found_in_the_partition, setup),
         cmocka_unit_test_setup(refuses_a_replayed_or_out_of_order_command, setup),
         cmocka_unit_test_setup(never_arms_without_a_committed_valid_plan, setup),
         cmocka_unit_test_setup(refuses_a_corrupt_plan_with_where, setup),
