@@ -77,10 +77,12 @@ start_harness socket --socket "$work/device.sock"
 sock=$work/device.sock
 check uploads_over_a_socket 0 "plan valid \($samples samples" "$link" -p "$sock" upload "$plan"
 check holds_resumes_and_plays_to_done 0 "until=DONE: state DONE, fault none, samples played $samples" \
-  "$link" -p "$sock" run arm start wait=0.5 hold until=HOLDING wait=0.3 resume until=DONE \
-  -t "$work/hold.csv"
+  "$link" -p "$sock" run arm start wait=0.5 hold until=HOLDING wait=0.3 resume wait=0.2 \
+  override=0.8 until=DONE -t "$work/hold.csv"
 check held_on_the_way 0 "IDLE (ARMED )?RUNNING HOLDING RUNNING DONE" \
   bash -c "cut -d, -f2 '$work/hold.csv' | uniq | tr '\n' ' '"
+# After override=0.8 the playback rate (column 6) settles at 0.8 plan samples per tick.
+check feed_override_took 0 "^0\.8000" bash -c "awk -F, '\$2 == \"RUNNING\" { r = \$6 } END { print r }' '$work/hold.csv'"
 check matches_rig_simulate_until_the_hold 0 "compared [0-9]+ ticks" \
   python3 "$compare" "$work/sim/simulation.csv" "$work/hold.csv" --joints 3 \
   --command-bound "$count_volts" --until HOLDING
