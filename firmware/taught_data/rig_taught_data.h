@@ -16,7 +16,10 @@
  * a block out of place (swapped, repeated, or the one after a dropped block) fails the same
  * way. The trailer is the CRC-32 of the header and the sample bytes (not the block CRCs), a
  * check of the whole payload independent of the blocks'; in version 2 it leaves out the
- * header's own CRC (bytes 188 to 191), so that it ties the header to the samples. */
+ * header's own CRC (bytes 188 to 191), so that it ties the header to the samples. Version 3
+ * is version 2 with an event track between the header and the samples: event records (an
+ * output switched at a sample), each with its own CRC (of its index and bytes), returned one
+ * by one once it has matched; the trailer covers their bytes too (not their CRCs). */
 
 #include <stdbool.h>
 #include <stddef.h>
@@ -25,7 +28,10 @@
 #include "rig_joints.h"
 
 #define RIG_TD_MAGIC_SIZE 8
-#define RIG_TD_FORMAT_VERSION 2 /* the newest version; the reader also reads version 1 */
+/* The version written for a plan without events; the reader also reads 1 and 3. */
+#define RIG_TD_FORMAT_VERSION 2
+/* The version written for a plan with events (an event track before the samples). */
+#define RIG_TD_EVENTS_VERSION 3
 #define RIG_TD_HEADER_SIZE 192
 #define RIG_TD_TRAILER_SIZE 4
 #define RIG_TD_BLOCK_CRC_SIZE 4 /* version 2: after each block of samples */
@@ -34,6 +40,12 @@
 #define RIG_TD_MAX_BLOCK_SAMPLES 32u
 #define RIG_TD_NAME_SIZE 32
 #define RIG_TD_SAMPLE_ENCODING_F64_RAD 1
+/* Version 3: an event record (before the samples): sample u32, output u16, state u8,
+ * reserved u8, value f64, then its CRC-32 (of its index, u32 little-endian, and the 16 bytes). */
+#define RIG_TD_EVENT_SIZE 20
+#define RIG_TD_EVENT_DATA_SIZE 16
+#define RIG_TD_MAX_EVENTS 65536u /* an absurdity bound on event_count */
+#define RIG_TD_MAX_OUTPUTS 16u   /* outputs 0 to 15 */
 
 /* Bounds that catch absurd headers before any payload is trusted. */
 #define RIG_TD_MIN_PERIOD_NS 50000u      /* 50 us */
@@ -44,7 +56,7 @@
 extern const uint8_t rig_td_magic[RIG_TD_MAGIC_SIZE];
 
 typedef struct rig_td_header {
-    uint16_t format_version; /* 1 or 2 */
+    uint16_t format_version; /* 1, 2 or 3 */
     uint16_t joint_count;
     uint32_t period_ns;
     uint32_t sample_count;
@@ -55,6 +67,9 @@ typedef struct rig_td_header {
      * the file may be shorter). */
     uint32_t stop_samples;
     uint32_t block_samples;
+    /* Version 3 (0 before, where its bytes are reserved): how many event records follow the
+     * header, before the samples (docs/taught-data-format.md, "Events"). */
+    uint32_t event_count;
     /* The per-joint acceleration limits the plan honours, rad/s^2 (unused slots 0). */
     double accel_limit[RIG_MAX_JOINTS];
     /* NUL-terminated identifiers, at most RIG_TD_NAME_SIZE characters each. */
@@ -68,6 +83,8 @@ typedef enum rig_td_result {
     RIG_TD_SAMPLE = 2,     /* one sample is complete (version 2: and its block's CRC has
                             * matched): reader->sample holds it */
     RIG_TD_COMPLETE = 3,   /* the trailer's CRC matched: the file is whole */
+    RIG_TD_EVENT = 4,      /* version 3: one event record is complete and its CRC has
+                            * matched: reader->event holds it */
     RIG_TD_ERR_BAD_MAGIC = -1,
     RIG_TD_ERR_UNKNOWN_VERSION = -2,
     RIG_TD_ERR_BAD_HEADER_SIZE = -3,
@@ -94,11 +111,30 @@ typedef enum rig_td_result {
     /* A block's CRC does not match (a damaged block, or a block out of place: its CRC covers
      * its index): error_sample is the first sample of the block expected there, error_offset
      * the offset of the block's CRC. */
-    RIG_TD_ERR_BLOCK_CRC = -24
+    RIG_TD_ERR_BLOCK_CRC = -24,
+    RIG_TD_ERR_BAD_EVENT_COUNT = -25, /* version 3: event_count above RIG_TD_MAX_EVENTS */
+    /* Version 3: an event record's CRC does not match (damaged, or out of place: its CRC
+     * covers its index); error_sample is the event's index. */
+    RIG_TD_ERR_EVENT_CRC = -26,
+    /* Version 3: an event whose CRC matched but whose fields do not hold: its sample at or
+     * past sample_count or before the previous event's, an output of RIG_TD_MAX_OUTPUTS or
+     * more, a state other than 0 or 1, a reserved byte not zero, a value not finite;
+     * error_field names the field, error_sample the event's index. */
+    RIG_TD_ERR_BAD_EVENT = -27
 } rig_td_result;
+
+/* Version 3: switch output `output` on or off when playback reaches sample `sample` (a
+ * program's M3/M5, M7/M8/M9; value: its S or T, else 0). */
+typedef struct rig_td_event {
+    uint32_t sample;
+    uint16_t output;
+    uint8_t on; /* 0 or 1 */
+    double value;
+} rig_td_event;
 
 typedef enum rig_td_stage {
     RIG_TD_STAGE_HEADER,
+    RIG_TD_STAGE_EVENTS, /* version 3: the event records after the header */
     RIG_TD_STAGE_SAMPLES,
     RIG_TD_STAGE_BLOCK_CRC, /* version 2: the 4 CRC bytes after a block */
     RIG_TD_STAGE_TRAILER,
@@ -116,6 +152,8 @@ typedef struct rig_td_reader {
     uint32_t samples_received; /* samples whose bytes have all arrived */
     rig_td_header header;
     double sample[RIG_MAX_JOINTS];
+    rig_td_event event;   /* version 3: the last event returned (RIG_TD_EVENT) */
+    uint32_t events_read; /* version 3: events returned so far */
     /* Version 2: the current block, decoded, held until its CRC has matched and then handed
      * out one sample per RIG_TD_SAMPLE. */
     double block[RIG_TD_MAX_BLOCK_SAMPLES][RIG_MAX_JOINTS];
@@ -188,11 +226,19 @@ typedef struct rig_td_writer {
     uint32_t block_index;  /* version 2: index of the current block */
     uint32_t block_filled; /* version 2: samples of the current block written so far */
     uint32_t block_crc;    /* version 2: running CRC-32 of the block's index and samples */
+    uint32_t events_written;        /* version 3 */
+    uint32_t previous_event_sample; /* version 3: of the last event written */
 } rig_td_writer;
 
 /* Checks the header as the reader would and encodes it. */
 rig_td_result rig_td_writer_begin(rig_td_writer *writer, const rig_td_header *header,
                                   uint8_t out[RIG_TD_HEADER_SIZE]);
+/* Version 3: encodes the next event record (RIG_TD_EVENT_SIZE bytes, its CRC included);
+ * header->event_count of them, in order of sample, between begin and the first sample.
+ * Refuses what the reader would (RIG_TD_ERR_BAD_EVENT) and an event too many or too late
+ * (RIG_TD_ERR_WRITER_STATE). */
+rig_td_result rig_td_writer_event(rig_td_writer *writer, const rig_td_event *event,
+                                  uint8_t out[RIG_TD_EVENT_SIZE]);
 /* The most bytes one rig_td_writer_sample call writes: a sample and a block CRC. */
 #define RIG_TD_WRITER_SAMPLE_MAX(joint_count) \
     ((size_t)(joint_count) * 8u + RIG_TD_BLOCK_CRC_SIZE)
@@ -211,7 +257,7 @@ rig_td_result rig_td_writer_end(rig_td_writer *writer, uint8_t out[RIG_TD_TRAILE
 size_t rig_td_sample_size(uint16_t joint_count);
 /* Version 2: the number of CRC blocks, ceil(sample_count / block_samples); 0 for version 1. */
 uint32_t rig_td_block_count(const rig_td_header *header);
-/* Total file size for a header's version, joint, sample and block counts. */
+/* Total file size for a header's version, joint, sample, block and event counts. */
 uint64_t rig_td_file_size(const rig_td_header *header);
 
 /* A fixed English sentence for each result. */

@@ -89,7 +89,7 @@ static rig_td_result fail(const char *name, uint32_t at, rig_td_result why, cons
 
 int rig_td_version_known(uint16_t version)
 {
-    return version == 1 || version == 2;
+    return version >= 1 && version <= 3;
 }
 
 rig_td_result rig_td_validate_header(const rig_td_header *h, const char **field,
@@ -130,6 +130,15 @@ rig_td_result rig_td_validate_header(const rig_td_header *h, const char **field,
                         field, offset);
         }
     }
+    if (h->format_version < 3 && h->event_count != 0) {
+        /* Its bytes are reserved before version 3. */
+        return fail("reserved", RIG_TD_OFF_EVENT_COUNT, RIG_TD_ERR_RESERVED_NONZERO, field,
+                    offset);
+    }
+    if (h->event_count > RIG_TD_MAX_EVENTS) {
+        return fail("event_count", RIG_TD_OFF_EVENT_COUNT, RIG_TD_ERR_BAD_EVENT_COUNT, field,
+                    offset);
+    }
     for (uint16_t j = 0; j < RIG_MAX_JOINTS; j++) {
         double a = h->accel_limit[j];
         uint32_t at = (uint32_t)(RIG_TD_OFF_ACCEL_LIMIT + 8 * j);
@@ -160,6 +169,9 @@ void rig_td_encode_header(const rig_td_header *h, uint8_t out[RIG_TD_HEADER_SIZE
     if (h->format_version >= 2) {
         rig_td_put_u32(out + RIG_TD_OFF_STOP_SAMPLES, h->stop_samples);
         rig_td_put_u32(out + RIG_TD_OFF_BLOCK_SAMPLES, h->block_samples);
+    }
+    if (h->format_version >= 3) {
+        rig_td_put_u32(out + RIG_TD_OFF_EVENT_COUNT, h->event_count);
     }
     for (int j = 0; j < RIG_MAX_JOINTS; j++) {
         rig_td_put_f64(out + RIG_TD_OFF_ACCEL_LIMIT + 8 * j, h->accel_limit[j]);
@@ -198,9 +210,50 @@ uint32_t rig_td_block_count(const rig_td_header *header)
                       header->block_samples);
 }
 
+void rig_td_encode_event(const rig_td_event *e, uint8_t out[RIG_TD_EVENT_DATA_SIZE])
+{
+    rig_td_put_u32(out, e->sample);
+    rig_td_put_u16(out + 4, e->output);
+    out[6] = e->on;
+    out[7] = 0;
+    rig_td_put_f64(out + 8, e->value);
+}
+
+void rig_td_decode_event(const uint8_t in[RIG_TD_EVENT_DATA_SIZE], rig_td_event *e)
+{
+    e->sample = rig_td_get_u32(in);
+    e->output = rig_td_get_u16(in + 4);
+    e->on = in[6];
+    e->value = rig_td_get_f64(in + 8);
+}
+
+rig_td_result rig_td_validate_event(const uint8_t in[RIG_TD_EVENT_DATA_SIZE],
+                                    const rig_td_header *header, uint32_t previous_sample,
+                                    const char **field, uint32_t *at)
+{
+    rig_td_event e;
+    rig_td_decode_event(in, &e);
+    if (e.sample >= header->sample_count || e.sample < previous_sample) {
+        return fail("event sample", 0, RIG_TD_ERR_BAD_EVENT, field, at);
+    }
+    if (e.output >= RIG_TD_MAX_OUTPUTS) {
+        return fail("event output", 4, RIG_TD_ERR_BAD_EVENT, field, at);
+    }
+    if (e.on > 1) {
+        return fail("event state", 6, RIG_TD_ERR_BAD_EVENT, field, at);
+    }
+    if (in[7] != 0) {
+        return fail("reserved", 7, RIG_TD_ERR_BAD_EVENT, field, at);
+    }
+    if (!isfinite(e.value)) {
+        return fail("event value", 8, RIG_TD_ERR_BAD_EVENT, field, at);
+    }
+    return RIG_TD_EVENT;
+}
+
 uint64_t rig_td_file_size(const rig_td_header *header)
 {
-    return RIG_TD_HEADER_SIZE +
+    return RIG_TD_HEADER_SIZE + (uint64_t)header->event_count * RIG_TD_EVENT_SIZE +
            (uint64_t)header->sample_count * rig_td_sample_size(header->joint_count) +
            (uint64_t)rig_td_block_count(header) * RIG_TD_BLOCK_CRC_SIZE + RIG_TD_TRAILER_SIZE;
 }

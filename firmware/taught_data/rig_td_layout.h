@@ -23,7 +23,9 @@ enum {
     RIG_TD_OFF_ACCEL_LIMIT = 32, /* RIG_MAX_JOINTS x f64 */
     RIG_TD_OFF_ROBOT_MODEL = 96,
     RIG_TD_OFF_PLANNER = 128,
-    RIG_TD_OFF_RESERVED_B = 160, /* 28 bytes, zero */
+    RIG_TD_OFF_RESERVED_B = 160, /* versions 1, 2: 28 bytes, zero */
+    RIG_TD_OFF_EVENT_COUNT = 160, /* version 3: u32 */
+    RIG_TD_OFF_RESERVED_C = 164, /* version 3: 24 bytes, zero */
     RIG_TD_OFF_HEADER_CRC = 188
 };
 
@@ -34,7 +36,7 @@ uint16_t rig_td_get_u16(const uint8_t *p);
 uint32_t rig_td_get_u32(const uint8_t *p);
 double rig_td_get_f64(const uint8_t *p);
 
-/* True for the format versions this code reads and writes (1 and 2). */
+/* True for the format versions this code reads and writes (1, 2 and 3). */
 int rig_td_version_known(uint16_t version);
 
 /* The checks every header must pass, for the reader and the writer alike. On failure
@@ -55,5 +57,18 @@ uint32_t rig_td_block_crc_start(uint32_t block_index);
  * trailer bind the header to the samples. The sample bytes follow (not the block CRCs). */
 uint32_t rig_td_trailer_crc_start(uint16_t format_version,
                                   const uint8_t header[RIG_TD_HEADER_SIZE]);
+
+/* Version 3: the running CRC-32 an event record's CRC starts from, the CRC of its index as a
+ * u32 little-endian (as for a block), so that a record read in another place fails there. */
+#define rig_td_event_crc_start rig_td_block_crc_start
+
+/* Version 3: an event record's 16 data bytes, and their checks for the reader and the writer
+ * alike (previous_sample: the sample of the event before it, 0 for the first). On failure
+ * *field names the offending field and *at its offset within the record. */
+void rig_td_encode_event(const rig_td_event *event, uint8_t out[RIG_TD_EVENT_DATA_SIZE]);
+void rig_td_decode_event(const uint8_t in[RIG_TD_EVENT_DATA_SIZE], rig_td_event *event);
+rig_td_result rig_td_validate_event(const uint8_t in[RIG_TD_EVENT_DATA_SIZE],
+                                    const rig_td_header *header, uint32_t previous_sample,
+                                    const char **field, uint32_t *at);
 
 #endif

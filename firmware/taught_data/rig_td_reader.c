@@ -57,6 +57,9 @@ static void decode_header(const uint8_t *b, rig_td_header *h)
         h->stop_samples = rig_td_get_u32(b + RIG_TD_OFF_STOP_SAMPLES);
         h->block_samples = rig_td_get_u32(b + RIG_TD_OFF_BLOCK_SAMPLES);
     }
+    if (h->format_version >= 3) {
+        h->event_count = rig_td_get_u32(b + RIG_TD_OFF_EVENT_COUNT);
+    }
     for (int j = 0; j < RIG_MAX_JOINTS; j++) {
         h->accel_limit[j] = rig_td_get_f64(b + RIG_TD_OFF_ACCEL_LIMIT + 8 * j);
     }
@@ -94,8 +97,11 @@ static rig_td_result finish_header(rig_td_reader *r)
     if (rig_td_get_u16(b + RIG_TD_OFF_VERSION) == 1 && !all_zero(b + RIG_TD_OFF_RESERVED_A, 8)) {
         return fail(r, RIG_TD_ERR_RESERVED_NONZERO, RIG_TD_OFF_RESERVED_A, "reserved");
     }
-    if (!all_zero(b + RIG_TD_OFF_RESERVED_B, RIG_TD_OFF_HEADER_CRC - RIG_TD_OFF_RESERVED_B)) {
-        return fail(r, RIG_TD_ERR_RESERVED_NONZERO, RIG_TD_OFF_RESERVED_B, "reserved");
+    /* Version 3 keeps event_count in the first 4 bytes of what is reserved before it. */
+    size_t reserved = rig_td_get_u16(b + RIG_TD_OFF_VERSION) >= 3 ? RIG_TD_OFF_RESERVED_C
+                                                                  : RIG_TD_OFF_RESERVED_B;
+    if (!all_zero(b + reserved, RIG_TD_OFF_HEADER_CRC - reserved)) {
+        return fail(r, RIG_TD_ERR_RESERVED_NONZERO, reserved, "reserved");
     }
     if (!name_field_is_padded(b + RIG_TD_OFF_ROBOT_MODEL)) {
         return fail(r, RIG_TD_ERR_BAD_NAME, RIG_TD_OFF_ROBOT_MODEL, "robot_model");
@@ -115,9 +121,39 @@ static rig_td_result finish_header(rig_td_reader *r)
     }
     r->crc = rig_td_trailer_crc_start(r->header.format_version, b);
     r->block_crc = rig_td_block_crc_start(0);
-    r->stage = RIG_TD_STAGE_SAMPLES;
+    r->stage = r->header.event_count > 0 ? RIG_TD_STAGE_EVENTS : RIG_TD_STAGE_SAMPLES;
     r->buffered = 0;
     return RIG_TD_HEADER;
+}
+
+/* Version 3: an event record is in. Its CRC (of its index and its 16 bytes) is judged first,
+ * so damage is reported as damage; then its fields; only then is it returned. Its bytes, not
+ * its CRC, go into the trailer's CRC. */
+static rig_td_result finish_event(rig_td_reader *r)
+{
+    uint64_t start = r->offset - RIG_TD_EVENT_SIZE;
+    uint32_t index = r->events_read;
+    uint32_t crc = rig_crc32(rig_td_event_crc_start(index), r->buffer, RIG_TD_EVENT_DATA_SIZE);
+    r->error_sample = index;
+    if (rig_td_get_u32(r->buffer + RIG_TD_EVENT_DATA_SIZE) != crc) {
+        return fail(r, RIG_TD_ERR_EVENT_CRC, start + RIG_TD_EVENT_DATA_SIZE, "event_crc");
+    }
+    const char *field = NULL;
+    uint32_t at = 0;
+    uint32_t previous = index > 0 ? r->event.sample : 0u;
+    rig_td_result valid = rig_td_validate_event(r->buffer, &r->header, previous, &field, &at);
+    if (valid != RIG_TD_EVENT) {
+        return fail(r, valid, start + at, field);
+    }
+    r->error_sample = 0;
+    rig_td_decode_event(r->buffer, &r->event);
+    r->crc = rig_crc32(r->crc, r->buffer, RIG_TD_EVENT_DATA_SIZE);
+    r->events_read++;
+    r->buffered = 0;
+    if (r->events_read == r->header.event_count) {
+        r->stage = RIG_TD_STAGE_SAMPLES;
+    }
+    return RIG_TD_EVENT;
 }
 
 static int is_blocked(const rig_td_reader *r)
@@ -241,6 +277,8 @@ static size_t unit_size(const rig_td_reader *r)
     switch (r->stage) {
     case RIG_TD_STAGE_HEADER:
         return RIG_TD_HEADER_SIZE;
+    case RIG_TD_STAGE_EVENTS:
+        return RIG_TD_EVENT_SIZE;
     case RIG_TD_STAGE_SAMPLES:
         return rig_td_sample_size(r->header.joint_count);
     case RIG_TD_STAGE_BLOCK_CRC:
@@ -277,6 +315,8 @@ static rig_td_result take_unit(rig_td_reader *r, const uint8_t *data, size_t sta
     switch (r->stage) {
     case RIG_TD_STAGE_HEADER:
         return finish_header(r);
+    case RIG_TD_STAGE_EVENTS:
+        return finish_event(r);
     case RIG_TD_STAGE_SAMPLES:
         return finish_sample(r);
     case RIG_TD_STAGE_BLOCK_CRC:

@@ -20,8 +20,34 @@ rig_td_result rig_td_writer_begin(rig_td_writer *w, const rig_td_header *header,
     rig_td_encode_header(header, out);
     w->crc = rig_td_trailer_crc_start(header->format_version, out);
     w->block_crc = rig_td_block_crc_start(0);
-    w->stage = RIG_TD_STAGE_SAMPLES;
+    w->stage = header->event_count > 0 ? RIG_TD_STAGE_EVENTS : RIG_TD_STAGE_SAMPLES;
     return RIG_TD_HEADER;
+}
+
+rig_td_result rig_td_writer_event(rig_td_writer *w, const rig_td_event *event,
+                                  uint8_t out[RIG_TD_EVENT_SIZE])
+{
+    if (w->stage != RIG_TD_STAGE_EVENTS) {
+        return RIG_TD_ERR_WRITER_STATE;
+    }
+    rig_td_encode_event(event, out);
+    const char *field = NULL;
+    uint32_t at = 0;
+    uint32_t previous = w->events_written > 0 ? w->previous_event_sample : 0u;
+    rig_td_result valid = rig_td_validate_event(out, &w->header, previous, &field, &at);
+    if (valid != RIG_TD_EVENT) {
+        return valid;
+    }
+    uint32_t crc = rig_crc32(rig_td_event_crc_start(w->events_written), out,
+                             RIG_TD_EVENT_DATA_SIZE);
+    rig_td_put_u32(out + RIG_TD_EVENT_DATA_SIZE, crc);
+    w->crc = rig_crc32(w->crc, out, RIG_TD_EVENT_DATA_SIZE);
+    w->previous_event_sample = event->sample;
+    w->events_written++;
+    if (w->events_written == w->header.event_count) {
+        w->stage = RIG_TD_STAGE_SAMPLES;
+    }
+    return RIG_TD_EVENT;
 }
 
 rig_td_result rig_td_writer_sample(rig_td_writer *w, const double *positions, uint8_t *out,
@@ -101,6 +127,10 @@ const char *rig_td_result_text(rig_td_result result)
     case RIG_TD_ERR_BAD_BLOCK_SAMPLES: return "block size (samples per CRC block) out of range";
     case RIG_TD_ERR_BAD_STOP_SAMPLES: return "stop distance (samples) above the sample count";
     case RIG_TD_ERR_BLOCK_CRC: return "block CRC does not match (damaged block)";
+    case RIG_TD_EVENT: return "event complete";
+    case RIG_TD_ERR_BAD_EVENT_COUNT: return "event count out of range";
+    case RIG_TD_ERR_EVENT_CRC: return "event CRC does not match (damaged event)";
+    case RIG_TD_ERR_BAD_EVENT: return "event out of order or out of range";
     }
     return "unknown result";
 }

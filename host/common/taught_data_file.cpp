@@ -21,6 +21,8 @@ std::string describe_read_error(const std::string &path, const rig_td_reader &re
         message << " (" << reader.error_field;
         if (reader.error == RIG_TD_ERR_NON_FINITE_SAMPLE) {
             message << " " << reader.error_sample << ", joint " << reader.error_joint + 1;
+        } else if (reader.error == RIG_TD_ERR_EVENT_CRC || reader.error == RIG_TD_ERR_BAD_EVENT) {
+            message << " of event " << reader.error_sample;
         } else if (reader.error == RIG_TD_ERR_BLOCK_CRC) {
             std::uint64_t last = std::min<std::uint64_t>(
                 std::uint64_t(reader.error_sample) + reader.header.block_samples,
@@ -49,6 +51,15 @@ bool scan_taught_data(const std::string &path,
                       const std::function<void(std::uint32_t, const double *)> &on_sample,
                       std::string &error)
 {
+    return scan_taught_data(path, on_header, nullptr, on_sample, error);
+}
+
+bool scan_taught_data(const std::string &path,
+                      const std::function<void(const rig_td_header &)> &on_header,
+                      const std::function<void(const rig_td_event &)> &on_event,
+                      const std::function<void(std::uint32_t, const double *)> &on_sample,
+                      std::string &error)
+{
     std::ifstream file(path, std::ios::binary);
     if (!file) {
         error = path + ": cannot open for reading";
@@ -60,6 +71,8 @@ bool scan_taught_data(const std::string &path,
     auto deliver = [&](rig_td_result result) {
         if (result == RIG_TD_HEADER) {
             if (on_header) on_header(reader->header);
+        } else if (result == RIG_TD_EVENT) {
+            if (on_event) on_event(reader->event);
         } else if (result == RIG_TD_SAMPLE) {
             if (on_sample) on_sample(reader->samples_read - 1, reader->sample);
         }
@@ -113,6 +126,7 @@ bool read_taught_data(const std::string &path, TaughtData &out, std::string &err
                 out.positions.reserve(std::size_t(header.sample_count) * header.joint_count);
             }
         },
+        [&](const rig_td_event &event) { out.events.push_back(event); },
         [&](std::uint32_t, const double *q) {
             out.positions.insert(out.positions.end(), q, q + out.header.joint_count);
         },
@@ -140,6 +154,19 @@ bool encode_taught_data(const TaughtData &data, std::vector<uint8_t> &bytes, std
     bytes.assign(static_cast<std::size_t>(rig_td_file_size(&data.header)), 0);
     std::memcpy(bytes.data(), header, RIG_TD_HEADER_SIZE);
     std::size_t at = RIG_TD_HEADER_SIZE;
+    if (data.events.size() != data.header.event_count) {
+        error = std::to_string(data.events.size()) + " events given for an event_count of " +
+                std::to_string(data.header.event_count);
+        return false;
+    }
+    for (std::size_t i = 0; i < data.events.size(); i++) {
+        result = rig_td_writer_event(&writer, &data.events[i], bytes.data() + at);
+        if (result != RIG_TD_EVENT) {
+            error = "event " + std::to_string(i) + " refused: " + rig_td_result_text(result);
+            return false;
+        }
+        at += RIG_TD_EVENT_SIZE;
+    }
     for (std::size_t k = 0; k < data.samples(); k++) {
         std::size_t written = 0;
         result = rig_td_writer_sample(&writer, data.sample(k), bytes.data() + at, &written);

@@ -26,6 +26,8 @@ rig_td_header new_taught_data_header();
 struct TaughtData {
     rig_td_header header = new_taught_data_header();
     std::vector<double> positions; // sample-major: sample k, joint j at k * joints + j
+    // Version 3: the event track (header.event_count of them, in order of sample).
+    std::vector<rig_td_event> events;
 
     std::size_t joints() const { return header.joint_count; }
     std::size_t samples() const { return header.sample_count; }
@@ -47,8 +49,16 @@ bool scan_taught_data(const std::string &path,
                       const std::function<void(const rig_td_header &)> &on_header,
                       const std::function<void(std::uint32_t, const double *)> &on_sample,
                       std::string &error);
+// The same, with on_event(event) for each event of a version 3 file (after the header,
+// before the first sample, each once its CRC has matched).
+bool scan_taught_data(const std::string &path,
+                      const std::function<void(const rig_td_header &)> &on_header,
+                      const std::function<void(const rig_td_event &)> &on_event,
+                      const std::function<void(std::uint32_t, const double *)> &on_sample,
+                      std::string &error);
 
-// Encodes header and positions (which must hold sample_count x joint_count values) through
+// Encodes header, events (header.event_count of them) and positions (which must hold
+// sample_count x joint_count values) through
 // the firmware's writer, in the version header.format_version names. On failure returns false
 // with a sentence in error.
 bool encode_taught_data(const TaughtData &data, std::vector<uint8_t> &bytes, std::string &error);

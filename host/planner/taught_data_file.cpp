@@ -25,6 +25,20 @@ Expected<std::vector<std::uint8_t>> taught_data_bytes(const Plan &plan) {
     std::snprintf(header.planner, sizeof header.planner, "%s", plan.planner.c_str());
     if (plan.samples.q.size() > RIG_TD_MAX_SAMPLES)
         return Error{"taught data", "too many samples for the format"};
+    // A plan with events (a program's M3/M5 ...) is written in version 3, with its event
+    // track; one without stays in version 2, which every reader since it reads.
+    if (!plan.events.empty()) {
+        header.format_version = RIG_TD_EVENTS_VERSION;
+        header.event_count = static_cast<std::uint32_t>(plan.events.size());
+        for (const PlannedEvent &e : plan.events) {
+            rig_td_event event{};
+            event.sample = e.sample;
+            event.output = e.event.output;
+            event.on = e.event.on ? 1 : 0;
+            event.value = e.event.value;
+            data.events.push_back(event);
+        }
+    }
     data.positions.reserve(3 * plan.samples.q.size());
     for (const Vec3 &q : plan.samples.q)
         data.positions.insert(data.positions.end(), {q[0], q[1], q[2]});

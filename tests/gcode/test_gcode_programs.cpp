@@ -257,6 +257,14 @@ void events_fire_at_their_points(void **) {
     const Expect expected[] = {{3, 0, 0, true},  {5, 1, 2, true}, {7, 2, 1, false},
                                {7, 2, 2, false}, {9, 4, 0, false}};
     assert_int_equal(plan.events.size(), 5);
+    // Written in version 3, the events read back through the firmware's reader as planned.
+    assert_int_equal(played.data.header.format_version, RIG_TD_EVENTS_VERSION);
+    assert_int_equal(played.data.events.size(), 5);
+    for (std::size_t i = 0; i < 5; ++i) {
+        assert_int_equal(played.data.events[i].sample, plan.events[i].sample);
+        assert_int_equal(played.data.events[i].output, expected[i].output);
+        assert_int_equal(played.data.events[i].on, expected[i].on ? 1 : 0);
+    }
     for (std::size_t i = 0; i < 5; ++i) {
         const rig::PlannedEvent &e = plan.events[i];
         assert_int_equal(e.event.line, expected[i].line);

@@ -488,7 +488,8 @@ static void rejects_text_mode_mangled_magic(void **state)
 static void rejects_unknown_version(void **state)
 {
     (void)state;
-    const uint16_t versions[] = {0, 3, 0xFFFF};
+    /* 3 is the event track (tests/gcode/test_event_track.c). */
+    const uint16_t versions[] = {0, 4, 0xFFFF};
     for (size_t i = 0; i < 3; i++) {
         write_file();
         put_u16(8, versions[i]);
@@ -496,7 +497,7 @@ static void rejects_unknown_version(void **state)
         expect_error(RIG_TD_ERR_UNKNOWN_VERSION, "format_version", 8);
     }
     rig_td_header h = sample_header();
-    h.format_version = 3;
+    h.format_version = 4;
     rig_td_writer w;
     assert_int_equal(rig_td_writer_begin(&w, &h, file), RIG_TD_ERR_UNKNOWN_VERSION);
 }
