@@ -20,7 +20,7 @@ if(NOT CMAKE_CROSSCOMPILING)
 endif()
 
 if(RIG_HOST_BUILD AND CMAKE_SYSTEM_NAME STREQUAL "Linux")
-  add_library(rig_hal_socketcan STATIC rig_socketcan.c rig_can_hal.c)
+  add_library(rig_hal_socketcan STATIC rig_socketcan.c rig_can_hal.c rig_can_describe.c)
   target_link_libraries(rig_hal_socketcan PUBLIC rig_canopen)
   rig_c_warnings(rig_hal_socketcan)
 

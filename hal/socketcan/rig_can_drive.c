@@ -6,8 +6,52 @@
 #include "rig_can_master.h"
 #include "rig_canopen.h"
 
-#define DEVICE_TYPE 0x00020192u  /* CiA 402, servo drive */
 #define DEFAULT_FAULT_CODE 0x5000u /* device hardware */
+#define EMCY_PDO_LENGTH 0x8210u    /* PDO not processed due to length error */
+#define OBJ_VELOCITY_ACTUAL 0x606Cu
+
+void rig_can_drive_default_pdo(rig_can_drive_pdo *rpdo, rig_can_drive_pdo *tpdo, uint8_t node)
+{
+    *rpdo = (rig_can_drive_pdo){
+        .cob_id = RIG_CO_COB_RPDO1 + node,
+        .transmission = RIG_CO_PDO_SYNC_EVERY,
+        .count = 2,
+        .entry = {RIG_CO_MAP_ENTRY(RIG_CO_OBJ_CONTROLWORD, 0, 16),
+                  RIG_CO_MAP_ENTRY(RIG_CO_OBJ_TARGET_POSITION, 0, 32)}};
+    *tpdo = (rig_can_drive_pdo){
+        .cob_id = RIG_CO_COB_TPDO1 + node,
+        .transmission = RIG_CO_PDO_SYNC_EVERY,
+        .count = 2,
+        .entry = {RIG_CO_MAP_ENTRY(RIG_CO_OBJ_STATUSWORD, 0, 16),
+                  RIG_CO_MAP_ENTRY(RIG_CO_OBJ_POSITION_ACTUAL, 0, 32)}};
+}
+
+/* The objects a PDO of this drive can carry, with their length in bits. */
+static bool mappable(uint32_t entry, bool receive)
+{
+    uint16_t index = (uint16_t)(entry >> 16);
+    uint32_t sub_bits = entry & 0xFFFFu;
+    if (receive) {
+        return (index == RIG_CO_OBJ_CONTROLWORD && sub_bits == 16u) ||
+               (index == RIG_CO_OBJ_TARGET_POSITION && sub_bits == 32u);
+    }
+    return (index == RIG_CO_OBJ_STATUSWORD && sub_bits == 16u) ||
+           (index == RIG_CO_OBJ_POSITION_ACTUAL && sub_bits == 32u) ||
+           (index == OBJ_VELOCITY_ACTUAL && sub_bits == 32u);
+}
+
+/* 0, or the SDO abort code that says why the drive cannot serve this mapping. */
+static uint32_t mapping_problem(const rig_can_drive_pdo *pdo, uint8_t count, bool receive)
+{
+    uint32_t bits = 0;
+    for (uint8_t k = 0; k < count; k++) {
+        if (!mappable(pdo->entry[k], receive)) {
+            return RIG_CO_SDO_ABORT_NOT_MAPPABLE;
+        }
+        bits += pdo->entry[k] & 0xFFu;
+    }
+    return bits > 64u ? RIG_CO_SDO_ABORT_PDO_LENGTH : 0u;
+}
 
 static void push(rig_can_outbox *out, const rig_can_frame *frame)
 {
@@ -69,6 +113,25 @@ int rig_can_drive_init(rig_can_drive *d, const rig_can_drive_config *config,
     }
     if (d->faults.fault_code == 0) {
         d->faults.fault_code = DEFAULT_FAULT_CODE;
+    }
+    rig_can_drive_pdo rpdo, tpdo;
+    rig_can_drive_default_pdo(&rpdo, &tpdo, config->node_id);
+    if (d->config.rpdo.count == 0) {
+        d->config.rpdo = rpdo;
+    }
+    if (d->config.tpdo.count == 0) {
+        d->config.tpdo = tpdo;
+    }
+    if (d->config.rpdo.cob_id == 0) {
+        d->config.rpdo.cob_id = rpdo.cob_id;
+    }
+    if (d->config.tpdo.cob_id == 0) {
+        d->config.tpdo.cob_id = tpdo.cob_id;
+    }
+    if (d->config.rpdo.count > RIG_CO_PDO_MAP_MAX || d->config.tpdo.count > RIG_CO_PDO_MAP_MAX ||
+        mapping_problem(&d->config.rpdo, d->config.rpdo.count, true) != 0 ||
+        mapping_problem(&d->config.tpdo, d->config.tpdo.count, false) != 0) {
+        return -1;
     }
     d->ip_value = 1;
     d->ip_index = -3;
@@ -134,8 +197,11 @@ static void raise_fault(rig_can_drive *d, uint16_t code, rig_can_outbox *out)
 
 static void boot(rig_can_drive *d, uint64_t now_us, bool application, rig_can_outbox *out)
 {
-    /* Reset communication puts the communication objects back to their defaults. */
+    /* Reset communication puts the communication objects (0x1000..0x1FFF, the PDO
+     * parameters among them) back to their power-on values. */
     d->heartbeat_ms = 0;
+    d->rpdo = d->config.rpdo;
+    d->tpdo = d->config.tpdo;
     d->late_count = 0;
     d->stats.syncs = 0;
     d->stats.answers = 0;
@@ -182,16 +248,22 @@ static const object objects[] = {
     {RIG_CO_OBJ_HEARTBEAT_PRODUCER, 0, 2, RW},
     {0x1018, 0, 1, RO}, /* identity: number of entries */
     {0x1018, 1, 4, RO}, /* vendor id */
-    {0x1400, 0, 1, RO}, {0x1400, 1, 4, RO}, {0x1400, 2, 1, RO}, /* RPDO1 communication */
-    {0x1600, 0, 1, RO}, {0x1600, 1, 4, RO}, {0x1600, 2, 4, RO}, /* RPDO1 mapping */
-    {0x1800, 0, 1, RO}, {0x1800, 1, 4, RO}, {0x1800, 2, 1, RO}, /* TPDO1 communication */
-    {0x1A00, 0, 1, RO}, {0x1A00, 1, 4, RO}, {0x1A00, 2, 4, RO}, /* TPDO1 mapping */
+    /* RPDO1 and TPDO1: communication (count, COB-ID, type) and mapping (count, 8 entries). */
+    {0x1400, 0, 1, RO}, {0x1400, 1, 4, RW}, {0x1400, 2, 1, RW},
+    {0x1600, 0, 1, RW}, {0x1600, 1, 4, RW}, {0x1600, 2, 4, RW}, {0x1600, 3, 4, RW},
+    {0x1600, 4, 4, RW}, {0x1600, 5, 4, RW}, {0x1600, 6, 4, RW}, {0x1600, 7, 4, RW},
+    {0x1600, 8, 4, RW},
+    {0x1800, 0, 1, RO}, {0x1800, 1, 4, RW}, {0x1800, 2, 1, RW},
+    {0x1A00, 0, 1, RW}, {0x1A00, 1, 4, RW}, {0x1A00, 2, 4, RW}, {0x1A00, 3, 4, RW},
+    {0x1A00, 4, 4, RW}, {0x1A00, 5, 4, RW}, {0x1A00, 6, 4, RW}, {0x1A00, 7, 4, RW},
+    {0x1A00, 8, 4, RW},
     {RIG_CO_OBJ_ERROR_CODE, 0, 2, RO},
     {RIG_CO_OBJ_CONTROLWORD, 0, 2, RW},
     {RIG_CO_OBJ_STATUSWORD, 0, 2, RO},
     {RIG_CO_OBJ_MODES_OF_OPERATION, 0, 1, RW},
     {RIG_CO_OBJ_MODES_DISPLAY, 0, 1, RO},
     {RIG_CO_OBJ_POSITION_ACTUAL, 0, 4, RO},
+    {OBJ_VELOCITY_ACTUAL, 0, 4, RO}, /* counts/s */
     {RIG_CO_OBJ_TARGET_POSITION, 0, 4, RW},
     {RIG_CO_OBJ_INTERPOLATION_PERIOD, 0, 1, RO},
     {RIG_CO_OBJ_INTERPOLATION_PERIOD, 1, 1, RW},
@@ -218,26 +290,86 @@ static uint32_t i32_bits(int32_t v)
     return v < 0 ? (uint32_t)(-(v + 1)) ^ 0xFFFFFFFFu : (uint32_t)v;
 }
 
+/* Whether `index` is a PDO communication or mapping object; *receive: of RPDO1. */
+static bool is_pdo_object(uint16_t index, bool *receive)
+{
+    *receive = index == RIG_CO_OBJ_RPDO1_COMM || index == RIG_CO_OBJ_RPDO1_MAP;
+    return *receive || index == RIG_CO_OBJ_TPDO1_COMM || index == RIG_CO_OBJ_TPDO1_MAP;
+}
+
+static uint32_t read_pdo_object(const rig_can_drive_pdo *pdo, const object *o)
+{
+    bool comm = o->index == RIG_CO_OBJ_RPDO1_COMM || o->index == RIG_CO_OBJ_TPDO1_COMM;
+    if (comm) {
+        return o->subindex == 0 ? 2u : o->subindex == 1 ? pdo->cob_id : pdo->transmission;
+    }
+    return o->subindex == 0 ? pdo->count : pdo->entry[o->subindex - 1];
+}
+
+/* CiA 301's rules for changing a PDO: its mapping only while it is disabled (COB-ID bit 31)
+ * and its count is 0; a count only of entries the drive can carry; the COB-ID enabled only
+ * with a mapping it can serve. Returns 0 or an SDO abort code. */
+static uint32_t write_pdo_object(rig_can_drive_pdo *pdo, bool receive, const object *o,
+                                 uint32_t v)
+{
+    bool comm = o->index == RIG_CO_OBJ_RPDO1_COMM || o->index == RIG_CO_OBJ_TPDO1_COMM;
+    bool disabled = (pdo->cob_id & RIG_CO_PDO_COB_INVALID) != 0;
+    if (comm && o->subindex == 1) {
+        if (!disabled && !(v & RIG_CO_PDO_COB_INVALID) && (v & 0x7FFu) != (pdo->cob_id & 0x7FFu)) {
+            return RIG_CO_SDO_ABORT_RANGE; /* a valid COB-ID changes only while disabled */
+        }
+        if ((v & 0x1FFFF800u) != 0) {
+            return RIG_CO_SDO_ABORT_RANGE; /* 29-bit identifiers: not simulated */
+        }
+        pdo->cob_id = v;
+        return 0;
+    }
+    if (comm) {
+        if (v > 240u && v != 254u && v != 255u) {
+            return RIG_CO_SDO_ABORT_RANGE;
+        }
+        pdo->transmission = (uint8_t)v;
+        return 0;
+    }
+    if (!disabled) {
+        return RIG_CO_SDO_ABORT_UNSUPPORTED;
+    }
+    if (o->subindex == 0) {
+        if (v > RIG_CO_PDO_MAP_MAX) {
+            return RIG_CO_SDO_ABORT_RANGE;
+        }
+        uint32_t problem = mapping_problem(pdo, (uint8_t)v, receive);
+        if (problem != 0) {
+            return problem;
+        }
+        pdo->count = (uint8_t)v;
+        return 0;
+    }
+    if (pdo->count != 0) {
+        return RIG_CO_SDO_ABORT_UNSUPPORTED;
+    }
+    if (!mappable(v, receive)) {
+        return RIG_CO_SDO_ABORT_NOT_MAPPABLE;
+    }
+    pdo->entry[o->subindex - 1] = v;
+    return 0;
+}
+
 static uint32_t read_object(const rig_can_drive *d, const object *o)
 {
-    uint8_t node = d->config.node_id;
+    bool receive;
+    if (is_pdo_object(o->index, &receive)) {
+        return read_pdo_object(receive ? &d->rpdo : &d->tpdo, o);
+    }
     switch (o->index) {
     case 0x1000:
-        return DEVICE_TYPE;
+        return RIG_CO_DEVICE_TYPE_CIA402;
     case 0x1001:
         return d->state == RIG_CIA402_FAULT ? 0x01u : 0x00u;
     case RIG_CO_OBJ_HEARTBEAT_PRODUCER:
         return d->heartbeat_ms;
     case 0x1018:
         return o->subindex == 0 ? 1u : 0u;
-    case 0x1400:
-        return o->subindex == 0 ? 2u : o->subindex == 1 ? RIG_CO_COB_RPDO1 + node : 1u;
-    case 0x1800:
-        return o->subindex == 0 ? 2u : o->subindex == 1 ? RIG_CO_COB_TPDO1 + node : 1u;
-    case 0x1600:
-        return o->subindex == 0 ? 2u : o->subindex == 1 ? 0x60400010u : 0x607A0020u;
-    case 0x1A00:
-        return o->subindex == 0 ? 2u : o->subindex == 1 ? 0x60410010u : 0x60640020u;
     case RIG_CO_OBJ_ERROR_CODE:
         return d->error_code;
     case RIG_CO_OBJ_CONTROLWORD:
@@ -249,6 +381,8 @@ static uint32_t read_object(const rig_can_drive *d, const object *o)
         return (uint8_t)d->mode;
     case RIG_CO_OBJ_POSITION_ACTUAL:
         return i32_bits(rig_can_drive_actual_counts(d));
+    case OBJ_VELOCITY_ACTUAL:
+        return i32_bits(rig_can_rad_to_counts(d->plant.velocity, d->config.counts_per_rad, 0));
     case RIG_CO_OBJ_TARGET_POSITION:
         return i32_bits(d->target);
     case RIG_CO_OBJ_INTERPOLATION_PERIOD:
@@ -268,6 +402,10 @@ static int32_t bits_i32(uint32_t v)
 /* Returns 0 or an SDO abort code. */
 static uint32_t write_object(rig_can_drive *d, const object *o, uint32_t v)
 {
+    bool receive;
+    if (is_pdo_object(o->index, &receive)) {
+        return write_pdo_object(receive ? &d->rpdo : &d->tpdo, receive, o, v);
+    }
     switch (o->index) {
     case RIG_CO_OBJ_HEARTBEAT_PRODUCER:
         d->heartbeat_ms = (uint16_t)v;
@@ -374,11 +512,14 @@ static void serve_sdo(rig_can_drive *d, const rig_can_frame *frame, rig_can_outb
         sdo_abort(d, req.index, req.subindex, RIG_CO_SDO_ABORT_READ_ONLY, out);
         return;
     }
-    if (req.size != o->size) {
+    /* An unsized expedited download (CiA 301 allows it) carries 4 bytes: the object's own
+     * length of them counts. */
+    if (req.size_indicated && req.size != o->size) {
         sdo_abort(d, req.index, req.subindex, RIG_CO_SDO_ABORT_LENGTH, out);
         return;
     }
-    uint32_t abort_code = write_object(d, o, req.value);
+    uint32_t value = o->size < 4 ? req.value & ((1u << (8u * o->size)) - 1u) : req.value;
+    uint32_t abort_code = write_object(d, o, value);
     if (abort_code != 0) {
         sdo_abort(d, req.index, req.subindex, abort_code, out);
         return;
@@ -493,11 +634,35 @@ static void flush_late(rig_can_drive *d, rig_can_outbox *out)
     d->late_count = kept;
 }
 
+/* TPDO1 as mapped now, or false if it is disabled or not due on this SYNC. */
+static bool encode_tpdo(const rig_can_drive *d, rig_can_frame *f)
+{
+    const rig_can_drive_pdo *p = &d->tpdo;
+    uint8_t type = p->transmission;
+    if ((p->cob_id & RIG_CO_PDO_COB_INVALID) || type > 240u ||
+        (type > 1u && d->stats.syncs % type != 0)) {
+        return false;
+    }
+    memset(f, 0, sizeof *f);
+    f->id = p->cob_id & 0x7FFu;
+    for (uint8_t k = 0; k < p->count; k++) {
+        bool known;
+        const object *o = find_object((uint16_t)(p->entry[k] >> 16), 0, &known);
+        uint32_t v = o != NULL ? read_object(d, o) : 0u;
+        uint8_t bytes = (uint8_t)((p->entry[k] & 0xFFu) / 8u);
+        for (uint8_t b = 0; b < bytes && f->len < RIG_CAN_MAX_DLEN; b++) {
+            f->data[f->len++] = (uint8_t)(v >> (8u * b));
+        }
+    }
+    return true;
+}
+
 static void answer_sync(rig_can_drive *d, rig_can_outbox *out)
 {
     rig_can_frame f;
-    (void)rig_co_encode_tpdo(&f, d->config.node_id, rig_can_drive_statusword(d),
-                             rig_can_drive_actual_counts(d));
+    if (!encode_tpdo(d, &f)) {
+        return;
+    }
     d->stats.answers++;
     const rig_can_drive_faults *inj = &d->faults;
     if (inj->drop_every != 0 && d->stats.answers % inj->drop_every == 0) {
@@ -590,18 +755,35 @@ static void handle_sync(rig_can_drive *d, const rig_can_frame *f, rig_can_outbox
     }
 }
 
-static void handle_rpdo(rig_can_drive *d, const rig_can_frame *f)
+/* RPDO1 as mapped now: its controlword and target, latched for the next SYNC. */
+static void handle_rpdo(rig_can_drive *d, const rig_can_frame *f, rig_can_outbox *out)
 {
-    uint8_t node;
-    uint16_t cw;
-    int32_t target;
-    if (rig_co_decode_rpdo(f, &node, &cw, &target) != RIG_CO_OK) {
-        d->stats.malformed++;
-        return;
-    }
     if (d->nmt != RIG_CO_NMT_STATE_OPERATIONAL) {
         d->stats.unexpected++;
         return;
+    }
+    const rig_can_drive_pdo *p = &d->rpdo;
+    uint32_t bits = 0;
+    for (uint8_t k = 0; k < p->count; k++) {
+        bits += p->entry[k] & 0xFFu;
+    }
+    if (f->len < bits / 8u) {
+        d->stats.short_rpdos++;
+        send_emcy(d, EMCY_PDO_LENGTH, out); /* CiA 301: not processed, length error */
+        return;
+    }
+    uint16_t cw = d->rpdo_pending ? d->rpdo_controlword : d->controlword;
+    int32_t target = d->rpdo_pending ? d->rpdo_target : d->target;
+    uint8_t at = 0;
+    for (uint8_t k = 0; k < p->count; k++) {
+        uint16_t index = (uint16_t)(p->entry[k] >> 16);
+        uint8_t bytes = (uint8_t)((p->entry[k] & 0xFFu) / 8u);
+        if (index == RIG_CO_OBJ_CONTROLWORD) {
+            cw = rig_co_get_u16(&f->data[at]);
+        } else if (index == RIG_CO_OBJ_TARGET_POSITION) {
+            target = bits_i32(rig_co_get_u32(&f->data[at]));
+        }
+        at = (uint8_t)(at + bytes);
     }
     d->rpdo_pending = true;
     d->rpdo_controlword = cw;
@@ -621,9 +803,9 @@ void rig_can_drive_receive(rig_can_drive *d, const rig_can_frame *f, uint64_t no
     } else if (f->id == RIG_CO_COB_SYNC) {
         d->stats.rx_frames++;
         handle_sync(d, f, out);
-    } else if (f->id == RIG_CO_COB_RPDO1 + node) {
+    } else if (!(d->rpdo.cob_id & RIG_CO_PDO_COB_INVALID) && f->id == (d->rpdo.cob_id & 0x7FFu)) {
         d->stats.rx_frames++;
-        handle_rpdo(d, f);
+        handle_rpdo(d, f, out);
     } else if (f->id == RIG_CO_COB_SDO_RX + node) {
         d->stats.rx_frames++;
         serve_sdo(d, f, out);

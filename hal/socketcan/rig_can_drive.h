@@ -16,16 +16,30 @@
  *     at tick k+1 is the plant after u[k] was held for one period, exactly as the in-process
  *     simulated HAL does it. (A real drive samples at the SYNC: one period older.)
  *   - fault injection (rig_can_drive_faults), all counted in SYNCs since the last boot-up.
- * Not implemented: segmented SDO, PDO re-mapping (the mapping is fixed), node guarding. */
+ *   - RPDO1 and TPDO1 re-mappable by SDO as CiA 301 says (a mapping changes only while the
+ *     PDO is disabled by COB-ID bit 31 and its count is 0); power-on and reset-communication
+ *     mapping from the configuration (default: the one rig uses). A TPDO with transmission
+ *     type n in 1..240 answers every n-th SYNC (0: every SYNC); 254/255 (event-driven) are not
+ *     simulated and send nothing. An RPDO shorter than its mapping is refused with EMCY 0x8210.
+ * Not implemented: segmented SDO, node guarding. */
 
 #include <stdbool.h>
 #include <stdint.h>
 
 #include "rig_can_frame.h"
+#include "rig_canopen.h"
 #include "rig_cia402.h"
 #include "rig_plant.h"
 
 #define RIG_CAN_DRIVE_LATE_MAX 32u /* answers held back at most */
+
+/* One PDO's communication and mapping parameters (0x1400/0x1600, 0x1800/0x1A00). */
+typedef struct rig_can_drive_pdo {
+    uint32_t cob_id;       /* sub 1 of the communication object; bit 31: disabled */
+    uint8_t transmission;  /* sub 2 */
+    uint8_t count;         /* mapping sub 0 */
+    uint32_t entry[RIG_CO_PDO_MAP_MAX];
+} rig_can_drive_pdo;
 
 typedef struct rig_can_drive_config {
     uint8_t node_id;            /* 1..127 */
@@ -34,6 +48,9 @@ typedef struct rig_can_drive_config {
     double initial_position;    /* rad */
     double following_error_window; /* rad: statusword bit 13 above this (0: never) */
     bool boot_in_fault;         /* power on in FAULT (with EMCY), to exercise fault reset */
+    /* Power-on PDO parameters: a count of 0 means rig's mapping (rig_can_drive_default_pdo);
+     * a COB-ID of 0 the pre-defined one. */
+    rig_can_drive_pdo rpdo, tpdo;
 } rig_can_drive_config;
 
 typedef struct rig_can_drive_faults {
@@ -60,6 +77,7 @@ typedef struct rig_can_drive_stats {
     uint32_t sdo_requests;
     uint32_t sdo_aborts;
     uint32_t emcys;
+    uint32_t short_rpdos;    /* RPDOs shorter than their mapping (EMCY 0x8210) */
 } rig_can_drive_stats;
 
 typedef struct rig_can_drive {
@@ -67,6 +85,7 @@ typedef struct rig_can_drive {
     rig_can_drive_faults faults;
     rig_plant plant;
     uint8_t nmt;                 /* RIG_CO_NMT_STATE_* */
+    rig_can_drive_pdo rpdo, tpdo; /* as configured now */
     rig_cia402_state state;
     uint16_t controlword;        /* applied at the last SYNC */
     bool rpdo_pending;           /* an RPDO arrived since the last SYNC */
@@ -90,7 +109,11 @@ typedef struct rig_can_drive {
     rig_can_drive_stats stats;
 } rig_can_drive;
 
-/* Returns 0, or -1 if the configuration is not usable (node id, scale, gains). */
+/* The mapping rig uses (docs/can-bus.md) on node's pre-defined COB-IDs, transmission type 1. */
+void rig_can_drive_default_pdo(rig_can_drive_pdo *rpdo, rig_can_drive_pdo *tpdo, uint8_t node);
+
+/* Returns 0, or -1 if the configuration is not usable (node id, scale, gains, a power-on
+ * mapping the drive cannot serve). */
 int rig_can_drive_init(rig_can_drive *drive, const rig_can_drive_config *config,
                        const rig_can_drive_faults *faults);
 

@@ -5,31 +5,6 @@
 
 #include "rig_canopen.h"
 
-/* The SDO configuration of one axis, in order. */
-typedef struct sdo_step {
-    uint16_t index;
-    uint8_t subindex;
-    bool read;    /* an upload whose value is checked against `value` */
-    uint8_t size; /* bytes of a write */
-} sdo_step;
-
-enum {
-    STEP_MODE = 0,
-    STEP_MODE_DISPLAY,
-    STEP_PERIOD_VALUE,
-    STEP_PERIOD_INDEX,
-    STEP_HEARTBEAT,
-    STEP_COUNT
-};
-
-static const sdo_step steps[STEP_COUNT] = {
-    [STEP_MODE] = {RIG_CO_OBJ_MODES_OF_OPERATION, 0, false, 1},
-    [STEP_MODE_DISPLAY] = {RIG_CO_OBJ_MODES_DISPLAY, 0, true, 1},
-    [STEP_PERIOD_VALUE] = {RIG_CO_OBJ_INTERPOLATION_PERIOD, 1, false, 1},
-    [STEP_PERIOD_INDEX] = {RIG_CO_OBJ_INTERPOLATION_PERIOD, 2, false, 1},
-    [STEP_HEARTBEAT] = {RIG_CO_OBJ_HEARTBEAT_PRODUCER, 0, false, 2},
-};
-
 void rig_can_master_config_defaults(rig_can_master_config *config)
 {
     config->heartbeat_producer_ms = 100;
@@ -76,6 +51,78 @@ double rig_can_counts_to_rad(int32_t counts, double counts_per_rad)
     return (double)counts / counts_per_rad;
 }
 
+static void plan_write(rig_can_axis *ax, uint16_t index, uint8_t subindex, uint8_t size,
+                       uint32_t value)
+{
+    if (ax->plan_length < RIG_CAN_SDO_STEPS_MAX) {
+        ax->plan[ax->plan_length++] = (rig_can_sdo_step){index, subindex, size, false, value, 0};
+    }
+}
+
+static void plan_check(rig_can_axis *ax, uint16_t index, uint8_t subindex, uint32_t value,
+                       uint32_t mask)
+{
+    if (ax->plan_length < RIG_CAN_SDO_STEPS_MAX) {
+        ax->plan[ax->plan_length++] =
+            (rig_can_sdo_step){index, subindex, 0, true, value & mask, mask};
+    }
+}
+
+/* One PDO (its communication and mapping objects), configured as CiA 301 says a mapping is
+ * changed, or read back. Bit 30 of a COB-ID (no remote request) is the drive's own choice. */
+static void plan_pdo(rig_can_axis *ax, rig_can_pdo_setup setup, uint16_t comm, uint16_t map,
+                     uint32_t cob, const uint32_t *entry, uint8_t count)
+{
+    if (setup == RIG_CAN_PDO_VERIFY) {
+        plan_check(ax, comm, 1, cob, ~RIG_CO_PDO_COB_NO_RTR);
+        plan_check(ax, comm, 2, RIG_CO_PDO_SYNC_EVERY, 0xFFu);
+        plan_check(ax, map, 0, count, 0xFFu);
+        for (uint8_t k = 0; k < count; k++) {
+            plan_check(ax, map, (uint8_t)(k + 1), entry[k], 0xFFFFFFFFu);
+        }
+        return;
+    }
+    plan_write(ax, comm, 1, 4, RIG_CO_PDO_COB_INVALID | cob);
+    plan_write(ax, map, 0, 1, 0);
+    for (uint8_t k = 0; k < count; k++) {
+        plan_write(ax, map, (uint8_t)(k + 1), 4, entry[k]);
+    }
+    plan_write(ax, map, 0, 1, count);
+    plan_write(ax, comm, 2, 1, RIG_CO_PDO_SYNC_EVERY);
+    plan_write(ax, comm, 1, 4, cob);
+}
+
+/* The SDO requests of one axis' start-up, in order (see the header). */
+static void plan_start_up(const rig_can_master *m, rig_can_axis *ax, uint8_t node)
+{
+    static const uint32_t rpdo[] = {RIG_CO_MAP_ENTRY(RIG_CO_OBJ_CONTROLWORD, 0, 16),
+                                    RIG_CO_MAP_ENTRY(RIG_CO_OBJ_TARGET_POSITION, 0, 32)};
+    static const uint32_t tpdo[] = {RIG_CO_MAP_ENTRY(RIG_CO_OBJ_STATUSWORD, 0, 16),
+                                    RIG_CO_MAP_ENTRY(RIG_CO_OBJ_POSITION_ACTUAL, 0, 32)};
+    const rig_can_master_config *c = &m->config;
+    uint8_t pv = 0;
+    int8_t pi = 0;
+    (void)rig_can_interpolation_period(c->period_us, &pv, &pi);
+    ax->plan_length = 0;
+    if (c->device_type != 0) {
+        plan_check(ax, RIG_CO_OBJ_DEVICE_TYPE, 0, c->device_type, 0xFFFFFFFFu);
+    }
+    for (uint8_t k = 0; k < 4; k++) {
+        if (c->identity_check & (1u << k)) {
+            plan_check(ax, RIG_CO_OBJ_IDENTITY, (uint8_t)(k + 1), c->identity[k], 0xFFFFFFFFu);
+        }
+    }
+    plan_pdo(ax, c->pdo_setup, RIG_CO_OBJ_RPDO1_COMM, RIG_CO_OBJ_RPDO1_MAP,
+             RIG_CO_COB_RPDO1 + node, rpdo, 2);
+    plan_pdo(ax, c->pdo_setup, RIG_CO_OBJ_TPDO1_COMM, RIG_CO_OBJ_TPDO1_MAP,
+             RIG_CO_COB_TPDO1 + node, tpdo, 2);
+    plan_write(ax, RIG_CO_OBJ_MODES_OF_OPERATION, 0, 1, (uint32_t)RIG_CO_MODE_CSP);
+    plan_check(ax, RIG_CO_OBJ_MODES_DISPLAY, 0, (uint32_t)RIG_CO_MODE_CSP, 0xFFu);
+    plan_write(ax, RIG_CO_OBJ_INTERPOLATION_PERIOD, 1, 1, pv);
+    plan_write(ax, RIG_CO_OBJ_INTERPOLATION_PERIOD, 2, 1, (uint8_t)pi); /* the i8 as its byte */
+    plan_write(ax, RIG_CO_OBJ_HEARTBEAT_PRODUCER, 0, 2, c->heartbeat_producer_ms);
+}
+
 int rig_can_master_init(rig_can_master *master, const rig_can_master_config *config)
 {
     uint8_t v;
@@ -99,6 +146,9 @@ int rig_can_master_init(rig_can_master *master, const rig_can_master_config *con
     memset(master, 0, sizeof *master);
     master->config = *config;
     master->fault_axis = -1;
+    for (uint16_t a = 0; a < config->axis_count; a++) {
+        plan_start_up(master, &master->axis[a], config->axis[a].node_id);
+    }
     return RIG_CAN_OK;
 }
 
@@ -252,27 +302,29 @@ static void receive_sdo(rig_can_master *m, int a, const rig_co_sdo *sdo)
         m->stats.unexpected++;
         return;
     }
-    const sdo_step *st = &steps[ax->step];
+    const rig_can_sdo_step *st = &ax->plan[ax->step];
     if (sdo->index != st->index || sdo->subindex != st->subindex) {
         m->stats.unexpected++;
         return;
     }
     if (sdo->kind == RIG_CO_SDO_ABORT) {
+        ax->sdo_pending = false;
         axis_fault(m, a, RIG_CAN_FAULT_SDO_ABORT, sdo->value);
         return;
     }
-    rig_co_sdo_kind want = st->read ? RIG_CO_SDO_UPLOAD_RESPONSE : RIG_CO_SDO_DOWNLOAD_RESPONSE;
+    rig_co_sdo_kind want = st->check ? RIG_CO_SDO_UPLOAD_RESPONSE : RIG_CO_SDO_DOWNLOAD_RESPONSE;
     if (sdo->kind != want) {
         m->stats.unexpected++;
         return;
     }
     ax->sdo_pending = false;
-    if (ax->step == STEP_MODE_DISPLAY && sdo->value != (uint32_t)RIG_CO_MODE_CSP) {
-        axis_fault(m, a, RIG_CAN_FAULT_MODE, sdo->value);
+    if (st->check && (sdo->value & st->mask) != st->value) {
+        ax->found = sdo->value;
+        axis_fault(m, a, RIG_CAN_FAULT_CONFIG_MISMATCH, (uint32_t)st->index << 8 | st->subindex);
         return;
     }
     ax->step++;
-    if (ax->step >= STEP_COUNT) {
+    if (ax->step >= ax->plan_length) {
         enter_phase(m, ax, RIG_CAN_AXIS_START);
     }
 }
@@ -295,14 +347,16 @@ void rig_can_master_receive(rig_can_master *m, const rig_can_frame *frame, uint6
     int rc;
     uint16_t word;
     int32_t value;
+    uint8_t extra;
     uint8_t state;
     uint8_t reg;
     bool to_server;
     rig_co_sdo sdo;
     int a;
 
-    if ((rc = rig_co_decode_tpdo(frame, &node, &word, &value)) != RIG_CO_ERR_NOT_MINE) {
+    if ((rc = rig_co_decode_tpdo(frame, &node, &word, &value, &extra)) != RIG_CO_ERR_NOT_MINE) {
         if ((a = sender_axis(m, rc, node)) >= 0) {
+            m->axis[a].long_tpdos += extra > 0 ? 1u : 0u;
             receive_tpdo(m, a, word, value);
         }
     } else if ((rc = rig_co_decode_heartbeat(frame, &node, &state)) != RIG_CO_ERR_NOT_MINE) {
@@ -376,7 +430,9 @@ static void close_axis_cycle(rig_can_master *m, int a)
         break;
     case RIG_CAN_AXIS_CONFIGURE:
         if (ax->sdo_pending && elapsed_ms(m, ax->sdo_sent_us, c->sdo_timeout_ms)) {
-            const sdo_step *st = &steps[ax->step];
+            const rig_can_sdo_step *st = &ax->plan[ax->step];
+            ax->sdo_pending = false;
+            ax->sdo_abort_due = true; /* CiA 301: the client aborts a transfer it gives up */
             axis_fault(m, a, RIG_CAN_FAULT_SDO_TIMEOUT,
                        (uint32_t)st->index << 8 | st->subindex);
         }
@@ -465,41 +521,39 @@ static void push(rig_can_outbox *out, const rig_can_frame *frame)
     out->frame[out->count++] = *frame;
 }
 
+static void send_sdo(rig_can_master *m, int a, const rig_co_sdo *sdo, rig_can_outbox *out)
+{
+    rig_can_frame f;
+    if (rig_co_encode_sdo(&f, m->config.axis[a].node_id, sdo, true) == RIG_CO_OK) {
+        push(out, &f);
+    }
+}
+
 static void send_sdo_step(rig_can_master *m, int a, rig_can_outbox *out)
 {
     rig_can_axis *ax = &m->axis[a];
-    const sdo_step *st = &steps[ax->step];
-    rig_co_sdo sdo = {.index = st->index, .subindex = st->subindex, .size = st->size};
-    uint8_t pv = 0;
-    int8_t pi = 0;
-    (void)rig_can_interpolation_period(m->config.period_us, &pv, &pi);
-    if (st->read) {
+    const rig_can_sdo_step *st = &ax->plan[ax->step];
+    rig_co_sdo sdo = {.index = st->index, .subindex = st->subindex};
+    if (st->check) {
         sdo.kind = RIG_CO_SDO_UPLOAD_REQUEST;
-        sdo.size = 0;
     } else {
         sdo.kind = RIG_CO_SDO_DOWNLOAD_REQUEST;
-        switch (ax->step) {
-        case STEP_MODE:
-            sdo.value = (uint32_t)RIG_CO_MODE_CSP;
-            break;
-        case STEP_PERIOD_VALUE:
-            sdo.value = pv;
-            break;
-        case STEP_PERIOD_INDEX:
-            sdo.value = (uint8_t)pi; /* the i8 as its byte */
-            break;
-        case STEP_HEARTBEAT:
-        default:
-            sdo.value = m->config.heartbeat_producer_ms;
-            break;
-        }
+        sdo.size = st->size;
+        sdo.value = st->value;
     }
-    rig_can_frame f;
-    if (rig_co_encode_sdo(&f, m->config.axis[a].node_id, &sdo, true) == RIG_CO_OK) {
-        push(out, &f);
-        ax->sdo_pending = true;
-        ax->sdo_sent_us = m->now_us;
-    }
+    send_sdo(m, a, &sdo, out);
+    ax->sdo_pending = true;
+    ax->sdo_sent_us = m->now_us;
+}
+
+static void send_sdo_abort(rig_can_master *m, int a, rig_can_outbox *out)
+{
+    rig_can_axis *ax = &m->axis[a];
+    const rig_can_sdo_step *st = &ax->plan[ax->step];
+    rig_co_sdo sdo = {.kind = RIG_CO_SDO_ABORT, .index = st->index, .subindex = st->subindex,
+                      .value = RIG_CO_SDO_ABORT_TIMEOUT};
+    send_sdo(m, a, &sdo, out);
+    ax->sdo_abort_due = false;
 }
 
 static void send_nmt(rig_can_outbox *out, uint8_t command, uint8_t node)
@@ -555,6 +609,9 @@ void rig_can_master_end_cycle(rig_can_master *m, rig_can_outbox *out)
     for (int a = 0; a < (int)m->config.axis_count; a++) {
         rig_can_axis *ax = &m->axis[a];
         uint8_t node = m->config.axis[a].node_id;
+        if (ax->sdo_abort_due) {
+            send_sdo_abort(m, a, out);
+        }
         switch (ax->phase) {
         case RIG_CAN_AXIS_RESET:
             if (m->fault == RIG_CAN_FAULT_NONE) {
@@ -667,6 +724,18 @@ int rig_can_master_reset(rig_can_master *m)
     return RIG_CAN_OK;
 }
 
+const rig_can_sdo_step *rig_can_master_failed_step(const rig_can_master *m, int a)
+{
+    if (a < 0 || a >= (int)m->config.axis_count) {
+        return NULL;
+    }
+    const rig_can_axis *ax = &m->axis[a];
+    bool sdo_fault = ax->fault == RIG_CAN_FAULT_SDO_ABORT ||
+                     ax->fault == RIG_CAN_FAULT_SDO_TIMEOUT ||
+                     ax->fault == RIG_CAN_FAULT_CONFIG_MISMATCH;
+    return sdo_fault && ax->step < ax->plan_length ? &ax->plan[ax->step] : NULL;
+}
+
 const char *rig_can_fault_name(rig_can_fault_reason reason)
 {
     switch (reason) {
@@ -694,8 +763,8 @@ const char *rig_can_fault_name(rig_can_fault_reason reason)
         return "sdo abort";
     case RIG_CAN_FAULT_SDO_TIMEOUT:
         return "sdo timeout";
-    case RIG_CAN_FAULT_MODE:
-        return "mode of operation";
+    case RIG_CAN_FAULT_CONFIG_MISMATCH:
+        return "configuration mismatch";
     case RIG_CAN_FAULT_ENABLE_TIMEOUT:
         return "enable timeout";
     case RIG_CAN_FAULT_COUNT:

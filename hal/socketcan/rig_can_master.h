@@ -17,8 +17,12 @@
  * The TPDOs that answer the SYNC are fed with rig_can_master_receive before the next tick.
  *
  * Start-up of each axis:
- *   NMT reset communication -> boot-up (0x700+id, 0x00) -> expedited SDO: 0x6060 = 8,
- *   read back 0x6061 == 8, 0x60C2:01/02 = the cycle, 0x1017 = heartbeat period ->
+ *   NMT reset communication -> boot-up (0x700+id, 0x00) -> expedited SDO, one request at a
+ *   time (the axis' `plan`, built by rig_can_master_init): 0x1000 and 0x1018 checked where
+ *   the configuration names them; RPDO1 and TPDO1 configured the CiA 301 way (COB-ID bit 31
+ *   set, mapping count 0, the entries, the count, transmission type 1, COB-ID valid) or, in
+ *   RIG_CAN_PDO_VERIFY, read back and compared; 0x6060 = 8, 0x6061 read back == 8,
+ *   0x60C2:01/02 = the cycle, 0x1017 = heartbeat period ->
  *   NMT start -> CiA 402 walk through the controlword (a fault-reset edge if the drive is in
  *   FAULT, then shutdown, switch on, enable operation) with the target set to the actual
  *   position -> OPERATIONAL once the statusword says operation enabled and "target followed"
@@ -52,7 +56,9 @@ typedef enum rig_can_fault_reason {
     RIG_CAN_FAULT_BOOT_TIMEOUT = 9,    /* no boot-up after the NMT reset */
     RIG_CAN_FAULT_SDO_ABORT = 10,      /* detail: the abort code */
     RIG_CAN_FAULT_SDO_TIMEOUT = 11,    /* detail: index << 8 | subindex */
-    RIG_CAN_FAULT_MODE = 12,           /* 0x6061 is not 8; detail: the mode reported */
+    RIG_CAN_FAULT_CONFIG_MISMATCH = 12, /* an object read back is not what it must be
+                                         * (0x6061, the PDO mapping, 0x1000, 0x1018); detail:
+                                         * index << 8 | subindex; rig_can_master_failed_step */
     RIG_CAN_FAULT_ENABLE_TIMEOUT = 13, /* not operation enabled in time; detail: statusword */
     RIG_CAN_FAULT_COUNT = 14
 } rig_can_fault_reason;
@@ -74,6 +80,12 @@ typedef enum rig_can_axis_phase {
     RIG_CAN_AXIS_FAULT = 6
 } rig_can_axis_phase;
 
+/* What the master does with the drives' PDO mapping at start-up. */
+typedef enum rig_can_pdo_setup {
+    RIG_CAN_PDO_CONFIGURE = 0, /* write it (CiA 301: disable, count 0, entries, count, enable) */
+    RIG_CAN_PDO_VERIFY = 1     /* read it back; a difference fails start-up */
+} rig_can_pdo_setup;
+
 typedef struct rig_can_axis_config {
     uint8_t node_id;       /* 1..127 */
     double counts_per_rad; /* encoder counts per radian at the joint, nonzero */
@@ -90,17 +102,37 @@ typedef struct rig_can_master_config {
     uint32_t sdo_timeout_ms;
     uint32_t enable_timeout_ms;
     uint8_t fault_reset_attempts;   /* fault-reset edges tried during start-up */
+    rig_can_pdo_setup pdo_setup;
+    uint32_t device_type;           /* 0x1000 must read this (0: not checked) */
+    uint32_t identity[4];           /* 0x1018:01..04: vendor, product, revision, serial */
+    uint8_t identity_check;         /* bit k set: 0x1018:(k+1) must read identity[k] */
 } rig_can_master_config;
 
 /* Defaults for everything but axis_count, axis[] and period_us. */
 void rig_can_master_config_defaults(rig_can_master_config *config);
 
+/* One SDO request of the start-up: a write, or a read whose (value & mask) must be `value`. */
+typedef struct rig_can_sdo_step {
+    uint16_t index;
+    uint8_t subindex;
+    uint8_t size;  /* bytes of a write */
+    bool check;    /* a read (upload) checked against value */
+    uint32_t value;
+    uint32_t mask;
+} rig_can_sdo_step;
+
+#define RIG_CAN_SDO_STEPS_MAX 32u
+
 typedef struct rig_can_axis {
     rig_can_axis_phase phase;
     uint64_t phase_since_us;
-    uint8_t step;            /* CONFIGURE: the SDO step */
+    rig_can_sdo_step plan[RIG_CAN_SDO_STEPS_MAX]; /* the start-up's SDO requests, in order */
+    uint8_t plan_length;
+    uint8_t step;            /* CONFIGURE: the request in plan[] */
     bool sdo_pending;        /* a request is out, its answer not in */
+    bool sdo_abort_due;      /* a request timed out: abort it (0x05040000) at the next tick */
     uint64_t sdo_sent_us;
+    uint32_t found;          /* CONFIG_MISMATCH: the value read */
     bool started;            /* NMT start sent: PDOs flow */
     uint32_t start_cycle;    /* the cycle in which NMT start was sent */
     bool expect_answer;      /* a SYNC went out since start: a TPDO is due */
@@ -123,6 +155,7 @@ typedef struct rig_can_axis {
     uint32_t tpdos;
     uint32_t missed;         /* cycles without an answer, in total */
     uint32_t extra_answers;  /* more than one TPDO in a cycle: a late one came in */
+    uint32_t long_tpdos;     /* TPDOs longer than mapped (their mapped bytes used) */
     uint32_t emcys;
 } rig_can_axis;
 
@@ -188,6 +221,10 @@ bool rig_can_master_waiting(const rig_can_master *master);
  * finished start-up, start again from the NMT reset. Returns RIG_CAN_ERR_BUS while bus-off
  * has not been followed by a controller restart. */
 int rig_can_master_reset(rig_can_master *master);
+
+/* The start-up SDO request an axis failed on (SDO abort or timeout, a mismatch: its object,
+ * and for a mismatch the expected value and mask, with the found one in axis.found), or NULL. */
+const rig_can_sdo_step *rig_can_master_failed_step(const rig_can_master *master, int axis);
 
 const char *rig_can_fault_name(rig_can_fault_reason reason);
 const char *rig_can_axis_phase_name(rig_can_axis_phase phase);

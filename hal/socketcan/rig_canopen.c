@@ -204,7 +204,8 @@ static int sdo_expedited_data(const rig_can_frame *frame, rig_co_sdo *sdo)
     if ((cmd & SDO_BIT_EXPEDITED) == 0) {
         return RIG_CO_ERR_MALFORMED; /* a segmented transfer: never started by rig */
     }
-    sdo->size = (cmd & SDO_BIT_SIZE) ? (uint8_t)(4u - ((cmd >> 2) & 3u)) : 4u;
+    sdo->size_indicated = (cmd & SDO_BIT_SIZE) != 0;
+    sdo->size = sdo->size_indicated ? (uint8_t)(4u - ((cmd >> 2) & 3u)) : 4u;
     uint32_t v = rig_co_get_u32(&frame->data[4]);
     if (sdo->size < 4) {
         v &= (1u << (8u * sdo->size)) - 1u;
@@ -268,14 +269,15 @@ static int encode_pdo(rig_can_frame *frame, uint32_t cob, uint8_t node, uint16_t
     return RIG_CO_OK;
 }
 
-static int decode_pdo(const rig_can_frame *frame, uint32_t cob, uint8_t *node, uint16_t *word,
-                      int32_t *value)
+/* The first 6 bytes of a PDO: a frame of exactly 6 bytes if `exact`, of 6 or more if not. */
+static int decode_pdo(const rig_can_frame *frame, uint32_t cob, bool exact, uint8_t *node,
+                      uint16_t *word, int32_t *value)
 {
     uint8_t n = rig_co_node_of(frame, cob);
     if (n == 0) {
         return RIG_CO_ERR_NOT_MINE;
     }
-    if (frame->len != RIG_CO_PDO_LEN) {
+    if (frame->len < RIG_CO_PDO_LEN || (exact && frame->len != RIG_CO_PDO_LEN)) {
         return RIG_CO_ERR_MALFORMED;
     }
     *node = n;
@@ -292,7 +294,7 @@ int rig_co_encode_rpdo(rig_can_frame *frame, uint8_t node, uint16_t controlword,
 int rig_co_decode_rpdo(const rig_can_frame *frame, uint8_t *node, uint16_t *controlword,
                        int32_t *target)
 {
-    return decode_pdo(frame, RIG_CO_COB_RPDO1, node, controlword, target);
+    return decode_pdo(frame, RIG_CO_COB_RPDO1, true, node, controlword, target);
 }
 
 int rig_co_encode_tpdo(rig_can_frame *frame, uint8_t node, uint16_t statusword, int32_t actual)
@@ -301,7 +303,11 @@ int rig_co_encode_tpdo(rig_can_frame *frame, uint8_t node, uint16_t statusword, 
 }
 
 int rig_co_decode_tpdo(const rig_can_frame *frame, uint8_t *node, uint16_t *statusword,
-                       int32_t *actual)
+                       int32_t *actual, uint8_t *extra)
 {
-    return decode_pdo(frame, RIG_CO_COB_TPDO1, node, statusword, actual);
+    int rc = decode_pdo(frame, RIG_CO_COB_TPDO1, false, node, statusword, actual);
+    if (rc == RIG_CO_OK) {
+        *extra = (uint8_t)(frame->len - RIG_CO_PDO_LEN);
+    }
+    return rc;
 }

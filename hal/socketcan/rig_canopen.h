@@ -5,7 +5,7 @@
  * and the fixed PDO mapping rig uses. Pure encode/decode functions on rig_can_frame: no state,
  * no I/O, plain C11 (string.h, stdint.h), so the Cortex-M build uses the same code.
  *
- * The fixed PDO mapping (stated in docs/can-bus.md and docs/rig-drive-sim.eds):
+ * The PDO mapping rig uses (docs/can-bus.md; the master writes or checks it at start-up):
  *   RPDO1, COB-ID 0x200 + node, 6 bytes: controlword 0x6040 (u16), target position 0x607A (i32)
  *   TPDO1, COB-ID 0x180 + node, 6 bytes: statusword 0x6041 (u16), position actual 0x6064 (i32)
  * both synchronous (transmission type 1: latched / sent on every SYNC). All multi-byte values
@@ -42,8 +42,16 @@
 #define RIG_CO_NMT_STATE_OPERATIONAL 0x05u
 #define RIG_CO_NMT_STATE_PRE_OPERATIONAL 0x7Fu
 
-/* Objects the master configures (CiA 301 and CiA 402). */
+/* Objects the master configures or checks (CiA 301 and CiA 402). */
+#define RIG_CO_OBJ_DEVICE_TYPE 0x1000u
 #define RIG_CO_OBJ_HEARTBEAT_PRODUCER 0x1017u
+#define RIG_CO_OBJ_IDENTITY 0x1018u /* sub 1 vendor, 2 product, 3 revision, 4 serial */
+#define RIG_CO_OBJ_RPDO1_COMM 0x1400u /* sub 1: COB-ID, sub 2: transmission type */
+#define RIG_CO_OBJ_RPDO1_MAP 0x1600u  /* sub 0: entry count, subs 1..: entries */
+#define RIG_CO_OBJ_TPDO1_COMM 0x1800u
+#define RIG_CO_OBJ_TPDO1_MAP 0x1A00u
+#define RIG_CO_OBJ_ABORT_CONNECTION 0x6007u /* what the drive does when the master is lost */
+#define RIG_CO_OBJ_QUICK_STOP_OPTION 0x605Au
 #define RIG_CO_OBJ_CONTROLWORD 0x6040u
 #define RIG_CO_OBJ_STATUSWORD 0x6041u
 #define RIG_CO_OBJ_MODES_OF_OPERATION 0x6060u
@@ -54,12 +62,25 @@
 #define RIG_CO_OBJ_ERROR_CODE 0x603Fu
 
 #define RIG_CO_MODE_CSP 8 /* cyclic synchronous position */
+#define RIG_CO_DEVICE_TYPE_CIA402 0x00020192u /* 0x1000 of a CiA 402 servo drive */
+
+/* PDO communication and mapping parameters (CiA 301, 7.5.2.35 to 7.5.2.38). */
+#define RIG_CO_PDO_COB_INVALID 0x80000000u /* COB-ID bit 31: the PDO does not exist */
+#define RIG_CO_PDO_COB_NO_RTR 0x40000000u  /* COB-ID bit 30: no remote request */
+#define RIG_CO_PDO_SYNC_EVERY 1u          /* transmission type: synchronous, every SYNC */
+#define RIG_CO_PDO_MAP_MAX 8u              /* entries in one mapping object */
+/* A mapping entry: index (16 bits), subindex (8), length in bits (8). */
+#define RIG_CO_MAP_ENTRY(index, subindex, bits) \
+    (((uint32_t)(index) << 16) | ((uint32_t)(subindex) << 8) | (uint32_t)(bits))
 
 /* SDO abort codes the simulator uses. */
 #define RIG_CO_SDO_ABORT_TIMEOUT 0x05040000u
 #define RIG_CO_SDO_ABORT_COMMAND 0x05040001u
 #define RIG_CO_SDO_ABORT_READ_ONLY 0x06010002u
+#define RIG_CO_SDO_ABORT_UNSUPPORTED 0x06010000u
 #define RIG_CO_SDO_ABORT_NO_OBJECT 0x06020000u
+#define RIG_CO_SDO_ABORT_NOT_MAPPABLE 0x06040041u
+#define RIG_CO_SDO_ABORT_PDO_LENGTH 0x06040042u
 #define RIG_CO_SDO_ABORT_LENGTH 0x06070010u
 #define RIG_CO_SDO_ABORT_NO_SUBINDEX 0x06090011u
 #define RIG_CO_SDO_ABORT_RANGE 0x06090030u
@@ -111,6 +132,7 @@ typedef struct rig_co_sdo {
     uint8_t subindex;
     uint8_t size;   /* 1..4 data bytes (download request, upload response) */
     uint32_t value; /* the data, little-endian zero-extended; the abort code for ABORT */
+    bool size_indicated; /* decoded: the frame gave the size (an unsized one says 4) */
 } rig_co_sdo;
 
 /* Encodes sdo to node: the request COB-ID (0x600+) for requests, the response one (0x580+)
@@ -121,13 +143,15 @@ int rig_co_encode_sdo(rig_can_frame *frame, uint8_t node, const rig_co_sdo *sdo,
  * RIG_CO_ERR_MALFORMED (rig never starts one). */
 int rig_co_decode_sdo(const rig_can_frame *frame, uint8_t *node, bool *to_server, rig_co_sdo *sdo);
 
-/* The fixed PDO mapping. */
+/* The PDO mapping rig uses (the master configures or verifies it at start-up). A TPDO longer
+ * than 6 bytes is accepted: its first 6 bytes are the mapped ones (CiA 301 lets a consumer
+ * use the bytes it mapped); *extra says how many more came. */
 int rig_co_encode_rpdo(rig_can_frame *frame, uint8_t node, uint16_t controlword, int32_t target);
 int rig_co_decode_rpdo(const rig_can_frame *frame, uint8_t *node, uint16_t *controlword,
                        int32_t *target);
 int rig_co_encode_tpdo(rig_can_frame *frame, uint8_t node, uint16_t statusword, int32_t actual);
 int rig_co_decode_tpdo(const rig_can_frame *frame, uint8_t *node, uint16_t *statusword,
-                       int32_t *actual);
+                       int32_t *actual, uint8_t *extra);
 
 /* The node id of a frame in the pre-defined set for base `cob`, or 0 if it is not one. */
 uint8_t rig_co_node_of(const rig_can_frame *frame, uint32_t cob);

@@ -5,7 +5,8 @@ add_library(can_bus_fixture STATIC can_bus_fixture.c)
 target_include_directories(can_bus_fixture PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${CMOCKA_INCLUDE_DIR})
 target_link_libraries(can_bus_fixture PUBLIC rig_can_drive rig_canopen)
 rig_c_warnings(can_bus_fixture)
-rig_cmocka_test(test_can_master test_can_master.c LIBS can_bus_fixture m LABELS unit)
+rig_cmocka_test(test_can_master test_can_master.c
+  ${PROJECT_SOURCE_DIR}/hal/socketcan/rig_can_describe.c LIBS can_bus_fixture m LABELS unit)
 rig_cmocka_test(test_can_loop test_can_loop.c LIBS can_bus_fixture rig_core rig_hal_sim m LABELS unit)
 
 # The master side of the vcan integration tests (a fixture plan through the runtime on the

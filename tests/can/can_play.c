@@ -15,6 +15,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "rig_can_describe.h"
 #include "rig_can_hal.h"
 #include "rig_canopen.h"
 #include "rig_runtime.h"
@@ -40,6 +41,8 @@ typedef struct options {
     bool no_plant;           /* the peer reports position = target (a scripted drive) */
     uint32_t startup_timeout_ms; /* boot-up, SDO and enable timeouts (0: defaults) */
     uint32_t pace_us;        /* lockstep: at least this long per tick (0: none) */
+    rig_can_pdo_setup pdo_setup;
+    uint32_t device_type;    /* 0x1000 to check (0: none) */
 } options;
 
 static rig_can_hal can;
@@ -242,6 +245,14 @@ static int parse(int argc, char **argv, options *o)
             o->startup_timeout_ms = (uint32_t)strtoul(v, NULL, 0);
         } else if (strcmp(a, "--pace-us") == 0) {
             o->pace_us = (uint32_t)strtoul(v, NULL, 0);
+        } else if (strcmp(a, "--pdo-mapping") == 0) {
+            if (strcmp(v, "configure") != 0 && strcmp(v, "verify") != 0) {
+                fprintf(stderr, "can_play: --pdo-mapping configure or verify\n");
+                return -1;
+            }
+            o->pdo_setup = strcmp(v, "verify") == 0 ? RIG_CAN_PDO_VERIFY : RIG_CAN_PDO_CONFIGURE;
+        } else if (strcmp(a, "--device-type") == 0) {
+            o->device_type = (uint32_t)strtoul(v, NULL, 0);
         } else if (strcmp(a, "--heartbeat-ms") == 0) {
             o->heartbeat_ms = (uint16_t)strtoul(v, NULL, 0);
         } else {
@@ -270,6 +281,8 @@ int main(int argc, char **argv)
     hc.master.silent_cycles = o.silent_cycles;
     hc.master.heartbeat_timeout_ms = o.heartbeat_timeout_ms;
     hc.master.heartbeat_producer_ms = o.heartbeat_ms;
+    hc.master.pdo_setup = o.pdo_setup;
+    hc.master.device_type = o.device_type;
     if (o.startup_timeout_ms) {
         hc.master.boot_timeout_ms = o.startup_timeout_ms;
         hc.master.sdo_timeout_ms = o.startup_timeout_ms;
@@ -292,6 +305,11 @@ int main(int argc, char **argv)
     rc = rig_can_hal_bring_up(&can, 20000, o.lockstep ? 0 : o.period_us);
     printf("bringup=%s bringup_ticks=%" PRIu32 " master_fault=%s\n", rc == 0 ? "ok" : "failed",
            can.master.cycle, word(rig_can_fault_name(can.master.fault)));
+    if (rc != 0) {
+        char why[160];
+        rig_can_describe_fault(&can.master, why, sizeof why);
+        printf("can_play: start-up failed: %s\n", why);
+    }
 
     uint32_t fault_tick = UINT32_MAX;
     uint32_t n = 0;

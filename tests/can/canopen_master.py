@@ -87,6 +87,25 @@ def main():
               [v.name for v in r.map] == ["Controlword", "Target position"],
               f"{r.cob_id:#x} {[v.name for v in r.map]}")
 
+        # canopen writes the same mapping its own way (PdoMap.save: COB-ID bit 31, type,
+        # count 0, entries, count, COB-ID valid); the drive keeps CiA 301's rules.
+        t.clear()
+        t.add_variable("Statusword")
+        t.add_variable("Position actual value")
+        t.trans_type = 1
+        t.enabled = True
+        t.save()
+        check("TPDO1 re-mapped through canopen's PdoMap.save",
+              [node.sdo.upload(0x1A00, k) for k in (0, 1, 2)] ==
+              [b"\x02", (0x60410010).to_bytes(4, "little"), (0x60640020).to_bytes(4, "little")]
+              and node.sdo.upload(0x1800, 1) == (0x180 + args.node).to_bytes(4, "little"))
+        try:
+            node.sdo.download(0x1A00, 1, (0x606C0020).to_bytes(4, "little"))
+            check("abort on a mapping change while the PDO is valid", False)
+        except SdoAbortedError as e:
+            check("abort on a mapping change while the PDO is valid", e.code == 0x06010000,
+                  hex(e.code))
+
         node.nmt.send_command(0x01)
         time.sleep(0.3)
         check("heartbeat reports operational", states and states[-1] == 0x05,

@@ -11,6 +11,7 @@
 #include <cmocka.h>
 
 #include "can_bus_fixture.h"
+#include "rig_can_describe.h"
 #include "rig_canopen.h"
 
 static can_bus bus; /* large: off the stack */
@@ -79,23 +80,39 @@ static void startup_sequence_byte_for_byte(void **state)
     assert_true(rig_can_master_waiting(&m));
     feed(0x705, 1, (const uint8_t[]){0x00});
 
-    struct {
-        uint8_t request[8];
-        uint8_t answer[8];
-    } sdo[] = {
-        {{0x2F, 0x60, 0x60, 0x00, 0x08, 0, 0, 0}, {0x60, 0x60, 0x60, 0x00, 0, 0, 0, 0}},
-        {{0x40, 0x61, 0x60, 0x00, 0, 0, 0, 0}, {0x4F, 0x61, 0x60, 0x00, 0x08, 0, 0, 0}},
-        {{0x2F, 0xC2, 0x60, 0x01, 0x01, 0, 0, 0}, {0x60, 0xC2, 0x60, 0x01, 0, 0, 0, 0}},
-        {{0x2F, 0xC2, 0x60, 0x02, 0xFD, 0, 0, 0}, {0x60, 0xC2, 0x60, 0x02, 0, 0, 0, 0}},
-        {{0x2B, 0x17, 0x10, 0x00, 100, 0, 0, 0}, {0x60, 0x17, 0x10, 0x00, 0, 0, 0, 0}},
+    /* The PDO mapping the CiA 301 way (COB-ID bit 31 set, count 0, entries, count, type 1,
+     * COB-ID valid) for RPDO1 then TPDO1, then the mode, its read-back, the period and the
+     * heartbeat. A write is answered 0x60, the read of 0x6061 with 8. */
+    static const uint8_t sdo[][8] = {
+        {0x23, 0x00, 0x14, 0x01, 0x05, 0x02, 0x00, 0x80}, /* 0x1400:01 = 0x80000205 */
+        {0x2F, 0x00, 0x16, 0x00, 0x00, 0, 0, 0},          /* 0x1600:00 = 0 */
+        {0x23, 0x00, 0x16, 0x01, 0x10, 0x00, 0x40, 0x60}, /* 0x1600:01 = 0x60400010 */
+        {0x23, 0x00, 0x16, 0x02, 0x20, 0x00, 0x7A, 0x60}, /* 0x1600:02 = 0x607A0020 */
+        {0x2F, 0x00, 0x16, 0x00, 0x02, 0, 0, 0},          /* 0x1600:00 = 2 */
+        {0x2F, 0x00, 0x14, 0x02, 0x01, 0, 0, 0},          /* 0x1400:02 = 1 */
+        {0x23, 0x00, 0x14, 0x01, 0x05, 0x02, 0x00, 0x00}, /* 0x1400:01 = 0x205 */
+        {0x23, 0x00, 0x18, 0x01, 0x85, 0x01, 0x00, 0x80}, /* 0x1800:01 = 0x80000185 */
+        {0x2F, 0x00, 0x1A, 0x00, 0x00, 0, 0, 0},
+        {0x23, 0x00, 0x1A, 0x01, 0x10, 0x00, 0x41, 0x60}, /* 0x1A00:01 = 0x60410010 */
+        {0x23, 0x00, 0x1A, 0x02, 0x20, 0x00, 0x64, 0x60}, /* 0x1A00:02 = 0x60640020 */
+        {0x2F, 0x00, 0x1A, 0x00, 0x02, 0, 0, 0},
+        {0x2F, 0x00, 0x18, 0x02, 0x01, 0, 0, 0},
+        {0x23, 0x00, 0x18, 0x01, 0x85, 0x01, 0x00, 0x00},
+        {0x2F, 0x60, 0x60, 0x00, 0x08, 0, 0, 0},
+        {0x40, 0x61, 0x60, 0x00, 0, 0, 0, 0},
+        {0x2F, 0xC2, 0x60, 0x01, 0x01, 0, 0, 0},
+        {0x2F, 0xC2, 0x60, 0x02, 0xFD, 0, 0, 0},
+        {0x2B, 0x17, 0x10, 0x00, 100, 0, 0, 0},
     };
     for (size_t i = 0; i < sizeof sdo / sizeof sdo[0]; i++) {
         tick();
         assert_int_equal(m.axis[0].phase, RIG_CAN_AXIS_CONFIGURE);
-        expect_frame(0, 0x605, 8, sdo[i].request);
+        expect_frame(0, 0x605, 8, sdo[i]);
         expect_sync_last();
         assert_true(rig_can_master_waiting(&m));
-        feed(0x585, 8, sdo[i].answer);
+        bool read = sdo[i][0] == 0x40;
+        uint8_t answer[8] = {read ? 0x4F : 0x60, sdo[i][1], sdo[i][2], sdo[i][3], read ? 8 : 0};
+        feed(0x585, 8, answer);
         assert_false(rig_can_master_waiting(&m));
     }
     tick(); /* NMT start */
@@ -138,32 +155,66 @@ static void startup_sequence_byte_for_byte(void **state)
     assert_int_equal(m.stats.malformed + m.stats.unexpected, 0);
 }
 
+/* Plays a drive that answers every start-up request as asked (a write acknowledged, a read
+ * with the value the master wants) until the master asks for index:subindex. */
+static void answer_requests_until(uint16_t index, uint8_t subindex)
+{
+    for (int k = 0; k < 64; k++) {
+        tick();
+        assert_int_equal(out.frame[0].id, 0x605);
+        const uint8_t *q = out.frame[0].data;
+        if (rig_co_get_u16(&q[1]) == index && q[3] == subindex) {
+            return;
+        }
+        uint8_t answer[8] = {0x60, q[1], q[2], q[3]};
+        if (q[0] == 0x40) {
+            answer[0] = 0x43;
+            rig_co_put_u32(&answer[4], m.axis[0].plan[m.axis[0].step].value);
+        }
+        feed(0x585, 8, answer);
+    }
+    fail_msg("the master never asked for 0x%04x:%02x", index, subindex);
+}
+
 static void sdo_abort_is_a_fault_with_its_code(void **state)
 {
     (void)state;
     master_one_axis();
     tick();
     feed(0x705, 1, (const uint8_t[]){0x00});
-    tick();
+    answer_requests_until(0x6060, 0);
     feed(0x585, 8, (const uint8_t[]){0x80, 0x60, 0x60, 0x00, 0x30, 0x00, 0x09, 0x06});
     tick();
     assert_int_equal(m.fault, RIG_CAN_FAULT_SDO_ABORT);
     assert_int_equal(m.fault_detail, 0x06090030u);
     assert_int_equal(m.fault_axis, 0);
+    const rig_can_sdo_step *st = rig_can_master_failed_step(&m, 0);
+    assert_non_null(st);
+    assert_int_equal(st->index, 0x6060);
+    assert_int_equal(st->value, 8);
+    char why[160];
+    rig_can_describe_fault(&m, why, sizeof why);
+    assert_string_equal(why, "node 5 (joint 1): sdo abort 0x06090030 on writing 0x00000008 "
+                             "to 0x6060:00");
 }
 
-static void wrong_mode_display_is_a_fault(void **state)
+static void wrong_mode_display_is_a_mismatch_naming_the_object(void **state)
 {
     (void)state;
     master_one_axis();
     tick();
     feed(0x705, 1, (const uint8_t[]){0x00});
-    tick();
-    feed(0x585, 8, (const uint8_t[]){0x60, 0x60, 0x60, 0x00, 0, 0, 0, 0});
-    tick();
+    answer_requests_until(0x6061, 0);
     feed(0x585, 8, (const uint8_t[]){0x4F, 0x61, 0x60, 0x00, 0x01, 0, 0, 0}); /* profile pos. */
-    assert_int_equal(m.fault, RIG_CAN_FAULT_MODE);
-    assert_int_equal(m.fault_detail, 1);
+    assert_int_equal(m.fault, RIG_CAN_FAULT_CONFIG_MISMATCH);
+    assert_int_equal(m.fault_detail, 0x606100u);
+    const rig_can_sdo_step *st = rig_can_master_failed_step(&m, 0);
+    assert_non_null(st);
+    assert_int_equal(st->value, 8);
+    assert_int_equal(m.axis[0].found, 1);
+    tick(); /* nothing moves: no NMT start, no RPDO */
+    assert_int_equal(out.count, 1);
+    expect_sync_last();
 }
 
 static void sdo_timeout_and_boot_timeout(void **state)
@@ -186,8 +237,13 @@ static void sdo_timeout_and_boot_timeout(void **state)
     }
     printf("sdo timeout after %u cycles (limit %u ms)\n", c, m.config.sdo_timeout_ms);
     assert_int_equal(m.fault, RIG_CAN_FAULT_SDO_TIMEOUT);
-    assert_int_equal(m.fault_detail, 0x606000u);
+    assert_int_equal(m.fault_detail, 0x140001u);
     assert_in_range(c, m.config.sdo_timeout_ms, m.config.sdo_timeout_ms + 2);
+    /* CiA 301: the client aborts the transfer it gave up on (in the tick that saw the
+     * timeout), once. */
+    expect_frame(0, 0x605, 8, (const uint8_t[]){0x80, 0x00, 0x14, 0x01, 0x00, 0x00, 0x04, 0x05});
+    tick();
+    assert_int_equal(out.count, 1);
 }
 
 static void rejects_unusable_configurations(void **state)
@@ -246,8 +302,9 @@ static void three_drives_come_up_and_stream(void **state)
     (void)state;
     bus_init(&bus, 3, NULL);
     uint32_t cycles = bus_bring_up(&bus, 100);
+    /* Reset, boot-up, 19 SDO requests (14 of them the PDO mapping), NMT start, the walk. */
     printf("three drives operational after %u cycles\n", cycles);
-    assert_in_range(cycles, 8, 20);
+    assert_in_range(cycles, 24, 27);
     rig_hal_feedback fb;
     for (int k = 0; k < 200; k++) {
         double cmd[3];
@@ -550,7 +607,6 @@ static void malformed_and_unexpected_frames_are_counted_and_ignored(void **state
     rig_can_master_stats s0 = bus.master.stats;
     const rig_can_frame junk[] = {
         {.id = 0x181, .len = 5},                                   /* TPDO too short */
-        {.id = 0x181, .len = 8},                                   /* TPDO too long */
         {.id = 0x181, .len = 6, .flags = RIG_CAN_FLAG_RTR},        /* RTR */
         {.id = 0x181, .len = 6, .flags = RIG_CAN_FLAG_EFF},        /* extended */
         {.id = 0x081, .len = 3, .data = {0x10, 0x23}},             /* EMCY too short */
@@ -584,6 +640,149 @@ static void malformed_and_unexpected_frames_are_counted_and_ignored(void **state
     for (int a = 0; a < 3; a++) {
         assert_true(fabs((after.position[a]) - (before.position[a])) <= 1e-3);
     }
+}
+
+/* ---- the PDO mapping and the identity at start-up ---- */
+
+/* The common factory default: TPDO1 = the statusword only, sent on change (type 255). */
+static void give_factory_default_mapping(can_bus *b, int a)
+{
+    b->drive[a].config.tpdo = (rig_can_drive_pdo){
+        .cob_id = 0x181u + (uint32_t)a, .transmission = 255, .count = 1,
+        .entry = {RIG_CO_MAP_ENTRY(RIG_CO_OBJ_STATUSWORD, 0, 16)}};
+}
+
+static void set_master(can_bus *b, rig_can_pdo_setup setup, uint32_t device_type,
+                       uint8_t identity_check, uint32_t vendor)
+{
+    rig_can_master_config c = b->master.config;
+    c.pdo_setup = setup;
+    c.device_type = device_type;
+    c.identity_check = identity_check;
+    c.identity[0] = vendor;
+    assert_int_equal(rig_can_master_init(&b->master, &c), 0);
+}
+
+/* Runs cycles until the master is ready or has a fault. */
+static void run_start_up(can_bus *b)
+{
+    rig_can_outbox o = {0};
+    for (int a = 0; a < b->axes; a++) {
+        rig_can_drive_power_on(&b->drive[a], 0, &o);
+    }
+    for (int c = 0; c < 200 && !rig_can_master_ready(&b->master) &&
+                    b->master.fault == RIG_CAN_FAULT_NONE;
+         c++) {
+        bus_cycle(b, NULL, NULL);
+    }
+}
+
+static void factory_default_mapping_is_configured(void **state)
+{
+    (void)state;
+    bus_init(&bus, 3, NULL);
+    give_factory_default_mapping(&bus, 1);
+    set_master(&bus, RIG_CAN_PDO_CONFIGURE, RIG_CO_DEVICE_TYPE_CIA402, 0, 0);
+    run_start_up(&bus);
+    const rig_can_drive_pdo *t = &bus.drive[1].tpdo;
+    printf("factory default TPDO1 configured: COB-ID 0x%x, type %u, %u entries 0x%08x 0x%08x\n",
+           t->cob_id, t->transmission, t->count, t->entry[0], t->entry[1]);
+    assert_true(rig_can_master_ready(&bus.master));
+    assert_int_equal(t->cob_id, 0x182);
+    assert_int_equal(t->transmission, 1);
+    assert_int_equal(t->count, 2);
+    assert_int_equal(t->entry[1], 0x60640020u);
+    rig_hal_feedback fb;
+    assert_int_equal(bus_cycle(&bus, zero3, &fb), 0);
+    assert_int_equal(fb.fresh_mask, 0x7);
+    assert_true(fabs(fb.position[1] - 0.1) < 1e-3);
+}
+
+static void mismatched_mapping_is_refused_in_verify_mode(void **state)
+{
+    (void)state;
+    /* Velocity where the position must be: 0x1A00:02 names it. */
+    bus_init(&bus, 3, NULL);
+    bus.drive[2].config.tpdo.entry[1] = RIG_CO_MAP_ENTRY(0x606C, 0, 32);
+    set_master(&bus, RIG_CAN_PDO_VERIFY, 0, 0, 0);
+    run_start_up(&bus);
+    const rig_can_sdo_step *st = rig_can_master_failed_step(&bus.master, 2);
+    assert_int_equal(bus.master.fault, RIG_CAN_FAULT_CONFIG_MISMATCH);
+    assert_int_equal(bus.master.fault_axis, 2);
+    assert_non_null(st);
+    printf("verify: node 3 0x%04x:%02x expected 0x%08x found 0x%08x\n", st->index,
+           st->subindex, st->value, bus.master.axis[2].found);
+    assert_int_equal(st->index, 0x1A00);
+    assert_int_equal(st->subindex, 2);
+    assert_int_equal(st->value, 0x60640020u);
+    assert_int_equal(bus.master.axis[2].found, 0x606C0020u);
+    char why[160];
+    rig_can_describe_fault(&bus.master, why, sizeof why);
+    printf("%s\n", why);
+    assert_string_equal(why, "node 3 (joint 3): configuration mismatch: 0x1A00:02 expected "
+                             "0x60640020, found 0x606C0020");
+    /* Nothing moved: no drive was started or enabled. */
+    for (int a = 0; a < 3; a++) {
+        assert_int_not_equal(bus.drive[a].nmt, RIG_CO_NMT_STATE_OPERATIONAL);
+        assert_int_not_equal(bus.drive[a].state, RIG_CIA402_OPERATION_ENABLED);
+    }
+    /* The factory default: the transmission type is the first difference. */
+    bus_init(&bus, 1, NULL);
+    give_factory_default_mapping(&bus, 0);
+    set_master(&bus, RIG_CAN_PDO_VERIFY, 0, 0, 0);
+    run_start_up(&bus);
+    st = rig_can_master_failed_step(&bus.master, 0);
+    assert_non_null(st);
+    assert_int_equal(st->index, 0x1800);
+    assert_int_equal(st->subindex, 2);
+    assert_int_equal(bus.master.axis[0].found, 255);
+    /* Verify mode accepts rig's own mapping without writing anything. */
+    bus_init(&bus, 1, NULL);
+    set_master(&bus, RIG_CAN_PDO_VERIFY, 0, 0, 0);
+    run_start_up(&bus);
+    assert_true(rig_can_master_ready(&bus.master));
+}
+
+static void device_type_and_identity_are_checked(void **state)
+{
+    (void)state;
+    bus_init(&bus, 1, NULL);
+    set_master(&bus, RIG_CAN_PDO_CONFIGURE, 0x00020192u, 0x1, 0x12345678u);
+    run_start_up(&bus);
+    const rig_can_sdo_step *st = rig_can_master_failed_step(&bus.master, 0);
+    assert_int_equal(bus.master.fault, RIG_CAN_FAULT_CONFIG_MISMATCH);
+    assert_non_null(st);
+    assert_int_equal(st->index, 0x1018);
+    assert_int_equal(st->subindex, 1);
+    assert_int_equal(st->value, 0x12345678u);
+    assert_int_equal(bus.master.axis[0].found, 0); /* the simulator's vendor id */
+    bus_init(&bus, 1, NULL);
+    set_master(&bus, RIG_CAN_PDO_CONFIGURE, 0x00020191u, 0, 0);
+    run_start_up(&bus);
+    st = rig_can_master_failed_step(&bus.master, 0);
+    assert_non_null(st);
+    assert_int_equal(st->index, 0x1000);
+    assert_int_equal(bus.master.axis[0].found, 0x00020192u);
+}
+
+/* CiA 301: a consumer uses the bytes it mapped of a longer PDO. */
+static void longer_tpdo_uses_its_mapped_bytes(void **state)
+{
+    (void)state;
+    bus_init(&bus, 1, NULL);
+    bus_bring_up(&bus, 100);
+    rig_hal_feedback fb;
+    bus_read(&bus, &fb);
+    bus_write(&bus, zero3);
+    rig_can_frame tpdo = {.id = 0x181, .len = 8, .data = {0x37, 0x12, 0x39, 0x30, 0, 0, 0xAA, 0xBB}};
+    bus_to_master(&bus, &tpdo); /* status enabled and following, 12345 counts, 2 more bytes */
+    assert_int_equal(bus_read(&bus, &fb), 0);
+    printf("an 8-byte TPDO: position %.4f rad from its first 6 bytes, %u long TPDO(s)\n",
+           fb.position[0], bus.master.axis[0].long_tpdos);
+    assert_int_equal(fb.fresh_mask, 0x1);
+    assert_true(fabs(fb.position[0] - 1.2345) < 1e-12);
+    assert_int_equal(bus.master.axis[0].long_tpdos, 1);
+    assert_int_equal(bus.master.fault, RIG_CAN_FAULT_NONE);
 }
 
 static void drive_garbage_never_acted_on(void **state)
@@ -740,6 +939,34 @@ static void drive_sdo_server_answers_and_aborts(void **state)
     wr.value = 0xFA; /* -6 */
     assert_int_equal(sdo_exchange(&d, &wr, &a), 0);
     assert_true(fabs(rig_can_drive_period_s(&d) - 250e-6) < 1e-12);
+    /* An unsized expedited download (0x22): 4 bytes, the object's own length of them used. */
+    rig_can_frame unsized = {.id = 0x607, .len = 8, .data = {0x22, 0x60, 0x60, 0x00, 8, 0, 0, 0}};
+    o.count = 0;
+    rig_can_drive_receive(&d, &unsized, 0, &o);
+    assert_int_equal(o.count, 1);
+    assert_int_equal(o.frame[0].data[0], 0x60);
+    assert_int_equal(d.mode, 8);
+    /* The mapping changes only as CiA 301 says: not while the PDO is valid, nor an entry
+     * while the count is not 0, nor an object the drive cannot map. */
+    wr = (rig_co_sdo){.kind = RIG_CO_SDO_DOWNLOAD_REQUEST, .index = 0x1A00, .subindex = 0,
+                      .size = 1, .value = 0};
+    assert_int_equal(sdo_exchange(&d, &wr, &a), RIG_CO_SDO_ABORT_UNSUPPORTED);
+    wr = (rig_co_sdo){.kind = RIG_CO_SDO_DOWNLOAD_REQUEST, .index = 0x1800, .subindex = 1,
+                      .size = 4, .value = 0x80000187u};
+    assert_int_equal(sdo_exchange(&d, &wr, &a), 0);
+    wr = (rig_co_sdo){.kind = RIG_CO_SDO_DOWNLOAD_REQUEST, .index = 0x1A00, .subindex = 1,
+                      .size = 4, .value = 0x606C0020u};
+    assert_int_equal(sdo_exchange(&d, &wr, &a), RIG_CO_SDO_ABORT_UNSUPPORTED);
+    wr = (rig_co_sdo){.kind = RIG_CO_SDO_DOWNLOAD_REQUEST, .index = 0x1A00, .subindex = 0,
+                      .size = 1, .value = 0};
+    assert_int_equal(sdo_exchange(&d, &wr, &a), 0);
+    wr.subindex = 1;
+    wr.size = 4;
+    wr.value = 0x607A0020u; /* a receive object in a TPDO */
+    assert_int_equal(sdo_exchange(&d, &wr, &a), RIG_CO_SDO_ABORT_NOT_MAPPABLE);
+    wr.value = 0x606C0020u;
+    assert_int_equal(sdo_exchange(&d, &wr, &a), 0);
+    assert_int_equal(d.tpdo.entry[0], 0x606C0020u);
     printf("SDO server: reads, writes, and aborts 0x%08x 0x%08x 0x%08x 0x%08x 0x%08x 0x%08x\n",
            RIG_CO_SDO_ABORT_RANGE, RIG_CO_SDO_ABORT_READ_ONLY, RIG_CO_SDO_ABORT_LENGTH,
            RIG_CO_SDO_ABORT_NO_OBJECT, RIG_CO_SDO_ABORT_NO_SUBINDEX, RIG_CO_SDO_ABORT_COMMAND);
@@ -750,7 +977,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(startup_sequence_byte_for_byte),
         cmocka_unit_test(sdo_abort_is_a_fault_with_its_code),
-        cmocka_unit_test(wrong_mode_display_is_a_fault),
+        cmocka_unit_test(wrong_mode_display_is_a_mismatch_naming_the_object),
         cmocka_unit_test(sdo_timeout_and_boot_timeout),
         cmocka_unit_test(rejects_unusable_configurations),
         cmocka_unit_test(converts_radians_to_counts),
@@ -770,6 +997,10 @@ int main(void)
         cmocka_unit_test(reset_after_emcy_walks_back_to_operation),
         cmocka_unit_test(reset_after_silence_restarts_the_axis),
         cmocka_unit_test(malformed_and_unexpected_frames_are_counted_and_ignored),
+        cmocka_unit_test(factory_default_mapping_is_configured),
+        cmocka_unit_test(mismatched_mapping_is_refused_in_verify_mode),
+        cmocka_unit_test(device_type_and_identity_are_checked),
+        cmocka_unit_test(longer_tpdo_uses_its_mapped_bytes),
         cmocka_unit_test(drive_garbage_never_acted_on),
         cmocka_unit_test(dropped_answers_are_counted_and_stale),
         cmocka_unit_test(late_answers_are_missing_answers),

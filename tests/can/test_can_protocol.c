@@ -98,12 +98,12 @@ static void sdo_round_trips_every_kind(void **state)
 {
     (void)state;
     const rig_co_sdo cases[] = {
-        {RIG_CO_SDO_DOWNLOAD_REQUEST, 0x60C2, 2, 1, 0xFD},
-        {RIG_CO_SDO_DOWNLOAD_RESPONSE, 0x60C2, 2, 0, 0},
-        {RIG_CO_SDO_UPLOAD_REQUEST, 0x6061, 0, 0, 0},
-        {RIG_CO_SDO_UPLOAD_RESPONSE, 0x6064, 0, 4, 0xFFFFFF38u},
-        {RIG_CO_SDO_UPLOAD_RESPONSE, 0x6061, 0, 1, 8},
-        {RIG_CO_SDO_ABORT, 0x6060, 0, 0, RIG_CO_SDO_ABORT_RANGE},
+        {RIG_CO_SDO_DOWNLOAD_REQUEST, 0x60C2, 2, 1, 0xFD, true},
+        {RIG_CO_SDO_DOWNLOAD_RESPONSE, 0x60C2, 2, 0, 0, false},
+        {RIG_CO_SDO_UPLOAD_REQUEST, 0x6061, 0, 0, 0, false},
+        {RIG_CO_SDO_UPLOAD_RESPONSE, 0x6064, 0, 4, 0xFFFFFF38u, true},
+        {RIG_CO_SDO_UPLOAD_RESPONSE, 0x6061, 0, 1, 8, true},
+        {RIG_CO_SDO_ABORT, 0x6060, 0, 0, RIG_CO_SDO_ABORT_RANGE, false},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         rig_can_frame f;
@@ -146,6 +146,11 @@ static void sdo_refuses_segmented_short_and_unknown(void **state)
     f.data[0] = 0x42; /* expedited, size not indicated: 4 bytes */
     assert_int_equal(rig_co_decode_sdo(&f, &node, &dir, &sdo), 0);
     assert_int_equal(sdo.size, 4);
+    assert_false(sdo.size_indicated);
+    f.data[0] = 0x4F; /* expedited, 1 byte indicated */
+    assert_int_equal(rig_co_decode_sdo(&f, &node, &dir, &sdo), 0);
+    assert_int_equal(sdo.size, 1);
+    assert_true(sdo.size_indicated);
     f.id = 0x500;
     assert_int_equal(rig_co_decode_sdo(&f, &node, &dir, &sdo), RIG_CO_ERR_NOT_MINE);
 }
@@ -164,22 +169,36 @@ static void pdo_mapping_bytes_and_signs(void **state)
         uint8_t node;
         uint16_t w;
         int32_t v;
+        uint8_t extra = 99;
         assert_int_equal(rig_co_encode_tpdo(&f, 127, 0x1637, values[i]), 0);
         assert_int_equal(f.id, 0x1FF);
-        assert_int_equal(rig_co_decode_tpdo(&f, &node, &w, &v), 0);
+        assert_int_equal(rig_co_decode_tpdo(&f, &node, &w, &v, &extra), 0);
+        assert_int_equal(extra, 0);
         assert_int_equal(node, 127);
         assert_int_equal(w, 0x1637);
         assert_int_equal(v, values[i]);
         assert_int_equal(rig_co_decode_rpdo(&f, &node, &w, &v), RIG_CO_ERR_NOT_MINE);
     }
+    /* Longer than mapped: the mapped 6 bytes are used, the 2 more counted (CiA 301). */
     f.len = 8;
     uint8_t node;
     uint16_t w;
     int32_t v;
-    assert_int_equal(rig_co_decode_tpdo(&f, &node, &w, &v), RIG_CO_ERR_MALFORMED);
+    uint8_t extra = 0;
+    assert_int_equal(rig_co_decode_tpdo(&f, &node, &w, &v, &extra), 0);
+    assert_int_equal(extra, 2);
+    assert_int_equal(w, 0x1637);
+    assert_int_equal(v, INT32_MIN);
+    /* Shorter than mapped is malformed; an RPDO must be exactly the mapped 6 bytes. */
+    f.len = 5;
+    assert_int_equal(rig_co_decode_tpdo(&f, &node, &w, &v, &extra), RIG_CO_ERR_MALFORMED);
+    assert_int_equal(rig_co_encode_rpdo(&f, 1, 0x000F, -2), 0);
+    f.len = 8;
+    assert_int_equal(rig_co_decode_rpdo(&f, &node, &w, &v), RIG_CO_ERR_MALFORMED);
+    f.id = 0x1FF;
     f.len = 6;
     f.flags = RIG_CAN_FLAG_EFF;
-    assert_int_equal(rig_co_decode_tpdo(&f, &node, &w, &v), RIG_CO_ERR_NOT_MINE);
+    assert_int_equal(rig_co_decode_tpdo(&f, &node, &w, &v, &extra), RIG_CO_ERR_NOT_MINE);
 }
 
 static void statusword_decodes_every_state(void **state)

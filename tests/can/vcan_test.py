@@ -57,6 +57,20 @@ SCENARIOS = {
                       expect=dict(state="FAULT", fault="drive fault", joint=1,
                                   detail_reason=2, ticks=(1, 1600),
                                            master_fault="heartbeat lost")),
+    # The common factory default, TPDO1 = the statusword only, event-driven: the master maps
+    # it as it needs (docs/can-bus.md), and the plan plays.
+    "mapping_factory_default": dict(drive=["--fault-node", "2", "--mapping",
+                                           "tpdo1=0x60410010@255"],
+                                    play=SLOW + ["--compare"], expect=dict(state="DONE",
+                                                                           compare=True)),
+    # Velocity mapped where the position must be, in verify mode: refused before anything
+    # moves, naming the node, the object, the expected and the found value.
+    "mapping_mismatch_verify": dict(
+        drive=["--fault-node", "3", "--mapping", "tpdo1=0x60410010,0x606C0020"],
+        play=SLOW + ["--pdo-mapping", "verify"],
+        expect=dict(bringup="failed", verify=True,
+                    startup_error="node 3 (joint 3): configuration mismatch: 0x1A00:02 expected "
+                                  "0x60640020, found 0x606C0020")),
     "drop_and_garbage": dict(drive=["--drop-every", "20", "--garbage-every", "5"], play=FAST,
                              expect=dict(state="DONE", garbage=True, drops=True)),
 }
@@ -102,7 +116,33 @@ class Checks:
         return ok
 
 
-def check_wire(c, frames, nodes, syncs_sent, garbage_allowed, expect_fault_reset, last_safe):
+def startup_sdo(n, verify=False):
+    """The master's SDO requests to node n at start-up, as (command byte, index, subindex,
+    data hex): the PDO mapping written the CiA 301 way (or read back, in verify mode), then
+    the mode, its read-back, the period and the heartbeat."""
+    def w(index, sub, value, size):
+        cmd = {1: 0x2F, 2: 0x2B, 4: 0x23}[size]
+        return (cmd, index, sub, (value & ((1 << 8 * size) - 1)).to_bytes(4, "little").hex())
+
+    def r(index, sub):
+        return (0x40, index, sub, "00000000")
+
+    reqs = []
+    for comm, mapping, cob, entries in ((0x1400, 0x1600, 0x200 + n, (0x60400010, 0x607A0020)),
+                                        (0x1800, 0x1A00, 0x180 + n, (0x60410010, 0x60640020))):
+        if verify:
+            reqs += [r(comm, 1), r(comm, 2), r(mapping, 0)] + [
+                r(mapping, k + 1) for k in range(len(entries))]
+        else:
+            reqs += [w(comm, 1, 0x80000000 | cob, 4), w(mapping, 0, 0, 1)] + [
+                w(mapping, k + 1, e, 4) for k, e in enumerate(entries)] + [
+                w(mapping, 0, len(entries), 1), w(comm, 2, 1, 1), w(comm, 1, cob, 4)]
+    return reqs + [w(0x6060, 0, 8, 1), r(0x6061, 0), w(0x60C2, 1, 1, 1), w(0x60C2, 2, -3, 1),
+                   w(0x1017, 0, 100, 2)]
+
+
+def check_wire(c, frames, nodes, syncs_sent, garbage_allowed, expect_fault_reset, last_safe,
+               verify=False):
     """The candump log: identifiers, lengths, one SYNC per tick, the start-up sequence."""
     def kind(fid):
         if fid == 0x000:
@@ -177,17 +217,20 @@ def check_wire(c, frames, nodes, syncs_sent, garbage_allowed, expect_fault_reset
                     first_rpdo_target_ok = target == last_actual
                 if not cws or cws[-1][0] != cw:
                     cws.append((cw, target, last_actual))
-        # NMT reset, boot-up, the five SDO requests each answered, NMT start.
+        # NMT reset, boot-up, the SDO requests each answered, NMT start.
         i = next((k for k, s in enumerate(seq) if s == ("nmt", 0x82)), None)
         ok = i is not None
-        want = [("boot",), ("sdo", 0x2F, 0x6060, 0, "08000000"), ("sdo_answer", 0x60),
-                ("sdo", 0x40, 0x6061, 0, "00000000"), ("sdo_answer", 0x4F),
-                ("sdo", 0x2F, 0x60C2, 1, "01000000"), ("sdo_answer", 0x60),
-                ("sdo", 0x2F, 0x60C2, 2, "fd000000"), ("sdo_answer", 0x60),
-                ("sdo", 0x2B, 0x1017, 0, "64000000"), ("sdo_answer", 0x60), ("nmt", 0x01)]
+        want = [("boot",)]
+        for request in startup_sdo(n, verify):
+            want += [("sdo",) + request, ("sdo_answer", 0x43 if request[0] == 0x40 else 0x60)]
+        want.append(("nmt", 0x01))
+        # A read is answered with its size: 0x4F (1 byte), 0x4B (2) or 0x43 (4).
         got = seq[i + 1:i + 1 + len(want)] if ok else []
-        c(f"node {n}: NMT reset, boot-up, SDO 6060=8, 6061?, 60C2:01/02, 1017, NMT start",
-          got == want, "" if got == want else f"got {got[:14]}")
+        got_cmp = [("sdo_answer", 0x43) if g[0] == "sdo_answer" and g[1] in (0x43, 0x4B, 0x4F)
+                   else g for g in got]
+        c(f"node {n}: NMT reset, boot-up, {'PDO mapping read back' if verify else 'PDO mapping'}"
+          f" (1400/1600, 1800/1A00), 6060=8, 6061?, 60C2:01/02, 1017, NMT start",
+          got_cmp == want, "" if got_cmp == want else f"got {got[:48]}")
         walk = [cw for cw, _, _ in cws[:5]]
         want_walk = ([0x0080, 0x0006, 0x0007, 0x000F] if expect_fault_reset
                      else [0x0006, 0x0007, 0x000F])
@@ -275,7 +318,10 @@ def run_play_scenario(name, spec, args):
     cnt = next(x for x in kv if "syncs_sent" in x)
     axes = [x for x in kv if "axis" in x and "node" in x]
     e = spec["expect"]
-    c("bring-up", head["bringup"] == "ok", f"{head['bringup_ticks']} ticks")
+    c("bring-up", head["bringup"] == e.get("bringup", "ok"), f"{head['bringup']} after "
+      f"{head['bringup_ticks']} ticks")
+    if e.get("bringup") == "failed":
+        return check_refused_start_up(c, e, play.stdout, log)
     c("end state", res["state"] == e["state"], f"{res['state']} ({res['fault']})")
     if "fault" in e:
         c("fault reason", res["fault"] == e["fault"].replace(" ", "_"), res["fault"])
@@ -334,6 +380,25 @@ def run_play_scenario(name, spec, args):
     print(f"  candump: {len(frames)} frames", flush=True)
     check_wire(c, frames, NODES, int(cnt["syncs_sent"]), e.get("garbage", False),
                e.get("fault_reset", False), last_safe)
+    return c
+
+
+def check_refused_start_up(c, e, output, log):
+    """A start-up the master refused: the message names node, object, expected and found;
+    on the wire nothing that moves a drive (no NMT start, no RPDO) and, when verifying,
+    no SDO write."""
+    said = next((line for line in output.splitlines() if "start-up failed" in line), "")
+    c("the refusal names node, object, expected and found", e["startup_error"] in said, said)
+    if not c("candump log written", log is not None):
+        return c
+    frames = parse_candump(log)
+    starts = [f for f in frames if f[1] == 0x000 and f[2][:1] == b"\x01"]
+    rpdos = [f for f in frames if 0x200 < f[1] <= 0x27F]
+    writes = [f for f in frames if 0x600 < f[1] <= 0x67F and f[2][:1] != b"\x40"]
+    c("no NMT start and no RPDO on the wire", not starts and not rpdos,
+      f"{len(starts)} NMT start, {len(rpdos)} RPDOs")
+    if e.get("verify"):
+        c("verify mode writes nothing", not writes, str([f[2].hex() for f in writes[:4]]))
     return c
 
 
@@ -415,9 +480,15 @@ def run_canopen_drive(args):
     for n in NODES:
         ev = rep.get(str(n), [])
         writes = [tuple(e[1:]) for e in ev if e[0] == "sdo_write"]
-        c(f"node {n}: SDO writes 6060=8, 60C2:01=1, 60C2:02=-3, 1017=100",
-          writes == [(0x6060, 0, 8), (0x60C2, 1, 1), (0x60C2, 2, -3), (0x1017, 0, 100)],
-          str(writes))
+        mapping = []
+        for comm, mp, cob, entries in ((0x1400, 0x1600, 0x200 + n, (0x60400010, 0x607A0020)),
+                                       (0x1800, 0x1A00, 0x180 + n, (0x60410010, 0x60640020))):
+            mapping += [(comm, 1, 0x80000000 | cob), (mp, 0, 0)] + [
+                (mp, k + 1, v) for k, v in enumerate(entries)] + [(mp, 0, 2), (comm, 2, 1),
+                                                                  (comm, 1, cob)]
+        want = mapping + [(0x6060, 0, 8), (0x60C2, 1, 1), (0x60C2, 2, -3), (0x1017, 0, 100)]
+        c(f"node {n}: SDO writes: the PDO mapping (CiA 301 order), 6060=8, 60C2:01=1, "
+          f"60C2:02=-3, 1017=100", writes == want, str(writes))
         c(f"node {n}: 6061 read back", any(e[0] == "sdo_read" and e[1] == 0x6061 for e in ev))
         nmt = [e[1] for e in ev if e[0] == "nmt"]
         c(f"node {n}: NMT reset communication then start", nmt[:2] == [0x82, 0x01], str(nmt))
@@ -596,6 +667,11 @@ def main():
     names = list(SCENARIOS) + ["canopen_master", "canopen_drive", "rig_play_fixture",
                                "rig_play_paper_task"]
     if args.only:
+        unknown = sorted(set(args.only) - set(names))
+        if unknown:
+            print(f"vcan_test: FAILED: no scenario {', '.join(unknown)} (there are: "
+                  f"{', '.join(names)})")
+            return 1
         names = [n for n in names if n in args.only]
     results = []
     for n in names:

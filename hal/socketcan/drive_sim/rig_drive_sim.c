@@ -35,6 +35,7 @@ typedef struct options {
     int fault_node; /* 0: injections apply to every drive */
     rig_can_drive_faults faults;
     bool boot_in_fault;
+    rig_can_drive_pdo rpdo, tpdo; /* power-on mapping; count 0: rig's */
     const char *log_path;
     const char *ready_path;
     uint32_t idle_exit_ms; /* 0: run until SIGINT/SIGTERM */
@@ -59,7 +60,7 @@ static void usage(void)
             "  --kp X --kv X           the plant's gains, 1/s (default 23, 150)\n"
             "  --following-window X    statusword bit 13 above |target - actual| > X rad\n"
             "fault injection (counts are SYNCs since the drive's boot-up):\n"
-            "  --fault-node ID         apply the injections below to this node only\n"
+            "  --fault-node ID         apply the injections below (and --mapping) to this node only\n"
             "  --silent-after N        send nothing at all from the N-th SYNC on\n"
             "  --mute-heartbeat-after N  stop the heartbeat from the N-th SYNC on\n"
             "  --fault-after N         raise a fault (EMCY) at the N-th SYNC\n"
@@ -69,6 +70,9 @@ static void usage(void)
             "  --garbage-every N       send a malformed frame after every N-th SYNC\n"
             "  --following-error-after N  report a following error from the N-th SYNC on\n"
             "  --boot-in-fault         power on in FAULT (exercises the master's fault reset)\n"
+            "  --mapping PDO=E,E[@T]   power-on mapping of rpdo1 or tpdo1: entries like\n"
+            "                          0x60410010, transmission type T (default 1); e.g. the\n"
+            "                          common factory default tpdo1=0x60410010@255\n"
             "other:\n"
             "  --log FILE              per SYNC and drive: sync node position(rad) statusword\n"
             "  --ready-file FILE       created once the socket is open\n"
@@ -95,6 +99,38 @@ static int parse_list(const char *s, double *out, int max)
 static uint32_t parse_u32(const char *s)
 {
     return (uint32_t)strtoul(s, NULL, 0);
+}
+
+/* --mapping rpdo1=E,E[@T] or tpdo1=E,E[@T]. */
+static int parse_mapping(const char *v, options *o)
+{
+    rig_can_drive_pdo *p = strncmp(v, "rpdo1=", 6) == 0   ? &o->rpdo
+                           : strncmp(v, "tpdo1=", 6) == 0 ? &o->tpdo
+                                                          : NULL;
+    if (p == NULL) {
+        return -1;
+    }
+    const char *c = v + 6;
+    char *end;
+    p->count = 0;
+    p->transmission = RIG_CO_PDO_SYNC_EVERY;
+    while (*c && *c != '@') {
+        if (p->count >= RIG_CO_PDO_MAP_MAX) {
+            return -1;
+        }
+        p->entry[p->count++] = (uint32_t)strtoul(c, &end, 0);
+        if (end == c || (*end && *end != ',' && *end != '@')) {
+            return -1;
+        }
+        c = *end == ',' ? end + 1 : end;
+    }
+    if (*c == '@') {
+        p->transmission = (uint8_t)strtoul(c + 1, &end, 0);
+        if (*end) {
+            return -1;
+        }
+    }
+    return p->count > 0 ? 0 : -1;
 }
 
 static int parse(int argc, char **argv, options *o)
@@ -171,6 +207,12 @@ static int parse(int argc, char **argv, options *o)
             o->faults.garbage_every = parse_u32(v);
         } else if (strcmp(a, "--following-error-after") == 0) {
             o->faults.following_error_after = parse_u32(v);
+        } else if (strcmp(a, "--mapping") == 0) {
+            if (parse_mapping(v, o) != 0) {
+                fprintf(stderr, "rig-drive-sim: --mapping %s: want rpdo1= or tpdo1= and entries "
+                                "like 0x60410010,0x60640020, optionally @TYPE\n", v);
+                return -1;
+            }
         } else if (strcmp(a, "--log") == 0) {
             o->log_path = v;
         } else if (strcmp(a, "--ready-file") == 0) {
@@ -252,13 +294,17 @@ int main(int argc, char **argv)
     }
     const options *o = &s.opt;
     for (int d = 0; d < o->count; d++) {
+        bool faulty = o->fault_node == 0 || o->fault_node == o->node[d];
         rig_can_drive_config dc = {.node_id = o->node[d], .counts_per_rad = o->counts_per_rad,
                                    .kp = o->kp, .kv = o->kv, .initial_position = o->initial[d],
                                    .following_error_window = o->following_error_window,
                                    .boot_in_fault = o->boot_in_fault};
-        bool faulty = o->fault_node == 0 || o->fault_node == o->node[d];
+        if (faulty) {
+            dc.rpdo = o->rpdo;
+            dc.tpdo = o->tpdo;
+        }
         if (rig_can_drive_init(&s.drive[d], &dc, faulty ? &o->faults : NULL) != 0) {
-            fprintf(stderr, "rig-drive-sim: node %u: unusable configuration (scale, gains)\n",
+            fprintf(stderr, "rig-drive-sim: node %u: unusable configuration (scale, gains, a --mapping it cannot serve)\n",
                     o->node[d]);
             return 2;
         }
