@@ -19,11 +19,21 @@ import sys
 
 IMAGE = "firmware/ports/stm32f4/rig_generator_stm32f405.elf"
 TICK_ISR = "rig_port_tick_handler"
-# What the runtime calls through rig_hal_ops in this image: the simulated servo behind the
-# port's timing wrappers (which call it through its table in turn).
-HAL_OPS = ["timed_read_feedback", "timed_write_command", "sim_read_feedback", "sim_write_command"]
-# An exception entry with an active FP context stacks 26 words (ARM DDI 0403, B1.5.7).
-EXCEPTION_FRAME = 104
+# Every call through a function pointer, by the function that makes it, and what it can reach
+# in this image: the runtime calls the HAL's table (the port's timing wrappers), the wrappers the
+# simulated servo's. A reachable indirect call not listed here fails the report.
+INDIRECT = {
+    "rig_runtime_tick": ["timed_read_feedback", "timed_write_command"],
+    "timed_read_feedback": ["sim_read_feedback"],
+    "timed_write_command": ["sim_write_command"],
+}
+# The interrupts that may nest: SysTick (priority 0x40) above the USARTs (0x80), and a fault
+# above both. Their stacks add up on the main stack.
+USART_ISRS = ["rig_port_usart1_handler", "rig_port_usart2_handler"]
+FAULT_PATH = "rig_port_fatal"
+# An exception entry with an active FP context stacks 26 words, plus up to one of alignment
+# padding (ARM DDI 0403, B1.5.7).
+EXCEPTION_FRAME = 108
 MAIN_STACK = 8 * 1024  # stm32f405.ld's rig_stack_size
 
 BUDGET_FLASH = 64 * 1024  # the image's text + data
@@ -34,6 +44,44 @@ def size_rows(paths):
     out = subprocess.run(["arm-none-eabi-size", "-t"] + paths, check=True, capture_output=True,
                          text=True).stdout.splitlines()
     return [line.split() for line in out[1:]]
+
+
+def read_disassembly(image):
+    """Stack and calls of every function from the image's code, for those GCC's graph does not
+    describe (newlib and libgcc): the prologue's push/vpush/sub sp, and its bl/b.w targets."""
+    text = subprocess.run(["arm-none-eabi-objdump", "-d", image], check=True,
+                          capture_output=True, text=True).stdout
+    stack, calls, current, prologue = {}, {}, None, 0
+    for line in text.splitlines():
+        m = re.match(r"^[0-9a-f]+ <([^>]+)>:$", line)
+        if m:
+            current, prologue = m.group(1), 0
+            stack[current], calls[current] = 0, set()
+            continue
+        if current is None or "\t" not in line:
+            continue
+        fields = line.split("\t")
+        op = fields[2].strip() if len(fields) > 2 else ""
+        args = fields[3] if len(fields) > 3 else ""
+        prologue += 1
+        if prologue <= 8:
+            if op.startswith("push") or op.startswith("stmdb"):
+                stack[current] += 4 * len(re.findall(r"\b(r\d+|lr|ip|fp)\b", args))
+            elif op.startswith("vpush"):
+                regs = re.findall(r"\b([ds])(\d+)\b", args)
+                if "-" in args and len(regs) == 2:
+                    count = int(regs[1][1]) - int(regs[0][1]) + 1
+                else:
+                    count = len(regs)
+                stack[current] += count * (8 if regs and regs[0][0] == "d" else 4)
+            elif op.startswith("sub") and args.startswith("sp, #"):
+                stack[current] += int(args.split("#")[1].split()[0], 0)
+            elif op.startswith("sub") and args.startswith("sp, sp, #"):
+                stack[current] += int(args.split("#")[1].split()[0], 0)
+        t = re.search(r"<([^>+]+)>", args)
+        if t and (op.startswith("bl") or op in ("b.w", "b")) and t.group(1) != current:
+            calls[current].add(t.group(1))
+    return stack, calls
 
 
 def read_callgraph(build):
@@ -51,38 +99,65 @@ def read_callgraph(build):
     return stack, calls
 
 
-def resolve(name, stack):
-    """A callee as the graph names it: static functions carry their file ("path:name")."""
-    if name in stack:
-        return [name]
-    return [title for title in stack if title.endswith(":" + name)] or [name]
+def short(name):
+    return name.split(":")[-1]
 
 
-def worst_path(root, stack, calls, indirect, seen=()):
-    best = (0, [])
-    for callee in calls.get(root, ()):
-        targets = indirect if callee == "__indirect_call" else [callee]
-        for target in targets:
-            for node in resolve(target, stack):
-                if node in seen:
-                    continue  # no recursion in the firmware; a cycle would be a bug
-                depth, path = worst_path(node, stack, calls, indirect, seen + (node,))
-                if depth > best[0]:
-                    best = (depth, path)
-    return stack.get(root, 0) + best[0], [root] + best[1]
+class Graph:
+    """GCC's call graph where it has the function (its stack figure is exact), the disassembly
+    where it has not (library routines)."""
 
+    def __init__(self, build, image):
+        self.stack, self.calls = read_callgraph(build)
+        self.asm_stack, self.asm_calls = read_disassembly(image)
+        self.by_short = {}
+        for title in self.stack:
+            self.by_short.setdefault(short(title), []).append(title)
 
-def reachable(root, calls, indirect, stack):
-    todo, found = [root], set()
-    while todo:
-        node = todo.pop()
-        if node in found:
-            continue
-        found.add(node)
-        for callee in calls.get(node, ()):
-            for target in (indirect if callee == "__indirect_call" else [callee]):
-                todo.extend(resolve(target, stack))
-    return found
+    def nodes(self, name):
+        return self.by_short.get(name, [name])
+
+    def frame(self, node):
+        if node in self.stack and (self.stack[node] or node not in self.asm_stack):
+            return self.stack[node]
+        return self.asm_stack.get(short(node), 0)
+
+    def callees(self, node):
+        out = []
+        graph_calls = self.calls.get(node)
+        if graph_calls is None:  # a library routine: what its code branches to
+            return [n for c in self.asm_calls.get(short(node), ()) for n in self.nodes(c)]
+        for callee in graph_calls:
+            if callee == "__indirect_call":
+                if short(node) not in INDIRECT:
+                    raise SystemExit(f"firmware budget: an indirect call in {short(node)} that "
+                                     "tools/firmware_budget.py's INDIRECT does not resolve")
+                targets = INDIRECT[short(node)]
+            else:
+                targets = [callee]
+            for target in targets:
+                out.extend(self.nodes(target))
+        return out
+
+    def worst(self, root, seen=()):
+        if root in seen:
+            raise SystemExit("firmware budget: recursion through " +
+                             " > ".join(short(n) for n in seen + (root,)))
+        best = (0, [])
+        for node in self.callees(root):
+            depth, path = self.worst(node, seen + (root,))
+            if depth > best[0]:
+                best = (depth, path)
+        return self.frame(root) + best[0], [root] + best[1]
+
+    def reachable(self, root):
+        todo, found = [root], set()
+        while todo:
+            node = todo.pop()
+            if node not in found:
+                found.add(node)
+                todo.extend(self.callees(node))
+        return found
 
 
 def main():
@@ -108,20 +183,25 @@ def main():
     big = [s.split() for s in symbols if len(s.split()) == 4 and s.split()[2] in "bBdD"][:6]
     print("largest static RAM: " + ", ".join(f"{n} {int(sz, 16)} B" for _, sz, _, n in big))
 
-    stack, calls = read_callgraph(build)
-    tick_depth, tick_path = worst_path(TICK_ISR, stack, calls, HAL_OPS)
-    main_depth, main_path = worst_path("main", stack, calls, HAL_OPS)
-    short = lambda path: " > ".join(p.split(":")[-1] for p in path)
-    print(f"stack, worst case: tick interrupt {tick_depth} B + {EXCEPTION_FRAME} B exception "
-          f"frame ({short(tick_path)})")
-    print(f"stack, worst case: main {main_depth} B ({short(main_path)})")
-    total_stack = main_depth + tick_depth + 2 * EXCEPTION_FRAME  # the USART interrupt is small
-    print(f"stack, main plus a tick on top of it: {total_stack} B of {MAIN_STACK} B reserved "
-          "(library leaf routines such as __aeabi_* and memcpy are not in the graph)")
+    graph = Graph(build, image)
+    path_text = lambda path: " > ".join(short(p) for p in path)
+    roots = {"main": "rig_start", "tick": TICK_ISR, "fault": FAULT_PATH}
+    depth = {}
+    for what, root in roots.items():
+        depth[what], path = graph.worst(root)
+        print(f"stack, worst case from {root}: {depth[what]} B ({path_text(path)})")
+    usart = max(graph.worst(root)[0] for root in USART_ISRS)
+    print(f"stack, worst case of the USART interrupts: {usart} B")
+    # main, then a USART interrupt, the tick above it, and a fault above all: each interrupt
+    # with its exception frame.
+    total_stack = depth["main"] + usart + depth["tick"] + depth["fault"] + 3 * EXCEPTION_FRAME
+    tick_depth, main_depth = depth["tick"], depth["main"]
+    print(f"stack, every context nested: {total_stack} B of {MAIN_STACK} B reserved "
+          f"({EXCEPTION_FRAME} B per exception frame; library routines from their prologues)")
 
-    doubles = sorted(n for n in reachable(TICK_ISR, calls, HAL_OPS, stack)
-                     if n.startswith("__aeabi_d") or n in ("__aeabi_i2d", "__aeabi_ui2d",
-                                                           "__aeabi_f2d", "__aeabi_l2d"))
+    doubles = sorted(short(n) for n in graph.reachable(TICK_ISR)
+                     if short(n).startswith("__aeabi_d") or
+                     short(n) in ("__aeabi_i2d", "__aeabi_ui2d", "__aeabi_f2d", "__aeabi_l2d"))
     print(f"software double routines reachable from the tick interrupt: {len(doubles)}"
           + (f" ({', '.join(doubles)})" if doubles else ""))
 

@@ -133,6 +133,17 @@ int main(int argc, char **argv)
             std::fprintf(stderr, "rig-image: %s\n", error.c_str());
             return 2;
         }
+        std::uint32_t reload;
+        int core_clock;
+        if (rig_stm32f4_systick_reload(RIG_STM32F4_CORE_HZ, device->device.period_ns, &reload,
+                                       &core_clock) != 0) {
+            std::fprintf(stderr, "rig-image: %s: period %u ns: not a whole number of the "
+                                 "generator's %u Hz (or %u Hz) clock cycles, or over %u ms\n",
+                         device_path.c_str(), device->device.period_ns, RIG_STM32F4_CORE_HZ,
+                         RIG_STM32F4_CORE_HZ / 8u,
+                         static_cast<unsigned>(0x1000000ull * 8u * 1000u / RIG_STM32F4_CORE_HZ));
+            return 2;
+        }
         std::vector<std::uint8_t> plan;
         if (!read_bytes(plan_path, plan, error)) {
             std::fprintf(stderr, "rig-image: %s\n", error.c_str());
@@ -185,6 +196,18 @@ int main(int argc, char **argv)
             return 2;
         }
         record_bytes.resize(static_cast<std::size_t>(length));
+        // Read back as the generator will, so its checks (rig_sim_init's among them) run here.
+        rig_device_record again;
+        rig_record_error record_error;
+        rig_record_result back = rig_device_record_read(record_bytes.data(), record_bytes.size(),
+                                                        &again, &record_error);
+        if (back != RIG_RECORD_OK) {
+            std::fprintf(stderr, "rig-image: %s: the generator would refuse its record: %s%s%s\n",
+                         device_path.c_str(), rig_record_result_name(back),
+                         back == RIG_RECORD_ERR_FIELD ? ", field " : "",
+                         back == RIG_RECORD_ERR_FIELD ? record_error.field : "");
+            return 2;
+        }
 
         std::filesystem::create_directories(out_dir);
         auto bytes_writer = [](const std::vector<std::uint8_t> &b) {

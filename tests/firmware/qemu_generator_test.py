@@ -18,6 +18,7 @@ Usage: qemu_generator_test.py --build HOST_BUILD --image ELF [--only NAME ...]
 """
 import argparse
 import csv
+import math
 import os
 import re
 import struct
@@ -30,6 +31,8 @@ SOURCE = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file_
 DEVICE_RECORD_ADDRESS = 0x08020000  # firmware/ports/stm32f4/rig_stm32f4_layout.h
 PLAN_ADDRESS = 0x08040000
 TELEMETRY = 0x83                    # firmware/link/rig_link_messages.h
+STATES = ["IDLE", "ARMED", "RUNNING", "STOPPING", "STOPPED", "DONE", "FAULT", "HOLDING"]
+PERIOD_NS = 1000000                 # examples/paper_device.toml
 
 # The largest |difference| allowed between the device's and the host's u and theta, rad. Both run
 # the same C in IEEE double (the M4F in software); what may differ is libm at initialisation
@@ -91,7 +94,7 @@ def telemetry(raw):
         tick, state, fault, saturated, sample, rate, tau, joints = struct.unpack(
             "<IBBHIfdB", payload[:25])
         values = struct.unpack(f"<{4 * joints}d", payload[25:25 + 32 * joints])
-        records.append({"tick": tick, "state": state, "fault": fault,
+        records.append({"tick": tick, "state": STATES[state], "fault": fault, "joints": joints,
                         "r": values[0:joints], "u": values[joints:2 * joints],
                         "theta": values[2 * joints:3 * joints]})
     return records
@@ -108,7 +111,7 @@ def host_run(build, plan, device, work):
         joints = (len(header) - 6) // 4
         for row in reader:
             v = [float(x) for x in row[6:]]
-            rows[int(row[0])] = {"state": row[2], "r": v[0:joints],
+            rows[int(row[0])] = {"state": row[2], "joints": joints, "r": v[0:joints],
                                  "u": v[joints:2 * joints], "theta": v[2 * joints:3 * joints]}
     return rows
 
@@ -153,22 +156,36 @@ def scenario_paper(args, work, plan, device):
     code, console, raw = boot(args.image, work, device_bin, plan_bin)
     expect(code == 0, f"paper: the image should end DONE (exit 0), got {code}", console)
     expect("final: DONE" in console, "paper: no 'final: DONE' on the console", console)
+    expect("telemetry dropped 0" in console, "paper: telemetry records were dropped", console)
+    # The tick's period as the emulated board ran it (TIM2 counts 1 ns under -icount shift=0).
+    m = re.search(r"tick period over the first ticks.*min (\d+), mean \d+, max (\d+)", console)
+    expect(m, "paper: the image reported no tick period", console)
+    lo, hi = int(m.group(1)), int(m.group(2))
+    expect(abs(lo - PERIOD_NS) <= PERIOD_NS // 1000 and abs(hi - PERIOD_NS) <= PERIOD_NS // 1000,
+           f"paper: the tick period is {lo}..{hi} ns, not {PERIOD_NS} ns")
     device_ticks = {r["tick"]: r for r in telemetry(raw)}
     host = host_run(args.build, plan, device, work)
     done = [t for t, r in host.items() if r["state"] == "DONE"]
     expect(done, "paper: the host run never reached DONE")
     last = min(done)
-    worst = {"u": 0.0, "theta": 0.0}
+    worst = {"r": 0.0, "u": 0.0, "theta": 0.0}
     for tick in range(0, last + 1):
         expect(tick in device_ticks, f"paper: the device sent no telemetry for tick {tick}")
+        d, h = device_ticks[tick], host[tick]
+        expect(d["joints"] == h["joints"], f"paper: tick {tick}: joint counts differ")
+        expect(d["state"] == h["state"],
+               f"paper: tick {tick}: the device is {d['state']}, the host {h['state']}")
         for key in worst:
-            for a, b in zip(device_ticks[tick][key], host[tick][key]):
+            for a, b in zip(d[key], h[key]):
+                # NaN never passes: not (nan <= bound).
+                expect(math.isfinite(a) and abs(a - b) <= BOUND_RAD,
+                       f"paper: tick {tick}: {key} {a!r} on the device, {b!r} on the host")
                 worst[key] = max(worst[key], abs(a - b))
-    print(f"paper: {last + 1} ticks compared; max |du| = {worst['u']:.3g} rad, "
-          f"max |dtheta| = {worst['theta']:.3g} rad (bound {BOUND_RAD:g})")
-    expect(worst["u"] <= BOUND_RAD and worst["theta"] <= BOUND_RAD,
-           "paper: the device and the host differ beyond the bound")
-    print(console.strip().splitlines()[-1])
+    expect(device_ticks[last]["state"] == "DONE", "paper: the device was not DONE with the host")
+    print(f"paper: {last + 1} ticks compared (state, r, u, theta); max |dr| = {worst['r']:.3g}, "
+          f"max |du| = {worst['u']:.3g}, max |dtheta| = {worst['theta']:.3g} rad "
+          f"(bound {BOUND_RAD:g}); tick period {lo}..{hi} ns")
+    print([line for line in console.splitlines() if line.startswith("final:")][0])
 
 
 def scenario_corrupt(args, work, plan, device):
@@ -214,6 +231,16 @@ def scenario_limits(args, work, plan, device):
            "limits: the console does not name the mismatch", console)
     expect(not telemetry(raw), "limits: telemetry was sent: something ran")
     print("limits:", [line for line in console.splitlines() if "refused" in line][0])
+    # A period the generator's SysTick cannot make exactly (1.000001 ms: 168 000.168 cycles).
+    odd = os.path.join(work, "odd_period.toml")
+    with open(odd, "w") as f:
+        f.write(re.sub(r"period_s\s*=\s*[0-9.eE+-]+", "period_s = 0.001000001", text.replace(
+            "accel_limit = 5.9", "accel_limit = 11.8")))
+    result = run([os.path.join(args.build, "host/apps/rig-image"), "-d", odd, "-p", plan,
+                  "-o", os.path.join(work, "odd")])
+    expect(result.returncode == 2 and "period 1000001 ns: not a whole number" in result.stderr,
+           "limits: rig-image should refuse a period SysTick cannot make", result.stderr)
+    print("limits: rig-image:", result.stderr.strip())
 
 
 def scenario_record(args, work, plan, device):

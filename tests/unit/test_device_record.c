@@ -28,29 +28,35 @@ static rig_device_record sample_record(void)
     r.sim.joint_count = 3;
     r.sim.period_s = 1e-3;
     r.sim.mode = RIG_OUTPUT_VELOCITY;
+    /* Every field distinct and non-zero, so that two fields read in each other's place (or
+     * one not read at all) cannot pass the round trip. */
+    const rig_compensator_mode modes[3] = {RIG_COMPENSATOR_OFF, RIG_COMPENSATOR_POLE_ZERO,
+                                           RIG_COMPENSATOR_PREVIEW_INVERSE};
     for (int j = 0; j < 3; j++) {
         rig_joint_config *q = &d->joint[j];
         q->kp = 30.0 + j;
         q->kv = 200.0 + j;
-        q->mu1 = -60.0;
+        q->mu1 = -60.0 - 0.5 * j;
         q->mu2 = -400.0 - j;
-        q->compensator = RIG_COMPENSATOR_POLE_ZERO;
-        q->accel_limit = 11.8;
-        q->position_min = -3.0;
+        q->compensator = modes[j];
+        q->accel_limit = 11.8 + j;
+        q->position_min = -3.0 - 0.1 * j;
         q->position_max = 3.0 + 0.1 * j;
-        q->following_error_limit = 0.05;
-        q->start_tolerance = 0.01;
-        q->encoder_frozen_motion = 1e-3;
-        q->volts_per_rad_s = 0.5;
-        q->volts_limit = 5.0;
+        q->following_error_limit = 0.05 + 0.001 * j;
+        q->start_tolerance = 0.01 + 0.0001 * j;
+        q->encoder_frozen_motion = 1e-3 + 1e-5 * j;
+        q->volts_per_rad_s = 0.5 + 0.01 * j;
+        q->volts_limit = 5.0 - 0.1 * j;
         rig_sim_joint_config *s = &r.sim.joint[j];
-        s->kp = q->kp;
-        s->kv = q->kv;
+        s->kp = q->kp + 0.25;
+        s->kv = q->kv + 0.75;
         s->initial_position = 0.1 * j - 0.123456789;
-        s->velocity_per_volt = 2.0;
-        s->dac_range_volts = 5.0;
-        s->dac_bits = 16;
-        s->encoder_counts_per_rev = 1u << 20;
+        s->velocity_per_volt = 2.0 + 0.1 * j;
+        s->dac_range_volts = 5.0 + 0.2 * j;
+        s->dac_bits = 12u + (uint32_t)j;
+        s->encoder_counts_per_rev = (1u << 20) + (uint32_t)j;
+        s->drive_velocity_limit = 3.5 + j;
+        s->accel_saturation = 23.6 + j;
     }
     return r;
 }

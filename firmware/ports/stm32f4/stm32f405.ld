@@ -47,8 +47,16 @@ SECTIONS
     rig_bss_end = .;
   } > RAM
 
+  /* Kept across a reset (neither copied nor zeroed): what the last boot's fatal path saw, for
+   * the next boot to report. */
+  .noinit (NOLOAD) : {
+    . = ALIGN(4);
+    *(.noinit .noinit.*)
+  } > RAM
+
   rig_stack_top = ORIGIN(RAM) + LENGTH(RAM);
-  ASSERT(rig_bss_end + rig_stack_size <= rig_stack_top, "static RAM leaves no room for the stack")
+  ASSERT(ADDR(.noinit) + SIZEOF(.noinit) + rig_stack_size <= rig_stack_top,
+         "static RAM leaves no room for the stack")
 
   /* newlib's sbrk is never linked (no heap): end marks where static data stop. */
   end = rig_bss_end;

@@ -23,10 +23,16 @@ typedef enum rig_clock_status {
     RIG_CLOCK_NO_PLL = -2   /* the PLL did not lock within the bound: still on HSI */
 } rig_clock_status;
 
+typedef struct rig_clock {
+    rig_clock_status status;
+    /* What the buses really run at, so that a failed start still gets a readable console. */
+    uint32_t sysclk_hz, apb1_hz, apb2_hz;
+} rig_clock;
+
 /* Sets the clock tree up, each wait bounded. Only RIG_CLOCK_PLL and RIG_CLOCK_EMULATED leave
  * the core at RIG_STM32_SYSCLK_HZ; with the others the tick would not have the plan's period,
  * and the generator refuses to run. */
-rig_clock_status rig_stm32f4_clock_init(void);
+rig_clock rig_stm32f4_clock_init(void);
 const char *rig_clock_status_name(rig_clock_status status);
 
 #endif

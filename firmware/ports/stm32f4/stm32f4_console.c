@@ -44,11 +44,18 @@ void rig_console_i32(int32_t value)
     rig_console_u32(value < 0 ? 0u - (uint32_t)value : (uint32_t)value);
 }
 
-void rig_console_hex(uint32_t value)
+void rig_console_hex_text(uint32_t value, char text[11])
 {
-    char text[11] = "0x";
+    text[0] = '0';
+    text[1] = 'x';
     for (int i = 0; i < 8; i++) text[2 + i] = "0123456789abcdef"[(value >> (28 - 4 * i)) & 0xFu];
     text[10] = '\0';
+}
+
+void rig_console_hex(uint32_t value)
+{
+    char text[11];
+    rig_console_hex_text(value, text);
     rig_console_text(text);
 }
 
@@ -77,5 +84,11 @@ void rig_console_decimal(double value)
 
 void rig_console_flush_blocking(const char *text)
 {
+    rig_usart_flush_blocking(&rig_usart_console, text);
+}
+
+void rig_console_fatal(const char *text)
+{
+    rig_usart_drop_queued(&rig_usart_console);
     rig_usart_flush_blocking(&rig_usart_console, text);
 }

@@ -15,10 +15,15 @@ void rig_console_text(const char *text);
 void rig_console_u32(uint32_t value);
 void rig_console_i32(int32_t value);
 void rig_console_hex(uint32_t value);
+/* "0x" and eight hex digits into text (11 bytes with the NUL), for paths that cannot queue. */
+void rig_console_hex_text(uint32_t value, char text[11]);
 /* value with six decimals ("-12.345678"); "nan", "inf" and "-inf" as such. Boot and report
  * paths only: it is double arithmetic. */
 void rig_console_decimal(double value);
-/* Writes what is queued and then text, waiting on the wire: for the fatal path. */
+/* Writes what is queued and then text, waiting on the wire. */
 void rig_console_flush_blocking(const char *text);
+/* Drops the queued text and writes only text, waiting on the wire: the fatal path, where the
+ * backlog (up to 2 KB, 180 ms at 115200 baud) could outlast the watchdog. */
+void rig_console_fatal(const char *text);
 
 #endif

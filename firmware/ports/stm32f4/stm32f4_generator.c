@@ -25,6 +25,8 @@
 
 _Static_assert(RIG_SAMPLE_FIFO_CAPACITY == RIG_STM32F4_SAMPLE_FIFO_CAPACITY,
                "rig-image checks plans against RIG_STM32F4_SAMPLE_FIFO_CAPACITY");
+_Static_assert(RIG_STM32_SYSCLK_HZ == RIG_STM32F4_CORE_HZ,
+               "rig-image checks periods against RIG_STM32F4_CORE_HZ");
 
 #define LINK_BAUD 921600u
 #define WATCHDOG_MS 100u
@@ -52,6 +54,13 @@ static volatile uint32_t ticks_run;
 /* The cost of the ticks that played the plan (RUNNING): the whole tick, and the runtime's part
  * without the HAL's calls (here the simulated servo, which a real back-end replaces). */
 static rig_tick_cost tick_cost, runtime_cost;
+static rig_tick_cost any_state_cost; /* every tick from the start, whatever the state */
+/* TIM2 counts from one tick's entry to the next's, over the first PERIOD_PROBE_TICKS, while
+ * the main loop does not sleep: under QEMU's -icount sleep=off a WFI warps virtual time (the
+ * ticks then read 2 ms apart at a 1 ms period), so the period is measured without it. */
+#define PERIOD_PROBE_TICKS 20u
+static rig_tick_cost tick_interval;
+static uint32_t last_entry;
 static uint32_t hal_counts; /* of the tick under way */
 
 static int timed_read_feedback(void *context, rig_hal_feedback *feedback)
@@ -77,8 +86,13 @@ void rig_port_tick_handler(void)
     if (ticking) {
         hal_counts = 0u;
         uint32_t begin = rig_stm32f4_tick_cost_now();
+        if (ticks_run != 0u && ticks_run <= PERIOD_PROBE_TICKS) {
+            rig_stm32f4_tick_cost_add(&tick_interval, begin - last_entry);
+        }
+        last_entry = begin;
         rig_runtime_tick(&runtime);
         uint32_t cost = rig_stm32f4_tick_cost_now() - begin;
+        rig_stm32f4_tick_cost_add(&any_state_cost, cost);
         if (runtime.state == RIG_STATE_RUNNING) {
             rig_stm32f4_tick_cost_add(&tick_cost, cost);
             rig_stm32f4_tick_cost_add(&runtime_cost, cost - hal_counts);
@@ -123,6 +137,8 @@ static void feed(plan_feed *f)
     }
 }
 
+static void report_last_fatal(void);
+
 static uint32_t telemetry_sequence;
 
 /* Sends queued telemetry records as link frames while the wire has room for one. */
@@ -144,8 +160,9 @@ static void send_telemetry(void)
     rig_console_poll();
 }
 
-/* The end of the generator's work: under an emulator, the exit code; on a board, outputs held
- * safe by the runtime's own state (FAULT or DONE hold), the console drained, until reset. */
+/* The end of the generator's work: under an emulator, the exit code. On a board this is reached
+ * only before the tick starts (a refused clock, record or plan): nothing has moved, and the
+ * console is drained until a person resets the part. */
 __attribute__((noreturn)) static void finish(generator_exit code)
 {
     /* Every queued telemetry record reaches the wire (the tick is stopped or holding). */
@@ -158,7 +175,6 @@ __attribute__((noreturn)) static void finish(generator_exit code)
     if (emulated) rig_semihosting_exit((uint32_t)code);
     for (;;) {
         send_telemetry();
-        rig_stm32f4_watchdog_refresh(); /* the tick still holds the outputs */
         __asm volatile("wfi");
     }
 }
@@ -279,6 +295,9 @@ static void report_final(void)
     rig_console_text("\r\n");
     report_cost("tick cost while running", &tick_cost);
     report_cost("runtime without the HAL", &runtime_cost);
+    report_cost("tick cost in every state", &any_state_cost);
+    /* Under QEMU -icount shift=0 a TIM2 count is 1 ns: the period as the board ran it. */
+    report_cost("tick period over the first ticks", &tick_interval);
 }
 
 /* Runs a between-ticks call with the tick masked. */
@@ -297,15 +316,23 @@ static rig_result arm(rig_runtime *rt)
 
 int main(void)
 {
-    rig_clock_status clock = rig_stm32f4_clock_init();
-    emulated = clock == RIG_CLOCK_EMULATED;
-    bool watchdog_reset = rig_stm32f4_watchdog_caused_reset();
-    rig_console_init(RIG_STM32_APB1_HZ, !emulated);
-    rig_usart_init(&rig_usart_link, USART1_BASE, RIG_STM32_APB2_HZ, LINK_BAUD, true, !emulated);
+    rig_clock clock = rig_stm32f4_clock_init();
+    emulated = clock.status == RIG_CLOCK_EMULATED;
+    rig_reset_cause reset = rig_stm32f4_reset_cause();
+    rig_console_init(clock.apb1_hz, !emulated);
+    rig_usart_init(&rig_usart_link, USART1_BASE, clock.apb2_hz, LINK_BAUD, true, !emulated);
     rig_console_text("rig generator, STM32F405: clock ");
-    rig_console_text(rig_clock_status_name(clock));
-    rig_console_text(watchdog_reset ? "; reset by the watchdog\r\n" : "\r\n");
-    if (clock != RIG_CLOCK_PLL && clock != RIG_CLOCK_EMULATED) finish(EXIT_BOOT_FAILED);
+    rig_console_text(rig_clock_status_name(clock.status));
+    rig_console_text("; reset by ");
+    rig_console_text(rig_reset_cause_name(reset));
+    rig_console_text("\r\n");
+    report_last_fatal();
+    if (clock.status != RIG_CLOCK_PLL && clock.status != RIG_CLOCK_EMULATED) {
+        finish(EXIT_BOOT_FAILED);
+    }
+    /* A reset in the middle of a motion must not start it over from its first sample: only a
+     * power-on or the reset pin (or an emulator, which has no reset flags) may autostart. */
+    bool may_autostart = reset == RIG_RESET_POWER_ON || reset == RIG_RESET_UNKNOWN;
 
     rig_record_error record_error;
     rig_record_result got = rig_device_record_read(
@@ -348,13 +375,19 @@ int main(void)
         finish(EXIT_BOOT_FAILED);
     }
     rig_stm32f4_tick_cost_start(&tick_cost);
-    runtime_cost = tick_cost;
+    runtime_cost = any_state_cost = tick_interval = tick_cost;
     ticking = true;
     rig_stm32f4_watchdog_start(WATCHDOG_MS);
     uint32_t ticks_seen = ticks_run;
 
+    bool autostart = (record.flags & RIG_RECORD_FLAG_AUTOSTART) != 0u;
     bool started = false, reported = false;
-    if (!(record.flags & RIG_RECORD_FLAG_AUTOSTART)) {
+    if (autostart && !may_autostart) {
+        rig_console_text("autostart refused after a reset by ");
+        rig_console_text(rig_reset_cause_name(reset));
+        rig_console_text(": waiting for the host\r\n");
+        autostart = false;
+    } else if (!autostart) {
         rig_console_text("waiting for the host (no autostart)\r\n");
     }
     for (;;) {
@@ -367,8 +400,7 @@ int main(void)
             ticks_seen = now;
         }
         rig_state state = rig_runtime_state(&runtime);
-        if (!started && (record.flags & RIG_RECORD_FLAG_AUTOSTART) &&
-            rig_runtime_has_feedback(&runtime)) {
+        if (!started && autostart && rig_runtime_has_feedback(&runtime)) {
             started = true;
             rig_result r = between_ticks(arm);
             if (r == RIG_OK) r = between_ticks(rig_runtime_start);
@@ -389,24 +421,59 @@ int main(void)
             report_final();
         }
         /* Until the next interrupt: the tick (every period) or a byte of the link. Under
-         * QEMU's -icount sleep=off this also skips the idle time. */
-        __asm volatile("wfi");
+         * QEMU's -icount sleep=off this also skips the idle time (after the period probe). */
+        if (ticks_run > PERIOD_PROBE_TICKS) __asm volatile("wfi");
     }
+}
+
+/* The outputs' safe state. The simulated servo has none to take; a board with the DAC back-end
+ * writes 0 V here (stm32f4_servo_hal_safe) and drops the amplifiers' enable line, before
+ * anything else (docs/firmware.md). */
+static void safe_outputs(void)
+{
+}
+
+/* What the last fatal path saw, kept across the reset (stm32f405.ld's .noinit). */
+#define FATAL_MAGIC 0x46415441u /* "FATA" */
+typedef struct last_fatal {
+    uint32_t magic;
+    const char *what; /* a literal in this firmware's flash */
+    uint32_t detail;
+} last_fatal;
+__attribute__((section(".noinit"))) static last_fatal fatal_record;
+
+static void report_last_fatal(void)
+{
+    if (fatal_record.magic != FATAL_MAGIC) return;
+    fatal_record.magic = 0u;
+    const char *what = fatal_record.what;
+    bool in_flash = (uintptr_t)what >= RIG_FIRMWARE_ADDRESS &&
+                    (uintptr_t)what < RIG_FIRMWARE_ADDRESS + RIG_FIRMWARE_SIZE;
+    rig_console_text("the last boot ended in a fatal error: ");
+    rig_console_text(in_flash ? what : "(unreadable)");
+    rig_console_text(" ");
+    rig_console_hex(fatal_record.detail);
+    rig_console_text("\r\n");
 }
 
 void rig_port_fatal(const char *what, uint32_t detail)
 {
-    /* Nothing more reaches a servo: the tick is off. The simulated servo needs nothing more; a
-     * board with real outputs puts them safe here (docs/firmware.md). */
+    /* Nothing more reaches a servo: the outputs first, then the tick. */
+    safe_outputs();
     ticking = false;
     rig_stm32f4_tick_stop();
-    rig_console_flush_blocking("\r\nfatal: ");
+    fatal_record = (last_fatal){FATAL_MAGIC, what, detail};
+    /* Ends in a reset even where the watchdog had not started yet (a fault at boot). */
+    rig_stm32f4_watchdog_start(WATCHDOG_MS);
+    char hex[11];
+    rig_console_hex_text(detail, hex);
+    rig_console_fatal("\r\nfatal: ");
     rig_console_flush_blocking(what);
     rig_console_flush_blocking(" ");
-    rig_console_hex(detail);
+    rig_console_flush_blocking(hex);
     rig_console_flush_blocking("\r\n");
     if (emulated) rig_semihosting_exit(EXIT_FATAL);
     for (;;) {
-        /* The watchdog resets the part. */
+        /* The watchdog resets the part; the next boot reports the record above. */
     }
 }

@@ -12,15 +12,25 @@ extern uint32_t rig_stack_top;
 
 int main(void);
 void rig_reset_handler(void);
+void rig_start(void);
 void rig_unexpected_handler(void);
 
-void rig_reset_handler(void)
+/* The FPU first: CPACR is 0 at reset, and the first FP instruction would fault. In assembly,
+ * so that no compiler may schedule a floating-point instruction ahead of it. */
+__attribute__((naked)) void rig_reset_handler(void)
 {
-    /* The FPU first: CPACR is 0 at reset, and the first FP instruction would fault. Nothing
-     * before this line may use a float (this function has none). */
-    SCB_CPACR |= SCB_CPACR_CP10_CP11_FULL;
-    __asm volatile("dsb\n\tisb" ::: "memory");
+    __asm volatile("ldr r0, =0xE000ED88\n\t" /* SCB_CPACR */
+                   "ldr r1, [r0]\n\t"
+                   "orr r1, r1, #0x00F00000\n\t" /* CP10 and CP11: full access */
+                   "str r1, [r0]\n\t"
+                   "dsb\n\t"
+                   "isb\n\t"
+                   "b rig_start\n\t"
+                   ".ltorg");
+}
 
+void rig_start(void)
+{
     size_t data_bytes = (size_t)((uintptr_t)&rig_data_end - (uintptr_t)&rig_data_start);
     memcpy(&rig_data_start, &rig_data_load, data_bytes);
     size_t bss_bytes = (size_t)((uintptr_t)&rig_bss_end - (uintptr_t)&rig_bss_start);

@@ -59,8 +59,14 @@
 #define RCC_AHB1ENR_GPIOAEN (1u << 0)
 #define RCC_APB2ENR_USART1EN (1u << 4)
 #define RCC_APB1ENR_USART2EN (1u << 17)
-#define RCC_CSR_IWDGRSTF (1u << 29)
 #define RCC_CSR_RMVF (1u << 24)
+#define RCC_CSR_BORRSTF (1u << 25)
+#define RCC_CSR_PINRSTF (1u << 26)
+#define RCC_CSR_PORRSTF (1u << 27)
+#define RCC_CSR_SFTRSTF (1u << 28)
+#define RCC_CSR_IWDGRSTF (1u << 29)
+#define RCC_CSR_WWDGRSTF (1u << 30)
+#define RCC_CSR_LPWRRSTF (1u << 31)
 
 /* Flash interface. */
 #define FLASH_ACR RIG_REG(0x40023C00u)
@@ -101,6 +107,10 @@
 #define TIM2_ARR RIG_REG(0x4000002Cu)
 #define TIM_CR1_CEN (1u << 0)
 #define RCC_APB1ENR_TIM2EN (1u << 0)
+
+/* Debug MCU: freeze the IWDG while a debugger halts the core (RM0090 section 38.16.4). */
+#define DBGMCU_APB1_FZ RIG_REG(0xE0042008u)
+#define DBGMCU_APB1_FZ_DBG_IWDG_STOP (1u << 12)
 
 /* Independent watchdog. */
 #define IWDG_KR RIG_REG(0x40003000u)

@@ -1,22 +1,16 @@
 #include "stm32f4_tick.h"
 
+#include "rig_stm32f4_layout.h"
 #include "stm32f4_system_regs.h"
 
 int rig_stm32f4_tick_start(uint32_t core_hz, uint32_t period_ns)
 {
-    uint64_t cycles_x1e9 = (uint64_t)core_hz * period_ns;
-    uint32_t source = SYST_CSR_CLKSOURCE_CORE;
-    uint64_t cycles = cycles_x1e9 / 1000000000u;
-    if (cycles_x1e9 % 1000000000u != 0u) return -1;
-    if (cycles - 1u > SYST_RVR_MAX) {
-        /* The other source, HCLK/8 (RM0090 section 6.2). */
-        if (cycles % 8u != 0u || cycles / 8u - 1u > SYST_RVR_MAX) return -1;
-        cycles /= 8u;
-        source = 0u;
-    }
-    if (cycles < 2u) return -1;
+    uint32_t reload;
+    int core_clock;
+    if (rig_stm32f4_systick_reload(core_hz, period_ns, &reload, &core_clock) != 0) return -1;
+    uint32_t source = core_clock ? SYST_CSR_CLKSOURCE_CORE : 0u;
     SYST_CSR = 0u;
-    SYST_RVR = (uint32_t)(cycles - 1u); /* the counter runs RVR..0: RVR + 1 cycles a period */
+    SYST_RVR = reload;
     SYST_CVR = 0u;
     SCB_SHPR3 = (SCB_SHPR3 & 0x00FFFFFFu) | (0x40u << 24); /* above USART1 (0x80) */
     SYST_CSR = source | SYST_CSR_TICKINT | SYST_CSR_ENABLE;

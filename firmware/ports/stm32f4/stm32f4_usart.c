@@ -53,6 +53,7 @@ size_t rig_usart_tx_space(const rig_usart *usart)
 
 size_t rig_usart_write(rig_usart *usart, const uint8_t *bytes, size_t count)
 {
+    if (usart->base == 0u) return 0u;
     size_t space = rig_usart_tx_space(usart);
     if (count > space) count = space;
     uint32_t head = usart->tx_head;
@@ -69,7 +70,7 @@ size_t rig_usart_write(rig_usart *usart, const uint8_t *bytes, size_t count)
 
 void rig_usart_poll_tx(rig_usart *usart)
 {
-    if (usart->tx_interrupt) return;
+    if (usart->tx_interrupt || usart->base == 0u) return;
     while (usart->tx_tail != usart->tx_head && (USART_SR(usart->base) & USART_SR_TXE)) {
         USART_DR(usart->base) = usart->tx[usart->tx_tail & (RIG_USART_TX_RING - 1u)];
         usart->tx_tail = usart->tx_tail + 1u;
@@ -136,10 +137,16 @@ static void put_blocking(rig_usart *usart, uint8_t byte)
 
 void rig_usart_flush_blocking(rig_usart *usart, const char *text)
 {
+    if (usart->base == 0u) return; /* a fault before the console was set up */
     USART_CR1(usart->base) &= ~USART_CR1_TXEIE;
     while (usart->tx_tail != usart->tx_head) {
         put_blocking(usart, usart->tx[usart->tx_tail & (RIG_USART_TX_RING - 1u)]);
         usart->tx_tail = usart->tx_tail + 1u;
     }
     for (const char *c = text; *c; c++) put_blocking(usart, (uint8_t)*c);
+}
+
+void rig_usart_drop_queued(rig_usart *usart)
+{
+    usart->tx_tail = usart->tx_head;
 }

@@ -42,8 +42,11 @@ int rig_usart_tx_idle(const rig_usart *usart);
 /* Pops one received byte: 1, or 0 if there is none. Main loop. */
 int rig_usart_read(rig_usart *usart, uint8_t *byte);
 /* Sends every queued byte and then text, waiting on TXE with a bound and with the
- * interrupt off: for the fatal path only, where interrupts may be masked. */
+ * interrupt off: for the fatal path only, where interrupts may be masked. Nothing before
+ * rig_usart_init. */
 void rig_usart_flush_blocking(rig_usart *usart, const char *text);
+/* Forgets the queued bytes (the fatal path: its own message matters, the backlog does not). */
+void rig_usart_drop_queued(rig_usart *usart);
 /* The interrupt of one instance: RXNE into the ring, TXE from it. */
 void rig_usart_interrupt(rig_usart *usart);
 

@@ -11,7 +11,15 @@
 
 void rig_stm32f4_watchdog_start(uint32_t timeout_ms);
 void rig_stm32f4_watchdog_refresh(void);
-/* Whether the last reset was the watchdog's (and forgets it). */
-bool rig_stm32f4_watchdog_caused_reset(void);
+typedef enum rig_reset_cause {
+    RIG_RESET_POWER_ON = 0, /* power-on, brown-out or the reset pin: a person or the cell */
+    RIG_RESET_WATCHDOG = 1, /* IWDG or WWDG: the tick or the main loop died */
+    RIG_RESET_SOFTWARE = 2, /* SYSRESETREQ, or a low-power reset */
+    RIG_RESET_UNKNOWN = 3   /* no flag (an emulator without an RCC model reads none) */
+} rig_reset_cause;
+
+/* Why the part last reset, from RCC_CSR (RM0090 section 7.3.21); clears the flags. */
+rig_reset_cause rig_stm32f4_reset_cause(void);
+const char *rig_reset_cause_name(rig_reset_cause cause);
 
 #endif
