@@ -28,7 +28,11 @@ _Static_assert(RIG_SAMPLE_FIFO_CAPACITY == RIG_STM32F4_SAMPLE_FIFO_CAPACITY,
 _Static_assert(RIG_STM32_SYSCLK_HZ == RIG_STM32F4_CORE_HZ,
                "rig-image checks periods against RIG_STM32F4_CORE_HZ");
 
-#define LINK_BAUD 921600u
+/* 2 Mbaud: 84 MHz / 16 / 2 000 000 divides exactly (BRR 42), and common USB serial bridges
+ * (FT232H, CP2102N) take it. A 3-joint telemetry record (136 bytes framed) then takes 0.68 ms,
+ * inside a 1 ms tick; 6 joints (about 230 bytes) do not fit and drop records, which the host
+ * sees as gaps in the tick numbers (docs/firmware.md). */
+#define LINK_BAUD 2000000u
 #define WATCHDOG_MS 100u
 
 /* How the image ends under an emulator (the semihosting exit code; docs/firmware.md). On a
