@@ -505,6 +505,10 @@ int main(int argc, char **argv)
         return EXIT_FAULT;
     }
     print_summary(*rt, session, stats, options);
+    if (hal.comedi) {
+        std::printf("  Comedi: %u failed instruction lists, %u lockstep waits ran out\n",
+                    hal.comedi->io_errors, hal.comedi->lockstep_timeouts);
+    }
     switch (rig_runtime_state(rt.get())) {
     case RIG_STATE_DONE:
         return EXIT_DONE;

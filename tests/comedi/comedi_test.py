@@ -180,6 +180,8 @@ def scenario_paper_plan(bench, d, plan, first, device, simulate):
     bench.stop(plant)
     c("rig-play --hal comedi: DONE", r.returncode == 0 and "state DONE" in r.stdout,
       r.stderr[-300:])
+    c("no failed instruction list, the plant answered every tick",
+      "Comedi: 0 failed instruction lists, 0 lockstep waits ran out" in r.stdout)
     check_zero(c, bench, "DONE")
     _, err = simulate.communicate(timeout=bench.args.timeout)
     if not c("rig-simulate ran", simulate.returncode == 0, err[-300:]):
@@ -311,22 +313,22 @@ def scenario_refusals(bench, d, plan):
     volts = bench.read_ai()
     c("ebusy: the other program's outputs untouched", all(abs(v - PRESET) <= LSB for v in volts),
       " ".join(f"{v:.4f}" for v in volts))
-    refusal(bench, d, "missing_device", plan,
-            bench.device_file(d, "missing.toml", device="/dev/comedi9"),
-            "/dev/comedi9: cannot open the Comedi device: ENOENT", c)
-    refusal(bench, d, "unattached_device", plan,
-            bench.device_file(d, "unattached.toml", device="/dev/comedi3"),
-            "/dev/comedi3: cannot open the Comedi device: ENODEV", c)
-    refusal(bench, d, "range_too_small", plan,
-            bench.device_file(d, "range.toml", volts_limit=12.0),
-            "/dev/comedi0 subdevice 1 channel 0: range 0 (-10 to 10 V) cannot hold joint 1's "
-            "command (volts_limit plus offset) of -12.012 to 12.012 V", c)
-    refusal(bench, d, "channel_the_board_lacks", plan,
-            bench.device_file(d, "channel.toml", ao_channels="[0, 1, 8]"),
-            "/dev/comedi0 subdevice 1: joint 3 names channel 8, the subdevice has 8 (0 to 7)", c)
-    refusal(bench, d, "no_counter_subdevice", plan,
-            bench.device_file(d, "counter.toml", feedback="counter"),
-            "/dev/comedi0: no counter subdevice for joint 1's encoder", c)
+    # name: what the device file changes, what rig-play must say
+    cases = [
+        ("missing_device", dict(device="/dev/comedi9"),
+         "/dev/comedi9: cannot open the Comedi device: ENOENT"),
+        ("unattached_device", dict(device="/dev/comedi3"),
+         "/dev/comedi3: cannot open the Comedi device: ENODEV"),
+        ("range_too_small", dict(volts_limit=12.0),
+         "/dev/comedi0 subdevice 1 channel 0: range 0 (-10 to 10 V) cannot hold joint 1's "
+         "command (volts_limit plus offset) of -12.012 to 12.012 V"),
+        ("channel_the_board_lacks", dict(ao_channels="[0, 1, 8]"),
+         "/dev/comedi0 subdevice 1: joint 3 names channel 8, the subdevice has 8 (0 to 7)"),
+        ("no_counter_subdevice", dict(feedback="counter"),
+         "/dev/comedi0: no counter subdevice for joint 1's encoder"),
+    ]
+    for name, change, expect in cases:
+        refusal(bench, d, name, plan, bench.device_file(d, name + ".toml", **change), expect, c)
     return c
 
 
