@@ -15,6 +15,7 @@ add_library(rig_core STATIC
   core/rig_telemetry.c
   core/rig_device_config.c
   core/rig_runtime.c
+  core/rig_events.c
   core/rig_supervisor.c
   core/rig_playback.c
   core/rig_sample_check.c

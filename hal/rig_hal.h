@@ -8,6 +8,7 @@
  * write_command (what to hold until the next tick). Time passes between the two calls of
  * consecutive ticks: a simulated back-end advances its plant there, a real one does nothing. */
 
+#include <stdbool.h>
 #include <stdint.h>
 
 #include "rig_joints.h"
@@ -47,9 +48,22 @@ typedef struct rig_hal_ops {
     int (*write_command)(void *context, const rig_hal_command *command);
 } rig_hal_ops;
 
+/* Optional: the digital outputs a plan's events switch (taught data version 3: a G-code
+ * program's M3/M5 for a glue gun or torch, M7/M8/M9, docs/gcode.md). set_output is called from
+ * the tick when playback passes an event's sample, and once for every output still on when
+ * the plan ends (DONE, STOPPED, FAULT): output 0 to 15, on or off, and the event's value (the
+ * program's S, else 0). It must not block: a GPIO write on the firmware, a Comedi digital
+ * output, a CiA 401 digital output object (0x6200) or a CiA 402 digital output (0x60FE) on
+ * CAN, queued like the position commands. A back-end without outputs leaves `outputs` NULL:
+ * the runtime then only records the outputs' state in its telemetry. */
+typedef struct rig_hal_output_ops {
+    int (*set_output)(void *context, uint16_t output, bool on, double value);
+} rig_hal_output_ops;
+
 typedef struct rig_hal {
     const rig_hal_ops *ops;
     void *context;
+    const rig_hal_output_ops *outputs; /* NULL: no outputs */
 } rig_hal;
 
 #endif

@@ -393,8 +393,20 @@ rig_result rig_runtime_reset(rig_runtime *rt)
     rt->fault.joint = -1;
     rig_supervisor_reset(&rt->supervisor);
     copy_positions(rt->hold, rt->supervisor.feedback.position, joints(rt));
+    rig_events_init(&rt->events);
     rt->state = RIG_STATE_IDLE;
     return RIG_OK;
+}
+
+rig_result rig_runtime_push_event(rig_runtime *rt, const rig_td_event *event)
+{
+    if (rt->state != RIG_STATE_IDLE) {
+        return RIG_ERR_STATE;
+    }
+    if (rt->events.count >= RIG_EVENT_CAPACITY) {
+        return RIG_ERR_FULL;
+    }
+    return rig_events_push(&rt->events, event) == 0 ? RIG_OK : RIG_ERR_ARGUMENT;
 }
 
 static bool plan_ended(rig_state state)
@@ -778,6 +790,8 @@ static void record(rig_runtime *rt, const double *u, const rig_hal_command *cmd,
     rec.sample_index = rt->playback.index;
     rec.rate = (float)rt->playback.rate;
     rec.plan_position = (double)rt->playback.index + rt->playback.phase;
+    rec.outputs = rt->events.outputs;
+    rec.events_fired = (uint16_t)rt->events_fired;
     int n = joints(rt);
     copy_positions(rec.reference, rt->reference, n);
     copy_positions(rec.compensated, u, n);
@@ -789,6 +803,22 @@ static void record(rig_runtime *rt, const double *u, const rig_hal_command *cmd,
     (void)rig_telemetry_push(&rt->telemetry, &rec);
 }
 
+/* The plan's events fire as the playback position (time-scaled: override, hold, stop) passes
+ * their samples, once the start ramp is over and while the plan plays (not in FAULT); when it
+ * ends, those not fired are dropped and every output is switched off (rig_events.h). */
+static void fire_events(rig_runtime *rt)
+{
+    rig_state s = rt->state;
+    bool playing = s == RIG_STATE_RUNNING || s == RIG_STATE_HOLDING || s == RIG_STATE_STOPPING ||
+                   s == RIG_STATE_DONE || s == RIG_STATE_STOPPED;
+    rt->events_fired = playing && !approaching(rt)
+                           ? rig_events_advance(&rt->events, rig_runtime_plan_position(rt), &rt->hal)
+                           : 0u;
+    if (plan_ended(s)) {
+        (void)rig_events_end(&rt->events, &rt->hal);
+    }
+}
+
 void rig_runtime_tick(rig_runtime *rt)
 {
     double u[RIG_MAX_JOINTS] = {0};
@@ -797,6 +827,7 @@ void rig_runtime_tick(rig_runtime *rt)
     read_feedback(rt);
     take_requests(rt);
     advance_reference(rt);
+    fire_events(rt);
     supervise_following(rt);
     compensate(rt, u);
     check_position_limits(rt, u);

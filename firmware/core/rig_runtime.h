@@ -40,6 +40,7 @@
 
 #include "rig_compensator.h"
 #include "rig_device_config.h"
+#include "rig_events.h"
 #include "rig_hal.h"
 #include "rig_joints.h"
 #include "rig_playback.h"
@@ -137,6 +138,9 @@ typedef struct rig_runtime {
     uint32_t settle_ticks;                     /* category 1: ticks at rest before the safe command */
 
     rig_telemetry telemetry;
+
+    rig_events events;     /* the plan's events, fired along the path (rig_events.h) */
+    uint32_t events_fired; /* this tick */
 } rig_runtime;
 
 /* Checks the configuration and starts in IDLE. RIG_ERR_CONFIG names no joint: use
@@ -173,6 +177,13 @@ rig_result rig_runtime_reset(rig_runtime *rt);
  * check (see rig_runtime_bad_sample), RIG_ERR_STATE once the plan has ended. */
 rig_result rig_runtime_push_sample(rig_runtime *rt, const double *positions);
 uint32_t rig_runtime_fifo_space(const rig_runtime *rt);
+
+/* Queues one of the plan's events (taught data version 3), in order of sample, in IDLE
+ * (between ticks, before arm): RIG_ERR_STATE in another state, RIG_ERR_FULL beyond
+ * RIG_EVENT_CAPACITY, RIG_ERR_ARGUMENT out of order or for an output it has not. Events
+ * fire as playback passes their samples; when the plan ends (DONE, STOPPED, FAULT) those not
+ * fired are dropped and every output is switched off (rig_events.h). */
+rig_result rig_runtime_push_event(rig_runtime *rt, const rig_td_event *event);
 
 /* The tick: call once per period. */
 void rig_runtime_tick(rig_runtime *rt);

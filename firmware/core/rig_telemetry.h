@@ -27,6 +27,8 @@ typedef struct rig_telemetry_record {
     double compensated[RIG_MAX_JOINTS]; /* u[k], rad */
     double feedback[RIG_MAX_JOINTS];    /* measured theta, rad */
     double command[RIG_MAX_JOINTS];     /* position (rad) or voltage (V) sent */
+    uint16_t outputs;      /* bit o: the plan's event output o is on after this tick */
+    uint16_t events_fired; /* the plan's events fired this tick (rig_events.h) */
 } rig_telemetry_record;
 
 typedef struct rig_telemetry {

@@ -27,8 +27,13 @@ std::string check_plan_samples(const TaughtData &plan, const rig_device_config *
         verdict = rig_sample_check_push(&check, plan.sample(k), &p);
     }
     if (verdict == RIG_SAMPLE_OK) verdict = rig_sample_check_finish(&check, &p);
-    if (verdict == RIG_SAMPLE_OK) return "";
-    return describe_sample_problem(p, h.sample_count);
+    if (verdict != RIG_SAMPLE_OK) return describe_sample_problem(p, h.sample_count);
+    // The runtime keeps the plan's events in a fixed table (rig_events.h).
+    if (plan.events.size() > RIG_EVENT_CAPACITY)
+        return "the plan has " + std::to_string(plan.events.size()) +
+               " events and the runtime keeps at most " + std::to_string(RIG_EVENT_CAPACITY) +
+               " (RIG_EVENT_CAPACITY)";
+    return "";
 }
 
 uint32_t plan_stop_reserve(const TaughtData &plan, const rig_device_config &device)
@@ -47,6 +52,13 @@ uint32_t plan_stop_reserve(const TaughtData &plan, const rig_device_config &devi
 void PlanPlayer::before_tick(rig_runtime &rt)
 {
     rig_state state = rig_runtime_state(&rt);
+    // The events first, once, while the runtime is IDLE (they come before the samples in the
+    // file); check_plan_samples has made sure the runtime can hold them.
+    if (!events_pushed_ && state == RIG_STATE_IDLE) {
+        events_pushed_ = true;
+        for (const rig_td_event &e : plan_.events)
+            if (rig_runtime_push_event(&rt, &e) != RIG_OK) feed_closed_ = true;
+    }
     bool feeding = !ended(rt);
     while (feeding && !feed_closed_ && next_sample_ < std::min(plan_.samples(), feed_limit_) &&
            RIG_SAMPLE_FIFO_CAPACITY - rig_runtime_fifo_space(&rt) < queue_limit_) {

@@ -49,6 +49,7 @@ private:
     rig_td_header header_;
     std::size_t next_sample_ = 0;
     bool arm_attempted_ = false;
+    bool events_pushed_ = false;
     bool feed_closed_ = false;
     std::size_t feed_limit_ = SIZE_MAX;
     std::uint32_t queue_limit_ = RIG_SAMPLE_FIFO_CAPACITY;

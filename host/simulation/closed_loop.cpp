@@ -25,6 +25,8 @@ TickRecord record_tick(rig_runtime &rt, const rig_sim &sim, double t)
         out.saturated = rec.saturated_mask;
         out.plan_position = rec.plan_position;
         out.rate = rec.rate;
+        out.outputs = rec.outputs;
+        out.events_fired = rec.events_fired;
         for (int j = 0; j < config.joint_count; j++) {
             out.reference[j] = rec.reference[j];
             out.compensated[j] = rec.compensated[j];

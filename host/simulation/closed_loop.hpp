@@ -32,6 +32,8 @@ struct TickRecord {
     JointValues position{};  // the plant's true theta at this tick, rad
     JointValues velocity_command{}; // w = Kp (u - theta measured), rad/s
     JointValues volts{};     // velocity mode: the voltage sent, V
+    uint16_t outputs = 0;      // bit o: the plan's event output o is on (telemetry)
+    uint16_t events_fired = 0; // the plan's events fired this tick
 };
 
 struct SimulationRun {

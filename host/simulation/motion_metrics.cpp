@@ -95,6 +95,12 @@ MotionMetrics measure_motion(const SimulationRun &run, const CartesianTrace &tra
     // RMS figures, and differently for plans of different lengths. Peaks cover the settling.
     std::size_t last = run.last_sample_tick >= first ? run.last_sample_tick : n - 1;
     m.duration = (last - first) * run.period;
+    uint16_t outputs = 0;
+    for (const TickRecord &tick : run.ticks) {
+        if (tick.outputs != outputs)
+            m.output_changes.push_back({tick.t, tick.plan_position, tick.outputs});
+        outputs = tick.outputs;
+    }
     RunningFigure cartesian_error, contour, deviation;
     for (std::size_t k = first; k <= last && k < n; k++) {
         cartesian_error.add(trace.cartesian_error[k]);

@@ -32,6 +32,14 @@ struct MotionMetrics {
     double path_deviation_rms = 0, path_deviation_peak = 0, allowance = 0;
     double peak_speed = 0, assigned_velocity = 0; // m/s, from the realized positions
     std::vector<JointMotion> joints;
+    // The plan's event outputs as the runtime's telemetry reports them: each tick at which
+    // they changed (a program's M3/M5 ..., docs/gcode.md).
+    struct OutputChange {
+        double t = 0;             // s since the first tick
+        double plan_position = 0; // tau, in samples, at that tick
+        uint16_t outputs = 0;     // bit o: output o on, after the tick
+    };
+    std::vector<OutputChange> output_changes;
 };
 
 // Per tick of the run (same indices): planned and realized end-effector positions and the

@@ -14,7 +14,7 @@
 #include "plan_player.hpp"
 #include "motion_metrics.hpp"
 #include "simulation_report.hpp"
-#include "task_file.hpp"
+#include "task_check.hpp"
 
 int main(int argc, char **argv)
 {
@@ -37,7 +37,8 @@ int main(int argc, char **argv)
     app.add_option("--settle", settle, "seconds simulated after the last sample")->check(CLI::Range(0.0, 10.0));
     CLI11_PARSE(app, argc, argv);
 
-    rig::Expected<rig::Task> task = rig::read_task_file(task_path);
+    // load_task: checked, and with [path] gcode the program read (docs/gcode.md).
+    rig::Expected<rig::Task> task = rig::load_task(task_path);
     if (!task) {
         std::fprintf(stderr, "rig-simulate: %s\n", task.error().text().c_str());
         return 2;

@@ -78,6 +78,13 @@ void write_metrics_text(std::ostream &out, const MotionMetrics &m, const std::st
         out << ", peak |theta''| " << fixed(jm.peak_acceleration, 3) << " rad/s^2 (limit "
             << fixed(jm.accel_limit, 3) << ", ratio " << fixed(jm.peak_acceleration / jm.accel_limit, 3) << ")\n";
     }
+    for (const MotionMetrics::OutputChange &c : m.output_changes) {
+        out << "  outputs at " << fixed(c.t, 3) << " s (plan position " << fixed(c.plan_position, 2)
+            << " samples): on";
+        for (unsigned o = 0; o < RIG_TD_MAX_OUTPUTS; o++)
+            if (c.outputs & (1u << o)) out << " " << o;
+        out << (c.outputs == 0 ? " none\n" : "\n");
+    }
 }
 
 void write_metrics_json(std::ostream &out, const MotionMetrics &m, const std::string &label)
@@ -107,7 +114,13 @@ void write_metrics_json(std::ostream &out, const MotionMetrics &m, const std::st
             << ", \"accel_limit_rad_s2\": " << number(jm.accel_limit) << "}"
             << (j + 1 < m.joints.size() ? ",\n" : "\n");
     }
-    out << "  ]\n}\n";
+    out << "  ],\n  \"output_changes\": [";
+    for (std::size_t i = 0; i < m.output_changes.size(); i++) {
+        const MotionMetrics::OutputChange &c = m.output_changes[i];
+        out << (i ? ", " : "") << "{\"t_s\": " << number(c.t) << ", \"plan_position\": "
+            << number(c.plan_position) << ", \"outputs\": " << c.outputs << "}";
+    }
+    out << "]\n}\n";
 }
 
 } // namespace rig

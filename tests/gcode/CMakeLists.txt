@@ -11,6 +11,16 @@ foreach(name refusals programs)
   endif()
 endforeach()
 
+# The events in the closed loop: the runtime's telemetry on the simulated servos.
+rig_cmocka_test(test_gcode_events_sim test_gcode_events_sim.cpp
+  LIBS rig_simulation rig_planner LABELS gcode)
+target_include_directories(test_gcode_events_sim PRIVATE ${PROJECT_SOURCE_DIR}/tests/planner)
+target_compile_definitions(test_gcode_events_sim PRIVATE
+  RIG_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+
+# The runtime's event cursor (firmware/core/rig_events.h).
+rig_cmocka_test(test_rig_events test_rig_events.c LIBS rig_core LABELS "gcode;unit")
+
 # Taught data version 3: the event track the programs' M3/M5 ... are written into.
 rig_cmocka_test(test_gcode_event_track test_event_track.c LIBS rig_taught_data LABELS gcode)
 
