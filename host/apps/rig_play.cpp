@@ -238,6 +238,7 @@ struct Session {
     std::ofstream csv;
     std::vector<double> worst_following, worst_command;
     uint64_t saturated_ticks = 0;
+    uint16_t outputs = 0; // the plan's event outputs as last told (docs/gcode.md)
 };
 
 bool before_tick(rig_runtime *rt, void *context)
@@ -298,6 +299,12 @@ void summarise(Session &s, const rig_telemetry_record &rec, int joints)
         s.worst_command[j] = std::max(s.worst_command[j], std::fabs(rec.command[j]));
     }
     if (rec.saturated_mask) s.saturated_ticks++;
+    // The plan's events switch outputs (a program's M3/M5 ...): told as they change.
+    if (rec.outputs != s.outputs) {
+        std::printf("  tick %u (plan sample %u): outputs on 0x%04x\n", rec.tick,
+                    rec.sample_index, rec.outputs);
+        s.outputs = rec.outputs;
+    }
 }
 
 bool after_tick(rig_runtime *rt, void *context)
