@@ -85,6 +85,13 @@ Checked check_played(const gcode_test::Played &played, const std::vector<Vec3> &
     return out;
 }
 
+// The program's points as the test states them, to rounding.
+void expect_points(const rig::Task &task, const std::vector<Vec3> &points) {
+    assert_int_equal(task.waypoints.size(), points.size());
+    for (std::size_t i = 0; i < points.size(); ++i)
+        assert_true((task.waypoints[i] - points[i]).norm() < 1e-15);
+}
+
 rig::Plan plan_of(const rig::Task &task) {
     auto plan = rig::plan_paper(task);
     if (!plan) {
@@ -164,9 +171,7 @@ void bead_around_a_rectangle(void **) {
     // The corner at each waypoint takes the blending in force when the next move begins.
     const std::vector<double> rho = {0.002, 0.002, 0.0005, 0.0005, 0.0};
     const std::vector<double> speed = {0.05, 0.1, 0.1, 0.1, 0.1, 0.5};
-    assert_int_equal(task.waypoints.size(), points.size());
-    for (std::size_t i = 0; i < points.size(); ++i)
-        assert_true((task.waypoints[i] - points[i]).norm() < 1e-15);
+    expect_points(task, points);
     const rig::Plan plan = plan_of(task);
     const auto played = gcode_test::write_and_read_back(plan, out_dir("bead"));
     const Checked c = check_played(played, points, speed, rho, task.accel_limit, "bead");
@@ -189,9 +194,7 @@ void inch_program(void **) {
     const double in = 0.0254;
     const std::vector<Vec3> points = {Vec3(14, -2, 4) * in, Vec3(16.5, -2, 4) * in,
                                       Vec3(16.5, 2, 4) * in, Vec3(14, 2, 6) * in};
-    assert_int_equal(task.waypoints.size(), points.size());
-    for (std::size_t i = 0; i < points.size(); ++i)
-        assert_true((task.waypoints[i] - points[i]).norm() < 1e-15);
+    expect_points(task, points);
     assert_true(std::fabs(task.corner_rho[0] - 0.08 * in) < 1e-18);
     assert_true(std::fabs(task.segment_velocity[0] - 240 * in / 60) < 1e-15);
     const rig::Plan plan = plan_of(task);
@@ -213,9 +216,7 @@ void g0_g1_mix(void **) {
     const std::vector<Vec3> points = {mm(300, -100, 200), mm(400, 0, 120), mm(400, 0, 100),
                                       mm(400, 80, 100), mm(300, 80, 200)};
     const std::vector<double> speed = {0.5, 0.02, 0.08, 0.5};
-    assert_int_equal(task.waypoints.size(), points.size());
-    for (std::size_t i = 0; i < points.size(); ++i)
-        assert_true((task.waypoints[i] - points[i]).norm() < 1e-15);
+    expect_points(task, points);
     const rig::Plan plan = plan_of(task);
     const auto played = gcode_test::write_and_read_back(plan, out_dir("mix"));
     check_played(played, points, speed, {0.001, 0.001, 0.001}, task.accel_limit, "G0/G1 mix");
