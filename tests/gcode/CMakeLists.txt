@@ -10,6 +10,8 @@ foreach(name refusals programs)
     target_compile_options(test_gcode_${name} PRIVATE -O1)
   endif()
 endforeach()
+# The programs test is the planner's per-segment v_a and per-corner rho at work.
+set_tests_properties(test_gcode_programs PROPERTIES LABELS "gcode;planner")
 
 # The events in the closed loop: the runtime's telemetry on the simulated servos.
 rig_cmocka_test(test_gcode_events_sim test_gcode_events_sim.cpp
