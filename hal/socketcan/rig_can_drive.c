@@ -200,6 +200,9 @@ static void boot(rig_can_drive *d, uint64_t now_us, bool application, rig_can_ou
     /* Reset communication puts the communication objects (0x1000..0x1FFF, the PDO
      * parameters among them) back to their power-on values. */
     d->heartbeat_ms = 0;
+    d->consumer = 0;
+    d->consumer_armed = false;
+    d->consumer_lost = false;
     d->rpdo = d->config.rpdo;
     d->tpdo = d->config.tpdo;
     d->late_count = 0;
@@ -245,7 +248,10 @@ typedef struct object {
 static const object objects[] = {
     {0x1000, 0, 4, RO}, /* device type */
     {0x1001, 0, 1, RO}, /* error register */
+    {RIG_CO_OBJ_HEARTBEAT_CONSUMER, 0, 1, RO}, {RIG_CO_OBJ_HEARTBEAT_CONSUMER, 1, 4, RW},
     {RIG_CO_OBJ_HEARTBEAT_PRODUCER, 0, 2, RW},
+    {RIG_CO_OBJ_ABORT_CONNECTION, 0, 2, RW},
+    {RIG_CO_OBJ_QUICK_STOP_OPTION, 0, 2, RW},
     {0x1018, 0, 1, RO}, /* identity: number of entries */
     {0x1018, 1, 4, RO}, /* vendor id */
     /* RPDO1 and TPDO1: communication (count, COB-ID, type) and mapping (count, 8 entries). */
@@ -368,6 +374,12 @@ static uint32_t read_object(const rig_can_drive *d, const object *o)
         return d->state == RIG_CIA402_FAULT ? 0x01u : 0x00u;
     case RIG_CO_OBJ_HEARTBEAT_PRODUCER:
         return d->heartbeat_ms;
+    case RIG_CO_OBJ_HEARTBEAT_CONSUMER:
+        return o->subindex == 0 ? 1u : d->consumer;
+    case RIG_CO_OBJ_ABORT_CONNECTION:
+        return (uint16_t)d->abort_connection;
+    case RIG_CO_OBJ_QUICK_STOP_OPTION:
+        return (uint16_t)d->quick_stop_option;
     case 0x1018:
         return o->subindex == 0 ? 1u : 0u;
     case RIG_CO_OBJ_ERROR_CODE:
@@ -410,6 +422,24 @@ static uint32_t write_object(rig_can_drive *d, const object *o, uint32_t v)
     case RIG_CO_OBJ_HEARTBEAT_PRODUCER:
         d->heartbeat_ms = (uint16_t)v;
         return 0;
+    case RIG_CO_OBJ_HEARTBEAT_CONSUMER:
+        d->consumer = v;
+        d->consumer_armed = false; /* from the next heartbeat of the node it names */
+        d->consumer_lost = false;
+        return 0;
+    case RIG_CO_OBJ_ABORT_CONNECTION:
+    case RIG_CO_OBJ_QUICK_STOP_OPTION: {
+        int16_t option = (int16_t)(v > 32767u ? (int32_t)v - 65536 : (int32_t)v);
+        if (option < 0 || option > 6) {
+            return RIG_CO_SDO_ABORT_RANGE;
+        }
+        if (o->index == RIG_CO_OBJ_ABORT_CONNECTION) {
+            d->abort_connection = option;
+        } else {
+            d->quick_stop_option = option;
+        }
+        return 0;
+    }
     case RIG_CO_OBJ_CONTROLWORD:
         /* Through SDO the controlword acts at once (no SYNC to wait for). */
         d->state = rig_cia402_drive_transition(d->state, (uint16_t)v, d->controlword);
@@ -720,9 +750,14 @@ static void handle_sync(rig_can_drive *d, const rig_can_frame *f, rig_can_outbox
     }
 
     /* The RPDO received since the last SYNC takes effect now. */
+    d->switched_on_syncs = d->state == RIG_CIA402_SWITCHED_ON ? d->switched_on_syncs + 1 : 0;
     if (d->rpdo_pending) {
         rig_cia402_state before = d->state;
         d->state = rig_cia402_drive_transition(d->state, d->rpdo_controlword, d->controlword);
+        if (before == RIG_CIA402_SWITCHED_ON && d->state == RIG_CIA402_OPERATION_ENABLED &&
+            d->switched_on_syncs <= inj->enable_delay) {
+            d->state = RIG_CIA402_SWITCHED_ON; /* the brake is not released yet */
+        }
         d->controlword = d->rpdo_controlword;
         if (d->state == RIG_CIA402_OPERATION_ENABLED) {
             d->target = d->rpdo_target;
@@ -809,11 +844,47 @@ void rig_can_drive_receive(rig_can_drive *d, const rig_can_frame *f, uint64_t no
     } else if (f->id == RIG_CO_COB_SDO_RX + node) {
         d->stats.rx_frames++;
         serve_sdo(d, f, out);
+    } else if (d->consumer != 0 && f->id == RIG_CO_COB_HEARTBEAT + ((d->consumer >> 16) & 0x7Fu)) {
+        d->consumer_armed = true;
+        d->consumer_lost = false;
+        d->consumer_last_us = now_us;
+    }
+}
+
+static uint64_t consumer_deadline_us(const rig_can_drive *d)
+{
+    return d->consumer_last_us + (uint64_t)(d->consumer & 0xFFFFu) * 1000u;
+}
+
+/* The master's heartbeat is lost: EMCY, and in operation enabled the abort connection
+ * option. Without the master there are no SYNCs, so a quick-stop ramp ends at once. */
+static void heartbeat_event(rig_can_drive *d, rig_can_outbox *out)
+{
+    d->consumer_lost = true;
+    d->stats.heartbeat_events++;
+    if (d->state == RIG_CIA402_OPERATION_ENABLED && d->abort_connection == 1) {
+        raise_fault(d, RIG_CO_EMCY_HEARTBEAT, out); /* its EMCY says why */
+        return;
+    }
+    send_emcy(d, RIG_CO_EMCY_HEARTBEAT, out);
+    if (d->state != RIG_CIA402_OPERATION_ENABLED) {
+        return;
+    }
+    d->hold = d->plant.position;
+    if (d->abort_connection == 2) {
+        d->state = RIG_CIA402_SWITCH_ON_DISABLED;
+    } else if (d->abort_connection == 3) {
+        d->state = d->quick_stop_option >= 5 ? RIG_CIA402_QUICK_STOP_ACTIVE
+                                             : RIG_CIA402_SWITCH_ON_DISABLED;
     }
 }
 
 void rig_can_drive_poll(rig_can_drive *d, uint64_t now_us, rig_can_outbox *out)
 {
+    if (d->consumer_armed && !d->consumer_lost && (d->consumer & 0xFFFFu) != 0 &&
+        now_us > consumer_deadline_us(d)) {
+        heartbeat_event(d, out);
+    }
     if (d->heartbeat_ms == 0 || d->nmt == RIG_CO_NMT_STATE_BOOTUP) {
         return;
     }
@@ -833,8 +904,14 @@ void rig_can_drive_poll(rig_can_drive *d, uint64_t now_us, rig_can_outbox *out)
 
 uint64_t rig_can_drive_next_event_us(const rig_can_drive *d, uint64_t now_us)
 {
-    if (d->heartbeat_ms == 0) {
-        return UINT64_MAX;
+    uint64_t wait = UINT64_MAX;
+    if (d->heartbeat_ms != 0) {
+        wait = d->next_heartbeat_us > now_us ? d->next_heartbeat_us - now_us : 0;
     }
-    return d->next_heartbeat_us > now_us ? d->next_heartbeat_us - now_us : 0;
+    if (d->consumer_armed && !d->consumer_lost && (d->consumer & 0xFFFFu) != 0) {
+        uint64_t due = consumer_deadline_us(d) + 1u;
+        uint64_t w = due > now_us ? due - now_us : 0;
+        wait = w < wait ? w : wait;
+    }
+    return wait;
 }

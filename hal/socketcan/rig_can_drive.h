@@ -7,7 +7,10 @@
  * Like the master, it does no I/O and reads no clock: the program (drive_sim/) or a test feeds
  * it frames and the time and sends what it puts in the outbox. It implements:
  *   - boot-up, NMT (start, stop, pre-operational, reset node, reset communication);
- *   - heartbeat producer (0x1017);
+ *   - heartbeat producer (0x1017), and consumer of the master's (0x1016:01): once its first
+ *     heartbeat came, none for the time there is a heartbeat event: EMCY 0x8130 and, in
+ *     operation enabled, the abort connection option 0x6007 (1 fault, 2 disable voltage,
+ *     3 quick stop, then 0x605A: 1 or 2 switch on disabled, 5 or 6 stay in quick stop);
  *   - an expedited SDO server for the objects in docs/rig-drive-sim.eds;
  *   - the CiA 402 state machine, with fault (EMCY on entry) and fault reset;
  *   - RPDO1 (controlword, target) latched on SYNC; on SYNC the plant advances one
@@ -63,6 +66,8 @@ typedef struct rig_can_drive_faults {
     uint32_t late_cycles;       /* ... by this many SYNCs */
     uint32_t garbage_every;     /* after every n-th SYNC send one malformed frame (0: never) */
     uint32_t following_error_after; /* SYNCs: then report bit 13 (0: never) */
+    uint32_t enable_delay;      /* SYNCs in switched on before enable operation takes (a
+                                 * brake to release; 0: none) */
 } rig_can_drive_faults;
 
 typedef struct rig_can_drive_stats {
@@ -78,6 +83,7 @@ typedef struct rig_can_drive_stats {
     uint32_t sdo_aborts;
     uint32_t emcys;
     uint32_t short_rpdos;    /* RPDOs shorter than their mapping (EMCY 0x8210) */
+    uint32_t heartbeat_events; /* the master's heartbeat lost (0x1016) */
 } rig_can_drive_stats;
 
 typedef struct rig_can_drive {
@@ -88,6 +94,7 @@ typedef struct rig_can_drive {
     rig_can_drive_pdo rpdo, tpdo; /* as configured now */
     rig_cia402_state state;
     uint16_t controlword;        /* applied at the last SYNC */
+    uint32_t switched_on_syncs;  /* SYNCs spent in switched on (enable_delay) */
     bool rpdo_pending;           /* an RPDO arrived since the last SYNC */
     uint16_t rpdo_controlword;
     int32_t rpdo_target;
@@ -98,6 +105,12 @@ typedef struct rig_can_drive {
     int8_t ip_index;             /* 0x60C2:02 */
     uint16_t heartbeat_ms;       /* 0x1017 */
     uint64_t next_heartbeat_us;
+    uint32_t consumer;           /* 0x1016:01: the master's node << 16 | time in ms */
+    bool consumer_armed;         /* the master's first heartbeat came */
+    bool consumer_lost;          /* the event happened (once per loss) */
+    uint64_t consumer_last_us;
+    int16_t abort_connection;    /* 0x6007 */
+    int16_t quick_stop_option;   /* 0x605A */
     uint16_t error_code;         /* 0x603F */
     bool following_error;
     bool silent;
@@ -127,8 +140,8 @@ void rig_can_drive_receive(rig_can_drive *drive, const rig_can_frame *frame, uin
 /* Time-driven output (the heartbeat). Call at least every millisecond or so. */
 void rig_can_drive_poll(rig_can_drive *drive, uint64_t now_us, rig_can_outbox *out);
 
-/* The microseconds until the next heartbeat is due (UINT64_MAX if none), for a program's
- * poll timeout. */
+/* The microseconds until the next heartbeat is due or the master's is missed (UINT64_MAX
+ * if neither), for a program's poll timeout. */
 uint64_t rig_can_drive_next_event_us(const rig_can_drive *drive, uint64_t now_us);
 
 /* The interpolation period in seconds as configured (0x60C2), or 0 if unusable. */

@@ -179,6 +179,9 @@ int rig_can_hal_bring_up(rig_can_hal *hal, uint32_t max_ticks, uint32_t period_u
 {
     uint64_t next = rig_socketcan_now_us();
     for (uint32_t t = 0; t < max_ticks; t++) {
+        if (hal->should_stop != NULL && hal->should_stop(hal->should_stop_user)) {
+            return RIG_CAN_HAL_STOPPED;
+        }
         rig_hal_feedback fb;
         if (read_feedback(hal, &fb) != RIG_HAL_OK) {
             return RIG_HAL_ERR_IO;
@@ -193,6 +196,31 @@ int rig_can_hal_bring_up(rig_can_hal *hal, uint32_t max_ticks, uint32_t period_u
             return RIG_HAL_ERR_IO;
         }
         if (ready) {
+            return RIG_HAL_OK;
+        }
+        if (period_us > 0) {
+            next += period_us;
+            rig_socketcan_sleep_until_us(next);
+        }
+    }
+    return RIG_HAL_ERR_DRIVE;
+}
+
+int rig_can_hal_shut_down(rig_can_hal *hal, uint32_t max_ticks, uint32_t period_us)
+{
+    rig_can_master_shut_down(&hal->master);
+    uint64_t next = rig_socketcan_now_us();
+    for (uint32_t t = 0; t < max_ticks; t++) {
+        /* Not read_feedback: a bus-off the controller has recovered from is still the
+         * master's fault, but the drives can be reached again. */
+        if (take_in(hal) != RIG_HAL_OK || hal->master.bus_off) {
+            return RIG_HAL_ERR_IO;
+        }
+        rig_can_master_begin_cycle(&hal->master, rig_socketcan_now_us());
+        if (write_command(hal, NULL) != RIG_HAL_OK) {
+            return RIG_HAL_ERR_IO;
+        }
+        if (rig_can_master_shut_down_done(&hal->master)) {
             return RIG_HAL_OK;
         }
         if (period_us > 0) {

@@ -56,7 +56,14 @@ typedef struct rig_can_hal {
     /* Test hook: if set, called with every frame sent (after it was accepted). */
     void (*on_send)(void *user, const rig_can_frame *frame);
     void *on_send_user;
+    /* If set, asked every tick of rig_can_hal_bring_up: true stops it (a signal, so that
+     * Ctrl-C during the enable walk ends in rig_can_hal_shut_down, not mid-walk). */
+    bool (*should_stop)(void *user);
+    void *should_stop_user;
 } rig_can_hal;
+
+/* rig_can_hal_bring_up stopped because should_stop said so. */
+#define RIG_CAN_HAL_STOPPED 1
 
 /* Opens the interface with filters for the configured nodes. Returns 0, RIG_HAL_ERR_ARGUMENT
  * for an unusable configuration, or RIG_HAL_ERR_IO (see last_io_error). */
@@ -67,8 +74,16 @@ rig_hal rig_can_hal_as_hal(rig_can_hal *hal);
 
 /* Runs ticks of its own (holding every axis) until all axes are operational, a fault, or
  * max_ticks. period_us paces them in real time (0: back to back, for lockstep). Returns 0 when
- * ready, RIG_HAL_ERR_DRIVE with the master's fault set, or RIG_HAL_ERR_IO. */
+ * ready, RIG_HAL_ERR_DRIVE with the master's fault set (or max_ticks), RIG_HAL_ERR_IO, or
+ * RIG_CAN_HAL_STOPPED. */
 int rig_can_hal_bring_up(rig_can_hal *hal, uint32_t max_ticks, uint32_t period_us);
+
+/* The orderly end (rig_can_master_shut_down): runs ticks of its own until every axis has
+ * been disabled and sent NMT pre-operational, or max_ticks, paced like bring-up. Call it on
+ * every way out once the interface is open: after the runtime's last tick (DONE, STOPPED,
+ * FAULT), after a failed or stopped bring-up. Returns 0, RIG_HAL_ERR_IO (bus-off or the
+ * socket: nothing can be sent), or RIG_HAL_ERR_DRIVE if max_ticks ran out. */
+int rig_can_hal_shut_down(rig_can_hal *hal, uint32_t max_ticks, uint32_t period_us);
 
 /* Clears faults (rig_can_master_reset) after the runtime's own reset. */
 int rig_can_hal_reset(rig_can_hal *hal);

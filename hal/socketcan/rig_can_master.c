@@ -9,6 +9,9 @@ void rig_can_master_config_defaults(rig_can_master_config *config)
 {
     config->heartbeat_producer_ms = 100;
     config->heartbeat_timeout_ms = 350; /* three and a half periods of the producer */
+    config->master_node_id = 127;
+    config->master_heartbeat_ms = 100;
+    config->drive_consumer_timeout_ms = 350;
     config->silent_cycles = 10;
     config->boot_timeout_ms = 2000;
     config->sdo_timeout_ms = 500;
@@ -121,6 +124,14 @@ static void plan_start_up(const rig_can_master *m, rig_can_axis *ax, uint8_t nod
     plan_write(ax, RIG_CO_OBJ_INTERPOLATION_PERIOD, 1, 1, pv);
     plan_write(ax, RIG_CO_OBJ_INTERPOLATION_PERIOD, 2, 1, (uint8_t)pi); /* the i8 as its byte */
     plan_write(ax, RIG_CO_OBJ_HEARTBEAT_PRODUCER, 0, 2, c->heartbeat_producer_ms);
+    if (c->master_heartbeat_ms > 0) {
+        plan_write(ax, RIG_CO_OBJ_ABORT_CONNECTION, 0, 2,
+                   (uint32_t)RIG_CO_ABORT_CONNECTION_QUICK_STOP);
+        plan_write(ax, RIG_CO_OBJ_QUICK_STOP_OPTION, 0, 2,
+                   (uint32_t)RIG_CO_QUICK_STOP_TO_DISABLED);
+        plan_write(ax, RIG_CO_OBJ_HEARTBEAT_CONSUMER, 1, 4,
+                   (uint32_t)c->master_node_id << 16 | c->drive_consumer_timeout_ms);
+    }
 }
 
 int rig_can_master_init(rig_can_master *master, const rig_can_master_config *config)
@@ -129,6 +140,11 @@ int rig_can_master_init(rig_can_master *master, const rig_can_master_config *con
     int8_t i;
     if (config->axis_count < 1 || config->axis_count > RIG_MAX_JOINTS ||
         config->silent_cycles < 1 || rig_can_interpolation_period(config->period_us, &v, &i)) {
+        return RIG_CAN_ERR_CONFIG;
+    }
+    if (config->master_heartbeat_ms > 0 &&
+        (config->master_node_id < RIG_CO_NODE_MIN || config->master_node_id > RIG_CO_NODE_MAX ||
+         config->drive_consumer_timeout_ms <= config->master_heartbeat_ms)) {
         return RIG_CAN_ERR_CONFIG;
     }
     for (uint16_t a = 0; a < config->axis_count; a++) {
@@ -141,6 +157,9 @@ int rig_can_master_init(rig_can_master *master, const rig_can_master_config *con
             if (config->axis[b].node_id == ax->node_id) {
                 return RIG_CAN_ERR_CONFIG;
             }
+        }
+        if (config->master_heartbeat_ms > 0 && ax->node_id == config->master_node_id) {
+            return RIG_CAN_ERR_CONFIG;
         }
     }
     memset(master, 0, sizeof *master);
@@ -268,7 +287,8 @@ static void receive_heartbeat(rig_can_master *m, int a, uint8_t state)
     }
     ax->last_heartbeat_us = m->now_us;
     ax->nmt_state = state;
-    if (ax->phase == RIG_CAN_AXIS_OPERATIONAL && state != RIG_CO_NMT_STATE_OPERATIONAL) {
+    if (ax->phase == RIG_CAN_AXIS_OPERATIONAL && state != RIG_CO_NMT_STATE_OPERATIONAL &&
+        !m->shutting_down) {
         axis_fault(m, a, RIG_CAN_FAULT_NMT_STATE, state);
     }
 }
@@ -452,8 +472,9 @@ static void close_axis_cycle(rig_can_master *m, int a)
         }
         break;
     case RIG_CAN_AXIS_OPERATIONAL:
-        /* Once the master has a fault it quick-stops every axis itself: that is no news. */
-        if (ax->fresh && m->fault == RIG_CAN_FAULT_NONE) {
+        /* Once the master has a fault it quick-stops every axis itself, and once it shuts
+         * down it disables them: neither is news. */
+        if (ax->fresh && m->fault == RIG_CAN_FAULT_NONE && !m->shutting_down) {
             check_operational(m, a);
         }
         break;
@@ -604,6 +625,103 @@ static void send_rpdo(rig_can_master *m, int a, rig_can_outbox *out)
     }
 }
 
+/* The controlword that takes a drive in `state` one step toward disabled (no torque), or
+ * -1 once it is there. */
+static int disabling_controlword(rig_cia402_state state)
+{
+    switch (state) {
+    case RIG_CIA402_OPERATION_ENABLED:
+        return RIG_CIA402_CW_SWITCH_ON; /* disable operation: to switched on */
+    case RIG_CIA402_SWITCHED_ON:
+        return RIG_CIA402_CW_SHUTDOWN; /* to ready to switch on */
+    case RIG_CIA402_QUICK_STOP_ACTIVE:
+    case RIG_CIA402_FAULT_REACTION_ACTIVE:
+    case RIG_CIA402_UNKNOWN:
+        return RIG_CIA402_CW_DISABLE_VOLTAGE; /* to switch on disabled (or let it finish) */
+    case RIG_CIA402_READY_TO_SWITCH_ON:
+    case RIG_CIA402_SWITCH_ON_DISABLED:
+    case RIG_CIA402_NOT_READY:
+    case RIG_CIA402_FAULT:
+    default:
+        return -1;
+    }
+}
+
+/* One axis' part of the orderly end: the next step down, or NMT pre-operational. */
+static void shut_down_axis(rig_can_master *m, int a, rig_can_outbox *out)
+{
+    rig_can_axis *ax = &m->axis[a];
+    if (ax->ended) {
+        return;
+    }
+    int cw = ax->started && ax->have_actual ? disabling_controlword(rig_cia402_decode(ax->statusword))
+                                            : -1;
+    /* Late by the clock and by the cycles sent since: a stalled process (or a guest under
+     * emulation, where lockstep ticks wait) is not taken for a drive that does not answer. */
+    uint64_t sent_us = (uint64_t)(m->cycle - m->shut_down_cycle) * m->config.period_us;
+    bool late = elapsed_ms(m, m->shut_down_since_us, m->config.enable_timeout_ms) &&
+                sent_us > (uint64_t)m->config.enable_timeout_ms * 1000u;
+    if (cw < 0 || late) {
+        m->stats.shut_down_timeouts += cw >= 0 ? 1u : 0u;
+        send_nmt(out, RIG_CO_NMT_PRE_OPERATIONAL, m->config.axis[a].node_id);
+        ax->ended = true;
+        return;
+    }
+    int32_t target = m->fault != RIG_CAN_FAULT_NONE ? ax->actual : ax->target;
+    rig_can_frame f;
+    if (rig_co_encode_rpdo(&f, m->config.axis[a].node_id, (uint16_t)cw, target) == RIG_CO_OK) {
+        push(out, &f);
+        ax->controlword = (uint16_t)cw;
+        ax->target = target;
+    }
+}
+
+void rig_can_master_shut_down(rig_can_master *m)
+{
+    if (!m->shutting_down) {
+        m->shutting_down = true;
+        m->shut_down_since_us = m->now_us;
+        m->shut_down_cycle = m->cycle;
+    }
+}
+
+bool rig_can_master_shut_down_done(const rig_can_master *m)
+{
+    if (!m->shutting_down) {
+        return false;
+    }
+    for (int a = 0; a < (int)m->config.axis_count; a++) {
+        if (!m->axis[a].ended) {
+            return false;
+        }
+    }
+    return true;
+}
+
+/* The master's heartbeat, from the first cycle on, every master_heartbeat_ms: what each
+ * drive's 0x1016 consumer watches. */
+static void send_own_heartbeat(rig_can_master *m, rig_can_outbox *out)
+{
+    const rig_can_master_config *c = &m->config;
+    if (c->master_heartbeat_ms == 0) {
+        return;
+    }
+    if (m->heartbeat_started && m->now_us < m->next_heartbeat_us) {
+        return;
+    }
+    rig_can_frame f;
+    if (rig_co_encode_heartbeat(&f, c->master_node_id, RIG_CO_NMT_STATE_OPERATIONAL) ==
+        RIG_CO_OK) {
+        push(out, &f);
+    }
+    uint64_t period = (uint64_t)c->master_heartbeat_ms * 1000u;
+    /* Keep the cadence, but never a burst after a stall. */
+    m->next_heartbeat_us = m->heartbeat_started && m->next_heartbeat_us + period > m->now_us
+                               ? m->next_heartbeat_us + period
+                               : m->now_us + period;
+    m->heartbeat_started = true;
+}
+
 void rig_can_master_end_cycle(rig_can_master *m, rig_can_outbox *out)
 {
     for (int a = 0; a < (int)m->config.axis_count; a++) {
@@ -611,6 +729,10 @@ void rig_can_master_end_cycle(rig_can_master *m, rig_can_outbox *out)
         uint8_t node = m->config.axis[a].node_id;
         if (ax->sdo_abort_due) {
             send_sdo_abort(m, a, out);
+        }
+        if (m->shutting_down) {
+            shut_down_axis(m, a, out);
+            continue;
         }
         switch (ax->phase) {
         case RIG_CAN_AXIS_RESET:
@@ -654,6 +776,7 @@ void rig_can_master_end_cycle(rig_can_master *m, rig_can_outbox *out)
             break;
         }
     }
+    send_own_heartbeat(m, out);
     rig_can_frame sync;
     rig_co_encode_sync(&sync);
     push(out, &sync);
@@ -661,7 +784,7 @@ void rig_can_master_end_cycle(rig_can_master *m, rig_can_outbox *out)
     for (int a = 0; a < (int)m->config.axis_count; a++) {
         rig_can_axis *ax = &m->axis[a];
         /* A silent axis stays expected after its fault: fresh bits must keep telling. */
-        ax->expect_answer = ax->started;
+        ax->expect_answer = ax->started && !ax->ended;
     }
     m->cycle++;
 }

@@ -22,7 +22,8 @@
  *   the configuration names them; RPDO1 and TPDO1 configured the CiA 301 way (COB-ID bit 31
  *   set, mapping count 0, the entries, the count, transmission type 1, COB-ID valid) or, in
  *   RIG_CAN_PDO_VERIFY, read back and compared; 0x6060 = 8, 0x6061 read back == 8,
- *   0x60C2:01/02 = the cycle, 0x1017 = heartbeat period ->
+ *   0x60C2:01/02 = the cycle, 0x1017 = heartbeat period; with the master's own heartbeat,
+ *   0x6007 = quick stop, 0x605A = 2 and 0x1016:01 = its consumer on the drive ->
  *   NMT start -> CiA 402 walk through the controlword (a fault-reset edge if the drive is in
  *   FAULT, then shutdown, switch on, enable operation) with the target set to the actual
  *   position -> OPERATIONAL once the statusword says operation enabled and "target followed"
@@ -32,6 +33,16 @@
  * also the master's. Once the master has a fault every started axis is sent a quick stop with
  * its target at its last actual position, and stays so until rig_can_master_reset. Malformed
  * or unexpected frames are counted and never acted on.
+ *
+ * The orderly end (rig_can_master_shut_down): from then on each started axis is walked down
+ * from its last statusword (operation enabled -> disable operation 0x0007, switched on ->
+ * shutdown 0x0006, quick stop active -> disable voltage 0x0000) until it reports ready to
+ * switch on, switch on disabled or fault, and is then sent NMT pre-operational (0x80) and no
+ * more PDOs; an axis that never started gets NMT pre-operational at once, one that does not
+ * get there within enable_timeout_ms (by the clock, and of cycles sent) gets it anyway
+ * (counted in stats.shut_down_timeouts).
+ * The target stays where the axis was told last (at rest after the runtime's controlled
+ * stop), or at its actual position once the master has a fault (as the quick stop does).
  *
  * Budget per call: O(axis count); no heap, no recursion. */
 
@@ -97,6 +108,14 @@ typedef struct rig_can_master_config {
     uint32_t period_us;             /* the cycle, written to 0x60C2; 1..255 us or n ms */
     uint16_t heartbeat_producer_ms; /* written to 0x1017 of each drive (0: none) */
     uint32_t heartbeat_timeout_ms;  /* consumer: 0 disables the check */
+    /* Supervision the other way: the master's own heartbeat (0x700 + master_node_id, state
+     * operational, every master_heartbeat_ms), and each drive's consumer of it written to its
+     * 0x1016:01 with drive_consumer_timeout_ms, with 0x6007 = quick stop and 0x605A = quick
+     * stop ramp then switch on disabled: a drive whose master dies stops on its own. 0 for
+     * master_heartbeat_ms: none of this. */
+    uint8_t master_node_id;         /* 1..127, no drive's */
+    uint16_t master_heartbeat_ms;
+    uint16_t drive_consumer_timeout_ms; /* > master_heartbeat_ms */
     uint32_t silent_cycles;         /* fault after this many cycles without a TPDO (>= 1) */
     uint32_t boot_timeout_ms;
     uint32_t sdo_timeout_ms;
@@ -133,6 +152,7 @@ typedef struct rig_can_axis {
     bool sdo_abort_due;      /* a request timed out: abort it (0x05040000) at the next tick */
     uint64_t sdo_sent_us;
     uint32_t found;          /* CONFIG_MISMATCH: the value read */
+    bool ended;              /* shut down: NMT pre-operational sent, no more PDOs */
     bool started;            /* NMT start sent: PDOs flow */
     uint32_t start_cycle;    /* the cycle in which NMT start was sent */
     bool expect_answer;      /* a SYNC went out since start: a TPDO is due */
@@ -170,6 +190,7 @@ typedef struct rig_can_master_stats {
     uint32_t restarted;
     uint32_t bus_errors_other;
     uint32_t syncs;
+    uint32_t shut_down_timeouts; /* axes sent NMT pre-operational without reaching disabled */
 } rig_can_master_stats;
 
 typedef struct rig_can_master {
@@ -184,6 +205,11 @@ typedef struct rig_can_master {
     uint32_t fault_detail;
     uint32_t fault_cycle;
     bool bus_off;                   /* until the controller reports a restart */
+    bool shutting_down;             /* rig_can_master_shut_down was called */
+    bool heartbeat_started;
+    uint64_t next_heartbeat_us;     /* the master's own heartbeat */
+    uint64_t shut_down_since_us;
+    uint32_t shut_down_cycle;
     rig_can_master_stats stats;
 } rig_can_master;
 
@@ -215,6 +241,12 @@ bool rig_can_master_ready(const rig_can_master *master);
 /* Lockstep: true while an answer due in this cycle (a TPDO after the SYNC, an SDO response,
  * a boot-up) has not arrived from some axis without a fault. */
 bool rig_can_master_waiting(const rig_can_master *master);
+
+/* Starts the orderly end (see the file comment); the next end_cycle acts on it. */
+void rig_can_master_shut_down(rig_can_master *master);
+
+/* True once every axis has been sent NMT pre-operational after rig_can_master_shut_down. */
+bool rig_can_master_shut_down_done(const rig_can_master *master);
 
 /* Clears the faults. Axes whose drive is still reachable go back to the CiA 402 walk (a
  * fault-reset edge, then enable); those that lost their heartbeat or NMT state, or never

@@ -44,6 +44,7 @@
 
 /* Objects the master configures or checks (CiA 301 and CiA 402). */
 #define RIG_CO_OBJ_DEVICE_TYPE 0x1000u
+#define RIG_CO_OBJ_HEARTBEAT_CONSUMER 0x1016u /* sub 1: node << 16 | time in ms */
 #define RIG_CO_OBJ_HEARTBEAT_PRODUCER 0x1017u
 #define RIG_CO_OBJ_IDENTITY 0x1018u /* sub 1 vendor, 2 product, 3 revision, 4 serial */
 #define RIG_CO_OBJ_RPDO1_COMM 0x1400u /* sub 1: COB-ID, sub 2: transmission type */
@@ -63,6 +64,9 @@
 
 #define RIG_CO_MODE_CSP 8 /* cyclic synchronous position */
 #define RIG_CO_DEVICE_TYPE_CIA402 0x00020192u /* 0x1000 of a CiA 402 servo drive */
+#define RIG_CO_ABORT_CONNECTION_QUICK_STOP 3 /* 0x6007: quick stop when the master is lost */
+#define RIG_CO_QUICK_STOP_TO_DISABLED 2      /* 0x605A: quick stop ramp, then switch on disabled */
+#define RIG_CO_EMCY_HEARTBEAT 0x8130u        /* EMCY: life guard or heartbeat error */
 
 /* PDO communication and mapping parameters (CiA 301, 7.5.2.35 to 7.5.2.38). */
 #define RIG_CO_PDO_COB_INVALID 0x80000000u /* COB-ID bit 31: the PDO does not exist */

@@ -1,8 +1,12 @@
 // rig-play: the Linux port of the reference input generator. Plays a taught-data file
 // through the runtime on a HAL chosen on the command line, configured by a device file,
-// writes the telemetry as CSV, and tells DONE from FAULT in its exit status:
-//   0 DONE, 1 FAULT (reason printed), 2 refused input (nothing was sent), 3 stopped (a
-//   signal: SIGINT, SIGTERM, SIGHUP or SIGQUIT, taken from the start as a controlled stop).
+// writes the telemetry as CSV, and tells how it ended in its exit status:
+//   0 DONE; 1 FAULT during motion (reason printed); 2 refused before anything was sent (the
+//   device file, the plan, their match, the CAN interface); 3 stopped (a signal: SIGINT,
+//   SIGTERM, SIGHUP or SIGQUIT, taken from the start: a controlled stop in motion, the drives
+//   left disabled during CAN start-up); 4 start-up failed on the bus (a drive that answered
+//   wrongly, slowly or not at all: node, object, expected and found value printed).
+// On CAN every way out ends with the drives disabled and NMT pre-operational.
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -23,6 +27,7 @@
 #include "taught_data_file.hpp"
 
 extern "C" {
+#include "rig_can_describe.h"
 #include "rig_can_hal.h"
 #include "rig_comedi_hal.h"
 #include "rig_comedi_lockstep.h"
@@ -32,7 +37,13 @@ extern "C" {
 
 namespace {
 
-enum ExitStatus { EXIT_DONE = 0, EXIT_FAULT = 1, EXIT_REFUSED = 2, EXIT_STOPPED = 3 };
+enum ExitStatus {
+    EXIT_DONE = 0,
+    EXIT_FAULT = 1,
+    EXIT_REFUSED = 2,
+    EXIT_STOPPED = 3,
+    EXIT_START_UP_FAILED = 4
+};
 
 volatile std::sig_atomic_t interrupted = 0;
 
@@ -59,9 +70,32 @@ struct Options {
 };
 
 // A HAL back-end and whatever it owns.
+// Every way out of rig-play, once the interface is open, ends the CANopen way: the drives
+// walked down to disabled, then NMT pre-operational (docs/can-bus.md, "The orderly end").
 struct CanHalCloser {
-    void operator()(rig_can_hal *can) const { rig_can_hal_close(can); delete can; }
+    bool opened = false;
+    void operator()(rig_can_hal *can) const
+    {
+        if (opened) {
+            const rig_can_hal_config &c = can->config;
+            uint32_t period_us = c.master.period_us;
+            uint32_t ticks = c.master.enable_timeout_ms * 1000u / period_us + 10u;
+            int rc = rig_can_hal_shut_down(can, ticks, c.lockstep ? 0u : period_us);
+            if (rc == RIG_HAL_OK && can->master.stats.shut_down_timeouts == 0) {
+                std::fprintf(stderr, "rig-play: CAN: drives disabled, NMT pre-operational\n");
+            } else {
+                std::fprintf(stderr, "rig-play: CAN: orderly end incomplete: %s, %u drive(s) "
+                                     "sent NMT pre-operational without reporting disabled\n",
+                             rc == RIG_HAL_ERR_IO ? "the bus cannot be reached" : "in time",
+                             can->master.stats.shut_down_timeouts);
+            }
+        }
+        rig_can_hal_close(can);
+        delete can;
+    }
 };
+
+bool stop_requested(void *) { return interrupted != 0; }
 
 struct ComediHalCloser {
     void operator()(rig_comedi_hal *comedi) const { rig_comedi_hal_close(comedi); delete comedi; }
@@ -81,6 +115,8 @@ struct HalInstance {
     // Declared after the lockstep so that it is closed first (0 V on every channel).
     std::unique_ptr<rig_comedi_lockstep, LockstepCloser> lockstep;
     std::unique_ptr<rig_comedi_hal, ComediHalCloser> comedi;
+    bool start_up_failed = false; // frames went out, and a drive's answer failed start-up
+    bool stopped = false;         // a signal during start-up
 };
 
 // The Comedi DAQ back-end (docs/dac.md): every check against the card happens in
@@ -188,6 +224,15 @@ bool make_hal(const Options &options, const rig::DeviceFile &device, const rig::
         config.master.boot_timeout_ms = c.boot_timeout_ms;
         config.master.sdo_timeout_ms = c.sdo_timeout_ms;
         config.master.enable_timeout_ms = c.enable_timeout_ms;
+        config.master.pdo_setup = c.pdo_mapping == "verify" ? RIG_CAN_PDO_VERIFY
+                                                            : RIG_CAN_PDO_CONFIGURE;
+        config.master.device_type = c.device_type;
+        config.master.identity_check = static_cast<uint8_t>(c.identity_check);
+        for (int k = 0; k < 4; k++) config.master.identity[k] = c.identity[k];
+        config.master.master_node_id = static_cast<uint8_t>(c.master_node_id);
+        config.master.master_heartbeat_ms = static_cast<uint16_t>(c.master_heartbeat_ms);
+        config.master.drive_consumer_timeout_ms =
+            static_cast<uint16_t>(c.drive_consumer_timeout_ms);
         for (int j = 0; j < device.device.joint_count; j++) {
             config.master.axis[j].node_id = static_cast<uint8_t>(c.node_ids[j]);
             config.master.axis[j].counts_per_rad = c.counts_per_rad[j];
@@ -205,19 +250,27 @@ bool make_hal(const Options &options, const rig::DeviceFile &device, const rig::
                                         "(node ids, scales, period_s)";
             return false;
         }
-        uint32_t max_ticks = (c.boot_timeout_ms + 5 * c.sdo_timeout_ms + c.enable_timeout_ms) *
-                             1000u / config.master.period_us + 100u;
+        out.can.get_deleter().opened = true;
+        out.can->should_stop = stop_requested;
+        uint32_t max_ticks = (c.boot_timeout_ms + RIG_CAN_SDO_STEPS_MAX * c.sdo_timeout_ms +
+                              c.enable_timeout_ms) *
+                                 1000u / config.master.period_us +
+                             100u;
         rc = rig_can_hal_bring_up(out.can.get(), max_ticks,
                                   c.lockstep ? 0u : config.master.period_us);
+        if (rc == RIG_CAN_HAL_STOPPED) {
+            error = "CAN start-up stopped by a signal: nothing moved";
+            out.stopped = true;
+            return false;
+        }
         if (rc != RIG_HAL_OK) {
-            const rig_can_master &m = out.can->master;
-            char detail[32];
-            std::snprintf(detail, sizeof detail, "0x%x", m.fault_detail);
-            error = "CAN start-up failed: " + std::string(rig_can_fault_name(m.fault)) +
-                    (m.fault_axis >= 0 ? ", joint " + std::to_string(m.fault_axis + 1) +
-                                             " (node " + std::to_string(c.node_ids[m.fault_axis]) + ")"
-                                       : std::string()) +
-                    ", detail " + detail;
+            char why[200];
+            rig_can_describe_fault(&out.can->master, why, sizeof why);
+            error = rc == RIG_HAL_ERR_IO && out.can->last_io_error != 0
+                        ? "CAN start-up failed: " + c.interface + ": " +
+                              std::strerror(-out.can->last_io_error)
+                        : "CAN start-up failed: " + std::string(why);
+            out.start_up_failed = true;
             return false;
         }
         out.hal = rig_can_hal_as_hal(out.can.get());
@@ -465,7 +518,8 @@ int main(int argc, char **argv)
     HalInstance hal;
     if (!make_hal(options, *device, plan, hal, error)) {
         std::fprintf(stderr, "rig-play: %s\n", error.c_str());
-        return EXIT_REFUSED;
+        return hal.stopped ? EXIT_STOPPED : hal.start_up_failed ? EXIT_START_UP_FAILED
+                                                                : EXIT_REFUSED;
     }
     if (options.print_position) {
         rig_hal_feedback feedback{};

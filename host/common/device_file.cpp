@@ -277,7 +277,8 @@ void read_sim(const std::string &path, const toml::table &root, DeviceFile &out)
     }
 }
 
-// [can]: interface, node ids and scales per joint, timeouts, lockstep (docs/can-bus.md).
+// [can]: interface, node ids and scales per joint, timeouts, lockstep, what start-up does with
+// the PDO mapping and which identity it checks (docs/can-bus.md).
 void read_can(const std::string &path, const toml::table &root, DeviceFile &out)
 {
     const toml::table *table = root["can"].as_table();
@@ -285,7 +286,10 @@ void read_can(const std::string &path, const toml::table &root, DeviceFile &out)
     Fields f(path, *table, "[can]");
     f.allow_only({"interface", "node_ids", "counts_per_rad", "heartbeat_producer_ms",
                   "heartbeat_timeout_ms", "silent_cycles", "boot_timeout_ms", "sdo_timeout_ms",
-                  "enable_timeout_ms", "lockstep", "lockstep_timeout_ms"});
+                  "enable_timeout_ms", "lockstep", "lockstep_timeout_ms", "pdo_mapping",
+                  "device_type", "vendor_id", "product_code", "revision_number",
+                  "serial_number", "master_node_id", "master_heartbeat_ms",
+                  "drive_consumer_timeout_ms"});
     CanOptions &c = out.can;
     c.present = true;
     unsigned joints = out.device.joint_count;
@@ -327,6 +331,29 @@ void read_can(const std::string &path, const toml::table &root, DeviceFile &out)
     c.enable_timeout_ms = f.count("enable_timeout_ms", 2000, 1, 600000);
     c.lockstep = f.flag("lockstep", false);
     c.lockstep_timeout_ms = f.count("lockstep_timeout_ms", 200, 1, 600000);
+    c.pdo_mapping = f.word("pdo_mapping", {"configure", "verify"}, "configure");
+    c.device_type = f.count("device_type", 0, 1, 0xFFFFFFFFu);
+    const char *identity[4] = {"vendor_id", "product_code", "revision_number", "serial_number"};
+    for (unsigned k = 0; k < 4; k++) {
+        if (!f.has(identity[k])) continue;
+        c.identity[k] = f.count(identity[k], 0, 0, 0xFFFFFFFFu);
+        c.identity_check |= 1u << k;
+    }
+    c.master_node_id = f.count("master_node_id", 127, 1, 127);
+    for (unsigned id : c.node_ids) {
+        if (id == c.master_node_id) {
+            f.fail(f.require(table->get("master_node_id") ? "master_node_id" : "node_ids"),
+                   "the master's node id " + std::to_string(id) + " is also a drive's "
+                   "(field 'master_node_id', default 127)");
+        }
+    }
+    c.master_heartbeat_ms = f.count("master_heartbeat_ms", 100, 0, 65535);
+    c.drive_consumer_timeout_ms = f.count("drive_consumer_timeout_ms", 350, 1, 65535);
+    if (c.master_heartbeat_ms > 0 && c.drive_consumer_timeout_ms <= c.master_heartbeat_ms) {
+        f.fail(f.require("drive_consumer_timeout_ms"),
+               "field 'drive_consumer_timeout_ms' must be longer than 'master_heartbeat_ms' (" +
+                   std::to_string(c.master_heartbeat_ms) + ")");
+    }
 }
 
 // One value per joint from an array field of [comedi]; fallback fills a missing field (an

@@ -36,6 +36,13 @@ struct CanOptions {
     unsigned enable_timeout_ms = 2000;
     bool lockstep = false; // a test mode: every tick waits for every answer
     unsigned lockstep_timeout_ms = 200;
+    std::string pdo_mapping = "configure"; // or "verify": read back, refuse a difference
+    unsigned device_type = 0;              // 0x1000 must read this (0: not checked)
+    unsigned identity[4] = {};             // 0x1018:01..04 vendor, product, revision, serial
+    unsigned identity_check = 0;           // bit k: identity[k] was named and is checked
+    unsigned master_node_id = 127;         // the master's own heartbeat, 0x700 + this
+    unsigned master_heartbeat_ms = 100;    // 0: none, and no 0x1016/0x6007/0x605A writes
+    unsigned drive_consumer_timeout_ms = 350; // written to each drive's 0x1016:01
 };
 
 // [comedi]: the Comedi DAQ back-end (docs/dac.md). present is false without the section.

@@ -281,6 +281,10 @@ int main(int argc, char **argv)
     hc.master.silent_cycles = o.silent_cycles;
     hc.master.heartbeat_timeout_ms = o.heartbeat_timeout_ms;
     hc.master.heartbeat_producer_ms = o.heartbeat_ms;
+    /* The drives' consumer of the master's heartbeat as generous as the master's own check:
+     * the guest under TCG stalls for a second now and then. */
+    hc.master.drive_consumer_timeout_ms = (uint16_t)(o.heartbeat_timeout_ms > 65535u ? 65535u
+                                                     : o.heartbeat_timeout_ms);
     hc.master.pdo_setup = o.pdo_setup;
     hc.master.device_type = o.device_type;
     if (o.startup_timeout_ms) {
@@ -303,8 +307,11 @@ int main(int argc, char **argv)
     can.on_send = on_send;
 
     rc = rig_can_hal_bring_up(&can, 20000, o.lockstep ? 0 : o.period_us);
-    printf("bringup=%s bringup_ticks=%" PRIu32 " master_fault=%s\n", rc == 0 ? "ok" : "failed",
-           can.master.cycle, word(rig_can_fault_name(can.master.fault)));
+    printf("bringup=%s bringup_ticks=%" PRIu32 " master_fault=%s master_node=%u "
+           "drive_consumer_timeout_ms=%u\n", rc == 0 ? "ok" : "failed",
+           can.master.cycle, word(rig_can_fault_name(can.master.fault)),
+           hc.master.master_node_id, hc.master.drive_consumer_timeout_ms);
+    fflush(stdout);
     if (rc != 0) {
         char why[160];
         rig_can_describe_fault(&can.master, why, sizeof why);
@@ -345,6 +352,13 @@ int main(int argc, char **argv)
                ax->emcys, sent.controlword[a], sent.target[a], ax->actual,
                rig_can_rad_to_counts(rt.hold[a], o.counts_per_rad, 0), ax->start_cycle);
     }
+    /* The orderly end on every path (docs/can-bus.md): the drives disabled, then NMT
+     * pre-operational. Its frames come after the syncs_sent-th SYNC. */
+    uint32_t syncs_before = sent.syncs;
+    int src = rig_can_hal_shut_down(&can, 20000, o.lockstep ? 0 : o.period_us);
+    printf("shutdown=%s shutdown_syncs=%" PRIu32 " shut_down_timeouts=%" PRIu32 "\n",
+           src == RIG_HAL_OK ? "ok" : "failed", sent.syncs - syncs_before,
+           m->stats.shut_down_timeouts);
     rig_can_hal_close(&can);
 
     if (o.compare && rc == 0) {

@@ -7,7 +7,10 @@ independent one (written from the standard's table, not from rig_cia402.c), and 
 ideal: in operation enabled the position follows the target at the next SYNC.
 
 It records what the master did (NMT commands, SDO writes and reads, controlwords) and, on
-exit (no frame for --idle-exit seconds), writes it as JSON to --report.
+exit (no frame for --idle-exit seconds), writes it as JSON to --report. It consumes the
+master's heartbeat as CiA 301 says, once 0x1016:01 names it: when it stops for the time
+written there, EMCY 0x8130 and, in operation enabled, the reaction 0x6007 asks for (3: quick
+stop, then per 0x605A switch on disabled), recorded as ["heartbeat_lost", ms, before, after].
 """
 import argparse
 import functools
@@ -80,6 +83,10 @@ class Drive:
         self.heartbeat_ms = 0
         self.heartbeat_next = 0.0
         self.nmt = 0x7F
+        self.consumer_ms = 0
+        self.master_seen = None   # time of the master's last heartbeat (None: not armed)
+        self.abort_connection = 0
+        self.quick_stop_option = 0
         self.report = report
         self.node.add_write_callback(self.on_write)
         self.node.add_read_callback(self.on_read)
@@ -122,6 +129,14 @@ class Drive:
             self.mode = value
         elif index == 0x1017:
             self.start_heartbeat(value)
+        elif index == 0x1016 and subindex == 1:
+            self.consumer_ms = value & 0xFFFF
+            self.master_seen = None
+            self.network.subscribe(0x700 + ((value >> 16) & 0x7F), self.on_master_heartbeat)
+        elif index == 0x6007:
+            self.abort_connection = value
+        elif index == 0x605A:
+            self.quick_stop_option = value
 
     @loud
     def on_read(self, index, subindex, od):
@@ -138,6 +153,10 @@ class Drive:
     def on_rpdo(self, pdo_map):
         self.rx_cw = pdo_map["Controlword"].raw
         self.rx_target = pdo_map["Target position"].raw
+
+    @loud
+    def on_master_heartbeat(self, can_id, data, timestamp):
+        self.master_seen = time.monotonic()
 
     def statusword(self):
         sw = SW[self.state] | 0x0200  # remote
@@ -165,6 +184,16 @@ class Drive:
         tpdo.transmit()
 
     def poll(self, now):
+        if (self.consumer_ms and self.master_seen is not None and
+                now - self.master_seen > self.consumer_ms / 1000.0):
+            before = self.state
+            if self.state == "enabled" and self.abort_connection == 3:
+                self.state = ("quick_stop" if self.quick_stop_option >= 5
+                              else "switch_on_disabled")
+            self.log(["heartbeat_lost", round((now - self.master_seen) * 1000), before,
+                      self.state])
+            self.network.send_message(0x80 + self.id, [0x30, 0x81, 0x11, 0, 0, 0, 0, 0])
+            self.master_seen = None  # one event per loss
         if self.heartbeat_ms and now >= self.heartbeat_next:
             self.network.send_message(0x700 + self.id, [self.nmt])
             self.heartbeat_next = now + self.heartbeat_ms / 1000.0

@@ -68,22 +68,24 @@ static void enobufs_drops_cyclic_frames_and_retries_requests(void **state)
 {
     (void)state;
     open_hal(false);
-    /* Tick 1 sends NMT reset to both nodes and the SYNC. Make the second NMT fail. */
+    /* Tick 1 sends NMT reset to both nodes, the master's heartbeat and the SYNC. Make the
+     * second NMT fail. */
     fake.fail_from = 2;
-    fake.fail_count = 1; /* the NMT of node 2; the SYNC after it is not even tried */
+    fake.fail_count = 1; /* the NMT of node 2; nothing after it is even tried */
     fake.fail_errno = ENOBUFS;
     assert_int_equal(tick(NULL), RIG_HAL_OK);
     assert_int_equal(fake.sent_count, 1);
     assert_int_equal(hal.stats.tx_busy_ticks, 1);
     assert_int_equal(hal.stats.tx_dropped, 1);   /* the SYNC */
-    assert_int_equal(hal.retry_count, 1);        /* the NMT to node 2 */
-    /* Next tick: the kept request goes out first, then this tick's SYNC. */
+    assert_int_equal(hal.retry_count, 2);        /* the NMT to node 2, the heartbeat */
+    /* Next tick: the kept frames go out first, in order, then this tick's SYNC. */
     assert_int_equal(tick(NULL), RIG_HAL_OK);
-    assert_int_equal(fake.sent_count, 3);
+    assert_int_equal(fake.sent_count, 4);
     assert_int_equal(fake.sent[1].id, 0x000);
     assert_int_equal(fake.sent[1].data[0], 0x82);
     assert_int_equal(fake.sent[1].data[1], 2);
-    assert_int_equal(fake.sent[2].id, 0x080);
+    assert_int_equal(fake.sent[2].id, 0x77F);
+    assert_int_equal(fake.sent[3].id, 0x080);
     assert_int_equal(hal.retry_count, 0);
     printf("ENOBUFS: %u busy tick, %u cyclic frame dropped, request retried next tick\n",
            hal.stats.tx_busy_ticks, hal.stats.tx_dropped);

@@ -22,17 +22,27 @@ static rig_can_master m;
 static rig_can_outbox out;
 static uint64_t now;
 
-static void master_one_axis(void)
+/* One axis, node 5; its own heartbeat (and the drive's supervision of it) only where the
+ * test is about it, so that the others count frames without it. */
+static void master_one_axis_supervised(bool supervised)
 {
     rig_can_master_config c;
     memset(&c, 0, sizeof c);
     rig_can_master_config_defaults(&c);
+    if (!supervised) {
+        c.master_heartbeat_ms = 0;
+    }
     c.axis_count = 1;
     c.period_us = 1000;
     c.axis[0].node_id = 5;
     c.axis[0].counts_per_rad = 1000.0;
     assert_int_equal(rig_can_master_init(&m, &c), 0);
     now = 0;
+}
+
+static void master_one_axis(void)
+{
+    master_one_axis_supervised(false);
 }
 
 static void tick(void)
@@ -70,19 +80,21 @@ static void expect_sync_last(void)
 static void startup_sequence_byte_for_byte(void **state)
 {
     (void)state;
-    master_one_axis();
-    tick(); /* NMT reset communication, SYNC */
+    master_one_axis_supervised(true);
+    tick(); /* NMT reset communication, the master's heartbeat (node 127, operational), SYNC */
     expect_frame(0, 0x000, 2, (const uint8_t[]){0x82, 5});
+    expect_frame(1, 0x77F, 1, (const uint8_t[]){0x05});
     expect_sync_last();
-    assert_int_equal(out.count, 2);
+    assert_int_equal(out.count, 3);
     tick(); /* nothing yet: waiting for the boot-up */
     assert_int_equal(out.count, 1);
     assert_true(rig_can_master_waiting(&m));
     feed(0x705, 1, (const uint8_t[]){0x00});
 
     /* The PDO mapping the CiA 301 way (COB-ID bit 31 set, count 0, entries, count, type 1,
-     * COB-ID valid) for RPDO1 then TPDO1, then the mode, its read-back, the period and the
-     * heartbeat. A write is answered 0x60, the read of 0x6061 with 8. */
+     * COB-ID valid) for RPDO1 then TPDO1, then the mode, its read-back, the period, the
+     * heartbeat, and the drive's supervision of the master (abort connection, quick stop
+     * option, consumer heartbeat). A write is answered 0x60, the read of 0x6061 with 8. */
     static const uint8_t sdo[][8] = {
         {0x23, 0x00, 0x14, 0x01, 0x05, 0x02, 0x00, 0x80}, /* 0x1400:01 = 0x80000205 */
         {0x2F, 0x00, 0x16, 0x00, 0x00, 0, 0, 0},          /* 0x1600:00 = 0 */
@@ -103,12 +115,16 @@ static void startup_sequence_byte_for_byte(void **state)
         {0x2F, 0xC2, 0x60, 0x01, 0x01, 0, 0, 0},
         {0x2F, 0xC2, 0x60, 0x02, 0xFD, 0, 0, 0},
         {0x2B, 0x17, 0x10, 0x00, 100, 0, 0, 0},
+        {0x2B, 0x07, 0x60, 0x00, 0x03, 0, 0, 0},          /* 0x6007 = 3: quick stop */
+        {0x2B, 0x5A, 0x60, 0x00, 0x02, 0, 0, 0},          /* 0x605A = 2 */
+        {0x23, 0x16, 0x10, 0x01, 0x5E, 0x01, 0x7F, 0x00}, /* 0x1016:01: node 127, 350 ms */
     };
     for (size_t i = 0; i < sizeof sdo / sizeof sdo[0]; i++) {
         tick();
         assert_int_equal(m.axis[0].phase, RIG_CAN_AXIS_CONFIGURE);
         expect_frame(0, 0x605, 8, sdo[i]);
         expect_sync_last();
+        assert_int_equal(out.count, 2);
         assert_true(rig_can_master_waiting(&m));
         bool read = sdo[i][0] == 0x40;
         uint8_t answer[8] = {read ? 0x4F : 0x60, sdo[i][1], sdo[i][2], sdo[i][3], read ? 8 : 0};
@@ -269,6 +285,13 @@ static void rejects_unusable_configurations(void **state)
     assert_int_equal(rig_can_master_init(&m, &c), RIG_CAN_ERR_CONFIG);
     c.period_us = 250;
     assert_int_equal(rig_can_master_init(&m, &c), 0);
+    c.master_node_id = 2; /* the master's heartbeat on a drive's identifier */
+    assert_int_equal(rig_can_master_init(&m, &c), RIG_CAN_ERR_CONFIG);
+    c.master_node_id = 127;
+    c.drive_consumer_timeout_ms = c.master_heartbeat_ms; /* would fault on every jitter */
+    assert_int_equal(rig_can_master_init(&m, &c), RIG_CAN_ERR_CONFIG);
+    c.master_heartbeat_ms = 0; /* no supervision: nothing else matters */
+    assert_int_equal(rig_can_master_init(&m, &c), 0);
     c.axis_count = 0;
     assert_int_equal(rig_can_master_init(&m, &c), RIG_CAN_ERR_CONFIG);
 }
@@ -302,9 +325,9 @@ static void three_drives_come_up_and_stream(void **state)
     (void)state;
     bus_init(&bus, 3, NULL);
     uint32_t cycles = bus_bring_up(&bus, 100);
-    /* Reset, boot-up, 19 SDO requests (14 of them the PDO mapping), NMT start, the walk. */
+    /* Reset, boot-up, 22 SDO requests (14 of them the PDO mapping), NMT start, the walk. */
     printf("three drives operational after %u cycles\n", cycles);
-    assert_in_range(cycles, 24, 27);
+    assert_in_range(cycles, 27, 30);
     rig_hal_feedback fb;
     for (int k = 0; k < 200; k++) {
         double cmd[3];
@@ -765,6 +788,172 @@ static void device_type_and_identity_are_checked(void **state)
     assert_int_equal(bus.master.axis[0].found, 0x00020192u);
 }
 
+/* ---- the orderly end ---- */
+
+/* Runs shut-down cycles until done (asserts within max); records each axis' controlwords. */
+static uint32_t shut_down(uint32_t max, uint16_t cws[][8], int *ncw)
+{
+    rig_can_master_shut_down(&bus.master);
+    uint32_t c;
+    for (c = 1; c <= max && !rig_can_master_shut_down_done(&bus.master); c++) {
+        bus_cycle(&bus, NULL, NULL);
+        for (int a = 0; a < bus.axes; a++) {
+            uint16_t cw;
+            int32_t target;
+            if (bus_last_rpdo(&bus, a, &cw, &target) && ncw[a] < 8) {
+                cws[a][ncw[a]++] = cw;
+            }
+        }
+    }
+    assert_true(rig_can_master_shut_down_done(&bus.master));
+    return c - 1;
+}
+
+static void orderly_end_disables_every_drive_then_pre_operational(void **state)
+{
+    (void)state;
+    bus_init(&bus, 3, NULL);
+    bus_bring_up(&bus, 100);
+    for (int k = 0; k < 50; k++) {
+        bus_cycle(&bus, zero3, NULL);
+    }
+    uint16_t cws[3][8];
+    int ncw[3] = {0};
+    uint32_t cycles = shut_down(20, cws, ncw);
+    printf("orderly end: %u cycles; node 1 controlwords", cycles);
+    for (int k = 0; k < ncw[0]; k++) {
+        printf(" %04x", cws[0][k]);
+    }
+    printf(", then NMT pre-operational\n");
+    assert_in_range(cycles, 3, 4);
+    for (int a = 0; a < 3; a++) {
+        assert_int_equal(ncw[a], 2);
+        assert_int_equal(cws[a][0], RIG_CIA402_CW_SWITCH_ON);  /* disable operation */
+        assert_int_equal(cws[a][1], RIG_CIA402_CW_SHUTDOWN);
+        assert_int_equal(bus.drive[a].state, RIG_CIA402_READY_TO_SWITCH_ON);
+        assert_int_equal(bus.drive[a].nmt, RIG_CO_NMT_STATE_PRE_OPERATIONAL);
+    }
+    assert_int_equal(bus.master.fault, RIG_CAN_FAULT_NONE); /* leaving operation is no fault */
+    assert_int_equal(bus.master.stats.shut_down_timeouts, 0);
+    /* After it: no RPDO (SYNC and maybe the master's heartbeat), and no drive answers. */
+    uint32_t rx = bus.drive_frames_to_master;
+    bus_cycle(&bus, NULL, NULL);
+    for (uint32_t i = 0; i < bus.master_out.count; i++) {
+        assert_true(bus.master_out.frame[i].id == 0x080 || bus.master_out.frame[i].id == 0x77F);
+    }
+    assert_int_equal(bus.drive_frames_to_master, rx);
+}
+
+static void orderly_end_after_a_drive_fault(void **state)
+{
+    (void)state;
+    rig_can_drive_faults f = {.fault_after = 40, .fault_code = 0x2310};
+    bus_init_one_faulty(&bus, 3, 1, &f);
+    bus_bring_up(&bus, 100);
+    stream_until_fault(100);
+    for (int k = 0; k < 5; k++) {
+        bus_cycle(&bus, NULL, NULL); /* the master's quick stop */
+    }
+    assert_int_equal(bus.drive[0].state, RIG_CIA402_QUICK_STOP_ACTIVE);
+    uint16_t cws[3][8];
+    int ncw[3] = {0};
+    uint32_t cycles = shut_down(20, cws, ncw);
+    printf("orderly end after a fault: %u cycles; quick-stopped axes get %04x\n", cycles,
+           cws[0][0]);
+    assert_int_equal(ncw[1], 0); /* in FAULT already: nothing to do but NMT */
+    assert_int_equal(bus.drive[1].state, RIG_CIA402_FAULT);
+    for (int a = 0; a < 3; a += 2) {
+        assert_int_equal(cws[a][0], RIG_CIA402_CW_DISABLE_VOLTAGE);
+        assert_int_equal(bus.drive[a].state, RIG_CIA402_SWITCH_ON_DISABLED);
+    }
+    for (int a = 0; a < 3; a++) {
+        assert_int_equal(bus.drive[a].nmt, RIG_CO_NMT_STATE_PRE_OPERATIONAL);
+    }
+}
+
+static void orderly_end_of_a_silent_drive_gives_up_in_time(void **state)
+{
+    (void)state;
+    bus_init(&bus, 2, NULL);
+    bus_bring_up(&bus, 100);
+    bus.cut[1] = true;
+    uint16_t cws[2][8];
+    int ncw[2] = {0};
+    uint32_t limit = bus.master.config.enable_timeout_ms;
+    uint32_t cycles = shut_down(limit + 10, cws, ncw);
+    printf("orderly end with node 2 silent: %u cycles (limit %u ms), %u timeout(s)\n", cycles,
+           limit, bus.master.stats.shut_down_timeouts);
+    assert_in_range(cycles, limit, limit + 2);
+    assert_int_equal(bus.master.stats.shut_down_timeouts, 1);
+    assert_int_equal(bus.drive[0].nmt, RIG_CO_NMT_STATE_PRE_OPERATIONAL);
+    assert_int_equal(bus.drive[1].nmt, RIG_CO_NMT_STATE_PRE_OPERATIONAL); /* it still hears */
+}
+
+static void orderly_end_during_start_up_sends_pre_operational_at_once(void **state)
+{
+    (void)state;
+    master_one_axis();
+    tick();
+    feed(0x705, 1, (const uint8_t[]){0x00});
+    tick(); /* an SDO request is out */
+    rig_can_master_shut_down(&m);
+    tick();
+    expect_frame(0, 0x000, 2, (const uint8_t[]){0x80, 5});
+    expect_sync_last();
+    assert_true(rig_can_master_shut_down_done(&m));
+}
+
+/* ---- supervision of the master by the drives (0x1016, 0x6007, 0x605A) ---- */
+
+static void drives_stop_when_the_master_heartbeat_stops(void **state)
+{
+    (void)state;
+    bus_init(&bus, 3, NULL);
+    bus_bring_up(&bus, 100);
+    uint32_t beats = 0;
+    for (int k = 0; k < 250; k++) {
+        bus_cycle(&bus, zero3, NULL);
+        for (uint32_t i = 0; i < bus.master_out.count; i++) {
+            beats += bus.master_out.frame[i].id == 0x77F ? 1u : 0u;
+        }
+    }
+    uint64_t last_beat = bus.master.next_heartbeat_us - 100000u;
+    printf("master heartbeat: %u in 250 cycles of 1 ms (every 100 ms)\n", beats);
+    assert_in_range(beats, 2, 3);
+    for (int a = 0; a < 3; a++) {
+        assert_int_equal(bus.drive[a].consumer, 127u << 16 | 350u);
+        assert_int_equal(bus.drive[a].abort_connection, 3);
+        assert_int_equal(bus.drive[a].quick_stop_option, 2);
+        assert_int_equal(bus.drive[a].state, RIG_CIA402_OPERATION_ENABLED);
+    }
+    /* The master dies: time goes on for the drives alone. */
+    uint64_t stopped_at[3] = {0};
+    bool emcy[3] = {false};
+    for (uint64_t t = bus.now_us; t < bus.now_us + 1000000u; t += 1000u) {
+        for (int a = 0; a < 3; a++) {
+            rig_can_outbox o = {0};
+            rig_can_drive_poll(&bus.drive[a], t, &o);
+            for (uint32_t i = 0; i < o.count; i++) {
+                if (o.frame[i].id == 0x081u + (uint32_t)a &&
+                    rig_co_get_u16(o.frame[i].data) == 0x8130u) {
+                    emcy[a] = true;
+                }
+            }
+            if (stopped_at[a] == 0 && bus.drive[a].state != RIG_CIA402_OPERATION_ENABLED) {
+                stopped_at[a] = t;
+            }
+        }
+    }
+    for (int a = 0; a < 3; a++) {
+        double ms = (double)(stopped_at[a] - last_beat) / 1000.0;
+        printf("node %d: %s %.0f ms after the master's last heartbeat (0x1016: 350 ms)\n",
+               a + 1, rig_cia402_state_name(bus.drive[a].state), ms);
+        assert_true(emcy[a]);
+        assert_int_equal(bus.drive[a].state, RIG_CIA402_SWITCH_ON_DISABLED);
+        assert_true(ms > 350.0 && ms <= 352.0);
+    }
+}
+
 /* CiA 301: a consumer uses the bytes it mapped of a longer PDO. */
 static void longer_tpdo_uses_its_mapped_bytes(void **state)
 {
@@ -1000,6 +1189,11 @@ int main(void)
         cmocka_unit_test(factory_default_mapping_is_configured),
         cmocka_unit_test(mismatched_mapping_is_refused_in_verify_mode),
         cmocka_unit_test(device_type_and_identity_are_checked),
+        cmocka_unit_test(orderly_end_disables_every_drive_then_pre_operational),
+        cmocka_unit_test(orderly_end_after_a_drive_fault),
+        cmocka_unit_test(orderly_end_of_a_silent_drive_gives_up_in_time),
+        cmocka_unit_test(orderly_end_during_start_up_sends_pre_operational_at_once),
+        cmocka_unit_test(drives_stop_when_the_master_heartbeat_stops),
         cmocka_unit_test(longer_tpdo_uses_its_mapped_bytes),
         cmocka_unit_test(drive_garbage_never_acted_on),
         cmocka_unit_test(dropped_answers_are_counted_and_stale),

@@ -22,6 +22,7 @@ import sys
 import time
 
 NODES = [1, 2, 3]
+MASTER_NODE = 127  # the master's own heartbeat, 0x77F (rig_can_master_config_defaults)
 CPR = 10000.0
 STALE = 3          # can_play --stale-ticks (the runtime's feedback_stale_ticks)
 INJECT = 600       # drive SYNC count at which faults are injected
@@ -42,10 +43,10 @@ SCENARIOS = {
                              detail=0x032310, ticks=(1, 2), master_fault="emergency")),
     "silent": dict(drive=["--fault-node", "3", "--silent-after", str(INJECT)], play=FAST,
                    expect=dict(state="FAULT", fault="feedback missing or stale", joint=2,
-                               ticks=(STALE, STALE + 1))),
+                               ticks=(STALE, STALE + 1), silent=(3,), shut_down_timeouts=1)),
     "late": dict(drive=["--fault-node", "1", "--late-after", str(INJECT), "--late-cycles", "20"],
                  play=FAST, expect=dict(state="FAULT", fault="feedback missing or stale",
-                                        joint=0, ticks=(STALE, STALE + 1))),
+                                        joint=0, ticks=(STALE, STALE + 1), late=(1,))),
     "following_error": dict(drive=["--fault-node", "1", "--following-error-after", str(INJECT)],
                             play=SLOW, expect=dict(state="FAULT", fault="drive fault", joint=0,
                                                    detail_reason=5, ticks=(1, 2),
@@ -116,10 +117,11 @@ class Checks:
         return ok
 
 
-def startup_sdo(n, verify=False):
+def startup_sdo(n, verify=False, consumer_ms=350, master=127):
     """The master's SDO requests to node n at start-up, as (command byte, index, subindex,
     data hex): the PDO mapping written the CiA 301 way (or read back, in verify mode), then
-    the mode, its read-back, the period and the heartbeat."""
+    the mode, its read-back, the period, the heartbeat, and the supervision of the master:
+    abort connection = quick stop, quick stop option 2, the consumer of its heartbeat."""
     def w(index, sub, value, size):
         cmd = {1: 0x2F, 2: 0x2B, 4: 0x23}[size]
         return (cmd, index, sub, (value & ((1 << 8 * size) - 1)).to_bytes(4, "little").hex())
@@ -138,17 +140,65 @@ def startup_sdo(n, verify=False):
                 w(mapping, k + 1, e, 4) for k, e in enumerate(entries)] + [
                 w(mapping, 0, len(entries), 1), w(comm, 2, 1, 1), w(comm, 1, cob, 4)]
     return reqs + [w(0x6060, 0, 8, 1), r(0x6061, 0), w(0x60C2, 1, 1, 1), w(0x60C2, 2, -3, 1),
-                   w(0x1017, 0, 100, 2)]
+                   w(0x1017, 0, 100, 2), w(0x6007, 0, 3, 2), w(0x605A, 0, 2, 2),
+                   w(0x1016, 1, master << 16 | consumer_ms, 4)]
+
+
+def split_at_sync(frames, syncs):
+    """The frames up to and including the syncs-th SYNC, and those after it."""
+    seen = 0
+    for k, f in enumerate(frames):
+        if f[1] == 0x080 and not f[3] and not f[4]:
+            seen += 1
+            if seen == syncs:
+                return frames[:k + 1], frames[k + 1:]
+    return frames, []
+
+
+def check_orderly_end(c, frames, nodes, silent=(), late=()):
+    """The frames after the play: each node walked down (disable operation 0x0007,
+    shutdown 0x0006, or disable voltage 0x0000 after a quick stop), reports a disabled state
+    in its own statusword, and is then sent NMT pre-operational, after which it gets no RPDO
+    and sends no TPDO (but a node injected to answer late still sends its late ones)."""
+    for n in nodes:
+        cws, last_sw, nmt_at, after = [], None, None, []
+        for k, (ts, fid, data, rtr, ext) in enumerate(frames):
+            if rtr or ext:
+                continue
+            if fid == 0x000 and len(data) == 2 and data[0] == 0x80 and data[1] in (0, n):
+                nmt_at = k if nmt_at is None else nmt_at
+            elif fid in (0x200 + n, 0x180 + n) and nmt_at is not None:
+                if not (n in late and fid == 0x180 + n):
+                    after.append(f"{fid:03x}")
+            elif fid == 0x200 + n and len(data) == 6:
+                cws.append(int.from_bytes(data[0:2], "little"))
+            elif fid == 0x180 + n and len(data) >= 2:
+                last_sw = int.from_bytes(data[0:2], "little")
+        c(f"node {n}: orderly end: controlwords only 0007, 0006, 0000",
+          set(cws) <= {0x0007, 0x0006, 0x0000}, " ".join(f"{w:04x}" for w in cws))
+        disabled = last_sw is not None and ((last_sw & 0x6F) == 0x21 or (last_sw & 0x4F) == 0x40
+                                            or (last_sw & 0x4F) == 0x08)
+        if n in silent:
+            c(f"node {n}: silent, so no statusword at the end", last_sw is None, f"{last_sw}")
+        else:
+            c(f"node {n}: the drive reports disabled (ready to switch on, switch on disabled or "
+              f"fault)", disabled, f"statusword {last_sw:#06x}" if last_sw is not None else
+              "no TPDO")
+        c(f"node {n}: then NMT pre-operational, and no PDO after it",
+          nmt_at is not None and not after, f"{len(after)} PDOs after")
 
 
 def check_wire(c, frames, nodes, syncs_sent, garbage_allowed, expect_fault_reset, last_safe,
-               verify=False):
-    """The candump log: identifiers, lengths, one SYNC per tick, the start-up sequence."""
+               verify=False, shutdown_syncs=0, silent=(), late=(), consumer_ms=350):
+    """The candump log: identifiers, lengths, one SYNC per tick, the start-up sequence, and
+    after the play's syncs_sent SYNCs the orderly end (its shutdown_syncs SYNCs)."""
     def kind(fid):
         if fid == 0x000:
             return "nmt", None
         if fid == 0x080:
             return "sync", None
+        if fid == 0x700 + MASTER_NODE:
+            return "heartbeat", None
         for base, name in ((0x080, "emcy"), (0x180, "tpdo"), (0x200, "rpdo"), (0x580, "sdo_tx"),
                            (0x600, "sdo_rx"), (0x700, "heartbeat")):
             if fid - base in nodes:
@@ -177,8 +227,10 @@ def check_wire(c, frames, nodes, syncs_sent, garbage_allowed, expect_fault_reset
         c("lengths as the mapping says", not bad_len, str(bad_len[:5]))
 
     syncs = [f for f in frames if f[1] == 0x080 and not f[3] and not f[4]]
-    c("one SYNC per tick", len(syncs) == syncs_sent, f"{len(syncs)} on the wire, "
-      f"{syncs_sent} ticks")
+    c("one SYNC per tick", len(syncs) == syncs_sent + shutdown_syncs,
+      f"{len(syncs)} on the wire, {syncs_sent} ticks + {shutdown_syncs} of the orderly end")
+    frames, end = split_at_sync(frames, syncs_sent)
+    check_orderly_end(c, end, nodes, silent, late)
     # Between two SYNCs the master sends at most one RPDO per node.
     counts, worst = {}, 0
     for ts, fid, data, rtr, ext in frames:
@@ -221,7 +273,7 @@ def check_wire(c, frames, nodes, syncs_sent, garbage_allowed, expect_fault_reset
         i = next((k for k, s in enumerate(seq) if s == ("nmt", 0x82)), None)
         ok = i is not None
         want = [("boot",)]
-        for request in startup_sdo(n, verify):
+        for request in startup_sdo(n, verify, consumer_ms):
             want += [("sdo",) + request, ("sdo_answer", 0x43 if request[0] == 0x40 else 0x60)]
         want.append(("nmt", 0x01))
         # A read is answered with its size: 0x4F (1 byte), 0x4B (2) or 0x43 (4).
@@ -243,6 +295,15 @@ def check_wire(c, frames, nodes, syncs_sent, garbage_allowed, expect_fault_reset
               last_rpdo is not None and last_rpdo[0] == cw and
               (target is None or last_rpdo[1] == target),
               f"last cw {last_rpdo[0]:04x} target {last_rpdo[1]}, want {cw:04x} {target}")
+
+
+def fresh_dir(args, name):
+    """OUT/name, emptied: the scenario's results."""
+    d = os.path.join(args.out, name)
+    os.makedirs(d, exist_ok=True)
+    for old in glob.glob(os.path.join(d, "*")):
+        os.remove(old)
+    return d
 
 
 def start(cmd, log, **kw):
@@ -285,10 +346,7 @@ def candump_stop(cd, d):
 
 def run_play_scenario(name, spec, args):
     c = Checks(name)
-    d = os.path.join(args.out, name)
-    os.makedirs(d, exist_ok=True)
-    for old in glob.glob(os.path.join(d, "*")):
-        os.remove(old)
+    d = fresh_dir(args, name)
     cd = candump_start(d, args.interface)
     drive_log = open(os.path.join(d, "drive.txt"), "w")
     ready = os.path.join(d, "ready")
@@ -378,8 +436,13 @@ def run_play_scenario(name, spec, args):
         return c
     frames = parse_candump(log)
     print(f"  candump: {len(frames)} frames", flush=True)
+    end = next(x for x in kv if "shutdown" in x)
+    c("orderly end", end["shutdown"] == "ok" and end["shut_down_timeouts"] ==
+      str(e.get("shut_down_timeouts", 0)), str(end))
     check_wire(c, frames, NODES, int(cnt["syncs_sent"]), e.get("garbage", False),
-               e.get("fault_reset", False), last_safe)
+               e.get("fault_reset", False), last_safe,
+               shutdown_syncs=int(end["shutdown_syncs"]), silent=e.get("silent", ()),
+               late=e.get("late", ()), consumer_ms=int(head["drive_consumer_timeout_ms"]))
     return c
 
 
@@ -402,13 +465,56 @@ def check_refused_start_up(c, e, output, log):
     return c
 
 
+def run_master_killed(args):
+    """The master (can_play) killed with SIGKILL in the middle of the plan: no orderly end,
+    no more heartbeat from 0x77F. Each drive's 0x1016 consumer must see it within its time:
+    EMCY 0x8130 on the wire and, by 0x6007 = quick stop with 0x605A = 2, switch on disabled
+    (the simulator prints each state change)."""
+    name = "master_killed"
+    consumer_ms = 2000
+    c = Checks(name)
+    d = fresh_dir(args, name)
+    cd = candump_start(d, args.interface)
+    drive, drive_log = start_drive_sim(c, args, d, ["0", "0.1", "0.2"], [])
+    p = subprocess.Popen([args.can_play, "--interface", args.interface, "--lockstep",
+                          "--lockstep-timeout-ms", "2000", "--heartbeat-timeout-ms",
+                          str(consumer_ms), "--pace-us", "1000", "--samples", "8000",
+                          "--nodes", ",".join(map(str, NODES))],
+                         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    head = p.stdout.readline()
+    c("can_play brought the drives up", "bringup=ok" in head, head.strip())
+    time.sleep(1.0)  # playing
+    p.kill()
+    p.wait()
+    time.sleep(consumer_ms / 1000.0 + 2.0)
+    stop(drive)
+    drive_log.close()
+    log = candump_stop(cd, d)
+    said = open(os.path.join(d, "drive.txt")).read()
+    if not c("candump log written", log is not None):
+        return c
+    frames = parse_candump(log)
+    beats = [f[0] for f in frames if f[1] == 0x700 + MASTER_NODE]
+    c("the master produced its heartbeat (0x77F)", len(beats) > 5, f"{len(beats)} frames")
+    if not beats:
+        return c
+    last = beats[-1]
+    for n in NODES:
+        emcy = [f[0] for f in frames if f[1] == 0x080 + n and f[2][:2] == b"\x30\x81"]
+        delay = (emcy[0] - last) * 1000 if emcy else None
+        c(f"node {n}: EMCY 0x8130 after the master's last heartbeat, within its 0x1016 time",
+          delay is not None and consumer_ms - 20 <= delay <= consumer_ms + 500,
+          f"{delay:.0f} ms (0x1016 time {consumer_ms} ms, allowed {consumer_ms - 20}.."
+          f"{consumer_ms + 500})" if delay is not None else "no EMCY 0x8130")
+        c(f"node {n}: quick stop, then switch on disabled (0x6007 = 3, 0x605A = 2)",
+          f"node {n}: switch on disabled" in said.split("operation enabled")[-1], said[-300:])
+    return c
+
+
 def run_canopen_master(args):
     """canopen (PyPI) as master against rig-drive-sim."""
     c = Checks("canopen_master")
-    d = os.path.join(args.out, "canopen_master")
-    os.makedirs(d, exist_ok=True)
-    for old in glob.glob(os.path.join(d, "*")):
-        os.remove(old)
+    d = fresh_dir(args, "canopen_master")
     cd = candump_start(d, args.interface)
     ready = os.path.join(d, "ready")
     drive_log = open(os.path.join(d, "drive.txt"), "w")
@@ -444,10 +550,7 @@ def run_canopen_master(args):
 def run_canopen_drive(args):
     """canopen (PyPI) as the drives of the runtime's master."""
     c = Checks("canopen_drive")
-    d = os.path.join(args.out, "canopen_drive")
-    os.makedirs(d, exist_ok=True)
-    for old in glob.glob(os.path.join(d, "*")):
-        os.remove(old)
+    d = fresh_dir(args, "canopen_drive")
     cd = candump_start(d, args.interface)
     ready = os.path.join(d, "ready")
     report = os.path.join(d, "report.json")
@@ -486,12 +589,19 @@ def run_canopen_drive(args):
             mapping += [(comm, 1, 0x80000000 | cob), (mp, 0, 0)] + [
                 (mp, k + 1, v) for k, v in enumerate(entries)] + [(mp, 0, 2), (comm, 2, 1),
                                                                   (comm, 1, cob)]
-        want = mapping + [(0x6060, 0, 8), (0x60C2, 1, 1), (0x60C2, 2, -3), (0x1017, 0, 100)]
+        want = mapping + [(0x6060, 0, 8), (0x60C2, 1, 1), (0x60C2, 2, -3), (0x1017, 0, 100),
+                          (0x6007, 0, 3), (0x605A, 0, 2), (0x1016, 1, MASTER_NODE << 16 | 2000)]
         c(f"node {n}: SDO writes: the PDO mapping (CiA 301 order), 6060=8, 60C2:01=1, "
-          f"60C2:02=-3, 1017=100", writes == want, str(writes))
+          f"60C2:02=-3, 1017=100, 6007=3, 605A=2, 1016:01=0x007F07D0", writes == want,
+          str(writes))
+        lost = [e for e in ev if e[0] == "heartbeat_lost"]
+        c(f"node {n}: its 0x1016 consumer saw the master go (after the orderly end: EMCY only)",
+          len(lost) == 1 and 2000 <= lost[0][1] <= 2300 and lost[0][3] == "ready",
+          f"{lost} (0x1016 time 2000 ms)")
         c(f"node {n}: 6061 read back", any(e[0] == "sdo_read" and e[1] == 0x6061 for e in ev))
         nmt = [e[1] for e in ev if e[0] == "nmt"]
-        c(f"node {n}: NMT reset communication then start", nmt[:2] == [0x82, 0x01], str(nmt))
+        c(f"node {n}: NMT reset communication, start, and pre-operational at the end",
+          nmt == [0x82, 0x01, 0x80], str(nmt))
         cws = [e for e in ev if e[0] == "cw"]
         c(f"node {n}: controlwords 0006 0007 000f", [e[1] for e in cws[:3]] == [6, 7, 15],
           str([e[1] for e in cws[:4]]))
@@ -504,11 +614,17 @@ def run_canopen_drive(args):
         want = round((0.1 * (n - 1) + scale * [0.6, -0.4, 0.8][n - 1]) * CPR)
         c(f"node {n}: ends at the plan's last sample", abs(fin.get("position", 1e9) - want) <= 1,
           f"{fin.get('position')} vs {want} counts, {fin.get('state')}")
+        c(f"node {n}: left disabled (ready to switch on) by the orderly end",
+          fin.get("state") == "ready" and [e[1] for e in cws[-2:]] == [0x0007, 0x0006],
+          f"{fin.get('state')}, last controlwords {[hex(e[1]) for e in cws[-2:]]}")
     if c("candump log written", log is not None):
         frames = parse_candump(log)
         syncs = sum(1 for f in frames if f[1] == 0x080)
         cnt = next((x for x in kv if "syncs_sent" in x), {"syncs_sent": "-1"})
-        c("one SYNC per tick", syncs == int(cnt["syncs_sent"]), f"{syncs} vs {cnt['syncs_sent']}")
+        end = next((x for x in kv if "shutdown" in x), {"shutdown_syncs": "-1"})
+        c("one SYNC per tick (the play's and the orderly end's)",
+          syncs == int(cnt["syncs_sent"]) + int(end["shutdown_syncs"]),
+          f"{syncs} vs {cnt['syncs_sent']} + {end['shutdown_syncs']}")
         c("TPDOs from canopen are 6 bytes", all(len(f[2]) == 6 for f in frames
                                                if 0x180 < f[1] <= 0x1FF))
     return c
@@ -548,6 +664,7 @@ interface = "{ifname}"
 node_ids = [1, 2, 3]
 counts_per_rad = [10000.0, 10000.0, 10000.0]
 heartbeat_timeout_ms = 5000
+drive_consumer_timeout_ms = 5000
 lockstep = true
 lockstep_timeout_ms = 2000
 """
@@ -567,10 +684,7 @@ def run_rig_play(args, name, paper_task):
     The plan: the paper task's (host/planner rig-plan on examples/paper_task.toml), or a
     rig-fixture move."""
     c = Checks(name)
-    d = os.path.join(args.out, name)
-    os.makedirs(d, exist_ok=True)
-    for old in glob.glob(os.path.join(d, "*")):
-        os.remove(old)
+    d = fresh_dir(args, name)
     rig_play = os.path.join(args.build, "host/apps/rig-play")
     fixture = os.path.join(args.build, "host/apps/rig-fixture")
     if not c("rig-play and rig-fixture built", os.path.exists(rig_play) and os.path.exists(fixture)):
@@ -594,11 +708,7 @@ def run_rig_play(args, name, paper_task):
         start_q = ["0", "0.6", "1.2"]
         subprocess.run([fixture, plan, "--start"] + start_q, check=True, capture_output=True)
     cd = candump_start(d, args.interface)
-    ready = os.path.join(d, "ready")
-    drive_log = open(os.path.join(d, "drive.txt"), "w")
-    drive = start([args.drive_sim, "--interface", args.interface, "--nodes", "1,2,3",
-                   "--initial", ",".join(start_q), "--ready-file", ready], drive_log)
-    c("drive simulator started", wait_file(ready))
+    drive, drive_log = start_drive_sim(c, args, d, start_q, [])
     can_csv, sim_csv = os.path.join(d, "can.csv"), os.path.join(d, "sim.csv")
     p = subprocess.run([rig_play, plan, "-d", device, "--hal", "socketcan", "--fast", "-t",
                         can_csv], capture_output=True, text=True, timeout=args.timeout)
@@ -630,6 +740,117 @@ def run_rig_play(args, name, paper_task):
         syncs = sum(1 for f in frames if f[1] == 0x080)
         c("a SYNC for every runtime tick, plus the bring-up", syncs >= len(a),
           f"{syncs} SYNCs, {len(a)} runtime ticks")
+        check_orderly_end(c, frames[last_rpdo_with(frames, 0x000F) + 1:], NODES)
+    c("rig-play: says the drives are disabled and pre-operational",
+      "drives disabled, NMT pre-operational" in p.stderr, p.stderr[-200:])
+    return c
+
+
+def last_rpdo_with(frames, cw):
+    """The index of the last RPDO carrying controlword cw (-1: none)."""
+    return max((k for k, f in enumerate(frames) if 0x200 < f[1] <= 0x27F and len(f[2]) == 6
+                and int.from_bytes(f[2][0:2], "little") == cw), default=-1)
+
+
+def rig_play_inputs(args, d, more_can):
+    """The device file (RIG_PLAY_DEVICE with more [can] lines) and a rig-fixture plan:
+    their paths and the plan's start, as strings."""
+    device = os.path.join(d, "device.toml")
+    open(device, "w").write(RIG_PLAY_DEVICE.format(ifname=args.interface) + more_can)
+    plan = os.path.join(d, "plan.td")
+    start_q = ["0", "0.6", "1.2"]
+    subprocess.run([os.path.join(args.build, "host/apps/rig-fixture"), plan, "--start"] +
+                   start_q, check=True, capture_output=True)
+    return device, plan, start_q
+
+
+def start_drive_sim(c, args, d, start_q, more):
+    """rig-drive-sim for nodes 1..3 at start_q with more options; its output in drive.txt."""
+    ready = os.path.join(d, "ready")
+    log = open(os.path.join(d, "drive.txt"), "w")
+    drive = start([args.drive_sim, "--interface", args.interface, "--nodes", "1,2,3",
+                   "--initial", ",".join(start_q), "--ready-file", ready] + more, log)
+    c("drive simulator started", wait_file(ready))
+    return drive, log
+
+
+def run_rig_play_refused(args):
+    """rig-play with pdo_mapping = "verify" against a drive whose TPDO1 maps the velocity:
+    exit 4 (start-up failed on the bus) with node, object, expected and found value, nothing
+    moved, every drive sent NMT pre-operational."""
+    name = "rig_play_mapping_refused"
+    c = Checks(name)
+    d = fresh_dir(args, name)
+    device, plan, start_q = rig_play_inputs(args, d, 'pdo_mapping = "verify"\n')
+    cd = candump_start(d, args.interface)
+    drive, drive_log = start_drive_sim(c, args, d, start_q, ["--fault-node", "2", "--mapping",
+                                                           "tpdo1=0x60410010,0x606C0020"])
+    p = subprocess.run([os.path.join(args.build, "host/apps/rig-play"), plan, "-d", device,
+                        "--hal", "socketcan", "--fast"], capture_output=True, text=True,
+                       timeout=args.timeout)
+    stop(drive)
+    drive_log.close()
+    log = candump_stop(cd, d)
+    open(os.path.join(d, "play.txt"), "w").write(p.stdout + p.stderr)
+    c("rig-play exits 4 (start-up failed on the bus)", p.returncode == 4, f"exit {p.returncode}")
+    c("the message names node, object, expected and found",
+      "node 2 (joint 2): configuration mismatch: 0x1A00:02 expected 0x60640020, found "
+      "0x606C0020" in p.stderr, p.stderr[-300:])
+    if c("candump log written", log is not None):
+        frames = parse_candump(log)
+        nmt = [f[2] for f in frames if f[1] == 0x000]
+        c("nothing moved: no NMT start, no RPDO",
+          not any(x[:1] == b"\x01" for x in nmt) and
+          not any(0x200 < f[1] <= 0x27F for f in frames), str([x.hex() for x in nmt]))
+        c("every node sent NMT pre-operational", all(bytes([0x80, n]) in nmt for n in NODES),
+          str([x.hex() for x in nmt]))
+    return c
+
+
+def run_rig_play_sigint(args):
+    """Ctrl-C during the enable walk: node 3 holds in switched on (--enable-delay, a brake
+    not yet released) while nodes 1 and 2 are enabled; SIGINT then. rig-play must stop the
+    start-up (exit 3), never stream a target, and leave every drive disabled (its own
+    statusword on the wire) and NMT pre-operational."""
+    name = "rig_play_sigint_enable_walk"
+    c = Checks(name)
+    d = fresh_dir(args, name)
+    device, plan, start_q = rig_play_inputs(args, d, "enable_timeout_ms = 120000\n")
+    cd = candump_start(d, args.interface)
+    drive, drive_log = start_drive_sim(c, args, d, start_q, ["--fault-node", "3",
+                                                           "--enable-delay", "100000000"])
+    drive_path = os.path.join(d, "drive.txt")
+    p = subprocess.Popen([os.path.join(args.build, "host/apps/rig-play"), plan, "-d", device, "--hal", "socketcan", "--fast"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    end = time.monotonic() + 120
+    walking = False
+    while time.monotonic() < end and p.poll() is None and not walking:
+        walking = "node 3: switched on" in open(drive_path).read()
+        time.sleep(0.05)
+    c("node 3 reached switched on in the walk", walking)
+    p.send_signal(signal.SIGINT)
+    try:
+        out, err = p.communicate(timeout=120)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        out, err = p.communicate()
+    stop(drive)
+    drive_log.close()
+    log = candump_stop(cd, d)
+    open(os.path.join(d, "play.txt"), "w").write(out + err)
+    c("rig-play exits 3 (stopped)", p.returncode == 3, f"exit {p.returncode}: {err[-300:]}")
+    c("rig-play says the start-up was stopped and the drives disabled",
+      "stopped by a signal" in err and "drives disabled, NMT pre-operational" in err, err[-300:])
+    if not c("candump log written", log is not None):
+        return c
+    frames = parse_candump(log)
+    initial = {n: round(float(start_q[n - 1]) * CPR) for n in NODES}
+    targets = {n: {int.from_bytes(f[2][2:6], "little", signed=True) for f in frames
+                   if f[1] == 0x200 + n and len(f[2]) == 6} for n in NODES}
+    c("nothing moved: every target sent is the drive's own position",
+      all(targets[n] <= {initial[n], initial[n] - 1, initial[n] + 1} for n in NODES),
+      str({n: sorted(t)[:3] for n, t in targets.items()}))
+    check_orderly_end(c, frames[last_rpdo_with(frames, 0x000F) + 1:], NODES)
     return c
 
 
@@ -665,7 +886,8 @@ def main():
         print(f"vcan_test: FAILED: no interface {args.interface}: run me under tools/vm/run.sh")
         return 1
     names = list(SCENARIOS) + ["canopen_master", "canopen_drive", "rig_play_fixture",
-                               "rig_play_paper_task"]
+                               "rig_play_paper_task", "rig_play_sigint_enable_walk",
+                               "rig_play_mapping_refused", "master_killed"]
     if args.only:
         unknown = sorted(set(args.only) - set(names))
         if unknown:
@@ -681,6 +903,12 @@ def main():
             c = run_canopen_master(args)
         elif n == "canopen_drive":
             c = run_canopen_drive(args)
+        elif n == "rig_play_sigint_enable_walk":
+            c = run_rig_play_sigint(args)
+        elif n == "rig_play_mapping_refused":
+            c = run_rig_play_refused(args)
+        elif n == "master_killed":
+            c = run_master_killed(args)
         elif n.startswith("rig_play"):
             c = run_rig_play(args, n, n == "rig_play_paper_task")
         else:

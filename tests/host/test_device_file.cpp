@@ -110,6 +110,34 @@ void loads_the_can_example(void **)
     assert_true(file->device.joint[2].position_min == 0.2);
 }
 
+void reads_what_can_start_up_checks(void **)
+{
+    const std::string can = "\n[can]\ncounts_per_rad = [1.0, 1.0, 1.0]\n";
+    std::string path = write_temp(good + can + "pdo_mapping = \"verify\"\n"
+                                              "device_type = 0x00020192\nvendor_id = 0x12\n"),
+                error;
+    auto file = rig::load_device_file(path, error);
+    std::remove(path.c_str());
+    if (!file) fail_msg("%s", error.c_str());
+    assert_string_equal(file->can.pdo_mapping.c_str(), "verify");
+    assert_int_equal(file->can.device_type, 0x00020192u);
+    assert_int_equal(file->can.identity[0], 0x12u);
+    assert_int_equal(file->can.identity_check, 0x1u); /* only what the file names */
+    path = write_temp(good + can);
+    file = rig::load_device_file(path, error);
+    std::remove(path.c_str());
+    assert_string_equal(file->can.pdo_mapping.c_str(), "configure");
+    assert_int_equal(file->can.device_type, 0u);
+    assert_int_equal(file->can.identity_check, 0u);
+    contains(refusal(good + can + "pdo_mapping = \"remap\"\n"),
+             "'pdo_mapping' must be one of configure, verify");
+    contains(refusal(good + can + "serial_number = -1\n"), "'serial_number'");
+    assert_int_equal(file->can.master_node_id, 127u);
+    contains(refusal(good + can + "master_node_id = 2\n"), "also a drive's");
+    contains(refusal(good + can + "drive_consumer_timeout_ms = 100\n"),
+             "must be longer than 'master_heartbeat_ms'");
+}
+
 void refuses_non_positive_gain(void **)
 {
     std::string e = refusal(replace(good, "kv = 140.0", "kv = -140.0"));
@@ -222,6 +250,7 @@ int main()
         cmocka_unit_test(loads_defaults_and_overrides),
         cmocka_unit_test(loads_the_paper_example),
         cmocka_unit_test(loads_the_can_example),
+        cmocka_unit_test(reads_what_can_start_up_checks),
         cmocka_unit_test(refuses_non_positive_gain),
         cmocka_unit_test(refuses_unstable_pole),
         cmocka_unit_test(refuses_missing_field),

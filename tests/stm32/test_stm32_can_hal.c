@@ -201,7 +201,10 @@ static void the_master_brings_up_three_drives_and_streams_through_bxcan(void **s
            b.dev.stats.rx_overruns + b.dev.stats.ring_overflows, worst);
     assert_int_equal(syncs, 300);
     assert_int_equal(b.syncs_after_all_rpdos, 300);
-    assert_int_equal(b.model.sent_count - sent_before, 300 * (AXES + 1));
+    /* An RPDO per axis and a SYNC per tick, and the master's own heartbeat (0x1016 on the
+     * drives watches it) every master_heartbeat_ms of 1 ms ticks. */
+    assert_int_equal(b.model.sent_count - sent_before,
+                     300 * (AXES + 1) + 300 / b.hal.master.config.master_heartbeat_ms);
     assert_int_equal(b.hal.stats.tx_dropped, 0);
     assert_int_equal(b.hal.stats.tx_busy_ticks, 0);
     assert_int_equal(b.hal.stats.io_errors, 0);

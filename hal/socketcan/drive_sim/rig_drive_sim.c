@@ -69,6 +69,7 @@ static void usage(void)
             "  --late-after N --late-cycles L  from the N-th SYNC on, answer L SYNCs late\n"
             "  --garbage-every N       send a malformed frame after every N-th SYNC\n"
             "  --following-error-after N  report a following error from the N-th SYNC on\n"
+            "  --enable-delay N        stay switched on N SYNCs before enabling (a brake)\n"
             "  --boot-in-fault         power on in FAULT (exercises the master's fault reset)\n"
             "  --mapping PDO=E,E[@T]   power-on mapping of rpdo1 or tpdo1: entries like\n"
             "                          0x60410010, transmission type T (default 1); e.g. the\n"
@@ -205,6 +206,8 @@ static int parse(int argc, char **argv, options *o)
             o->faults.late_cycles = parse_u32(v);
         } else if (strcmp(a, "--garbage-every") == 0) {
             o->faults.garbage_every = parse_u32(v);
+        } else if (strcmp(a, "--enable-delay") == 0) {
+            o->faults.enable_delay = parse_u32(v);
         } else if (strcmp(a, "--following-error-after") == 0) {
             o->faults.following_error_after = parse_u32(v);
         } else if (strcmp(a, "--mapping") == 0) {
@@ -233,6 +236,8 @@ static int parse(int argc, char **argv, options *o)
 typedef struct sim {
     options opt;
     rig_can_drive drive[MAX_DRIVES];
+    rig_cia402_state shown_state[MAX_DRIVES]; /* as last printed */
+    uint8_t shown_nmt[MAX_DRIVES];
     rig_socketcan can;
     FILE *log;
     uint32_t tx_dropped;
@@ -240,6 +245,20 @@ typedef struct sim {
 } sim;
 
 static sim s;
+
+/* Each change of a drive's CiA 402 or NMT state on its own line at once: a test waits for
+ * one (a stage of the enable walk, the reaction to a lost master). */
+static void print_changes(int d)
+{
+    const rig_can_drive *dr = &s.drive[d];
+    if (dr->state != s.shown_state[d] || dr->nmt != s.shown_nmt[d]) {
+        s.shown_state[d] = dr->state;
+        s.shown_nmt[d] = dr->nmt;
+        printf("node %u: %s, nmt 0x%02x\n", s.opt.node[d], rig_cia402_state_name(dr->state),
+               dr->nmt);
+        fflush(stdout);
+    }
+}
 
 /* Sends with one short wait on a full queue: a drive answers late rather than not at all. */
 static void send_all(const rig_can_outbox *out)
@@ -309,9 +328,11 @@ int main(int argc, char **argv)
             return 2;
         }
     }
-    /* Only what a slave listens to: NMT, SYNC, and each node's RPDO1 and SDO requests. */
-    rig_socketcan_filter filters[2 + 2 * MAX_DRIVES] = {{0x000, 0x7FF}, {0x080, 0x7FF}};
-    unsigned nf = 2;
+    /* Only what a slave listens to: NMT, SYNC, heartbeats (the master's, for 0x1016), and
+     * each node's RPDO1 and SDO requests. */
+    rig_socketcan_filter filters[3 + 2 * MAX_DRIVES] = {
+        {0x000, 0x7FF}, {0x080, 0x7FF}, {0x700, 0x780}};
+    unsigned nf = 3;
     for (int d = 0; d < o->count; d++) {
         filters[nf++] = (rig_socketcan_filter){0x200u + o->node[d], 0x7FF};
         filters[nf++] = (rig_socketcan_filter){0x600u + o->node[d], 0x7FF};
@@ -364,6 +385,7 @@ int main(int argc, char **argv)
                 rig_can_outbox out = {0};
                 rig_can_drive_receive(&s.drive[d], &f, now, &out);
                 send_all(&out);
+                print_changes(d);
             }
             if (s.log && f.id == 0x080 && f.flags == 0) {
                 log_sync();
@@ -373,6 +395,7 @@ int main(int argc, char **argv)
             rig_can_outbox out = {0};
             rig_can_drive_poll(&s.drive[d], now, &out);
             send_all(&out);
+            print_changes(d);
         }
         if (o->idle_exit_ms && now - last_rx > (uint64_t)o->idle_exit_ms * 1000u) {
             break;
