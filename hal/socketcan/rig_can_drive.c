@@ -778,6 +778,13 @@ static void handle_sync(rig_can_drive *d, const rig_can_frame *f, rig_can_outbox
     if (inj->fault_after != 0 && n == inj->fault_after) {
         raise_fault(d, inj->fault_code, out);
     }
+    if (inj->warning_after != 0 && n == inj->warning_after) {
+        rig_can_frame w;
+        if (rig_co_encode_emcy(&w, d->config.node_id, inj->warning_code, 0x00u) == RIG_CO_OK) {
+            d->stats.emcys++;
+            send(d, &w, out);
+        }
+    }
     advance_plant(d);
     if (inj->following_error_after != 0 && n >= inj->following_error_after &&
         d->state == RIG_CIA402_OPERATION_ENABLED) {

@@ -68,6 +68,9 @@ typedef struct rig_can_drive_faults {
     uint32_t following_error_after; /* SYNCs: then report bit 13 (0: never) */
     uint32_t enable_delay;      /* SYNCs in switched on before enable operation takes (a
                                  * brake to release; 0: none) */
+    uint32_t warning_after;     /* SYNCs: then one EMCY warning_code, error register 0 (a
+                                 * warning: the drive stays enabled; 0: never) */
+    uint16_t warning_code;
 } rig_can_drive_faults;
 
 typedef struct rig_can_drive_stats {

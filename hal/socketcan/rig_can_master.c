@@ -293,13 +293,20 @@ static void receive_heartbeat(rig_can_master *m, int a, uint8_t state)
     }
 }
 
-static void receive_emcy(rig_can_master *m, int a, uint16_t code)
+/* An EMCY: error reset, a warning, or an error (CiA 301: the error register's bit 0,
+ * "generic error", is set while any error is present; an EMCY without it is a warning). */
+static void receive_emcy(rig_can_master *m, int a, uint16_t code, uint8_t reg)
 {
     rig_can_axis *ax = &m->axis[a];
     ax->emcys++;
     ax->last_emcy = code;
     if (code == 0) {
         return; /* "error reset or no error": the drive says a fault has cleared */
+    }
+    if ((reg & 0x01u) == 0) {
+        ax->emcy_warnings++; /* logged and counted; the statusword says if it stops */
+        ax->last_warning = code;
+        return;
     }
     if (ax->phase == RIG_CAN_AXIS_OPERATIONAL) {
         axis_fault(m, a, RIG_CAN_FAULT_EMCY, code);
@@ -385,7 +392,7 @@ void rig_can_master_receive(rig_can_master *m, const rig_can_frame *frame, uint6
         }
     } else if ((rc = rig_co_decode_emcy(frame, &node, &word, &reg)) != RIG_CO_ERR_NOT_MINE) {
         if ((a = sender_axis(m, rc, node)) >= 0) {
-            receive_emcy(m, a, word);
+            receive_emcy(m, a, word, reg);
         }
     } else if ((rc = rig_co_decode_sdo(frame, &node, &to_server, &sdo)) != RIG_CO_ERR_NOT_MINE) {
         if ((a = sender_axis(m, rc, node)) >= 0 && to_server) {

@@ -177,6 +177,8 @@ typedef struct rig_can_axis {
     uint32_t extra_answers;  /* more than one TPDO in a cycle: a late one came in */
     uint32_t long_tpdos;     /* TPDOs longer than mapped (their mapped bytes used) */
     uint32_t emcys;
+    uint32_t emcy_warnings;  /* EMCYs without the generic-error bit: not faults */
+    uint16_t last_warning;   /* the last one's error code */
 } rig_can_axis;
 
 typedef struct rig_can_master_stats {

@@ -78,6 +78,13 @@ struct CanHalCloser {
     {
         if (opened) {
             const rig_can_hal_config &c = can->config;
+            for (int a = 0; a < c.master.axis_count; a++) {
+                const rig_can_axis &ax = can->master.axis[a];
+                if (ax.emcy_warnings == 0) continue;
+                std::fprintf(stderr, "rig-play: CAN: node %u: %u EMCY warning(s), the last "
+                                     "0x%04X\n",
+                             c.master.axis[a].node_id, ax.emcy_warnings, ax.last_warning);
+            }
             uint32_t period_us = c.master.period_us;
             uint32_t ticks = c.master.enable_timeout_ms * 1000u / period_us + 10u;
             int rc = rig_can_hal_shut_down(can, ticks, c.lockstep ? 0u : period_us);

@@ -347,10 +347,11 @@ int main(int argc, char **argv)
         const rig_can_axis *ax = &m->axis[a];
         printf("axis=%d node=%u phase=%s missed=%" PRIu32 " extra=%" PRIu32 " emcys=%" PRIu32
                " last_cw=0x%04x last_target=%" PRId32 " actual=%" PRId32 " hold=%" PRId32
-               " start_cycle=%" PRIu32 "\n",
+               " start_cycle=%" PRIu32 " warnings=%" PRIu32 " last_warning=0x%04x\n",
                a, o.node[a], word(rig_can_axis_phase_name(ax->phase)), ax->missed, ax->extra_answers,
                ax->emcys, sent.controlword[a], sent.target[a], ax->actual,
-               rig_can_rad_to_counts(rt.hold[a], o.counts_per_rad, 0), ax->start_cycle);
+               rig_can_rad_to_counts(rt.hold[a], o.counts_per_rad, 0), ax->start_cycle,
+               ax->emcy_warnings, ax->last_warning);
     }
     /* The orderly end on every path (docs/can-bus.md): the drives disabled, then NMT
      * pre-operational. Its frames come after the syncs_sent-th SYNC. */

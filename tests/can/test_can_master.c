@@ -485,6 +485,22 @@ static void emcy_fault_with_code(void **state)
     (void)up;
 }
 
+static void emcy_warning_is_counted_not_a_fault(void **state)
+{
+    (void)state;
+    rig_can_drive_faults f = {.warning_after = 40, .warning_code = 0x4210};
+    bus_init_one_faulty(&bus, 3, 2, &f);
+    bus_bring_up(&bus, 100);
+    uint32_t c = stream_until_fault(200);
+    printf("EMCY 0x4210 without the error bit: %u warning(s), last 0x%04x, fault %s after %u "
+           "cycles\n", bus.master.axis[2].emcy_warnings, bus.master.axis[2].last_warning,
+           rig_can_fault_name(bus.master.fault), c - 1);
+    assert_int_equal(bus.master.fault, RIG_CAN_FAULT_NONE);
+    assert_int_equal(bus.master.axis[2].emcy_warnings, 1);
+    assert_int_equal(bus.master.axis[2].last_warning, 0x4210);
+    assert_true(rig_can_master_ready(&bus.master));
+}
+
 static void statusword_fault_without_emcy(void **state)
 {
     (void)state;
@@ -1177,6 +1193,7 @@ int main(void)
         cmocka_unit_test(silent_axis_faults_after_silent_cycles),
         cmocka_unit_test(heartbeat_lost),
         cmocka_unit_test(emcy_fault_with_code),
+        cmocka_unit_test(emcy_warning_is_counted_not_a_fault),
         cmocka_unit_test(statusword_fault_without_emcy),
         cmocka_unit_test(following_error_bit),
         cmocka_unit_test(leaving_operation_enabled),

@@ -72,6 +72,11 @@ SCENARIOS = {
         expect=dict(bringup="failed", verify=True,
                     startup_error="node 3 (joint 3): configuration mismatch: 0x1A00:02 expected "
                                   "0x60640020, found 0x606C0020")),
+    # An EMCY without the generic-error bit (0x4210, temperature, as a warning) while the
+    # drive stays enabled: counted, the plan plays on.
+    "emcy_warning": dict(drive=["--fault-node", "2", "--warning-after", str(INJECT),
+                                "--warning-code", "0x4210"], play=SLOW + ["--compare"],
+                         expect=dict(state="DONE", compare=True, warning=(2, 0x4210))),
     "drop_and_garbage": dict(drive=["--drop-every", "20", "--garbage-every", "5"], play=FAST,
                              expect=dict(state="DONE", garbage=True, drops=True)),
 }
@@ -411,6 +416,12 @@ def run_play_scenario(name, spec, args):
     if e.get("garbage"):
         c("garbage counted, not acted on", int(cnt["malformed"]) + int(cnt["unexpected"]) > 0,
           f"malformed {cnt['malformed']} unexpected {cnt['unexpected']}")
+    if e.get("warning"):
+        n, code = e["warning"]
+        ax = axes[NODES.index(n)]
+        c(f"node {n}: the EMCY warning counted, not a fault",
+          ax["warnings"] == "1" and int(ax["last_warning"], 16) == code,
+          f"{ax['warnings']} warning(s), last {ax['last_warning']}")
     if e.get("drops"):
         c("dropped answers counted", all(int(a["missed"]) > 0 for a in axes),
           str([a["missed"] for a in axes]))

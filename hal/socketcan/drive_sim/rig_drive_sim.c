@@ -70,6 +70,7 @@ static void usage(void)
             "  --garbage-every N       send a malformed frame after every N-th SYNC\n"
             "  --following-error-after N  report a following error from the N-th SYNC on\n"
             "  --enable-delay N        stay switched on N SYNCs before enabling (a brake)\n"
+            "  --warning-after N --warning-code C  one EMCY C without the error bit (a warning)\n"
             "  --boot-in-fault         power on in FAULT (exercises the master's fault reset)\n"
             "  --mapping PDO=E,E[@T]   power-on mapping of rpdo1 or tpdo1: entries like\n"
             "                          0x60410010, transmission type T (default 1); e.g. the\n"
@@ -206,6 +207,10 @@ static int parse(int argc, char **argv, options *o)
             o->faults.late_cycles = parse_u32(v);
         } else if (strcmp(a, "--garbage-every") == 0) {
             o->faults.garbage_every = parse_u32(v);
+        } else if (strcmp(a, "--warning-after") == 0) {
+            o->faults.warning_after = parse_u32(v);
+        } else if (strcmp(a, "--warning-code") == 0) {
+            o->faults.warning_code = (uint16_t)parse_u32(v);
         } else if (strcmp(a, "--enable-delay") == 0) {
             o->faults.enable_delay = parse_u32(v);
         } else if (strcmp(a, "--following-error-after") == 0) {
