@@ -26,6 +26,17 @@ INDIRECT = {
     "rig_runtime_tick": ["timed_read_feedback", "timed_write_command"],
     "timed_read_feedback": ["sim_read_feedback"],
     "timed_write_command": ["sim_write_command"],
+    # The plan's events switch the HAL's outputs: this image's HAL table has none (NULL).
+    "rig_events_advance": [], "rig_events_end": [],
+}
+# By source file, before INDIRECT: every function of the link server (main loop only) may call
+# any of the generator's byte and partition callbacks (GCC inlines its helpers into one
+# another); the flash driver's only indirect call is its register model's hook, which the image
+# leaves NULL.
+BY_FILE = {
+    "firmware/link/": ["link_read", "link_write", "link_lock", "link_unlock", "store_erase",
+                       "store_write", "store_read"],
+    "drivers/stm32f4_flash.c": [],
 }
 # The interrupts that may nest: SysTick (priority 0x40) above the USARTs (0x80), and a fault
 # above both. Their stacks add up on the main stack.
@@ -129,10 +140,17 @@ class Graph:
             return [n for c in self.asm_calls.get(short(node), ()) for n in self.nodes(c)]
         for callee in graph_calls:
             if callee == "__indirect_call":
-                if short(node) not in INDIRECT:
+                base = short(node).split(".")[0]  # GCC's clones: name.part.0, .constprop.0
+                by_file = [t for path, t in BY_FILE.items() if path in node]
+                if base.startswith("rig_link_"):  # global functions carry no file
+                    by_file = [BY_FILE["firmware/link/"]]
+                if by_file:
+                    targets = by_file[0]
+                elif base in INDIRECT:
+                    targets = INDIRECT[base]
+                else:
                     raise SystemExit(f"firmware budget: an indirect call in {short(node)} that "
                                      "tools/firmware_budget.py's INDIRECT does not resolve")
-                targets = INDIRECT[short(node)]
             else:
                 targets = [callee]
             for target in targets:

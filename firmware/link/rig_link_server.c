@@ -116,8 +116,35 @@ static rig_link_reason from_result(rig_result result)
     return result == RIG_OK ? RIG_LINK_OK : RIG_LINK_WRONG_STATE;
 }
 
-/* ARM: queue the plan's first samples from the partition (the reserve the runtime wants
- * queued at arm), then arm on the header the commit checked. */
+/* Queues as much of the plan as the FIFO takes, from its first sample or where an earlier
+ * attempt left the feed. The runtime is IDLE and the plan VALID. */
+static void queue(rig_link_server *server)
+{
+    rig_runtime *rt = server->rt;
+    rig_link_plan *plan = &server->plan;
+    /* An empty FIFO is a fresh start; otherwise an earlier attempt left this plan's feed
+     * under way, and it goes on from where it is. */
+    if (rig_runtime_fifo_space(rt) == RIG_SAMPLE_FIFO_CAPACITY) rig_link_plan_feed_begin(plan);
+    /* Bounded by the FIFO: each round reads one chunk, and stops once nothing more fits. */
+    for (uint32_t round = 0; round < RIG_SAMPLE_FIFO_CAPACITY && plan->feeding &&
+                             rig_runtime_fifo_space(rt) > 0;
+         round++) {
+        rig_link_plan_feed(plan, rt, RIG_SAMPLE_FIFO_CAPACITY);
+    }
+}
+
+/* Queues the plan's first samples from the partition (the reserve the runtime wants queued at
+ * arm), then arms on the header the check passed. The runtime is IDLE and the plan VALID. */
+static rig_result queue_and_arm(rig_link_server *server)
+{
+    queue(server);
+    lock(server);
+    rig_result result = rig_runtime_arm(server->rt, &server->plan.header);
+    unlock(server);
+    return result;
+}
+
+/* ARM: queue_and_arm, answered. */
 static void arm(rig_link_server *server, uint32_t sequence)
 {
     rig_runtime *rt = server->rt;
@@ -131,18 +158,7 @@ static void arm(rig_link_server *server, uint32_t sequence)
         refuse(server, RIG_LINK_CMD_ARM, RIG_LINK_NO_PLAN, plan->state, sequence);
         return;
     }
-    /* An empty FIFO is a fresh start; otherwise an earlier attempt left this plan's feed
-     * under way, and it goes on from where it is. */
-    if (rig_runtime_fifo_space(rt) == RIG_SAMPLE_FIFO_CAPACITY) rig_link_plan_feed_begin(plan);
-    /* Bounded by the FIFO: each round reads one chunk, and stops once nothing more fits. */
-    for (uint32_t round = 0; round < RIG_SAMPLE_FIFO_CAPACITY && plan->feeding &&
-                             rig_runtime_fifo_space(rt) > 0;
-         round++) {
-        rig_link_plan_feed(plan, rt, RIG_SAMPLE_FIFO_CAPACITY);
-    }
-    lock(server);
-    rig_result result = rig_runtime_arm(rt, &plan->header);
-    unlock(server);
+    rig_result result = queue_and_arm(server);
     if (result == RIG_OK) {
         send_status(server, sequence);
     } else if (result == RIG_ERR_MISMATCH) {
@@ -331,4 +347,35 @@ void rig_link_server_poll(rig_link_server *server)
         serve_input(server);
     }
     serve_telemetry(server);
+}
+
+rig_result rig_link_server_queue(rig_link_server *server)
+{
+    if (rig_runtime_state(server->rt) != RIG_STATE_IDLE ||
+        server->plan.state != RIG_LINK_PLAN_STATE_VALID) {
+        return RIG_ERR_STATE;
+    }
+    queue(server);
+    return RIG_OK;
+}
+
+rig_result rig_link_server_autostart(rig_link_server *server)
+{
+    if (rig_runtime_state(server->rt) != RIG_STATE_IDLE ||
+        server->plan.state != RIG_LINK_PLAN_STATE_VALID) {
+        return RIG_ERR_STATE;
+    }
+    server->telemetry_on = true;
+    rig_result result = queue_and_arm(server);
+    if (result == RIG_OK) {
+        lock(server);
+        result = rig_runtime_start(server->rt);
+        unlock(server);
+    }
+    return result;
+}
+
+bool rig_link_server_idle(const rig_link_server *server)
+{
+    return tx_idle(server) && server->rt->telemetry.head == server->rt->telemetry.tail;
 }

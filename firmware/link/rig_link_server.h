@@ -94,4 +94,18 @@ void rig_link_server_check_stored(rig_link_server *server, uint32_t size);
 /* One bounded round of work (see above). Call from the main loop. */
 void rig_link_server_poll(rig_link_server *server);
 
+/* Arm and start without a host, with telemetry streaming: what ARM, START and TELEMETRY 1
+ * would do, for a generator flashed to start at power-on (the emulator test, bench demos).
+ * The runtime must be IDLE with feedback and the stored plan VALID (RIG_ERR_STATE otherwise);
+ * else the runtime's own result. */
+rig_result rig_link_server_autostart(rig_link_server *server);
+
+/* Queues as much of the stored, VALID plan as the FIFO takes, as ARM does first, so that a
+ * later ARM or autostart has little left to do (a port calls it before its tick starts).
+ * RIG_ERR_STATE unless the runtime is IDLE and the plan VALID. */
+rig_result rig_link_server_queue(rig_link_server *server);
+
+/* Nothing left to send: no frame under way and no telemetry record waiting. */
+bool rig_link_server_idle(const rig_link_server *server);
+
 #endif

@@ -12,6 +12,9 @@ says: the semihosting exit code, the console (USART2) and the link (USART1).
   corrupt  the same plan with one sample byte flipped: the image refuses to arm and names the
            block whose CRC failed.
   limits   a device whose acceleration limit is below the plan's: refused at boot, named.
+  link     no autostart: rig-link drives the image over USART1 (a unix socket): arm, start, to
+           DONE, the telemetry against the host's; then an upload, refused (QEMU programs no
+           flash), and ARM refused after it.
   record   no device record flashed (erased flash): refused, named.
 
 Usage: qemu_generator_test.py --build HOST_BUILD --image ELF [--only NAME ...]
@@ -168,8 +171,14 @@ def scenario_paper(args, work, plan, device):
     done = [t for t, r in host.items() if r["state"] == "DONE"]
     expect(done, "paper: the host run never reached DONE")
     last = min(done)
+    # The device streams from the tick it autostarts on (its link server drops records while no
+    # one asked for them, as at tick 0); the motion must be all there.
+    first = min(device_ticks)
+    running = min(t for t, r in host.items() if r["state"] == "RUNNING")
+    expect(first <= running, f"paper: the device's telemetry starts at tick {first}, after "
+           f"the motion did (tick {running})")
     worst = {"r": 0.0, "u": 0.0, "theta": 0.0}
-    for tick in range(0, last + 1):
+    for tick in range(first, last + 1):
         expect(tick in device_ticks, f"paper: the device sent no telemetry for tick {tick}")
         d, h = device_ticks[tick], host[tick]
         expect(d["joints"] == h["joints"], f"paper: tick {tick}: joint counts differ")
@@ -182,7 +191,7 @@ def scenario_paper(args, work, plan, device):
                        f"paper: tick {tick}: {key} {a!r} on the device, {b!r} on the host")
                 worst[key] = max(worst[key], abs(a - b))
     expect(device_ticks[last]["state"] == "DONE", "paper: the device was not DONE with the host")
-    print(f"paper: {last + 1} ticks compared (state, r, u, theta); max |dr| = {worst['r']:.3g}, "
+    print(f"paper: ticks {first}..{last} compared (state, r, u, theta); max |dr| = {worst['r']:.3g}, "
           f"max |du| = {worst['u']:.3g}, max |dtheta| = {worst['theta']:.3g} rad "
           f"(bound {BOUND_RAD:g}); tick period {lo}..{hi} ns")
     print([line for line in console.splitlines() if line.startswith("final:")][0])
@@ -243,6 +252,78 @@ def scenario_limits(args, work, plan, device):
     print("limits: rig-image:", result.stderr.strip())
 
 
+def scenario_link(args, work, plan, device):
+    """No autostart: the image waits for its host, and rig-link drives it over USART1 (a unix
+    socket of QEMU's): arm, start, run to DONE, with telemetry; then an upload, which the image
+    must refuse because QEMU does not program flash (docs/firmware.md)."""
+    import time
+    device_bin, plan_bin = make_partitions(args.build, device, plan, os.path.join(work, "lnk"),
+                                           autostart=False)
+    sock = os.path.join(work, "link.sock")
+    console = os.path.join(work, "link_console.txt")
+    # QEMU itself, not under timeout(1): the finally below must kill QEMU, not a wrapper.
+    qemu = subprocess.Popen(
+        ["qemu-system-arm", "-M", "netduinoplus2", "-nographic", "-monitor",
+         "none", "-semihosting-config", "enable=on,target=native", "-icount",
+         "shift=0,align=off,sleep=off", "-kernel", args.image,
+         "-serial", f"unix:{sock},server=on,wait=off", "-serial", f"file:{console}",
+         "-device", f"loader,file={device_bin},addr={DEVICE_RECORD_ADDRESS:#x}",
+         "-device", f"loader,file={plan_bin},addr={PLAN_ADDRESS:#x}"],
+        stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        for _ in range(100):
+            if os.path.exists(sock):
+                break
+            time.sleep(0.1)
+        rig_link = os.path.join(args.build, "host/apps/rig-link")
+        capture = os.path.join(work, "link_capture.bin")
+        csv_out = os.path.join(work, "link_telemetry.csv")
+        result = run([rig_link, "-p", sock, "--timeout", "10", "--until-timeout", "120", "run",
+                      "status", "arm", "start", "until=DONE", "-t", csv_out, "--capture",
+                      capture], timeout=200)
+        expect(result.returncode == 0, "link: rig-link could not run the plan to DONE",
+               result.stdout + result.stderr)
+        with open(capture, "rb") as f:
+            records = telemetry(f.read())
+        upload = run([rig_link, "-p", sock, "--timeout", "10", "upload", plan], timeout=60)
+        expect(upload.returncode != 0 and
+               "partition could not be written" in upload.stdout + upload.stderr,
+               "link: an upload into QEMU's unprogrammable flash should be refused",
+               upload.stdout + upload.stderr)
+        arm = run([rig_link, "-p", sock, "--timeout", "10", "arm"], timeout=60)
+        expect(arm.returncode != 0, "link: ARM after a failed upload must be refused (no plan)",
+               arm.stdout + arm.stderr)
+    finally:
+        qemu.kill()
+        qemu.wait()
+    # The motion, against the host's, from the first RUNNING tick of each: the host arms at
+    # once, the device when its host says so, so the tick numbers differ by a constant.
+    host = host_run(args.build, plan, device, work)
+    h0 = min(t for t, r in host.items() if r["state"] == "RUNNING")
+    d_running = [r for r in records if r["state"] == "RUNNING"]
+    expect(d_running, "link: no RUNNING telemetry came over the link")
+    d0 = d_running[0]["tick"]
+    by_tick = {r["tick"]: r for r in records}
+    done = min(t for t, r in host.items() if r["state"] == "DONE")
+    encoder_count = 2 * math.pi / 1048576  # examples/paper_device.toml's 20-bit encoder
+    worst = {"r": 0.0, "u": 0.0, "theta": 0.0}
+    for k in range(0, done - h0 + 1):
+        expect(d0 + k in by_tick, f"link: no telemetry for tick {d0 + k}")
+        d, h = by_tick[d0 + k], host[h0 + k]
+        expect(d["state"] == h["state"], f"link: tick {d0 + k}: {d['state']} against {h['state']}")
+        for key in worst:
+            for a, b in zip(d[key], h[key]):
+                bound = encoder_count if key == "theta" else BOUND_RAD
+                expect(math.isfinite(a) and abs(a - b) <= bound,
+                       f"link: tick {d0 + k}: {key} {a!r} on the device, {b!r} on the host")
+                worst[key] = max(worst[key], abs(a - b))
+    print(f"link: rig-link ran the plan to DONE over USART1; {done - h0 + 1} RUNNING ticks "
+          f"compared from the start: max |dr| = {worst['r']:.3g}, |du| = {worst['u']:.3g}, "
+          f"|dtheta| = {worst['theta']:.3g} rad (bound one encoder count, "
+          f"{encoder_count:.3g} rad); upload refused: "
+          f"{(upload.stdout + upload.stderr).strip().splitlines()[-1]}")
+
+
 def scenario_record(args, work, plan, device):
     _, plan_bin = make_partitions(args.build, device, plan, os.path.join(work, "rec"))
     code, console, raw = boot(args.image, work, None, plan_bin)
@@ -253,7 +334,7 @@ def scenario_record(args, work, plan, device):
 
 
 SCENARIOS = {"paper": scenario_paper, "corrupt": scenario_corrupt, "limits": scenario_limits,
-             "record": scenario_record}
+             "link": scenario_link, "record": scenario_record}
 
 
 def main():

@@ -12,7 +12,7 @@ add_executable(rig_generator_stm32f405
   stm32f4_generator.c)
 target_include_directories(rig_generator_stm32f405 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rig_generator_stm32f405 PRIVATE
-  rig_device_record rig_link rig_core rig_taught_data rig_hal_sim m)
+  rig_device_record rig_link rig_stm32f4_drivers rig_core rig_taught_data rig_hal_sim m)
 rig_c_warnings(rig_generator_stm32f405)
 set(RIG_STM32_LD ${CMAKE_CURRENT_SOURCE_DIR}/stm32f405.ld)
 target_link_options(rig_generator_stm32f405 PRIVATE

@@ -2,14 +2,17 @@
  * tick, and the main loop that feeds the plan from flash and serves the link.
  *
  * Contexts (rig_runtime.h): SysTick calls rig_runtime_tick and nothing else; the main loop does
- * everything else, masking the tick around the between-ticks calls (arm, start). */
+ * everything else through the link server (firmware/link), which masks the tick around the
+ * between-ticks calls (arm, start, disarm, reset). */
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 
 #include "rig_device_record.h"
 #include "rig_link_frame.h"
 #include "rig_link_messages.h"
+#include "rig_link_server.h"
 #include "rig_plan_check.h"
 #include "rig_runtime.h"
 #include "rig_sim_hal.h"
@@ -17,6 +20,7 @@
 #include "semihosting.h"
 #include "stm32f4_clock.h"
 #include "stm32f4_console.h"
+#include "stm32f4_flash.h"
 #include "stm32f4_port.h"
 #include "stm32f4_system_regs.h"
 #include "stm32f4_tick.h"
@@ -50,7 +54,7 @@ typedef enum generator_exit {
 static rig_runtime runtime;
 static rig_sim sim;
 static rig_device_record record;
-static rig_td_reader reader; /* the plan check at boot, then the feed */
+static rig_td_reader reader; /* the plan check at boot */
 static bool emulated;
 static volatile bool ticking;
 static volatile uint32_t ticks_run;
@@ -105,61 +109,88 @@ void rig_port_tick_handler(void)
     }
 }
 
-/* The plan in flash, fed to the runtime's FIFO as room appears. */
-typedef struct plan_feed {
-    const uint8_t *bytes;
-    size_t length;
-    size_t at;
-    bool sample_waiting; /* reader.sample is read but not yet queued */
-    bool ended;
-} plan_feed;
-
-static void feed(plan_feed *f)
-{
-    while (!f->ended) {
-        if (!f->sample_waiting) {
-            size_t consumed = 0;
-            rig_td_result r = rig_td_reader_feed(&reader, f->bytes + f->at, f->length - f->at,
-                                                 &consumed);
-            f->at += consumed;
-            if (r == RIG_TD_HEADER) continue;
-            if (r != RIG_TD_SAMPLE) {
-                /* COMPLETE, or an error the boot check would have found: either way, no more
-                 * samples; the runtime's predicted underrun stops a plan that is cut short. */
-                f->ended = true;
-                return;
-            }
-            f->sample_waiting = true;
-        }
-        rig_result pushed = rig_runtime_push_sample(&runtime, reader.sample);
-        if (pushed == RIG_ERR_FULL) return;
-        f->sample_waiting = false;
-        if (pushed != RIG_OK) {
-            f->ended = true; /* refused: the runtime has recorded why and will stop */
-            return;
-        }
-    }
-}
-
 static void report_last_fatal(void);
 
-static uint32_t telemetry_sequence;
+/* The link to the host (firmware/link, docs/serial-link.md) on USART1, its plan partition in
+ * flash. The server owns the plan feed and the telemetry ring. */
+static rig_link_server link;
+static uint32_t tick_mask;
 
-/* Sends queued telemetry records as link frames while the wire has room for one. */
-static void send_telemetry(void)
+static size_t link_read(void *context, uint8_t *data, size_t size)
 {
-    static rig_link_frame frame;
-    static uint8_t encoded[RIG_LINK_MAX_ENCODED];
-    rig_telemetry_record r;
-    while (rig_usart_tx_space(&rig_usart_link) >= RIG_LINK_MAX_ENCODED &&
-           rig_runtime_pop_telemetry(&runtime, &r)) {
-        rig_link_put_telemetry(&frame, &r, runtime.config.joint_count);
-        frame.version = RIG_LINK_VERSION;
-        frame.sequence = telemetry_sequence++;
-        size_t n = rig_link_encode(&frame, encoded, sizeof encoded);
-        (void)rig_usart_write(&rig_usart_link, encoded, n);
-        rig_usart_poll_tx(&rig_usart_link);
+    (void)context;
+    size_t n = 0;
+    while (n < size && rig_usart_read(&rig_usart_link, &data[n])) n++;
+    return n;
+}
+
+static size_t link_write(void *context, const uint8_t *data, size_t size)
+{
+    (void)context;
+    size_t n = rig_usart_write(&rig_usart_link, data, size);
+    rig_usart_poll_tx(&rig_usart_link);
+    return n;
+}
+
+static void link_lock(void *context)
+{
+    (void)context;
+    tick_mask = rig_stm32f4_mask_tick();
+}
+
+static void link_unlock(void *context)
+{
+    (void)context;
+    rig_stm32f4_unmask_tick(tick_mask);
+}
+
+static stm32f4_flash flash;
+static uint32_t erased_sectors; /* bit s: sector s erased since the upload began */
+
+/* An upload's begin: the partition's first sector at once (the old plan is gone), the others
+ * as the upload reaches them, so a small plan erases little (each 128 KB sector stalls the
+ * core for 1-2 s: the link takes uploads only while nothing moves). */
+static int erase_sector(unsigned sector)
+{
+    uint32_t status;
+    if (erased_sectors & (1u << sector)) return 0;
+    if (stm32f4_flash_erase_sector(&flash, sector, &status) != STM32F4_FLASH_OK) return -1;
+    erased_sectors |= 1u << sector;
+    return 0;
+}
+
+static int store_erase(void *context)
+{
+    (void)context;
+    erased_sectors = 0u;
+    return erase_sector(RIG_PLAN_FIRST_SECTOR);
+}
+
+static int store_write(void *context, uint32_t offset, const uint8_t *data, uint32_t size)
+{
+    (void)context;
+    if (size == 0u || offset > RIG_PLAN_SIZE || size > RIG_PLAN_SIZE - offset) return -1;
+    uint32_t address = RIG_PLAN_ADDRESS + offset;
+    for (int s = stm32f4_flash_sector_of(address);
+         s <= stm32f4_flash_sector_of(address + size - 1u); s++) {
+        if (erase_sector((unsigned)s) != 0) return -1;
     }
+    uint32_t status;
+    return stm32f4_flash_program(&flash, address, data, size, &status) == STM32F4_FLASH_OK ? 0
+                                                                                          : -1;
+}
+
+static int store_read(void *context, uint32_t offset, uint8_t *data, uint32_t size)
+{
+    (void)context;
+    if (offset > RIG_PLAN_SIZE || size > RIG_PLAN_SIZE - offset) return -1;
+    memcpy(data, (const uint8_t *)RIG_PLAN_ADDRESS + offset, size);
+    return 0;
+}
+
+static void serve(void)
+{
+    rig_link_server_poll(&link);
     rig_usart_poll_tx(&rig_usart_link);
     rig_console_poll();
 }
@@ -169,16 +200,17 @@ static void send_telemetry(void)
  * console is drained until a person resets the part. */
 __attribute__((noreturn)) static void finish(generator_exit code)
 {
-    /* Every queued telemetry record reaches the wire (the tick is stopped or holding). */
+    /* Every queued telemetry record reaches the wire (the tick is stopped). */
     for (uint32_t i = 0; i < 1000000u && (!rig_usart_tx_idle(&rig_usart_link) ||
-                                          runtime.telemetry.head != runtime.telemetry.tail);
+                                          (link.rt != NULL && !rig_link_server_idle(&link)));
          i++) {
-        send_telemetry();
+        if (link.rt != NULL) rig_link_server_poll(&link);
+        rig_usart_poll_tx(&rig_usart_link);
     }
     rig_console_flush_blocking("");
     if (emulated) rig_semihosting_exit((uint32_t)code);
     for (;;) {
-        send_telemetry();
+        rig_console_poll();
         __asm volatile("wfi");
     }
 }
@@ -304,20 +336,6 @@ static void report_final(void)
     report_cost("tick period over the first ticks", &tick_interval);
 }
 
-/* Runs a between-ticks call with the tick masked. */
-static rig_result between_ticks(rig_result (*call)(rig_runtime *))
-{
-    uint32_t mask = rig_stm32f4_mask_tick();
-    rig_result r = call(&runtime);
-    rig_stm32f4_unmask_tick(mask);
-    return r;
-}
-
-static rig_result arm(rig_runtime *rt)
-{
-    return rig_runtime_arm(rt, &reader.header);
-}
-
 int main(void)
 {
     rig_clock clock = rig_stm32f4_clock_init();
@@ -362,17 +380,30 @@ int main(void)
     rig_console_text(record.device.robot_model);
     rig_console_text("'\r\n");
 
+    flash = (stm32f4_flash){.regs = (stm32f4_flash_regs *)STM32F4_FLASH_REGS_BASE,
+                            .memory = (volatile uint8_t *)STM32F4_FLASH_MEMORY_BASE,
+                            .wait_polls = 0u, .on_wait = NULL, .user = NULL};
+    const rig_link_io io = {link_read, link_write, link_lock, link_unlock, NULL};
+    const rig_link_store store = {RIG_PLAN_SIZE, store_erase, store_write, store_read, NULL};
+    rig_link_server_init(&link, &runtime, &io, &store);
+
     static rig_plan_report plan;
     const uint8_t *plan_bytes = (const uint8_t *)RIG_PLAN_ADDRESS;
     rig_plan_check(&reader, plan_bytes, RIG_PLAN_SIZE, &record.device, RIG_SAMPLE_FIFO_CAPACITY,
                    &plan);
     report_plan(&plan);
-    if (plan.verdict != RIG_PLAN_OK) finish(EXIT_PLAN_REFUSED);
-
-    plan_feed f = {.bytes = plan_bytes, .length = plan.length, .at = 0, .sample_waiting = false,
-                   .ended = false};
-    rig_td_reader_init(&reader);
-    feed(&f);
+    if (plan.verdict == RIG_PLAN_OK) {
+        /* The link's own check of the stored plan, which makes it armable: run to its end now,
+         * before the tick (it reads the partition in small steps, one per poll). */
+        rig_link_server_check_stored(&link, (uint32_t)plan.length);
+        while (link.plan.state == RIG_LINK_PLAN_STATE_CHECKING) rig_link_server_poll(&link);
+    } else if (emulated) {
+        finish(EXIT_PLAN_REFUSED);
+    }
+    /* On a board a refused plan leaves the generator waiting for one over the link. */
+    if (plan.verdict == RIG_PLAN_OK && (record.flags & RIG_RECORD_FLAG_AUTOSTART)) {
+        (void)rig_link_server_queue(&link); /* arming after the first tick then takes little */
+    }
 
     if (rig_stm32f4_tick_start(RIG_STM32_SYSCLK_HZ, record.device.period_ns) != 0) {
         rig_console_text("the period cannot be made from the core clock\r\n");
@@ -395,8 +426,7 @@ int main(void)
         rig_console_text("waiting for the host (no autostart)\r\n");
     }
     for (;;) {
-        feed(&f);
-        send_telemetry();
+        serve();
         uint32_t now = ticks_run;
         if (now != ticks_seen) {
             /* Only a running tick keeps the watchdog from resetting the generator. */
@@ -406,15 +436,17 @@ int main(void)
         rig_state state = rig_runtime_state(&runtime);
         if (!started && autostart && rig_runtime_has_feedback(&runtime)) {
             started = true;
-            rig_result r = between_ticks(arm);
-            if (r == RIG_OK) r = between_ticks(rig_runtime_start);
+            rig_result r = rig_link_server_autostart(&link);
             rig_console_text(r == RIG_OK ? "autostart: running\r\n" : "autostart: refused\r\n");
         }
-        if (started && !reported && (state == RIG_STATE_DONE || state == RIG_STATE_STOPPED ||
-                                     state == RIG_STATE_FAULT)) {
+        bool ended = state == RIG_STATE_DONE || state == RIG_STATE_STOPPED ||
+                     state == RIG_STATE_FAULT;
+        if (ended && !reported) {
+            /* Once per motion, however it was started (autostart or the host). */
             reported = true;
-            if (emulated) {
-                /* The test is over: stop the tick so that the telemetry ends, send it all. */
+            if (emulated && started) {
+                /* An autostarted run is over (a host-driven one ends when its host ends the
+                 * emulator): stop the tick so that the telemetry ends, send it all. */
                 ticking = false;
                 report_final();
                 finish(state == RIG_STATE_DONE      ? EXIT_DONE
@@ -424,6 +456,7 @@ int main(void)
             /* On a board the tick goes on: it holds the joints where the motion ended. */
             report_final();
         }
+        reported = reported && ended; /* a reset by the host starts the next motion */
         /* Until the next interrupt: the tick (every period) or a byte of the link. Under
          * QEMU's -icount sleep=off this also skips the idle time (after the period probe). */
         if (ticks_run > PERIOD_PROBE_TICKS) __asm volatile("wfi");
