@@ -26,7 +26,10 @@ add_test(NAME can_vcan_integration
           --share ${CMAKE_BINARY_DIR}
           -- python3 ${CMAKE_CURRENT_SOURCE_DIR}/vcan_test.py --build ${CMAKE_BINARY_DIR}
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(can_vcan_integration PROPERTIES LABELS vcan TIMEOUT 1600)
+# One VM at a time (RESOURCE_LOCK): the comedi test boots the same image, which a fresh
+# machine builds on first use, and two TCG guests on 2 cores only slow each other.
+set_tests_properties(can_vcan_integration PROPERTIES LABELS vcan TIMEOUT 1600
+  RESOURCE_LOCK rig_vm)
 
 # The HAL adapter over a fake socket layer (fake_socketcan.c stands in for rig_socketcan.c).
 rig_cmocka_test(test_can_hal test_can_hal.c fake_socketcan.c

@@ -23,7 +23,9 @@ add_test(NAME comedi_vm_integration
           --share ${CMAKE_BINARY_DIR}
           -- python3 ${CMAKE_CURRENT_SOURCE_DIR}/comedi_test.py --build ${CMAKE_BINARY_DIR}
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(comedi_vm_integration PROPERTIES LABELS comedi TIMEOUT 1600)
+# One VM at a time, as the vcan test (tests/can/CMakeLists.txt).
+set_tests_properties(comedi_vm_integration PROPERTIES LABELS comedi TIMEOUT 1600
+  RESOURCE_LOCK rig_vm)
 
 # The [comedi] table of device files and its refusals, through rig-play (no card needed).
 add_test(NAME test_comedi_device_file
