@@ -585,6 +585,11 @@ int main(int argc, char **argv)
         if (hal.comedi && hal.comedi->error[0]) {
             std::printf("rig-play: Comedi: %s\n", hal.comedi->error);
         }
+        if (hal.can && hal.can->master.fault != RIG_CAN_FAULT_NONE) {
+            char why[200];
+            rig_can_describe_fault(&hal.can->master, why, sizeof why);
+            std::printf("rig-play: CAN: %s\n", why); // e.g. "the bus: bus off"
+        }
         return EXIT_FAULT;
     default:
         return EXIT_STOPPED;

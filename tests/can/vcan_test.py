@@ -818,6 +818,35 @@ def run_rig_play_refused(args):
     return c
 
 
+def run_rig_play_drive_fault(args):
+    """rig-play with a drive that faults in the middle of the plan (EMCY 0x2310): exit 1,
+    the fault named with its node, and the orderly end on the wire: the other drives quick-
+    stopped then disabled, the faulted one left in FAULT, every one NMT pre-operational."""
+    name = "rig_play_drive_fault"
+    c = Checks(name)
+    d = fresh_dir(args, name)
+    device, plan, start_q = rig_play_inputs(args, d, "")
+    cd = candump_start(d, args.interface)
+    drive, drive_log = start_drive_sim(c, args, d, start_q, ["--fault-node", "2", "--fault-after",
+                                                           "500", "--fault-code", "0x2310"])
+    p = subprocess.run([os.path.join(args.build, "host/apps/rig-play"), plan, "-d", device,
+                        "--hal", "socketcan", "--fast"], capture_output=True, text=True,
+                       timeout=args.timeout)
+    stop(drive)
+    drive_log.close()
+    log = candump_stop(cd, d)
+    open(os.path.join(d, "play.txt"), "w").write(p.stdout + p.stderr)
+    c("rig-play exits 1 (fault during motion)", p.returncode == 1, f"exit {p.returncode}")
+    c("the CAN fault named with its node and EMCY code",
+      "rig-play: CAN: node 2 (joint 2): emergency, detail 0x2310" in p.stdout, p.stdout[-300:])
+    c("rig-play says the drives are disabled and pre-operational",
+      "drives disabled, NMT pre-operational" in p.stderr, p.stderr[-200:])
+    if c("candump log written", log is not None):
+        frames = parse_candump(log)
+        check_orderly_end(c, frames[last_rpdo_with(frames, 0x0002) + 1:], NODES)
+    return c
+
+
 def run_rig_play_sigint(args):
     """Ctrl-C during the enable walk: node 3 holds in switched on (--enable-delay, a brake
     not yet released) while nodes 1 and 2 are enabled; SIGINT then. rig-play must stop the
@@ -898,7 +927,8 @@ def main():
         return 1
     names = list(SCENARIOS) + ["canopen_master", "canopen_drive", "rig_play_fixture",
                                "rig_play_paper_task", "rig_play_sigint_enable_walk",
-                               "rig_play_mapping_refused", "master_killed"]
+                               "rig_play_mapping_refused", "rig_play_drive_fault",
+                               "master_killed"]
     if args.only:
         unknown = sorted(set(args.only) - set(names))
         if unknown:
@@ -918,6 +948,8 @@ def main():
             c = run_rig_play_sigint(args)
         elif n == "rig_play_mapping_refused":
             c = run_rig_play_refused(args)
+        elif n == "rig_play_drive_fault":
+            c = run_rig_play_drive_fault(args)
         elif n == "master_killed":
             c = run_master_killed(args)
         elif n.startswith("rig_play"):
