@@ -522,6 +522,49 @@ def run_master_killed(args):
     return c
 
 
+def run_bus_off(args):
+    """Bus-off as the controller reports it: an error frame (CAN_ERR_FLAG | CAN_ERR_BUSOFF,
+    written from user space with cansend) in the middle of the plan. The master must take it
+    as bus-off, the runtime stop with category 0 (HAL error), and the orderly end must not
+    pretend: nothing can be sent on a bus-off controller (shutdown=failed)."""
+    name = "bus_off"
+    c = Checks(name)
+    d = fresh_dir(args, name)
+    cd = candump_start(d, args.interface)
+    drive, drive_log = start_drive_sim(c, args, d, ["0", "0.1", "0.2"], [])
+    p = subprocess.Popen([args.can_play, "--interface", args.interface, "--lockstep",
+                          "--lockstep-timeout-ms", "2000", "--heartbeat-timeout-ms", "5000",
+                          "--pace-us", "1000", "--samples", "8000",
+                          "--nodes", ",".join(map(str, NODES))],
+                         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    head = p.stdout.readline()
+    c("can_play brought the drives up", "bringup=ok" in head, head.strip())
+    time.sleep(0.5)  # playing
+    sent = subprocess.run(["cansend", args.interface, "20000040#0000000000000000"],
+                          capture_output=True, text=True)
+    c("error frame written (cansend 20000040#...)", sent.returncode == 0, sent.stderr)
+    out, _ = p.communicate(timeout=args.timeout)
+    stop(drive)
+    drive_log.close()
+    candump_stop(cd, d)
+    open(os.path.join(d, "play.txt"), "w").write(head + out)
+    kv = parse_kv(out)
+    res = next((x for x in kv if "state" in x), {})
+    mst = next((x for x in kv if "master_fault_axis" in x), {})
+    end = next((x for x in kv if "shutdown" in x), {})
+    c("the master saw bus-off", mst.get("master_fault") == "bus_off", str(mst))
+    c("the runtime stopped with category 0: HAL error", res.get("state") == "FAULT" and
+      res.get("fault") == "HAL_error", str(res))
+    c("the orderly end says it could not be done", end.get("shutdown") == "failed", str(end))
+    # Master cycle k is the runtime's tick k - bringup_ticks - 1 (as in run_play_scenario).
+    boot = int(dict(m.groups() for m in re.finditer(r"(\w+)=(\S+)", head))["bringup_ticks"])
+    lag = int(res.get("fault_tick", -99)) - (int(mst.get("master_fault_cycle", 0)) - boot - 1)
+    c("category 0 in the tick that read the error frame", lag == 0,
+      f"{lag} ticks after (master cycle {mst.get('master_fault_cycle')}, runtime tick "
+      f"{res.get('fault_tick')})")
+    return c
+
+
 def run_canopen_master(args):
     """canopen (PyPI) as master against rig-drive-sim."""
     c = Checks("canopen_master")
@@ -928,7 +971,7 @@ def main():
     names = list(SCENARIOS) + ["canopen_master", "canopen_drive", "rig_play_fixture",
                                "rig_play_paper_task", "rig_play_sigint_enable_walk",
                                "rig_play_mapping_refused", "rig_play_drive_fault",
-                               "master_killed"]
+                               "master_killed", "bus_off"]
     if args.only:
         unknown = sorted(set(args.only) - set(names))
         if unknown:
@@ -952,6 +995,8 @@ def main():
             c = run_rig_play_drive_fault(args)
         elif n == "master_killed":
             c = run_master_killed(args)
+        elif n == "bus_off":
+            c = run_bus_off(args)
         elif n.startswith("rig_play"):
             c = run_rig_play(args, n, n == "rig_play_paper_task")
         else:
