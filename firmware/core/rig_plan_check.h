@@ -1,11 +1,13 @@
 #ifndef RIG_PLAN_CHECK_H
 #define RIG_PLAN_CHECK_H
 
-/* The whole-plan check a generator runs on a plan in its own memory (a flash partition) before
- * it may arm: the format and every CRC (rig_td_reader), the header against the device
- * (rig_td_check_device), every sample against the claimed limits and the device's range
- * (rig_sample_check), and a stop reserve the sample FIFO can hold. Constant memory: the caller
- * lends the reader. */
+/* The whole-plan check a generator runs before a plan may be armed: the format and every CRC
+ * (rig_td_reader), the header against the device (rig_td_check_device), a stop reserve the
+ * sample FIFO can hold, every sample against the claimed limits and the device's range
+ * (rig_sample_check), and rest at the end. One implementation, in two forms: rig_plan_check
+ * on bytes in memory (the image's boot, rig-image), and rig_plan_checker fed the reader's
+ * events one at a time by a caller that reads in steps (the serial link's commit, which reads
+ * its partition 64 bytes per poll). Constant memory. */
 
 #include <stddef.h>
 #include <stdint.h>
@@ -34,6 +36,27 @@ typedef struct rig_plan_report {
     size_t length;               /* OK: the file's length in bytes */
 } rig_plan_report;
 
+/* The checker: init, then one call per reader event; each returns RIG_PLAN_OK to go on, or
+ * the verdict with the report filled. */
+typedef struct rig_plan_checker {
+    rig_plan_report report;
+    const rig_device_config *device;
+    rig_sample_check samples;
+    double position_min[RIG_MAX_JOINTS], position_max[RIG_MAX_JOINTS];
+} rig_plan_checker;
+
+void rig_plan_checker_init(rig_plan_checker *checker, const rig_device_config *device,
+                           uint32_t fifo_capacity);
+rig_plan_verdict rig_plan_checker_header(rig_plan_checker *checker, const rig_td_header *header);
+rig_plan_verdict rig_plan_checker_sample(rig_plan_checker *checker, const double *positions);
+/* The reader said COMPLETE after length bytes: the end at rest. */
+rig_plan_verdict rig_plan_checker_complete(rig_plan_checker *checker, size_t length);
+/* The reader failed (or the bytes ran out): a FORMAT verdict naming where. */
+rig_plan_verdict rig_plan_checker_format(rig_plan_checker *checker, rig_td_result error,
+                                         uint64_t offset, const char *field);
+
+/* The whole check over bytes in memory, size of which may be read (a partition: the file may
+ * end before it). */
 rig_plan_verdict rig_plan_check(rig_td_reader *reader, const uint8_t *bytes, size_t size,
                                 const rig_device_config *device, uint32_t fifo_capacity,
                                 rig_plan_report *report);

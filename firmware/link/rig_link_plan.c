@@ -101,10 +101,7 @@ static rig_td_result pass_step(rig_link_plan *plan, rig_link_plan_pass *pass, bo
 
 static void check_begin(rig_link_plan *plan, const rig_device_config *device)
 {
-    for (uint16_t j = 0; j < RIG_MAX_JOINTS; j++) {
-        plan->position_min[j] = j < device->joint_count ? device->joint[j].position_min : 0.0;
-        plan->position_max[j] = j < device->joint_count ? device->joint[j].position_max : 0.0;
-    }
+    rig_plan_checker_init(&plan->checker, device, RIG_SAMPLE_FIFO_CAPACITY);
     memset(&plan->problem, 0, sizeof plan->problem);
     pass_begin(&plan->pass);
     plan->state = RIG_LINK_PLAN_STATE_CHECKING;
@@ -146,6 +143,28 @@ static rig_link_plan_state refuse(rig_link_plan *plan, rig_link_plan_problem kin
     return plan->state;
 }
 
+/* The checker's verdict as the commit's refusal. */
+static rig_link_plan_state refuse_verdict(rig_link_plan *plan)
+{
+    const rig_plan_report *r = &plan->checker.report;
+    switch (r->verdict) {
+    case RIG_PLAN_DEVICE:
+        return refuse(plan, RIG_LINK_PLAN_PROBLEM_DEVICE, (uint32_t)(-(int)r->format_error), 0,
+                      (uint8_t)r->joint);
+    case RIG_PLAN_RESERVE:
+        return refuse(plan, RIG_LINK_PLAN_PROBLEM_RESERVE, r->header.stop_samples,
+                      r->fifo_capacity - 1u, 0xFF);
+    case RIG_PLAN_SAMPLE:
+        return refuse(plan, RIG_LINK_PLAN_PROBLEM_SAMPLE, (uint32_t)r->sample.verdict,
+                      r->sample.sample, (uint8_t)r->sample.joint);
+    case RIG_PLAN_FORMAT:
+    case RIG_PLAN_OK:
+        break;
+    }
+    return refuse(plan, RIG_LINK_PLAN_PROBLEM_FORMAT, (uint32_t)(-(int)r->format_error),
+                  (uint32_t)r->error_offset, 0xFF);
+}
+
 rig_link_plan_state rig_link_plan_check_step(rig_link_plan *plan)
 {
     if (plan->state != RIG_LINK_PLAN_STATE_CHECKING) return plan->state;
@@ -158,29 +177,23 @@ rig_link_plan_state rig_link_plan_check_step(rig_link_plan *plan)
         if (read_failed) {
             return refuse(plan, RIG_LINK_PLAN_PROBLEM_READ, 0, pass->read_at, 0xFF);
         }
+        rig_plan_checker *checker = &plan->checker;
+        rig_plan_verdict verdict = RIG_PLAN_OK;
         if (result == RIG_TD_HEADER) {
-            const rig_td_header *h = &pass->reader.header;
-            rig_sample_check_init(&plan->check, h->joint_count, (double)h->period_ns * 1e-9,
-                                  h->accel_limit, plan->position_min, plan->position_max);
+            verdict = rig_plan_checker_header(checker, &pass->reader.header);
         } else if (result == RIG_TD_SAMPLE) {
-            rig_sample_problem problem;
             pass->sample_ready = false;
-            if (rig_sample_check_push(&plan->check, pass->reader.sample, &problem) !=
-                RIG_SAMPLE_OK) {
-                return refuse(plan, RIG_LINK_PLAN_PROBLEM_SAMPLE, (uint32_t)problem.verdict,
-                              problem.sample, (uint8_t)problem.joint);
-            }
+            verdict = rig_plan_checker_sample(checker, pass->reader.sample);
         }
+        if (verdict != RIG_PLAN_OK) return refuse_verdict(plan);
         if (pass->ended && pass->result != RIG_TD_COMPLETE) {
             return refuse(plan, RIG_LINK_PLAN_PROBLEM_FORMAT, (uint32_t)(-(int)pass->result),
                           (uint32_t)pass->reader.error_offset, 0xFF);
         }
     }
     if (!pass->ended) return plan->state;
-    rig_sample_problem problem;
-    if (rig_sample_check_finish(&plan->check, &problem) != RIG_SAMPLE_OK) {
-        return refuse(plan, RIG_LINK_PLAN_PROBLEM_SAMPLE, (uint32_t)problem.verdict,
-                      problem.sample, (uint8_t)problem.joint);
+    if (rig_plan_checker_complete(&plan->checker, plan->size) != RIG_PLAN_OK) {
+        return refuse_verdict(plan);
     }
     if (plan->host_crc && pass->crc != plan->expected_crc) {
         return refuse(plan, RIG_LINK_PLAN_PROBLEM_CRC, pass->crc, plan->size, 0xFF);

@@ -23,6 +23,7 @@
 #include "rig_link_frame.h"
 #include "rig_link_messages.h"
 #include "rig_runtime.h"
+#include "rig_plan_check.h"
 #include "rig_sample_check.h"
 #include "rig_taught_data.h"
 
@@ -44,7 +45,11 @@ typedef enum rig_link_plan_problem {
     RIG_LINK_PLAN_PROBLEM_FORMAT = 1,   /* detail: -rig_td_result, where: byte offset */
     RIG_LINK_PLAN_PROBLEM_SAMPLE = 2,   /* detail: rig_sample_verdict, where: sample, joint */
     RIG_LINK_PLAN_PROBLEM_CRC = 3,      /* detail: CRC-32 of the bytes stored */
-    RIG_LINK_PLAN_PROBLEM_READ = 4      /* the partition could not be read; where: offset */
+    RIG_LINK_PLAN_PROBLEM_READ = 4,     /* the partition could not be read; where: offset */
+    RIG_LINK_PLAN_PROBLEM_DEVICE = 5,   /* the header does not fit the device; detail:
+                                           -rig_td_result, joint: of a limit mismatch */
+    RIG_LINK_PLAN_PROBLEM_RESERVE = 6   /* detail: the plan's stop reserve (0: none), where:
+                                           the samples the FIFO holds */
 } rig_link_plan_problem;
 
 /* One pass over the stored bytes, for the check or the feed. */
@@ -69,8 +74,7 @@ typedef struct rig_link_plan {
     uint32_t crc; /* CRC-32 of the plan's bytes as stored, once valid */
     rig_td_header header; /* once valid */
     rig_link_plan_pass pass;
-    rig_sample_check check;
-    double position_min[RIG_MAX_JOINTS], position_max[RIG_MAX_JOINTS];
+    rig_plan_checker checker; /* the one whole-plan check (rig_plan_check.h) */
     rig_link_refusal problem; /* why the last commit was refused (reason PLAN_INVALID) */
     bool feeding;             /* a feed is under way */
 } rig_link_plan;

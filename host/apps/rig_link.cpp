@@ -223,6 +223,16 @@ std::string describe_refusal(const rig_link_refusal &r)
             std::snprintf(detail, sizeof detail,
                           ": the partition's bytes have CRC-32 0x%08x, not the file's", r.detail);
             break;
+        case RIG_LINK_PLAN_PROBLEM_DEVICE:
+            std::snprintf(detail, sizeof detail, ": it does not fit the device: %s%s",
+                          rig_td_result_text(static_cast<rig_td_result>(-static_cast<int>(r.detail))),
+                          r.joint != 0xFF ? " (a joint's limit)" : "");
+            break;
+        case RIG_LINK_PLAN_PROBLEM_RESERVE:
+            std::snprintf(detail, sizeof detail,
+                          ": its stop reserve is %u samples (0: none); the device's FIFO holds %u",
+                          r.detail, r.where);
+            break;
         default:
             std::snprintf(detail, sizeof detail, ": the partition could not be read at byte %u",
                           r.where);

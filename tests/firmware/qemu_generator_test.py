@@ -305,7 +305,11 @@ def scenario_link(args, work, plan, device):
     d0 = d_running[0]["tick"]
     by_tick = {r["tick"]: r for r in records}
     done = min(t for t, r in host.items() if r["state"] == "DONE")
-    encoder_count = 2 * math.pi / 1048576  # examples/paper_device.toml's 20-bit encoder
+    # The device holds r[0] in ARMED for as long as its host takes (the host run arms and
+    # starts at once): the servo creeps by a fraction of an encoder count meanwhile, so theta,
+    # measured through the 20-bit encoder of examples/paper_device.toml, may read one count
+    # apart (seen under load: 5.992e-6 rad). r and u do not depend on theta.
+    encoder_count = 2 * math.pi / 1048576
     worst = {"r": 0.0, "u": 0.0, "theta": 0.0}
     for k in range(0, done - h0 + 1):
         expect(d0 + k in by_tick, f"link: no telemetry for tick {d0 + k}")
@@ -313,14 +317,14 @@ def scenario_link(args, work, plan, device):
         expect(d["state"] == h["state"], f"link: tick {d0 + k}: {d['state']} against {h['state']}")
         for key in worst:
             for a, b in zip(d[key], h[key]):
-                bound = encoder_count if key == "theta" else BOUND_RAD
+                bound = 1.5 * encoder_count if key == "theta" else BOUND_RAD
                 expect(math.isfinite(a) and abs(a - b) <= bound,
                        f"link: tick {d0 + k}: {key} {a!r} on the device, {b!r} on the host")
                 worst[key] = max(worst[key], abs(a - b))
     print(f"link: rig-link ran the plan to DONE over USART1; {done - h0 + 1} RUNNING ticks "
           f"compared from the start: max |dr| = {worst['r']:.3g}, |du| = {worst['u']:.3g}, "
-          f"|dtheta| = {worst['theta']:.3g} rad (bound one encoder count, "
-          f"{encoder_count:.3g} rad); upload refused: "
+          f"|dtheta| = {worst['theta']:.3g} rad (bound 1.5 encoder counts, "
+          f"{1.5 * encoder_count:.3g} rad); upload refused: "
           f"{(upload.stdout + upload.stderr).strip().splitlines()[-1]}")
 
 

@@ -4,6 +4,7 @@
  * bits flipped, must never arm or start (fixed seeds, printed). */
 #include <math.h>
 #include <stdarg.h>
+#include <stdbool.h>
 #include <stddef.h>
 #include <setjmp.h>
 #include <stdint.h>
@@ -87,7 +88,8 @@ static int store_read(void *context, uint32_t offset, uint8_t *data, uint32_t si
     return 0;
 }
 
-static void write_plan(void)
+/* The fixture's plan, for robot model, with its computed stop reserve or none. */
+static void write_plan_as(const char *model, bool with_reserve)
 {
     double samples[SAMPLES * JOINTS];
     for (uint32_t k = 0; k < SAMPLES; k++) {
@@ -96,11 +98,12 @@ static void write_plan(void)
     double limits[JOINTS] = {11.8, 11.8, 11.8};
     rig_td_header h = {.format_version = 2, .joint_count = JOINTS, .period_ns = 1000000u,
                        .sample_count = SAMPLES, .block_samples = 16};
-    h.stop_samples = rig_playback_stop_need(samples, SAMPLES, JOINTS, T, limits,
-                                            RIG_PLAYBACK_GENTLE_STOP)
-                         .samples_ahead;
+    h.stop_samples = with_reserve ? rig_playback_stop_need(samples, SAMPLES, JOINTS, T, limits,
+                                                           RIG_PLAYBACK_GENTLE_STOP)
+                                        .samples_ahead
+                                  : 0u;
     for (int j = 0; j < JOINTS; j++) h.accel_limit[j] = 11.8;
-    strcpy(h.robot_model, "test-arm");
+    strcpy(h.robot_model, model);
     strcpy(h.planner, "test");
     rig_td_writer w;
     assert_int_equal(rig_td_writer_begin(&w, &h, f.plan), RIG_TD_HEADER);
@@ -112,6 +115,11 @@ static void write_plan(void)
     }
     rig_td_writer_end(&w, f.plan + f.plan_size);
     f.plan_size += RIG_TD_TRAILER_SIZE;
+}
+
+static void write_plan(void)
+{
+    write_plan_as("test-arm", true);
 }
 
 static int setup(void **state)
@@ -381,6 +389,27 @@ static void refuses_a_corrupt_plan_with_where(void **state)
     assert_int_equal(rig_runtime_state(&f.rt), RIG_STATE_IDLE);
 }
 
+/* The commit runs the whole-plan check a generator runs at boot (rig_plan_check.h): a plan
+ * for another arm, or one without a stop reserve, is refused there, not only at ARM. */
+static void refuses_a_plan_that_does_not_fit(void **state)
+{
+    (void)state;
+    run_ticks(2);
+    write_plan_as("other-arm", true);
+    upload_without_commit(f.plan, f.plan_size, f.plan_size);
+    rig_link_refusal r = expect_refusal(commit(f.plan, f.plan_size), RIG_LINK_PLAN_INVALID);
+    assert_int_equal(r.kind, RIG_LINK_PLAN_PROBLEM_DEVICE);
+    assert_int_equal(r.detail, (uint32_t)-RIG_TD_ERR_MODEL_MISMATCH);
+    write_plan_as("test-arm", false);
+    upload_without_commit(f.plan, f.plan_size, f.plan_size);
+    r = expect_refusal(commit(f.plan, f.plan_size), RIG_LINK_PLAN_INVALID);
+    assert_int_equal(r.kind, RIG_LINK_PLAN_PROBLEM_RESERVE);
+    assert_int_equal(r.detail, 0u);
+    assert_int_equal(r.where, RIG_SAMPLE_FIFO_CAPACITY - 1u);
+    expect_refusal(command(RIG_LINK_CMD_ARM, NULL, 0), RIG_LINK_NO_PLAN);
+    write_plan(); /* the fixture's plan again, for the tests after this one */
+}
+
 static void refuses_bad_commands(void **state)
 {
     (void)state;
@@ -501,6 +530,7 @@ int main(void)
         cmocka_unit_test_setup(refuses_a_replayed_or_out_of_order_command, setup),
         cmocka_unit_test_setup(never_arms_without_a_committed_valid_plan, setup),
         cmocka_unit_test_setup(refuses_a_corrupt_plan_with_where, setup),
+        cmocka_unit_test_setup(refuses_a_plan_that_does_not_fit, setup),
         cmocka_unit_test_setup(refuses_bad_commands, setup),
         cmocka_unit_test_setup(garbage_never_arms_or_starts, setup),
         cmocka_unit_test_setup(flipped_bits_never_arm_or_start, setup),
