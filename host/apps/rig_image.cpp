@@ -5,7 +5,9 @@
 //   plan.bin       the taught-data file byte for byte, for RIG_PLAN_ADDRESS
 //   partitions.hex both, as Intel HEX with their addresses (for a programmer or OpenOCD)
 // The firmware image itself (rig_generator_stm32f405.{elf,bin,hex}) is flashed apart, so a
-// new plan never rewrites the firmware. Before writing anything the plan goes through the very
+// new plan never rewrites the firmware. Each file is written atomically (.partial, then a
+// rename), partitions.hex last; the three are not one transaction: after a failed run, flash
+// partitions.hex only if rig-image said it wrote it. Before writing anything the plan goes through the very
 // check the generator runs at boot (rig_plan_check), so a plan the generator would refuse is
 // refused here, with the same reason.
 #include <cstdio>
