@@ -206,11 +206,11 @@ int rig_can_hal_bring_up(rig_can_hal *hal, uint32_t max_ticks, uint32_t period_u
     return RIG_HAL_ERR_DRIVE;
 }
 
-int rig_can_hal_shut_down(rig_can_hal *hal, uint32_t max_ticks, uint32_t period_us)
+int rig_can_hal_shut_down(rig_can_hal *hal, uint32_t period_us)
 {
     rig_can_master_shut_down(&hal->master);
     uint64_t next = rig_socketcan_now_us();
-    for (uint32_t t = 0; t < max_ticks; t++) {
+    for (;;) {
         /* Not read_feedback: a bus-off the controller has recovered from is still the
          * master's fault, but the drives can be reached again. */
         if (take_in(hal) != RIG_HAL_OK || hal->master.bus_off) {
@@ -228,7 +228,6 @@ int rig_can_hal_shut_down(rig_can_hal *hal, uint32_t max_ticks, uint32_t period_
             rig_socketcan_sleep_until_us(next);
         }
     }
-    return RIG_HAL_ERR_DRIVE;
 }
 
 int rig_can_hal_reset(rig_can_hal *hal)

@@ -78,12 +78,14 @@ rig_hal rig_can_hal_as_hal(rig_can_hal *hal);
  * RIG_CAN_HAL_STOPPED. */
 int rig_can_hal_bring_up(rig_can_hal *hal, uint32_t max_ticks, uint32_t period_us);
 
-/* The orderly end (rig_can_master_shut_down): runs ticks of its own until every axis has
- * been disabled and sent NMT pre-operational, or max_ticks, paced like bring-up. Call it on
- * every way out once the interface is open: after the runtime's last tick (DONE, STOPPED,
- * FAULT), after a failed or stopped bring-up. Returns 0, RIG_HAL_ERR_IO (bus-off or the
- * socket: nothing can be sent), or RIG_HAL_ERR_DRIVE if max_ticks ran out. */
-int rig_can_hal_shut_down(rig_can_hal *hal, uint32_t max_ticks, uint32_t period_us);
+/* The orderly end (rig_can_master_shut_down): runs ticks of its own, paced like bring-up,
+ * until every axis has been disabled and sent NMT pre-operational; the master's own limit
+ * (enable_timeout_ms, by the clock and in cycles sent) bounds it, however fast lockstep
+ * ticks run. Call it on every way out once the interface is open: after the runtime's last
+ * tick (DONE, STOPPED, FAULT), after a failed or stopped bring-up. Returns 0 (see
+ * master.stats.shut_down_timeouts for drives given up on), or RIG_HAL_ERR_IO (bus-off or
+ * the socket: nothing can be sent). */
+int rig_can_hal_shut_down(rig_can_hal *hal, uint32_t period_us);
 
 /* Clears faults (rig_can_master_reset) after the runtime's own reset. */
 int rig_can_hal_reset(rig_can_hal *hal);

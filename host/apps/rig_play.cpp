@@ -85,16 +85,15 @@ struct CanHalCloser {
                                      "0x%04X\n",
                              c.master.axis[a].node_id, ax.emcy_warnings, ax.last_warning);
             }
-            uint32_t period_us = c.master.period_us;
-            uint32_t ticks = c.master.enable_timeout_ms * 1000u / period_us + 10u;
-            int rc = rig_can_hal_shut_down(can, ticks, c.lockstep ? 0u : period_us);
+            int rc = rig_can_hal_shut_down(can, c.lockstep ? 0u : c.master.period_us);
             if (rc == RIG_HAL_OK && can->master.stats.shut_down_timeouts == 0) {
                 std::fprintf(stderr, "rig-play: CAN: drives disabled, NMT pre-operational\n");
             } else {
-                std::fprintf(stderr, "rig-play: CAN: orderly end incomplete: %s, %u drive(s) "
-                                     "sent NMT pre-operational without reporting disabled\n",
-                             rc == RIG_HAL_ERR_IO ? "the bus cannot be reached" : "in time",
-                             can->master.stats.shut_down_timeouts);
+                std::fprintf(stderr, "rig-play: CAN: orderly end incomplete: %s\n",
+                             rc == RIG_HAL_ERR_IO
+                                 ? "the bus cannot be reached (bus-off or the socket)"
+                                 : "a drive was sent NMT pre-operational without reporting "
+                                   "disabled in enable_timeout_ms");
             }
         }
         rig_can_hal_close(can);

@@ -356,7 +356,7 @@ int main(int argc, char **argv)
     /* The orderly end on every path (docs/can-bus.md): the drives disabled, then NMT
      * pre-operational. Its frames come after the syncs_sent-th SYNC. */
     uint32_t syncs_before = sent.syncs;
-    int src = rig_can_hal_shut_down(&can, 20000, o.lockstep ? 0 : o.period_us);
+    int src = rig_can_hal_shut_down(&can, o.lockstep ? 0 : o.period_us);
     printf("shutdown=%s shutdown_syncs=%" PRIu32 " shut_down_timeouts=%" PRIu32 "\n",
            src == RIG_HAL_OK ? "ok" : "failed", sent.syncs - syncs_before,
            m->stats.shut_down_timeouts);
