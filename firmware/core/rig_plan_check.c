@@ -31,6 +31,10 @@ rig_plan_verdict rig_plan_checker_header(rig_plan_checker *c, const rig_td_heade
         r->verdict = RIG_PLAN_RESERVE;
         return r->verdict;
     }
+    if (h->event_count > RIG_EVENT_CAPACITY) {
+        r->verdict = RIG_PLAN_EVENTS;
+        return r->verdict;
+    }
     rig_sample_check_init(&c->samples, h->joint_count, (double)h->period_ns * 1e-9,
                           h->accel_limit, c->position_min, c->position_max);
     return RIG_PLAN_OK;
@@ -41,6 +45,12 @@ rig_plan_verdict rig_plan_checker_sample(rig_plan_checker *c, const double *posi
     if (rig_sample_check_push(&c->samples, positions, &c->report.sample) != RIG_SAMPLE_OK) {
         c->report.verdict = RIG_PLAN_SAMPLE;
     }
+    return c->report.verdict;
+}
+
+rig_plan_verdict rig_plan_checker_event(rig_plan_checker *c, const rig_td_event *event)
+{
+    (void)event; /* its order and output are the reader's checks; the count the header's */
     return c->report.verdict;
 }
 
@@ -82,6 +92,8 @@ rig_plan_verdict rig_plan_check(rig_td_reader *reader, const uint8_t *bytes, siz
             v = rig_plan_checker_header(&c, &reader->header);
         } else if (r == RIG_TD_SAMPLE) {
             v = rig_plan_checker_sample(&c, reader->sample);
+        } else if (r == RIG_TD_EVENT) {
+            v = rig_plan_checker_event(&c, &reader->event);
         } else if (r == RIG_TD_COMPLETE) {
             v = rig_plan_checker_complete(&c, at);
             break;
@@ -106,6 +118,7 @@ const char *rig_plan_verdict_name(rig_plan_verdict verdict)
     case RIG_PLAN_DEVICE: return "does not fit the device";
     case RIG_PLAN_SAMPLE: return "a sample breaks its limits";
     case RIG_PLAN_RESERVE: return "stop reserve missing or beyond the sample FIFO";
+    case RIG_PLAN_EVENTS: return "more events than the runtime holds";
     }
     return "unknown";
 }

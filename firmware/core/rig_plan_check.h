@@ -13,6 +13,7 @@
 #include <stdint.h>
 
 #include "rig_device_config.h"
+#include "rig_events.h"
 #include "rig_sample_check.h"
 #include "rig_taught_data.h"
 
@@ -21,7 +22,8 @@ typedef enum rig_plan_verdict {
     RIG_PLAN_FORMAT = 1,  /* the bytes are not a whole, intact taught-data file */
     RIG_PLAN_DEVICE = 2,  /* the header does not fit the device */
     RIG_PLAN_SAMPLE = 3,  /* a sample breaks a limit or the range */
-    RIG_PLAN_RESERVE = 4  /* no stop reserve, or more than the FIFO holds */
+    RIG_PLAN_RESERVE = 4, /* no stop reserve, or more than the FIFO holds */
+    RIG_PLAN_EVENTS = 5   /* more events than the runtime holds (RIG_EVENT_CAPACITY) */
 } rig_plan_verdict;
 
 typedef struct rig_plan_report {
@@ -49,6 +51,8 @@ void rig_plan_checker_init(rig_plan_checker *checker, const rig_device_config *d
                            uint32_t fifo_capacity);
 rig_plan_verdict rig_plan_checker_header(rig_plan_checker *checker, const rig_td_header *header);
 rig_plan_verdict rig_plan_checker_sample(rig_plan_checker *checker, const double *positions);
+/* One event record (version 3; the reader has checked its order and output already). */
+rig_plan_verdict rig_plan_checker_event(rig_plan_checker *checker, const rig_td_event *event);
 /* The reader said COMPLETE after length bytes: the end at rest. */
 rig_plan_verdict rig_plan_checker_complete(rig_plan_checker *checker, size_t length);
 /* The reader failed (or the bytes ran out): a FORMAT verdict naming where. */

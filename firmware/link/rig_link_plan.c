@@ -157,6 +157,9 @@ static rig_link_plan_state refuse_verdict(rig_link_plan *plan)
     case RIG_PLAN_SAMPLE:
         return refuse(plan, RIG_LINK_PLAN_PROBLEM_SAMPLE, (uint32_t)r->sample.verdict,
                       r->sample.sample, (uint8_t)r->sample.joint);
+    case RIG_PLAN_EVENTS:
+        return refuse(plan, RIG_LINK_PLAN_PROBLEM_EVENTS, r->header.event_count,
+                      RIG_EVENT_CAPACITY, 0xFF);
     case RIG_PLAN_FORMAT:
     case RIG_PLAN_OK:
         break;
@@ -184,6 +187,8 @@ rig_link_plan_state rig_link_plan_check_step(rig_link_plan *plan)
         } else if (result == RIG_TD_SAMPLE) {
             pass->sample_ready = false;
             verdict = rig_plan_checker_sample(checker, pass->reader.sample);
+        } else if (result == RIG_TD_EVENT) {
+            verdict = rig_plan_checker_event(checker, &pass->reader.event);
         }
         if (verdict != RIG_PLAN_OK) return refuse_verdict(plan);
         if (pass->ended && pass->result != RIG_TD_COMPLETE) {
@@ -235,6 +240,12 @@ uint32_t rig_link_plan_feed(rig_link_plan *plan, rig_runtime *rt, uint32_t max_s
         bool read_failed;
         rig_td_result result = pass_step(plan, pass, &read_failed);
         if (result < 0) plan->feeding = false; /* the partition changed since its check */
+        /* A version 3 plan's events come before its samples, so they are all queued while
+         * the runtime is IDLE (ARM feeds the FIFO before it arms); one the runtime refuses
+         * ends the feed, and ARM then finds too few samples queued. */
+        if (result == RIG_TD_EVENT && rig_runtime_push_event(rt, &pass->reader.event) != RIG_OK) {
+            plan->feeding = false;
+        }
     }
     return pushed;
 }

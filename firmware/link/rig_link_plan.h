@@ -48,8 +48,10 @@ typedef enum rig_link_plan_problem {
     RIG_LINK_PLAN_PROBLEM_READ = 4,     /* the partition could not be read; where: offset */
     RIG_LINK_PLAN_PROBLEM_DEVICE = 5,   /* the header does not fit the device; detail:
                                            -rig_td_result, joint: of a limit mismatch */
-    RIG_LINK_PLAN_PROBLEM_RESERVE = 6   /* detail: the plan's stop reserve (0: none), where:
+    RIG_LINK_PLAN_PROBLEM_RESERVE = 6,  /* detail: the plan's stop reserve (0: none), where:
                                            the samples the FIFO holds */
+    RIG_LINK_PLAN_PROBLEM_EVENTS = 7    /* detail: the plan's event count, where: what the
+                                           runtime holds */
 } rig_link_plan_problem;
 
 /* One pass over the stored bytes, for the check or the feed. */

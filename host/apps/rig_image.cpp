@@ -99,6 +99,9 @@ std::string describe_plan_report(const rig_plan_report &r, const std::string &pl
                rig::describe_device_mismatch(r.header, rig::device_expectation(device));
     case RIG_PLAN_SAMPLE:
         return plan_path + ": " + rig::describe_sample_problem(r.sample, r.header.sample_count);
+    case RIG_PLAN_EVENTS:
+        return plan_path + ": " + std::to_string(r.header.event_count) +
+               " events; the generator holds " + std::to_string(RIG_EVENT_CAPACITY);
     case RIG_PLAN_RESERVE:
         return plan_path + ": stop reserve of " + std::to_string(r.header.stop_samples) +
                " samples; the generator's sample FIFO holds " +
@@ -180,9 +183,12 @@ int main(int argc, char **argv)
             rig_td_reader r;
             rig_td_reader_init(&r);
             std::size_t at = 0, consumed = 0;
-            // The plan checked whole above, so its first sample comes before its end.
-            while (rig_td_reader_feed(&r, plan.data() + at, plan.size() - at, &consumed) ==
-                   RIG_TD_HEADER) {
+            // The plan checked whole above, so its first sample comes (after the header and,
+            // in version 3, the events) before its end.
+            rig_td_result got;
+            while ((got = rig_td_reader_feed(&r, plan.data() + at, plan.size() - at,
+                                             &consumed)) == RIG_TD_HEADER ||
+                   got == RIG_TD_EVENT) {
                 at += consumed;
             }
             for (int j = 0; j < r.header.joint_count; j++) start[j] = r.sample[j];

@@ -228,6 +228,10 @@ std::string describe_refusal(const rig_link_refusal &r)
                           rig_td_result_text(static_cast<rig_td_result>(-static_cast<int>(r.detail))),
                           r.joint != 0xFF ? " (a joint's limit)" : "");
             break;
+        case RIG_LINK_PLAN_PROBLEM_EVENTS:
+            std::snprintf(detail, sizeof detail,
+                          ": it has %u events; the device holds %u", r.detail, r.where);
+            break;
         case RIG_LINK_PLAN_PROBLEM_RESERVE:
             std::snprintf(detail, sizeof detail,
                           ": its stop reserve is %u samples (0: none); the device's FIFO holds %u",

@@ -9,6 +9,7 @@ says: the semihosting exit code, the console (USART2) and the link (USART1).
            simulated servo inside and streams every tick's telemetry over the link. Every tick's
            u and theta must match rig-play's run of the same plan and device on the host (the
            same C, compiled for x86-64) within the stated bound, and the run must end DONE.
+  gcode    examples/bead.ngc planned by rig-plan (a version 3 plan with events), the same way.
   corrupt  the same plan with one sample byte flipped: the image refuses to arm and names the
            block whose CRC failed.
   limits   a device whose acceleration limit is below the plan's: refused at boot, named.
@@ -154,47 +155,57 @@ def expect(condition, what, detail=""):
         sys.exit(f"FAIL: {what}\n{detail}")
 
 
-def scenario_paper(args, work, plan, device):
-    device_bin, plan_bin = make_partitions(args.build, device, plan, os.path.join(work, "paper"))
+def scenario_paper(args, work, plan, device, name="paper"):
+    device_bin, plan_bin = make_partitions(args.build, device, plan, os.path.join(work, name))
     code, console, raw = boot(args.image, work, device_bin, plan_bin)
-    expect(code == 0, f"paper: the image should end DONE (exit 0), got {code}", console)
-    expect("final: DONE" in console, "paper: no 'final: DONE' on the console", console)
-    expect("telemetry dropped 0" in console, "paper: telemetry records were dropped", console)
+    expect(code == 0, f"{name}: the image should end DONE (exit 0), got {code}", console)
+    expect("final: DONE" in console, f"{name}: no 'final: DONE' on the console", console)
+    expect("telemetry dropped 0" in console, f"{name}: telemetry records were dropped", console)
     # The tick's period as the emulated board ran it (TIM2 counts 1 ns under -icount shift=0).
     m = re.search(r"tick period over the first ticks.*min (\d+), mean \d+, max (\d+)", console)
-    expect(m, "paper: the image reported no tick period", console)
+    expect(m, f"{name}: the image reported no tick period", console)
     lo, hi = int(m.group(1)), int(m.group(2))
     expect(abs(lo - PERIOD_NS) <= PERIOD_NS // 1000 and abs(hi - PERIOD_NS) <= PERIOD_NS // 1000,
-           f"paper: the tick period is {lo}..{hi} ns, not {PERIOD_NS} ns")
+           f"{name}: the tick period is {lo}..{hi} ns, not {PERIOD_NS} ns")
     device_ticks = {r["tick"]: r for r in telemetry(raw)}
     host = host_run(args.build, plan, device, work)
     done = [t for t, r in host.items() if r["state"] == "DONE"]
-    expect(done, "paper: the host run never reached DONE")
+    expect(done, f"{name}: the host run never reached DONE")
     last = min(done)
     # The device streams from the tick it autostarts on (its link server drops records while no
     # one asked for them, as at tick 0); the motion must be all there.
     first = min(device_ticks)
     running = min(t for t, r in host.items() if r["state"] == "RUNNING")
-    expect(first <= running, f"paper: the device's telemetry starts at tick {first}, after "
+    expect(first <= running, f"{name}: the device's telemetry starts at tick {first}, after "
            f"the motion did (tick {running})")
     worst = {"r": 0.0, "u": 0.0, "theta": 0.0}
     for tick in range(first, last + 1):
-        expect(tick in device_ticks, f"paper: the device sent no telemetry for tick {tick}")
+        expect(tick in device_ticks, f"{name}: the device sent no telemetry for tick {tick}")
         d, h = device_ticks[tick], host[tick]
-        expect(d["joints"] == h["joints"], f"paper: tick {tick}: joint counts differ")
+        expect(d["joints"] == h["joints"], f"{name}: tick {tick}: joint counts differ")
         expect(d["state"] == h["state"],
-               f"paper: tick {tick}: the device is {d['state']}, the host {h['state']}")
+               f"{name}: tick {tick}: the device is {d['state']}, the host {h['state']}")
         for key in worst:
             for a, b in zip(d[key], h[key]):
                 # NaN never passes: not (nan <= bound).
                 expect(math.isfinite(a) and abs(a - b) <= BOUND_RAD,
-                       f"paper: tick {tick}: {key} {a!r} on the device, {b!r} on the host")
+                       f"{name}: tick {tick}: {key} {a!r} on the device, {b!r} on the host")
                 worst[key] = max(worst[key], abs(a - b))
-    expect(device_ticks[last]["state"] == "DONE", "paper: the device was not DONE with the host")
-    print(f"paper: ticks {first}..{last} compared (state, r, u, theta); max |dr| = {worst['r']:.3g}, "
+    expect(device_ticks[last]["state"] == "DONE", f"{name}: the device was not DONE with the host")
+    print(f"{name}: ticks {first}..{last} compared (state, r, u, theta); max |dr| = {worst['r']:.3g}, "
           f"max |du| = {worst['u']:.3g}, max |dtheta| = {worst['theta']:.3g} rad "
           f"(bound {BOUND_RAD:g}); tick period {lo}..{hi} ns")
     print([line for line in console.splitlines() if line.startswith("final:")][0])
+
+
+def scenario_gcode(args, work, plan, device):
+    """A G-code program (examples/bead.ngc: taught data version 3, with an event track): the
+    image takes its events into the runtime with the samples and plays it as the host does."""
+    bead = os.path.join(work, "bead")
+    must([os.path.join(args.build, "host/planner/rig-plan"), os.path.join(SOURCE, "examples/bead.ngc"),
+          "--robot", os.path.join(SOURCE, "examples/dispense_cell.toml"), "--out-dir", bead],
+         "rig-plan on examples/bead.ngc")
+    scenario_paper(args, work, os.path.join(bead, "plan.rtd"), device, name="gcode")
 
 
 def scenario_corrupt(args, work, plan, device):
@@ -337,7 +348,8 @@ def scenario_record(args, work, plan, device):
     print("record:", [line for line in console.splitlines() if "refused" in line][0])
 
 
-SCENARIOS = {"paper": scenario_paper, "corrupt": scenario_corrupt, "limits": scenario_limits,
+SCENARIOS = {"paper": scenario_paper, "gcode": scenario_gcode, "corrupt": scenario_corrupt,
+             "limits": scenario_limits,
              "link": scenario_link, "record": scenario_record}
 
 

@@ -15,6 +15,7 @@ void flash_model_reset(flash_model *m)
     m->locked_out = false;
     m->erases = m->programmed = 0;
     m->ignore_programming = false;
+    m->write_protected = 0;
     m->watch_from = 0;
     m->watch_to = FLASH_MODEL_SIZE;
 }
@@ -53,7 +54,11 @@ void flash_model_step(flash_model *m)
         unsigned sector = (cr >> STM32F4_FLASH_CR_SNB_SHIFT) & 0xFu;
         uint32_t base = stm32f4_flash_sector_address(sector) - STM32F4_FLASH_MEMORY_BASE;
         uint32_t size = sector < 4u ? 0x4000u : (sector == 4u ? 0x10000u : 0x20000u);
-        if (!m->ignore_programming) memset(m->cells + base, 0xFF, size);
+        if (m->write_protected & (1u << sector)) {
+            m->regs.SR |= STM32F4_FLASH_SR_WRPERR;
+        } else if (!m->ignore_programming) {
+            memset(m->cells + base, 0xFF, size);
+        }
         memcpy(m->array + base, m->cells + base, size);
         m->regs.CR &= ~STM32F4_FLASH_CR_STRT;
         m->regs.SR |= STM32F4_FLASH_SR_BSY;

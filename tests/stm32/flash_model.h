@@ -8,7 +8,9 @@
  *   - with SER and STRT, the sector SNB erases to 0xFF, BSY set meanwhile (3.6.3);
  *   - with PG, each byte written to the array programs it: bits can only go from 1 to 0
  *     (3.6.4); a write without PG sets PGSERR and changes nothing;
- * Error flags stay set once raised (the model cannot see the driver's write-1-to-clear).
+ *   - erasing a write-protected sector sets WRPERR and erases nothing (3.9.4).
+ * Error flags stay set once raised: the model cannot tell the driver's write-1-to-clear from
+ * a read, so the driver's clearing of stale flags is not tested here.
  * The driver writes bytes into `array` (as into the memory-mapped flash); flash_model_step
  * (the on_wait hook) applies them to the cells by these rules and makes `array` show the
  * cells again, as a read of the real part would. */
@@ -28,6 +30,7 @@ typedef struct flash_model {
     uint32_t key_state;              /* 0: locked, 1: KEY1 seen, 2: unlocked */
     bool locked_out;                 /* a wrong key: locked until reset */
     bool ignore_programming;         /* behave as QEMU does: writes change nothing */
+    uint32_t write_protected;        /* bit s: sector s is write-protected (WRPERR, 3.9.4) */
     uint32_t watch_from, watch_to;   /* the bytes a step compares (a whole 1 MB scan per
                                         programmed byte would be slow): offsets from the base */
     unsigned erases, programmed;     /* counters for the tests */

@@ -59,6 +59,7 @@ static void erase_and_program_round_trip(void **state)
     memcpy(model->array + PLAN_OFFSET, model->cells + PLAN_OFFSET, 4096);
     assert_int_equal(stm32f4_flash_erase_sector(&flash, 6, &status), STM32F4_FLASH_OK);
     assert_int_equal(model->erases, 1);
+    assert_int_equal(model->regs.CR & (3u << 8), STM32F4_FLASH_CR_PSIZE_X8); /* locked: CR reset */
     uint8_t data[1000];
     for (unsigned i = 0; i < sizeof data; i++) data[i] = (uint8_t)(i * 7u + 3u);
     /* Two chunks with an odd boundary, as the link's chunks arrive. */
@@ -110,9 +111,12 @@ static void failures_are_named(void **state)
     model->watch_from = PLAN_OFFSET;
     model->watch_to = PLAN_OFFSET + 4096u;
 
-    model->regs.SR = STM32F4_FLASH_SR_WRPERR; /* a write-protected sector */
+    model->write_protected = 1u << 6; /* option bytes protect sector 6 */
+    memset(model->cells + PLAN_OFFSET, 0x00, 16);
+    memcpy(model->array + PLAN_OFFSET, model->cells + PLAN_OFFSET, 16);
     assert_int_equal(stm32f4_flash_erase_sector(&flash, 6, &status), STM32F4_FLASH_ERR_STATUS);
     assert_int_equal(status, STM32F4_FLASH_SR_WRPERR);
+    assert_int_equal(model->cells[PLAN_OFFSET], 0x00); /* nothing erased */
 
     assert_int_equal(stm32f4_flash_erase_sector(&flash, 12, &status), STM32F4_FLASH_ERR_ARGUMENT);
     const uint8_t data[8] = {0};

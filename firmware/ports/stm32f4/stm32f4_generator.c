@@ -114,7 +114,7 @@ static void report_last_fatal(void);
 /* The link to the host (firmware/link, docs/serial-link.md) on USART1, its plan partition in
  * flash. The server owns the plan feed and the telemetry ring. */
 static rig_link_server link;
-static uint32_t tick_mask;
+static uint32_t tick_mask, lock_depth;
 
 static size_t link_read(void *context, uint8_t *data, size_t size)
 {
@@ -132,16 +132,19 @@ static size_t link_write(void *context, const uint8_t *data, size_t size)
     return n;
 }
 
+/* The tick masked (PRIMASK, which masks the USART interrupts too, for microseconds). A depth
+ * count, so that a nested lock would not leave it masked for good. */
 static void link_lock(void *context)
 {
     (void)context;
-    tick_mask = rig_stm32f4_mask_tick();
+    uint32_t mask = rig_stm32f4_mask_tick();
+    if (lock_depth++ == 0u) tick_mask = mask;
 }
 
 static void link_unlock(void *context)
 {
     (void)context;
-    rig_stm32f4_unmask_tick(tick_mask);
+    if (lock_depth > 0u && --lock_depth == 0u) rig_stm32f4_unmask_tick(tick_mask);
 }
 
 static stm32f4_flash flash;
@@ -150,11 +153,18 @@ static uint32_t erased_sectors; /* bit s: sector s erased since the upload began
 /* An upload's begin: the partition's first sector at once (the old plan is gone), the others
  * as the upload reaches them, so a small plan erases little (each 128 KB sector stalls the
  * core for 1-2 s: the link takes uploads only while nothing moves). */
+/* The watchdog around an erase: the core (the tick with it) stalls 1-2 s per sector, up to
+ * 4 s on a bad part; 100 ms would reset it half way. */
+#define ERASE_WATCHDOG_MS 8000u
+
 static int erase_sector(unsigned sector)
 {
     uint32_t status;
     if (erased_sectors & (1u << sector)) return 0;
-    if (stm32f4_flash_erase_sector(&flash, sector, &status) != STM32F4_FLASH_OK) return -1;
+    rig_stm32f4_watchdog_start(ERASE_WATCHDOG_MS);
+    stm32f4_flash_result r = stm32f4_flash_erase_sector(&flash, sector, &status);
+    rig_stm32f4_watchdog_start(WATCHDOG_MS);
+    if (r != STM32F4_FLASH_OK) return -1;
     erased_sectors |= 1u << sector;
     return 0;
 }
@@ -283,6 +293,12 @@ static void report_plan(const rig_plan_report *p)
         rig_console_text(", limit ");
         rig_console_decimal(p->sample.limit);
         break;
+    case RIG_PLAN_EVENTS:
+        rig_console_text(": the plan has ");
+        rig_console_u32(p->header.event_count);
+        rig_console_text(", the runtime holds ");
+        rig_console_u32(RIG_EVENT_CAPACITY);
+        break;
     case RIG_PLAN_RESERVE:
         rig_console_text(": the plan names ");
         rig_console_u32(p->header.stop_samples);
@@ -401,7 +417,8 @@ int main(void)
         finish(EXIT_PLAN_REFUSED);
     }
     /* On a board a refused plan leaves the generator waiting for one over the link. */
-    if (plan.verdict == RIG_PLAN_OK && (record.flags & RIG_RECORD_FLAG_AUTOSTART)) {
+    if (plan.verdict == RIG_PLAN_OK && (record.flags & RIG_RECORD_FLAG_AUTOSTART) &&
+        may_autostart) {
         (void)rig_link_server_queue(&link); /* arming after the first tick then takes little */
     }
 

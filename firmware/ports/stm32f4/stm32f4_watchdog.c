@@ -5,12 +5,22 @@
 void rig_stm32f4_watchdog_start(uint32_t timeout_ms)
 {
     DBGMCU_APB1_FZ |= DBGMCU_APB1_FZ_DBG_IWDG_STOP; /* a debugger's halt is not a hang */
-    /* Prescaler /32: LSI 32 kHz -> 1 kHz, so RLR counts milliseconds (up to 4095; the LSI
-     * varies 17-47 kHz between parts, so the real timeout is 0.7x to 1.9x this). */
-    uint32_t reload = timeout_ms > 4095u ? 4095u : (timeout_ms < 1u ? 1u : timeout_ms);
+    /* Prescaler /32: LSI 32 kHz -> 1 kHz, RLR in milliseconds up to 4095; beyond, /256: 8 ms
+     * a count, up to 32 s (the LSI varies 17-47 kHz between parts, so the real timeout is 0.7x
+     * to 1.9x this). Calling it again, running, changes the timeout (the flash erase does). */
+    uint32_t prescaler = 3u, ms = timeout_ms < 1u ? 1u : timeout_ms;
+    uint32_t reload = ms;
+    if (ms > 4095u) {
+        prescaler = 6u; /* /256 */
+        reload = ms / 8u > 4095u ? 4095u : ms / 8u;
+    }
     IWDG_KR = IWDG_KEY_START;
+    /* PR and RLR take a write only once the last one has reached the LSI domain (RM0090
+     * 21.4.4: SR.PVU, SR.RVU); bounded, since QEMU reads 0 there anyway. */
+    for (uint32_t i = 0; i < 100000u && (IWDG_SR & 3u); i++) {
+    }
     IWDG_KR = IWDG_KEY_UNLOCK;
-    IWDG_PR = 3u; /* /32 */
+    IWDG_PR = prescaler;
     IWDG_RLR = reload;
     IWDG_KR = IWDG_KEY_REFRESH;
 }

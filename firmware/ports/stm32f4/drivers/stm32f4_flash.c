@@ -67,7 +67,29 @@ static stm32f4_flash_result unlock(stm32f4_flash *f)
 
 static void lock(stm32f4_flash *f)
 {
-    f->regs->CR = STM32F4_FLASH_CR_LOCK;
+    /* Not while BSY (a timed-out operation): CR may not be written then (3.9.7). */
+    if (!(f->regs->SR & STM32F4_FLASH_SR_BSY)) f->regs->CR = STM32F4_FLASH_CR_LOCK;
+}
+
+/* Error flags left from before (a part may come up with PGSERR set) would fail this
+ * operation: they clear by writing 1 (3.9.4). */
+static void clear_stale_errors(stm32f4_flash *f)
+{
+    uint32_t stale = f->regs->SR & STM32F4_FLASH_SR_ERRORS;
+    if (stale) f->regs->SR = stale;
+}
+
+/* The caches may hold lines from before an erase or a program: reset them before reading
+ * back (with the caches off while they reset, 3.5.2). */
+static void reset_caches(stm32f4_flash *f)
+{
+    uint32_t acr = f->regs->ACR;
+    uint32_t on = acr & (STM32F4_FLASH_ACR_ICEN | STM32F4_FLASH_ACR_DCEN);
+    if (!on) return;
+    f->regs->ACR = acr & ~on;
+    f->regs->ACR = (acr & ~on) | STM32F4_FLASH_ACR_ICRST | STM32F4_FLASH_ACR_DCRST;
+    f->regs->ACR = acr & ~on;
+    f->regs->ACR = acr;
 }
 
 stm32f4_flash_result stm32f4_flash_erase_sector(stm32f4_flash *f, unsigned sector,
@@ -76,13 +98,18 @@ stm32f4_flash_result stm32f4_flash_erase_sector(stm32f4_flash *f, unsigned secto
     *status = 0u;
     if (sector > 11u) return STM32F4_FLASH_ERR_ARGUMENT;
     stm32f4_flash_result r = wait_idle(f, status);
+    if (r == STM32F4_FLASH_ERR_STATUS) r = STM32F4_FLASH_OK; /* stale, cleared below */
+    clear_stale_errors(f);
     if (r == STM32F4_FLASH_OK) r = unlock(f);
     if (r != STM32F4_FLASH_OK) return r;
+    /* x32: the supply is 2.7-3.6 V on the board (RM0090 table 6); a 128 KB sector then takes
+     * 1-2 s (datasheet DS8626, t_ERASE128KB), twice that at x8. */
     f->regs->CR = STM32F4_FLASH_CR_SER | (sector << STM32F4_FLASH_CR_SNB_SHIFT) |
-                  STM32F4_FLASH_CR_PSIZE_X8;
+                  STM32F4_FLASH_CR_PSIZE_X32;
     f->regs->CR |= STM32F4_FLASH_CR_STRT;
     r = wait_idle(f, status);
     lock(f);
+    reset_caches(f);
     if (r != STM32F4_FLASH_OK) return r;
     uint32_t base = stm32f4_flash_sector_address(sector) - STM32F4_FLASH_MEMORY_BASE;
     for (uint32_t i = 0; i < sector_size(sector); i++) {
@@ -100,6 +127,8 @@ stm32f4_flash_result stm32f4_flash_program(stm32f4_flash *f, uint32_t address,
         return STM32F4_FLASH_ERR_ARGUMENT;
     }
     stm32f4_flash_result r = wait_idle(f, status);
+    if (r == STM32F4_FLASH_ERR_STATUS) r = STM32F4_FLASH_OK; /* stale, cleared below */
+    clear_stale_errors(f);
     if (r == STM32F4_FLASH_OK) r = unlock(f);
     if (r != STM32F4_FLASH_OK) return r;
     f->regs->CR = STM32F4_FLASH_CR_PG | STM32F4_FLASH_CR_PSIZE_X8;
@@ -109,6 +138,7 @@ stm32f4_flash_result stm32f4_flash_program(stm32f4_flash *f, uint32_t address,
         r = wait_idle(f, status);
     }
     lock(f);
+    reset_caches(f);
     if (r != STM32F4_FLASH_OK) return r;
     for (uint32_t i = 0; i < size; i++) {
         if (f->memory[offset + i] != data[i]) return STM32F4_FLASH_ERR_VERIFY;

@@ -2,11 +2,12 @@
 #define STM32F4_FLASH_H
 
 /* Erasing and programming the F405's flash (RM0090 section 3.6), for the plan partition the
- * serial link uploads into (rig_link_plan.h's store). Sector erase (3.6.3), byte programming
- * (3.6.4, PSIZE x8: allowed at any supply voltage, and any chunk boundary), every wait bounded,
- * every byte read back. While the flash erases or programs, code fetched from it stalls: the
- * tick stalls too (about 1-2 s per 128 KB sector), so the link refuses uploads during motion,
- * and a cell uploads with the drives disabled (docs/firmware.md).
+ * serial link uploads into (rig_link_plan.h's store). Sector erase (3.6.3, PSIZE x32: the
+ * board's supply is above 2.7 V), byte programming (3.6.4, PSIZE x8: any chunk boundary),
+ * stale error flags cleared first, every wait bounded, the caches reset and every byte read
+ * back. While the flash erases, code fetched from it stalls: the tick stalls too (1-2 s per
+ * 128 KB sector), so the link refuses uploads during motion, a cell uploads with the drives
+ * disabled, and the port lengthens the watchdog around each erase (docs/firmware.md).
  * QEMU's netduinoplus2 ignores programming: the read-back then fails, and the upload is
  * refused, which is what the emulator test sees. tests/stm32/flash_model.c models the rest. */
 

@@ -230,6 +230,10 @@ _Static_assert(offsetof(stm32f4_flash_regs, CR) == 0x10, "FLASH_CR offset");
 #define STM32F4_FLASH_SR_PGSERR (1u << 7)
 #define STM32F4_FLASH_SR_BSY (1u << 16)
 #define STM32F4_FLASH_SR_ERRORS 0xF2u /* PGSERR, PGPERR, PGAERR, WRPERR, OPERR */
+#define STM32F4_FLASH_ACR_ICEN (1u << 9)
+#define STM32F4_FLASH_ACR_DCEN (1u << 10)
+#define STM32F4_FLASH_ACR_ICRST (1u << 11)
+#define STM32F4_FLASH_ACR_DCRST (1u << 12)
 #define STM32F4_FLASH_CR_PG (1u << 0)
 #define STM32F4_FLASH_CR_SER (1u << 1)
 #define STM32F4_FLASH_CR_SNB_SHIFT 3u /* sector number, bits 6:3 */
