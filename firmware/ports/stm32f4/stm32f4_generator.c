@@ -432,7 +432,9 @@ int main(void)
     rig_stm32f4_watchdog_start(WATCHDOG_MS);
     uint32_t ticks_seen = ticks_run;
 
-    bool autostart = (record.flags & RIG_RECORD_FLAG_AUTOSTART) != 0u;
+    /* Autostart plays the plan checked at boot, never one a host uploads later. */
+    bool autostart = (record.flags & RIG_RECORD_FLAG_AUTOSTART) != 0u &&
+                     plan.verdict == RIG_PLAN_OK;
     bool started = false, reported = false;
     if (autostart && !may_autostart) {
         rig_console_text("autostart refused after a reset by ");
