@@ -828,17 +828,12 @@ def start_drive_sim(c, args, d, start_q, more):
     return drive, log
 
 
-def run_rig_play_refused(args):
-    """rig-play with pdo_mapping = "verify" against a drive whose TPDO1 maps the velocity:
-    exit 4 (start-up failed on the bus) with node, object, expected and found value, nothing
-    moved, every drive sent NMT pre-operational."""
-    name = "rig_play_mapping_refused"
-    c = Checks(name)
-    d = fresh_dir(args, name)
-    device, plan, start_q = rig_play_inputs(args, d, 'pdo_mapping = "verify"\n')
+def play_against_drive_sim(args, c, d, more_can, drive_args):
+    """rig-play --hal socketcan on a fixture plan against rig-drive-sim (drive_args), with
+    candump running: the finished process and the candump log (None if none was written)."""
+    device, plan, start_q = rig_play_inputs(args, d, more_can)
     cd = candump_start(d, args.interface)
-    drive, drive_log = start_drive_sim(c, args, d, start_q, ["--fault-node", "2", "--mapping",
-                                                           "tpdo1=0x60410010,0x606C0020"])
+    drive, drive_log = start_drive_sim(c, args, d, start_q, drive_args)
     p = subprocess.run([os.path.join(args.build, "host/apps/rig-play"), plan, "-d", device,
                         "--hal", "socketcan", "--fast"], capture_output=True, text=True,
                        timeout=args.timeout)
@@ -846,6 +841,19 @@ def run_rig_play_refused(args):
     drive_log.close()
     log = candump_stop(cd, d)
     open(os.path.join(d, "play.txt"), "w").write(p.stdout + p.stderr)
+    return p, log
+
+
+def run_rig_play_refused(args):
+    """rig-play with pdo_mapping = "verify" against a drive whose TPDO1 maps the velocity:
+    exit 4 (start-up failed on the bus) with node, object, expected and found value, nothing
+    moved, every drive sent NMT pre-operational."""
+    name = "rig_play_mapping_refused"
+    c = Checks(name)
+    d = fresh_dir(args, name)
+    p, log = play_against_drive_sim(args, c, d, 'pdo_mapping = "verify"\n',
+                                    ["--fault-node", "2", "--mapping",
+                                     "tpdo1=0x60410010,0x606C0020"])
     c("rig-play exits 4 (start-up failed on the bus)", p.returncode == 4, f"exit {p.returncode}")
     c("the message names node, object, expected and found",
       "node 2 (joint 2): configuration mismatch: 0x1A00:02 expected 0x60640020, found "
@@ -868,17 +876,8 @@ def run_rig_play_drive_fault(args):
     name = "rig_play_drive_fault"
     c = Checks(name)
     d = fresh_dir(args, name)
-    device, plan, start_q = rig_play_inputs(args, d, "")
-    cd = candump_start(d, args.interface)
-    drive, drive_log = start_drive_sim(c, args, d, start_q, ["--fault-node", "2", "--fault-after",
-                                                           "500", "--fault-code", "0x2310"])
-    p = subprocess.run([os.path.join(args.build, "host/apps/rig-play"), plan, "-d", device,
-                        "--hal", "socketcan", "--fast"], capture_output=True, text=True,
-                       timeout=args.timeout)
-    stop(drive)
-    drive_log.close()
-    log = candump_stop(cd, d)
-    open(os.path.join(d, "play.txt"), "w").write(p.stdout + p.stderr)
+    p, log = play_against_drive_sim(args, c, d, "", ["--fault-node", "2", "--fault-after", "500",
+                                                     "--fault-code", "0x2310"])
     c("rig-play exits 1 (fault during motion)", p.returncode == 1, f"exit {p.returncode}")
     c("the CAN fault named with its node and EMCY code",
       "rig-play: CAN: node 2 (joint 2): emergency, detail 0x2310" in p.stdout, p.stdout[-300:])

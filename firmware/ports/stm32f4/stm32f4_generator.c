@@ -10,8 +10,6 @@
 #include <string.h>
 
 #include "rig_device_record.h"
-#include "rig_link_frame.h"
-#include "rig_link_messages.h"
 #include "rig_link_server.h"
 #include "rig_plan_check.h"
 #include "rig_runtime.h"

@@ -17,11 +17,9 @@
 #define SCB_SHCSR RIG_REG(0xE000ED24u)
 #define SCB_CFSR RIG_REG(0xE000ED28u)
 #define SCB_HFSR RIG_REG(0xE000ED2Cu)
-#define SCB_CPACR RIG_REG(0xE000ED88u)
 #define SCB_AIRCR_VECTKEY (0x05FAu << 16)
 #define SCB_AIRCR_SYSRESETREQ (1u << 2)
 #define SCB_SHCSR_FAULTS_ENABLE ((1u << 16) | (1u << 17) | (1u << 18)) /* Mem, Bus, Usage */
-#define SCB_CPACR_CP10_CP11_FULL (0xFu << 20)
 
 /* SysTick. */
 #define SYST_CSR RIG_REG(0xE000E010u)
