@@ -21,6 +21,11 @@ struct ArcSpeed {
 ArcSpeed max_tangential_velocity(const ArmGeometry &arm, const Corner &corner,
                                  const Vec3 &accel_limit);
 
+// The most constant speed on the corner's arc at which every joint stays within its velocity
+// limit: min over j, s of qd_j^max / |q'_j(s)|, found as above (infinity when every limit is).
+ArcSpeed max_arc_speed_for_joint_velocity(const ArmGeometry &arm, const Corner &corner,
+                                          const Vec3 &velocity_limit);
+
 // |phi_j(s)| at arc length s of the corner's arc.
 double arc_phi(const ArmGeometry &arm, const Corner &corner, int joint, double s);
 

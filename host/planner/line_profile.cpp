@@ -66,18 +66,22 @@ bool feasible(const std::vector<Bound> &bounds, double x) {
 std::vector<double> mjds_backward(const LineKnots &n, const Vec3 &limit, double cap_x,
                                   double exit_x) {
     const std::size_t last = n.dq.size() - 1;
+    const auto cap_at = [&](std::size_t k) {
+        return n.cap_x.empty() ? cap_x : std::min(cap_x, n.cap_x[k]);
+    };
     std::vector<double> reach(last + 1, 0.0);
-    reach[last] = std::min(cap_x, exit_x);
+    reach[last] = std::min(cap_at(last), exit_x);
     for (std::size_t k = last; k-- > 0;) {
         const std::vector<Bound> bounds = interval_bounds(n, k, limit, reach[k + 1]);
         // The feasible x form an interval containing 0 (standing still is always allowed),
         // so the largest one is found by bisection unless the cap itself is feasible.
-        if (feasible(bounds, cap_x)) {
-            reach[k] = cap_x;
+        const double cap = cap_at(k);
+        if (feasible(bounds, cap)) {
+            reach[k] = cap;
             continue;
         }
-        double lo = 0.0, hi = cap_x;
-        for (int i = 0; i < 80 && hi - lo > 1e-15 * cap_x; ++i) {
+        double lo = 0.0, hi = cap;
+        for (int i = 0; i < 80 && hi - lo > 1e-15 * cap; ++i) {
             const double mid = 0.5 * (lo + hi);
             (feasible(bounds, mid) ? lo : hi) = mid;
         }

@@ -22,10 +22,13 @@ namespace rig {
 struct LineKnots {
     double ds = 0;
     std::vector<Vec3> dq, ddq; // q' and q'' at each knot
+    // The most x = v^2 each knot may take beyond cap_x, e.g. from the joint velocity limits
+    // (|q'_j| v <= qd_j^max); empty: none.
+    std::vector<double> cap_x;
 };
 
 // The most x = v^2 at each knot from which the exit speed^2 `exit_x` can still be reached,
-// capped by `cap_x` (v_a^2). Entry 0 is what the line's start can take.
+// capped by `cap_x` (v_a^2) and by knots.cap_x. Entry 0 is what the line's start can take.
 std::vector<double> mjds_backward(const LineKnots &knots, const Vec3 &limit, double cap_x,
                                   double exit_x);
 

@@ -68,6 +68,12 @@ Measures measure(const Task &task, const PlannedPath &path, const SampledTraject
             }
     }
     for (std::size_t k = 1; k < n; ++k) {
+        const Vec3 qd = (x.q[k] - x.q[k - 1]).cwiseAbs() / ts;
+        for (int j = 0; j < 3; ++j)
+            if (qd[j] > m.peak_velocity[j]) {
+                m.peak_velocity[j] = qd[j];
+                m.peak_velocity_sample[static_cast<std::size_t>(j)] = k;
+            }
         const double v = (x.p[k] - x.p[k - 1]).norm() / ts;
         if (v > m.peak_speed) {
             m.peak_speed = v;
@@ -91,6 +97,7 @@ Measures measure(const Task &task, const PlannedPath &path, const SampledTraject
                 m.within_joint_limits = false;
     }
     m.accel_ratio = m.peak_accel.cwiseQuotient(task.accel_limit);
+    m.velocity_ratio = m.peak_velocity.cwiseQuotient(task.velocity_limit); // 0 for no limit
     return m;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 // What the servo will see, measured on the sampled data itself (not on the plan):
 //   joint acceleration  |q[k+1] - 2 q[k] + q[k-1]| / t_s^2   against qdd_j^max   (5)
+//   joint velocity      |q[k] - q[k-1]| / t_s                against qd_j^max (limits.joint_velocity)
 //   speed               |p[k] - p[k-1]| / t_s                against v_a         (6)
 //   deviation           distance of p[k] to the objective path against rho       (7)
 //   joint positions     against the robot's joint limits
@@ -17,6 +18,9 @@ struct Measures {
     Vec3 accel_ratio{0, 0, 0}; // peak_accel / qdd_j^max
     std::array<std::size_t, 3> peak_accel_sample{0, 0, 0};
     std::size_t over_limit_samples = 0; // samples where some joint exceeds its limit
+    Vec3 peak_velocity{0, 0, 0};  // largest |first difference| / t_s per joint, rad/s
+    Vec3 velocity_ratio{0, 0, 0}; // peak_velocity / qd_j^max (0 where the task has no limit)
+    std::array<std::size_t, 3> peak_velocity_sample{0, 0, 0};
     double peak_speed = 0, speed_ratio = 0; // m/s; the largest step speed / its v_a
     std::size_t peak_speed_sample = 0;
     // m; the largest deviation / the whole allowance of its sample (sample_allowance)
@@ -24,8 +28,10 @@ struct Measures {
     std::size_t max_deviation_sample = 0;
     bool within_joint_limits = true;
     double worst_accel_ratio() const { return accel_ratio.maxCoeff(); }
+    double worst_velocity_ratio() const { return velocity_ratio.maxCoeff(); }
     bool meets_limits() const {
-        return worst_accel_ratio() <= 1.0 && speed_ratio <= 1.0 && within_joint_limits;
+        return worst_accel_ratio() <= 1.0 && worst_velocity_ratio() <= 1.0 &&
+               speed_ratio <= 1.0 && within_joint_limits;
     }
 };
 

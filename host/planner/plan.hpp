@@ -29,6 +29,7 @@ struct Plan {
     Vec3 claimed_limits{0, 0, 0}; // the acceleration limits the taught data says it honours
     double limit_factor = 1;      // the time law planned with limits * limit_factor
     double speed_factor = 1;      // ... and v_a * speed_factor
+    double velocity_factor = 1;   // ... and the joint velocity limits * velocity_factor
     int attempts = 0;             // how many plans it took to meet the limits when sampled
     // Written into the taught data: how many samples ahead of the current one a controlled
     // stop along the path needs in the worst case (stop_reserve.hpp); 0 = unknown.

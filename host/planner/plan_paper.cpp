@@ -31,10 +31,15 @@ Expected<Plan> plan_on_path(const Task &task, const PlannedPath &path,
     // Rounding in the samples' forward kinematics is ~1e-16 m on steps of ~1e-4 m: a margin of
     // 1e-9 on the speed keeps the measured speed below v_a.
     plan.speed_factor = 1.0 - 1e-9;
+    // First differences of the joints are their mean velocity over a period, never above the
+    // planned peak; between line knots |q'_j| may rise a little (~1e-7 at 0.5 mm knots): the
+    // re-plan loop below takes what this margin leaves.
+    plan.velocity_factor = 1.0 - 1e-6;
     for (plan.attempts = 1; plan.attempts <= options.max_attempts; ++plan.attempts) {
         TimeLawLimits limits;
         limits.accel_limit = task.accel_limit * plan.limit_factor;
         limits.speed_limit = task.assigned_velocity * plan.speed_factor;
+        limits.velocity_limit = task.velocity_limit * plan.velocity_factor;
         for (const double v : task.segment_velocity)
             limits.segment_speed_limit.push_back(v * plan.speed_factor);
         limits.knot_spacing = options.knot_spacing;
@@ -63,13 +68,16 @@ Expected<Plan> plan_on_path(const Task &task, const PlannedPath &path,
             plan.limit_factor *= std::min(0.99, 0.995 / worst);
         if (plan.measures.speed_ratio > 1.0)
             plan.speed_factor *= (1.0 - 1e-9) / plan.measures.speed_ratio;
+        const double worst_velocity = plan.measures.worst_velocity_ratio();
+        if (worst_velocity > 1.0)
+            plan.velocity_factor *= (1.0 - 1e-6) / worst_velocity;
     }
-    char buf[200];
+    char buf[240];
     std::snprintf(buf, sizeof buf,
                   "could not meet the limits on the sampled data in %d plans (worst joint "
-                  "acceleration ratio %.6g, speed ratio %.6g)",
+                  "acceleration ratio %.6g, joint velocity ratio %.6g, speed ratio %.6g)",
                   options.max_attempts, plan.measures.worst_accel_ratio(),
-                  plan.measures.speed_ratio);
+                  plan.measures.worst_velocity_ratio(), plan.measures.speed_ratio);
     return Error{"planner", buf};
 }
 

@@ -60,7 +60,13 @@ std::string report_text(const Plan &plan) {
         << fixed("%.4g", task.sample_period * 1e3) << " ms\n";
     out << "joint acceleration limits " << fixed("%.4g", task.accel_limit[0]) << ", "
         << fixed("%.4g", task.accel_limit[1]) << ", " << fixed("%.4g", task.accel_limit[2])
-        << " rad/s^2; corner rule " << corner_rule_name(task.corner_rule) << "\n\n";
+        << " rad/s^2; corner rule " << corner_rule_name(task.corner_rule) << "\n";
+    out << "joint velocity limits ";
+    if (task.velocity_limit.array().isFinite().any())
+        out << fixed("%.4g", task.velocity_limit[0]) << ", " << fixed("%.4g", task.velocity_limit[1])
+            << ", " << fixed("%.4g", task.velocity_limit[2]) << " rad/s\n\n";
+    else
+        out << "none (limits.joint_velocity not given)\n\n";
     if (plan.planner != "rig-plan/conventional") {
         out << "corners\n";
         for (std::size_t i = 0; i < plan.path.corners.size(); ++i) {
@@ -74,6 +80,9 @@ std::string report_text(const Plan &plan) {
                 << " mm from the vertex, v_t^max " << fixed("%.4g", task_v_t_max(plan, c))
                 << " m/s (joint " << c.arc.binding_joint + 1 << "), planned speed "
                 << fixed("%.4g", c.speed) << " m/s";
+            if (std::isfinite(c.joint_velocity_cap))
+                out << ", joint velocity cap " << fixed("%.4g", c.joint_velocity_cap / plan.velocity_factor)
+                    << " m/s (joint " << c.joint_velocity_joint + 1 << ")";
             if (!task.corner_rho.empty())
                 out << (k.exact_stop ? "; exact stop (G61)"
                                      : "; rho " + fixed("%.4g", corner_rho(task, i) * 1e3) + " mm");
@@ -103,6 +112,14 @@ std::string report_text(const Plan &plan) {
         out << "  joint " << j + 1 << " peak |qdd| " << fixed("%.6g", m.peak_accel[j])
             << " rad/s^2, ratio to limit " << fixed("%.6f", m.accel_ratio[j])
             << (m.accel_ratio[j] > 1.0 ? "  VIOLATED" : "") << "\n";
+    for (int j = 0; j < 3; ++j)
+        if (std::isfinite(task.velocity_limit[j]))
+            out << "  joint " << j + 1 << " peak |qd| " << fixed("%.6g", m.peak_velocity[j])
+                << " rad/s, ratio to limit " << fixed("%.6f", m.velocity_ratio[j])
+                << (m.velocity_ratio[j] > 1.0 ? "  VIOLATED" : "") << "\n";
+        else
+            out << "  joint " << j + 1 << " peak |qd| " << fixed("%.6g", m.peak_velocity[j])
+                << " rad/s (no limit)\n";
     if (m.over_limit_samples > 0)
         out << "  " << m.over_limit_samples << " of " << plan.samples.q.size()
             << " samples exceed a joint acceleration limit\n";
@@ -161,7 +178,9 @@ std::string report_json(const Plan &plan) {
       << ", \"sample_period\": " << num(task.sample_period) << ", \"corner_rule\": \""
       << corner_rule_name(task.corner_rule) << "\", \"joint_acceleration\": ["
       << num(task.accel_limit[0]) << ", " << num(task.accel_limit[1]) << ", "
-      << num(task.accel_limit[2]) << "]},\n  \"corners\": [";
+      << num(task.accel_limit[2]) << "], \"joint_velocity\": [" << num(task.velocity_limit[0])
+      << ", " << num(task.velocity_limit[1]) << ", " << num(task.velocity_limit[2])
+      << "]},\n  \"corners\": [";
     const bool arcs = plan.planner != "rig-plan/conventional";
     for (std::size_t i = 0; arcs && i < plan.path.corners.size(); ++i) {
         const Corner &k = plan.path.corners[i];
@@ -175,6 +194,7 @@ std::string report_json(const Plan &plan) {
           << num(deviation_from_vertex(k.radius, k.beta)) << ", \"v_t_max\": "
           << num(task_v_t_max(plan, c)) << ", \"v_t_max_planned\": " << num(c.arc.v_t_max)
           << ", \"binding_joint\": " << c.arc.binding_joint + 1
+          << ", \"joint_velocity_cap\": " << num(c.joint_velocity_cap / plan.velocity_factor)
           << ", \"speed\": " << num(c.speed) << ", \"duration\": " << num(c.duration) << "}";
     }
     o << "],\n  \"lines\": [";
@@ -194,7 +214,11 @@ std::string report_json(const Plan &plan) {
       << plan.samples.q.size() << ",\n  \"measured\": {\"peak_joint_acceleration\": ["
       << num(m.peak_accel[0]) << ", " << num(m.peak_accel[1]) << ", " << num(m.peak_accel[2])
       << "], \"joint_acceleration_ratio\": [" << num(m.accel_ratio[0]) << ", "
-      << num(m.accel_ratio[1]) << ", " << num(m.accel_ratio[2]) << "], \"over_limit_samples\": " << m.over_limit_samples << ", \"peak_speed\": "
+      << num(m.accel_ratio[1]) << ", " << num(m.accel_ratio[2]) << "], \"over_limit_samples\": "
+      << m.over_limit_samples << ", \"peak_joint_velocity\": [" << num(m.peak_velocity[0]) << ", "
+      << num(m.peak_velocity[1]) << ", " << num(m.peak_velocity[2])
+      << "], \"joint_velocity_ratio\": [" << num(m.velocity_ratio[0]) << ", "
+      << num(m.velocity_ratio[1]) << ", " << num(m.velocity_ratio[2]) << "], \"peak_speed\": "
       << num(m.peak_speed) << ", \"speed_ratio\": " << num(m.speed_ratio)
       << ", \"max_deviation\": " << num(m.max_deviation) << ", \"deviation_ratio\": "
       << num(m.deviation_ratio) << ", \"within_joint_limits\": "
@@ -219,6 +243,7 @@ std::string report_json(const Plan &plan) {
     for (std::size_t i = 0; i < plan.corner_allowance.size(); ++i)
         o << (i ? ", " : "") << num(plan.corner_allowance[i]);
     o << "],\n  \"limit_factor\": " << num(plan.limit_factor)
+      << ",\n  \"velocity_factor\": " << num(plan.velocity_factor)
       << ",\n  \"attempts\": " << plan.attempts << ",\n  \"stop\": {\"samples_ahead\": "
       << plan.stop_samples << ", \"time\": " << num(plan.stop_time) << ", \"distance\": "
       << num(plan.stop_distance) << ", \"from_sample\": " << plan.stop_from_sample

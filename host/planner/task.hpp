@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -37,6 +38,11 @@ struct Task {
     std::string robot_model;
     ArmGeometry arm;
     Vec3 accel_limit{0, 0, 0};           // theta_j^max of (5), rad/s^2
+    // limits.joint_velocity, rad/s per joint (optional: the paper's method has none);
+    // infinity when the task gives none.
+    Vec3 velocity_limit{std::numeric_limits<double>::infinity(),
+                        std::numeric_limits<double>::infinity(),
+                        std::numeric_limits<double>::infinity()};
     std::vector<Vec3> waypoints;         // start, corners..., end (m)
     double allowance = 0;                // rho of (7), m
     double tracking_reserve = 0;         // part of rho kept for tracking error not modelled, m

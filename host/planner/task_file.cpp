@@ -82,7 +82,9 @@ public:
         note_line(field, node);
         const toml::array *arr = node->as_array();
         if (!arr || arr->size() != 3) {
-            fail(field, "must be an array of 3 numbers");
+            fail(field, "must be an array of 3 numbers, found " +
+                            (arr ? "an array of " + std::to_string(arr->size())
+                                 : std::string(type_name(node))));
             return Vec3::Zero();
         }
         Vec3 v;
@@ -138,6 +140,8 @@ private:
         case toml::node_type::array: return "an array";
         case toml::node_type::string: return "a string";
         case toml::node_type::boolean: return "a boolean";
+        case toml::node_type::integer:
+        case toml::node_type::floating_point: return "a number";
         default: return "a date or time";
         }
     }
@@ -183,12 +187,21 @@ void read_robot(FieldReader &in, Task &task) {
 }
 
 void read_limits(FieldReader &in, Task &task) {
-    in.only_keys("limits", {"joint_acceleration"});
+    in.only_keys("limits", {"joint_acceleration", "joint_velocity"});
+    const auto each_positive = [&](const std::string &field, const Vec3 &v) {
+        for (int j = 0; j < 3 && !in.failed(); ++j)
+            if (!(v[j] > 0))
+                in.fail(field + "[" + std::to_string(j) + "]",
+                        "must be positive, found " + FieldReader::show(v[j]));
+    };
     task.accel_limit = in.vec3("limits.joint_acceleration");
-    for (int j = 0; j < 3 && !in.failed(); ++j)
-        if (!(task.accel_limit[j] > 0))
-            in.fail("limits.joint_acceleration[" + std::to_string(j) + "]",
-                    "must be positive, found " + FieldReader::show(task.accel_limit[j]));
+    each_positive("limits.joint_acceleration", task.accel_limit);
+    // Optional: the paper's method has acceleration limits only; without it the joints' speed
+    // is bounded only by v_a through the arm's geometry.
+    if (in.find("limits.joint_velocity")) {
+        task.velocity_limit = in.vec3("limits.joint_velocity");
+        each_positive("limits.joint_velocity", task.velocity_limit);
+    }
 }
 
 // Where the task's path comes from.

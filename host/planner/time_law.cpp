@@ -5,13 +5,25 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 namespace rig {
 
 namespace {
 
-Expected<LineKnots> line_knots(const ArmGeometry &arm, const Piece &line, double spacing) {
+// x = v^2 at which the fastest joint is at its velocity limit: |q'_j| v <= qd_j^max.
+double joint_velocity_cap_x(const Vec3 &dq, const Vec3 &velocity_limit) {
+    double cap = std::numeric_limits<double>::infinity();
+    for (int j = 0; j < 3; ++j)
+        if (std::isfinite(velocity_limit[j]) && dq[j] != 0.0)
+            cap = std::min(cap, velocity_limit[j] / std::fabs(dq[j]));
+    return cap * cap;
+}
+
+Expected<LineKnots> line_knots(const ArmGeometry &arm, const Piece &line, double spacing,
+                               const Vec3 &velocity_limit) {
     LineKnots n;
+    const bool capped = velocity_limit.array().isFinite().any();
     const int count = std::max(4, static_cast<int>(std::ceil(line.length / spacing)));
     n.ds = line.length / count;
     for (int k = 0; k <= count; ++k) {
@@ -22,6 +34,8 @@ Expected<LineKnots> line_knots(const ArmGeometry &arm, const Piece &line, double
         const PathDerivatives d = path_derivatives(arm, ik.q, line.dir, Vec3::Zero());
         n.dq.push_back(d.dq);
         n.ddq.push_back(d.ddq);
+        if (capped)
+            n.cap_x.push_back(joint_velocity_cap_x(d.dq, velocity_limit));
     }
     return n;
 }
@@ -53,7 +67,13 @@ Expected<LineSummary> add_line_spans(const LineKnots &n, const std::vector<doubl
         law.spans.push_back(span);
         law.duration += span.duration;
         const double dx = x[k + 1] - x[k];
-        if (dx > tol) {
+        // At a joint velocity limit the speed follows the cap, which changes along the line.
+        const bool at_velocity_cap = !n.cap_x.empty() && x[k] >= n.cap_x[k] * (1.0 - 1e-6) &&
+                                     x[k + 1] >= n.cap_x[k + 1] * (1.0 - 1e-6);
+        if (at_velocity_cap && x[k] < cap_x * (1.0 - 1e-6)) {
+            sum.held_length += n.ds;
+            sum.held_time += span.duration;
+        } else if (dx > tol) {
             sum.mjas_length += n.ds;
             sum.mjas_time += span.duration;
         } else if (dx < -tol) {
@@ -87,14 +107,19 @@ Expected<TimeLaw> paper_time_law(const ArmGeometry &arm, const PlannedPath &path
     for (std::size_t i = 0; i < corners; ++i) {
         CornerSummary c;
         c.arc = max_tangential_velocity(arm, path.corners[i], limits.accel_limit);
-        const double v = std::min({line_limit(i), line_limit(i + 1), c.arc.v_t_max});
+        const ArcSpeed joint_velocity =
+            max_arc_speed_for_joint_velocity(arm, path.corners[i], limits.velocity_limit);
+        c.joint_velocity_cap = joint_velocity.v_t_max;
+        c.joint_velocity_joint = joint_velocity.binding_joint;
+        const double v = std::min(
+            {line_limit(i), line_limit(i + 1), c.arc.v_t_max, c.joint_velocity_cap});
         corner_x[i] = path.corners[i].exact_stop ? 0.0 : v * v;
         law.corners.push_back(c);
     }
 
     std::vector<LineKnots> knots;
     for (std::size_t i = 0; i <= corners; ++i) {
-        auto n = line_knots(arm, path.pieces[2 * i], limits.knot_spacing);
+        auto n = line_knots(arm, path.pieces[2 * i], limits.knot_spacing, limits.velocity_limit);
         if (!n)
             return n.error();
         knots.push_back(n.value());

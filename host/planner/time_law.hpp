@@ -7,6 +7,7 @@
 #include "expected.hpp"
 #include "path.hpp"
 
+#include <limits>
 #include <vector>
 
 namespace rig {
@@ -26,11 +27,16 @@ struct LineSummary {
     double mjas_length = 0, mjas_time = 0; // speeding up, a joint at its limit
     double avs_length = 0, avs_time = 0;   // at the assigned velocity, (14)
     double mjds_length = 0, mjds_time = 0; // slowing down, a joint at its limit
-    double held_length = 0, held_time = 0; // steady below v_a: joint limits forbid v_a there
+    // Below v_a, steady or following a joint velocity limit: the joints' limits forbid v_a.
+    double held_length = 0, held_time = 0;
 };
 
 struct CornerSummary {
     ArcSpeed arc;      // v_t^max by (9)
+    // The most speed on the arc at which every joint stays within its velocity limit
+    // (infinity when there are none), and the joint that sets it (-1: none).
+    double joint_velocity_cap = std::numeric_limits<double>::infinity();
+    int joint_velocity_joint = -1;
     double speed = 0;  // the constant speed planned on the arc, <= v_t^max and v_a
     double duration = 0;
 };
@@ -44,6 +50,10 @@ struct TimeLaw {
 
 struct TimeLawLimits {
     Vec3 accel_limit{0, 0, 0}; // the limits to plan with (the task's, less a margin)
+    // rad/s, the joint velocity limits to plan with, less the margin; infinity = none.
+    Vec3 velocity_limit{std::numeric_limits<double>::infinity(),
+                        std::numeric_limits<double>::infinity(),
+                        std::numeric_limits<double>::infinity()};
     double speed_limit = 0;    // v_a, less a margin
     // Per segment (line i), when the speed changes along the path (a program's F): v_a of
     // each line, less the same margin; empty: speed_limit everywhere. A corner's arc runs at
@@ -58,7 +68,8 @@ struct TimeLawLimits {
 // The paper's time law: arcs at constant speed min(v_t^max, v_a) (9); lines split into MJAS,
 // AVS, MJDS (10)-(14), planned as knot-to-knot uniform accelerations along the line, each the
 // largest that keeps every joint within its limit at both knots. Starts and ends at rest, and
-// rests at every exact-stop corner (Corner::exact_stop).
+// rests at every exact-stop corner (Corner::exact_stop). With joint velocity limits, each
+// arc's speed and each line knot's speed are capped too: |q'_j(s)| v <= qd_j^max.
 Expected<TimeLaw> paper_time_law(const ArmGeometry &arm, const PlannedPath &path,
                                  const TimeLawLimits &limits);
 
