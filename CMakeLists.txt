@@ -24,6 +24,23 @@ if(CMAKE_CROSSCOMPILING)
   add_compile_options(-fcallgraph-info=su)
 endif()
 
+# Build options that size the runtime's tables (docs/firmware.md, "Numbers on the M4F"): the
+# most joints the build holds (hal/rig_joints.h; the taught-data format keeps its 8 slots
+# whatever this is), the sample FIFO and the telemetry ring (powers of two). The host holds
+# every plan the format can carry; the image what an F405 cell drives, in little RAM (its main
+# loop drains the telemetry ring between ticks).
+if(CMAKE_CROSSCOMPILING)
+  set(RIG_JOINTS 6 CACHE STRING "most joints the build holds (1-8)")
+  set(RIG_SAMPLE_FIFO 512 CACHE STRING "samples the FIFO queues (a power of two)")
+  set(RIG_TELEMETRY_RECORDS 8 CACHE STRING "telemetry records the ring holds (a power of two)")
+else()
+  set(RIG_JOINTS 8 CACHE STRING "most joints the build holds (1-8)")
+  set(RIG_SAMPLE_FIFO 2048 CACHE STRING "samples the FIFO queues (a power of two)")
+  set(RIG_TELEMETRY_RECORDS 256 CACHE STRING "telemetry records the ring holds (a power of two)")
+endif()
+add_compile_definitions(RIG_MAX_JOINTS=${RIG_JOINTS} RIG_SAMPLE_FIFO_CAPACITY=${RIG_SAMPLE_FIFO}u
+                        RIG_TELEMETRY_CAPACITY=${RIG_TELEMETRY_RECORDS}u)
+
 option(RIG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 if(RIG_SANITIZE AND RIG_HOST_BUILD)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)

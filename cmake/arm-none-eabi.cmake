@@ -14,11 +14,7 @@ set(CMAKE_RANLIB arm-none-eabi-ranlib)
 set(CMAKE_TRY_COMPILE_TARGET_TYPE STATIC_LIBRARY)
 
 set(RIG_MCU_FLAGS "-mcpu=cortex-m4 -mthumb -mfpu=fpv4-sp-d16 -mfloat-abi=hard --specs=nano.specs")
-# 512 queued samples (32 KB with 8 joints) fit the F405's 128 KB beside everything else and
-# hold the stop reserve of the shipped plans (at most 415 samples, the 1 m/s one).
-# 16 telemetry records: the main loop drains them between ticks.
-set(RIG_MCU_DEFINES "-DRIG_SAMPLE_FIFO_CAPACITY=512u -DRIG_TELEMETRY_CAPACITY=16u")
-set(CMAKE_C_FLAGS_INIT "${RIG_MCU_FLAGS} ${RIG_MCU_DEFINES} -ffunction-sections -fdata-sections")
+set(CMAKE_C_FLAGS_INIT "${RIG_MCU_FLAGS} -ffunction-sections -fdata-sections")
 set(CMAKE_CXX_FLAGS_INIT "${RIG_MCU_FLAGS} -ffunction-sections -fdata-sections")
 
 set(CMAKE_FIND_ROOT_PATH_MODE_PROGRAM NEVER)

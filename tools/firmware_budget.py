@@ -8,8 +8,9 @@ arm-none-eabi-size and -nm, and the call graph with per-function stack use that 
   - the worst-case stack depth from the tick interrupt and from main, with the path, and
     indirect calls (the HAL's function table) resolved to the HAL back-ends the image links;
   - the software double-precision routines (__aeabi_d*) reachable from the tick interrupt;
-and exits 1 if the image breaks a budget below (docs/firmware.md says which are goals).
-Usage: firmware_budget.py BUILD_DIR
+and exits 1 if the image breaks a budget below (docs/firmware.md says which are goals), and
+with --no-soft-double if any software double routine is reachable from the tick interrupt.
+Usage: firmware_budget.py BUILD_DIR [--no-soft-double]
 """
 import glob
 import os
@@ -46,9 +47,15 @@ FAULT_PATH = "rig_port_fatal"
 # padding (ARM DDI 0403, B1.5.7).
 EXCEPTION_FRAME = 108
 MAIN_STACK = 8 * 1024  # stm32f405.ld's rig_stack_size
+# The CANopen master and its bxCAN transport: built for the part, not yet linked into the image.
+CANOPEN_LIBRARIES = ["librig_canopen.a", "librig_can_drive.a", "librig_stm32f4_can_hal.a"]
 
 BUDGET_FLASH = 64 * 1024  # the image's text + data
-BUDGET_RAM = 64 * 1024    # data + bss, the FIFO (32 KB: 512 samples x 8 joints) included
+BUDGET_RAM = 64 * 1024    # data + bss, the FIFO (24 KB: 512 samples x 6 joints) included
+# Static RAM without the sample FIFO: issue 10's budget, 16 KiB for 6 joints, excluding the
+# plan and a 64-sample FIFO (the FIFO's size is the plan's stop reserve, not the runtime's).
+BUDGET_RAM_WITHOUT_FIFO = 16 * 1024
+GOAL_FLASH_WITH_CANOPEN = 48 * 1024
 
 
 def size_rows(paths):
@@ -108,6 +115,23 @@ def read_callgraph(build):
                 if m:
                     calls.setdefault(m.group(1), set()).add(m.group(2))
     return stack, calls
+
+
+def soft_double(name):
+    """libgcc's software double precision: the AEABI names (__aeabi_dadd, __aeabi_i2d, ...)
+    and the GCC ones they alias (__adddf3, __floatsidf, __fixdfsi, __extendsfdf2, ...)."""
+    return bool(re.match(r"__aeabi_(d[a-z0-9]+|[a-z0-9]+2d)$", name) or
+                re.match(r"__[a-z0-9]*df[a-z0-9]*$", name))
+
+
+def read_cache(build):
+    values = {}
+    with open(os.path.join(build, "CMakeCache.txt")) as f:
+        for line in f:
+            m = re.match(r"(RIG_[A-Z_]+):[A-Z]+=(.*)$", line.strip())
+            if m:
+                values[m.group(1)] = m.group(2)
+    return values
 
 
 def short(name):
@@ -196,6 +220,18 @@ def main():
     print(f"image {os.path.basename(image)}: text {text}, data {data}, bss {bss}: "
           f"flash {flash} B (budget {BUDGET_FLASH}), static RAM {ram} B (budget {BUDGET_RAM})")
 
+    cache = read_cache(build)
+    joints, fifo = int(cache["RIG_JOINTS"]), int(cache["RIG_SAMPLE_FIFO"])
+    fifo_bytes = fifo * joints * 8  # double per joint and sample (rig_runtime.sample_fifo)
+    ram_without_fifo = ram - fifo_bytes
+    print(f"build: {joints} joints, a {fifo}-sample FIFO ({fifo_bytes} B), "
+          f"{cache['RIG_TELEMETRY_RECORDS']} telemetry records")
+    print(f"static RAM without the FIFO: {ram_without_fifo} B (budget {BUDGET_RAM_WITHOUT_FIFO})")
+    canopen = sum(per_library.get(name, [0])[0] for name in CANOPEN_LIBRARIES)
+    print(f"flash with the CANopen master's libraries added whole: {flash + canopen} B "
+          f"(goal {GOAL_FLASH_WITH_CANOPEN}: {flash + canopen - GOAL_FLASH_WITH_CANOPEN:+d} B; "
+          "the image does not link them yet, so this is an upper bound)")
+
     symbols = subprocess.run(["arm-none-eabi-nm", "-S", "--size-sort", "-r", image], check=True,
                              capture_output=True, text=True).stdout.splitlines()
     big = [s.split() for s in symbols if len(s.split()) == 4 and s.split()[2] in "bBdD"][:6]
@@ -217,9 +253,7 @@ def main():
     print(f"stack, every context nested: {total_stack} B of {MAIN_STACK} B reserved "
           f"({EXCEPTION_FRAME} B per exception frame; library routines from their prologues)")
 
-    doubles = sorted(short(n) for n in graph.reachable(TICK_ISR)
-                     if short(n).startswith("__aeabi_d") or
-                     short(n) in ("__aeabi_i2d", "__aeabi_ui2d", "__aeabi_f2d", "__aeabi_l2d"))
+    doubles = sorted(short(n) for n in graph.reachable(TICK_ISR) if soft_double(short(n)))
     print(f"software double routines reachable from the tick interrupt: {len(doubles)}"
           + (f" ({', '.join(doubles)})" if doubles else ""))
 
@@ -232,6 +266,10 @@ def main():
         failed.append(f"stack {total_stack} > {MAIN_STACK}")
     if tick_depth == 0 or main_depth == 0:
         failed.append("no call graph (was the build made with -fcallgraph-info=su?)")
+    if ram_without_fifo > BUDGET_RAM_WITHOUT_FIFO:
+        failed.append(f"static RAM without the FIFO {ram_without_fifo} > {BUDGET_RAM_WITHOUT_FIFO}")
+    if "--no-soft-double" in sys.argv[2:] and doubles:
+        failed.append("software double reachable from the tick interrupt: " + ", ".join(doubles))
     if failed:
         sys.exit("firmware budget broken: " + "; ".join(failed))
 

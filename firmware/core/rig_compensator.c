@@ -96,6 +96,7 @@ int rig_compensator_init_loop(rig_compensator *comp, rig_compensator_mode mode,
     comp->mode = mode;
     comp->kp = kp;
     comp->kv = kv;
+    comp->rate_gain = comp->accel_gain = 0.0;
     comp->g0 = comp->g1 = comp->a1 = comp->a2 = 0.0f;
     rig_compensator_reset(comp, 0.0);
     if (loop != RIG_LOOP_IN_DRIVE && loop != RIG_LOOP_SAMPLED_KP) {
@@ -105,7 +106,12 @@ int rig_compensator_init_loop(rig_compensator *comp, rig_compensator_mode mode,
         return 0;
     }
     if (mode == RIG_COMPENSATOR_PREVIEW_INVERSE) {
-        return usable(kp) && usable(kv) && usable(period_s) ? 0 : -1;
+        if (!(usable(kp) && usable(kv) && usable(period_s))) {
+            return -1;
+        }
+        comp->rate_gain = 1.0 / (kp * period_s);
+        comp->accel_gain = 1.0 / (2.0 * period_s * period_s * kp * kv);
+        return 0;
     }
     if (mode != RIG_COMPENSATOR_POLE_ZERO) {
         return -1;
@@ -152,12 +158,12 @@ double rig_compensator_step(rig_compensator *comp, double reference)
     return reference + (double)correction;
 }
 
-double rig_compensator_preview(const rig_compensator *comp, const double window[4],
-                               double period_s)
+double rig_compensator_preview(const rig_compensator *comp, const double window[4])
 {
-    /* Centred on t_k + T/2: the held command acts, on average, half a period late. */
+    /* u = r + r'/Kp + r''/(Kp Kv), centred on t_k + T/2: the held command acts, on average,
+     * half a period late. */
     double position = 0.5 * (window[1] + window[2]);
-    double rate = (window[2] - window[1]) / period_s;
-    double accel = (window[3] - window[2] - window[1] + window[0]) / (2.0 * period_s * period_s);
-    return position + rate / comp->kp + accel / (comp->kp * comp->kv);
+    double rate = window[2] - window[1];
+    double accel = window[3] - window[2] - window[1] + window[0];
+    return position + rate * comp->rate_gain + accel * comp->accel_gain;
 }

@@ -49,6 +49,8 @@ typedef enum rig_compensator_loop {
 typedef struct rig_compensator {
     rig_compensator_mode mode;
     double kp, kv;
+    /* Preview inverse: 1/(Kp t_s) and 1/(2 t_s^2 Kp Kv), computed at init. */
+    double rate_gain, accel_gain;
     /* G(z) = (g0 + g1 z^-1) / (1 + a1 z^-1 + a2 z^-2), transposed direct form II. */
     float g0, g1, a1, a2;
     float s1, s2;
@@ -94,7 +96,6 @@ void rig_compensator_reset(rig_compensator *comp, double r0);
 double rig_compensator_step(rig_compensator *comp, double reference);
 
 /* One tick of RIG_COMPENSATOR_PREVIEW_INVERSE: window holds r[k-1], r[k], r[k+1], r[k+2]. */
-double rig_compensator_preview(const rig_compensator *comp, const double window[4],
-                               double period_s);
+double rig_compensator_preview(const rig_compensator *comp, const double window[4]);
 
 #endif

@@ -21,7 +21,7 @@
 
 static double period_s(const rig_runtime *rt)
 {
-    return (double)rt->config.period_ns * 1e-9;
+    return rt->period_s;
 }
 
 static int joints(const rig_runtime *rt)
@@ -163,6 +163,10 @@ rig_result rig_runtime_init(rig_runtime *rt, const rig_device_config *config, ri
     rt->hal = hal;
     rt->state = RIG_STATE_IDLE;
     rt->fault.joint = -1;
+    /* Computed once: the tick multiplies by these, it never divides by the period. */
+    rt->period_s = (double)config->period_ns * 1e-9;
+    rt->rate_hz = 1.0 / rt->period_s;
+    rt->settle_timeout_ticks = (uint32_t)ceil(SETTLE_TIMEOUT_S * rt->rate_hz);
     double accel[RIG_MAX_JOINTS];
     for (int j = 0; j < config->joint_count; j++) {
         const rig_joint_config *c = &config->joint[j];
@@ -544,12 +548,12 @@ static void end_stop_at_rest(rig_runtime *rt)
         for (int j = 0; j < joints(rt); j++) {
             const rig_joint_config *c = &rt->config.joint[j];
             double w = c->kp * (rt->commanded[j] - measured[j]);
-            double speed = (measured[j] - rt->previous_measured[j]) / period_s(rt);
+            double speed = (measured[j] - rt->previous_measured[j]) * rt->rate_hz;
             double allowed = SETTLED_COMMAND_SHARE * c->accel_limit / c->kv;
             settled = settled && fabs(w) <= allowed && fabs(speed) <= allowed;
         }
         rt->settle_ticks++;
-        if (!settled && (double)rt->settle_ticks * period_s(rt) < SETTLE_TIMEOUT_S) {
+        if (!settled && rt->settle_ticks < rt->settle_timeout_ticks) {
             return;
         }
     }
@@ -683,7 +687,7 @@ static void compensate(rig_runtime *rt, double *u)
             look_ahead(rt, j, on_plan ? window : NULL, ahead);
             if (comp->mode == RIG_COMPENSATOR_PREVIEW_INVERSE) {
                 double w[4] = {rt->previous_reference[j], r, ahead[0], ahead[1]};
-                u[j] = rig_compensator_preview(comp, w, period_s(rt));
+                u[j] = rig_compensator_preview(comp, w);
             } else if (rt->config.mode == RIG_OUTPUT_VELOCITY) {
                 /* The sampled loop's poles are cancelled exactly, so the hold's half-period
                  * delay shows in full: feed F(z) the reference half a period on. */

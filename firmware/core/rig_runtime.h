@@ -101,6 +101,8 @@ typedef struct rig_requests_taken {
 
 typedef struct rig_runtime {
     rig_device_config config;
+    double period_s, rate_hz;      /* t_s and 1/t_s, from config.period_ns at init */
+    uint32_t settle_timeout_ticks; /* a category 1 stop's longest wait at rest, in ticks */
     rig_hal hal;
     volatile rig_state state; /* written by the tick (and between ticks); read anywhere */
     rig_fault fault;   /* the cause of a FAULT, or of the category 1 stop under way */

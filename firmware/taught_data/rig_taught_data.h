@@ -71,7 +71,7 @@ typedef struct rig_td_header {
      * header, before the samples (docs/taught-data-format.md, "Events"). */
     uint32_t event_count;
     /* The per-joint acceleration limits the plan honours, rad/s^2 (unused slots 0). */
-    double accel_limit[RIG_MAX_JOINTS];
+    double accel_limit[RIG_TD_JOINT_SLOTS];
     /* NUL-terminated identifiers, at most RIG_TD_NAME_SIZE characters each. */
     char robot_model[RIG_TD_NAME_SIZE + 1];
     char planner[RIG_TD_NAME_SIZE + 1];

@@ -99,6 +99,8 @@ rig_td_result rig_td_validate_header(const rig_td_header *h, const char **field,
         return fail("format_version", RIG_TD_OFF_VERSION, RIG_TD_ERR_UNKNOWN_VERSION, field,
                     offset);
     }
+    /* The format holds RIG_TD_JOINT_SLOTS joints; this build's runtime and reader hold
+     * RIG_MAX_JOINTS (no more): a plan with more is out of range for it. */
     if (h->joint_count < 1 || h->joint_count > RIG_MAX_JOINTS) {
         return fail("joint_count", RIG_TD_OFF_JOINT_COUNT, RIG_TD_ERR_BAD_JOINT_COUNT, field,
                     offset);
@@ -139,7 +141,7 @@ rig_td_result rig_td_validate_header(const rig_td_header *h, const char **field,
         return fail("event_count", RIG_TD_OFF_EVENT_COUNT, RIG_TD_ERR_BAD_EVENT_COUNT, field,
                     offset);
     }
-    for (uint16_t j = 0; j < RIG_MAX_JOINTS; j++) {
+    for (uint16_t j = 0; j < RIG_TD_JOINT_SLOTS; j++) {
         double a = h->accel_limit[j];
         uint32_t at = (uint32_t)(RIG_TD_OFF_ACCEL_LIMIT + 8 * j);
         int used = j < h->joint_count;
@@ -173,7 +175,7 @@ void rig_td_encode_header(const rig_td_header *h, uint8_t out[RIG_TD_HEADER_SIZE
     if (h->format_version >= 3) {
         rig_td_put_u32(out + RIG_TD_OFF_EVENT_COUNT, h->event_count);
     }
-    for (int j = 0; j < RIG_MAX_JOINTS; j++) {
+    for (int j = 0; j < RIG_TD_JOINT_SLOTS; j++) {
         rig_td_put_f64(out + RIG_TD_OFF_ACCEL_LIMIT + 8 * j, h->accel_limit[j]);
     }
     memcpy(out + RIG_TD_OFF_ROBOT_MODEL, h->robot_model, strlen(h->robot_model));

@@ -20,7 +20,7 @@ enum {
     RIG_TD_OFF_RESERVED_A = 24, /* version 1: 8 bytes, zero */
     RIG_TD_OFF_STOP_SAMPLES = 24, /* version 2: u32 */
     RIG_TD_OFF_BLOCK_SAMPLES = 28, /* version 2: u32 */
-    RIG_TD_OFF_ACCEL_LIMIT = 32, /* RIG_MAX_JOINTS x f64 */
+    RIG_TD_OFF_ACCEL_LIMIT = 32, /* RIG_TD_JOINT_SLOTS x f64 */
     RIG_TD_OFF_ROBOT_MODEL = 96,
     RIG_TD_OFF_PLANNER = 128,
     RIG_TD_OFF_RESERVED_B = 160, /* versions 1, 2: 28 bytes, zero */

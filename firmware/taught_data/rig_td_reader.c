@@ -60,7 +60,7 @@ static void decode_header(const uint8_t *b, rig_td_header *h)
     if (h->format_version >= 3) {
         h->event_count = rig_td_get_u32(b + RIG_TD_OFF_EVENT_COUNT);
     }
-    for (int j = 0; j < RIG_MAX_JOINTS; j++) {
+    for (int j = 0; j < RIG_TD_JOINT_SLOTS; j++) {
         h->accel_limit[j] = rig_td_get_f64(b + RIG_TD_OFF_ACCEL_LIMIT + 8 * j);
     }
     decode_name(b + RIG_TD_OFF_ROBOT_MODEL, h->robot_model);

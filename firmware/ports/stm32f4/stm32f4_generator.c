@@ -52,7 +52,6 @@ typedef enum generator_exit {
 static rig_runtime runtime;
 static rig_sim sim;
 static rig_device_record record;
-static rig_td_reader reader; /* the plan check at boot */
 static bool emulated;
 static volatile bool ticking;
 static volatile uint32_t ticks_run;
@@ -350,6 +349,15 @@ static void report_final(void)
     report_cost("tick period over the first ticks", &tick_interval);
 }
 
+/* The plan check at boot. Its reader (2 KB) lives on the stack, which the boot's deeper
+ * device record check needs anyway, instead of in static RAM for the whole run. */
+static __attribute__((noinline)) void check_stored_plan(rig_plan_report *plan)
+{
+    rig_td_reader reader;
+    rig_plan_check(&reader, (const uint8_t *)RIG_PLAN_ADDRESS, RIG_PLAN_SIZE, &record.device,
+                   RIG_SAMPLE_FIFO_CAPACITY, plan);
+}
+
 int main(void)
 {
     rig_clock clock = rig_stm32f4_clock_init();
@@ -402,9 +410,7 @@ int main(void)
     rig_link_server_init(&link, &runtime, &io, &store);
 
     static rig_plan_report plan;
-    const uint8_t *plan_bytes = (const uint8_t *)RIG_PLAN_ADDRESS;
-    rig_plan_check(&reader, plan_bytes, RIG_PLAN_SIZE, &record.device, RIG_SAMPLE_FIFO_CAPACITY,
-                   &plan);
+    check_stored_plan(&plan);
     report_plan(&plan);
     if (plan.verdict == RIG_PLAN_OK) {
         /* The link's own check of the stored plan, which makes it armable: run to its end now,

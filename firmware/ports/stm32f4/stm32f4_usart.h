@@ -11,7 +11,7 @@
 #include <stdint.h>
 
 #define RIG_USART_RX_RING 256u /* powers of two */
-#define RIG_USART_TX_RING 2048u
+#define RIG_USART_TX_RING 1024u /* 4 telemetry frames of 6 joints, 5 ms at 2 Mbaud */
 
 typedef struct rig_usart {
     uint32_t base;
