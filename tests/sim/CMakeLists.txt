@@ -18,3 +18,10 @@ add_test(NAME test_motion_endings COMMAND test_motion_endings
          ${PROJECT_SOURCE_DIR}/examples/paper_task.toml ${RIG_ENDINGS_DIR}/paper/plan.rtd
          ${RIG_ENDINGS_DIR}/fast/plan.rtd ${PROJECT_SOURCE_DIR}/examples/paper_device.toml)
 set_tests_properties(test_motion_endings PROPERTIES FIXTURES_REQUIRED motion_endings LABELS "sim")
+
+# The runtime's numerics (float32 filter state and volts) against a double-precision reference
+# of eq. (15) and the servo of eq. (4), on the same two plans.
+add_test(NAME double_reference
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_double_reference.py --build ${CMAKE_BINARY_DIR}
+                 ${RIG_ENDINGS_DIR}/paper/plan.rtd ${RIG_ENDINGS_DIR}/fast/plan.rtd)
+set_tests_properties(double_reference PROPERTIES FIXTURES_REQUIRED motion_endings LABELS "sim")
