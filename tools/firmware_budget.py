@@ -253,8 +253,16 @@ def main():
     print(f"stack, every context nested: {total_stack} B of {MAIN_STACK} B reserved "
           f"({EXCEPTION_FRAME} B per exception frame; library routines from their prologues)")
 
-    doubles = sorted(short(n) for n in graph.reachable(TICK_ISR) if soft_double(short(n)))
-    print(f"software double routines reachable from the tick interrupt: {len(doubles)}"
+    doubles = sorted(set(short(n) for n in graph.reachable(TICK_ISR) if soft_double(short(n))))
+    # libgcc gives one routine two names (__aeabi_dadd is __adddf3): count entry addresses.
+    address = {}
+    for line in subprocess.run(["arm-none-eabi-nm", image], check=True, capture_output=True,
+                               text=True).stdout.splitlines():
+        fields = line.split()
+        if len(fields) == 3:
+            address[fields[2]] = fields[0]
+    routines = len(set(address.get(name, name) for name in doubles))
+    print(f"software double routines reachable from the tick interrupt: {routines}"
           + (f" ({', '.join(doubles)})" if doubles else ""))
 
     failed = []
