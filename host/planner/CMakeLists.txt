@@ -10,6 +10,7 @@ add_library(rig_planner STATIC
   workspace_check.cpp
   kinematics.cpp
   corner.cpp
+  corner_g2.cpp
   path.cpp
   arc_speed.cpp
   line_profile.cpp

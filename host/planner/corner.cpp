@@ -12,6 +12,8 @@ double corner_radius(CornerRule rule, double beta, double rho) {
     case CornerRule::vertex: return rho * s / (1.0 - s);       // apex rho from B
     case CornerRule::paper_printed: return 2.0 * rho / (1.0 - s); // eq. (8) as printed
     case CornerRule::paper_reported: return rho / (2.0 * (1.0 - s)); // fits 3.74 / 3.69 mm
+    case CornerRule::g2: // the blend's smallest radius of curvature, L / (2 turn)
+        return rho / g2_unit_deviation(M_PI - beta) / (2.0 * (M_PI - beta));
     }
     return 0.0;
 }
@@ -55,6 +57,8 @@ Corner make_corner(const Vec3 &a, const Vec3 &b, const Vec3 &c, double radius) {
 }
 
 Vec3 arc_point(const Corner &k, double s) {
+    if (k.g2)
+        return g2_point(k, s);
     if (s <= 0.0)
         return k.entry;
     if (s >= k.arc_length())
@@ -64,13 +68,25 @@ Vec3 arc_point(const Corner &k, double s) {
 }
 
 Vec3 arc_tangent(const Corner &k, double s) {
+    if (k.g2)
+        return g2_tangent(k, s);
     const double sigma = std::clamp(s, 0.0, k.arc_length()) / k.radius;
     return -std::sin(sigma) * k.radial + std::cos(sigma) * k.in_dir;
 }
 
 Vec3 arc_curvature(const Corner &k, double s) {
+    if (k.g2)
+        return g2_curvature(k, s);
     const double sigma = std::clamp(s, 0.0, k.arc_length()) / k.radius;
     return -(std::cos(sigma) * k.radial + std::sin(sigma) * k.in_dir) / k.radius;
+}
+
+double corner_deviation_from_path(const Corner &k) {
+    return k.g2 ? g2_deviation_from_path(k) : deviation_from_path(k.radius, k.beta);
+}
+
+double corner_deviation_from_vertex(const Corner &k) {
+    return k.g2 ? g2_deviation_from_vertex(k) : deviation_from_vertex(k.radius, k.beta);
 }
 
 } // namespace rig

@@ -7,8 +7,11 @@
 // deviation from the objective path, the allowance tube's measure) and at
 // r (1/sin(beta/2) - 1) from the vertex B (the vertex measure). The rule picks r.
 
+#include "corner_g2.hpp"
 #include "kinematics.hpp"
 #include "task.hpp"
+
+#include <memory>
 
 namespace rig {
 
@@ -43,17 +46,26 @@ struct Corner {
     bool collinear = false;
     bool shrunk = false; // the rule's radius did not fit its share and was reduced
     bool exact_stop = false; // allowance 0 (G61): no arc, the arm comes to rest at the vertex
+    // The G2 rule's blend (corner_g2.hpp) in place of the arc; null for a circular arc. Shared:
+    // corners are copied with their paths, the blend's table is not changed after it is made.
+    std::shared_ptr<const G2Blend> g2;
 
-    double arc_length() const { return radius * turn; }
+    double arc_length() const { return g2 ? g2->length : radius * turn; }
 };
 
 // A fillet of radius r at B between directions in_dir (A->B) and out_dir (B->C).
 Corner make_corner(const Vec3 &a, const Vec3 &b, const Vec3 &c, double radius);
 
 // Position, unit tangent and curvature vector (toward the centre, |.| = 1/r) at arc length s
-// from the entry. s <= 0 and s >= arc_length() give the tangent points exactly.
+// from the entry. s <= 0 and s >= arc_length() give the tangent points exactly. A G2 corner's
+// blend is evaluated by corner_g2.hpp.
 Vec3 arc_point(const Corner &corner, double s);
 Vec3 arc_tangent(const Corner &corner, double s);
 Vec3 arc_curvature(const Corner &corner, double s);
+
+// The corner piece's largest distance from the objective lines and from the vertex: the
+// fillet's closed forms above, or the G2 blend's.
+double corner_deviation_from_path(const Corner &corner);
+double corner_deviation_from_vertex(const Corner &corner);
 
 } // namespace rig

@@ -63,26 +63,39 @@ Expected<std::vector<Corner>> make_corners(const Task &task,
         // cannot put an apex sample a hair outside it.
         const double rho = corner_allowance[i - 1] * (1.0 - 1e-9);
         const double beta = interior_angle(w[i - 1], w[i], w[i + 1]);
-        const double rule_r = corner_radius(task.corner_rule, beta, rho);
+        const bool turning = M_PI - beta >= collinear_turn;
+        const bool g2 = task.corner_rule == CornerRule::g2;
+        // The rule's size, the arc's radius or the G2 blend's length (both proportional to
+        // the allowance), and the tangent length per metre of it.
+        const double turn = M_PI - beta;
+        const double rule_size = !turning ? 0.0
+                                 : g2     ? rho / g2_unit_deviation(turn)
+                                          : corner_radius(task.corner_rule, beta, rho);
+        const double tangent_per_size = !turning ? 0.0
+                                        : g2     ? g2_unit_tangent_length(turn)
+                                                 : 1.0 / std::tan(beta / 2.0);
         const double share = 0.5 * std::min((w[i] - w[i - 1]).norm(), (w[i + 1] - w[i]).norm());
-        double r = rule_r;
+        double size = rule_size;
         bool shrunk = false;
-        if (M_PI - beta >= collinear_turn && rule_r / std::tan(beta / 2.0) > share) {
+        if (turning && rule_size * tangent_per_size > share) {
             if (task.corner_fit == CornerFit::refuse) {
+                const std::string what = g2 ? "the G2 blend (length " + mm(rule_size) + ")"
+                                            : "the arc (r = " + mm(rule_size) + ")";
                 return Error{where(task, task.waypoint_names[i]),
-                             "segment too short for its corners: the arc (r = " + mm(rule_r) +
-                                 ") needs a tangent length of " +
-                                 mm(rule_r / std::tan(beta / 2.0)) + " but may use only " +
+                             "segment too short for its corners: " + what +
+                                 " needs a tangent length of " +
+                                 mm(rule_size * tangent_per_size) + " but may use only " +
                                  mm(share) + " (half of the shorter adjacent segment); "
                                  "lower the allowance or set corner.fit = \"shrink\""};
             }
-            r = share * std::tan(beta / 2.0);
+            size = share / tangent_per_size;
             shrunk = true;
         }
         // An exact stop (allowance 0, G61) has no arc: the lines meet at the vertex at rest.
         const bool stop = corner_rho(task, i - 1) <= 0.0;
-        Corner k = make_corner(w[i - 1], w[i], w[i + 1], stop ? 0.0 : r);
-        k.rule_radius = stop ? 0.0 : rule_r;
+        Corner k = g2 ? make_g2_corner(w[i - 1], w[i], w[i + 1], stop ? 0.0 : size)
+                      : make_corner(w[i - 1], w[i], w[i + 1], stop ? 0.0 : size);
+        k.rule_radius = stop ? 0.0 : g2 && turning ? rule_size / (2.0 * turn) : rule_size;
         k.shrunk = shrunk;
         k.exact_stop = stop;
         corners.push_back(k);
@@ -93,6 +106,8 @@ Expected<std::vector<Corner>> make_corners(const Task &task,
 } // namespace
 
 double rule_deviation_per_allowance(CornerRule rule, double beta) {
+    if (rule == CornerRule::g2)
+        return 1.0; // L = rho / Y(1/2): the blend's deviation is its allowance
     return deviation_from_path(corner_radius(rule, beta, 1.0), beta);
 }
 

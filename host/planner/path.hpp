@@ -1,7 +1,8 @@
 #pragma once
 // Stage 1, geometry: the objective polyline turned into the planned path, a chain of pieces
-// line, arc, line, ..., line. Each corner's arc comes from the corner rule and fits in its
-// share (half) of each adjacent segment, so neighbouring arcs never overlap.
+// line, arc, line, ..., line. Each corner's arc (or, by the g2 rule, its curvature-continuous
+// blend: a "corner piece", Piece::is_arc) comes from the corner rule and fits in its share
+// (half) of each adjacent segment, so neighbouring arcs never overlap.
 
 #include "corner.hpp"
 #include "expected.hpp"
@@ -43,8 +44,8 @@ Expected<PlannedPath> build_path(const Task &task);
 Expected<PlannedPath> build_path(const Task &task, const std::vector<double> &corner_allowance);
 
 // The deviation from the path of corner rule `rule`'s arc at interior angle beta, per metre
-// of the allowance it is given: 1 for tube, sin(beta/2) for vertex, 1/2 paper-reported, 2
-// paper-printed (every rule's radius is proportional to the allowance).
+// of the allowance it is given: 1 for tube and g2, sin(beta/2) for vertex, 1/2 paper-reported,
+// 2 paper-printed (every rule's radius, or blend length, is proportional to the allowance).
 double rule_deviation_per_allowance(CornerRule rule, double beta);
 
 // Distance from p to the objective segment waypoints[i] -> waypoints[i + 1].

@@ -153,7 +153,7 @@ Expected<Plan> plan_paper(const Task &task, const PaperOptions &options) {
             if (k.collinear || k.exact_stop ||
                 (peak <= target[c] && (peak >= target[c] - tolerance[c] || allowance[c] >= full[c])))
                 continue;
-            const double arc = deviation_from_path(k.radius, k.beta);
+            const double arc = corner_deviation_from_path(k);
             const double wanted = arc - (peak - (target[c] - 0.5 * tolerance[c]));
             if (wanted <= 0) {
                 if (!within && -wanted >= hopeless_by) {
@@ -168,7 +168,7 @@ Expected<Plan> plan_paper(const Task &task, const PaperOptions &options) {
         if (hopeless >= 0) {
             const std::size_t c = static_cast<std::size_t>(hopeless);
             const Corner &k = plan.path.corners[c];
-            const double arc = deviation_from_path(k.radius, k.beta);
+            const double arc = corner_deviation_from_path(k);
             return servo_refusal(task, plan, "at " + task.waypoint_names[c + 1] + " it is " +
                                                   mm(plan.servo->corner_peak[c]) +
                                                   ", of which the arc is only " + mm(arc));

@@ -72,11 +72,13 @@ std::string report_text(const Plan &plan) {
         for (std::size_t i = 0; i < plan.path.corners.size(); ++i) {
             const Corner &k = plan.path.corners[i];
             const CornerSummary &c = plan.law.corners[i];
-            out << "  " << i << ": beta " << fixed("%.2f", deg(k.beta)) << " deg, r "
+            out << "  " << i << ": beta " << fixed("%.2f", deg(k.beta)) << " deg, "
+                << (k.g2 ? "G2 blend, smallest r " : "r ")
                 << fixed("%.4g", k.radius * 1e3) << " mm" << (k.shrunk ? " (shrunk to fit)" : "")
-                << ", arc " << fixed("%.4g", k.arc_length() * 1e3) << " mm, deviation "
-                << fixed("%.4g", deviation_from_path(k.radius, k.beta) * 1e3)
-                << " mm from the path, " << fixed("%.4g", deviation_from_vertex(k.radius, k.beta) * 1e3)
+                << (k.g2 ? ", length " : ", arc ") << fixed("%.4g", k.arc_length() * 1e3)
+                << " mm, deviation "
+                << fixed("%.4g", corner_deviation_from_path(k) * 1e3)
+                << " mm from the path, " << fixed("%.4g", corner_deviation_from_vertex(k) * 1e3)
                 << " mm from the vertex, v_t^max " << fixed("%.4g", task_v_t_max(plan, c))
                 << " m/s (joint " << c.arc.binding_joint + 1 << "), planned speed "
                 << fixed("%.4g", c.speed) << " m/s";
@@ -190,8 +192,8 @@ std::string report_json(const Plan &plan) {
           << ", \"rule_radius\": " << num(k.rule_radius) << ", \"shrunk\": "
           << (k.shrunk ? "true" : "false") << ", \"tangent_length\": " << num(k.tangent_length)
           << ", \"arc_length\": " << num(k.arc_length()) << ", \"deviation_from_path\": "
-          << num(deviation_from_path(k.radius, k.beta)) << ", \"deviation_from_vertex\": "
-          << num(deviation_from_vertex(k.radius, k.beta)) << ", \"v_t_max\": "
+          << num(corner_deviation_from_path(k)) << ", \"deviation_from_vertex\": "
+          << num(corner_deviation_from_vertex(k)) << ", \"v_t_max\": "
           << num(task_v_t_max(plan, c)) << ", \"v_t_max_planned\": " << num(c.arc.v_t_max)
           << ", \"binding_joint\": " << c.arc.binding_joint + 1
           << ", \"joint_velocity_cap\": " << num(c.joint_velocity_cap / plan.velocity_factor)

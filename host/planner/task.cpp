@@ -31,6 +31,7 @@ const char *corner_rule_name(CornerRule rule) {
     case CornerRule::vertex: return "vertex";
     case CornerRule::paper_printed: return "paper-printed";
     case CornerRule::paper_reported: return "paper-reported";
+    case CornerRule::g2: return "g2";
     }
     return "?";
 }

@@ -21,6 +21,7 @@ enum class CornerRule {
     vertex,         // largest distance from the corner vertex = allowance (Grbl, LinuxCNC)
     paper_printed,  // the paper's printed eq. (8), r = 2 rho/(1 - sin(beta/2)): exceeds rho
     paper_reported, // the radii the paper reports, r = rho/(2(1 - sin(beta/2)))
+    g2,             // a curvature-continuous blend, deviation = allowance (corner_g2.hpp)
 };
 
 // What to do when a corner's tangent length does not fit its share (half) of a segment.

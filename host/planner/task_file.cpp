@@ -284,9 +284,11 @@ void read_corner(FieldReader &in, Task &task, bool from_program) {
         task.corner_rule = CornerRule::paper_printed;
     else if (rule == "paper-reported")
         task.corner_rule = CornerRule::paper_reported;
+    else if (rule == "g2")
+        task.corner_rule = CornerRule::g2;
     else
-        in.fail("corner.rule", "must be \"tube\", \"vertex\", \"paper-printed\" or "
-                               "\"paper-reported\", found \"" + rule + "\"");
+        in.fail("corner.rule", "must be \"tube\", \"vertex\", \"paper-printed\", "
+                               "\"paper-reported\" or \"g2\", found \"" + rule + "\"");
     const std::string fit = in.text("corner.fit", false, "refuse");
     if (fit != "refuse" && fit != "shrink")
         in.fail("corner.fit", "must be \"refuse\" or \"shrink\", found \"" + fit + "\"");
