@@ -30,17 +30,39 @@ typedef enum rig_hal_error {
     RIG_HAL_ERR_DRIVE = -4      /* a drive reports a fault: see rig_hal_feedback.drive_fault */
 } rig_hal_error;
 
+/* A stop a back-end asks the runtime for, by its IEC 60204-1 category (docs/runtime.md):
+ *   - category 0, the safe command at once: a drive_fault_mask bit (the drive cannot be
+ *     trusted, e.g. it is in FAULT), or an error return (the transport failed);
+ *   - category 1, a controlled stop along the path within the limits, then the safe command:
+ *     stop = RIG_HAL_STOP_CONTROLLED, for a drive that reports an error while it still
+ *     follows its command (a CiA 402 EMCY error with the drive enabled). The runtime takes
+ *     it as RIG_FAULT_DRIVE_ERROR, and goes on sending the stop's command.
+ * The back-end sets these in read_feedback only (the tick context), from its own state; the
+ * runtime reads them once, right after the call. No other context writes them. */
+typedef enum rig_hal_stop {
+    RIG_HAL_STOP_NONE = 0,
+    RIG_HAL_STOP_CONTROLLED = 1 /* category 1 */
+} rig_hal_stop;
+
 typedef struct rig_hal_feedback {
     double position[RIG_MAX_JOINTS]; /* rad, as measured */
     uint32_t fresh_mask;             /* bit j: joint j's position is new this tick */
-    uint32_t drive_fault_mask;       /* bit j: joint j's drive reports a fault */
+    uint32_t drive_fault_mask;       /* bit j: joint j's drive reports a fault (category 0) */
     uint32_t drive_fault_code[RIG_MAX_JOINTS]; /* back-end specific (e.g. CiA 402 error code) */
+    uint8_t stop;                    /* rig_hal_stop: a stop the back-end asks for */
+    int8_t stop_joint;               /* with stop: the joint it is for, -1 for none */
+    uint32_t stop_code;              /* with stop: back-end specific, as drive_fault_code */
 } rig_hal_feedback;
 
 typedef struct rig_hal_command {
     rig_output_mode mode;
     double position[RIG_MAX_JOINTS]; /* rad, RIG_OUTPUT_POSITION */
     float volts[RIG_MAX_JOINTS];     /* V, RIG_OUTPUT_VELOCITY, already within the bound */
+    /* Set with the safe command of a category 0 stop: a back-end whose drives have a stop of
+     * their own applies it (CiA 402: quick stop, the drive's ramp 0x6085 and option 0x605A)
+     * and keeps each target where it was last sent, so the target never steps; one without
+     * (the simulated plant, 0 V on a DAC) takes the command as it is. */
+    bool halt;
 } rig_hal_command;
 
 typedef struct rig_hal_ops {

@@ -30,6 +30,7 @@ const char *rig_fault_name(rig_fault_reason reason)
     case RIG_FAULT_ENCODER_FROZEN: return "encoder frozen";
     case RIG_FAULT_BAD_SAMPLE: return "bad plan sample";
     case RIG_FAULT_STOP_OVERRUN: return "controlled stop ran out of samples";
+    case RIG_FAULT_DRIVE_ERROR: return "drive error";
     }
     return "unknown fault";
 }

@@ -742,13 +742,16 @@ static uint16_t velocity_command(rig_runtime *rt, const double *u, rig_hal_comma
     return saturated;
 }
 
-/* The safe command: 0 V (the amplifier holds zero speed), or the held position. */
+/* The safe command: 0 V (the amplifier holds zero speed), or the held position; after a
+ * category 0 event also `halt`, so that drives with a stop of their own ramp down by it
+ * rather than step to the held position (rig_hal.h). */
 static void safe_command(rig_runtime *rt, rig_hal_command *cmd)
 {
     for (int j = 0; j < joints(rt); j++) {
         cmd->volts[j] = 0.0f;
         cmd->position[j] = rt->hold[j];
     }
+    cmd->halt = rig_fault_category(rt->fault.reason) == RIG_STOP_CATEGORY_0;
 }
 
 static uint16_t build_command(rig_runtime *rt, const double *u, rig_hal_command *cmd)

@@ -11,6 +11,7 @@ rig_stop_category rig_fault_category(rig_fault_reason reason)
     case RIG_FAULT_PLAN_UNDERRUN:
     case RIG_FAULT_POSITION_LIMIT:
     case RIG_FAULT_BAD_SAMPLE:
+    case RIG_FAULT_DRIVE_ERROR:
         return RIG_STOP_CATEGORY_1; /* the reference is still valid: stop along it */
     case RIG_FAULT_NONE:
         return RIG_STOP_CATEGORY_2;
@@ -121,6 +122,9 @@ bool rig_supervise_feedback(rig_supervisor *sup, const rig_device_config *config
             found = raise(event, RIG_FAULT_FEEDBACK_STALE, j, (double)sup->stale_ticks[j],
                           (double)config->feedback_stale_ticks, 0);
         }
+    }
+    if (!found && fb->stop == RIG_HAL_STOP_CONTROLLED) {
+        found = raise(event, RIG_FAULT_DRIVE_ERROR, fb->stop_joint, 0.0, 0.0, fb->stop_code);
     }
     return found;
 }

@@ -26,7 +26,10 @@ typedef enum rig_fault_reason {
     RIG_FAULT_HAL = 8,             /* a HAL call failed */
     RIG_FAULT_ENCODER_FROZEN = 9,  /* feedback "fresh" but unchanged while the joint is driven */
     RIG_FAULT_BAD_SAMPLE = 10,     /* a pushed sample failed rig_sample_check (detail: verdict) */
-    RIG_FAULT_STOP_OVERRUN = 11    /* a controlled stop ran out of queued samples */
+    RIG_FAULT_STOP_OVERRUN = 11,   /* a controlled stop ran out of queued samples */
+    RIG_FAULT_DRIVE_ERROR = 12     /* the HAL asks for a controlled stop (rig_hal_stop): a drive
+                                      reports an error while it still follows (detail: the
+                                      HAL's code) */
 } rig_fault_reason;
 
 /* IEC 60204-1 stop categories, as the runtime realises them (docs/runtime.md). */
@@ -68,8 +71,8 @@ typedef struct rig_supervisor {
 void rig_supervisor_reset(rig_supervisor *sup);
 
 /* Takes this tick's feedback (status is read_feedback's return value) and checks it: a HAL
- * failure, a drive fault, a stale joint, or (when the joints are driven along a reference) a
- * frozen one. reference and commanded are the last tick's r and u. Returns true and fills
+ * failure, a drive fault, a stale joint, (when the joints are driven along a reference) a
+ * frozen one, then a controlled stop the HAL asks for (fb->stop): category 0 first. reference and commanded are the last tick's r and u. Returns true and fills
  * *event for the first problem found. */
 bool rig_supervise_feedback(rig_supervisor *sup, const rig_device_config *config,
                             int status, const rig_hal_feedback *fb, const double *reference,

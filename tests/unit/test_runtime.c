@@ -809,6 +809,83 @@ static void drive_fault_is_reported(void **state)
     assert_int_equal(rig_runtime_fault(&f.rt)->detail, 0x2310);
 }
 
+/* The simulated HAL with a controlled stop asked for (rig_hal_feedback.stop) from a tick on,
+ * as the CAN back-end asks for one when a drive reports an EMCY error but stays enabled. */
+typedef struct stop_asker {
+    bool asking;
+    int joint;
+    uint32_t code;
+    bool halted; /* a command with halt set was written */
+} stop_asker;
+static stop_asker stop_ask;
+
+static int read_asking_stop(void *context, rig_hal_feedback *feedback)
+{
+    int rc = rig_sim_hal(context).ops->read_feedback(context, feedback);
+    if (stop_ask.asking) {
+        feedback->stop = RIG_HAL_STOP_CONTROLLED;
+        feedback->stop_joint = (int8_t)stop_ask.joint;
+        feedback->stop_code = stop_ask.code;
+    }
+    return rc;
+}
+
+static int write_noting_halt(void *context, const rig_hal_command *command)
+{
+    stop_ask.halted = stop_ask.halted || command->halt;
+    return rig_sim_hal(context).ops->write_command(context, command);
+}
+
+static void hal_stop_request_is_a_controlled_stop_along_the_path(void **state)
+{
+    (void)state;
+    static const rig_hal_ops asking = {.read_feedback = read_asking_stop,
+                                       .write_command = write_noting_halt};
+    memset(&stop_ask, 0, sizeof stop_ask);
+    rig_hal hal = {.ops = &asking, .context = &f.sim};
+    assert_int_equal(rig_runtime_init(&f.rt, &f.device, hal), RIG_OK);
+    arm_and_start();
+    for (int k = 0; k < 200; k++) tick(); /* in the middle of the move, at speed */
+    watch_reset();
+    stop_ask = (stop_asker){.asking = true, .joint = 1, .code = 0x32310};
+    tick();
+    /* Category 1: the stop along the path, not the safe command at once. */
+    assert_int_equal(rt_state(), RIG_STATE_STOPPING);
+    assert_int_equal(rig_runtime_fault(&f.rt)->reason, RIG_FAULT_DRIVE_ERROR);
+    assert_int_equal(rig_runtime_fault(&f.rt)->joint, 1);
+    assert_int_equal(rig_runtime_fault(&f.rt)->detail, 0x32310);
+    int ticks = tick_while(RIG_STATE_STOPPING, 2000);
+    printf("# HAL stop request: at rest in %d ticks, peak %.3f/%.3f/%.3f rad/s^2, %.1e rad off "
+           "the path\n", ticks, watch.peak_accel[0], watch.peak_accel[1], watch.peak_accel[2],
+           watch.off_polyline);
+    assert_fault(RIG_FAULT_DRIVE_ERROR, 1);
+    assert_true(ticks > 10); /* it decelerated: not a step to rest */
+    for (int j = 0; j < JOINTS; j++) assert_true(watch.peak_accel[j] <= 11.8 * (1.0 + 1e-9));
+    assert_true(watch.off_polyline < 1e-12);
+    assert_false(stop_ask.halted); /* category 1 ends without the drive's own stop */
+    assert_int_equal(rig_fault_category(RIG_FAULT_DRIVE_ERROR), RIG_STOP_CATEGORY_1);
+}
+
+static void drive_fault_wins_over_a_stop_request_and_halts(void **state)
+{
+    (void)state;
+    static const rig_hal_ops asking = {.read_feedback = read_asking_stop,
+                                       .write_command = write_noting_halt};
+    memset(&stop_ask, 0, sizeof stop_ask);
+    rig_hal hal = {.ops = &asking, .context = &f.sim};
+    assert_int_equal(rig_runtime_init(&f.rt, &f.device, hal), RIG_OK);
+    arm_and_start();
+    for (int k = 0; k < 200; k++) tick();
+    stop_ask = (stop_asker){.asking = true, .joint = 1, .code = 0x32310};
+    tick();
+    assert_int_equal(rt_state(), RIG_STATE_STOPPING);
+    f.sim.drive_fault_mask = 2; /* the drive then goes to FAULT: category 0 at once */
+    f.sim.drive_fault_code = 0x32310;
+    tick();
+    assert_fault(RIG_FAULT_DRIVE, 1);
+    assert_true(stop_ask.halted);
+}
+
 static int failing_read(void *context, rig_hal_feedback *feedback)
 {
     (void)context;
@@ -978,7 +1055,7 @@ static void categories_are_as_documented(void **state)
                                      RIG_FAULT_DRIVE, RIG_FAULT_HAL, RIG_FAULT_STOP_OVERRUN};
     const rig_fault_reason one[] = {RIG_FAULT_FOLLOWING_ERROR, RIG_FAULT_SATURATION,
                                     RIG_FAULT_PLAN_UNDERRUN, RIG_FAULT_POSITION_LIMIT,
-                                    RIG_FAULT_BAD_SAMPLE};
+                                    RIG_FAULT_BAD_SAMPLE, RIG_FAULT_DRIVE_ERROR};
     for (size_t i = 0; i < sizeof zero / sizeof zero[0]; i++) {
         assert_int_equal(rig_fault_category(zero[i]), RIG_STOP_CATEGORY_0);
     }
@@ -1026,6 +1103,8 @@ int main(void)
         TEST(brief_saturation_is_tolerated, setup_velocity),
         TEST(underrun_is_predicted_and_stops_on_the_queued_samples, setup_position),
         TEST(drive_fault_is_reported, setup_position),
+        TEST(hal_stop_request_is_a_controlled_stop_along_the_path, setup_position),
+        TEST(drive_fault_wins_over_a_stop_request_and_halts, setup_position),
         TEST(hal_error_faults, setup_position),
         TEST(hal_busy_is_counted_not_a_fault, setup_position),
         TEST(fault_holds_safe_position_until_reset, setup_position),
