@@ -7,6 +7,12 @@ void rig_can_describe_fault(const rig_can_master *m, char *text, size_t size)
 {
     int a = m->fault_axis;
     if (a < 0 || a >= (int)m->config.axis_count) {
+        if (m->fault == RIG_CAN_FAULT_COB_COLLISION) {
+            snprintf(text, size, "the bus: %s: a TPDO on 0x%03" PRIX32 " from node %" PRIu32
+                     ", which the master did not map", rig_can_fault_name(m->fault),
+                     m->fault_detail, m->fault_detail & 0x7Fu);
+            return;
+        }
         snprintf(text, size, "the bus: %s", rig_can_fault_name(m->fault));
         return;
     }
@@ -19,7 +25,14 @@ void rig_can_describe_fault(const rig_can_master *m, char *text, size_t size)
     }
     char *rest = text + n;
     size_t room = size - (size_t)n;
-    if (st == NULL) {
+    if (m->fault == RIG_CAN_FAULT_COB_COLLISION) {
+        snprintf(rest, room, ": two TPDOs on 0x%03" PRIX32 " answered one SYNC: another node "
+                 "sends on node %u's COB-ID", m->fault_detail, m->config.axis[a].node_id);
+    } else if (m->fault == RIG_CAN_FAULT_LATE) {
+        snprintf(rest, room, ": %" PRIu32 " in a row answered an earlier SYNC (counter 1..%u "
+                 "echoed by 0x%08" PRIX32 ")", m->fault_detail, m->config.sync_counter,
+                 m->config.cycle_echo);
+    } else if (st == NULL) {
         snprintf(rest, room, ", detail 0x%" PRIx32, m->fault_detail);
     } else if (m->fault == RIG_CAN_FAULT_CONFIG_MISMATCH) {
         snprintf(rest, room, ": 0x%04X:%02X expected 0x%08" PRIX32 ", found 0x%08" PRIX32,
@@ -34,7 +47,7 @@ void rig_can_describe_fault(const rig_can_master *m, char *text, size_t size)
         }
     } else {
         snprintf(rest, room, ": no answer to %s 0x%04X:%02X in %" PRIu32 " ms",
-                 st->check ? "reading" : "writing", st->index, st->subindex,
+                 st->check || st->text ? "reading" : "writing", st->index, st->subindex,
                  m->config.sdo_timeout_ms);
     }
 }

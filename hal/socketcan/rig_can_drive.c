@@ -9,6 +9,14 @@
 #define DEFAULT_FAULT_CODE 0x5000u /* device hardware */
 #define EMCY_PDO_LENGTH 0x8210u    /* PDO not processed due to length error */
 #define OBJ_VELOCITY_ACTUAL 0x606Cu
+#define OBJ_SYNC_ECHO 0x2001u /* manufacturer: the counter of the SYNC this TPDO answers */
+#define OBJ_FOLLOWING_WINDOW 0x6065u /* counts */
+#define OBJ_FOLLOWING_TIME 0x6066u   /* ms */
+#define OBJ_QUICK_STOP_DECEL 0x6085u /* counts/s^2 */
+#define EMCY_FOLLOWING_ERROR 0x8611u
+#define DEFAULT_QUICK_STOP_DECEL 20.0 /* rad/s^2 */
+#define FOLLOWING_OFF 0xFFFFFFFFu
+#define STANDSTILL 1e-3 /* rad/s: the joint at rest, for the end of a quick stop */
 
 void rig_can_drive_default_pdo(rig_can_drive_pdo *rpdo, rig_can_drive_pdo *tpdo, uint8_t node)
 {
@@ -37,7 +45,8 @@ static bool mappable(uint32_t entry, bool receive)
     }
     return (index == RIG_CO_OBJ_STATUSWORD && sub_bits == 16u) ||
            (index == RIG_CO_OBJ_POSITION_ACTUAL && sub_bits == 32u) ||
-           (index == OBJ_VELOCITY_ACTUAL && sub_bits == 32u);
+           (index == OBJ_VELOCITY_ACTUAL && sub_bits == 32u) ||
+           (index == OBJ_SYNC_ECHO && sub_bits == 8u);
 }
 
 /* 0, or the SDO abort code that says why the drive cannot serve this mapping. */
@@ -139,6 +148,16 @@ int rig_can_drive_init(rig_can_drive *d, const rig_can_drive_config *config,
         return -1;
     }
     d->hold = config->initial_position;
+    d->setpoint = config->initial_position;
+    double decel = config->quick_stop_decel > 0.0 ? config->quick_stop_decel
+                                                  : DEFAULT_QUICK_STOP_DECEL;
+    d->quick_stop_decel = (uint32_t)fmin(fabs(decel * config->counts_per_rad), 4294967295.0);
+    d->following_window = config->following_error_window > 0.0
+                              ? (uint32_t)fmin(config->following_error_window *
+                                                   fabs(config->counts_per_rad), 4294967294.0)
+                              : FOLLOWING_OFF;
+    d->following_time_ms = (uint16_t)fmin(config->following_error_time * 1000.0, 65535.0);
+    d->quick_stop_option = 2; /* CiA 402's default: quick stop ramp, then switch on disabled */
     d->nmt = RIG_CO_NMT_STATE_BOOTUP;
     d->state = RIG_CIA402_NOT_READY;
     return 0;
@@ -200,6 +219,8 @@ static void boot(rig_can_drive *d, uint64_t now_us, bool application, rig_can_ou
     /* Reset communication puts the communication objects (0x1000..0x1FFF, the PDO
      * parameters among them) back to their power-on values. */
     d->heartbeat_ms = 0;
+    d->sync_overflow = 0;
+    d->sync_counter = 0;
     d->consumer = 0;
     d->consumer_armed = false;
     d->consumer_lost = false;
@@ -212,13 +233,18 @@ static void boot(rig_can_drive *d, uint64_t now_us, bool application, rig_can_ou
     d->silent = false;
     d->heartbeat_muted = false;
     if (application) {
+        /* Reset node resets the application too; reset communication keeps the CiA 402
+         * state, the mode and the setpoint (CiA 301: only 0x1000..0x1FFF are reset). */
         d->mode = 0;
+        if (d->state != RIG_CIA402_FAULT) {
+            d->state = RIG_CIA402_SWITCH_ON_DISABLED;
+        }
+        d->hold = d->plant.position;
+        d->setpoint = d->plant.position;
+        d->setpoint_velocity = 0.0;
+        d->ramping = false;
+        d->following_error = false;
     }
-    if (d->state != RIG_CIA402_FAULT) {
-        d->state = RIG_CIA402_SWITCH_ON_DISABLED;
-    }
-    d->hold = d->plant.position;
-    d->following_error = false;
     rig_can_frame f;
     (void)rig_co_encode_heartbeat(&f, d->config.node_id, RIG_CO_NMT_STATE_BOOTUP);
     push(out, &f);
@@ -247,6 +273,7 @@ typedef struct object {
 
 static const object objects[] = {
     {0x1000, 0, 4, RO}, /* device type */
+    {RIG_CO_OBJ_DEVICE_NAME, 0, 0, RO}, /* a visible string: its upload is segmented */
     {0x1001, 0, 1, RO}, /* error register */
     {RIG_CO_OBJ_HEARTBEAT_CONSUMER, 0, 1, RO}, {RIG_CO_OBJ_HEARTBEAT_CONSUMER, 1, 4, RW},
     {RIG_CO_OBJ_HEARTBEAT_PRODUCER, 0, 2, RW},
@@ -254,6 +281,8 @@ static const object objects[] = {
     {RIG_CO_OBJ_QUICK_STOP_OPTION, 0, 2, RW},
     {0x1018, 0, 1, RO}, /* identity: number of entries */
     {0x1018, 1, 4, RO}, /* vendor id */
+    {RIG_CO_OBJ_SYNC_OVERFLOW, 0, 1, RW},
+    {OBJ_SYNC_ECHO, 0, 1, RO},
     /* RPDO1 and TPDO1: communication (count, COB-ID, type) and mapping (count, 8 entries). */
     {0x1400, 0, 1, RO}, {0x1400, 1, 4, RW}, {0x1400, 2, 1, RW},
     {0x1600, 0, 1, RW}, {0x1600, 1, 4, RW}, {0x1600, 2, 4, RW}, {0x1600, 3, 4, RW},
@@ -271,6 +300,9 @@ static const object objects[] = {
     {RIG_CO_OBJ_POSITION_ACTUAL, 0, 4, RO},
     {OBJ_VELOCITY_ACTUAL, 0, 4, RO}, /* counts/s */
     {RIG_CO_OBJ_TARGET_POSITION, 0, 4, RW},
+    {OBJ_FOLLOWING_WINDOW, 0, 4, RW},
+    {OBJ_FOLLOWING_TIME, 0, 2, RW},
+    {OBJ_QUICK_STOP_DECEL, 0, 4, RW},
     {RIG_CO_OBJ_INTERPOLATION_PERIOD, 0, 1, RO},
     {RIG_CO_OBJ_INTERPOLATION_PERIOD, 1, 1, RW},
     {RIG_CO_OBJ_INTERPOLATION_PERIOD, 2, 1, RW},
@@ -371,7 +403,7 @@ static uint32_t read_object(const rig_can_drive *d, const object *o)
     case 0x1000:
         return RIG_CO_DEVICE_TYPE_CIA402;
     case 0x1001:
-        return d->state == RIG_CIA402_FAULT ? 0x01u : 0x00u;
+        return d->state == RIG_CIA402_FAULT || d->error_code != 0 ? 0x01u : 0x00u;
     case RIG_CO_OBJ_HEARTBEAT_PRODUCER:
         return d->heartbeat_ms;
     case RIG_CO_OBJ_HEARTBEAT_CONSUMER:
@@ -382,6 +414,10 @@ static uint32_t read_object(const rig_can_drive *d, const object *o)
         return (uint16_t)d->quick_stop_option;
     case 0x1018:
         return o->subindex == 0 ? 1u : 0u;
+    case RIG_CO_OBJ_SYNC_OVERFLOW:
+        return d->sync_overflow;
+    case OBJ_SYNC_ECHO:
+        return d->sync_counter;
     case RIG_CO_OBJ_ERROR_CODE:
         return d->error_code;
     case RIG_CO_OBJ_CONTROLWORD:
@@ -397,6 +433,12 @@ static uint32_t read_object(const rig_can_drive *d, const object *o)
         return i32_bits(rig_can_rad_to_counts(d->plant.velocity, d->config.counts_per_rad, 0));
     case RIG_CO_OBJ_TARGET_POSITION:
         return i32_bits(d->target);
+    case OBJ_FOLLOWING_WINDOW:
+        return d->following_window;
+    case OBJ_FOLLOWING_TIME:
+        return d->following_time_ms;
+    case OBJ_QUICK_STOP_DECEL:
+        return d->quick_stop_decel;
     case RIG_CO_OBJ_INTERPOLATION_PERIOD:
         return o->subindex == 0 ? 2u : o->subindex == 1 ? d->ip_value : (uint8_t)d->ip_index;
     case 0x6502:
@@ -421,6 +463,24 @@ static uint32_t write_object(rig_can_drive *d, const object *o, uint32_t v)
     switch (o->index) {
     case RIG_CO_OBJ_HEARTBEAT_PRODUCER:
         d->heartbeat_ms = (uint16_t)v;
+        return 0;
+    case OBJ_FOLLOWING_WINDOW:
+        d->following_window = v;
+        return 0;
+    case OBJ_FOLLOWING_TIME:
+        d->following_time_ms = (uint16_t)v;
+        return 0;
+    case OBJ_QUICK_STOP_DECEL:
+        if (v == 0) {
+            return RIG_CO_SDO_ABORT_RANGE; /* no ramp would never stop */
+        }
+        d->quick_stop_decel = v;
+        return 0;
+    case RIG_CO_OBJ_SYNC_OVERFLOW:
+        if (v == 1u || v > RIG_CO_SYNC_COUNTER_MAX) {
+            return RIG_CO_SDO_ABORT_RANGE;
+        }
+        d->sync_overflow = (uint8_t)v;
         return 0;
     case RIG_CO_OBJ_HEARTBEAT_CONSUMER:
         d->consumer = v;
@@ -500,6 +560,32 @@ static void sdo_abort(rig_can_drive *d, uint16_t index, uint8_t subindex, uint32
     sdo_answer(d, &a, out);
 }
 
+#define SDO_ABORT_TOGGLE 0x05030000u
+
+/* The next segment of the device name, if the client asks with the right toggle. */
+static void serve_segment(rig_can_drive *d, const rig_co_sdo *req, bool segmenting,
+                          rig_can_outbox *out)
+{
+    if (!segmenting) {
+        sdo_abort(d, RIG_CO_OBJ_DEVICE_NAME, 0, RIG_CO_SDO_ABORT_COMMAND, out);
+        return;
+    }
+    if (req->toggle != d->segment_toggle) {
+        sdo_abort(d, RIG_CO_OBJ_DEVICE_NAME, 0, SDO_ABORT_TOGGLE, out);
+        return;
+    }
+    const char *name = RIG_CAN_DRIVE_NAME;
+    size_t left = strlen(name) - d->segment_offset;
+    rig_co_sdo seg = {.kind = RIG_CO_SDO_SEGMENT, .toggle = d->segment_toggle,
+                      .size = (uint8_t)(left < 7 ? left : 7)};
+    memcpy(seg.bytes, name + d->segment_offset, seg.size);
+    d->segment_offset = (uint8_t)(d->segment_offset + seg.size);
+    seg.last = d->segment_offset >= strlen(name);
+    d->segment_toggle = !d->segment_toggle;
+    d->segment_active = !seg.last;
+    sdo_answer(d, &seg, out);
+}
+
 static void serve_sdo(rig_can_drive *d, const rig_can_frame *frame, rig_can_outbox *out)
 {
     uint8_t node;
@@ -517,11 +603,17 @@ static void serve_sdo(rig_can_drive *d, const rig_can_frame *frame, rig_can_outb
         return;
     }
     d->stats.sdo_requests++;
+    bool segmenting = d->segment_active;
+    d->segment_active = false; /* anything but the next segment request ends the transfer */
     if (req.kind == RIG_CO_SDO_ABORT) {
-        return; /* the client gave up: nothing is in progress with expedited transfers */
+        return; /* the client gave up */
     }
     if (d->nmt == RIG_CO_NMT_STATE_STOPPED) {
         return; /* no SDO in STOPPED */
+    }
+    if (req.kind == RIG_CO_SDO_SEGMENT_REQUEST) {
+        serve_segment(d, &req, segmenting, out);
+        return;
     }
     bool index_known;
     const object *o = find_object(req.index, req.subindex, &index_known);
@@ -531,6 +623,16 @@ static void serve_sdo(rig_can_drive *d, const rig_can_frame *frame, rig_can_outb
         return;
     }
     rig_co_sdo answer = {.index = req.index, .subindex = req.subindex};
+    if (req.kind == RIG_CO_SDO_UPLOAD_REQUEST && o->size == 0) {
+        /* The device name, longer than 4 bytes: initiate, then segments on request. */
+        answer.kind = RIG_CO_SDO_UPLOAD_SEGMENTED;
+        answer.value = (uint32_t)strlen(RIG_CAN_DRIVE_NAME);
+        d->segment_active = true;
+        d->segment_toggle = false;
+        d->segment_offset = 0;
+        sdo_answer(d, &answer, out);
+        return;
+    }
     if (req.kind == RIG_CO_SDO_UPLOAD_REQUEST) {
         answer.kind = RIG_CO_SDO_UPLOAD_RESPONSE;
         answer.size = o->size;
@@ -713,21 +815,57 @@ static void answer_sync(rig_can_drive *d, rig_can_outbox *out)
     send(d, &f, out);
 }
 
-static void advance_plant(rig_can_drive *d)
+/* Quick stop: the setpoint decelerates from its speed along 0x6085 to rest; once the joint
+ * is at a standstill too, 0x605A says whether the drive stays in quick stop active (5..8) or
+ * disables (1..4). */
+static void quick_stop_ramp(rig_can_drive *d, double period)
+{
+    double dv = (double)d->quick_stop_decel / fabs(d->config.counts_per_rad) * period;
+    double v = d->setpoint_velocity;
+    v = fabs(v) <= dv ? 0.0 : v - copysign(dv, v);
+    d->setpoint += 0.5 * (v + d->setpoint_velocity) * period;
+    d->setpoint_velocity = v;
+    rig_plant_step_position(&d->plant, d->setpoint);
+    d->hold = d->setpoint;
+    if (v == 0.0 && fabs(d->plant.velocity) < STANDSTILL) {
+        d->ramping = false;
+        if (d->quick_stop_option <= 4) {
+            d->state = RIG_CIA402_SWITCH_ON_DISABLED;
+        }
+    }
+}
+
+/* Returns true when the following error has been over the window 0x6065 for longer than
+ * 0x6066: the drive faults. */
+static bool advance_plant(rig_can_drive *d)
 {
     double cpr = d->config.counts_per_rad;
+    double period = rig_can_drive_period_s(d);
     if (d->state == RIG_CIA402_OPERATION_ENABLED && d->mode == RIG_CO_MODE_CSP) {
         double u = rig_can_counts_to_rad(d->target, cpr);
+        d->setpoint_velocity = period > 0.0 ? (u - d->setpoint) / period : 0.0;
+        d->setpoint = u;
         rig_plant_step_position(&d->plant, u);
         d->hold = u;
-        double window = d->config.following_error_window;
-        d->following_error = window > 0.0 && fabs(u - d->plant.position) > window;
+        double error = fabs(u - d->plant.position) * fabs(cpr);
+        if (d->following_window != FOLLOWING_OFF && error > (double)d->following_window) {
+            d->following_over_us += (uint32_t)(period * 1e6 + 0.5);
+        } else {
+            d->following_over_us = 0;
+        }
+        d->following_error = d->following_over_us > 0 &&
+                             d->following_over_us > (uint32_t)d->following_time_ms * 1000u;
+        return d->following_error;
+    }
+    if (d->state == RIG_CIA402_QUICK_STOP_ACTIVE && d->ramping) {
+        quick_stop_ramp(d, period);
     } else if (d->state == RIG_CIA402_OPERATION_ENABLED ||
                d->state == RIG_CIA402_QUICK_STOP_ACTIVE) {
         rig_plant_step_position(&d->plant, d->hold); /* hold where it was told last */
     } else {
         rig_plant_step_velocity(&d->plant, 0.0); /* no torque: the velocity loop brakes */
     }
+    return false;
 }
 
 static void handle_sync(rig_can_drive *d, const rig_can_frame *f, rig_can_outbox *out)
@@ -740,6 +878,7 @@ static void handle_sync(rig_can_drive *d, const rig_can_frame *f, rig_can_outbox
         return; /* PDOs only in OPERATIONAL */
     }
     d->stats.syncs++;
+    d->sync_counter = f->len == 1 ? f->data[0] : 0u; /* echoed by 0x2001 in this SYNC's TPDO */
     const rig_can_drive_faults *inj = &d->faults;
     uint32_t n = d->stats.syncs;
     if (inj->silent_after != 0 && n == inj->silent_after) {
@@ -767,7 +906,11 @@ static void handle_sync(rig_can_drive *d, const rig_can_frame *f, rig_can_outbox
             send_emcy(d, 0, out); /* "error reset": the fault has cleared */
         }
         if (before == RIG_CIA402_OPERATION_ENABLED && d->state == RIG_CIA402_QUICK_STOP_ACTIVE) {
-            d->hold = d->plant.position;
+            /* From the setpoint's speed along the ramp (option 0: no ramp, disabled now). */
+            d->ramping = d->quick_stop_option != 0;
+            if (!d->ramping) {
+                d->state = RIG_CIA402_SWITCH_ON_DISABLED;
+            }
         }
         d->rpdo_pending = false;
     }
@@ -785,7 +928,13 @@ static void handle_sync(rig_can_drive *d, const rig_can_frame *f, rig_can_outbox
             send(d, &w, out);
         }
     }
-    advance_plant(d);
+    if (inj->error_after != 0 && n == inj->error_after) {
+        d->error_code = inj->error_code;
+        send_emcy(d, inj->error_code, out); /* error register bit 0 set; still enabled */
+    }
+    if (advance_plant(d)) {
+        raise_fault(d, EMCY_FOLLOWING_ERROR, out); /* 0x6065/0x6066: the fault reaction */
+    }
     if (inj->following_error_after != 0 && n >= inj->following_error_after &&
         d->state == RIG_CIA402_OPERATION_ENABLED) {
         d->following_error = true;

@@ -11,8 +11,16 @@
  *     heartbeat came, none for the time there is a heartbeat event: EMCY 0x8130 and, in
  *     operation enabled, the abort connection option 0x6007 (1 fault, 2 disable voltage,
  *     3 quick stop, then 0x605A: 1 or 2 switch on disabled, 5 or 6 stay in quick stop);
- *   - an expedited SDO server for the objects in docs/rig-drive-sim.eds;
- *   - the CiA 402 state machine, with fault (EMCY on entry) and fault reset;
+ *   - an SDO server for the objects in docs/rig-drive-sim.eds: expedited, and the segmented
+ *     upload of the device name 0x1008 ("rig-drive-sim");
+ *   - the SYNC counter (0x1019; SYNC of DLC 1) and its echo, 0x2001 (u8, mappable into
+ *     TPDO1): the counter of the SYNC the TPDO answers, so a late answer says so;
+ *   - the CiA 402 state machine, with fault (EMCY on entry) and fault reset; quick stop
+ *     decelerates the setpoint along a ramp (0x6085) from its speed, then follows 0x605A
+ *     (0: switch on disabled at once; 1..4: after the ramp; 5..8: stay in quick stop
+ *     active); a following error over the window 0x6065 for longer than 0x6066 sets
+ *     statusword bit 13 and faults (EMCY 0x8611). NMT reset communication resets the
+ *     communication objects only: the CiA 402 state, mode and setpoint are kept;
  *   - RPDO1 (controlword, target) latched on SYNC; on SYNC the plant advances one
  *     interpolation period (0x60C2) with the latched target held, and TPDO1 (statusword,
  *     position actual) reports the position at the end of that period. So the position read
@@ -49,7 +57,9 @@ typedef struct rig_can_drive_config {
     double counts_per_rad;      /* nonzero */
     double kp, kv;              /* the plant's gains, 1/s */
     double initial_position;    /* rad */
-    double following_error_window; /* rad: statusword bit 13 above this (0: never) */
+    double following_error_window; /* rad: the power-on 0x6065 (0: off) */
+    double following_error_time;   /* s: the power-on 0x6066 */
+    double quick_stop_decel;       /* rad/s^2: the power-on 0x6085 (0: 20 rad/s^2) */
     bool boot_in_fault;         /* power on in FAULT (with EMCY), to exercise fault reset */
     /* Power-on PDO parameters: a count of 0 means rig's mapping (rig_can_drive_default_pdo);
      * a COB-ID of 0 the pre-defined one. */
@@ -71,6 +81,10 @@ typedef struct rig_can_drive_faults {
     uint32_t warning_after;     /* SYNCs: then one EMCY warning_code, error register 0 (a
                                  * warning: the drive stays enabled; 0: never) */
     uint16_t warning_code;
+    uint32_t error_after;       /* SYNCs: then one EMCY error_code with error register 0x01
+                                 * (generic error) while the drive stays enabled: an error it
+                                 * rides out, e.g. a current limit (0: never) */
+    uint16_t error_code;
 } rig_can_drive_faults;
 
 typedef struct rig_can_drive_stats {
@@ -103,10 +117,21 @@ typedef struct rig_can_drive {
     int32_t rpdo_target;
     int32_t target;              /* counts, latched */
     double hold;                 /* rad: the setpoint held outside operation enabled */
+    double setpoint, setpoint_velocity; /* rad, rad/s: CSP's, and the quick-stop ramp's */
+    bool ramping;                /* quick stop active, decelerating along 0x6085 */
+    uint32_t quick_stop_decel;   /* 0x6085, counts/s^2 */
+    uint32_t following_window;   /* 0x6065, counts (0xFFFFFFFF: off) */
+    uint16_t following_time_ms;  /* 0x6066 */
+    uint32_t following_over_us;  /* how long the error has been over the window */
+    bool segment_active;         /* a segmented upload (0x1008) is under way */
+    bool segment_toggle;         /* the toggle the next segment request must carry */
+    uint8_t segment_offset;      /* bytes of it sent */
     int8_t mode;                 /* 0x6060 */
     uint8_t ip_value;            /* 0x60C2:01 */
     int8_t ip_index;             /* 0x60C2:02 */
     uint16_t heartbeat_ms;       /* 0x1017 */
+    uint8_t sync_overflow;       /* 0x1019 */
+    uint8_t sync_counter;        /* of the last SYNC (0: it had none), 0x2001 */
     uint64_t next_heartbeat_us;
     uint32_t consumer;           /* 0x1016:01: the master's node << 16 | time in ms */
     bool consumer_armed;         /* the master's first heartbeat came */
@@ -124,6 +149,8 @@ typedef struct rig_can_drive {
     uint32_t late_count;
     rig_can_drive_stats stats;
 } rig_can_drive;
+
+#define RIG_CAN_DRIVE_NAME "rig-drive-sim" /* 0x1008 */
 
 /* The mapping rig uses (docs/can-bus.md) on node's pre-defined COB-IDs, transmission type 1. */
 void rig_can_drive_default_pdo(rig_can_drive_pdo *rpdo, rig_can_drive_pdo *tpdo, uint8_t node);

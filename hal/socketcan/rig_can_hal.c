@@ -10,9 +10,15 @@
 unsigned rig_can_hal_master_filters(const rig_can_master_config *config,
                                     rig_socketcan_filter *filters, unsigned capacity)
 {
-    static const uint32_t cobs[] = {RIG_CO_COB_TPDO1, RIG_CO_COB_SDO_TX, RIG_CO_COB_HEARTBEAT,
-                                    RIG_CO_COB_EMCY};
+    static const uint32_t cobs[] = {RIG_CO_COB_SDO_TX, RIG_CO_COB_HEARTBEAT, RIG_CO_COB_EMCY};
     unsigned n = 0;
+    /* Every TPDO1 identifier, not only the axes': a node the master did not map sending
+     * there is a collision it must see (rig_can_master.h). */
+    if (n < capacity) {
+        filters[n].id = RIG_CO_COB_TPDO1;
+        filters[n].mask = 0x780u;
+        n++;
+    }
     for (uint16_t a = 0; a < config->axis_count; a++) {
         for (unsigned c = 0; c < sizeof cobs / sizeof cobs[0] && n < capacity; c++) {
             filters[n].id = cobs[c] + config->axis[a].node_id;
@@ -89,7 +95,11 @@ static int read_feedback(void *context, rig_hal_feedback *feedback)
     if (rc != RIG_HAL_OK) {
         return rc;
     }
-    /* A drive fault is reported through drive_fault_mask; only the bus itself is an error. */
+    /* A drive fault is reported through drive_fault_mask; only the bus itself is an error,
+     * or a drive fault of no axis (a collision with a node the master did not map). */
+    if (frc == RIG_HAL_ERR_DRIVE && feedback->drive_fault_mask == 0) {
+        return RIG_HAL_ERR_DRIVE;
+    }
     return frc == RIG_HAL_ERR_IO ? RIG_HAL_ERR_IO : RIG_HAL_OK;
 }
 
@@ -156,12 +166,17 @@ static int write_command(void *context, const rig_hal_command *command)
         return RIG_HAL_ERR_ARGUMENT; /* CiA 402 CSP takes positions only */
     }
     rig_can_master_set_command(&hal->master, command ? command->position : NULL);
+    if (command != NULL && command->halt) {
+        rig_can_master_halt(&hal->master);
+    }
     hal->outbox.count = 0;
     rig_can_master_end_cycle(&hal->master, &hal->outbox);
     hal->stats.outbox_overflow += hal->outbox.overflow;
     hal->outbox.overflow = 0;
     hal->stats.ticks++;
-    return transmit(hal);
+    int rc = transmit(hal);
+    rig_can_master_sync_sent(&hal->master, rig_socketcan_now_us());
+    return rc;
 }
 
 static const rig_hal_ops ops = {

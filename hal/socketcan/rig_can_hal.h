@@ -90,8 +90,8 @@ int rig_can_hal_shut_down(rig_can_hal *hal, uint32_t period_us);
 /* Clears faults (rig_can_master_reset) after the runtime's own reset. */
 int rig_can_hal_reset(rig_can_hal *hal);
 
-/* The socket filters for a master of these nodes: TPDO1, SDO response, heartbeat and EMCY of
- * each. Returns the number written (4 per axis). */
+/* The socket filters for a master of these nodes: every TPDO1 identifier (0x180..0x1FF), and
+ * the SDO response, heartbeat and EMCY of each. Returns the number written (1 + 3 per axis). */
 unsigned rig_can_hal_master_filters(const rig_can_master_config *config,
                                     rig_socketcan_filter *filters, unsigned capacity);
 

@@ -17,6 +17,7 @@ void rig_can_master_config_defaults(rig_can_master_config *config)
     config->sdo_timeout_ms = 500;
     config->enable_timeout_ms = 2000;
     config->fault_reset_attempts = 2;
+    config->late_limit = 3;
 }
 
 int rig_can_interpolation_period(uint32_t period_us, uint8_t *value, int8_t *index)
@@ -58,7 +59,15 @@ static void plan_write(rig_can_axis *ax, uint16_t index, uint8_t subindex, uint8
                        uint32_t value)
 {
     if (ax->plan_length < RIG_CAN_SDO_STEPS_MAX) {
-        ax->plan[ax->plan_length++] = (rig_can_sdo_step){index, subindex, size, false, value, 0};
+        ax->plan[ax->plan_length++] = (rig_can_sdo_step){index, subindex, size, false, value, 0, false};
+    }
+}
+
+static void plan_text(rig_can_axis *ax, uint16_t index, uint8_t subindex)
+{
+    if (ax->plan_length < RIG_CAN_SDO_STEPS_MAX) {
+        ax->plan[ax->plan_length++] = (rig_can_sdo_step){.index = index, .subindex = subindex,
+                                                         .text = true};
     }
 }
 
@@ -67,7 +76,7 @@ static void plan_check(rig_can_axis *ax, uint16_t index, uint8_t subindex, uint3
 {
     if (ax->plan_length < RIG_CAN_SDO_STEPS_MAX) {
         ax->plan[ax->plan_length++] =
-            (rig_can_sdo_step){index, subindex, 0, true, value & mask, mask};
+            (rig_can_sdo_step){index, subindex, 0, true, value & mask, mask, false};
     }
 }
 
@@ -100,13 +109,14 @@ static void plan_start_up(const rig_can_master *m, rig_can_axis *ax, uint8_t nod
 {
     static const uint32_t rpdo[] = {RIG_CO_MAP_ENTRY(RIG_CO_OBJ_CONTROLWORD, 0, 16),
                                     RIG_CO_MAP_ENTRY(RIG_CO_OBJ_TARGET_POSITION, 0, 32)};
-    static const uint32_t tpdo[] = {RIG_CO_MAP_ENTRY(RIG_CO_OBJ_STATUSWORD, 0, 16),
-                                    RIG_CO_MAP_ENTRY(RIG_CO_OBJ_POSITION_ACTUAL, 0, 32)};
     const rig_can_master_config *c = &m->config;
+    const uint32_t tpdo[] = {RIG_CO_MAP_ENTRY(RIG_CO_OBJ_STATUSWORD, 0, 16),
+                             RIG_CO_MAP_ENTRY(RIG_CO_OBJ_POSITION_ACTUAL, 0, 32), c->cycle_echo};
     uint8_t pv = 0;
     int8_t pi = 0;
     (void)rig_can_interpolation_period(c->period_us, &pv, &pi);
     ax->plan_length = 0;
+    plan_text(ax, RIG_CO_OBJ_DEVICE_NAME, 0); /* for the log: which drive this is */
     if (c->device_type != 0) {
         plan_check(ax, RIG_CO_OBJ_DEVICE_TYPE, 0, c->device_type, 0xFFFFFFFFu);
     }
@@ -115,10 +125,13 @@ static void plan_start_up(const rig_can_master *m, rig_can_axis *ax, uint8_t nod
             plan_check(ax, RIG_CO_OBJ_IDENTITY, (uint8_t)(k + 1), c->identity[k], 0xFFFFFFFFu);
         }
     }
+    if (c->sync_counter != 0) {
+        plan_write(ax, RIG_CO_OBJ_SYNC_OVERFLOW, 0, 1, c->sync_counter);
+    }
     plan_pdo(ax, c->pdo_setup, RIG_CO_OBJ_RPDO1_COMM, RIG_CO_OBJ_RPDO1_MAP,
              RIG_CO_COB_RPDO1 + node, rpdo, 2);
     plan_pdo(ax, c->pdo_setup, RIG_CO_OBJ_TPDO1_COMM, RIG_CO_OBJ_TPDO1_MAP,
-             RIG_CO_COB_TPDO1 + node, tpdo, 2);
+             RIG_CO_COB_TPDO1 + node, tpdo, c->cycle_echo != 0 ? 3 : 2);
     plan_write(ax, RIG_CO_OBJ_MODES_OF_OPERATION, 0, 1, (uint32_t)RIG_CO_MODE_CSP);
     plan_check(ax, RIG_CO_OBJ_MODES_DISPLAY, 0, (uint32_t)RIG_CO_MODE_CSP, 0xFFu);
     plan_write(ax, RIG_CO_OBJ_INTERPOLATION_PERIOD, 1, 1, pv);
@@ -140,6 +153,12 @@ int rig_can_master_init(rig_can_master *master, const rig_can_master_config *con
     int8_t i;
     if (config->axis_count < 1 || config->axis_count > RIG_MAX_JOINTS ||
         config->silent_cycles < 1 || rig_can_interpolation_period(config->period_us, &v, &i)) {
+        return RIG_CAN_ERR_CONFIG;
+    }
+    if (config->sync_counter == 1 || config->sync_counter > RIG_CO_SYNC_COUNTER_MAX ||
+        config->late_limit < 1 ||
+        (config->cycle_echo != 0 && (config->sync_counter == 0 ||
+                                     (config->cycle_echo & 0xFFu) != 8u))) {
         return RIG_CAN_ERR_CONFIG;
     }
     if (config->master_heartbeat_ms > 0 &&
@@ -253,15 +272,36 @@ static void receive_error(rig_can_master *m, uint32_t bits)
     }
 }
 
-static void receive_tpdo(rig_can_master *m, int a, uint16_t sw, int32_t actual)
+/* A TPDO of axis a. With the cycle echo, `echo` is the counter of the SYNC it answers
+ * (has_echo); cob is its identifier, for a collision's message. */
+static void receive_tpdo(rig_can_master *m, int a, uint16_t sw, int32_t actual, bool has_echo,
+                         uint8_t echo, uint32_t cob)
 {
     rig_can_axis *ax = &m->axis[a];
     if (!ax->started) {
         m->stats.unexpected++; /* PDOs before NMT start: not ours to trust */
         return;
     }
+    if (has_echo && echo != m->sync_count) {
+        ax->late_replies++; /* it answers an earlier SYNC: its values are old */
+        ax->late_this_cycle = true;
+        return;
+    }
     if (ax->answered) {
-        ax->extra_answers++; /* a late answer came in with this one: the newest wins */
+        /* Two answers to one SYNC (the echo says so), or two in a cycle that follows an
+         * answered one: a late answer comes with a fresh one only after a cycle it missed.
+         * Another node sends on this COB-ID. */
+        if (has_echo || ax->fresh) {
+            axis_fault(m, a, RIG_CAN_FAULT_COB_COLLISION, cob);
+        }
+        ax->extra_answers++; /* the newest wins */
+    } else if (ax->expect_answer) {
+        uint64_t rtt = m->now_us > m->sync_sent_us ? m->now_us - m->sync_sent_us : 0u;
+        uint32_t us = rtt > UINT32_MAX ? UINT32_MAX : (uint32_t)rtt;
+        ax->rtt_min_us = ax->rtt_count == 0 || us < ax->rtt_min_us ? us : ax->rtt_min_us;
+        ax->rtt_max_us = us > ax->rtt_max_us ? us : ax->rtt_max_us;
+        ax->rtt_sum_us += us;
+        ax->rtt_count++;
     }
     ax->answered = true;
     ax->tpdos++;
@@ -276,6 +316,7 @@ static void receive_heartbeat(rig_can_master *m, int a, uint8_t state)
     if (state == RIG_CO_NMT_STATE_BOOTUP) {
         if (ax->phase == RIG_CAN_AXIS_WAIT_BOOT) {
             ax->step = 0;
+            ax->segmenting = false;
             ax->sdo_pending = false;
             enter_phase(m, ax, RIG_CAN_AXIS_CONFIGURE);
         } else if (ax->started && ax->fault == RIG_CAN_FAULT_NONE) {
@@ -301,6 +342,7 @@ static void receive_emcy(rig_can_master *m, int a, uint16_t code, uint8_t reg)
     ax->emcys++;
     ax->last_emcy = code;
     if (code == 0) {
+        ax->emcy_error = 0;
         return; /* "error reset or no error": the drive says a fault has cleared */
     }
     if ((reg & 0x01u) == 0) {
@@ -308,8 +350,12 @@ static void receive_emcy(rig_can_master *m, int a, uint16_t code, uint8_t reg)
         ax->last_warning = code;
         return;
     }
+    ax->emcy_errors++;
+    ax->emcy_error = code; /* until an error reset (EMCY 0x0000) or rig_can_master_reset */
     if (ax->phase == RIG_CAN_AXIS_OPERATIONAL) {
-        axis_fault(m, a, RIG_CAN_FAULT_EMCY, code);
+        /* Not a fault yet: the statusword of this cycle says whether the drive went to FAULT
+         * (category 0, check_operational) or still follows (a controlled stop, asked of the
+         * runtime through rig_can_master_feedback). */
     } else if (ax->fault == RIG_CAN_FAULT_DRIVE_FAULT) {
         /* The statusword said fault first: the EMCY says which. */
         ax->fault = RIG_CAN_FAULT_EMCY;
@@ -322,6 +368,57 @@ static void receive_emcy(rig_can_master *m, int a, uint16_t code, uint8_t reg)
     /* During start-up an EMCY is expected from a drive that boots in FAULT: the walk resets it. */
 }
 
+static void next_step(rig_can_master *m, rig_can_axis *ax)
+{
+    ax->step++;
+    if (ax->step >= ax->plan_length) {
+        enter_phase(m, ax, RIG_CAN_AXIS_START);
+    }
+}
+
+static void name_append(rig_can_axis *ax, const uint8_t *bytes, uint8_t n)
+{
+    for (uint8_t k = 0; k < n && ax->name_length < RIG_CAN_NAME_MAX; k++) {
+        uint8_t b = bytes[k];
+        if (b == 0) {
+            break; /* a NUL-padded string ends at its first NUL */
+        }
+        ax->name[ax->name_length++] = b >= 0x20 && b < 0x7F ? (char)b : '?';
+    }
+    ax->name[ax->name_length] = '\0';
+}
+
+/* The answer to a text read: at once (expedited, up to 4 bytes), or segment by segment. */
+static void receive_text(rig_can_master *m, rig_can_axis *ax, const rig_co_sdo *sdo)
+{
+    if (sdo->kind == RIG_CO_SDO_UPLOAD_RESPONSE) {
+        uint8_t bytes[4];
+        rig_co_put_u32(bytes, sdo->value);
+        ax->name_length = 0;
+        name_append(ax, bytes, sdo->size);
+    } else if (sdo->kind == RIG_CO_SDO_UPLOAD_SEGMENTED) {
+        ax->segmenting = true;
+        ax->toggle = false;
+        ax->name_length = 0;
+        ax->name[0] = '\0';
+        ax->sdo_pending = false; /* the next cycle asks for the first segment */
+        return;
+    } else if (sdo->kind == RIG_CO_SDO_SEGMENT && sdo->toggle == ax->toggle) {
+        name_append(ax, sdo->bytes, sdo->size);
+        ax->toggle = !ax->toggle;
+        ax->sdo_pending = false;
+        if (!sdo->last) {
+            return;
+        }
+        ax->segmenting = false;
+    } else {
+        m->stats.unexpected++; /* a toggle out of turn: the timeout ends the transfer */
+        return;
+    }
+    ax->sdo_pending = false;
+    next_step(m, ax);
+}
+
 static void receive_sdo(rig_can_master *m, int a, const rig_co_sdo *sdo)
 {
     rig_can_axis *ax = &m->axis[a];
@@ -330,13 +427,26 @@ static void receive_sdo(rig_can_master *m, int a, const rig_co_sdo *sdo)
         return;
     }
     const rig_can_sdo_step *st = &ax->plan[ax->step];
-    if (sdo->index != st->index || sdo->subindex != st->subindex) {
+    bool segment = sdo->kind == RIG_CO_SDO_SEGMENT;
+    bool named = sdo->index == st->index && sdo->subindex == st->subindex;
+    if ((segment && !ax->segmenting) || (!segment && !named)) {
         m->stats.unexpected++;
         return;
     }
     if (sdo->kind == RIG_CO_SDO_ABORT) {
         ax->sdo_pending = false;
+        if (st->text) {
+            ax->segmenting = false; /* no name: an optional object */
+            ax->name_length = 0;
+            ax->name[0] = '\0';
+            next_step(m, ax);
+            return;
+        }
         axis_fault(m, a, RIG_CAN_FAULT_SDO_ABORT, sdo->value);
+        return;
+    }
+    if (st->text) {
+        receive_text(m, ax, sdo);
         return;
     }
     rig_co_sdo_kind want = st->check ? RIG_CO_SDO_UPLOAD_RESPONSE : RIG_CO_SDO_DOWNLOAD_RESPONSE;
@@ -350,10 +460,7 @@ static void receive_sdo(rig_can_master *m, int a, const rig_co_sdo *sdo)
         axis_fault(m, a, RIG_CAN_FAULT_CONFIG_MISMATCH, (uint32_t)st->index << 8 | st->subindex);
         return;
     }
-    ax->step++;
-    if (ax->step >= ax->plan_length) {
-        enter_phase(m, ax, RIG_CAN_AXIS_START);
-    }
+    next_step(m, ax);
 }
 
 void rig_can_master_receive(rig_can_master *m, const rig_can_frame *frame, uint64_t now_us)
@@ -382,9 +489,20 @@ void rig_can_master_receive(rig_can_master *m, const rig_can_frame *frame, uint6
     int a;
 
     if ((rc = rig_co_decode_tpdo(frame, &node, &word, &value, &extra)) != RIG_CO_ERR_NOT_MINE) {
+        /* With the cycle echo TPDO1 is 7 bytes: the echoed SYNC counter follows. */
+        bool echo = m->config.cycle_echo != 0;
+        if (rc == RIG_CO_OK && echo && extra < 1) {
+            rc = RIG_CO_ERR_MALFORMED;
+        }
         if ((a = sender_axis(m, rc, node)) >= 0) {
-            m->axis[a].long_tpdos += extra > 0 ? 1u : 0u;
-            receive_tpdo(m, a, word, value);
+            m->axis[a].long_tpdos += extra > (echo ? 1u : 0u) ? 1u : 0u;
+            receive_tpdo(m, a, word, value, echo, echo ? frame->data[RIG_CO_PDO_LEN] : 0u,
+                         frame->id);
+        } else if (rc == RIG_CO_OK && m->fault == RIG_CAN_FAULT_NONE) {
+            /* A TPDO from a node the master did not map: a second producer in the cell's
+             * identifiers, which no PDO of ours may share. */
+            bus_fault(m, RIG_CAN_FAULT_COB_COLLISION);
+            m->fault_detail = frame->id;
         }
     } else if ((rc = rig_co_decode_heartbeat(frame, &node, &state)) != RIG_CO_ERR_NOT_MINE) {
         if ((a = sender_axis(m, rc, node)) >= 0) {
@@ -417,7 +535,12 @@ static void check_operational(rig_can_master *m, int a)
     uint16_t sw = ax->statusword;
     rig_cia402_state st = rig_cia402_decode(sw);
     if (sw & RIG_CIA402_SW_FAULT) {
-        axis_fault(m, a, RIG_CAN_FAULT_DRIVE_FAULT, sw);
+        /* The EMCY that came with it says which fault. */
+        if (ax->emcy_error != 0) {
+            axis_fault(m, a, RIG_CAN_FAULT_EMCY, ax->emcy_error);
+        } else {
+            axis_fault(m, a, RIG_CAN_FAULT_DRIVE_FAULT, sw);
+        }
     } else if (sw & RIG_CIA402_SW_CSP_FOLLOWING_ERROR) {
         axis_fault(m, a, RIG_CAN_FAULT_FOLLOWING_ERROR, sw);
     } else if (st != RIG_CIA402_OPERATION_ENABLED || !(sw & RIG_CIA402_SW_CSP_TARGET_FOLLOWED)) {
@@ -431,6 +554,15 @@ static void close_axis_cycle(rig_can_master *m, int a)
     const rig_can_master_config *c = &m->config;
 
     ax->fresh = ax->answered;
+    if (ax->late_this_cycle && !ax->answered) {
+        ax->late_in_row++;
+        if (ax->late_in_row >= c->late_limit && ax->fault == RIG_CAN_FAULT_NONE) {
+            axis_fault(m, a, RIG_CAN_FAULT_LATE, ax->late_in_row);
+        }
+    } else if (ax->answered) {
+        ax->late_in_row = 0;
+    }
+    ax->late_this_cycle = false;
     if (ax->expect_answer) {
         if (ax->answered) {
             ax->missed_in_row = 0;
@@ -479,9 +611,9 @@ static void close_axis_cycle(rig_can_master *m, int a)
         }
         break;
     case RIG_CAN_AXIS_OPERATIONAL:
-        /* Once the master has a fault it quick-stops every axis itself, and once it shuts
-         * down it disables them: neither is news. */
-        if (ax->fresh && m->fault == RIG_CAN_FAULT_NONE && !m->shutting_down) {
+        /* Once the master has a fault, or the runtime halts, it quick-stops every axis
+         * itself, and once it shuts down it disables them: none of it is news. */
+        if (ax->fresh && m->fault == RIG_CAN_FAULT_NONE && !m->halted && !m->shutting_down) {
             check_operational(m, a);
         }
         break;
@@ -520,10 +652,18 @@ int rig_can_master_feedback(const rig_can_master *m, rig_hal_feedback *feedback)
             feedback->drive_fault_mask |= 1u << a;
             feedback->drive_fault_code[a] = (uint32_t)ax->fault << 16 | (ax->fault_detail & 0xFFFFu);
             rc = RIG_HAL_ERR_DRIVE;
+        } else if (ax->emcy_error != 0 && ax->phase == RIG_CAN_AXIS_OPERATIONAL &&
+                   feedback->stop == RIG_HAL_STOP_NONE) {
+            /* An EMCY error while the drive stays enabled: a controlled stop. */
+            feedback->stop = RIG_HAL_STOP_CONTROLLED;
+            feedback->stop_joint = (int8_t)a;
+            feedback->stop_code = (uint32_t)RIG_CAN_FAULT_EMCY << 16 | ax->emcy_error;
         }
     }
     if (m->fault == RIG_CAN_FAULT_BUS_OFF) {
         rc = RIG_HAL_ERR_IO;
+    } else if (m->fault != RIG_CAN_FAULT_NONE && m->fault_axis < 0) {
+        rc = RIG_HAL_ERR_DRIVE; /* a fault of the bus, no axis': a collision */
     }
     return rc;
 }
@@ -538,6 +678,11 @@ void rig_can_master_set_command(rig_can_master *m, const double *position)
         m->command[a] = position[a];
     }
     m->command_valid = true;
+}
+
+void rig_can_master_halt(rig_can_master *m)
+{
+    m->halted = true;
 }
 
 static void push(rig_can_outbox *out, const rig_can_frame *frame)
@@ -562,7 +707,10 @@ static void send_sdo_step(rig_can_master *m, int a, rig_can_outbox *out)
     rig_can_axis *ax = &m->axis[a];
     const rig_can_sdo_step *st = &ax->plan[ax->step];
     rig_co_sdo sdo = {.index = st->index, .subindex = st->subindex};
-    if (st->check) {
+    if (st->text && ax->segmenting) {
+        sdo.kind = RIG_CO_SDO_SEGMENT_REQUEST;
+        sdo.toggle = ax->toggle;
+    } else if (st->check || st->text) {
         sdo.kind = RIG_CO_SDO_UPLOAD_REQUEST;
     } else {
         sdo.kind = RIG_CO_SDO_DOWNLOAD_REQUEST;
@@ -602,9 +750,11 @@ static void send_rpdo(rig_can_master *m, int a, rig_can_outbox *out)
     }
     uint16_t cw;
     int32_t target;
-    if (m->fault != RIG_CAN_FAULT_NONE) {
+    if (m->fault != RIG_CAN_FAULT_NONE || m->halted) {
+        /* The drive's own quick stop (its ramp 0x6085, its option 0x605A); the target stays
+         * where it was sent last, so that it never steps. */
         cw = RIG_CIA402_CW_QUICK_STOP;
-        target = ax->actual;
+        target = ax->target;
     } else if (ax->phase == RIG_CAN_AXIS_OPERATIONAL) {
         cw = RIG_CIA402_CW_ENABLE_OPERATION;
         target = m->command_valid ? rig_can_rad_to_counts(m->command[a], ac->counts_per_rad,
@@ -674,7 +824,7 @@ static void shut_down_axis(rig_can_master *m, int a, rig_can_outbox *out)
         ax->ended = true;
         return;
     }
-    int32_t target = m->fault != RIG_CAN_FAULT_NONE ? ax->actual : ax->target;
+    int32_t target = ax->target; /* where it was told last: no step on the way down */
     rig_can_frame f;
     if (rig_co_encode_rpdo(&f, m->config.axis[a].node_id, (uint16_t)cw, target) == RIG_CO_OK) {
         push(out, &f);
@@ -785,7 +935,13 @@ void rig_can_master_end_cycle(rig_can_master *m, rig_can_outbox *out)
     }
     send_own_heartbeat(m, out);
     rig_can_frame sync;
-    rig_co_encode_sync(&sync);
+    if (m->config.sync_counter != 0) {
+        m->sync_count = (uint8_t)(m->sync_count % m->config.sync_counter + 1u);
+        rig_co_encode_sync_counter(&sync, m->sync_count);
+    } else {
+        rig_co_encode_sync(&sync);
+    }
+    m->sync_sent_us = m->now_us;
     push(out, &sync);
     m->stats.syncs++;
     for (int a = 0; a < (int)m->config.axis_count; a++) {
@@ -794,6 +950,11 @@ void rig_can_master_end_cycle(rig_can_master *m, rig_can_outbox *out)
         ax->expect_answer = ax->started && !ax->ended;
     }
     m->cycle++;
+}
+
+void rig_can_master_sync_sent(rig_can_master *m, uint64_t now_us)
+{
+    m->sync_sent_us = now_us;
 }
 
 bool rig_can_master_ready(const rig_can_master *m)
@@ -817,7 +978,7 @@ bool rig_can_master_waiting(const rig_can_master *m)
             continue;
         }
         if (ax->phase == RIG_CAN_AXIS_WAIT_BOOT || (ax->sdo_pending) ||
-            (ax->expect_answer && !ax->answered)) {
+            (ax->expect_answer && !ax->answered && !ax->late_this_cycle)) {
             return true;
         }
     }
@@ -835,6 +996,8 @@ int rig_can_master_reset(rig_can_master *m)
         ax->fault = RIG_CAN_FAULT_NONE;
         ax->fault_detail = 0;
         ax->missed_in_row = 0;
+        ax->emcy_error = 0;
+        ax->late_in_row = 0;
         /* A drive that still talks is walked back to operation enabled (from FAULT or
          * the quick stop the master sent); one that went silent or restarted, or never
          * finished start-up, starts again from the NMT reset. */
@@ -851,6 +1014,7 @@ int rig_can_master_reset(rig_can_master *m)
     m->fault = RIG_CAN_FAULT_NONE;
     m->fault_axis = -1;
     m->fault_detail = 0;
+    m->halted = false;
     return RIG_CAN_OK;
 }
 
@@ -897,6 +1061,10 @@ const char *rig_can_fault_name(rig_can_fault_reason reason)
         return "configuration mismatch";
     case RIG_CAN_FAULT_ENABLE_TIMEOUT:
         return "enable timeout";
+    case RIG_CAN_FAULT_COB_COLLISION:
+        return "COB-ID collision";
+    case RIG_CAN_FAULT_LATE:
+        return "late replies";
     case RIG_CAN_FAULT_COUNT:
     default:
         return "unknown";

@@ -17,8 +17,9 @@
  * The TPDOs that answer the SYNC are fed with rig_can_master_receive before the next tick.
  *
  * Start-up of each axis:
- *   NMT reset communication -> boot-up (0x700+id, 0x00) -> expedited SDO, one request at a
- *   time (the axis' `plan`, built by rig_can_master_init): 0x1000 and 0x1018 checked where
+ *   NMT reset communication -> boot-up (0x700+id, 0x00) -> SDO, one request at a time (the
+ *   axis' `plan`, built by rig_can_master_init): the device name 0x1008 read (a segmented
+ *   upload; kept in the axis' name, none if the drive has none); 0x1000 and 0x1018 checked where
  *   the configuration names them; RPDO1 and TPDO1 configured the CiA 301 way (COB-ID bit 31
  *   set, mapping count 0, the entries, the count, transmission type 1, COB-ID valid) or, in
  *   RIG_CAN_PDO_VERIFY, read back and compared; 0x6060 = 8, 0x6061 read back == 8,
@@ -30,8 +31,12 @@
  *   (bit 12). The RPDO target follows the command only in OPERATIONAL.
  *
  * Faults latch per axis with a reason (rig_can_fault_reason) and a detail; the first one is
- * also the master's. Once the master has a fault every started axis is sent a quick stop with
- * its target at its last actual position, and stays so until rig_can_master_reset. Malformed
+ * also the master's. Once the master has a fault (or the runtime halts, rig_can_master_halt)
+ * every started axis is sent a quick stop with its target where it was sent last, and stays
+ * so until rig_can_master_reset. An EMCY error (error register bit 0) from an operational
+ * drive is a fault only if its statusword says FAULT; while the drive still follows it is a
+ * request for a controlled stop (rig_hal_feedback.stop), which the master does not act on
+ * itself: it goes on streaming the runtime's stop. Malformed
  * or unexpected frames are counted and never acted on.
  *
  * The orderly end (rig_can_master_shut_down): from then on each started axis is walked down
@@ -42,7 +47,7 @@
  * get there within enable_timeout_ms (by the clock, and of cycles sent) gets it anyway
  * (counted in stats.shut_down_timeouts).
  * The target stays where the axis was told last (at rest after the runtime's controlled
- * stop), or at its actual position once the master has a fault (as the quick stop does).
+ * stop).
  *
  * Budget per call: O(axis count); no heap, no recursion. */
 
@@ -71,7 +76,12 @@ typedef enum rig_can_fault_reason {
                                          * (0x6061, the PDO mapping, 0x1000, 0x1018); detail:
                                          * index << 8 | subindex; rig_can_master_failed_step */
     RIG_CAN_FAULT_ENABLE_TIMEOUT = 13, /* not operation enabled in time; detail: statusword */
-    RIG_CAN_FAULT_COUNT = 14
+    RIG_CAN_FAULT_COB_COLLISION = 14,  /* two TPDOs answered one SYNC on an axis' COB-ID, or
+                                        * a TPDO from a node the master did not map (axis
+                                        * -1); detail: the COB-ID */
+    RIG_CAN_FAULT_LATE = 15,           /* late_limit replies in a row echoed an earlier SYNC;
+                                        * detail: how many */
+    RIG_CAN_FAULT_COUNT = 16
 } rig_can_fault_reason;
 
 typedef enum rig_can_master_error {
@@ -125,12 +135,22 @@ typedef struct rig_can_master_config {
     uint32_t device_type;           /* 0x1000 must read this (0: not checked) */
     uint32_t identity[4];           /* 0x1018:01..04: vendor, product, revision, serial */
     uint8_t identity_check;         /* bit k set: 0x1018:(k+1) must read identity[k] */
+    /* Timing (docs/can-bus.md): with sync_counter (2..240, written to each drive's 0x1019)
+     * every SYNC carries a counter 1..sync_counter; with cycle_echo (a mapping entry of an
+     * 8-bit object in which the drive echoes the counter of the SYNC its TPDO answers, e.g.
+     * 0x20010008) TPDO1 maps it third, and a TPDO that echoes another SYNC is a late reply:
+     * not used, counted, and late_limit of them in a row fault the axis. */
+    uint8_t sync_counter;           /* 0: SYNC without counter (DLC 0) */
+    uint32_t cycle_echo;            /* 0: none; needs sync_counter */
+    uint16_t late_limit;            /* >= 1 */
 } rig_can_master_config;
 
 /* Defaults for everything but axis_count, axis[] and period_us. */
 void rig_can_master_config_defaults(rig_can_master_config *config);
 
-/* One SDO request of the start-up: a write, or a read whose (value & mask) must be `value`. */
+/* One SDO request of the start-up: a write, a read whose (value & mask) must be `value`, or
+ * the read of a text (the device name 0x1008: segmented when longer than 4 bytes), kept in
+ * the axis' name; a drive without the object (an abort) has no name, and that is no fault. */
 typedef struct rig_can_sdo_step {
     uint16_t index;
     uint8_t subindex;
@@ -138,7 +158,10 @@ typedef struct rig_can_sdo_step {
     bool check;    /* a read (upload) checked against value */
     uint32_t value;
     uint32_t mask;
+    bool text;     /* a read of a text into rig_can_axis.name */
 } rig_can_sdo_step;
+
+#define RIG_CAN_NAME_MAX 32u /* bytes of a device name kept (longer ones are cut) */
 
 #define RIG_CAN_SDO_STEPS_MAX 32u
 
@@ -151,6 +174,10 @@ typedef struct rig_can_axis {
     bool sdo_pending;        /* a request is out, its answer not in */
     bool sdo_abort_due;      /* a request timed out: abort it (0x05040000) at the next tick */
     uint64_t sdo_sent_us;
+    bool segmenting;         /* a segmented upload is under way: segments are requested */
+    bool toggle;             /* the toggle of the next segment */
+    char name[RIG_CAN_NAME_MAX + 1]; /* 0x1008, as read at start-up ("" if none) */
+    uint8_t name_length;
     uint32_t found;          /* CONFIG_MISMATCH: the value read */
     bool ended;              /* shut down: NMT pre-operational sent, no more PDOs */
     bool started;            /* NMT start sent: PDOs flow */
@@ -179,6 +206,15 @@ typedef struct rig_can_axis {
     uint32_t emcys;
     uint32_t emcy_warnings;  /* EMCYs without the generic-error bit: not faults */
     uint16_t last_warning;   /* the last one's error code */
+    uint32_t emcy_errors;    /* EMCYs with it */
+    uint32_t late_replies;   /* TPDOs that echoed an earlier SYNC (cycle_echo) */
+    uint32_t late_in_row;    /* cycles in a row whose only reply was late */
+    bool late_this_cycle;
+    /* Round trip: from the SYNC's send to its answer's receive, by the transport's clock. */
+    uint32_t rtt_count;
+    uint32_t rtt_min_us, rtt_max_us;
+    uint64_t rtt_sum_us;
+    uint16_t emcy_error;     /* the error present (0: none, or reset by EMCY 0x0000) */
 } rig_can_axis;
 
 typedef struct rig_can_master_stats {
@@ -208,8 +244,11 @@ typedef struct rig_can_master {
     uint32_t fault_cycle;
     bool bus_off;                   /* until the controller reports a restart */
     bool shutting_down;             /* rig_can_master_shut_down was called */
+    bool halted;                    /* rig_can_master_halt: the runtime's category 0 stop */
     bool heartbeat_started;
     uint64_t next_heartbeat_us;     /* the master's own heartbeat */
+    uint8_t sync_count;             /* the counter of the last SYNC (sync_counter) */
+    uint64_t sync_sent_us;          /* when it went out (rig_can_master_sync_sent) */
     uint64_t shut_down_since_us;
     uint32_t shut_down_cycle;
     rig_can_master_stats stats;
@@ -234,8 +273,17 @@ int rig_can_master_feedback(const rig_can_master *master, rig_hal_feedback *feed
  * NULL stops streaming: each axis then holds its last target. */
 void rig_can_master_set_command(rig_can_master *master, const double *position);
 
+/* The runtime's category 0 stop (rig_hal_command.halt): from the next end_cycle every
+ * started axis gets quick stop with its target where it was sent last, as after a master
+ * fault, until rig_can_master_reset. */
+void rig_can_master_halt(rig_can_master *master);
+
 /* Appends this tick's frames to outbox (which the caller empties before). */
 void rig_can_master_end_cycle(rig_can_master *master, rig_can_outbox *outbox);
+
+/* The transport's time at which this cycle's SYNC was sent (after end_cycle), for the
+ * round-trip statistics; without the call, the end_cycle time counts. */
+void rig_can_master_sync_sent(rig_can_master *master, uint64_t now_us);
 
 /* All axes OPERATIONAL and no fault. */
 bool rig_can_master_ready(const rig_can_master *master);

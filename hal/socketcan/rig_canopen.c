@@ -80,6 +80,12 @@ void rig_co_encode_sync(rig_can_frame *frame)
     frame_start(frame, RIG_CO_COB_SYNC, 0);
 }
 
+void rig_co_encode_sync_counter(rig_can_frame *frame, uint8_t counter)
+{
+    frame_start(frame, RIG_CO_COB_SYNC, 1);
+    frame->data[0] = counter;
+}
+
 int rig_co_encode_heartbeat(rig_can_frame *frame, uint8_t node, uint8_t state)
 {
     if (!node_valid(node)) {
@@ -141,6 +147,10 @@ int rig_co_decode_emcy(const rig_can_frame *frame, uint8_t *node, uint16_t *code
 #define SDO_CCS_UPLOAD 2u
 #define SDO_SCS_UPLOAD 2u
 #define SDO_SCS_DOWNLOAD 3u
+#define SDO_CCS_UPLOAD_SEGMENT 3u
+#define SDO_SCS_UPLOAD_SEGMENT 0u
+#define SDO_BIT_TOGGLE 0x10u
+#define SDO_BIT_LAST 0x01u
 #define SDO_CS_ABORT 4u
 #define SDO_BIT_EXPEDITED 0x02u
 #define SDO_BIT_SIZE 0x01u
@@ -174,6 +184,28 @@ int rig_co_encode_sdo(rig_can_frame *frame, uint8_t node, const rig_co_sdo *sdo,
     case RIG_CO_SDO_ABORT:
         cmd = (uint8_t)(SDO_CS_ABORT << 5);
         break;
+    case RIG_CO_SDO_UPLOAD_SEGMENTED:
+        frame_start(frame, RIG_CO_COB_SDO_TX + node, 8);
+        frame->data[0] = (uint8_t)(SDO_SCS_UPLOAD << 5 | SDO_BIT_SIZE);
+        rig_co_put_u16(&frame->data[1], sdo->index);
+        frame->data[3] = sdo->subindex;
+        rig_co_put_u32(&frame->data[4], sdo->value);
+        return RIG_CO_OK;
+    case RIG_CO_SDO_SEGMENT_REQUEST:
+        frame_start(frame, RIG_CO_COB_SDO_RX + node, 8);
+        frame->data[0] = (uint8_t)(SDO_CCS_UPLOAD_SEGMENT << 5 | (sdo->toggle ? SDO_BIT_TOGGLE : 0u));
+        return RIG_CO_OK;
+    case RIG_CO_SDO_SEGMENT:
+        if (sdo->size > 7) {
+            return RIG_CO_ERR_ARGUMENT;
+        }
+        frame_start(frame, RIG_CO_COB_SDO_TX + node, 8);
+        frame->data[0] = (uint8_t)(SDO_SCS_UPLOAD_SEGMENT << 5 |
+                                   (sdo->toggle ? SDO_BIT_TOGGLE : 0u) |
+                                   (uint8_t)((7u - sdo->size) << 1) |
+                                   (sdo->last ? SDO_BIT_LAST : 0u));
+        memcpy(&frame->data[1], sdo->bytes, sdo->size);
+        return RIG_CO_OK;
     default:
         return RIG_CO_ERR_ARGUMENT;
     }
@@ -241,11 +273,29 @@ int rig_co_decode_sdo(const rig_can_frame *frame, uint8_t *node, bool *to_server
         rc = sdo_expedited_data(frame, sdo);
     } else if (server_bound && cs == SDO_CCS_UPLOAD) {
         sdo->kind = RIG_CO_SDO_UPLOAD_REQUEST;
+    } else if (server_bound && cs == SDO_CCS_UPLOAD_SEGMENT) {
+        sdo->kind = RIG_CO_SDO_SEGMENT_REQUEST;
+        sdo->toggle = (frame->data[0] & SDO_BIT_TOGGLE) != 0;
+        sdo->index = 0; /* a segment names no object */
+        sdo->subindex = 0;
     } else if (!server_bound && cs == SDO_SCS_DOWNLOAD) {
         sdo->kind = RIG_CO_SDO_DOWNLOAD_RESPONSE;
+    } else if (!server_bound && cs == SDO_SCS_UPLOAD && !(frame->data[0] & SDO_BIT_EXPEDITED)) {
+        sdo->kind = RIG_CO_SDO_UPLOAD_SEGMENTED;
+        sdo->size_indicated = (frame->data[0] & SDO_BIT_SIZE) != 0;
+        sdo->value = sdo->size_indicated ? rig_co_get_u32(&frame->data[4]) : 0u;
     } else if (!server_bound && cs == SDO_SCS_UPLOAD) {
         sdo->kind = RIG_CO_SDO_UPLOAD_RESPONSE;
         rc = sdo_expedited_data(frame, sdo);
+    } else if (!server_bound && cs == SDO_SCS_UPLOAD_SEGMENT) {
+        uint8_t cmd = frame->data[0];
+        sdo->kind = RIG_CO_SDO_SEGMENT;
+        sdo->toggle = (cmd & SDO_BIT_TOGGLE) != 0;
+        sdo->last = (cmd & SDO_BIT_LAST) != 0;
+        sdo->size = (uint8_t)(7u - ((cmd >> 1) & 7u));
+        memcpy(sdo->bytes, &frame->data[1], 7);
+        sdo->index = 0;
+        sdo->subindex = 0;
     } else {
         rc = RIG_CO_ERR_MALFORMED;
     }

@@ -44,9 +44,12 @@
 
 /* Objects the master configures or checks (CiA 301 and CiA 402). */
 #define RIG_CO_OBJ_DEVICE_TYPE 0x1000u
+#define RIG_CO_OBJ_DEVICE_NAME 0x1008u /* manufacturer device name, a visible string */
 #define RIG_CO_OBJ_HEARTBEAT_CONSUMER 0x1016u /* sub 1: node << 16 | time in ms */
 #define RIG_CO_OBJ_HEARTBEAT_PRODUCER 0x1017u
 #define RIG_CO_OBJ_IDENTITY 0x1018u /* sub 1 vendor, 2 product, 3 revision, 4 serial */
+#define RIG_CO_OBJ_SYNC_OVERFLOW 0x1019u /* synchronous counter overflow value (0: none) */
+#define RIG_CO_SYNC_COUNTER_MAX 240u
 #define RIG_CO_OBJ_RPDO1_COMM 0x1400u /* sub 1: COB-ID, sub 2: transmission type */
 #define RIG_CO_OBJ_RPDO1_MAP 0x1600u  /* sub 0: entry count, subs 1..: entries */
 #define RIG_CO_OBJ_TPDO1_COMM 0x1800u
@@ -110,8 +113,9 @@ bool rig_co_is_base_data_frame(const rig_can_frame *frame);
 
 /* NMT: command to node (0 = all nodes). */
 int rig_co_encode_nmt(rig_can_frame *frame, uint8_t command, uint8_t node);
-/* SYNC without counter (DLC 0). */
+/* SYNC without counter (DLC 0), or with one (DLC 1, 1..the overflow value 0x1019). */
 void rig_co_encode_sync(rig_can_frame *frame);
+void rig_co_encode_sync_counter(rig_can_frame *frame, uint8_t counter);
 /* Heartbeat / boot-up (state RIG_CO_NMT_STATE_BOOTUP) of node. */
 int rig_co_encode_heartbeat(rig_can_frame *frame, uint8_t node, uint8_t state);
 /* Decodes a heartbeat or boot-up: *node and *state. */
@@ -121,13 +125,20 @@ int rig_co_decode_heartbeat(const rig_can_frame *frame, uint8_t *node, uint8_t *
 int rig_co_encode_emcy(rig_can_frame *frame, uint8_t node, uint16_t code, uint8_t reg);
 int rig_co_decode_emcy(const rig_can_frame *frame, uint8_t *node, uint16_t *code, uint8_t *reg);
 
-/* Expedited SDO. A request carries index/subindex and, for a download (write), 1..4 bytes. */
+/* Expedited SDO, and the segmented upload (a read of more than 4 bytes: the device name
+ * 0x1008). A request carries index/subindex and, for a download (write), 1..4 bytes. */
 typedef enum rig_co_sdo_kind {
     RIG_CO_SDO_DOWNLOAD_REQUEST = 0, /* write: client -> server, with data */
     RIG_CO_SDO_DOWNLOAD_RESPONSE = 1,/* write acknowledged: server -> client */
     RIG_CO_SDO_UPLOAD_REQUEST = 2,   /* read: client -> server */
     RIG_CO_SDO_UPLOAD_RESPONSE = 3,  /* read answered, expedited with data: server -> client */
-    RIG_CO_SDO_ABORT = 4             /* either direction: data holds the abort code */
+    RIG_CO_SDO_ABORT = 4,            /* either direction: data holds the abort code */
+    RIG_CO_SDO_UPLOAD_SEGMENTED = 5, /* read answered without data: segments follow (server ->
+                                        client); value: the size, if size_indicated */
+    RIG_CO_SDO_SEGMENT_REQUEST = 6,  /* upload segment request, with its toggle (client ->
+                                        server; no index) */
+    RIG_CO_SDO_SEGMENT = 7           /* upload segment: toggle, size 0..7 bytes in bytes[],
+                                        last (server -> client; no index) */
 } rig_co_sdo_kind;
 
 typedef struct rig_co_sdo {
@@ -137,14 +148,17 @@ typedef struct rig_co_sdo {
     uint8_t size;   /* 1..4 data bytes (download request, upload response) */
     uint32_t value; /* the data, little-endian zero-extended; the abort code for ABORT */
     bool size_indicated; /* decoded: the frame gave the size (an unsized one says 4) */
+    bool toggle;         /* segments: the toggle bit */
+    bool last;           /* RIG_CO_SDO_SEGMENT: no more segments */
+    uint8_t bytes[7];    /* RIG_CO_SDO_SEGMENT: its data */
 } rig_co_sdo;
 
 /* Encodes sdo to node: the request COB-ID (0x600+) for requests, the response one (0x580+)
  * for responses; an abort goes the way to_server says. */
 int rig_co_encode_sdo(rig_can_frame *frame, uint8_t node, const rig_co_sdo *sdo, bool to_server);
 /* Decodes an SDO frame of either direction. *to_server says which COB-ID range it came on.
- * Only expedited transfers and aborts are understood: a segmented or block transfer is
- * RIG_CO_ERR_MALFORMED (rig never starts one). */
+ * Expedited transfers, the segmented upload and aborts are understood: a segmented download
+ * or a block transfer is RIG_CO_ERR_MALFORMED (rig never starts one). */
 int rig_co_decode_sdo(const rig_can_frame *frame, uint8_t *node, bool *to_server, rig_co_sdo *sdo);
 
 /* The PDO mapping rig uses (the master configures or verifies it at start-up). A TPDO longer

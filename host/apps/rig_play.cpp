@@ -80,10 +80,18 @@ struct CanHalCloser {
             const rig_can_hal_config &c = can->config;
             for (int a = 0; a < c.master.axis_count; a++) {
                 const rig_can_axis &ax = can->master.axis[a];
+                unsigned node = c.master.axis[a].node_id;
+                if (ax.rtt_count > 0) {
+                    // From the SYNC's send to its TPDO's receive, by the transport's clock.
+                    std::fprintf(stderr, "rig-play: CAN: node %u: round trip min/mean/max "
+                                         "%u/%.0f/%u us over %u replies, %u late\n",
+                                 node, ax.rtt_min_us,
+                                 static_cast<double>(ax.rtt_sum_us) / ax.rtt_count,
+                                 ax.rtt_max_us, ax.rtt_count, ax.late_replies);
+                }
                 if (ax.emcy_warnings == 0) continue;
                 std::fprintf(stderr, "rig-play: CAN: node %u: %u EMCY warning(s), the last "
-                                     "0x%04X\n",
-                             c.master.axis[a].node_id, ax.emcy_warnings, ax.last_warning);
+                                     "0x%04X\n", node, ax.emcy_warnings, ax.last_warning);
             }
             int rc = rig_can_hal_shut_down(can, c.lockstep ? 0u : c.master.period_us);
             if (rc == RIG_HAL_OK && can->master.stats.shut_down_timeouts == 0) {
@@ -239,6 +247,9 @@ bool make_hal(const Options &options, const rig::DeviceFile &device, const rig::
         config.master.master_heartbeat_ms = static_cast<uint16_t>(c.master_heartbeat_ms);
         config.master.drive_consumer_timeout_ms =
             static_cast<uint16_t>(c.drive_consumer_timeout_ms);
+        config.master.sync_counter = static_cast<uint8_t>(c.sync_counter);
+        config.master.cycle_echo = c.cycle_echo;
+        config.master.late_limit = static_cast<uint16_t>(c.late_limit);
         for (int j = 0; j < device.device.joint_count; j++) {
             config.master.axis[j].node_id = static_cast<uint8_t>(c.node_ids[j]);
             config.master.axis[j].counts_per_rad = c.counts_per_rad[j];
@@ -278,6 +289,11 @@ bool make_hal(const Options &options, const rig::DeviceFile &device, const rig::
                         : "CAN start-up failed: " + std::string(why);
             out.start_up_failed = true;
             return false;
+        }
+        for (int a = 0; a < device.device.joint_count; a++) {
+            const rig_can_axis &ax = out.can->master.axis[a];
+            std::fprintf(stderr, "rig-play: CAN: node %u (joint %d): %s\n", c.node_ids[a], a + 1,
+                         ax.name[0] ? ax.name : "(no device name, 0x1008)");
         }
         out.hal = rig_can_hal_as_hal(out.can.get());
         return true;
@@ -407,6 +423,7 @@ std::string describe_fault(const rig_runtime &rt, const std::string &hal)
         }
         break;
     case RIG_FAULT_DRIVE:
+    case RIG_FAULT_DRIVE_ERROR: // category 1: it stopped along the path first
         if (hal == "socketcan") {
             // rig_can_hal: (rig_can_fault_reason << 16) | CiA 402 or EMCY detail.
             char detail[16];

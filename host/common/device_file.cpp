@@ -289,7 +289,7 @@ void read_can(const std::string &path, const toml::table &root, DeviceFile &out)
                   "enable_timeout_ms", "lockstep", "lockstep_timeout_ms", "pdo_mapping",
                   "device_type", "vendor_id", "product_code", "revision_number",
                   "serial_number", "master_node_id", "master_heartbeat_ms",
-                  "drive_consumer_timeout_ms"});
+                  "drive_consumer_timeout_ms", "sync_counter", "cycle_echo", "late_limit"});
     CanOptions &c = out.can;
     c.present = true;
     unsigned joints = out.device.joint_count;
@@ -354,6 +354,18 @@ void read_can(const std::string &path, const toml::table &root, DeviceFile &out)
                "field 'drive_consumer_timeout_ms' must be longer than 'master_heartbeat_ms' (" +
                    std::to_string(c.master_heartbeat_ms) + ")");
     }
+    c.sync_counter = f.count("sync_counter", 0, 0, 240);
+    if (c.sync_counter == 1) {
+        f.fail(f.require("sync_counter"),
+               "field 'sync_counter' must be 0 (no counter) or 2..240 (CiA 301, 0x1019)");
+    }
+    c.cycle_echo = f.count("cycle_echo", 0, 0, 0xFFFFFFFFu);
+    if (c.cycle_echo != 0 && ((c.cycle_echo & 0xFFu) != 8u || c.sync_counter == 0)) {
+        f.fail(f.require("cycle_echo"),
+               "field 'cycle_echo' must be the mapping entry of an 8-bit object (index << 16 | "
+               "subindex << 8 | 8, e.g. 0x20010008), with 'sync_counter' set");
+    }
+    c.late_limit = f.count("late_limit", 3, 1, 1000);
 }
 
 // One value per joint from an array field of [comedi]; fallback fills a missing field (an

@@ -43,6 +43,9 @@ struct CanOptions {
     unsigned master_node_id = 127;         // the master's own heartbeat, 0x700 + this
     unsigned master_heartbeat_ms = 100;    // 0: none, and no 0x1016/0x6007/0x605A writes
     unsigned drive_consumer_timeout_ms = 350; // written to each drive's 0x1016:01
+    unsigned sync_counter = 0;  // 0x1019 on each drive, SYNC with a counter (0: none, 2..240)
+    unsigned cycle_echo = 0;    // TPDO1's third entry: the drive's echo of that counter
+    unsigned late_limit = 3;    // late replies in a row before the axis faults
 };
 
 // [comedi]: the Comedi DAQ back-end (docs/dac.md). present is false without the section.

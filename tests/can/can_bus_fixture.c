@@ -8,7 +8,8 @@
 
 #include "rig_canopen.h"
 
-static void init_drives(can_bus *bus, int axes, int faulty, const rig_can_drive_faults *faults)
+static void init_drives(can_bus *bus, int axes, int faulty, const rig_can_drive_faults *faults,
+                        const rig_can_master_config *timing)
 {
     memset(bus, 0, sizeof *bus);
     bus->axes = axes;
@@ -16,6 +17,11 @@ static void init_drives(can_bus *bus, int axes, int faulty, const rig_can_drive_
     rig_can_master_config mc;
     memset(&mc, 0, sizeof mc);
     rig_can_master_config_defaults(&mc);
+    if (timing != NULL) {
+        mc.sync_counter = timing->sync_counter;
+        mc.cycle_echo = timing->cycle_echo;
+        mc.late_limit = timing->late_limit;
+    }
     mc.axis_count = (uint16_t)axes;
     mc.period_us = bus->period_us;
     for (int a = 0; a < axes; a++) {
@@ -31,12 +37,20 @@ static void init_drives(can_bus *bus, int axes, int faulty, const rig_can_drive_
 
 void bus_init(can_bus *bus, int axes, const rig_can_drive_faults *faults)
 {
-    init_drives(bus, axes, -1, faults);
+    init_drives(bus, axes, -1, faults, NULL);
 }
 
 void bus_init_one_faulty(can_bus *bus, int axes, int faulty, const rig_can_drive_faults *faults)
 {
-    init_drives(bus, axes, faulty, faults);
+    init_drives(bus, axes, faulty, faults, NULL);
+}
+
+void bus_init_timed(can_bus *bus, int axes, int faulty, const rig_can_drive_faults *faults,
+                    uint8_t sync_counter, uint32_t cycle_echo, uint16_t late_limit)
+{
+    rig_can_master_config timing = {.sync_counter = sync_counter, .cycle_echo = cycle_echo,
+                                    .late_limit = late_limit};
+    init_drives(bus, axes, faulty, faults, &timing);
 }
 
 static void drive_output_to_master(can_bus *bus, int a, const rig_can_outbox *out)
@@ -82,6 +96,7 @@ void bus_write(can_bus *bus, const double *command)
     }
     for (int a = 0; a < bus->axes; a++) {
         bus->actual_at_write[a] = bus->master.axis[a].actual;
+        bus->target_before_write[a] = bus->master.axis[a].target;
     }
     bus->master_out.count = 0;
     rig_can_master_end_cycle(&bus->master, &bus->master_out);
@@ -119,6 +134,9 @@ static int hal_write(void *context, const rig_hal_command *command)
 {
     if (command->mode != RIG_OUTPUT_POSITION) {
         return RIG_HAL_ERR_ARGUMENT;
+    }
+    if (command->halt) {
+        rig_can_master_halt(&((can_bus *)context)->master); /* as rig_can_hal does */
     }
     bus_write(context, command->position);
     return RIG_HAL_OK;

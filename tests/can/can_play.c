@@ -43,6 +43,9 @@ typedef struct options {
     uint32_t pace_us;        /* lockstep: at least this long per tick (0: none) */
     rig_can_pdo_setup pdo_setup;
     uint32_t device_type;    /* 0x1000 to check (0: none) */
+    uint8_t sync_counter;    /* 0x1019 (0: SYNC without counter) */
+    uint32_t cycle_echo;     /* TPDO1's third entry, the echo of the SYNC counter */
+    uint16_t late_limit;
 } options;
 
 static rig_can_hal can;
@@ -65,7 +68,7 @@ static void on_send(void *user, const rig_can_frame *f)
     uint8_t node;
     uint16_t cw;
     int32_t t;
-    if (f->id == RIG_CO_COB_SYNC && f->len == 0) {
+    if (f->id == RIG_CO_COB_SYNC && f->len <= 1) {
         sent.syncs++;
     } else if (rig_co_decode_rpdo(f, &node, &cw, &t) == RIG_CO_OK) {
         for (int a = 0; a < can.config.master.axis_count; a++) {
@@ -253,6 +256,12 @@ static int parse(int argc, char **argv, options *o)
             o->pdo_setup = strcmp(v, "verify") == 0 ? RIG_CAN_PDO_VERIFY : RIG_CAN_PDO_CONFIGURE;
         } else if (strcmp(a, "--device-type") == 0) {
             o->device_type = (uint32_t)strtoul(v, NULL, 0);
+        } else if (strcmp(a, "--sync-counter") == 0) {
+            o->sync_counter = (uint8_t)strtoul(v, NULL, 0);
+        } else if (strcmp(a, "--cycle-echo") == 0) {
+            o->cycle_echo = (uint32_t)strtoul(v, NULL, 0);
+        } else if (strcmp(a, "--late-limit") == 0) {
+            o->late_limit = (uint16_t)strtoul(v, NULL, 0);
         } else if (strcmp(a, "--heartbeat-ms") == 0) {
             o->heartbeat_ms = (uint16_t)strtoul(v, NULL, 0);
         } else {
@@ -287,6 +296,11 @@ int main(int argc, char **argv)
                                                      : o.heartbeat_timeout_ms);
     hc.master.pdo_setup = o.pdo_setup;
     hc.master.device_type = o.device_type;
+    hc.master.sync_counter = o.sync_counter;
+    hc.master.cycle_echo = o.cycle_echo;
+    if (o.late_limit) {
+        hc.master.late_limit = o.late_limit;
+    }
     if (o.startup_timeout_ms) {
         hc.master.boot_timeout_ms = o.startup_timeout_ms;
         hc.master.sdo_timeout_ms = o.startup_timeout_ms;
@@ -337,6 +351,11 @@ int main(int argc, char **argv)
            " master_fault_cycle=%" PRIu32 " cycles=%" PRIu32 "\n",
            word(rig_can_fault_name(m->fault)), m->fault_axis, m->fault_detail, m->fault_cycle,
            m->cycle);
+    if (m->fault != RIG_CAN_FAULT_NONE) {
+        char why[200];
+        rig_can_describe_fault(m, why, sizeof why);
+        printf("can_play: CAN: %s\n", why);
+    }
     printf("syncs_sent=%" PRIu32 " master_syncs=%" PRIu32 " rx=%" PRIu32 " malformed=%" PRIu32
            " unexpected=%" PRIu32 " error_frames=%" PRIu32 " lockstep_timeouts=%" PRIu32
            " tx_busy_ticks=%" PRIu32 " tx_dropped=%" PRIu32 "\n",
@@ -347,11 +366,15 @@ int main(int argc, char **argv)
         const rig_can_axis *ax = &m->axis[a];
         printf("axis=%d node=%u phase=%s missed=%" PRIu32 " extra=%" PRIu32 " emcys=%" PRIu32
                " last_cw=0x%04x last_target=%" PRId32 " actual=%" PRId32 " hold=%" PRId32
-               " start_cycle=%" PRIu32 " warnings=%" PRIu32 " last_warning=0x%04x\n",
+               " start_cycle=%" PRIu32 " warnings=%" PRIu32 " last_warning=0x%04x"
+               " emcy_errors=%" PRIu32 " late=%" PRIu32 " rtt_us=%" PRIu32 "/%.0f/%" PRIu32
+               " rtt_count=%" PRIu32 " name=%s\n",
                a, o.node[a], word(rig_can_axis_phase_name(ax->phase)), ax->missed, ax->extra_answers,
                ax->emcys, sent.controlword[a], sent.target[a], ax->actual,
                rig_can_rad_to_counts(rt.hold[a], o.counts_per_rad, 0), ax->start_cycle,
-               ax->emcy_warnings, ax->last_warning);
+               ax->emcy_warnings, ax->last_warning, ax->emcy_errors, ax->late_replies,
+               ax->rtt_min_us, ax->rtt_count ? (double)ax->rtt_sum_us / ax->rtt_count : 0.0,
+               ax->rtt_max_us, ax->rtt_count, ax->name[0] ? word(ax->name) : "-");
     }
     /* The orderly end on every path (docs/can-bus.md): the drives disabled, then NMT
      * pre-operational. Its frames come after the syncs_sent-th SYNC. */

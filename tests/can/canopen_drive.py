@@ -95,6 +95,9 @@ class Drive:
         self.node.rpdo[1].add_callback(self.on_rpdo)
         network.subscribe(0x000, self.on_nmt)
 
+    def name(self):
+        return f"canopen LocalNode {self.id}"
+
     def log(self, what):
         self.report.setdefault(str(self.id), []).append(what)
 
@@ -140,6 +143,9 @@ class Drive:
 
     @loud
     def on_read(self, index, subindex, od):
+        if index == 0x1008:  # longer than 4 bytes: canopen serves it as a segmented upload
+            self.log(["sdo_read", index, subindex, self.name()])
+            return self.name()
         if index == 0x6061:
             self.log(["sdo_read", index, subindex, self.mode])
             return self.mode

@@ -6,6 +6,10 @@ dictionary of docs/rig-drive-sim.eds, reads the PDO mapping back from the drive 
 starts it, walks the CiA 402 state machine with canopen's PDO encoding, streams a ramp in
 lockstep (RPDO, SYNC, wait for the TPDO), checks the simulated plant follows it, then checks
 an SDO abort, and EMCY plus fault reset when the drive is started with --fault-after.
+Then the simulator as a reference drive: its device name 0x1008 (a segmented upload, by
+canopen's client); quick stop decelerating along the ramp 0x6085 from speed, then switch on
+disabled (0x605A = 2); a following error over the window 0x6065 for longer than 0x6066
+faulting it (EMCY 0x8611); NMT reset communication keeping the CiA 402 state and mode.
 Prints one line per check and a closing 'N passed, M failed'.
 """
 import argparse
@@ -55,6 +59,8 @@ def main():
         check("boot-up after NMT reset communication", booted.wait(5.0))
         check("device type CiA 402 servo", node.sdo[0x1000].raw == 0x00020192,
               hex(node.sdo[0x1000].raw))
+        name = node.sdo[0x1008].raw  # 13 bytes: canopen's client uploads it in segments
+        check("device name 0x1008 by segmented upload", name == "rig-drive-sim", repr(name))
         check("supports CSP (0x6502 bit 7)", bool(node.sdo[0x6502].raw & 0x80))
         node.sdo["Modes of operation"].raw = 8
         check("modes of operation display = 8", node.sdo["Modes of operation display"].raw == 8)
@@ -176,6 +182,71 @@ def main():
             check("fault reset edge: switch on disabled", (sw & 0x4F) == 0x40, hex(sw))
             check("EMCY error reset (code 0)", any(e.code == 0 for e in node.emcy.log),
                   str([hex(e.code) for e in node.emcy.log]))
+
+        def enable(at):
+            for cw in (0x0006, 0x0007, 0x000F, 0x000F):
+                sw, p = cycle(cw, at)
+            return sw, p
+
+        # Quick stop from 1 rad/s along a ramp of 2 rad/s^2 (0x6085 = 20000 counts/s^2):
+        # the setpoint stops v^2 / (2 a) = 2500 counts on, in v / a = 500 cycles; the plant,
+        # lagging v/Kp behind, catches up without passing it; at a standstill 0x605A = 2
+        # disables. (A step to where the joint was, the old quick stop, stops 435 counts
+        # short, v/Kp, and overshoots.)
+        sw, pos = enable(pos)
+        check("enabled again for the reference-drive checks", (sw & 0x6F) == 0x27, hex(sw))
+        node.sdo[0x6085].raw = 20000
+        base = pos
+        for k in range(300):
+            sw, pos = cycle(0x000F, base + step * k)
+        last_target = base + step * 299
+        states, track = [], []
+        for k in range(900):
+            sw, pos = cycle(0x0002, last_target)
+            states.append(sw & 0x6F)
+            track.append(pos)
+        ramp = sum(1 for s in states if s == 0x07)  # quick stop active
+        final, peak = track[-1], max(track)
+        want = last_target + 2500
+        check("quick stop: in quick stop active for the ramp (v/a = 500 cycles) and the "
+              "joint's settling", 500 <= ramp < 900, f"{ramp} cycles in quick stop active")
+        check("quick stop: stops v^2/(2a) beyond the last target (the ramp's 2 rad/s^2), "
+              "without overshoot", abs(final - want) <= 10 and peak <= final + 2,
+              f"rest at {final}, want {want}; peak {peak}")
+        check("quick stop option 2: then switch on disabled", (sw & 0x4F) == 0x40, hex(sw))
+
+        # Following error: window 200 counts for 10 ms; a step of 5000 counts leaves the
+        # plant far behind at once: bit 13 and FAULT after 10 ms, EMCY 0x8611.
+        sw, pos = enable(pos)
+        node.sdo[0x6065].raw = 200
+        node.sdo[0x6066].raw = 10
+        emcys = len(node.emcy.log)
+        faulted = None
+        for k in range(40):
+            sw, p = cycle(0x000F, pos + 5000)
+            if sw & 0x08:
+                faulted = k + 1
+                break
+        time.sleep(0.1)
+        codes = [e.code for e in node.emcy.log[emcys:]]
+        check("following error over 0x6065 for longer than 0x6066: FAULT after 10 cycles",
+              faulted is not None and 10 <= faulted <= 12, f"after {faulted} cycles")
+        check("following error: EMCY 0x8611", 0x8611 in codes, str([hex(c) for c in codes]))
+        node.sdo[0x6065].raw = 0xFFFFFFFF
+        sw, pos = cycle(0x0000, p)
+        sw, pos = cycle(0x0080, pos)
+
+        # NMT reset communication resets the communication objects, not the application:
+        # the drive stays in operation enabled, in CSP.
+        sw, pos = enable(pos)
+        booted.clear()
+        node.nmt.send_command(0x82)
+        check("NMT reset communication: boot-up", booted.wait(5.0))
+        sw = node.sdo[0x6041].raw
+        check("NMT reset communication keeps the CiA 402 state (operation enabled)",
+              (sw & 0x6F) == 0x27, hex(sw))
+        check("NMT reset communication keeps the mode (CSP)", node.sdo[0x6061].raw == 8)
+        check("NMT reset communication resets 0x1017", node.sdo[0x1017].raw == 0)
     except Exception as e:  # noqa: BLE001 - a failed check, not a crash of the harness
         check("no exception", False, repr(e))
     finally:

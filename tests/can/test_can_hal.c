@@ -49,15 +49,19 @@ static void opens_with_filters_and_error_frames(void **state)
 {
     (void)state;
     open_hal(false);
-    assert_int_equal(fake.filters, 8); /* TPDO, SDO answer, heartbeat, EMCY per node */
+    /* Every TPDO1 identifier (a node the master did not map is a collision), then the SDO
+     * answer, heartbeat and EMCY per node. */
+    assert_int_equal(fake.filters, 7);
     assert_true(fake.error_frames);
     rig_socketcan_filter f[16];
     unsigned n = rig_can_hal_master_filters(&hal.config.master, f, 16);
-    assert_int_equal(n, 8);
-    assert_int_equal(f[0].id, 0x181);
-    assert_int_equal(f[4].id, 0x182);
-    assert_int_equal(f[7].id, 0x082);
-    assert_int_equal(f[7].mask, 0x7FF);
+    assert_int_equal(n, 7);
+    assert_int_equal(f[0].id, 0x180);
+    assert_int_equal(f[0].mask, 0x780);
+    assert_int_equal(f[1].id, 0x581);
+    assert_int_equal(f[4].id, 0x582);
+    assert_int_equal(f[6].id, 0x082);
+    assert_int_equal(f[6].mask, 0x7FF);
     fake.open_error = -ENODEV;
     rig_can_hal_config c = hal.config;
     assert_int_equal(rig_can_hal_open(&hal, &c), RIG_HAL_ERR_IO);

@@ -7,6 +7,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <cmocka.h>
 
@@ -136,20 +137,23 @@ static uint32_t run_to_fault(int faulty, const rig_can_drive_faults *f, uint32_t
     return play(SAMPLES, NULL);
 }
 
-/* The runtime's last command and the last RPDOs on the bus are safe: the runtime holds the
- * position at the fault; the master quick-stops at the actual position if it saw the fault. */
+/* The runtime's last command and the last RPDOs on the bus are safe, and never a step: after
+ * a category 0 fault (the master's or the runtime's own) every axis gets the drive's quick
+ * stop with its target where it was sent the cycle before; after a category 1 stop the
+ * runtime's hold at rest, enabled. */
 static void assert_last_command_safe(void)
 {
     double hold[JOINTS];
     memcpy(hold, rt.hold, sizeof hold); /* what FAULT holds (read only) */
+    bool category_0 = rig_fault_category(rig_runtime_fault(&rt)->reason) == RIG_STOP_CATEGORY_0;
     rig_runtime_tick(&rt);
     for (int a = 0; a < JOINTS; a++) {
         uint16_t cw;
         int32_t target;
         assert_true(bus_last_rpdo(&bus, a, &cw, &target));
-        if (bus.master.fault != RIG_CAN_FAULT_NONE) {
+        if (category_0) {
             assert_int_equal(cw, RIG_CIA402_CW_QUICK_STOP);
-            assert_int_equal(target, bus.actual_at_write[a]);
+            assert_int_equal(target, bus.target_before_write[a]);
         } else {
             assert_int_equal(cw, RIG_CIA402_CW_ENABLE_OPERATION);
             assert_int_equal(target, rig_can_rad_to_counts(hold[a], COUNTS_PER_RAD, 0));
@@ -178,6 +182,92 @@ static void emcy_ends_in_drive_fault(void **state)
     assert_int_equal(rig_runtime_fault(&rt)->joint, 1);
     assert_int_equal(rig_runtime_fault(&rt)->detail, (uint32_t)RIG_CAN_FAULT_EMCY << 16 | 0x7121);
     report("drive fault + EMCY", 300 - at - 1, 1, 2);
+    assert_last_command_safe();
+}
+
+/* An EMCY error (error register bit 0) from a drive that stays enabled: a controlled stop
+ * along the path (category 1), the targets decelerating within the limits, the drives
+ * enabled all along; then FAULT holding the reference at rest. */
+static void emcy_error_with_the_drive_enabled_is_a_controlled_stop(void **state)
+{
+    (void)state;
+    rig_can_drive_faults f = {.error_after = 400, .error_code = 0x2310};
+    bus_init_one_faulty(&bus, JOINTS, 1, &f);
+    bus_bring_up(&bus, 100);
+    uint32_t at = bus.drive[1].stats.syncs;
+    runtime_on(bus_hal(&bus));
+    rig_td_header plan = {.format_version = 1, .joint_count = JOINTS, .period_ns = 1000000,
+                          .sample_count = SAMPLES, .accel_limit = {11.8, 11.8, 11.8},
+                          .stop_samples = 200};
+    uint32_t pushed = 0;
+    int32_t t1[JOINTS] = {0};
+    double r1[JOINTS] = {0}, r2[JOINTS] = {0};
+    double p1[JOINTS] = {0}, p2[JOINTS] = {0};
+    double worst_r_accel = 0.0, worst_plant_accel = 0.0;
+    int32_t plan_step = 0, stop_step = 0;
+    uint32_t stop_ticks = 0, seen = 0;
+    rig_runtime_tick(&rt);
+    for (uint32_t t = 0; t < SAMPLES && rig_runtime_state(&rt) != RIG_STATE_FAULT; t++) {
+        while (pushed < SAMPLES && rig_runtime_fifo_space(&rt) > 0) {
+            double q[JOINTS];
+            for (int j = 0; j < JOINTS; j++) q[j] = plan_position(pushed, j);
+            rig_runtime_push_sample(&rt, q);
+            pushed++;
+        }
+        if (t == 0) {
+            assert_int_equal(rig_runtime_arm(&rt, &plan), RIG_OK);
+            assert_int_equal(rig_runtime_start(&rt), RIG_OK);
+        }
+        rig_runtime_tick(&rt);
+        rig_telemetry_record rec;
+        while (rig_runtime_pop_telemetry(&rt, &rec)) {
+        }
+        stop_ticks += rig_runtime_state(&rt) == RIG_STATE_STOPPING ? 1u : 0u;
+        for (int a = 0; a < JOINTS; a++) {
+            uint16_t cw;
+            int32_t target;
+            assert_true(bus_last_rpdo(&bus, a, &cw, &target));
+            assert_int_equal(cw, RIG_CIA402_CW_ENABLE_OPERATION); /* no quick stop */
+            int32_t step = abs(target - t1[a]);
+            double r = rig_runtime_reference(&rt)[a];
+            double p = bus.drive[a].plant.position; /* the simulated joint itself */
+            if (seen >= 2 && stop_ticks > 0) {
+                stop_step = step > stop_step ? step : stop_step;
+                worst_r_accel = fmax(worst_r_accel, fabs(r - 2.0 * r1[a] + r2[a]) / 1e-6);
+                worst_plant_accel = fmax(worst_plant_accel, fabs(p - 2.0 * p1[a] + p2[a]) / 1e-6);
+            } else if (seen >= 2) {
+                plan_step = step > plan_step ? step : plan_step;
+            }
+            t1[a] = target;
+            r2[a] = r1[a];
+            r1[a] = r;
+            p2[a] = p1[a];
+            p1[a] = p;
+        }
+        seen++;
+    }
+    const rig_fault *fault = rig_runtime_fault(&rt);
+    assert_int_equal(rig_runtime_state(&rt), RIG_STATE_FAULT);
+    assert_int_equal(fault->reason, RIG_FAULT_DRIVE_ERROR);
+    assert_int_equal(fault->joint, 1);
+    assert_int_equal(fault->detail, (uint32_t)RIG_CAN_FAULT_EMCY << 16 | 0x2310);
+    assert_int_equal(bus.master.fault, RIG_CAN_FAULT_NONE);
+    assert_int_equal(bus.master.axis[1].emcy_errors, 1);
+    /* The reference decelerates within the limit and the joint with it. The target sent is
+     * u, compensated: where the stop changes r's acceleration by up to 2 a_max, u changes
+     * by 2 a_max / (Kp Kv) more than the plan's own step (eq. 15's lead), and no further. */
+    double lead = 2.0 * 11.8 / (23.0 * 150.0) * COUNTS_PER_RAD;
+    printf("EMCY error, drive enabled -> %s (category 1) at tick %u, %u ticks from the "
+           "injection; stopped along the path in %u ticks, peak deceleration of r %.3f, of "
+           "the joint %.3f rad/s^2 (limit 11.8), target steps at most %d counts in the stop "
+           "(the plan's %d + the compensator's lead %.1f)\n", rig_fault_name(fault->reason),
+           fault->tick, fault->tick - (400 - at - 1), stop_ticks, worst_r_accel,
+           worst_plant_accel, stop_step, plan_step, lead);
+    assert_in_range(fault->tick - (400 - at - 1), 1, 2);
+    assert_true(stop_ticks > 20);
+    assert_true(worst_r_accel <= 11.8 * (1.0 + 1e-6));
+    assert_true(worst_plant_accel <= 11.8 * 1.5);
+    assert_true(stop_step <= plan_step + lead + 1.0);
     assert_last_command_safe();
 }
 
@@ -264,6 +354,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(can_drives_match_the_in_process_simulation),
         cmocka_unit_test(emcy_ends_in_drive_fault),
+        cmocka_unit_test(emcy_error_with_the_drive_enabled_is_a_controlled_stop),
         cmocka_unit_test(silent_drive_ends_in_stale_feedback),
         cmocka_unit_test(late_answers_end_in_stale_feedback),
         cmocka_unit_test(dropped_and_garbage_frames_do_not_fault),

@@ -91,6 +91,19 @@ static void startup_sequence_byte_for_byte(void **state)
     assert_true(rig_can_master_waiting(&m));
     feed(0x705, 1, (const uint8_t[]){0x00});
 
+    /* The device name, 0x1008, a segmented upload: initiate (answered with the size, 9),
+     * then segments with alternating toggles: 7 bytes, then 2 and the last-segment bit. */
+    tick();
+    expect_frame(0, 0x605, 8, (const uint8_t[]){0x40, 0x08, 0x10, 0x00, 0, 0, 0, 0});
+    feed(0x585, 8, (const uint8_t[]){0x41, 0x08, 0x10, 0x00, 9, 0, 0, 0});
+    tick();
+    expect_frame(0, 0x605, 8, (const uint8_t[]){0x60, 0, 0, 0, 0, 0, 0, 0});
+    feed(0x585, 8, (const uint8_t[]){0x00, 'A', 'c', 'm', 'e', ' ', 'S', 'e'});
+    tick();
+    expect_frame(0, 0x605, 8, (const uint8_t[]){0x70, 0, 0, 0, 0, 0, 0, 0});
+    feed(0x585, 8, (const uint8_t[]){0x1B, 'r', 'v', 0, 0, 0, 0, 0}); /* 5 unused, last */
+    assert_string_equal(m.axis[0].name, "Acme Serv");
+
     /* The PDO mapping the CiA 301 way (COB-ID bit 31 set, count 0, entries, count, type 1,
      * COB-ID valid) for RPDO1 then TPDO1, then the mode, its read-back, the period, the
      * heartbeat, and the drive's supervision of the master (abort connection, quick stop
@@ -253,13 +266,45 @@ static void sdo_timeout_and_boot_timeout(void **state)
     }
     printf("sdo timeout after %u cycles (limit %u ms)\n", c, m.config.sdo_timeout_ms);
     assert_int_equal(m.fault, RIG_CAN_FAULT_SDO_TIMEOUT);
-    assert_int_equal(m.fault_detail, 0x140001u);
+    assert_int_equal(m.fault_detail, 0x100800u);
     assert_in_range(c, m.config.sdo_timeout_ms, m.config.sdo_timeout_ms + 2);
+    char why[160];
+    rig_can_describe_fault(&m, why, sizeof why);
+    assert_string_equal(why, "node 5 (joint 1): sdo timeout: no answer to reading 0x1008:00 in "
+                             "500 ms");
     /* CiA 301: the client aborts the transfer it gave up on (in the tick that saw the
      * timeout), once. */
-    expect_frame(0, 0x605, 8, (const uint8_t[]){0x80, 0x00, 0x14, 0x01, 0x00, 0x00, 0x04, 0x05});
+    expect_frame(0, 0x605, 8, (const uint8_t[]){0x80, 0x08, 0x10, 0x00, 0x00, 0x00, 0x04, 0x05});
     tick();
     assert_int_equal(out.count, 1);
+}
+
+/* 0x1008 is optional: a drive that aborts its upload has no name, and starts all the same;
+ * one whose segment carries the wrong toggle gets no answer counted. */
+static void a_drive_without_a_name_starts_all_the_same(void **state)
+{
+    (void)state;
+    master_one_axis();
+    tick();
+    feed(0x705, 1, (const uint8_t[]){0x00});
+    tick();
+    expect_frame(0, 0x605, 8, (const uint8_t[]){0x40, 0x08, 0x10, 0x00, 0, 0, 0, 0});
+    feed(0x585, 8, (const uint8_t[]){0x80, 0x08, 0x10, 0x00, 0x00, 0x00, 0x02, 0x06});
+    assert_int_equal(m.fault, RIG_CAN_FAULT_NONE);
+    assert_string_equal(m.axis[0].name, "");
+    tick();
+    assert_int_equal(rig_co_get_u16(&out.frame[0].data[1]), m.axis[0].plan[1].index);
+
+    master_one_axis();
+    tick();
+    feed(0x705, 1, (const uint8_t[]){0x00});
+    tick();
+    feed(0x585, 8, (const uint8_t[]){0x41, 0x08, 0x10, 0x00, 9, 0, 0, 0});
+    tick();
+    uint32_t unexpected = m.stats.unexpected;
+    feed(0x585, 8, (const uint8_t[]){0x10, 'A', 'c', 'm', 'e', ' ', 'S', 'e'}); /* toggle 1 */
+    assert_int_equal(m.stats.unexpected, unexpected + 1);
+    assert_true(rig_can_master_waiting(&m));
 }
 
 static void rejects_unusable_configurations(void **state)
@@ -325,9 +370,13 @@ static void three_drives_come_up_and_stream(void **state)
     (void)state;
     bus_init(&bus, 3, NULL);
     uint32_t cycles = bus_bring_up(&bus, 100);
-    /* Reset, boot-up, 22 SDO requests (14 of them the PDO mapping), NMT start, the walk. */
+    /* Reset, boot-up, the name (3 requests: "rig-drive-sim" in 2 segments), 22 SDO requests
+     * (14 of them the PDO mapping), NMT start, the walk. */
     printf("three drives operational after %u cycles\n", cycles);
-    assert_in_range(cycles, 27, 30);
+    assert_in_range(cycles, 30, 33);
+    for (int a = 0; a < 3; a++) {
+        assert_string_equal(bus.master.axis[a].name, RIG_CAN_DRIVE_NAME);
+    }
     rig_hal_feedback fb;
     for (int k = 0; k < 200; k++) {
         double cmd[3];
@@ -414,7 +463,8 @@ static uint32_t stream_until_fault(uint32_t max)
     return c;
 }
 
-/* After a master fault every started axis is sent quick stop, target = its last actual. */
+/* After a master fault every started axis is sent quick stop, its target where it was sent
+ * before (never a step), whatever the command. */
 static void assert_safe_command(void)
 {
     rig_hal_feedback fb;
@@ -424,7 +474,7 @@ static void assert_safe_command(void)
         int32_t target;
         assert_true(bus_last_rpdo(&bus, a, &cw, &target));
         assert_int_equal(cw, RIG_CIA402_CW_QUICK_STOP);
-        assert_int_equal(target, bus.actual_at_write[a]);
+        assert_int_equal(target, bus.target_before_write[a]);
     }
 }
 
@@ -499,6 +549,43 @@ static void emcy_warning_is_counted_not_a_fault(void **state)
     assert_int_equal(bus.master.axis[2].emcy_warnings, 1);
     assert_int_equal(bus.master.axis[2].last_warning, 0x4210);
     assert_true(rig_can_master_ready(&bus.master));
+}
+
+static void emcy_error_with_the_drive_enabled_asks_for_a_controlled_stop(void **state)
+{
+    (void)state;
+    rig_can_drive_faults f = {.error_after = 40, .error_code = 0x2310};
+    bus_init_one_faulty(&bus, 3, 1, &f);
+    bus_bring_up(&bus, 100);
+    uint32_t at = bus.drive[1].stats.syncs;
+    rig_hal_feedback fb;
+    uint32_t c;
+    for (c = 1; c <= 100; c++) {
+        bus_cycle(&bus, zero3, &fb);
+        if (fb.stop != RIG_HAL_STOP_NONE) {
+            break;
+        }
+    }
+    printf("EMCY 0x2310 with the error bit, drive enabled: stop %u (category 1) for joint %d, "
+           "code 0x%06x, after %u cycles; master fault %s\n", fb.stop, fb.stop_joint,
+           fb.stop_code, c + at, rig_can_fault_name(bus.master.fault));
+    assert_in_range(c + at, 40, 41);
+    assert_int_equal(fb.stop, RIG_HAL_STOP_CONTROLLED);
+    assert_int_equal(fb.stop_joint, 1);
+    assert_int_equal(fb.stop_code, (uint32_t)RIG_CAN_FAULT_EMCY << 16 | 0x2310);
+    assert_int_equal(fb.drive_fault_mask, 0);
+    assert_int_equal(bus.master.fault, RIG_CAN_FAULT_NONE);
+    /* The master goes on streaming the runtime's command: the runtime's stop, not its own. */
+    bus_cycle(&bus, (const double[]){0.001, 0.1, 0.2}, &fb);
+    uint16_t cw;
+    int32_t target;
+    assert_true(bus_last_rpdo(&bus, 1, &cw, &target));
+    assert_int_equal(cw, RIG_CIA402_CW_ENABLE_OPERATION);
+    assert_int_equal(target, 1000);
+    assert_int_equal(fb.stop, RIG_HAL_STOP_CONTROLLED); /* as long as the error is present */
+    /* The runtime's category 0 (halt): quick stop, the target kept. */
+    rig_can_master_halt(&bus.master);
+    assert_safe_command();
 }
 
 static void statusword_fault_without_emcy(void **state)
@@ -604,7 +691,8 @@ static void reset_after_emcy_walks_back_to_operation(void **state)
     assert_int_equal(bus.master.fault, RIG_CAN_FAULT_EMCY);
     assert_int_equal(bus.drive[1].state, RIG_CIA402_FAULT);
     bus_cycle(&bus, zero3, NULL);
-    assert_int_equal(bus.drive[0].state, RIG_CIA402_QUICK_STOP_ACTIVE);
+    /* Quick stop at rest: the ramp ends at once, and 0x605A = 2 disables the drive. */
+    assert_int_equal(bus.drive[0].state, RIG_CIA402_SWITCH_ON_DISABLED);
     assert_int_equal(rig_can_master_reset(&bus.master), 0);
     uint32_t c;
     for (c = 1; c < 50 && !rig_can_master_ready(&bus.master); c++) {
@@ -655,7 +743,6 @@ static void malformed_and_unexpected_frames_are_counted_and_ignored(void **state
         {.id = 0x581, .len = 8, .data = {0x00}},                   /* SDO segmented */
         {.id = 0x581, .len = 3, .data = {0x60}},                   /* SDO too short */
         {.id = 0x601, .len = 8, .data = {0x40, 0x41, 0x60}},       /* another client */
-        {.id = 0x18F, .len = 6},                                   /* TPDO of a stranger */
         {.id = 0x08F, .len = 8, .data = {0x10, 0x23}},             /* EMCY of a stranger */
         {.id = 0x201, .len = 6, .data = {0x00}},                   /* another master's RPDO */
         {.id = 0x000, .len = 2, .data = {0x82, 0x00}},             /* another master's NMT */
@@ -866,6 +953,9 @@ static void orderly_end_after_a_drive_fault(void **state)
     rig_can_drive_faults f = {.fault_after = 40, .fault_code = 0x2310};
     bus_init_one_faulty(&bus, 3, 1, &f);
     bus_bring_up(&bus, 100);
+    for (int a = 0; a < 3; a++) {
+        bus.drive[a].quick_stop_option = 6; /* stay in quick stop active after the ramp */
+    }
     stream_until_fault(100);
     for (int k = 0; k < 5; k++) {
         bus_cycle(&bus, NULL, NULL); /* the master's quick stop */
@@ -978,6 +1068,7 @@ static void longer_tpdo_uses_its_mapped_bytes(void **state)
     bus_bring_up(&bus, 100);
     rig_hal_feedback fb;
     bus_read(&bus, &fb);
+    bus.cut[0] = true; /* the drive's own answer: not this cycle's, so the long one is */
     bus_write(&bus, zero3);
     rig_can_frame tpdo = {.id = 0x181, .len = 8, .data = {0x37, 0x12, 0x39, 0x30, 0, 0, 0xAA, 0xBB}};
     bus_to_master(&bus, &tpdo); /* status enabled and following, 12345 counts, 2 more bytes */
@@ -1050,6 +1141,178 @@ static void late_answers_are_missing_answers(void **state)
            rig_can_fault_name(bus.master.fault));
     assert_int_equal(bus.master.fault, RIG_CAN_FAULT_NONE);
     assert_int_equal(bus.master.axis[1].missed, 1);
+}
+
+/* A second producer on node 2's TPDO COB-ID: two TPDOs answer one SYNC. */
+static void a_second_node_on_an_axis_cob_id_is_a_collision(void **state)
+{
+    (void)state;
+    bus_init(&bus, 3, NULL);
+    bus_bring_up(&bus, 100);
+    rig_hal_feedback fb;
+    uint32_t c;
+    for (c = 1; c <= 10 && bus.master.fault == RIG_CAN_FAULT_NONE; c++) {
+        bus_read(&bus, &fb);
+        bus_write(&bus, zero3);
+        rig_can_frame rogue = {.id = 0x182, .len = 6, .data = {0x37, 0x12, 0x10, 0x27, 0, 0}};
+        bus_to_master(&bus, &rogue); /* status enabled, 10000 counts: node 1's position */
+    }
+    char why[200];
+    rig_can_describe_fault(&bus.master, why, sizeof why);
+    printf("rogue TPDO on 0x182: %s (after %u cycles)\n", why, c - 1);
+    assert_int_equal(bus.master.fault, RIG_CAN_FAULT_COB_COLLISION);
+    assert_int_equal(bus.master.fault_axis, 1);
+    assert_int_equal(bus.master.fault_detail, 0x182);
+    assert_int_equal(c - 1, 1);
+    assert_string_equal(why, "node 2 (joint 2): COB-ID collision: two TPDOs on 0x182 answered "
+                             "one SYNC: another node sends on node 2's COB-ID");
+    assert_safe_command();
+}
+
+/* A TPDO from a node the master did not map: a fault of the bus, named. */
+static void a_tpdo_from_an_unmapped_node_is_a_collision(void **state)
+{
+    (void)state;
+    bus_init(&bus, 3, NULL);
+    bus_bring_up(&bus, 100);
+    rig_hal_feedback fb;
+    bus_cycle(&bus, zero3, &fb);
+    rig_can_frame foreign = {.id = 0x185, .len = 6, .data = {0x37, 0x12, 0, 0, 0, 0}};
+    bus_to_master(&bus, &foreign);
+    char why[200];
+    rig_can_describe_fault(&bus.master, why, sizeof why);
+    printf("TPDO on 0x185: %s\n", why);
+    assert_int_equal(bus.master.fault, RIG_CAN_FAULT_COB_COLLISION);
+    assert_int_equal(bus.master.fault_axis, -1);
+    assert_string_equal(why, "the bus: COB-ID collision: a TPDO on 0x185 from node 5, which "
+                             "the master did not map");
+    assert_int_equal(bus_read(&bus, &fb), RIG_HAL_ERR_DRIVE);
+    assert_int_equal(fb.drive_fault_mask, 0);
+    bus_write(&bus, zero3);
+    assert_safe_command();
+}
+
+/* With the SYNC counter (0x1019 = 240) and its echo mapped third in TPDO1 (0x2001), a drive
+ * one cycle late is known: each of its replies echoes the SYNC before. */
+static void a_drive_one_cycle_late_faults_by_the_echo(void **state)
+{
+    (void)state;
+    rig_can_drive_faults g = {.late_after = 40, .late_cycles = 1};
+    bus_init_timed(&bus, 3, 1, &g, 240, 0x20010008u, 3);
+    bus_bring_up(&bus, 100);
+    assert_int_equal(bus.drive[1].sync_overflow, 240);
+    assert_int_equal(bus.drive[1].tpdo.count, 3);
+    assert_int_equal(bus.drive[1].tpdo.entry[2], 0x20010008u);
+    uint32_t at = bus.drive[1].stats.syncs;
+    uint32_t c = stream_until_fault(300);
+    char why[200];
+    rig_can_describe_fault(&bus.master, why, sizeof why);
+    printf("answers 1 cycle late, echo mapped: %s after %u cycles (drive SYNC %u); %u late, "
+           "%u replies timed\n", why, c, c + at, bus.master.axis[1].late_replies,
+           bus.master.axis[0].rtt_count);
+    check_fault("answers 1 cycle late, echoed", RIG_CAN_FAULT_LATE, 1, c + at, 40 + 3, 40 + 4);
+    assert_string_equal(why, "node 2 (joint 2): late replies: 3 in a row answered an earlier "
+                             "SYNC (counter 1..240 echoed by 0x20010008)");
+    assert_true(bus.master.axis[0].rtt_count >= c); /* every timely reply is timed */
+    /* The SYNC carries its counter (DLC 1) and wraps at 240. */
+    bus_init_timed(&bus, 1, -1, NULL, 240, 0x20010008u, 3);
+    bus_bring_up(&bus, 100);
+    uint8_t last = 0;
+    int wraps = 0;
+    for (int k = 0; k < 300; k++) {
+        bus_cycle(&bus, zero3, NULL);
+        const rig_can_frame *sync = &bus.master_out.frame[bus.master_out.count - 1];
+        assert_int_equal(sync->id, RIG_CO_COB_SYNC);
+        assert_int_equal(sync->len, 1);
+        assert_true(sync->data[0] >= 1 && sync->data[0] <= 240);
+        wraps += sync->data[0] < last ? 1 : 0;
+        assert_true(sync->data[0] == last + 1 || (last == 240 && sync->data[0] == 1) || k == 0);
+        last = sync->data[0];
+    }
+    assert_int_equal(wraps, 1);
+    assert_int_equal(bus.master.fault, RIG_CAN_FAULT_NONE);
+    assert_int_equal(bus.master.axis[0].late_replies, 0);
+}
+
+/* The simulator as a reference drive: quick stop decelerates the setpoint from its speed
+ * along 0x6085 (20 rad/s^2 by default) and, at a standstill, 0x605A = 2 disables it. */
+static void drive_quick_stop_ramps_along_0x6085(void **state)
+{
+    (void)state;
+    bus_init(&bus, 1, NULL);
+    bus_bring_up(&bus, 100);
+    double cmd[1];
+    for (int k = 0; k < 300; k++) {
+        cmd[0] = 0.001 * k; /* 1 rad/s */
+        bus_cycle(&bus, cmd, NULL);
+    }
+    double last_target = rig_can_counts_to_rad(bus.master.axis[0].target, 10000.0);
+    rig_can_master_halt(&bus.master); /* the runtime's category 0: the drive's quick stop */
+    double peak = -1e9;
+    int in_quick_stop = 0;
+    for (int k = 0; k < 400; k++) {
+        bus_cycle(&bus, cmd, NULL);
+        peak = fmax(peak, bus.drive[0].plant.position);
+        in_quick_stop += bus.drive[0].state == RIG_CIA402_QUICK_STOP_ACTIVE ? 1 : 0;
+    }
+    double decel = (double)bus.drive[0].quick_stop_decel / 10000.0;
+    double want = last_target + 1.0 * 1.0 / (2.0 * decel);
+    double rest = bus.drive[0].plant.position;
+    printf("quick stop from 1 rad/s along %.0f rad/s^2: at rest %.5f rad beyond the last "
+           "target (v^2/2a = %.5f), peak %.5f, %d cycles in quick stop active, then %s\n",
+           decel, rest - last_target, want - last_target, peak - last_target, in_quick_stop,
+           rig_cia402_state_name(bus.drive[0].state));
+    assert_true(fabs(rest - want) < 2e-4);
+    assert_true(peak <= rest + 1e-5);
+    assert_in_range(in_quick_stop, 50, 300);
+    assert_int_equal(bus.drive[0].state, RIG_CIA402_SWITCH_ON_DISABLED);
+}
+
+/* 0x6065/0x6066: over the window for longer than the time, bit 13 and FAULT (EMCY 0x8611),
+ * which the master reports as the EMCY. */
+static void drive_following_error_window_and_time_fault(void **state)
+{
+    (void)state;
+    bus_init(&bus, 1, NULL);
+    bus_bring_up(&bus, 100);
+    bus.drive[0].following_window = 200; /* counts */
+    bus.drive[0].following_time_ms = 10;
+    uint32_t c = stream_until_fault(100);
+    assert_int_equal(bus.master.fault, RIG_CAN_FAULT_NONE); /* holding: no error */
+    double step[1] = {0.5};
+    for (c = 1; c <= 40 && bus.master.fault == RIG_CAN_FAULT_NONE; c++) {
+        bus_cycle(&bus, step, NULL);
+    }
+    printf("following error 0.5 rad over a 200-count window for 10 ms: %s 0x%04x after %u "
+           "cycles\n", rig_can_fault_name(bus.master.fault), bus.master.fault_detail, c - 1);
+    assert_int_equal(bus.master.fault, RIG_CAN_FAULT_EMCY);
+    assert_int_equal(bus.master.fault_detail, 0x8611);
+    assert_in_range(c - 1, 11, 13);
+    assert_int_equal(bus.drive[0].state, RIG_CIA402_FAULT);
+}
+
+/* NMT reset communication resets the communication objects only: the CiA 402 state, the
+ * mode and the setpoint stay. */
+static void drive_reset_communication_keeps_the_application(void **state)
+{
+    (void)state;
+    bus_init(&bus, 1, NULL);
+    bus_bring_up(&bus, 100);
+    bus_cycle(&bus, zero3, NULL);
+    assert_int_equal(bus.drive[0].state, RIG_CIA402_OPERATION_ENABLED);
+    rig_can_frame nmt;
+    rig_co_encode_nmt(&nmt, RIG_CO_NMT_RESET_COMMUNICATION, 1);
+    rig_can_outbox o = {0};
+    rig_can_drive_receive(&bus.drive[0], &nmt, bus.now_us, &o);
+    assert_int_equal(o.count, 1); /* the boot-up */
+    assert_int_equal(bus.drive[0].nmt, RIG_CO_NMT_STATE_PRE_OPERATIONAL);
+    assert_int_equal(bus.drive[0].state, RIG_CIA402_OPERATION_ENABLED);
+    assert_int_equal(bus.drive[0].mode, RIG_CO_MODE_CSP);
+    assert_int_equal(bus.drive[0].heartbeat_ms, 0); /* 0x1017: communication, reset */
+    rig_co_encode_nmt(&nmt, RIG_CO_NMT_RESET_NODE, 1);
+    rig_can_drive_receive(&bus.drive[0], &nmt, bus.now_us, &o);
+    assert_int_equal(bus.drive[0].state, RIG_CIA402_SWITCH_ON_DISABLED); /* reset node: all */
+    assert_int_equal(bus.drive[0].mode, 0);
 }
 
 static void lockstep_waiting_tracks_answers(void **state)
@@ -1184,6 +1447,7 @@ int main(void)
         cmocka_unit_test(sdo_abort_is_a_fault_with_its_code),
         cmocka_unit_test(wrong_mode_display_is_a_mismatch_naming_the_object),
         cmocka_unit_test(sdo_timeout_and_boot_timeout),
+        cmocka_unit_test(a_drive_without_a_name_starts_all_the_same),
         cmocka_unit_test(rejects_unusable_configurations),
         cmocka_unit_test(converts_radians_to_counts),
         cmocka_unit_test(three_drives_come_up_and_stream),
@@ -1194,6 +1458,7 @@ int main(void)
         cmocka_unit_test(heartbeat_lost),
         cmocka_unit_test(emcy_fault_with_code),
         cmocka_unit_test(emcy_warning_is_counted_not_a_fault),
+        cmocka_unit_test(emcy_error_with_the_drive_enabled_asks_for_a_controlled_stop),
         cmocka_unit_test(statusword_fault_without_emcy),
         cmocka_unit_test(following_error_bit),
         cmocka_unit_test(leaving_operation_enabled),
@@ -1216,6 +1481,12 @@ int main(void)
         cmocka_unit_test(dropped_answers_are_counted_and_stale),
         cmocka_unit_test(late_answers_are_missing_answers),
         cmocka_unit_test(lockstep_waiting_tracks_answers),
+        cmocka_unit_test(a_second_node_on_an_axis_cob_id_is_a_collision),
+        cmocka_unit_test(a_tpdo_from_an_unmapped_node_is_a_collision),
+        cmocka_unit_test(a_drive_one_cycle_late_faults_by_the_echo),
+        cmocka_unit_test(drive_quick_stop_ramps_along_0x6085),
+        cmocka_unit_test(drive_following_error_window_and_time_fault),
+        cmocka_unit_test(drive_reset_communication_keeps_the_application),
         cmocka_unit_test(drive_sdo_server_answers_and_aborts),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

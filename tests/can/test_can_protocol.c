@@ -97,14 +97,18 @@ static void sdo_expedited_download_bytes(void **state)
 static void sdo_round_trips_every_kind(void **state)
 {
     (void)state;
+#define SDO_CASE(k, i, s, z, v, ind) \
+    {.kind = k, .index = i, .subindex = s, .size = z, .value = v, .size_indicated = ind}
     const rig_co_sdo cases[] = {
-        {RIG_CO_SDO_DOWNLOAD_REQUEST, 0x60C2, 2, 1, 0xFD, true},
-        {RIG_CO_SDO_DOWNLOAD_RESPONSE, 0x60C2, 2, 0, 0, false},
-        {RIG_CO_SDO_UPLOAD_REQUEST, 0x6061, 0, 0, 0, false},
-        {RIG_CO_SDO_UPLOAD_RESPONSE, 0x6064, 0, 4, 0xFFFFFF38u, true},
-        {RIG_CO_SDO_UPLOAD_RESPONSE, 0x6061, 0, 1, 8, true},
-        {RIG_CO_SDO_ABORT, 0x6060, 0, 0, RIG_CO_SDO_ABORT_RANGE, false},
+        SDO_CASE(RIG_CO_SDO_DOWNLOAD_REQUEST, 0x60C2, 2, 1, 0xFD, true),
+        SDO_CASE(RIG_CO_SDO_DOWNLOAD_RESPONSE, 0x60C2, 2, 0, 0, false),
+        SDO_CASE(RIG_CO_SDO_UPLOAD_REQUEST, 0x6061, 0, 0, 0, false),
+        SDO_CASE(RIG_CO_SDO_UPLOAD_RESPONSE, 0x6064, 0, 4, 0xFFFFFF38u, true),
+        SDO_CASE(RIG_CO_SDO_UPLOAD_RESPONSE, 0x6061, 0, 1, 8, true),
+        SDO_CASE(RIG_CO_SDO_ABORT, 0x6060, 0, 0, RIG_CO_SDO_ABORT_RANGE, false),
+        SDO_CASE(RIG_CO_SDO_UPLOAD_SEGMENTED, 0x1008, 0, 0, 13, true),
     };
+#undef SDO_CASE
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         rig_can_frame f;
         bool to_server = cases[i].kind == RIG_CO_SDO_DOWNLOAD_REQUEST ||
@@ -133,8 +137,15 @@ static void sdo_refuses_segmented_short_and_unknown(void **state)
     uint8_t node;
     bool dir;
     rig_co_sdo sdo;
-    /* Upload response without the expedited bit: a segmented transfer. */
+    /* Upload response without the expedited bit: a segmented upload of 20 bytes follows. */
+    assert_int_equal(rig_co_decode_sdo(&f, &node, &dir, &sdo), 0);
+    assert_int_equal(sdo.kind, RIG_CO_SDO_UPLOAD_SEGMENTED);
+    assert_int_equal(sdo.index, 0x1008);
+    assert_int_equal(sdo.value, 20);
+    f.id = 0x605;
+    f.data[0] = 0x00; /* a download segment: rig never downloads in segments */
     assert_int_equal(rig_co_decode_sdo(&f, &node, &dir, &sdo), RIG_CO_ERR_MALFORMED);
+    f.id = 0x585;
     f.data[0] = 0xC0; /* block upload */
     assert_int_equal(rig_co_decode_sdo(&f, &node, &dir, &sdo), RIG_CO_ERR_MALFORMED);
     f.data[0] = 0x60;
@@ -153,6 +164,38 @@ static void sdo_refuses_segmented_short_and_unknown(void **state)
     assert_true(sdo.size_indicated);
     f.id = 0x500;
     assert_int_equal(rig_co_decode_sdo(&f, &node, &dir, &sdo), RIG_CO_ERR_NOT_MINE);
+}
+
+/* The segments of an upload (CiA 301 7.2.4.3.4): the request with its toggle, and each
+ * segment with toggle, the count of unused bytes, and the last-segment bit. */
+static void sdo_upload_segments_byte_for_byte(void **state)
+{
+    (void)state;
+    rig_can_frame f;
+    rig_co_sdo req = {.kind = RIG_CO_SDO_SEGMENT_REQUEST, .toggle = true};
+    assert_int_equal(rig_co_encode_sdo(&f, 5, &req, true), 0);
+    assert_int_equal(f.id, 0x605);
+    assert_int_equal(f.data[0], 0x70);
+    rig_co_sdo seg = {.kind = RIG_CO_SDO_SEGMENT, .toggle = true, .size = 6, .last = true,
+                      .bytes = {'r', 'i', 'v', 'e', '-', 's'}};
+    assert_int_equal(rig_co_encode_sdo(&f, 5, &seg, false), 0);
+    assert_int_equal(f.id, 0x585);
+    assert_int_equal(f.data[0], 0x13); /* toggle 1, 1 byte unused, last */
+    assert_memory_equal(&f.data[1], "rive-s", 6);
+    uint8_t node;
+    bool dir;
+    rig_co_sdo back;
+    assert_int_equal(rig_co_decode_sdo(&f, &node, &dir, &back), 0);
+    assert_int_equal(back.kind, RIG_CO_SDO_SEGMENT);
+    assert_true(back.toggle && back.last);
+    assert_int_equal(back.size, 6);
+    assert_memory_equal(back.bytes, "rive-s", 6);
+    f.data[0] = 0x00; /* toggle 0, 7 bytes, more follow */
+    assert_int_equal(rig_co_decode_sdo(&f, &node, &dir, &back), 0);
+    assert_false(back.toggle || back.last);
+    assert_int_equal(back.size, 7);
+    seg.size = 8;
+    assert_int_equal(rig_co_encode_sdo(&f, 5, &seg, false), RIG_CO_ERR_ARGUMENT);
 }
 
 static void pdo_mapping_bytes_and_signs(void **state)
@@ -289,6 +332,7 @@ int main(void)
         cmocka_unit_test(sdo_expedited_download_bytes),
         cmocka_unit_test(sdo_round_trips_every_kind),
         cmocka_unit_test(sdo_refuses_segmented_short_and_unknown),
+        cmocka_unit_test(sdo_upload_segments_byte_for_byte),
         cmocka_unit_test(pdo_mapping_bytes_and_signs),
         cmocka_unit_test(statusword_decodes_every_state),
         cmocka_unit_test(walk_reaches_operation_enabled_from_every_state),

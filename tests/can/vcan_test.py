@@ -17,8 +17,11 @@ import json
 import os
 import re
 import signal
+import socket
+import struct
 import subprocess
 import sys
+import threading
 import time
 
 NODES = [1, 2, 3]
@@ -33,6 +36,10 @@ INJECT = 600       # drive SYNC count at which faults are injected
 # (each missing answer costs a whole wait, so the fault scenarios use 300 ms).
 SLOW = ["--heartbeat-timeout-ms", "5000", "--lockstep-timeout-ms", "2000"]
 FAST = ["--heartbeat-timeout-ms", "5000", "--lockstep-timeout-ms", "300"]
+# The SYNC counter (0x1019 = 240, SYNC of DLC 1) and rig-drive-sim's echo of it, 0x2001,
+# mapped third in TPDO1 (7 bytes): a reply from the wrong cycle is known.
+ECHO = 0x20010008
+TIMED = ["--sync-counter", "240", "--cycle-echo", hex(ECHO), "--late-limit", str(STALE)]
 SCENARIOS = {
     "nominal": dict(drive=[], play=SLOW + ["--compare"], expect=dict(state="DONE", compare=True)),
     "boot_in_fault": dict(drive=["--boot-in-fault"], play=SLOW + ["--compare"],
@@ -79,7 +86,55 @@ SCENARIOS = {
                          expect=dict(state="DONE", compare=True, warning=(2, 0x4210))),
     "drop_and_garbage": dict(drive=["--drop-every", "20", "--garbage-every", "5"], play=FAST,
                              expect=dict(state="DONE", garbage=True, drops=True)),
+    # An EMCY error (error register bit 0) while the drive stays enabled: a controlled stop
+    # along the path (category 1), read from candump: the targets decelerate, then disable.
+    "emcy_error": dict(drive=["--fault-node", "2", "--error-after", str(INJECT), "--error-code",
+                              "0x2310"], play=SLOW,
+                       expect=dict(state="FAULT", fault="drive error", joint=1,
+                                   detail=0x032310, ticks=(1, 2), master_fault="none",
+                                   controlled_stop=True)),
+    # A second node sending on node 1's TPDO COB-ID (a raw socket answering every SYNC).
+    "cob_collision": dict(drive=[], play=SLOW, rogue=dict(cob=0x181, after=800),
+                          expect=dict(state="FAULT", fault="drive fault", joint=0,
+                                      detail_reason=14, master_fault="COB-ID collision",
+                                      said="node 1 (joint 1): COB-ID collision: two TPDOs on "
+                                           "0x181 answered one SYNC: another node sends on "
+                                           "node 1's COB-ID")),
+    # A drive always one cycle late, told by the echoed SYNC counter: it faults with the
+    # reason after late_limit (3) replies in a row.
+    "late_one_cycle": dict(drive=["--fault-node", "1", "--late-after", str(INJECT),
+                                  "--late-cycles", "1"], play=FAST + TIMED,
+                           expect=dict(state="FAULT", fault="drive fault", joint=0,
+                                       detail_reason=15, ticks=(STALE, STALE + 1),
+                                       master_fault="late replies", late=(1,), timed=True,
+                                       said="node 1 (joint 1): late replies: 3 in a row "
+                                            "answered an earlier SYNC (counter 1..240 echoed "
+                                            "by 0x20010008)")),
 }
+
+
+def rogue_node(ifname, cob, after, stop_event):
+    """A second node on the bus: from the after-th SYNC on, it answers every SYNC with a TPDO
+    on cob (operation enabled, position 0), as a misconfigured drive would, until the master
+    quick-stops the node whose COB-ID it took."""
+    s = socket.socket(socket.PF_CAN, socket.SOCK_RAW, socket.CAN_RAW)
+    s.bind((ifname,))
+    s.settimeout(0.2)
+    syncs = 0
+    fmt = "=IB3x8s"
+    while not stop_event.is_set():
+        try:
+            frame = s.recv(16)
+        except socket.timeout:
+            continue
+        fid, dlc, data = struct.unpack(fmt, frame)
+        if fid == 0x200 + (cob & 0x7F) and dlc == 6 and data[0:2] != b"\x0f\x00":
+            break  # the master reacted (quick stop): the rogue falls silent, as told
+        if fid == 0x080:
+            syncs += 1
+            if syncs >= after:
+                s.send(struct.pack(fmt, cob, 6, bytes([0x37, 0x12, 0, 0, 0, 0, 0, 0])))
+    s.close()
 
 
 def parse_kv(text):
@@ -122,7 +177,7 @@ class Checks:
         return ok
 
 
-def startup_sdo(n, verify=False, consumer_ms=350, master=127):
+def startup_sdo(n, verify=False, consumer_ms=350, master=127, timed=False):
     """The master's SDO requests to node n at start-up, as (command byte, index, subindex,
     data hex): the PDO mapping written the CiA 301 way (or read back, in verify mode), then
     the mode, its read-back, the period, the heartbeat, and the supervision of the master:
@@ -134,9 +189,10 @@ def startup_sdo(n, verify=False, consumer_ms=350, master=127):
     def r(index, sub):
         return (0x40, index, sub, "00000000")
 
-    reqs = []
+    reqs = [w(0x1019, 0, 240, 1)] if timed else []
+    tpdo = (0x60410010, 0x60640020) + ((ECHO,) if timed else ())
     for comm, mapping, cob, entries in ((0x1400, 0x1600, 0x200 + n, (0x60400010, 0x607A0020)),
-                                        (0x1800, 0x1A00, 0x180 + n, (0x60410010, 0x60640020))):
+                                        (0x1800, 0x1A00, 0x180 + n, tpdo)):
         if verify:
             reqs += [r(comm, 1), r(comm, 2), r(mapping, 0)] + [
                 r(mapping, k + 1) for k in range(len(entries))]
@@ -194,7 +250,8 @@ def check_orderly_end(c, frames, nodes, silent=(), late=()):
 
 
 def check_wire(c, frames, nodes, syncs_sent, garbage_allowed, expect_fault_reset, last_safe,
-               verify=False, shutdown_syncs=0, silent=(), late=(), consumer_ms=350):
+               verify=False, shutdown_syncs=0, silent=(), late=(), consumer_ms=350,
+               timed=False):
     """The candump log: identifiers, lengths, one SYNC per tick, the start-up sequence, and
     after the play's syncs_sent SYNCs the orderly end (its shutdown_syncs SYNCs)."""
     def kind(fid):
@@ -210,8 +267,8 @@ def check_wire(c, frames, nodes, syncs_sent, garbage_allowed, expect_fault_reset
                 return name, fid - base
         return None, None
 
-    lengths = {"nmt": 2, "sync": 0, "emcy": 8, "tpdo": 6, "rpdo": 6, "sdo_tx": 8, "sdo_rx": 8,
-               "heartbeat": 1}
+    lengths = {"nmt": 2, "sync": 1 if timed else 0, "emcy": 8, "tpdo": 7 if timed else 6,
+               "rpdo": 6, "sdo_tx": 8, "sdo_rx": 8, "heartbeat": 1}
     master_kinds = ("nmt", "sync", "rpdo", "sdo_rx")
     bad_ids, bad_len, master_bad = [], [], []
     for ts, fid, data, rtr, ext in frames:
@@ -264,7 +321,7 @@ def check_wire(c, frames, nodes, syncs_sent, garbage_allowed, expect_fault_reset
                             data[4:8].hex()))
             elif fid == 0x580 + n and len(data) == 8:
                 seq.append(("sdo_answer", data[0]))
-            elif fid == 0x180 + n and len(data) == 6:
+            elif fid == 0x180 + n and len(data) == (7 if timed else 6):
                 last_actual = int.from_bytes(data[2:6], "little", signed=True)
             elif fid == 0x200 + n and len(data) == 6:
                 cw = int.from_bytes(data[0:2], "little")
@@ -277,8 +334,12 @@ def check_wire(c, frames, nodes, syncs_sent, garbage_allowed, expect_fault_reset
         # NMT reset, boot-up, the SDO requests each answered, NMT start.
         i = next((k for k, s in enumerate(seq) if s == ("nmt", 0x82)), None)
         ok = i is not None
-        want = [("boot",)]
-        for request in startup_sdo(n, verify, consumer_ms):
+        # First the device name 0x1008, "rig-drive-sim": a segmented upload (initiate,
+        # answered 0x41 with the size; segments of toggle 0 and 1, the last 6 bytes, 0x13).
+        want = [("boot",), ("sdo", 0x40, 0x1008, 0, "00000000"), ("sdo_answer", 0x41),
+                ("sdo", 0x60, 0, 0, "00000000"), ("sdo_answer", 0x00),
+                ("sdo", 0x70, 0, 0, "00000000"), ("sdo_answer", 0x13)]
+        for request in startup_sdo(n, verify, consumer_ms, timed=timed):
             want += [("sdo",) + request, ("sdo_answer", 0x43 if request[0] == 0x40 else 0x60)]
         want.append(("nmt", 0x01))
         # A read is answered with its size: 0x4F (1 byte), 0x4B (2) or 0x43 (4).
@@ -362,11 +423,19 @@ def run_play_scenario(name, spec, args):
         stop(drive)
         candump_stop(cd, d)
         return c
+    rogue, rogue_stop = None, threading.Event()
+    if "rogue" in spec:
+        rogue = threading.Thread(target=rogue_node, args=(args.interface, spec["rogue"]["cob"],
+                                                          spec["rogue"]["after"], rogue_stop))
+        rogue.start()
     t0 = time.monotonic()
     play = subprocess.run([args.can_play, "--interface", args.interface, "--lockstep",
                            "--stale-ticks", str(STALE), "--nodes", ",".join(map(str, NODES))]
                           + spec["play"], capture_output=True, text=True, timeout=args.timeout)
     elapsed = time.monotonic() - t0
+    if rogue:
+        rogue_stop.set()
+        rogue.join()
     stop(drive)
     drive_log.close()
     log = candump_stop(cd, d)
@@ -385,6 +454,9 @@ def run_play_scenario(name, spec, args):
       f"{head['bringup_ticks']} ticks")
     if e.get("bringup") == "failed":
         return check_refused_start_up(c, e, play.stdout, log)
+    c("each drive's name 0x1008, read by segmented upload", all(a["name"] == "rig-drive-sim"
+                                                              for a in axes),
+      str([a["name"] for a in axes]))
     c("end state", res["state"] == e["state"], f"{res['state']} ({res['fault']})")
     if "fault" in e:
         c("fault reason", res["fault"] == e["fault"].replace(" ", "_"), res["fault"])
@@ -397,6 +469,17 @@ def run_play_scenario(name, spec, args):
         if "master_fault" in e:
             c("master fault", mst["master_fault"] == e["master_fault"].replace(" ", "_"),
               mst["master_fault"])
+        if "said" in e:
+            said = next((line for line in play.stdout.splitlines()
+                         if line.startswith("can_play: CAN:")), "")
+            c("the master's fault named with node, COB-ID or count", e["said"] in said, said)
+        if "rogue" in spec:
+            # The rogue answers from master SYNC `after` on (master cycle after - 1); the
+            # runtime's tick t sends master cycle bringup_ticks + 1 + t.
+            injected_tick = spec["rogue"]["after"] - int(head["bringup_ticks"]) - 2
+            dt = int(res["fault_tick"]) - injected_tick
+            c("ticks from the rogue's first TPDO to FAULT", 0 <= dt <= 3, f"{dt} (allowed 0..3)")
+    if "fault" in e and "ticks" in e:
         # The drive counts SYNCs from its NMT start; the runtime's tick 0 is the tick after
         # bring-up.
         ax = axes[e["joint"]]
@@ -425,22 +508,26 @@ def run_play_scenario(name, spec, args):
     if e.get("drops"):
         c("dropped answers counted", all(int(a["missed"]) > 0 for a in axes),
           str([a["missed"] for a in axes]))
-    # The last command: quick stop at the actual position once the master saw a fault; the
-    # runtime's hold otherwise.
+    rtts = [[int(x) for x in a["rtt_us"].split("/")[0:1] + a["rtt_us"].split("/")[2:3]] +
+            [float(a["rtt_us"].split("/")[1])] for a in axes]
+    c("round trip per drive timed (min <= mean <= max, from the transport's receive time)",
+      all(int(a["rtt_count"]) > 0 and r[0] <= r[2] <= r[1] for a, r in zip(axes, rtts)),
+      " ".join(f"node {a['node']}: {a['rtt_us']} us over {a['rtt_count']}" for a in axes))
+    # The last command: after a category 0 fault (the master's or the runtime's) the drive's
+    # own quick stop with the target where it was (checked on the wire: no step); after the
+    # category 1 stop the runtime's hold at rest, enabled.
     last_safe = None
     if e["state"] == "FAULT":
         last_safe = {}
         for a in axes:
             n = int(a["node"])
-            if mst["master_fault"] != "none":
-                last_safe[n] = (0x0002, None)
-            else:
+            if e.get("controlled_stop"):
                 last_safe[n] = (0x000F, int(a["hold"]))
+            else:
+                last_safe[n] = (0x0002, None)
             c(f"node {n}: last command sent is safe",
               int(a["last_cw"], 16) == last_safe[n][0] and
-              (last_safe[n][1] is None or int(a["last_target"]) == last_safe[n][1]) and
-              (last_safe[n][1] is not None or int(a["last_target"]) == int(a["actual"]) or
-               abs(int(a["last_target"]) - int(a["actual"])) < 50),
+              (last_safe[n][1] is None or int(a["last_target"]) == last_safe[n][1]),
               f"cw {a['last_cw']} target {a['last_target']} actual {a['actual']} "
               f"hold {a['hold']}")
     if not c("candump log written", log is not None):
@@ -453,8 +540,76 @@ def run_play_scenario(name, spec, args):
     check_wire(c, frames, NODES, int(cnt["syncs_sent"]), e.get("garbage", False),
                e.get("fault_reset", False), last_safe,
                shutdown_syncs=int(end["shutdown_syncs"]), silent=e.get("silent", ()),
-               late=e.get("late", ()), consumer_ms=int(head["drive_consumer_timeout_ms"]))
+               late=e.get("late", ()), consumer_ms=int(head["drive_consumer_timeout_ms"]),
+               timed=e.get("timed", False))
+    if e["state"] == "FAULT" and not e.get("controlled_stop"):
+        check_no_step(c, frames, NODES)
+    if e.get("controlled_stop"):
+        check_controlled_stop(c, frames, NODES, e["joint"] + 1, e["detail"] & 0xFFFF)
     return c
+
+
+def rpdos_of(frames, n):
+    """Node n's RPDOs in order, as (controlword, target)."""
+    return [(int.from_bytes(f[2][0:2], "little"), int.from_bytes(f[2][2:6], "little", signed=True))
+            for f in frames if f[1] == 0x200 + n and len(f[2]) == 6 and not f[3] and not f[4]]
+
+
+def check_no_step(c, frames, nodes):
+    """After a category 0 fault each node's first quick stop (0x0002) keeps the target it was
+    sent the cycle before: the commanded target does not step (it used to jump to the actual
+    position, the following error, in one cycle), well within the largest step the plan took."""
+    for n in nodes:
+        rp = rpdos_of(frames, n)
+        i = next((k for k, (cw, _) in enumerate(rp) if cw == 0x0002), None)
+        if not c(f"node {n}: quick stop on the wire after the fault", i is not None and i > 0):
+            continue
+        step = rp[i][1] - rp[i - 1][1]
+        plan_step = max((abs(b[1] - a[1]) for a, b in zip(rp[:i], rp[1:i])
+                         if a[0] == b[0] == 0x000F), default=0)
+        c(f"node {n}: the target does not step at the fault", step == 0,
+          f"step {step} counts at the quick stop, the plan's largest step {plan_step} counts")
+
+
+def check_controlled_stop(c, frames, nodes, node, code):
+    """From node's EMCY error on: every node stays enabled (0x000F) along the stop, then is
+    disabled (0x0007, 0x0006). Its target u never steps further in a cycle than the plan's
+    own step plus what eq. (15) adds where the stop changes r's acceleration (2 a_max /
+    (Kp Kv), the old quick stop jumped by the following error); and the joint (its TPDO
+    positions, over 10-cycle windows) comes to rest decelerating within 1.5 a_max, no
+    faster than the limit allows."""
+    a_max, kp, kv, period = 11.8, 23.0, 150.0, 1e-3
+    lead = 2 * a_max / (kp * kv) * CPR
+    at = next((k for k, f in enumerate(frames) if f[1] == 0x080 + node and len(f[2]) == 8 and
+               int.from_bytes(f[2][0:2], "little") == code and f[2][2] & 1), None)
+    if not c(f"EMCY 0x{code:04X} with the error bit from node {node} on the wire", at is not None):
+        return
+    for n in nodes:
+        before = rpdos_of(frames[:at], n)
+        plan_step = max((abs(b[1] - a[1]) for a, b in zip(before, before[1:])
+                         if a[0] == b[0] == 0x000F), default=0)
+        rp = rpdos_of(frames[at:], n)
+        end = next((k for k, (cw, _) in enumerate(rp) if cw != 0x000F), len(rp))
+        t = [x[1] for x in rp[:end]]
+        steps = [abs(b - a) for a, b in zip(t, t[1:])]
+        c(f"node {n}: enabled along the stop, then disabled (0007, 0006)",
+          end < len(rp) and [cw for cw, _ in rp[end:end + 2]] == [0x0007, 0x0006],
+          f"{end} RPDOs at 000f, then {[hex(cw) for cw, _ in rp[end:end + 2]]}")
+        c(f"node {n}: the target steps no further than the plan and eq. (15)'s lead",
+          steps and max(steps) <= plan_step + lead + 1,
+          f"largest step {max(steps, default='-')} counts, the plan's {plan_step} + "
+          f"{lead:.0f}")
+        x = [int.from_bytes(f[2][2:6], "little", signed=True) for f in frames[at:]
+             if f[1] == 0x180 + n and len(f[2]) == 6]
+        w = 10
+        v = [(x[k + w] - x[k]) / (w * period * CPR) for k in range(0, len(x) - w, w)]
+        acc = [abs(b - a) / (w * period) for a, b in zip(v, v[1:])]
+        rest = next((k for k in range(len(v)) if all(abs(u) < 1e-9 for u in v[k:])), None)
+        c(f"node {n}: the joint decelerates to rest within 1.5 a_max",
+          v and abs(v[0]) > 0.05 and rest is not None and max(acc) <= 1.5 * a_max and
+          rest * w * period >= abs(v[0]) / (1.5 * a_max),
+          f"{abs(v[0]) if v else 0:.3f} rad/s at the EMCY, at rest after "
+          f"{(rest or 0) * w} cycles, peak deceleration {max(acc, default=0):.1f} rad/s^2")
 
 
 def check_refused_start_up(c, e, output, log):
@@ -653,6 +808,10 @@ def run_canopen_drive(args):
           len(lost) == 1 and 2000 <= lost[0][1] <= 2300 and lost[0][3] == "ready",
           f"{lost} (0x1016 time 2000 ms)")
         c(f"node {n}: 6061 read back", any(e[0] == "sdo_read" and e[1] == 0x6061 for e in ev))
+        ax = next((a for a in kv if a.get("node") == str(n) and "name" in a), {})
+        c(f"node {n}: its device name 0x1008 read by segmented upload (canopen's server)",
+          any(e[0] == "sdo_read" and e[1] == 0x1008 for e in ev) and
+          ax.get("name") == f"canopen_LocalNode_{n}", f"name {ax.get('name')}")
         nmt = [e[1] for e in ev if e[0] == "nmt"]
         c(f"node {n}: NMT reset communication, start, and pre-operational at the end",
           nmt == [0x82, 0x01, 0x80], str(nmt))

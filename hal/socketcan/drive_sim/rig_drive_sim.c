@@ -32,6 +32,8 @@ typedef struct options {
     double counts_per_rad;
     double kp, kv;
     double following_error_window;
+    double following_error_time;
+    double quick_stop_decel;
     int fault_node; /* 0: injections apply to every drive */
     rig_can_drive_faults faults;
     bool boot_in_fault;
@@ -58,7 +60,9 @@ static void usage(void)
             "  --initial a,b,c         initial joint positions, rad (default 0)\n"
             "  --counts-per-rad X      encoder scale (default 10000)\n"
             "  --kp X --kv X           the plant's gains, 1/s (default 23, 150)\n"
-            "  --following-window X    statusword bit 13 above |target - actual| > X rad\n"
+            "  --following-window X    0x6065: |target - actual| above X rad for longer than\n"
+            "  --following-time S      0x6066 (S seconds, default 0): bit 13 and FAULT 0x8611\n"
+            "  --quick-stop-decel A    0x6085: the quick stop ramp, rad/s^2 (default 20)\n"
             "fault injection (counts are SYNCs since the drive's boot-up):\n"
             "  --fault-node ID         apply the injections below (and --mapping) to this node only\n"
             "  --silent-after N        send nothing at all from the N-th SYNC on\n"
@@ -71,6 +75,7 @@ static void usage(void)
             "  --following-error-after N  report a following error from the N-th SYNC on\n"
             "  --enable-delay N        stay switched on N SYNCs before enabling (a brake)\n"
             "  --warning-after N --warning-code C  one EMCY C without the error bit (a warning)\n"
+            "  --error-after N --error-code C  one EMCY C with the error bit, staying enabled\n"
             "  --boot-in-fault         power on in FAULT (exercises the master's fault reset)\n"
             "  --mapping PDO=E,E[@T]   power-on mapping of rpdo1 or tpdo1: entries like\n"
             "                          0x60410010, transmission type T (default 1); e.g. the\n"
@@ -189,6 +194,10 @@ static int parse(int argc, char **argv, options *o)
             o->kv = strtod(v, NULL);
         } else if (strcmp(a, "--following-window") == 0) {
             o->following_error_window = strtod(v, NULL);
+        } else if (strcmp(a, "--following-time") == 0) {
+            o->following_error_time = strtod(v, NULL);
+        } else if (strcmp(a, "--quick-stop-decel") == 0) {
+            o->quick_stop_decel = strtod(v, NULL);
         } else if (strcmp(a, "--fault-node") == 0) {
             o->fault_node = (int)parse_u32(v);
         } else if (strcmp(a, "--silent-after") == 0) {
@@ -211,6 +220,10 @@ static int parse(int argc, char **argv, options *o)
             o->faults.warning_after = parse_u32(v);
         } else if (strcmp(a, "--warning-code") == 0) {
             o->faults.warning_code = (uint16_t)parse_u32(v);
+        } else if (strcmp(a, "--error-after") == 0) {
+            o->faults.error_after = parse_u32(v);
+        } else if (strcmp(a, "--error-code") == 0) {
+            o->faults.error_code = (uint16_t)parse_u32(v);
         } else if (strcmp(a, "--enable-delay") == 0) {
             o->faults.enable_delay = parse_u32(v);
         } else if (strcmp(a, "--following-error-after") == 0) {
@@ -322,6 +335,8 @@ int main(int argc, char **argv)
         rig_can_drive_config dc = {.node_id = o->node[d], .counts_per_rad = o->counts_per_rad,
                                    .kp = o->kp, .kv = o->kv, .initial_position = o->initial[d],
                                    .following_error_window = o->following_error_window,
+                                   .following_error_time = o->following_error_time,
+                                   .quick_stop_decel = o->quick_stop_decel,
                                    .boot_in_fault = o->boot_in_fault};
         if (faulty) {
             dc.rpdo = o->rpdo;
