@@ -554,25 +554,29 @@ static void close_axis_cycle(rig_can_master *m, int a)
     const rig_can_master_config *c = &m->config;
 
     ax->fresh = ax->answered;
-    if (ax->late_this_cycle && !ax->answered) {
-        ax->late_in_row++;
-        if (ax->late_in_row >= c->late_limit && ax->fault == RIG_CAN_FAULT_NONE) {
-            axis_fault(m, a, RIG_CAN_FAULT_LATE, ax->late_in_row);
-        }
-    } else if (ax->answered) {
-        ax->late_in_row = 0;
-    }
-    ax->late_this_cycle = false;
     if (ax->expect_answer) {
         if (ax->answered) {
             ax->missed_in_row = 0;
         } else {
             ax->missed++;
             ax->missed_in_row++;
-            if (ax->missed_in_row >= c->silent_cycles && ax->fault == RIG_CAN_FAULT_NONE) {
-                axis_fault(m, a, RIG_CAN_FAULT_SILENT, ax->missed_in_row);
-            }
         }
+    }
+    /* A late reply says what the cycles without a timely one were: the drive answers, late
+     * (the first of them, the one whose answer is held back, has no reply at all). */
+    if (ax->late_this_cycle && !ax->answered) {
+        ax->late_in_row = ax->missed_in_row > ax->late_in_row ? ax->missed_in_row
+                                                               : ax->late_in_row + 1u;
+        if (ax->late_in_row >= c->late_limit && ax->fault == RIG_CAN_FAULT_NONE) {
+            axis_fault(m, a, RIG_CAN_FAULT_LATE, ax->late_in_row);
+        }
+    } else if (ax->answered || !ax->expect_answer) {
+        ax->late_in_row = 0;
+    }
+    ax->late_this_cycle = false;
+    if (ax->expect_answer && ax->missed_in_row >= c->silent_cycles &&
+        ax->fault == RIG_CAN_FAULT_NONE) {
+        axis_fault(m, a, RIG_CAN_FAULT_SILENT, ax->missed_in_row);
     }
     ax->answered = false;
 

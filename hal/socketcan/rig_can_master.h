@@ -139,7 +139,8 @@ typedef struct rig_can_master_config {
      * every SYNC carries a counter 1..sync_counter; with cycle_echo (a mapping entry of an
      * 8-bit object in which the drive echoes the counter of the SYNC its TPDO answers, e.g.
      * 0x20010008) TPDO1 maps it third, and a TPDO that echoes another SYNC is a late reply:
-     * not used, counted, and late_limit of them in a row fault the axis. */
+     * not used, counted; late_limit cycles in a row without a timely reply, the last of them
+     * with a late one, fault the axis. */
     uint8_t sync_counter;           /* 0: SYNC without counter (DLC 0) */
     uint32_t cycle_echo;            /* 0: none; needs sync_counter */
     uint16_t late_limit;            /* >= 1 */
@@ -208,7 +209,7 @@ typedef struct rig_can_axis {
     uint16_t last_warning;   /* the last one's error code */
     uint32_t emcy_errors;    /* EMCYs with it */
     uint32_t late_replies;   /* TPDOs that echoed an earlier SYNC (cycle_echo) */
-    uint32_t late_in_row;    /* cycles in a row whose only reply was late */
+    uint32_t late_in_row;    /* cycles in a row without a timely reply, ending in a late one */
     bool late_this_cycle;
     /* Round trip: from the SYNC's send to its answer's receive, by the transport's clock. */
     uint32_t rtt_count;

@@ -51,6 +51,7 @@ typedef struct options {
 static rig_can_hal can;
 static rig_runtime rt;
 static rig_sim sim;
+static uint32_t stopping_tick = UINT32_MAX; /* the first tick in STOPPING (a category 1 stop) */
 static double realized[2][MAX_TICKS][RIG_MAX_JOINTS];
 
 typedef struct last_sent {
@@ -175,6 +176,9 @@ static uint32_t play(const options *o, double out[][RIG_MAX_JOINTS], uint32_t *f
         for (int j = 0; j < o->axes; j++) {
             out[t][j] = rig_runtime_measured(&rt)[j];
         }
+        if (rig_runtime_state(&rt) == RIG_STATE_STOPPING && stopping_tick == UINT32_MAX) {
+            stopping_tick = t;
+        }
         if (rig_runtime_state(&rt) == RIG_STATE_FAULT && *fault_tick == UINT32_MAX) {
             *fault_tick = t;
         }
@@ -256,6 +260,8 @@ static int parse(int argc, char **argv, options *o)
             o->pdo_setup = strcmp(v, "verify") == 0 ? RIG_CAN_PDO_VERIFY : RIG_CAN_PDO_CONFIGURE;
         } else if (strcmp(a, "--device-type") == 0) {
             o->device_type = (uint32_t)strtoul(v, NULL, 0);
+        } else if (strcmp(a, "--after-ticks") == 0) {
+            o->after_ticks = (uint32_t)strtoul(v, NULL, 0);
         } else if (strcmp(a, "--sync-counter") == 0) {
             o->sync_counter = (uint8_t)strtoul(v, NULL, 0);
         } else if (strcmp(a, "--cycle-echo") == 0) {
@@ -344,9 +350,11 @@ int main(int argc, char **argv)
         n = play(&o, realized[1], &fault_tick);
     }
     const rig_can_master *m = &can.master;
-    printf("state=%s fault=%s joint=%d detail=0x%06" PRIx32 " fault_tick=%d ticks=%" PRIu32 "\n",
+    printf("state=%s fault=%s joint=%d detail=0x%06" PRIx32 " fault_tick=%d ticks=%" PRIu32
+           " stopping_tick=%d\n",
            word(rig_state_name(rig_runtime_state(&rt))), word(rig_fault_name(rig_runtime_fault(&rt)->reason)), rig_runtime_fault(&rt)->joint,
-           rig_runtime_fault(&rt)->detail, fault_tick == UINT32_MAX ? -1 : (int)fault_tick, n);
+           rig_runtime_fault(&rt)->detail, fault_tick == UINT32_MAX ? -1 : (int)fault_tick, n,
+           stopping_tick == UINT32_MAX ? -1 : (int)stopping_tick);
     printf("master_fault=%s master_fault_axis=%d master_fault_detail=0x%" PRIx32
            " master_fault_cycle=%" PRIu32 " cycles=%" PRIu32 "\n",
            word(rig_can_fault_name(m->fault)), m->fault_axis, m->fault_detail, m->fault_cycle,

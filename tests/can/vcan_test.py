@@ -89,7 +89,7 @@ SCENARIOS = {
     # An EMCY error (error register bit 0) while the drive stays enabled: a controlled stop
     # along the path (category 1), read from candump: the targets decelerate, then disable.
     "emcy_error": dict(drive=["--fault-node", "2", "--error-after", str(INJECT), "--error-code",
-                              "0x2310"], play=SLOW,
+                              "0x2310"], play=SLOW + ["--after-ticks", "400"],
                        expect=dict(state="FAULT", fault="drive error", joint=1,
                                    detail=0x032310, ticks=(1, 2), master_fault="none",
                                    controlled_stop=True)),
@@ -128,7 +128,7 @@ def rogue_node(ifname, cob, after, stop_event):
         except socket.timeout:
             continue
         fid, dlc, data = struct.unpack(fmt, frame)
-        if fid == 0x200 + (cob & 0x7F) and dlc == 6 and data[0:2] != b"\x0f\x00":
+        if fid == 0x200 + (cob & 0x7F) and dlc == 6 and data[0:2] == b"\x02\x00":
             break  # the master reacted (quick stop): the rogue falls silent, as told
         if fid == 0x080:
             syncs += 1
@@ -487,9 +487,15 @@ def run_play_scenario(name, spec, args):
         # sends master cycle bringup_ticks + 1 + t: the injected SYNC is tick
         # start_cycle + INJECT - bringup_ticks - 2, and its answer is read one tick later.
         injected_tick = int(ax["start_cycle"]) + INJECT - int(head["bringup_ticks"]) - 2
-        dt = int(res["fault_tick"]) - injected_tick
+        # A category 1 stop begins in the tick that reads the event and ends in FAULT at rest.
+        at = res["stopping_tick"] if e.get("controlled_stop") else res["fault_tick"]
+        dt = int(at) - injected_tick
         lo, hi = e["ticks"]
-        c("ticks from injection to FAULT", lo <= dt <= hi, f"{dt} (allowed {lo}..{hi})")
+        c("ticks from injection to the stop" if e.get("controlled_stop") else
+          "ticks from injection to FAULT", lo <= dt <= hi, f"{dt} (allowed {lo}..{hi})")
+        if e.get("controlled_stop"):
+            c("the stop along the path, then FAULT", int(res["fault_tick"]) - int(at) > 20,
+              f"{int(res['fault_tick']) - int(at)} ticks in STOPPING")
     if e.get("compare"):
         cmp_ = next(x for x in kv if "worst_rad" in x)
         c("positions agree with the in-process simulation",
@@ -604,7 +610,9 @@ def check_controlled_stop(c, frames, nodes, node, code):
         w = 10
         v = [(x[k + w] - x[k]) / (w * period * CPR) for k in range(0, len(x) - w, w)]
         acc = [abs(b - a) / (w * period) for a, b in zip(v, v[1:])]
-        rest = next((k for k in range(len(v)) if all(abs(u) < 1e-9 for u in v[k:])), None)
+        # At rest: under 0.03 rad/s (3 counts in a window) from then on; the runtime holds
+        # r at rest only 5 ticks before the orderly end disables the drive.
+        rest = next((k for k in range(len(v)) if all(abs(u) < 0.03 for u in v[k:])), None)
         c(f"node {n}: the joint decelerates to rest within 1.5 a_max",
           v and abs(v[0]) > 0.05 and rest is not None and max(acc) <= 1.5 * a_max and
           rest * w * period >= abs(v[0]) / (1.5 * a_max),
@@ -623,7 +631,9 @@ def check_refused_start_up(c, e, output, log):
     frames = parse_candump(log)
     starts = [f for f in frames if f[1] == 0x000 and f[2][:1] == b"\x01"]
     rpdos = [f for f in frames if 0x200 < f[1] <= 0x27F]
-    writes = [f for f in frames if 0x600 < f[1] <= 0x67F and f[2][:1] != b"\x40"]
+    # Reads: upload requests (0x40) and the segments of the name's upload (0x60, 0x70).
+    writes = [f for f in frames if 0x600 < f[1] <= 0x67F and f[2][:1] not in (b"\x40", b"\x60",
+                                                                              b"\x70")]
     c("no NMT start and no RPDO on the wire", not starts and not rpdos,
       f"{len(starts)} NMT start, {len(rpdos)} RPDOs")
     if e.get("verify"):
@@ -750,9 +760,28 @@ def run_canopen_master(args):
           ids <= {0x000, 0x080, 0x084, 0x184, 0x204, 0x584, 0x604, 0x704},
           str(sorted(hex(i) for i in ids)))
         c("wire: TPDOs 6 bytes", all(len(f[2]) == 6 for f in frames if f[1] == 0x184))
-        c("wire: EMCY 8 bytes with code 0x3210 then 0x0000",
-          [f[2][:2] for f in frames if f[1] == 0x084] == [b"\x10\x32", b"\x00\x00"],
+        c("wire: EMCY 8 bytes: the injected 0x3210, the following error's 0x8611, each "
+          "followed by its reset 0x0000",
+          [f[2][:2] for f in frames if f[1] == 0x084] == [b"\x10\x32", b"\x00\x00",
+                                                          b"\x11\x86", b"\x00\x00"],
           str([f[2].hex() for f in frames if f[1] == 0x084]))
+        # The quick stop on the wire: from the first RPDO with 0x0002 on, the drive's TPDO
+        # positions never go back, rest 2500 counts (v^2 / 2a along 0x6085) beyond the last
+        # target it was sent, and its statusword then says switch on disabled.
+        k = next((i for i, f in enumerate(frames) if f[1] == 0x204 and f[2][:2] == b"\x02\x00"),
+                 None)
+        if c("wire: the quick stop (0x0002) sent", k is not None and k > 0):
+            last = next(int.from_bytes(f[2][2:6], "little", signed=True)
+                        for f in reversed(frames[:k]) if f[1] == 0x204 and f[2][:2] == b"\x0f\x00")
+            tp = [(int.from_bytes(f[2][0:2], "little"), int.from_bytes(f[2][2:6], "little",
+                                                                          signed=True))
+                  for f in frames[k:] if f[1] == 0x184 and len(f[2]) == 6]
+            end = next((i for i, (sw, _) in enumerate(tp) if (sw & 0x4F) == 0x40), len(tp))
+            xs = [x for _, x in tp[:end + 1]]
+            c("wire: quick stop ramp, monotonic to v^2/2a beyond the last target, then "
+              "switch on disabled", end < len(tp) and all(b >= a for a, b in zip(xs, xs[1:]))
+              and abs(xs[-1] - (last + 2500)) <= 10,
+              f"{end} TPDOs to switch on disabled, at {xs[-1] if xs else '-'}, want {last + 2500}")
     return c
 
 

@@ -136,6 +136,23 @@ void reads_what_can_start_up_checks(void **)
     contains(refusal(good + can + "master_node_id = 2\n"), "also a drive's");
     contains(refusal(good + can + "drive_consumer_timeout_ms = 100\n"),
              "must be longer than 'master_heartbeat_ms'");
+    /* Timing: the SYNC counter, its echo, the late limit, each refusal naming its field. */
+    assert_int_equal(file->can.sync_counter, 0u);
+    assert_int_equal(file->can.cycle_echo, 0u);
+    assert_int_equal(file->can.late_limit, 3u);
+    path = write_temp(good + can + "sync_counter = 240\ncycle_echo = 0x20010008\nlate_limit = 5\n");
+    file = rig::load_device_file(path, error);
+    std::remove(path.c_str());
+    if (!file) fail_msg("%s", error.c_str());
+    assert_int_equal(file->can.sync_counter, 240u);
+    assert_int_equal(file->can.cycle_echo, 0x20010008u);
+    assert_int_equal(file->can.late_limit, 5u);
+    contains(refusal(good + can + "sync_counter = 1\n"), "'sync_counter' must be 0 (no counter) or 2..240");
+    contains(refusal(good + can + "sync_counter = 241\n"), "'sync_counter'");
+    contains(refusal(good + can + "cycle_echo = 0x20010008\n"), "with 'sync_counter' set");
+    contains(refusal(good + can + "sync_counter = 240\ncycle_echo = 0x20010010\n"),
+             "'cycle_echo' must be the mapping entry of an 8-bit object");
+    contains(refusal(good + can + "late_limit = 0\n"), "'late_limit'");
 }
 
 void refuses_non_positive_gain(void **)
