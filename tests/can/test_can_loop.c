@@ -48,6 +48,9 @@ static void runtime_on(rig_hal hal)
     assert_int_equal(rig_runtime_init(&rt, &device, hal), RIG_OK);
 }
 
+/* Called after every tick of play (may be NULL). */
+static void (*after_tick)(void);
+
 /* Plays the plan for `ticks` ticks (or until FAULT), recording the feedback; returns the
  * ticks played. */
 static uint32_t play(uint32_t ticks, double out[][JOINTS])
@@ -74,6 +77,9 @@ static uint32_t play(uint32_t ticks, double out[][JOINTS])
         rig_runtime_tick(&rt);
         rig_telemetry_record rec;
         while (rig_runtime_pop_telemetry(&rt, &rec)) {
+        }
+        if (after_tick) {
+            after_tick();
         }
         if (out) {
             for (int j = 0; j < JOINTS; j++) {
@@ -185,6 +191,48 @@ static void emcy_ends_in_drive_fault(void **state)
     assert_last_command_safe();
 }
 
+/* What the controlled stop did, tick by tick: every RPDO enable operation, the largest
+ * target step before and during the stop, the peak second differences of r and of the
+ * simulated joint during it. */
+static struct {
+    int32_t t1[JOINTS];
+    double r1[JOINTS], r2[JOINTS], p1[JOINTS], p2[JOINTS];
+    double worst_r_accel, worst_plant_accel;
+    int32_t plan_step, stop_step;
+    uint32_t stop_ticks, seen;
+} stop_watch;
+
+static void watch_the_stop(void)
+{
+    stop_watch.stop_ticks += rig_runtime_state(&rt) == RIG_STATE_STOPPING ? 1u : 0u;
+    bool stopping = stop_watch.stop_ticks > 0;
+    for (int a = 0; a < JOINTS; a++) {
+        uint16_t cw;
+        int32_t target;
+        assert_true(bus_last_rpdo(&bus, a, &cw, &target));
+        assert_int_equal(cw, RIG_CIA402_CW_ENABLE_OPERATION); /* no quick stop */
+        int32_t step = abs(target - stop_watch.t1[a]);
+        double r = rig_runtime_reference(&rt)[a];
+        double p = bus.drive[a].plant.position; /* the simulated joint itself */
+        if (stop_watch.seen >= 2 && stopping) {
+            stop_watch.stop_step = step > stop_watch.stop_step ? step : stop_watch.stop_step;
+            stop_watch.worst_r_accel = fmax(stop_watch.worst_r_accel,
+                                            fabs(r - 2.0 * stop_watch.r1[a] + stop_watch.r2[a]) / 1e-6);
+            stop_watch.worst_plant_accel =
+                fmax(stop_watch.worst_plant_accel,
+                     fabs(p - 2.0 * stop_watch.p1[a] + stop_watch.p2[a]) / 1e-6);
+        } else if (stop_watch.seen >= 2) {
+            stop_watch.plan_step = step > stop_watch.plan_step ? step : stop_watch.plan_step;
+        }
+        stop_watch.t1[a] = target;
+        stop_watch.r2[a] = stop_watch.r1[a];
+        stop_watch.r1[a] = r;
+        stop_watch.p2[a] = stop_watch.p1[a];
+        stop_watch.p1[a] = p;
+    }
+    stop_watch.seen++;
+}
+
 /* An EMCY error (error register bit 0) from a drive that stays enabled: a controlled stop
  * along the path (category 1), the targets decelerating within the limits, the drives
  * enabled all along; then FAULT holding the reference at rest. */
@@ -196,56 +244,14 @@ static void emcy_error_with_the_drive_enabled_is_a_controlled_stop(void **state)
     bus_bring_up(&bus, 100);
     uint32_t at = bus.drive[1].stats.syncs;
     runtime_on(bus_hal(&bus));
-    rig_td_header plan = {.format_version = 1, .joint_count = JOINTS, .period_ns = 1000000,
-                          .sample_count = SAMPLES, .accel_limit = {11.8, 11.8, 11.8},
-                          .stop_samples = 200};
-    uint32_t pushed = 0;
-    int32_t t1[JOINTS] = {0};
-    double r1[JOINTS] = {0}, r2[JOINTS] = {0};
-    double p1[JOINTS] = {0}, p2[JOINTS] = {0};
-    double worst_r_accel = 0.0, worst_plant_accel = 0.0;
-    int32_t plan_step = 0, stop_step = 0;
-    uint32_t stop_ticks = 0, seen = 0;
-    rig_runtime_tick(&rt);
-    for (uint32_t t = 0; t < SAMPLES && rig_runtime_state(&rt) != RIG_STATE_FAULT; t++) {
-        while (pushed < SAMPLES && rig_runtime_fifo_space(&rt) > 0) {
-            double q[JOINTS];
-            for (int j = 0; j < JOINTS; j++) q[j] = plan_position(pushed, j);
-            rig_runtime_push_sample(&rt, q);
-            pushed++;
-        }
-        if (t == 0) {
-            assert_int_equal(rig_runtime_arm(&rt, &plan), RIG_OK);
-            assert_int_equal(rig_runtime_start(&rt), RIG_OK);
-        }
-        rig_runtime_tick(&rt);
-        rig_telemetry_record rec;
-        while (rig_runtime_pop_telemetry(&rt, &rec)) {
-        }
-        stop_ticks += rig_runtime_state(&rt) == RIG_STATE_STOPPING ? 1u : 0u;
-        for (int a = 0; a < JOINTS; a++) {
-            uint16_t cw;
-            int32_t target;
-            assert_true(bus_last_rpdo(&bus, a, &cw, &target));
-            assert_int_equal(cw, RIG_CIA402_CW_ENABLE_OPERATION); /* no quick stop */
-            int32_t step = abs(target - t1[a]);
-            double r = rig_runtime_reference(&rt)[a];
-            double p = bus.drive[a].plant.position; /* the simulated joint itself */
-            if (seen >= 2 && stop_ticks > 0) {
-                stop_step = step > stop_step ? step : stop_step;
-                worst_r_accel = fmax(worst_r_accel, fabs(r - 2.0 * r1[a] + r2[a]) / 1e-6);
-                worst_plant_accel = fmax(worst_plant_accel, fabs(p - 2.0 * p1[a] + p2[a]) / 1e-6);
-            } else if (seen >= 2) {
-                plan_step = step > plan_step ? step : plan_step;
-            }
-            t1[a] = target;
-            r2[a] = r1[a];
-            r1[a] = r;
-            p2[a] = p1[a];
-            p1[a] = p;
-        }
-        seen++;
-    }
+    memset(&stop_watch, 0, sizeof stop_watch);
+    after_tick = watch_the_stop;
+    play(SAMPLES, NULL);
+    after_tick = NULL;
+    uint32_t stop_ticks = stop_watch.stop_ticks;
+    double worst_r_accel = stop_watch.worst_r_accel;
+    double worst_plant_accel = stop_watch.worst_plant_accel;
+    int32_t plan_step = stop_watch.plan_step, stop_step = stop_watch.stop_step;
     const rig_fault *fault = rig_runtime_fault(&rt);
     assert_int_equal(rig_runtime_state(&rt), RIG_STATE_FAULT);
     assert_int_equal(fault->reason, RIG_FAULT_DRIVE_ERROR);

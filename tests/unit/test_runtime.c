@@ -836,19 +836,26 @@ static int write_noting_halt(void *context, const rig_hal_command *command)
     return rig_sim_hal(context).ops->write_command(context, command);
 }
 
-static void hal_stop_request_is_a_controlled_stop_along_the_path(void **state)
+/* The plan playing at speed on the asking HAL until, in the middle of the move, it asks for
+ * a controlled stop for joint 1 (and one tick reads it). */
+static void play_until_the_hal_asks_for_a_stop(void)
 {
-    (void)state;
     static const rig_hal_ops asking = {.read_feedback = read_asking_stop,
                                        .write_command = write_noting_halt};
     memset(&stop_ask, 0, sizeof stop_ask);
     rig_hal hal = {.ops = &asking, .context = &f.sim};
     assert_int_equal(rig_runtime_init(&f.rt, &f.device, hal), RIG_OK);
     arm_and_start();
-    for (int k = 0; k < 200; k++) tick(); /* in the middle of the move, at speed */
+    for (int k = 0; k < 200; k++) tick();
     watch_reset();
     stop_ask = (stop_asker){.asking = true, .joint = 1, .code = 0x32310};
     tick();
+}
+
+static void hal_stop_request_is_a_controlled_stop_along_the_path(void **state)
+{
+    (void)state;
+    play_until_the_hal_asks_for_a_stop();
     /* Category 1: the stop along the path, not the safe command at once. */
     assert_int_equal(rt_state(), RIG_STATE_STOPPING);
     assert_int_equal(rig_runtime_fault(&f.rt)->reason, RIG_FAULT_DRIVE_ERROR);
@@ -869,15 +876,7 @@ static void hal_stop_request_is_a_controlled_stop_along_the_path(void **state)
 static void drive_fault_wins_over_a_stop_request_and_halts(void **state)
 {
     (void)state;
-    static const rig_hal_ops asking = {.read_feedback = read_asking_stop,
-                                       .write_command = write_noting_halt};
-    memset(&stop_ask, 0, sizeof stop_ask);
-    rig_hal hal = {.ops = &asking, .context = &f.sim};
-    assert_int_equal(rig_runtime_init(&f.rt, &f.device, hal), RIG_OK);
-    arm_and_start();
-    for (int k = 0; k < 200; k++) tick();
-    stop_ask = (stop_asker){.asking = true, .joint = 1, .code = 0x32310};
-    tick();
+    play_until_the_hal_asks_for_a_stop();
     assert_int_equal(rt_state(), RIG_STATE_STOPPING);
     f.sim.drive_fault_mask = 2; /* the drive then goes to FAULT: category 0 at once */
     f.sim.drive_fault_code = 0x32310;
