@@ -113,10 +113,14 @@ SCENARIOS = {
 }
 
 
+# The rogue's TPDO: operation enabled, following, at -77777 counts (no drive of ours is there).
+ROGUE_TPDO = struct.pack("<Hi", 0x1237, -77777)
+
+
 def rogue_node(ifname, cob, after, stop_event):
     """A second node on the bus: from the after-th SYNC on, it answers every SYNC with a TPDO
-    on cob (operation enabled, position 0), as a misconfigured drive would, until the master
-    quick-stops the node whose COB-ID it took."""
+    on cob (operation enabled, at ROGUE_TPDO's position), as a misconfigured drive would,
+    until the master quick-stops the node whose COB-ID it took."""
     s = socket.socket(socket.PF_CAN, socket.SOCK_RAW, socket.CAN_RAW)
     s.bind((ifname,))
     s.settimeout(0.2)
@@ -133,7 +137,7 @@ def rogue_node(ifname, cob, after, stop_event):
         if fid == 0x080:
             syncs += 1
             if syncs >= after:
-                s.send(struct.pack(fmt, cob, 6, bytes([0x37, 0x12, 0, 0, 0, 0, 0, 0])))
+                s.send(struct.pack(fmt, cob, 6, ROGUE_TPDO + bytes(2)))
     s.close()
 
 
@@ -473,12 +477,6 @@ def run_play_scenario(name, spec, args):
             said = next((line for line in play.stdout.splitlines()
                          if line.startswith("can_play: CAN:")), "")
             c("the master's fault named with node, COB-ID or count", e["said"] in said, said)
-        if "rogue" in spec:
-            # The rogue answers from master SYNC `after` on (master cycle after - 1); the
-            # runtime's tick t sends master cycle bringup_ticks + 1 + t.
-            injected_tick = spec["rogue"]["after"] - int(head["bringup_ticks"]) - 2
-            dt = int(res["fault_tick"]) - injected_tick
-            c("ticks from the rogue's first TPDO to FAULT", 0 <= dt <= 3, f"{dt} (allowed 0..3)")
     if "fault" in e and "ticks" in e:
         # The drive counts SYNCs from its NMT start; the runtime's tick 0 is the tick after
         # bring-up.
@@ -540,6 +538,17 @@ def run_play_scenario(name, spec, args):
         return c
     frames = parse_candump(log)
     print(f"  candump: {len(frames)} frames", flush=True)
+    if "rogue" in spec:
+        # The rogue's first TPDO (ROGUE_TPDO) comes after its K-th SYNC on the wire, master
+        # cycle K - 1 (it answers as fast as a python thread in the guest can); the
+        # runtime's tick t sends master cycle bringup_ticks + 1 + t and reads its answers
+        # in the next.
+        first = next((k for k, f in enumerate(frames) if f[1] == spec["rogue"]["cob"] and
+                      f[2] == ROGUE_TPDO), None)
+        syncs = sum(1 for f in frames[:first or 0] if f[1] == 0x080)
+        dt = int(res["fault_tick"]) - (syncs - int(head["bringup_ticks"]) - 2)
+        c("ticks from the rogue's first TPDO to FAULT", first is not None and 0 <= dt <= 3,
+          f"{dt} (allowed 0..3; its first TPDO after SYNC {syncs})")
     end = next(x for x in kv if "shutdown" in x)
     c("orderly end", end["shutdown"] == "ok" and end["shut_down_timeouts"] ==
       str(e.get("shut_down_timeouts", 0)), str(end))
