@@ -161,7 +161,8 @@ static void the_master_brings_up_three_drives_and_streams_through_bxcan(void **s
 {
     (void)state;
     assert_int_equal(open_bench(false), RIG_HAL_OK);
-    assert_int_equal(b.model.regs.FA1R, 0x7u); /* 12 identifiers in 3 list banks */
+    /* The TPDO1 range in a mask bank, 9 identifiers in 3 list banks. */
+    assert_int_equal(b.model.regs.FA1R, 0xFu);
     rig_hal h = rig_can_hal_as_hal(&b.hal);
     unsigned ticks = bring_up(&h);
     printf("bring-up: %u ticks\n", ticks);
