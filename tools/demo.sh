@@ -11,8 +11,13 @@ build=${RIG_DEMO_BUILD:-build/release}
 out=${RIG_OUT:-out/demo}
 task=examples/paper_task.toml
 device=examples/paper_device.toml
-cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build "$build" --target rig-plan rig-simulate rig-td rig-play >/dev/null
+stage() { echo "demo: [$((SECONDS))s] $*"; }
+# Every program (target rig-tools: rig-plan, rig-simulate, rig-play, rig-td, rig-fixture,
+# rig-image, rig-link, rig-drive-sim), so the README's examples run from $build as well.
+# Configure messages are kept to warnings; the compiler's output is shown as it comes.
+stage "building every program in $build"
+cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release --log-level=WARNING
+cmake --build "$build" --target rig-tools
 rm -rf "$out"
 mkdir -p "$out/tasks"
 
@@ -41,12 +46,14 @@ simulate() { # simulate NAME PLAN TASK [OPTIONS]
 }
 
 mkdir -p "$out/plan"
+stage "planning the paper's task: proposed, conventional, the paper's radii, reference only"
 plan paper "$task" paper
 plan conventional "$task" conventional
 plan reported_radii "$out/tasks/reported_radii.toml" paper
 plan reference_only "$out/tasks/reference_only.toml" paper
 "$build"/host/apps/rig-td validate "$out/plan/paper/plan.rtd"
 
+stage "simulating the plans on the paper's servos (6 runs)"
 simulate paper paper "$task"
 simulate paper_no_compensator paper "$task" --compensator off
 simulate paper_preview paper "$task" --compensator preview-inverse
@@ -54,6 +61,7 @@ simulate conventional conventional "$task" --accept-plan-limits
 simulate reported_radii reported_radii "$out/tasks/reported_radii.toml"
 simulate reference_only reference_only "$out/tasks/reference_only.toml"
 
+stage "drawing the figures and the tables"
 python3 tools/plot_figures.py --task "$task" --proposed-plan "$out/plan/paper" \
   --conventional-plan "$out/plan/conventional" --proposed-sim "$out/sim/paper" \
   --conventional-sim "$out/sim/conventional" --out "$out/figures"
