@@ -23,7 +23,12 @@ endfunction()
 # The Cortex-M build is part of the suite: the same sources must build for the device with the
 # same warnings, into the image the QEMU tests boot. No toolchain is a failure, not a skip
 # (tools/setup-deps.sh installs it).
-find_program(ARM_GCC arm-none-eabi-gcc REQUIRED)
+find_program(ARM_GCC arm-none-eabi-gcc)
+if(NOT ARM_GCC)
+  message(FATAL_ERROR "arm-none-eabi-gcc not found: the suite's cortex_m_build test and the "
+    "QEMU tests need it (Debian gcc-arm-none-eabi, libnewlib-arm-none-eabi; tools/setup-deps.sh "
+    "installs them)")
+endif()
 add_test(NAME cortex_m_build
          COMMAND ${PROJECT_SOURCE_DIR}/tools/build-cortex-m.sh ${CMAKE_BINARY_DIR}/cortex-m)
 set_tests_properties(cortex_m_build PROPERTIES LABELS "build" FIXTURES_SETUP cortex_m_image)

@@ -27,7 +27,8 @@ rig_cmocka_test(test_rig_events test_rig_events.c LIBS rig_core LABELS "gcode;un
 rig_cmocka_test(test_gcode_event_track test_event_track.c LIBS rig_taught_data LABELS gcode)
 
 # rig-plan PROGRAM --robot ROBOT: the example plans and writes its files (exit 0); a program
-# with an arc is refused (exit 1) and its output directory is never created.
+# with an arc is refused (exit 1 exactly), naming file and line, and writes nothing
+# (tests/host/refuses.sh).
 add_test(NAME test_gcode_cli_example
   COMMAND rig-plan ${PROJECT_SOURCE_DIR}/examples/bead.ngc
           --robot ${PROJECT_SOURCE_DIR}/examples/dispense_cell.toml
@@ -36,17 +37,12 @@ file(READ ${PROJECT_SOURCE_DIR}/examples/bead.ngc _bead)
 string(REPLACE "Y60\n" "G2 X420 Y60 I0 J60\n" _arc "${_bead}")
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/arc.ngc "${_arc}")
 add_test(NAME test_gcode_cli_refuses_arc
-  COMMAND rig-plan ${CMAKE_CURRENT_BINARY_DIR}/arc.ngc
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/host/refuses.sh 1 "arc.ngc:10: G2: arcs are not yet supported"
+          ${CMAKE_CURRENT_BINARY_DIR}/cli-arc/out
+          $<TARGET_FILE:rig-plan> ${CMAKE_CURRENT_BINARY_DIR}/arc.ngc
           --robot ${PROJECT_SOURCE_DIR}/examples/dispense_cell.toml
-          --out-dir ${CMAKE_CURRENT_BINARY_DIR}/cli-arc)
-add_test(NAME test_gcode_cli_arc_wrote_nothing
-  COMMAND ${CMAKE_COMMAND} -E cat ${CMAKE_CURRENT_BINARY_DIR}/cli-arc/report.txt)
-set_tests_properties(test_gcode_cli_arc_wrote_nothing PROPERTIES DEPENDS test_gcode_cli_refuses_arc)
-set_tests_properties(test_gcode_cli_refuses_arc PROPERTIES
-  PASS_REGULAR_EXPRESSION "arc.ngc:10: G2: arcs are not yet supported")
-set_tests_properties(test_gcode_cli_arc_wrote_nothing PROPERTIES WILL_FAIL TRUE)
-set_tests_properties(test_gcode_cli_example test_gcode_cli_refuses_arc
-  test_gcode_cli_arc_wrote_nothing PROPERTIES LABELS gcode)
+          --out-dir ${CMAKE_CURRENT_BINARY_DIR}/cli-arc/out)
+set_tests_properties(test_gcode_cli_example test_gcode_cli_refuses_arc PROPERTIES LABELS gcode)
 
 # The reader's fuzz entry point (docs/gcode.md): with clang a libFuzzer binary, fuzz_gcode
 # (run by hand, and briefly by ctest); with any compiler a replay driver, fuzz_gcode_replay,

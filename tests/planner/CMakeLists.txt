@@ -9,28 +9,25 @@ foreach(name kinematics corner corner_g2 task_refusals time_law paper_task servo
 endforeach()
 
 # The command-line tool on the example task: plans and writes its four files (exit 0); a
-# task that cannot be read is refused (exit 1).
+# task that cannot be read, or breaks a rule, is refused with exit 1 exactly (not 2, "written
+# but breaks its limits"), names file, line and field, and writes nothing (tests/host/refuses.sh).
 add_test(NAME test_planner_cli_paper_task
   COMMAND rig-plan ${PROJECT_SOURCE_DIR}/examples/paper_task.toml
           --out-dir ${CMAKE_CURRENT_BINARY_DIR}/cli-paper)
 add_test(NAME test_planner_cli_refuses_missing_file
-  COMMAND rig-plan ${CMAKE_CURRENT_BINARY_DIR}/no-such-task.toml
-          --out-dir ${CMAKE_CURRENT_BINARY_DIR}/cli-missing)
-# A bad task: refused, and its output directory never created (checked by the next test).
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/host/refuses.sh 1 "no-such-task.toml: cannot open the task file"
+          ${CMAKE_CURRENT_BINARY_DIR}/cli-missing/out
+          $<TARGET_FILE:rig-plan> ${CMAKE_CURRENT_BINARY_DIR}/no-such-task.toml
+          --out-dir ${CMAKE_CURRENT_BINARY_DIR}/cli-missing/out)
 file(READ ${PROJECT_SOURCE_DIR}/examples/paper_task.toml _paper_task)
 string(REPLACE "allowance = 0.004" "allowance = -0.004" _bad_task "${_paper_task}")
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/bad_task.toml "${_bad_task}")
 add_test(NAME test_planner_cli_refuses_bad_task
-  COMMAND rig-plan ${CMAKE_CURRENT_BINARY_DIR}/bad_task.toml
-          --out-dir ${CMAKE_CURRENT_BINARY_DIR}/cli-bad)
-add_test(NAME test_planner_cli_bad_task_wrote_nothing
-  COMMAND ${CMAKE_COMMAND} -E cat ${CMAKE_CURRENT_BINARY_DIR}/cli-bad/report.txt)
-set_tests_properties(test_planner_cli_bad_task_wrote_nothing PROPERTIES
-  DEPENDS test_planner_cli_refuses_bad_task)
-set_tests_properties(test_planner_cli_refuses_missing_file test_planner_cli_refuses_bad_task
-  test_planner_cli_bad_task_wrote_nothing PROPERTIES WILL_FAIL TRUE)
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/host/refuses.sh 1 "bad_task.toml:[0-9]+: motion.allowance: must be positive"
+          ${CMAKE_CURRENT_BINARY_DIR}/cli-bad/out
+          $<TARGET_FILE:rig-plan> ${CMAKE_CURRENT_BINARY_DIR}/bad_task.toml
+          --out-dir ${CMAKE_CURRENT_BINARY_DIR}/cli-bad/out)
 set_tests_properties(test_planner_cli_paper_task test_planner_cli_refuses_missing_file
-  test_planner_cli_refuses_bad_task test_planner_cli_bad_task_wrote_nothing
-  PROPERTIES LABELS planner)
+  test_planner_cli_refuses_bad_task PROPERTIES LABELS planner)
 
 add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../bench ${CMAKE_CURRENT_BINARY_DIR}/bench)

@@ -121,7 +121,9 @@ static void compensator_reduces_tracking_error(void **state)
         assert_int_equal(preview.final_state, RIG_STATE_DONE);
         assert_true(paper.rms < 0.85 * off.rms);
         assert_true(fast.rms < 0.3 * off.rms);
-        assert_true(preview.rms < 0.02 * off.rms);
+        /* Position mode: the inverse is exact but for round-off in the plant (measured 1.1e-5
+         * of none); velocity mode: the sampled loop it does not invert (measured 1.15 %). */
+        assert_true(preview.rms < (modes[m] == RIG_OUTPUT_POSITION ? 1e-4 : 0.02) * off.rms);
         assert_true(paper.peak < 0.05);
     }
 }

@@ -85,12 +85,12 @@ static void zeros_sit_on_the_sampled_plant_poles(void **state)
     double z[2] = {exp(p1 * T), exp(p2 * T)};
     for (int i = 0; i < 2; i++) {
         double numerator = d.b0 * z[i] * z[i] + d.b1 * z[i] + d.b2;
-        assert_true(fabs(numerator) < 1e-12);
+        assert_true(fabs(numerator) < 1e-15); /* measured 1.1e-16 */
     }
     double pole = exp(MU * T);
-    assert_true(fabs(pole * pole + d.a1 * pole + d.a2) < 1e-12);
+    assert_true(fabs(pole * pole + d.a1 * pole + d.a2) < 1e-15); /* measured 0 */
     double dc = (d.b0 + d.b1 + d.b2) / (1.0 + d.a1 + d.a2);
-    assert_true(fabs(dc - 1.0) < 1e-12);
+    assert_true(fabs(dc - 1.0) < 1e-15); /* measured 0 */
 }
 
 static void handles_complex_servo_poles(void **state)
@@ -101,7 +101,7 @@ static void handles_complex_servo_poles(void **state)
     assert_int_equal(rig_compensator_design_matched(100.0, 50.0, -80.0, -90.0, T, &d), 0);
     double complex p = -25.0 + imaginary(sqrt(100.0 * 50.0 - 625.0));
     double complex z = cexp(p * T);
-    assert_true(cabs(d.b0 * z * z + d.b1 * z + d.b2) < 1e-12);
+    assert_true(cabs(d.b0 * z * z + d.b1 * z + d.b2) < 1e-15); /* measured 0 */
 }
 
 static void frequency_response_follows_the_continuous_design(void **state)
@@ -219,12 +219,13 @@ static void check_sampled_loop_design(double kp, double kv, double mu1, double m
         /* The eigenvalue also satisfies A_cl v = lambda v: check it is one, independently of
          * the characteristic polynomial (v = [a01, lambda - a00]). */
         double complex v0 = a_cl[0][1], v1 = eig[i] - a_cl[0][0];
-        assert_true(cabs(a_cl[1][0] * v0 + a_cl[1][1] * v1 - eig[i] * v1) < 1e-12);
+        /* measured 1.3e-16 */
+        assert_true(cabs(a_cl[1][0] * v0 + a_cl[1][1] * v1 - eig[i] * v1) < 1e-15);
         printf("# Kp=%g Kv=%g T=%g ms: zero %d of F(z) %.15f%+.15fi, eig(A_cl) %.15f%+.15fi "
                "(s = %.2f%+.2fi 1/s)\n", kp, kv, period_s * 1e3, i, creal(zeros[i]),
                cimag(zeros[i]), creal(eig[i]), cimag(eig[i]), creal(clog(eig[i])) / period_s,
                cimag(clog(eig[i])) / period_s);
-        assert_true(cabs(zeros[i] - eig[i]) < 1e-12);
+        assert_true(cabs(zeros[i] - eig[i]) < 1e-14); /* measured 1.1e-15 */
     }
     double complex pole[2];
     quadratic_roots(1.0, d.a1, d.a2, pole);
@@ -235,11 +236,11 @@ static void check_sampled_loop_design(double kp, double kv, double mu1, double m
         want[1] = t;
     }
     for (int i = 0; i < 2; i++) {
-        assert_true(cabs(pole[i] - want[i]) < 1e-7); /* a double pole: sqrt(eps) sensitive */
-        assert_true(cabs(pole[i] * pole[i] + d.a1 * pole[i] + d.a2) < 1e-15);
+        assert_true(cabs(pole[i] - want[i]) < 5e-14); /* measured 4.6e-15 */
+        assert_true(cabs(pole[i] * pole[i] + d.a1 * pole[i] + d.a2) < 1e-15); /* measured 1.1e-16 */
     }
     double dc = (d.b0 + d.b1 + d.b2) / (1.0 + d.a1 + d.a2);
-    assert_true(fabs(dc - 1.0) < 1e-12);
+    assert_true(fabs(dc - 1.0) < 5e-13); /* measured 5.0e-14 */
 }
 
 static void sampled_loop_zeros_are_the_closed_loop_eigenvalues(void **state)
@@ -356,11 +357,11 @@ static void sampled_loop_design_tracks_the_target_in_velocity_mode(void **state)
         double old_lag_rms, new_lag_rms;             /* theta - r */
     } expected[] = {
         {1.0, {2.43e-4, 4.64e-4}, {1.19e-6, 2.27e-6}, {3.55e-5, 6.17e-5}, {2.42e-4, 4.64e-4},
-         {1.23e-6, 2.38e-6}, 1.622e-2, 1.646e-2},
+         {1.23e-6, 2.38e-6}, 1.6222e-2, 1.6460e-2},
         {2.0, {4.88e-4, 9.34e-4}, {4.84e-6, 9.29e-6}, {7.08e-5, 1.25e-4}, {4.82e-4, 9.24e-4},
-         {4.96e-6, 9.59e-6}, 1.622e-2, 1.670e-2},
+         {4.96e-6, 9.59e-6}, 1.6224e-2, 1.6700e-2},
         {4.0, {9.86e-4, 1.89e-3}, {1.90e-5, 3.65e-5}, {1.42e-4, 2.58e-4}, {9.54e-4, 1.83e-3},
-         {1.95e-5, 3.77e-5}, 1.622e-2, 1.717e-2},
+         {1.95e-5, 3.77e-5}, 1.6221e-2, 1.7171e-2},
     };
     for (size_t i = 0; i < sizeof expected / sizeof expected[0]; i++) {
         double period_s = expected[i].period_ms * 1e-3;
@@ -376,7 +377,7 @@ static void sampled_loop_design_tracks_the_target_in_velocity_mode(void **state)
         printf("# T=%.0f ms: vs target with smooth r, new with r half a period ahead: RMS %.3e "
                "peak %.3e rad; theta - r RMS %.4e rad\n", expected[i].period_ms,
                advanced.continuous.rms, advanced.continuous.peak, advanced.lag.rms);
-        printf("# T=%.0f ms: theta - r: old RMS %.4e peak %.4e, new RMS %.4e peak %.4e rad\n",
+        printf("# T=%.0f ms: theta - r: old RMS %.6e peak %.4e, new RMS %.6e peak %.4e rad\n",
                expected[i].period_ms, old.lag.rms, old.lag.peak, new.lag.rms, new.lag.peak);
         /* What the design is for: the sampled loop with the new F(z) is the target, driven by
          * the held reference, up to O(T^2); the old one is off by O(T). */
@@ -395,13 +396,14 @@ static void sampled_loop_design_tracks_the_target_in_velocity_mode(void **state)
         assert_measured(old.continuous.peak, expected[i].old_continuous[1]);
         assert_measured(new.continuous.rms, expected[i].new_continuous[0]);
         assert_measured(new.continuous.peak, expected[i].new_continuous[1]);
-        assert_true(fabs(old.lag.rms - expected[i].old_lag_rms) < 1e-4);
-        assert_true(fabs(new.lag.rms - expected[i].new_lag_rms) < 1e-4);
+        /* The expected lags are rounded to 5 digits (measured within 5e-7 of them). */
+        assert_true(fabs(old.lag.rms - expected[i].old_lag_rms) < 2e-6);
+        assert_true(fabs(new.lag.rms - expected[i].new_lag_rms) < 2e-6);
         /* Both, with one sample of look-ahead: the smooth-reference target up to O(T^2). */
         assert_true(advanced.continuous.rms < 0.2 * old.continuous.rms);
         assert_measured(advanced.continuous.rms, expected[i].advanced_continuous[0]);
         assert_measured(advanced.continuous.peak, expected[i].advanced_continuous[1]);
-        assert_true(fabs(advanced.lag.rms - expected[i].old_lag_rms) < 1e-4);
+        assert_true(fabs(advanced.lag.rms - expected[i].old_lag_rms) < 5e-5); /* 2.1e-5 at 4 ms */
     }
 }
 

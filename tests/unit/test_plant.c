@@ -45,8 +45,8 @@ static void position_mode_matches_analytic_step_response(void **state)
         double underdamped = worst_step_error(100.0, 50.0, periods[i]);
         printf("# T = %.4f s: max |theta - analytic| %.2e (paper gains), %.2e (underdamped)\n",
                periods[i], overdamped, underdamped);
-        assert_true(overdamped < 1e-12);
-        assert_true(underdamped < 1e-12);
+        assert_true(overdamped < 2e-13); /* measured 2.4e-14 */
+        assert_true(underdamped < 2e-13); /* measured 2.3e-14 */
     }
 }
 
@@ -65,7 +65,7 @@ static void velocity_mode_matches_analytic_response(void **state)
         worst = fmax(worst, fmax(fabs(plant.position - position), fabs(plant.velocity - velocity)));
     }
     printf("# velocity loop: max error against the analytic ramp response %.2e\n", worst);
-    assert_true(worst < 1e-12);
+    assert_true(worst < 5e-14); /* measured 5.8e-15 */
 }
 
 static void plant_refuses_bad_parameters(void **state)
@@ -115,7 +115,8 @@ static void sim_advances_only_between_command_and_next_read(void **state)
     rig_hal_command cmd = {.mode = RIG_OUTPUT_POSITION, .position = {1.0}};
     hal.ops->write_command(hal.context, &cmd);
     hal.ops->read_feedback(hal.context, &fb);
-    assert_true(fabs(fb.position[0] - analytic_step(23.0, 150.0, 0.001)) < 1e-12);
+    /* measured 6.9e-17 */
+    assert_true(fabs(fb.position[0] - analytic_step(23.0, 150.0, 0.001)) < 5e-16);
     assert_int_equal(sim.steps, 1);
 }
 
@@ -159,10 +160,11 @@ static void velocity_mode_scales_volts_to_speed(void **state)
     rig_hal_feedback fb;
     hal.ops->read_feedback(hal.context, &fb);
     /* 2 V x 0.5 rad/s/V = 1 rad/s once the velocity loop has settled (Kv = 150/s). */
-    assert_true(fabs(rig_sim_velocity(&sim, 0) - 1.0) < 1e-9);
+    /* exp(-30) = 9.4e-14 left to settle */
+    assert_true(fabs(rig_sim_velocity(&sim, 0) - 1.0) < 1e-12);
     cmd.volts[0] = 20.0f; /* beyond the DAC: clamps at 5 V */
     for (int k = 0; k < 200; k++) tick(hal, &cmd);
-    assert_true(fabs(rig_sim_velocity(&sim, 0) - 2.5) < 1e-9);
+    assert_true(fabs(rig_sim_velocity(&sim, 0) - 2.5) < 1e-12); /* measured 1.6e-13 */
 }
 
 static void drive_velocity_limit_caps_speed(void **state)

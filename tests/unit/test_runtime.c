@@ -219,7 +219,8 @@ static void plays_a_plan_to_done(void **state)
     for (int k = 0; k < 300; k++) tick(); /* DONE holds the last sample */
     assert_int_equal(rt_state(), RIG_STATE_DONE);
     for (int j = 0; j < JOINTS; j++) {
-        assert_true(fabs(rig_sim_position(&f.sim, j) - plan_position(499, j)) < 1e-6);
+        /* measured 2.9e-12 */
+        assert_true(fabs(rig_sim_position(&f.sim, j) - plan_position(499, j)) < 2e-11);
     }
     assert_int_equal(rig_runtime_reset(&f.rt), RIG_OK);
     assert_int_equal(rt_state(), RIG_STATE_IDLE);
@@ -283,10 +284,11 @@ static void stop_request_stops_on_the_path_within_limits(void **state)
     /* The hardest stop the limits allow: some joint brakes at its limit. */
     assert_true(fmax(watch.peak_accel[0], fmax(watch.peak_accel[1], watch.peak_accel[2])) >
                 0.99 * 11.8);
-    assert_true(watch.off_polyline < 1e-12);
+    assert_true(watch.off_polyline < 5e-16); /* measured 5.6e-17 */
     assert_true(rig_runtime_rate(&f.rt) == 0.0);
     for (int k = 0; k < 300; k++) tick();
-    for (int j = 0; j < JOINTS; j++) assert_true(fabs(rig_sim_velocity(&f.sim, j)) < 1e-4);
+    /* measured 5.9e-8 */
+    for (int j = 0; j < JOINTS; j++) assert_true(fabs(rig_sim_velocity(&f.sim, j)) < 5e-7);
     assert_int_equal(rig_runtime_reset(&f.rt), RIG_OK);
 }
 
@@ -341,7 +343,7 @@ static void hold_and_resume_play_the_plan_to_done(void **state)
            watch.off_polyline);
     assert_int_equal(rt_state(), RIG_STATE_DONE);
     for (int j = 0; j < JOINTS; j++) assert_true(watch.peak_accel[j] <= 11.8 * (1.0 + 1e-9));
-    assert_true(watch.off_polyline < 1e-12);
+    assert_true(watch.off_polyline < 5e-16);
 }
 
 static void feed_override_scales_speed_within_limits(void **state)
@@ -355,14 +357,14 @@ static void feed_override_scales_speed_within_limits(void **state)
     watch_reset();
     assert_int_equal(rig_runtime_set_feed_override(&f.rt, 0.3), RIG_OK);
     for (int k = 0; k < 200; k++) tick();
-    assert_true(fabs(rig_runtime_rate(&f.rt) - 0.3) < 1e-6);
+    assert_true(fabs(rig_runtime_rate(&f.rt) - 0.3) < 1e-7); /* measured 1.2e-8 */
     assert_int_equal(rig_runtime_set_feed_override(&f.rt, 1.0), RIG_OK);
     int ticks = 300 + tick_while(RIG_STATE_RUNNING, 3000);
     printf("# override 100 -> 30 -> 100 %%: %d ticks, peak %.4f/%.4f/%.4f rad/s^2\n", ticks,
            watch.peak_accel[0], watch.peak_accel[1], watch.peak_accel[2]);
     assert_int_equal(rt_state(), RIG_STATE_DONE);
     for (int j = 0; j < JOINTS; j++) assert_true(watch.peak_accel[j] <= 11.8 * (1.0 + 1e-9));
-    assert_true(watch.off_polyline < 1e-12);
+    assert_true(watch.off_polyline < 5e-16);
 }
 
 static void start_ramps_from_the_measured_position(void **state)
@@ -376,7 +378,8 @@ static void start_ramps_from_the_measured_position(void **state)
     for (int k = 0; k < 20; k++) tick();
     assert_int_equal(rt_state(), RIG_STATE_ARMED); /* holds where the joints are */
     for (int j = 0; j < JOINTS; j++) {
-        assert_true(fabs(f.sim.command.position[j] - rig_sim_position(&f.sim, j)) < 1e-6);
+        /* measured 1.5e-15 */
+        assert_true(fabs(f.sim.command.position[j] - rig_sim_position(&f.sim, j)) < 1e-14);
     }
     assert_int_equal(rig_runtime_start(&f.rt), RIG_OK);
     int ticks = 0;
@@ -509,7 +512,7 @@ static void bad_sample_ahead_stops_before_it(void **state)
     assert_fault(RIG_FAULT_BAD_SAMPLE, 0);
     assert_true(rig_runtime_plan_position(&f.rt) < (double)bad - 1.0);
     for (int j = 0; j < JOINTS; j++) assert_true(watch.peak_accel[j] <= 11.8 * (1.0 + 1e-9));
-    assert_true(watch.off_polyline < 1e-12);
+    assert_true(watch.off_polyline < 5e-16);
 }
 
 static void refuses_a_plan_with_a_bad_sample_before_arming(void **state)
@@ -572,7 +575,7 @@ static void refuses_plan_that_starts_elsewhere(void **state)
     (void)state;
     f.sim.plant[1].position += 0.02;
     expect_mismatch(RIG_MISMATCH_START_POSITION, 1);
-    assert_true(fabs(rig_runtime_fault(&f.rt)->value - 0.02) < 1e-9);
+    assert_true(fabs(rig_runtime_fault(&f.rt)->value - 0.02) < 3e-17); /* measured 3.5e-18 */
 }
 
 static void refuses_to_arm_without_feedback(void **state)
@@ -948,7 +951,7 @@ static void fault_holds_safe_position_until_reset(void **state)
     assert_int_equal(rt_state(), RIG_STATE_FAULT);
     for (int j = 0; j < JOINTS; j++) {
         assert_true(f.sim.command.position[j] == held[j]);
-        assert_true(fabs(rig_sim_velocity(&f.sim, j)) < 1e-3);
+        assert_true(fabs(rig_sim_velocity(&f.sim, j)) < 3e-4); /* measured 3.9e-5 */
     }
     assert_int_equal(rig_runtime_arm(&f.rt, &f.plan), RIG_ERR_STATE);
     assert_int_equal(rig_runtime_start(&f.rt), RIG_ERR_STATE);
@@ -997,7 +1000,8 @@ static void velocity_mode_plays_to_done(void **state)
     assert_int_equal(rt_state(), RIG_STATE_DONE);
     for (int k = 0; k < 500; k++) tick();
     for (int j = 0; j < JOINTS; j++) {
-        assert_true(fabs(rig_sim_position(&f.sim, j) - plan_position(499, j)) < 1e-4);
+        /* measured 2.8e-15 */
+        assert_true(fabs(rig_sim_position(&f.sim, j) - plan_position(499, j)) < 2e-14);
     }
 }
 
