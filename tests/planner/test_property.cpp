@@ -1,12 +1,19 @@
 // Property test over random reachable tasks (fixed seed, printed): every plan meets every
 // limit on its sampled data, starts and ends at rest at the given points, and progresses
 // along the path without going back. The worst case found is printed.
+//
+// The accelerations are judged twice: by the planner's own measure(), and independently of
+// it on what the servo will get: the taught data is written to a file, read back through the
+// firmware's C reader (rig_td_reader_feed, in odd-sized chunks), and the second differences
+// of the samples read are checked there against the task's limits.
 
 #include "plan.hpp"
 
+#include <array>
 #include <cinttypes>
 #include <cmath>
 #include <random>
+#include <vector>
 #include "test_support.hpp" // last: see there
 
 using rig::Vec3;
@@ -83,6 +90,7 @@ double progress(const rig::PlannedPath &path, const std::vector<double> &segment
 
 struct Worst {
     double accel = 0, speed = 0, deviation = 0, endpoint = 0, backstep = 0;
+    double file_accel = 0, file_vs_measure = 0; // from the file read back; its gap to measure()
     int accel_task = -1;
     std::string accel_text;
 };
@@ -129,6 +137,79 @@ void check_plan(const rig::Task &task, const rig::Plan &plan, int index, Worst &
     }
 }
 
+// The plan as the servo gets it: written to a file, read back through the C reader.
+std::vector<std::array<double, 3>> read_back(const rig::Plan &plan, rig_td_header &header) {
+    auto bytes = rig::taught_data_bytes(plan);
+    assert_true(static_cast<bool>(bytes));
+    const char *path = "test_planner_property.rtd";
+    std::FILE *out = std::fopen(path, "wb");
+    assert_non_null(out);
+    assert_int_equal(std::fwrite(bytes->data(), 1, bytes->size(), out), bytes->size());
+    assert_int_equal(std::fclose(out), 0);
+
+    std::FILE *in = std::fopen(path, "rb");
+    assert_non_null(in);
+    static rig_td_reader reader; // large: not on the stack
+    rig_td_reader_init(&reader);
+    std::vector<std::array<double, 3>> samples;
+    std::uint8_t chunk[997]; // odd, so samples and CRCs straddle the chunks
+    std::size_t got;
+    while ((got = std::fread(chunk, 1, sizeof chunk, in)) > 0) {
+        std::size_t at = 0;
+        while (at < got || rig_td_reader_pending(&reader) > 0) {
+            std::size_t consumed = 0;
+            const rig_td_result r = rig_td_reader_feed(&reader, chunk + at, got - at, &consumed);
+            at += consumed;
+            if (r < 0) {
+                std::fprintf(stderr, "reading the plan back: %s\n", rig_td_result_text(r));
+                fail();
+            }
+            if (r == RIG_TD_SAMPLE)
+                samples.push_back({reader.sample[0], reader.sample[1], reader.sample[2]});
+            if (r == RIG_TD_NEED_MORE)
+                break;
+        }
+    }
+    std::fclose(in);
+    assert_int_equal(rig_td_reader_finish(&reader), RIG_TD_COMPLETE);
+    header = reader.header;
+    return samples;
+}
+
+// The limits, on the samples read back: every |q[k+1] - 2 q[k] + q[k-1]| / T^2 within the
+// task's qdd_j^max (and within what the header claims), at rest at both ends, and the same
+// samples the planner holds. Returns the worst ratio to the limit.
+double check_file(const rig::Task &task, const rig::Plan &plan, int index, Worst &worst) {
+    rig_td_header header;
+    const auto q = read_back(plan, header);
+    assert_int_equal(header.joint_count, 3);
+    assert_int_equal(q.size(), plan.samples.q.size());
+    assert_int_equal(header.sample_count, q.size());
+    assert_int_equal(header.period_ns, std::llround(task.sample_period * 1e9));
+    const double period = header.period_ns * 1e-9;
+    double ratio = 0;
+    for (int j = 0; j < 3; ++j) {
+        assert_true(header.accel_limit[j] <= task.accel_limit[j]);
+        double peak = 0;
+        for (std::size_t k = 1; k + 1 < q.size(); ++k)
+            peak = std::max(peak, std::fabs(q[k + 1][j] - 2 * q[k][j] + q[k - 1][j]) / (period * period));
+        ratio = std::max(ratio, peak / task.accel_limit[j]);
+        worst.file_vs_measure = std::max(worst.file_vs_measure,
+                                         std::fabs(peak - plan.measures.peak_accel[j]) / task.accel_limit[j]);
+        if (peak > header.accel_limit[j]) {
+            std::fprintf(stderr, "task %d, joint %d: %.9g rad/s^2 in the file, over its claimed %.9g\n",
+                         index, j + 1, peak, header.accel_limit[j]);
+            fail();
+        }
+    }
+    for (std::size_t k = 0; k < q.size(); ++k)
+        for (int j = 0; j < 3; ++j)
+            assert_true(q[k][j] == plan.samples.q[k][j]);
+    assert_true(q[0] == q[1] && q[q.size() - 1] == q[q.size() - 2]);
+    worst.file_accel = std::max(worst.file_accel, ratio);
+    return ratio;
+}
+
 // Plans `count` random tasks with `options`; returns how many needed more than one plan.
 int plan_random_tasks(const rig::PaperOptions &options, int count) {
     std::printf("seed %" PRIu64 ", %d tasks, initial margin %.3g, knot spacing %.3g mm\n", seed,
@@ -149,11 +230,14 @@ int plan_random_tasks(const rig::PaperOptions &options, int count) {
         }
         replanned += plan->attempts > 1;
         check_plan(task.value(), plan.value(), i, worst);
+        assert_true(check_file(task.value(), plan.value(), i, worst) <= 1.0);
         ++i;
     }
     std::printf("%d drawn tasks were not reachable and were redrawn; %d needed more than one plan\n",
                 rejected, replanned);
     std::printf("worst peak |qdd|/limit %.9f (%s)\n", worst.accel, worst.accel_text.c_str());
+    std::printf("read back through the C reader: worst peak |qdd|/limit %.9f; largest gap to "
+                "measure() %.3g of the limit\n", worst.file_accel, worst.file_vs_measure);
     std::printf("worst speed/v_a %.12f, deviation/rho %.9f, end-point error %.3g m, backstep %.3g m\n",
                 worst.speed, worst.deviation, worst.endpoint, worst.backstep);
     return replanned;
