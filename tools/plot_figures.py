@@ -50,9 +50,10 @@ def new_figure(rows, cols, title):
     return fig, axes
 
 
-def save(fig, out, name):
+def save(fig, out, name, rect=(0, 0, 1, 1)):
+    """rect: the part of the figure the axes may fill (room left for a figure legend)."""
     path = os.path.join(out, name)
-    fig.tight_layout()
+    fig.tight_layout(rect=rect)
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
     print(f"plot_figures: wrote {path}")
@@ -167,7 +168,9 @@ def fig8_xyz_error(sim, summary, allowance, out):
         ax.plot(t, [sim[f"{axis}_r"][k] for k in ticks], "--", label=f"planned r(t)")
         ax.plot(t, [sim[axis][k] for k in ticks], label=f"realized y(t)")
         ax.set_ylabel(f"{axis} [m]")
-        ax.legend(loc="upper right")
+        # Beside the axes, not on them: every panel's legend is outside, so the four stay
+        # aligned and no legend covers the data.
+        ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize="small")
         ax.grid(True)
     ax = axes[3][0]
     ax.plot(t, [1e3 * sim["cartesian_error"][k] for k in ticks],
@@ -179,7 +182,7 @@ def fig8_xyz_error(sim, summary, allowance, out):
     ax.axhline(1e3 * allowance, color="red", linestyle="--", label="allowance ρ")
     ax.set_ylabel("error [mm]")
     ax.set_xlabel("time [s]")
-    ax.legend(loc="upper right")
+    ax.legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize="small")
     ax.grid(True)
     save(fig, out, "fig8_xyz_error.png")
 
@@ -194,23 +197,28 @@ def fig9_accel_speed(task, sims, out):
         for j in range(JOINTS):
             ax = axes[j][col]
             q = [sim[f"y{j + 1}"][k] for k in ticks]
-            ax.plot(t[1:-1], second_difference(q, period), label=f"joint {j + 1}")
+            ax.plot(t[1:-1], second_difference(q, period), color="tab:blue")
             limit = task["accel_limit"][j]
-            ax.axhline(limit, color="red", linestyle="--", label=f"±{limit:g} rad/s² limit")
+            ax.axhline(limit, color="red", linestyle="--")
             ax.axhline(-limit, color="red", linestyle="--")
             ax.set_ylabel("θ̈ [rad/s²]")
-            ax.set_title(f"{label}: joint {j + 1}")
-            ax.legend(loc="upper right")
+            ax.set_title(f"{label}: joint {j + 1} (limit ±{limit:g} rad/s²)")
             ax.grid(True)
         ax = axes[JOINTS][col]
-        ax.plot(t, [sim["speed"][k] for k in ticks], label="end-effector speed")
-        ax.axhline(task["assigned_velocity"], color="red", linestyle="--", label="v_a")
+        ax.plot(t, [sim["speed"][k] for k in ticks], color="tab:green")
+        ax.axhline(task["assigned_velocity"], color="red", linestyle=":")
         ax.set_ylabel("speed [m/s]")
         ax.set_xlabel("time [s]")
-        ax.set_title(f"{label}: end-effector speed")
-        ax.legend(loc="upper right")
+        ax.set_title(f"{label}: end-effector speed (v_a {task['assigned_velocity']:g} m/s)")
         ax.grid(True)
-    save(fig, out, "fig9_accel_speed.png")
+    # One legend for all panels, above them: on the panels it would cover the peaks.
+    handles = [plt.Line2D([], [], color="tab:blue", label="realized joint acceleration θ̈"),
+               plt.Line2D([], [], color="red", linestyle="--", label="joint acceleration limit"),
+               plt.Line2D([], [], color="tab:green", label="realized end-effector speed"),
+               plt.Line2D([], [], color="red", linestyle=":", label="assigned velocity v_a")]
+    fig.legend(handles=handles, loc="upper center", ncol=4, bbox_to_anchor=(0.5, 0.955),
+               frameon=False)
+    save(fig, out, "fig9_accel_speed.png", rect=(0, 0, 1, 0.93))
 
 
 def speed_profile(plan, report, task, out):

@@ -1,4 +1,4 @@
-# The planner library and the rig-plan tool (issue 3). Stages, one file each:
+# The planner library and the rig-plan tool. Stages, one file each:
 # task_file/task_check (input) -> path, corner (geometry) -> time_law, line_profile,
 # arc_speed (time law) -> sampling -> measure -> output.
 add_library(rig_planner STATIC

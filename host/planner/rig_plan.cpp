@@ -16,7 +16,8 @@
 #include <iostream>
 
 int main(int argc, char **argv) {
-    CLI::App app{"rig-plan: reference input generator planner (issue 3)"};
+    CLI::App app{"rig-plan: plans a task (or a G-code program) into taught data within the "
+                 "allowance, the assigned velocity and the joint acceleration limits"};
     std::string task_path, robot_path, method = "paper", out_dir = ".";
     app.add_option("task", task_path, "task file (TOML, docs/task-file.md), or a G-code "
                                       "program with --robot (docs/gcode.md)")->required();

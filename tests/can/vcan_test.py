@@ -141,6 +141,15 @@ def rogue_node(ifname, cob, after, stop_event):
     s.close()
 
 
+def report_progress(line):
+    """Appends a stage line to $RIG_PROGRESS, if set: ctest shows a test's output only at its
+    end, and only on failure, so tools/test.sh shows that file on the terminal as it grows."""
+    path = os.environ.get("RIG_PROGRESS")
+    if path:
+        with open(path, "a") as f:
+            f.write(line + "\n")
+
+
 def parse_kv(text):
     """can_play's key=value lines: a list of dicts, one per line."""
     lines = []
@@ -1200,6 +1209,8 @@ def main():
         print(f"  {'PASSED' if not c.failed else 'FAILED'} ({c.passed} checks passed, "
               f"{len(c.failed)} failed, {time.monotonic() - t0:.1f} s)", flush=True)
         results.append(c)
+        report_progress(f"vcan_test: [{len(results)}/{len(names)}] {n} "
+                        f"{'passed' if not c.failed else 'FAILED'} in {time.monotonic() - t0:.0f} s")
     bad = [c for c in results if c.failed]
     for c in bad:
         print(f"FAILED {c.name}: " + "; ".join(c.failed))

@@ -24,7 +24,7 @@ import sys
 import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "../can"))
-from vcan_test import Checks  # noqa: E402  (one way of counting and printing checks)
+from vcan_test import Checks, report_progress  # noqa: E402  (one way of counting checks)
 
 JOINTS = 3
 KP, VOLTS_PER_RAD_S = 23.0, 2.5  # examples/paper_device.toml's
@@ -396,6 +396,8 @@ def main():
         print(f"  {'PASSED' if not c.failed else 'FAILED'} ({c.passed} checks passed, "
               f"{len(c.failed)} failed, {time.monotonic() - t0:.1f} s)", flush=True)
         results.append(c)
+        report_progress(f"comedi_test: [{len(results)}/{len(scenarios)}] {name} "
+                        f"{'passed' if not c.failed else 'FAILED'} in {time.monotonic() - t0:.0f} s")
     bad = [c for c in results if c.failed]
     for c in bad:
         print(f"FAILED {c.name}: " + "; ".join(c.failed))

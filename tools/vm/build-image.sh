@@ -42,11 +42,22 @@ wanted_modules=(virtio_pci 9pnet_virtio 9p virtio_console virtio_rng
 declare -A module_params=([comedi]="comedi_num_legacy_minors=4" [comedi_test]="noauto=1")
 
 step="start"
+wait_for() {  # wait_for PID SECONDS: 0 once PID has exited, 1 if still running after SECONDS
+  local i
+  for ((i = 0; i < $2 * 10; i++)); do
+    kill -0 "$1" 2>/dev/null || return 0
+    sleep 0.1
+  done
+  ! kill -0 "$1" 2>/dev/null
+}
 die() {
   echo "build-image: FAILED at step '$step': $*" >&2
   exit 1
 }
-info() { echo "build-image: $*" >&2; }
+info() {  # to stderr, and to $RIG_PROGRESS when set (tools/test.sh shows it on the terminal)
+  echo "build-image: $*" >&2
+  if [ -n "${RIG_PROGRESS:-}" ]; then echo "build-image: $*" >>"$RIG_PROGRESS" || true; fi
+}
 
 for tool in apt-cache apt-get dpkg-deb modinfo cpio gzip sha256sum flock; do
   command -v "$tool" >/dev/null || die "'$tool' not found. Run tools/vm/setup.sh first."
@@ -137,12 +148,22 @@ trap 'rm -rf "$work"' EXIT
 step="download $kpkg=$kver"
 deb="$cache/deb/${kpkg}_${kver}_amd64.deb"
 if ! dpkg-deb --info "$deb" >/dev/null 2>&1; then
-  info "downloading $kpkg $kver (about 70 MB, once)"
+  size=$(apt-cache show --no-all-versions "$kpkg=$kver" 2>/dev/null | sed -n 's/^Size: //p' | head -n1)
+  mb() { echo "$(( ${1:-0} / 1000000 ))"; }
+  info "downloading $kpkg $kver ($(mb "$size") MB, once)"
   rm -rf "$cache/deb"
   mkdir -p "$work/dl" "$cache/deb"
-  # As root, apt would try to drop to the _apt user, who cannot write here: don't.
-  (cd "$work/dl" && apt-get download -q=2 -o APT::Sandbox::User=root "$kpkg=$kver" >&2) ||
+  # As root, apt would try to drop to the _apt user, who cannot write here: don't. apt shows
+  # no progress without a terminal, so the bytes received are reported every 10 s.
+  (cd "$work/dl" && exec apt-get download -q=2 -o APT::Sandbox::User=root "$kpkg=$kver" >&2) &
+  download=$!
+  while ! wait_for "$download" 10; do
+    got=$(du -sb "$work/dl" 2>/dev/null | cut -f1)
+    info "downloading $kpkg: $(mb "$got") of $(mb "$size") MB"
+  done
+  wait "$download" ||
     die "apt-get download $kpkg=$kver failed. Is the Debian mirror reachable? Try 'apt-get update' and rerun."
+  info "downloaded $kpkg $kver"
   got=$(ls "$work"/dl/*.deb 2>/dev/null | head -n1)
   [ -n "$got" ] || die "apt-get download left no .deb in $work/dl"
   mv "$got" "$deb" || die "cannot move $got to $deb"
