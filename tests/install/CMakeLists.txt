@@ -11,4 +11,6 @@ add_test(NAME install_destdir
 add_test(NAME install_package_deb
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_package.sh ${CMAKE_BINARY_DIR}
           ${CMAKE_CURRENT_BINARY_DIR}/package-test)
-set_tests_properties(install_destdir install_package_deb PROPERTIES LABELS install)
+# Both install the build tree (one into a DESTDIR, one into CPack's staging): one at a time.
+set_tests_properties(install_destdir install_package_deb PROPERTIES LABELS install
+  RESOURCE_LOCK rig_install)
