@@ -13,6 +13,10 @@ install_debian_packages setup-deps \
 # (unit tests; the Cortex-M4F build and the emulator its image runs in; the host planner and
 # tools; comedilib and its tools, comedi_config among them, for the DAQ back-end, docs/dac.md)
 
+# The Debian package (cpack -G DEB, docs/dependencies.md): CPack finds the programs' shared
+# libraries with dpkg-shlibdeps (dpkg-dev, from build-essential), and needs `file` for that.
+install_debian_packages setup-deps file
+
 # python3 and pip: the test drivers (tests/firmware, tests/can) and the figures. A bare Debian
 # has neither; where a python3 is already on PATH (pyenv, say), that one is used for the pip
 # installs below and Debian's stays unused.
