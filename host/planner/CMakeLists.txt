@@ -15,6 +15,7 @@ add_library(rig_planner STATIC
   arc_speed.cpp
   line_profile.cpp
   time_law.cpp
+  time_law_optimal.cpp
   sampling.cpp
   event_samples.cpp
   measure.cpp

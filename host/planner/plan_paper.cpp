@@ -1,5 +1,6 @@
 #include "plan.hpp"
 #include "stop_reserve.hpp"
+#include "time_law_optimal.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -22,7 +23,8 @@ Expected<Plan> plan_on_path(const Task &task, const PlannedPath &path,
                             const std::vector<double> &corner_allowance,
                             const PaperOptions &options) {
     Plan plan;
-    plan.planner = "rig-plan/paper";
+    const bool optimal = task.time_law == TimeLawKind::time_optimal;
+    plan.planner = optimal ? "rig-plan/time-optimal" : "rig-plan/paper";
     plan.task = task;
     plan.path = path;
     plan.corner_allowance = corner_allowance;
@@ -46,7 +48,8 @@ Expected<Plan> plan_on_path(const Task &task, const PlannedPath &path,
         // At an exact stop the servo is given time to settle: ten of its slower time constants.
         if (task.servo)
             limits.stop_dwell = 10.0 / std::min(std::fabs(task.servo->mu1), std::fabs(task.servo->mu2));
-        auto law = paper_time_law(task.arm, plan.path, limits);
+        auto law = optimal ? optimal_time_law(task.arm, plan.path, limits)
+                           : paper_time_law(task.arm, plan.path, limits);
         if (!law)
             return law.error();
         auto samples = sample_time_law(task.arm, plan.path, law.value(), task.sample_period);

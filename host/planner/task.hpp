@@ -27,6 +27,10 @@ enum class CornerRule {
 // What to do when a corner's tangent length does not fit its share (half) of a segment.
 enum class CornerFit { refuse, shrink };
 
+// How fast the path is followed (task file motion.time_law): the paper's (arcs at constant
+// speed, lines MJAS/AVS/MJDS, time_law.hpp) or the time-optimal one (time_law_optimal.hpp).
+enum class TimeLawKind { paper, time_optimal };
+
 // The servo's closed loop as the planner models it (task file [servo]): every joint realises
 // y = G(s) r with G(s) = mu1 mu2 / ((s - mu1)(s - mu2)), two real stable poles in 1/s. With
 // eq. (15)'s pole-zero compensator these are the device file's mu1, mu2 (docs/task-file.md).
@@ -51,6 +55,7 @@ struct Task {
     double sample_period = 0;            // t_s, s
     CornerRule corner_rule = CornerRule::tube;
     CornerFit corner_fit = CornerFit::refuse;
+    TimeLawKind time_law = TimeLawKind::paper;
     // Given: the planner shrinks the corners until the servo model's realized path stays within
     // rho - tracking_reserve (plan_paper, servo_model.hpp). Absent: only the plan is within rho.
     std::optional<ServoPoles> servo;

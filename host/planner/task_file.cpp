@@ -253,7 +253,8 @@ void read_path(FieldReader &in, Task &task, PathSource source) {
 }
 
 void read_motion(FieldReader &in, Task &task, bool from_program) {
-    in.only_keys("motion", {"allowance", "assigned_velocity", "sample_period", "rapid_velocity"});
+    in.only_keys("motion", {"allowance", "assigned_velocity", "sample_period", "rapid_velocity",
+                            "time_law"});
     // With a program these are optional: its G64 P and F set them (docs/gcode.md); given, they
     // are what is in force before its first G64 P or F.
     const auto optional_positive = [&](const std::string &field, bool required) {
@@ -263,6 +264,11 @@ void read_motion(FieldReader &in, Task &task, bool from_program) {
     task.assigned_velocity = optional_positive("motion.assigned_velocity", !from_program);
     task.rapid_velocity = optional_positive("motion.rapid_velocity", false);
     task.sample_period = in.positive("motion.sample_period", true, 0.0);
+    const std::string law = in.text("motion.time_law", false, "paper");
+    if (law == "time-optimal")
+        task.time_law = TimeLawKind::time_optimal;
+    else if (law != "paper")
+        in.fail("motion.time_law", "must be \"paper\" or \"time-optimal\", found \"" + law + "\"");
     if (in.failed())
         return;
     // The taught data stores the period in whole nanoseconds within the format's bounds.
