@@ -54,6 +54,9 @@ struct Plan {
 
 struct PaperOptions {
     double initial_margin = 0.005; // plan with limits * (1 - margin) at first
+    // ... with time_law = "time-optimal": its law bounds the constraints between its grid
+    // points, so a smaller margin suffices (and a re-plan tightens by the excess and this).
+    double optimal_margin = 0.001;
     int max_attempts = 12;
     double knot_spacing = 0.5e-3; // m
     // With a [servo] model: the predicted deviation must be within

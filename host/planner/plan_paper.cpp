@@ -29,7 +29,8 @@ Expected<Plan> plan_on_path(const Task &task, const PlannedPath &path,
     plan.path = path;
     plan.corner_allowance = corner_allowance;
     plan.claimed_limits = task.accel_limit;
-    plan.limit_factor = 1.0 - options.initial_margin;
+    const double margin = optimal ? options.optimal_margin : options.initial_margin;
+    plan.limit_factor = 1.0 - margin;
     // Rounding in the samples' forward kinematics is ~1e-16 m on steps of ~1e-4 m: a margin of
     // 1e-9 on the speed keeps the measured speed below v_a.
     plan.speed_factor = 1.0 - 1e-9;
@@ -68,7 +69,7 @@ Expected<Plan> plan_on_path(const Task &task, const PlannedPath &path,
         // Tighten by the measured excess (and a little more) and plan again.
         const double worst = plan.measures.worst_accel_ratio();
         if (worst > 1.0)
-            plan.limit_factor *= std::min(0.99, 0.995 / worst);
+            plan.limit_factor *= optimal ? (1.0 - margin) / worst : std::min(0.99, 0.995 / worst);
         if (plan.measures.speed_ratio > 1.0)
             plan.speed_factor *= (1.0 - 1e-9) / plan.measures.speed_ratio;
         const double worst_velocity = plan.measures.worst_velocity_ratio();

@@ -77,12 +77,6 @@ void u_range(const Grid &g, const Interval &iv, double next_max, double x, doubl
     }
 }
 
-bool feasible(const Grid &g, const Interval &iv, double next_max, double x) {
-    double lo, hi;
-    u_range(g, iv, next_max, x, &lo, &hi);
-    return lo <= hi + 1e-12 * std::max(1.0, std::fabs(hi));
-}
-
 Expected<Grid> build_grid(const std::vector<PhasePiece> &pieces,
                           const PhaseDerivatives &derivatives, const Vec3 &accel,
                           const Vec3 &velocity, const PhaseGrid &spec) {
@@ -90,8 +84,8 @@ Expected<Grid> build_grid(const std::vector<PhasePiece> &pieces,
     const int checks = std::max(1, spec.checks);
     for (std::size_t p = 0; p < pieces.size(); ++p) {
         const PhasePiece &piece = pieces[p];
-        const int n = std::max(spec.min_intervals,
-                               static_cast<int>(std::ceil(piece.length / spec.spacing)));
+        const double spacing = piece.curved ? spec.curved_spacing : spec.spacing;
+        const int n = std::max(spec.min_intervals, static_cast<int>(std::ceil(piece.length / spacing)));
         const double ds = piece.length / n;
         // The derivatives at every check point of the piece, ends included (one-sided there).
         std::vector<PathDerivatives> d;
@@ -120,25 +114,55 @@ Expected<Grid> build_grid(const std::vector<PhasePiece> &pieces,
     return g;
 }
 
+// The largest x at the start of interval iv from which its end can reach [0, next_max].
+// The u allowed at x is [lo(x), hi(x)]: lo a maximum and hi a minimum of lines in x, so
+// g = hi - lo is concave and piecewise linear, and g(0) >= 0 (rest). Newton's method from the
+// right end converges to g's root from above in a few steps: for concave g, the tangent's
+// root never lies left of g's.
+double top_of_controllable(const Grid &g, const Interval &iv, double next_max) {
+    const double two_ds = 2.0 * iv.ds;
+    double x_max = iv.cap_x;
+    for (std::size_t i = iv.first; i < iv.first + iv.count; ++i) {
+        const HalfPlane &h = g.planes[i];
+        if (h.cu == 0.0 && h.cx > 0.0)
+            x_max = std::min(x_max, h.hi / h.cx); // a bound on x alone
+    }
+    double x = std::max(0.0, x_max);
+    for (int step = 0; step < 60; ++step) {
+        double lo = -x / two_ds, lo_slope = -1.0 / two_ds;
+        double hi = (next_max - x) / two_ds, hi_slope = -1.0 / two_ds;
+        for (std::size_t i = iv.first; i < iv.first + iv.count; ++i) {
+            const HalfPlane &h = g.planes[i];
+            if (h.cu == 0.0)
+                continue;
+            const double u = (h.hi - h.cx * x) / h.cu, slope = -h.cx / h.cu;
+            if (h.cu > 0.0 && (u < hi || (u == hi && slope < hi_slope))) {
+                hi = u;
+                hi_slope = slope;
+            } else if (h.cu < 0.0 && (u > lo || (u == lo && slope > lo_slope))) {
+                lo = u;
+                lo_slope = slope;
+            }
+        }
+        const double gap = hi - lo, slope = hi_slope - lo_slope;
+        if (gap >= -1e-12 * std::max(1.0, std::fabs(hi)))
+            return x;
+        if (!(slope < 0.0))
+            return 0.0; // g < 0 left of here too: only rounding at rest can get here
+        const double next = std::max(0.0, x - gap / slope);
+        if (!(next < x))
+            return next;
+        x = next;
+    }
+    return x;
+}
+
 // Backward pass: K[k], the largest x at grid point k from which the end can be reached at rest.
 std::vector<double> controllable(const Grid &g) {
     const std::size_t n = g.intervals.size();
     std::vector<double> K(n + 1, 0.0);
-    for (std::size_t k = n; k-- > 0;) {
-        const Interval &iv = g.intervals[k];
-        if (feasible(g, iv, K[k + 1], iv.cap_x)) {
-            K[k] = iv.cap_x;
-            continue;
-        }
-        // The feasible x are an interval containing 0 (a projection of a convex polygon that
-        // holds rest): bisect for its top.
-        double lo = 0.0, hi = iv.cap_x;
-        for (int i = 0; i < 100 && hi - lo > 1e-15 * iv.cap_x; ++i) {
-            const double mid = 0.5 * (lo + hi);
-            (feasible(g, iv, K[k + 1], mid) ? lo : hi) = mid;
-        }
-        K[k] = lo;
-    }
+    for (std::size_t k = n; k-- > 0;)
+        K[k] = top_of_controllable(g, g.intervals[k], K[k + 1]);
     return K;
 }
 
@@ -208,6 +232,7 @@ Expected<TimeLaw> optimal_time_law(const ArmGeometry &arm, const PlannedPath &pa
         PhasePiece pp;
         pp.piece = static_cast<int>(p);
         pp.length = piece.length;
+        pp.curved = piece.is_arc;
         const std::size_t i = p / 2;
         pp.speed_limit = piece.is_arc ? std::min(line_limit(i), line_limit(i + 1)) : line_limit(i);
         if (!piece.is_arc && i < path.corners.size() && path.corners[i].exact_stop) {

@@ -32,6 +32,7 @@ namespace rig {
 struct PhasePiece {
     int piece = 0;           // the Span's piece: index into PlannedPath::pieces
     double length = 0;       // m (> 0)
+    bool curved = false;     // an arc: gridded at PhaseGrid::curved_spacing
     double speed_limit = 0;  // m/s: the cap on sd (v_a of the piece)
     bool rest_at_end = false; // the motion must be at rest at its end (an exact stop)
     double dwell_at_end = 0;  // s: resting there before the next piece
@@ -42,9 +43,14 @@ struct PhasePiece {
 using PhaseDerivatives = std::function<Expected<PathDerivatives>(std::size_t index, double s)>;
 
 struct PhaseGrid {
-    double spacing = 0.25e-3; // m between grid points
-    int min_intervals = 16;   // per piece (short arcs)
-    int checks = 4;           // each interval's constraints are imposed at checks + 1 points
+    double spacing = 0.1e-3; // m between grid points
+    // ... on arcs. Where the optimum rides the limit curve (a corner taken at the joint limits),
+    // a constant u per interval must leave slack for the curve's slope at both ends of the
+    // interval, which costs time in proportion to the spacing: arcs are short, so they get a
+    // fine grid.
+    double curved_spacing = 0.01e-3;
+    int min_intervals = 16;  // per piece (short arcs)
+    int checks = 2;          // each interval's constraints are imposed at checks + 1 points
 };
 
 // The time-optimal profile on a chain of pieces, from rest to rest. `velocity_limit` per joint

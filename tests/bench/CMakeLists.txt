@@ -7,3 +7,9 @@ rig_cxx_warnings(bench_planner)
 add_executable(bench_tick bench_tick.c)
 target_link_libraries(bench_tick PRIVATE rig_core rig_hal_sim m)
 rig_c_warnings(bench_tick)
+
+# Time-law benchmark (issue 12): each law against the optimum on the same path; with
+# tests/bench/time_law_table.py (stock python toppra beside it) the table of docs/planner.md.
+add_executable(bench_time_laws bench_time_laws.cpp)
+target_link_libraries(bench_time_laws PRIVATE rig_planner)
+rig_cxx_warnings(bench_time_laws)

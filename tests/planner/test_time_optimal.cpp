@@ -95,7 +95,7 @@ void joint_line_matches_the_closed_form_optimum(void **) {
         std::printf("%s: closed form %.9f s, time law %.9f s, ratio %.3g\n", c.what, exact, got,
                     got / exact - 1.0);
         assert_true(got >= exact * (1.0 - 1e-12));
-        assert_true(got <= exact * (1.0 + 1e-5));
+        assert_true(got <= exact * (1.0 + 2e-6));
     }
 }
 
@@ -107,7 +107,7 @@ void joint_line_pieces_and_exact_stops(void **) {
     const double cut = solve_joint_line(line, {piece(0, 0.1, 0.5), piece(1, 0.013, 0.5),
                                                piece(2, 0.187, 0.5)});
     std::printf("whole %.9f s, in three pieces %.9f s\n", whole, cut);
-    assert_true(std::fabs(cut / whole - 1.0) < 1e-5);
+    assert_true(std::fabs(cut / whole - 1.0) < 2e-6);
 
     std::vector<rig::PhasePiece> stopped{piece(0, 0.1, 0.5), piece(2, 0.2, 0.5)};
     stopped[0].rest_at_end = true;
@@ -116,7 +116,7 @@ void joint_line_pieces_and_exact_stops(void **) {
                             bang_bang_time(0.2, line.a(), line.v()) + 0.25;
     const double got = solve_joint_line(line, stopped);
     std::printf("with an exact stop: closed form %.9f s, time law %.9f s\n", expected, got);
-    assert_true(got >= expected * (1.0 - 1e-12) && got <= expected * (1.0 + 1e-5));
+    assert_true(got >= expected * (1.0 - 1e-12) && got <= expected * (1.0 + 2e-6));
 }
 
 // ---- Random tasks ---------------------------------------------------------------------
@@ -294,9 +294,9 @@ void random_tasks_meet_every_limit_on_the_written_samples(void **) {
                 "deviation/rho %.9f, end-point error %.3g m; %d exact stops; %d tasks "
                 "re-planned\n",
                 worst.accel, worst.speed, worst.deviation, worst.endpoint, with_stops, replanned);
-    // The law plans with limits x 0.995 and meets them between its grid points too, so the
+    // The law plans with limits x 0.999 and meets them between its grid points too, so the
     // samples come close to the limits but not over them.
-    assert_true(worst.accel > 0.99);
+    assert_true(worst.accel > 0.998);
 }
 
 void time_optimal_is_never_slower_than_the_paper_law(void **) {
