@@ -250,9 +250,8 @@ Expected<TimeLaw> optimal_time_law(const ArmGeometry &arm, const PlannedPath &pa
         return path_derivatives(arm, ik.q, piece_tangent(path, piece, s),
                                 piece_curvature(path, piece, s));
     };
-    const Vec3 no_velocity_limit = Vec3::Constant(std::numeric_limits<double>::infinity());
     auto solved = phase_plane_time_law(pieces, derivatives, limits.accel_limit,
-                                       no_velocity_limit, grid);
+                                       limits.velocity_limit, grid);
     if (!solved)
         return solved.error();
     TimeLaw law = std::move(solved.value());
@@ -268,6 +267,9 @@ Expected<TimeLaw> optimal_time_law(const ArmGeometry &arm, const PlannedPath &pa
     }
     for (std::size_t i = 0; i < corners; ++i) {
         law.corners[i].arc = max_tangential_velocity(arm, path.corners[i], limits.accel_limit);
+        const ArcSpeed cap = max_arc_speed_for_joint_velocity(arm, path.corners[i], limits.velocity_limit);
+        law.corners[i].joint_velocity_cap = cap.v_t_max;
+        law.corners[i].joint_velocity_joint = cap.binding_joint;
         law.corners[i].speed = std::numeric_limits<double>::infinity();
         if (path.pieces[2 * i + 1].length <= 0.0)
             law.corners[i].speed = path.corners[i].exact_stop ? 0.0 : law.corners[i].speed;

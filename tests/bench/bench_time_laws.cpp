@@ -6,8 +6,8 @@
 //   bench_time_laws [--tasks N] [--export DIR]
 //
 // "Optimum": the time-optimal law on the same path at the task's full limits (no margin) on a
-// grid 12x finer (0.02 mm, 8 checks per interval); "optimum_coarse" the same at 0.05 mm, to
-// show it has converged. --export writes DIR/task_NNN.txt per task: the limits, the
+// grid 5x finer (0.02 mm, arcs 0.002 mm); "optimum_coarse" the same at 0.05 mm, to show it
+// has converged. --export writes DIR/task_NNN.txt per task: the limits, the
 // waypoints and the joint positions every 0.1 mm along the rounded path (for toppra).
 
 #include "plan.hpp"
@@ -126,7 +126,6 @@ double optimum(const rig::Task &task, const rig::PlannedPath &path, double spaci
     rig::PhaseGrid grid;
     grid.spacing = spacing;
     grid.curved_spacing = spacing / 10;
-    grid.checks = 8;
     auto law = rig::optimal_time_law(task.arm, path, limits, grid);
     return law ? law->duration : NAN;
 }

@@ -137,8 +137,9 @@ bool in_region(const Vec3 &p) {
     return r > 0.2 && r < 0.5 && std::fabs(a) < 1.2 && p[2] > -0.05 && p[2] < 0.4;
 }
 
-// A reachable-looking polyline with random limits; one task in three changes its speed and
-// allowance along the path (as a program's F and G64 P / G61 do), with some exact stops.
+// A reachable-looking polyline with random limits (joint velocity limits in half of them);
+// one task in three changes its speed and allowance along the path (as a program's F and
+// G64 P / G61 do), with some exact stops.
 rig::Task random_task(Random &rnd) {
     rig::Task t;
     t.file = "random";
@@ -164,6 +165,9 @@ rig::Task random_task(Random &rnd) {
     const double periods[] = {0.001, 0.002, 0.004};
     t.sample_period = periods[rnd.integer(0, 2)];
     t.corner_fit = rig::CornerFit::shrink;
+    if (rnd.integer(0, 1) == 0) // joint velocity limits for half of them, often binding
+        for (int j = 0; j < 3; ++j)
+            t.velocity_limit[j] = rnd.log_uniform(0.1, 3.0);
     if (rnd.integer(0, 2) == 0) {
         double v_max = 0, rho_max = 0;
         for (int i = 0; i + 1 < n; ++i) {
@@ -198,12 +202,13 @@ double distance_to_polyline(const std::vector<Vec3> &w, const Vec3 &p) {
 }
 
 struct Judged {
-    double accel = 0, speed = 0, deviation = 0, endpoint = 0;
+    double accel = 0, velocity = 0, speed = 0, deviation = 0, endpoint = 0;
     std::size_t samples = 0;
 };
 
 // Writes the plan's files, reads plan.rtd back through the firmware's reader and measures the
-// samples there: second differences against the limits the file claims (the task's), speed
+// samples there: second differences against the limits the file claims (the task's), first
+// differences against the task's joint velocity limits, speed
 // from forward kinematics against the highest v_a, distance to the objective polyline
 // against the largest rho, and the end points.
 Judged judge_written_plan(const rig::Task &task, const rig::Plan &plan, const std::string &dir) {
@@ -244,6 +249,9 @@ Judged judge_written_plan(const rig::Task &task, const rig::Plan &plan, const st
     for (std::size_t k = 1; k + 1 < q.size(); ++k)
         j.accel = std::max(j.accel, ((q[k + 1] - 2.0 * q[k] + q[k - 1]).cwiseAbs() /
                                      (period * period)).cwiseQuotient(claimed).maxCoeff());
+    for (std::size_t k = 1; k < q.size(); ++k)
+        j.velocity = std::max(j.velocity, ((q[k] - q[k - 1]).cwiseAbs() / period)
+                                              .cwiseQuotient(task.velocity_limit).maxCoeff());
     std::vector<Vec3> p;
     for (const Vec3 &qk : q)
         p.push_back(rig::forward(task.arm, qk));
@@ -278,25 +286,29 @@ void random_tasks_meet_every_limit_on_the_written_samples(void **) {
         const Judged j = judge_written_plan(task, plan.value(), dir);
         // The planner's own measure must agree that the plan is within its limits (per
         // segment and per corner, which the judge above bounds by the largest).
-        if (!(j.accel <= 1.0 && j.speed <= 1.0 && j.deviation <= 1.0 && j.endpoint < 1e-12 &&
-              plan->measures.meets_limits() && plan->within_allowance())) {
-            std::fprintf(stderr, "task %d: accel %.9f speed %.12f deviation %.9f endpoint %.3g\n",
-                         i, j.accel, j.speed, j.deviation, j.endpoint);
+        if (!(j.accel <= 1.0 && j.velocity <= 1.0 && j.speed <= 1.0 && j.deviation <= 1.0 &&
+              j.endpoint < 1e-12 && plan->measures.meets_limits() && plan->within_allowance())) {
+            std::fprintf(stderr, "task %d: accel %.9f velocity %.9f speed %.12f deviation %.9f "
+                                 "endpoint %.3g\n",
+                         i, j.accel, j.velocity, j.speed, j.deviation, j.endpoint);
             fail();
         }
         worst.accel = std::max(worst.accel, j.accel);
+        worst.velocity = std::max(worst.velocity, j.velocity);
         worst.speed = std::max(worst.speed, j.speed);
         worst.deviation = std::max(worst.deviation, j.deviation);
         worst.endpoint = std::max(worst.endpoint, j.endpoint);
     }
     std::filesystem::remove_all(dir);
-    std::printf("read back from plan.rtd: worst |qdd|/limit %.9f, speed/v_a %.12f, "
-                "deviation/rho %.9f, end-point error %.3g m; %d exact stops; %d tasks "
+    std::printf("read back from plan.rtd: worst |qdd|/limit %.9f, |qd|/limit %.9f, speed/v_a "
+                "%.12f, deviation/rho %.9f, end-point error %.3g m; %d exact stops; %d tasks "
                 "re-planned\n",
-                worst.accel, worst.speed, worst.deviation, worst.endpoint, with_stops, replanned);
+                worst.accel, worst.velocity, worst.speed, worst.deviation, worst.endpoint,
+                with_stops, replanned);
     // The law plans with limits x 0.999 and meets them between its grid points too, so the
     // samples come close to the limits but not over them.
     assert_true(worst.accel > 0.998);
+    assert_true(worst.velocity > 0.99); // the velocity limits bound some of the tasks
 }
 
 void time_optimal_is_never_slower_than_the_paper_law(void **) {
