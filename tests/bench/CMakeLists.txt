@@ -12,4 +12,5 @@ rig_c_warnings(bench_tick)
 # tests/bench/time_law_table.py (stock python toppra beside it) the table of docs/planner.md.
 add_executable(bench_time_laws bench_time_laws.cpp)
 target_link_libraries(bench_time_laws PRIVATE rig_planner)
+target_compile_definitions(bench_time_laws PRIVATE RIG_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 rig_cxx_warnings(bench_time_laws)

@@ -17,6 +17,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <random>
 #include <string>
@@ -26,19 +27,15 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using rig::Vec3;
 
+// examples/paper_task.toml without its [servo] model: the plan itself, as the issue measured.
 rig::Task paper_task() {
-    rig::Task t;
-    t.file = "paper";
-    t.robot_model = "rig-default-3r";
-    t.arm.joint_min = {-2.8, -0.5, 0.2};
-    t.arm.joint_max = {2.8, 1.5, 2.8};
-    t.waypoints = {{0.35, 0.00, 0.10}, {0.41, 0.10, 0.15}, {0.28, -0.10, 0.30}, {0.35, 0.00, 0.35}};
-    t.waypoint_names = {"path.start", "path.corners[0]", "path.corners[1]", "path.end"};
-    t.accel_limit = {11.8, 11.8, 11.8};
-    t.allowance = 0.004;
-    t.assigned_velocity = 0.4;
-    t.sample_period = 0.001;
-    return t;
+    auto task = rig::load_task(RIG_EXAMPLES_DIR "/paper_task.toml");
+    if (!task) {
+        std::fprintf(stderr, "%s\n", task.error().text().c_str());
+        std::exit(1);
+    }
+    task->servo.reset();
+    return task.value();
 }
 
 // Random tasks over the front of the workspace (as tests/planner/test_property.cpp draws
@@ -49,9 +46,10 @@ struct RandomTasks {
     double uniform(double lo, double hi) {
         return lo + (hi - lo) * static_cast<double>(engine() >> 11) * 0x1.0p-53;
     }
+    const rig::Task base = paper_task();
     rig::Task next() {
         for (;;) {
-            rig::Task t = paper_task();
+            rig::Task t = base;
             t.file = "random";
             t.arm.joint_min = {-2.8, -1.0, 0.2};
             t.waypoints.clear();
@@ -187,7 +185,7 @@ int main(int argc, char **argv) {
     }
     RandomTasks random;
     for (int i = -1; i < tasks; ++i) {
-        const rig::Task task = i < 0 ? rig::check_task(paper_task()).value() : random.next();
+        const rig::Task task = i < 0 ? random.base : random.next();
         const Result paper = plan_with(task, rig::TimeLawKind::paper);
         const Result optimal = plan_with(task, rig::TimeLawKind::time_optimal);
         if (!paper.ok || !optimal.ok)
