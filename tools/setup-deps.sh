@@ -17,6 +17,10 @@ install_debian_packages setup-deps \
 # libraries with dpkg-shlibdeps (dpkg-dev, from build-essential), and needs `file` for that.
 install_debian_packages setup-deps file
 
+# The fuzz targets (docs/fuzzing.md): clang and its compiler runtime (libFuzzer, the
+# sanitizers) for the clang build the fuzz tests make (tools/build-fuzz.sh).
+install_debian_packages setup-deps clang libclang-rt-14-dev
+
 # python3 and pip: the test drivers (tests/firmware, tests/can) and the figures. A bare Debian
 # has neither; where a python3 is already on PATH (pyenv, say), that one is used for the pip
 # installs below and Debian's stays unused.

@@ -44,28 +44,4 @@ add_test(NAME test_gcode_cli_refuses_arc
           --out-dir ${CMAKE_CURRENT_BINARY_DIR}/cli-arc/out)
 set_tests_properties(test_gcode_cli_example test_gcode_cli_refuses_arc PROPERTIES LABELS gcode)
 
-# The reader's fuzz entry point (docs/gcode.md): with clang a libFuzzer binary, fuzz_gcode
-# (run by hand, and briefly by ctest); with any compiler a replay driver, fuzz_gcode_replay,
-# that ctest runs on the examples and fixed-seed mutations of them. Label fuzz.
-set(_fuzz_corpus ${PROJECT_SOURCE_DIR}/examples/bead.ngc ${PROJECT_SOURCE_DIR}/examples/paper_task.ngc
-  ${CMAKE_CURRENT_BINARY_DIR}/arc.ngc)
-add_executable(fuzz_gcode_replay fuzz_gcode.cpp fuzz_driver.cpp)
-target_link_libraries(fuzz_gcode_replay PRIVATE rig_planner)
-rig_cxx_warnings(fuzz_gcode_replay)
-if(CMAKE_BUILD_TYPE STREQUAL "Debug")
-  target_compile_options(fuzz_gcode_replay PRIVATE -O1)
-endif()
-add_test(NAME fuzz_gcode_replay COMMAND fuzz_gcode_replay ${_fuzz_corpus})
-set_tests_properties(fuzz_gcode_replay PROPERTIES LABELS "fuzz;gcode")
-if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-  add_executable(fuzz_gcode fuzz_gcode.cpp)
-  target_link_libraries(fuzz_gcode PRIVATE rig_planner)
-  target_compile_options(fuzz_gcode PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_options(fuzz_gcode PRIVATE -fsanitize=fuzzer,address,undefined)
-  rig_cxx_warnings(fuzz_gcode)
-  # libFuzzer takes a corpus folder (and adds what it finds to it): one in the build tree.
-  set(_fuzz_dir ${CMAKE_CURRENT_BINARY_DIR}/fuzz-corpus)
-  file(COPY ${_fuzz_corpus} DESTINATION ${_fuzz_dir})
-  add_test(NAME fuzz_gcode COMMAND fuzz_gcode -runs=20000 -seed=20030101 ${_fuzz_dir})
-  set_tests_properties(fuzz_gcode PROPERTIES LABELS "fuzz;gcode")
-endif()
+# The reader's fuzz target is tests/fuzz/fuzz_gcode.cpp (docs/fuzzing.md).

@@ -1,10 +1,11 @@
-// libFuzzer entry point for the G-code reader (docs/gcode.md, "Fuzzing the reader"): any bytes
-// are read as a program onto the example robot and must come back as a Task or as a refusal
-// that names the program, never as a crash, a hang or a sanitizer report. A program that
-// reads is planned too while it is small (the planner's own refusals are part of the surface).
+// libFuzzer target: the G-code front end (docs/gcode.md). Any bytes are read as a program onto
+// the example robot and must come back as a Task or as a refusal that names the program, never
+// as a crash, a hang or a sanitizer report. A program that reads is planned too while it is
+// small (plan_bound.hpp; the planner's own refusals are part of the surface).
 
 #include "gcode_task.hpp"
 #include "plan.hpp"
+#include "plan_bound.hpp"
 #include "task_file.hpp"
 
 #include <cstddef>
@@ -44,8 +45,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t *data, std::size_t size
     if (task->waypoints.size() < 2 || task->segment_velocity.size() + 1 != task->waypoints.size() ||
         task->corner_rho.size() + 2 != task->waypoints.size())
         std::abort();
-    // Planning is slow beside reading: only short paths, so the fuzzer keeps its pace.
-    if (task->waypoints.size() <= 4 && task->assigned_velocity >= 0.01)
-        (void)rig::plan_paper(task.value());
+    if (rig::fuzz::small_enough_to_plan(task.value()))
+        (void)rig::plan_paper(task.value(), rig::fuzz::bounded_options());
     return 0;
 }
