@@ -50,7 +50,8 @@ if(RIG_FUZZ)
     message(FATAL_ERROR "RIG_FUZZ needs clang (tools/build-fuzz.sh)")
   endif()
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
-                      -fno-omit-frame-pointer)
+                      -fno-omit-frame-pointer
+                      -fsanitize-coverage-ignorelist=${PROJECT_SOURCE_DIR}/tests/fuzz/coverage_ignore.txt)
   add_link_options(-fsanitize=address,undefined)
 elseif(RIG_SANITIZE AND RIG_HOST_BUILD)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)

@@ -19,6 +19,8 @@ extern "C" {
 #include "rig_cia402.h"
 }
 
+#include "fuzz_program.hpp"
+
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -29,17 +31,11 @@ extern "C" {
 
 namespace {
 
+using rig::fuzz::Program;
+
 constexpr int axes = 2;
 constexpr std::uint32_t period_us = 1000;
 constexpr double counts_per_rad = 10000.0;
-
-struct Program {
-    const std::uint8_t *data;
-    std::size_t size, at = 0;
-    bool more() const { return at < size; }
-    std::uint8_t byte() { return at < size ? data[at++] : 0; }
-    std::uint16_t u16() { return static_cast<std::uint16_t>(byte() | byte() << 8); }
-};
 
 struct Bus {
     rig_can_master master;
@@ -181,8 +177,13 @@ double position_from(Program &p) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t *data, std::size_t size) {
     static Bus bus; // large: off the stack
-    bus = Bus{};
-    setup(bus);
+    static Bus fresh; // set up once: the drives' plant discretisation is a matrix exponential
+    static const bool ready = [] {
+        setup(fresh);
+        return true;
+    }();
+    (void)ready;
+    bus = fresh;
     Program p{data, size};
     double command[RIG_MAX_JOINTS] = {};
     while (p.more()) {
@@ -209,10 +210,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t *data, std::size_t size
             to_master(bus, (op >> 4) % axes, out);
             break;
         }
-        default: // 0 to 7: bus cycles, 1 to 8 of them
-            for (int k = 0; k <= op % 8; k++)
+        case 7: // eight bus cycles (a seed's bring-up is 6 of these)
+            for (int k = 0; k < 8; k++)
                 cycle(bus);
             break;
+        default: cycle(bus); break; // 0 to 6: one bus cycle
         }
     }
     if (std::getenv("RIG_FUZZ_TRACE")) // where a seed leads (docs/fuzzing.md, "Seeds")

@@ -19,6 +19,8 @@ extern "C" {
 #include "rig_taught_data.h"
 }
 
+#include "fuzz_program.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -30,47 +32,39 @@ extern "C" {
 
 namespace {
 
-constexpr int joints = 3;
-constexpr std::uint32_t samples = 200;
-constexpr double period = 0.001;
+using rig::fuzz::Program;
 
-struct Program {
-    const std::uint8_t *data;
-    std::size_t size, at = 0;
-    bool more() const { return at < size; }
-    std::uint8_t byte() { return at < size ? data[at++] : 0; }
-    std::uint32_t u32() {
-        std::uint32_t v = 0;
-        for (int i = 0; i < 4; i++)
-            v |= std::uint32_t{byte()} << (8 * i);
-        return v;
-    }
-};
+constexpr int joints = 3;
+constexpr std::uint32_t samples = 100;
+constexpr double period = 0.001;
 
 void fail(const char *what) {
     std::fprintf(stderr, "fuzz_link: %s\n", what);
     std::abort();
 }
 
+// Plain C state only, so that one set up once can be copied over the one in use (the servo
+// model's discretisation, a matrix exponential, would otherwise be half of every input's time).
+// Its pointers (the runtime's HAL, the server's runtime) point into the one static instance.
 struct Device {
     rig_sim sim;
     rig_runtime rt;
     rig_device_config device;
     rig_link_server server;
     std::uint8_t partition[16384];
-    std::vector<std::uint8_t> line; // host -> device, not yet read
-    std::size_t line_at = 0;
     rig_link_decoder host; // device -> host
 };
 
 Device *the; // the io and store callbacks' context
+std::vector<std::uint8_t> line; // host -> device, not yet read
+std::size_t line_at = 0;
 
 std::size_t io_read(void *, std::uint8_t *data, std::size_t size) {
-    std::size_t n = the->line.size() - the->line_at;
+    std::size_t n = line.size() - line_at;
     n = n < size ? n : size;
     if (n > 0)
-        std::memcpy(data, the->line.data() + the->line_at, n);
-    the->line_at += n;
+        std::memcpy(data, line.data() + line_at, n);
+    line_at += n;
     return n;
 }
 
@@ -116,9 +110,9 @@ int store_read(void *, std::uint32_t offset, std::uint8_t *data, std::uint32_t s
 }
 
 double plan_position(std::uint32_t k, int j) {
-    // A smooth 0.15 s move of 0.04 rad (10.3 rad/s^2 at most, within 11.8), then rest.
-    const double s = std::fmin(1.0, k / 150.0);
-    return 0.1 * j + 0.04 * s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
+    // A smooth 0.08 s move of 0.01 rad (9.0 rad/s^2 at most, within 11.8), then rest.
+    const double s = std::fmin(1.0, k / 80.0);
+    return 0.1 * j + 0.01 * s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
 }
 
 // The plan a host would upload: version 2, in blocks of 16, with its stop reserve.
@@ -191,8 +185,6 @@ void setup(Device &d) {
     const rig_link_io io = {io_read, io_write, nullptr, nullptr, nullptr};
     const rig_link_store store = {sizeof d.partition, store_erase, store_write, store_read, nullptr};
     rig_link_server_init(&d.server, &d.rt, &io, &store);
-    d.line.clear();
-    d.line_at = 0;
     rig_link_decoder_init(&d.host);
 }
 
@@ -206,7 +198,7 @@ void check(const Device &d) {
 
 // The server's main loop until it has read everything on the line and sent its answers.
 void serve(Device &d) {
-    for (int k = 0; k < 200 && !(d.line_at == d.line.size() && rig_link_server_idle(&d.server)); k++)
+    for (int k = 0; k < 200 && !(line_at == line.size() && rig_link_server_idle(&d.server)); k++)
         rig_link_server_poll(&d.server);
     for (int k = 0; k < 8; k++)
         rig_link_server_poll(&d.server); // a commit's check takes several polls
@@ -229,9 +221,9 @@ void send(Device &d, const rig_link_frame &frame, int damage_at = -1, std::uint8
         fail("a frame the encoder refuses");
     if (damage_at >= 0)
         wire[static_cast<std::size_t>(damage_at) % n] ^= damage;
-    if (d.line_at == d.line.size())
-        d.line.clear(), d.line_at = 0;
-    d.line.insert(d.line.end(), wire, wire + n);
+    if (line_at == line.size())
+        line.clear(), line_at = 0;
+    line.insert(line.end(), wire, wire + n);
     serve(d);
 }
 
@@ -274,9 +266,18 @@ void upload(Device &d, std::uint32_t at, std::uint8_t flip) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t *data, std::size_t size) {
     static Device d; // large: off the stack
-    the = &d;
-    setup(d);
-    tick(d, 2); // the runtime has feedback, as a port's first ticks give it
+    static Device fresh;
+    static const bool ready = [] {
+        the = &d;
+        setup(d);
+        tick(d, 2); // the runtime has feedback, as a port's first ticks give it
+        std::memcpy(&fresh, &d, sizeof d);
+        return true;
+    }();
+    (void)ready;
+    std::memcpy(&d, &fresh, sizeof d);
+    line.clear();
+    line_at = 0;
     Program p{data, size};
     static const std::uint8_t types[] = {
         RIG_LINK_CMD_STATUS,        RIG_LINK_CMD_ARM,          RIG_LINK_CMD_START,
@@ -288,10 +289,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t *data, std::size_t size
         const std::uint8_t op = p.byte();
         switch (op % 8) {
         case 0: { // raw bytes onto the line
-            if (d.line_at == d.line.size())
-                d.line.clear(), d.line_at = 0;
+            if (line_at == line.size())
+                line.clear(), line_at = 0;
             for (int n = p.byte() % 64 + 1; n > 0 && p.more(); n--)
-                d.line.push_back(p.byte());
+                line.push_back(p.byte());
             serve(d);
             break;
         }

@@ -9,7 +9,7 @@ import struct
 import sys
 import zlib
 
-# fuzz_can_master ops (byte % 16): 0-7 bus cycles (op % 8 + 1), 8 a frame, 9 a stall,
+# fuzz_can_master ops (byte % 16): 0-6 one bus cycle, 7 eight of them, 8 a frame, 9 a stall,
 # 10 cut/uncut a drive, 11 shut down, 12 reset, 13 a command, 14 no command, 15 power on again.
 UP = bytes([7] * 6)  # 48 cycles: both axes OPERATIONAL by cycle 40
 
