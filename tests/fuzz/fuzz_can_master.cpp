@@ -9,7 +9,7 @@
 //
 // Besides no crash or sanitizer report, the master must keep what rig_can_master.h promises:
 // the outbox never overflows; while it holds a fault every RPDO is a quick stop with the
-// target at the axis' last actual position; before OPERATIONAL an axis' target is its actual
+// target where it was sent last (it never steps); a shut-down never moves the target; before OPERATIONAL an axis' target is its actual
 // position; an axis ended by the shut-down is sent nothing more; feedback positions are finite.
 
 extern "C" {
@@ -101,11 +101,12 @@ void check_sent(const Bus &bus, const rig_can_outbox &out, const rig_can_axis (&
         if (was.ended)
             fail("an RPDO after the axis was ended", a);
         if (faulted && !bus.master.shutting_down &&
-            (cw != RIG_CIA402_CW_QUICK_STOP || target != was.actual))
-            fail("a fault without a quick stop at the actual position", a);
-        if (faulted && bus.master.shutting_down && target != was.actual)
-            fail("a fault whose shut-down moves the target off the actual position", a);
-        if (!faulted && !bus.master.shutting_down && was.phase != RIG_CAN_AXIS_OPERATIONAL &&
+            (cw != RIG_CIA402_CW_QUICK_STOP || target != was.target))
+            fail("a fault without a quick stop at the target sent last", a);
+        if (bus.master.shutting_down && target != was.target)
+            fail("a shut-down that moves the target", a);
+        if (!faulted && !bus.master.shutting_down && !bus.master.halted &&
+            was.phase != RIG_CAN_AXIS_OPERATIONAL &&
             target != was.actual)
             fail("a target other than the actual position before OPERATIONAL", a);
     }
