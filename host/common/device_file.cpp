@@ -1,5 +1,6 @@
 #include "device_file.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <set>
@@ -7,6 +8,9 @@
 #include <stdexcept>
 
 #include <toml++/toml.h>
+
+#include "file_checks.hpp"
+#include "toml_rules.hpp"
 
 namespace rig {
 
@@ -38,7 +42,9 @@ public:
     double number(const std::string &key) const
     {
         const toml::node &node = require(key);
-        std::optional<double> value = node.value<double>();
+        std::string problem;
+        std::optional<double> value = toml_rules::exact_number(node, problem);
+        if (!value && node.is_integer()) fail(node, "field '" + key + "' " + problem);
         if (!value || !std::isfinite(*value)) {
             fail(node, "field '" + key + "' must be a finite number, got " + text(node));
         }
@@ -149,10 +155,12 @@ private:
     }
 
 public:
-    static std::string text(const toml::node &node)
+    static std::string text(const toml::node &node) { return toml_rules::shown(node); }
+
+    static std::string text_of(double value)
     {
         std::ostringstream out;
-        node.visit([&out](const auto &value) { out << value; });
+        out << value;
         return out.str();
     }
 
@@ -212,11 +220,46 @@ rig_joint_config read_joint(const Fields &f, rig_output_mode mode)
     return j;
 }
 
+// How long without fresh feedback before the fault, as ticks of period (s): feedback_stale_s
+// (seconds), or feedback_stale_ticks as older files give it; either at most 0.1 s
+// (RIG_FEEDBACK_STALE_MAX_NS), or one tick. The default is 3 ticks, within that bound.
+uint32_t stale_ticks(const Fields &f, double period)
+{
+    const double max_s = RIG_FEEDBACK_STALE_MAX_NS * 1e-9;
+    const uint32_t max_ticks = std::max<uint32_t>(1, static_cast<uint32_t>(
+                                                         std::floor(max_s / period + 1e-9)));
+    if (f.has("feedback_stale_s")) {
+        if (f.has("feedback_stale_ticks")) {
+            f.fail(f.require("feedback_stale_ticks"), "give feedback_stale_s or "
+                                                      "feedback_stale_ticks, not both");
+        }
+        const double seconds = f.positive("feedback_stale_s");
+        const double ticks = std::round(seconds / period);
+        if (ticks < 1 || ticks > max_ticks) {
+            f.fail(f.require("feedback_stale_s"),
+                   "field 'feedback_stale_s' must be from one period (period_s) to " +
+                       Fields::text_of(std::max(max_s, period)) + " s, got " +
+                       Fields::text(f.require("feedback_stale_s")));
+        }
+        return static_cast<uint32_t>(ticks);
+    }
+    const unsigned ticks = f.count("feedback_stale_ticks", std::min(3u, max_ticks), 1, 0xFFFFFFFFu);
+    if (ticks > max_ticks) {
+        f.fail(f.require("feedback_stale_ticks"),
+               "field 'feedback_stale_ticks' = " + std::to_string(ticks) + " is " +
+                   Fields::text_of(ticks * period) + " s without fresh feedback at period_s " +
+                   Fields::text_of(period) + "; at most " + Fields::text_of(max_s) +
+                   " s is allowed: write feedback_stale_s (seconds), e.g. feedback_stale_s = " +
+                   Fields::text_of(std::min(max_s, 3 * period)));
+    }
+    return ticks;
+}
+
 void read_device(const std::string &path, const toml::table &root, DeviceFile &out)
 {
     Fields f(path, table_at(path, root, "device"), "[device]");
-    f.allow_only({"robot_model", "period_s", "output_mode", "feedback_stale_ticks",
-                  "encoder_frozen_ticks", "saturation_fault_ticks"});
+    f.allow_only({"robot_model", "period_s", "output_mode", "feedback_stale_s",
+                  "feedback_stale_ticks", "encoder_frozen_ticks", "saturation_fault_ticks"});
     rig_device_config &d = out.device;
     std::string model = f.name("robot_model", RIG_MODEL_NAME_SIZE);
     std::copy(model.begin(), model.end(), d.robot_model);
@@ -231,7 +274,7 @@ void read_device(const std::string &path, const toml::table &root, DeviceFile &o
     d.mode = f.word("output_mode", {"position", "velocity"}) == "position"
                  ? RIG_OUTPUT_POSITION
                  : RIG_OUTPUT_VELOCITY;
-    d.feedback_stale_ticks = f.count("feedback_stale_ticks", 3, 1, 100000);
+    d.feedback_stale_ticks = stale_ticks(f, period);
     d.encoder_frozen_ticks = f.count("encoder_frozen_ticks", 20, 1, 100000);
     d.saturation_fault_ticks = f.count("saturation_fault_ticks", 50, 1, 100000000);
 }
@@ -479,6 +522,37 @@ void read_comedi(const std::string &path, const toml::table &root, DeviceFile &o
     c.lockstep_timeout_ms = f.count("lockstep_timeout_ms", 2000, 1, 600000);
 }
 
+// The firmware's verdict on the whole configuration (rig_device_config_explain: what eq. (15)
+// can realise at the period, the loop's stability), placed at the field's line with its value.
+std::string describe_config_problem(const std::string &path, int joint, const char *field,
+                                    const char *allowed)
+{
+    std::string key(field);
+    key = key.substr(0, key.find('/')); // "mu1/mu2": the first of the pair
+    std::ostringstream message;
+    message << path;
+    toml::table root;
+    try {
+        root = toml::parse_file(path);
+    } catch (const toml::parse_error &) {
+    }
+    const toml::node *node = nullptr;
+    if (joint >= 0) {
+        const toml::array *joints = root["joint"].as_array();
+        const toml::table *table = joints ? (*joints)[joint].as_table() : nullptr;
+        node = table ? table->get(key) : nullptr;
+        if (!node) node = root["joint_defaults"][key].node();
+    } else {
+        node = root["device"][key].node();
+    }
+    if (node) message << ":" << node->source().begin.line << ":" << node->source().begin.column;
+    message << ": " << (joint >= 0 ? "joint " + std::to_string(joint + 1) : "[device]")
+            << ": field '" << field << "'";
+    if (node) message << " = " << Fields::text(*node);
+    message << ": must be " << allowed;
+    return message.str();
+}
+
 } // namespace
 
 std::optional<DeviceFile> load_device_file(const std::string &path, std::string &error)
@@ -486,14 +560,25 @@ std::optional<DeviceFile> load_device_file(const std::string &path, std::string 
     DeviceFile out;
     out.path = path;
     try {
+        if (std::string problem = input_file_problem(path, "device file"); !problem.empty()) {
+            throw FieldError(problem);
+        }
         toml::table root = toml::parse_file(path);
         for (const auto &[key, node] : root) {
             std::string k(key.str());
-            if (k != "device" && k != "joint" && k != "joint_defaults" && k != "sim" &&
-                k != "can" && k != "comedi") {
+            std::string problem;
+            if (k == "joint") {
+                problem = toml_rules::array_of_tables_problem(node, k);
+            } else if (k == "device" || k == "joint_defaults" || k == "sim" || k == "can" ||
+                       k == "comedi") {
+                problem = toml_rules::table_problem(node, k);
+            } else {
+                problem = "unknown table '" + k + "'";
+            }
+            if (!problem.empty()) {
                 std::ostringstream message;
                 message << path << ":" << node.source().begin.line << ":"
-                        << node.source().begin.column << ": unknown table '" << k << "'";
+                        << node.source().begin.column << ": " << problem;
                 throw FieldError(message.str());
             }
         }
@@ -514,9 +599,9 @@ std::optional<DeviceFile> load_device_file(const std::string &path, std::string 
     }
     int joint = -1;
     const char *field = nullptr;
-    if (rig_device_config_check(&out.device, &joint, &field) != 0) {
-        error = path + ": " + (joint >= 0 ? "joint " + std::to_string(joint + 1) + ": " : "") +
-                "field '" + field + "' is not usable";
+    const char *allowed = nullptr;
+    if (rig_device_config_explain(&out.device, &joint, &field, &allowed) != 0) {
+        error = describe_config_problem(path, joint, field, allowed);
         return std::nullopt;
     }
     return out;

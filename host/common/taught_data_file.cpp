@@ -1,5 +1,7 @@
 #include "taught_data_file.hpp"
 
+#include "file_checks.hpp"
+
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
@@ -60,6 +62,10 @@ bool scan_taught_data(const std::string &path,
                       const std::function<void(std::uint32_t, const double *)> &on_sample,
                       std::string &error)
 {
+    if (std::string problem = input_file_problem(path, "taught-data file"); !problem.empty()) {
+        error = problem;
+        return false;
+    }
     std::ifstream file(path, std::ios::binary);
     if (!file) {
         error = path + ": cannot open for reading";

@@ -5,20 +5,28 @@
 
 namespace rig {
 
+// 1 - sin(beta/2) without cancellation: near a straight line (beta near pi) the difference
+// would round to 0 below a turn of about 2e-8 rad, and r to infinity.
+static double one_minus_sin_half(double beta) {
+    const double q = std::sin((M_PI - beta) / 4.0);
+    return 2.0 * q * q;
+}
+
 double corner_radius(CornerRule rule, double beta, double rho) {
     const double s = std::sin(beta / 2.0);
+    const double c = one_minus_sin_half(beta);
     switch (rule) {
-    case CornerRule::tube: return rho / (1.0 - s);             // apex on the inner offset vertex H
-    case CornerRule::vertex: return rho * s / (1.0 - s);       // apex rho from B
-    case CornerRule::paper_printed: return 2.0 * rho / (1.0 - s); // eq. (8) as printed
-    case CornerRule::paper_reported: return rho / (2.0 * (1.0 - s)); // fits 3.74 / 3.69 mm
+    case CornerRule::tube: return rho / c;             // apex on the inner offset vertex H
+    case CornerRule::vertex: return rho * s / c;       // apex rho from B
+    case CornerRule::paper_printed: return 2.0 * rho / c; // eq. (8) as printed
+    case CornerRule::paper_reported: return rho / (2.0 * c); // fits 3.74 / 3.69 mm
     case CornerRule::g2: // the blend's smallest radius of curvature, L / (2 turn)
         return rho / g2_unit_deviation(M_PI - beta) / (2.0 * (M_PI - beta));
     }
     return 0.0;
 }
 
-double deviation_from_path(double r, double beta) { return r * (1.0 - std::sin(beta / 2.0)); }
+double deviation_from_path(double r, double beta) { return r * one_minus_sin_half(beta); }
 
 double deviation_from_vertex(double r, double beta) {
     return r * (1.0 / std::sin(beta / 2.0) - 1.0);

@@ -1,7 +1,11 @@
 #include "task_file.hpp"
 
+#include "file_checks.hpp" // host/common
+#include "toml_rules.hpp"
+
 #include <toml++/toml.h>
 
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -12,6 +16,10 @@
 namespace rig {
 
 namespace {
+
+constexpr double kMaxLinkLength = 100.0; // m
+constexpr double kMaxToolSpeed = 100.0;  // m/s
+constexpr double kMinAllowance = 1e-9;   // m
 
 // Reads fields of a parsed table, recording the first error with its line.
 class FieldReader {
@@ -50,11 +58,13 @@ public:
 
     double number_of(const std::string &field, const toml::node *node) {
         note_line(field, node);
-        if (!node->is_number()) {
-            fail(field, std::string("must be a number, found ") + type_name(node));
+        std::string problem;
+        const std::optional<double> exact = toml_rules::exact_number(*node, problem);
+        if (!exact) {
+            fail(field, problem);
             return 0;
         }
-        const double v = node->value<double>().value_or(0.0);
+        const double v = *exact;
         if (!std::isfinite(v))
             fail(field, "must be finite, found " + show(v));
         return v;
@@ -110,6 +120,19 @@ public:
         return *node->value<std::string>();
     }
 
+    // Refuses a section that is not one table: [[name]] or name = value would otherwise be
+    // passed over, and the task planned with the section's defaults.
+    void tables_only(const std::set<std::string> &sections) {
+        for (const std::string &name : sections) {
+            const toml::node *node = find(name);
+            if (!node)
+                continue;
+            note_line(name, node);
+            if (const std::string problem = toml_rules::table_problem(*node, name); !problem.empty())
+                fail(name, problem);
+        }
+    }
+
     // Refuses keys the format does not define, so a misspelt optional field is not silently
     // replaced by its default.
     void only_keys(const std::string &table, const std::set<std::string> &allowed) {
@@ -126,25 +149,20 @@ public:
         }
     }
 
+    // Text a message repeats, in quotes and cut short (toml_rules::shortened).
+    static std::string quoted(const std::string &text) {
+        return "\"" + toml_rules::shortened(text) + "\"";
+    }
+
+    // The shortest text that reads back as v (1e+300, not 1.0000000000000001e+300).
     static std::string show(double v) {
-        std::ostringstream s;
-        s.precision(17);
-        s << v;
-        return s.str();
+        char text[32];
+        const auto end = std::to_chars(text, text + sizeof text, v).ptr;
+        return std::string(text, end);
     }
 
 private:
-    static const char *type_name(const toml::node *node) {
-        switch (node->type()) {
-        case toml::node_type::table: return "a table";
-        case toml::node_type::array: return "an array";
-        case toml::node_type::string: return "a string";
-        case toml::node_type::boolean: return "a boolean";
-        case toml::node_type::integer:
-        case toml::node_type::floating_point: return "a number";
-        default: return "a date or time";
-        }
-    }
+    static const char *type_name(const toml::node *node) { return toml_rules::kind(*node); }
 
     const toml::table &root_;
     Task &task_;
@@ -160,16 +178,22 @@ void read_robot(FieldReader &in, Task &task) {
         printable = printable && ch >= 0x20 && ch < 0x7f;
     if (!in.failed() && !printable)
         in.fail("robot.model", "must be 1 to 32 printable ASCII characters (the taught data's "
-                               "identifier), found \"" + task.robot_model + "\"");
+                               "identifier), found " + FieldReader::quoted(task.robot_model));
     ArmGeometry &arm = task.arm;
     arm.L1 = in.number("robot.L1", true, 0.0);
     if (!in.failed() && arm.L1 < 0)
         in.fail("robot.L1", "must not be negative, found " + FieldReader::show(arm.L1));
     arm.L2 = in.positive("robot.L2", true, 0.0);
     arm.L3 = in.positive("robot.L3", true, 0.0);
+    // No arm's link is longer; far longer ones (1e200 m) overflow the reach arithmetic.
+    for (const auto &[field, length] : {std::pair{"robot.L1", arm.L1}, std::pair{"robot.L2", arm.L2},
+                                        std::pair{"robot.L3", arm.L3}})
+        if (!in.failed() && length > kMaxLinkLength)
+            in.fail(field, "must be at most " + FieldReader::show(kMaxLinkLength) +
+                               " m (a link of an arm), found " + FieldReader::show(length) + " m");
     const std::string elbow = in.text("robot.elbow", true, "up");
     if (!in.failed() && elbow != "up" && elbow != "down")
-        in.fail("robot.elbow", "must be \"up\" or \"down\", found \"" + elbow + "\"");
+        in.fail("robot.elbow", "must be \"up\" or \"down\", found " + FieldReader::quoted(elbow));
     arm.elbow = elbow == "down" ? Elbow::down : Elbow::up;
     arm.joint_min = in.vec3("robot.joint_min");
     arm.joint_max = in.vec3("robot.joint_max");
@@ -269,6 +293,19 @@ void read_motion(FieldReader &in, Task &task, bool from_program) {
         task.time_law = TimeLawKind::time_optimal;
     else if (law != "paper")
         in.fail("motion.time_law", "must be \"paper\" or \"time-optimal\", found \"" + law + "\"");
+    for (const auto &[field, v] : {std::pair{"motion.assigned_velocity", task.assigned_velocity},
+                                   std::pair{"motion.rapid_velocity", task.rapid_velocity}})
+        if (!in.failed() && v > kMaxToolSpeed)
+            in.fail(field, "must be at most " + FieldReader::show(kMaxToolSpeed) +
+                               " m/s (faster than any arm's tool), found " +
+                               FieldReader::show(v) + " m/s");
+    // Below a nanometre the rounding of positions (about 1e-16 m at 1 m) and of the corner's
+    // geometry is no longer small against the allowance, so the plan could not be checked
+    // against it; and no arm is placed that finely.
+    if (!in.failed() && task.allowance > 0 && task.allowance < kMinAllowance)
+        in.fail("motion.allowance", "must be at least " + FieldReader::show(kMinAllowance) +
+                                        " m (1 nm, what the planner's arithmetic can honour), "
+                                        "found " + FieldReader::show(task.allowance) + " m");
     if (in.failed())
         return;
     // The taught data stores the period in whole nanoseconds within the format's bounds.
@@ -294,10 +331,10 @@ void read_corner(FieldReader &in, Task &task, bool from_program) {
         task.corner_rule = CornerRule::g2;
     else
         in.fail("corner.rule", "must be \"tube\", \"vertex\", \"paper-printed\", "
-                               "\"paper-reported\" or \"g2\", found \"" + rule + "\"");
+                               "\"paper-reported\" or \"g2\", found " + FieldReader::quoted(rule));
     const std::string fit = in.text("corner.fit", false, "refuse");
     if (fit != "refuse" && fit != "shrink")
-        in.fail("corner.fit", "must be \"refuse\" or \"shrink\", found \"" + fit + "\"");
+        in.fail("corner.fit", "must be \"refuse\" or \"shrink\", found " + FieldReader::quoted(fit));
     task.corner_fit = fit == "shrink" ? CornerFit::shrink : CornerFit::refuse;
     task.tracking_reserve = in.number("corner.tracking_reserve", false, 0.0);
     // With a program, the reserve is checked against each G64 P by the program's reader.
@@ -319,10 +356,8 @@ void read_servo(FieldReader &in, Task &task) {
     in.note_line("servo", table);
     if (!table)
         return;
-    if (!table->is_table()) {
-        in.fail("servo", "must be a table ([servo] with mu1 and mu2)");
-        return;
-    }
+    if (!table->is_table())
+        return; // refused by tables_only
     in.only_keys("servo", {"mu1", "mu2"});
     // A missing pole is reported at the table's line (a present one at its own).
     in.note_line("servo.mu1", table);
@@ -350,6 +385,7 @@ Expected<Task> parse(const std::string &text, const std::string &name, PathSourc
     }
     FieldReader in(root, task);
     in.only_keys("", {"robot", "limits", "path", "motion", "corner", "servo"});
+    in.tables_only({"robot", "limits", "path", "motion", "corner", "servo"});
     read_robot(in, task);
     read_limits(in, task);
     const bool from_program = source == PathSource::program || in.find("path.gcode");
@@ -365,6 +401,8 @@ Expected<Task> parse(const std::string &text, const std::string &name, PathSourc
 } // namespace
 
 Expected<std::string> read_text_file(const std::string &path, const char *what) {
+    if (const std::string problem = input_file_problem(path, what); !problem.empty())
+        return Error{"", problem}; // the problem names the file
     std::ifstream file(path, std::ios::binary);
     if (!file)
         return Error{path, std::string("cannot open the ") + what};
