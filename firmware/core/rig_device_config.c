@@ -1,3 +1,4 @@
+#include <float.h>
 #include <math.h>
 #include <stdbool.h>
 #include <stddef.h>
@@ -5,71 +6,143 @@
 
 #include "rig_device_config.h"
 
+/* A field that is wrong and what it must be instead (a sentence fragment for messages). */
+typedef struct problem {
+    const char *field;
+    const char *allowed;
+} problem;
+
+static const problem no_problem = {NULL, NULL};
+
 static int positive(double x)
 {
     return isfinite(x) && x > 0.0;
 }
 
-/* The first unusable field of joint j, or NULL. */
-static const char *joint_problem(const rig_device_config *config, int j)
+static int within(double x, double low, double high)
 {
-    const rig_joint_config *c = &config->joint[j];
-    if (!positive(c->kp)) return "kp";
-    if (!positive(c->kv)) return "kv";
-    if (c->compensator != RIG_COMPENSATOR_OFF && c->compensator != RIG_COMPENSATOR_POLE_ZERO &&
-        c->compensator != RIG_COMPENSATOR_PREVIEW_INVERSE) {
-        return "compensator";
-    }
-    bool poles = c->compensator == RIG_COMPENSATOR_POLE_ZERO;
-    if (poles && !positive(-c->mu1)) return "mu1";
-    if (poles && !positive(-c->mu2)) return "mu2";
-    if (!positive(c->accel_limit)) return "accel_limit";
-    if (!isfinite(c->position_min) || !isfinite(c->position_max) ||
-        !(c->position_min < c->position_max)) {
-        return "position_min/position_max";
-    }
-    if (!positive(c->following_error_limit)) return "following_error_limit";
-    if (!positive(c->start_tolerance)) return "start_tolerance";
-    /* Otherwise a start the arm check accepts would fault as following error at once. */
-    if (c->start_tolerance > c->following_error_limit) return "start_tolerance";
-    if (!positive(c->encoder_frozen_motion)) return "encoder_frozen_motion";
-    if (config->mode == RIG_OUTPUT_VELOCITY) {
-        if (!positive(c->volts_per_rad_s)) return "volts_per_rad_s";
-        if (!positive(c->volts_limit)) return "volts_limit";
-    }
-    return NULL;
+    return isfinite(x) && x >= low && x <= high;
 }
 
-static const char *device_problem(const rig_device_config *config)
+static int float_finite(double x)
 {
-    if (config->joint_count < 1 || config->joint_count > RIG_MAX_JOINTS) return "joint_count";
+    return isfinite(x) && fabs(x) < (double)FLT_MAX;
+}
+
+/* The velocity-mode loop the runtime closes each tick, w[k] = Kp (u[k] - theta[k]) into the
+ * amplifier's velocity loop Kv/(s + Kv) (docs/compensator.md): stable if both roots of
+ * z^2 - trace z + det lie inside the unit circle (Jury: |det| < 1, 1 -+ trace + det > 0). */
+static int sampled_loop_stable(double kp, double kv, double period_s)
+{
+    double decay = exp(-kv * period_s);
+    double one_minus_decay = -expm1(-kv * period_s);
+    double gamma0 = period_s - one_minus_decay / kv;
+    double a00 = 1.0 - kp * gamma0, a01 = one_minus_decay / kv;
+    double a10 = -kp * one_minus_decay, a11 = decay;
+    double trace = a00 + a11;
+    double det = a00 * a11 - a01 * a10;
+    return isfinite(trace) && isfinite(det) && fabs(det) < 1.0 && 1.0 - trace + det > 0.0 &&
+           1.0 + trace + det > 0.0;
+}
+
+/* Eq. (15) as the runtime would run it at this period: its design exists, and every
+ * coefficient of the float32 filter G(z) is finite (rig_compensator_init_loop). */
+static int compensator_realisable(const rig_device_config *config, const rig_joint_config *c)
+{
+    double period_s = (double)config->period_ns * 1e-9;
+    rig_compensator_design d;
+    int designed = config->mode == RIG_OUTPUT_VELOCITY
+                       ? rig_compensator_design_sampled_loop(c->kp, c->kv, c->mu1, c->mu2,
+                                                             period_s, &d)
+                       : rig_compensator_design_matched(c->kp, c->kv, c->mu1, c->mu2, period_s,
+                                                        &d);
+    return designed == 0 && float_finite(d.b0 - 1.0) && float_finite(d.a2 - d.b2) &&
+           float_finite(d.a1) && float_finite(d.a2) && isfinite(d.b1);
+}
+
+static problem joint_problem(const rig_device_config *config, int j)
+{
+    const rig_joint_config *c = &config->joint[j];
+    static const char gain[] = "a gain from 0.1 to 1e5 1/s";
+    if (!within(c->kp, RIG_GAIN_MIN, RIG_GAIN_MAX)) return (problem){"kp", gain};
+    if (!within(c->kv, RIG_GAIN_MIN, RIG_GAIN_MAX)) return (problem){"kv", gain};
+    if (c->compensator != RIG_COMPENSATOR_OFF && c->compensator != RIG_COMPENSATOR_POLE_ZERO &&
+        c->compensator != RIG_COMPENSATOR_PREVIEW_INVERSE) {
+        return (problem){"compensator", "off, pole-zero or preview-inverse"};
+    }
+    bool poles = c->compensator == RIG_COMPENSATOR_POLE_ZERO;
+    static const char pole[] = "a stable pole from -1e5 to -0.1 1/s";
+    if (poles && !within(-c->mu1, RIG_POLE_MIN, RIG_POLE_MAX)) return (problem){"mu1", pole};
+    if (poles && !within(-c->mu2, RIG_POLE_MIN, RIG_POLE_MAX)) return (problem){"mu2", pole};
+    if (config->mode == RIG_OUTPUT_VELOCITY &&
+        !sampled_loop_stable(c->kp, c->kv, (double)config->period_ns * 1e-9)) {
+        return (problem){"kp", "small enough for the position loop the runtime closes each "
+                               "period (velocity mode) to be stable: lower kp or period_s"};
+    }
+    if (poles && !compensator_realisable(config, c)) {
+        return (problem){"mu1/mu2", "poles for which eq. (15) at period_s has finite float32 "
+                                    "coefficients"};
+    }
+    static const char above_zero[] = "a finite number above 0";
+    if (!positive(c->accel_limit)) return (problem){"accel_limit", above_zero};
+    if (!isfinite(c->position_min) || !isfinite(c->position_max) ||
+        !(c->position_min < c->position_max)) {
+        return (problem){"position_min/position_max", "finite, position_min below position_max"};
+    }
+    if (!positive(c->following_error_limit)) return (problem){"following_error_limit", above_zero};
+    if (!positive(c->start_tolerance)) return (problem){"start_tolerance", above_zero};
+    /* Otherwise a start the arm check accepts would fault as following error at once. */
+    if (c->start_tolerance > c->following_error_limit) {
+        return (problem){"start_tolerance", "at most following_error_limit"};
+    }
+    if (!positive(c->encoder_frozen_motion)) return (problem){"encoder_frozen_motion", above_zero};
+    if (config->mode == RIG_OUTPUT_VELOCITY) {
+        if (!positive(c->volts_per_rad_s)) return (problem){"volts_per_rad_s", above_zero};
+        if (!positive(c->volts_limit)) return (problem){"volts_limit", above_zero};
+    }
+    return no_problem;
+}
+
+static problem device_problem(const rig_device_config *config)
+{
+    if (config->joint_count < 1 || config->joint_count > RIG_MAX_JOINTS) {
+        return (problem){"joint_count", "1 to RIG_MAX_JOINTS joints"};
+    }
     if (config->period_ns < RIG_TD_MIN_PERIOD_NS || config->period_ns > RIG_TD_MAX_PERIOD_NS) {
-        return "period";
+        return (problem){"period", "50 us to 1 s"};
     }
     if (config->mode != RIG_OUTPUT_POSITION && config->mode != RIG_OUTPUT_VELOCITY) {
-        return "mode";
+        return (problem){"mode", "position or velocity"};
     }
-    if (config->feedback_stale_ticks < 1) return "feedback_stale_ticks";
-    if (config->saturation_fault_ticks < 1) return "saturation_fault_ticks";
-    if (config->encoder_frozen_ticks < 1) return "encoder_frozen_ticks";
-    return NULL;
+    /* Bounded in time, not ticks: the arm moves blind until the fault. */
+    if (config->feedback_stale_ticks < 1 ||
+        (config->feedback_stale_ticks > 1 &&
+         (uint64_t)config->feedback_stale_ticks * config->period_ns > RIG_FEEDBACK_STALE_MAX_NS)) {
+        return (problem){"feedback_stale_ticks", "at least 1 tick, and more only up to 0.1 s"};
+    }
+    if (config->saturation_fault_ticks < 1) return (problem){"saturation_fault_ticks", "at least 1"};
+    if (config->encoder_frozen_ticks < 1) return (problem){"encoder_frozen_ticks", "at least 1"};
+    return no_problem;
+}
+
+int rig_device_config_explain(const rig_device_config *config, int *joint, const char **field,
+                              const char **allowed)
+{
+    *joint = -1;
+    problem p = device_problem(config);
+    for (int j = 0; p.field == NULL && j < config->joint_count; j++) {
+        p = joint_problem(config, j);
+        if (p.field != NULL) *joint = j;
+    }
+    *field = p.field;
+    *allowed = p.allowed;
+    return p.field == NULL ? 0 : -1;
 }
 
 int rig_device_config_check(const rig_device_config *config, int *joint, const char **field)
 {
-    *joint = -1;
-    *field = device_problem(config);
-    if (*field != NULL) {
-        return -1;
-    }
-    for (int j = 0; j < config->joint_count; j++) {
-        *field = joint_problem(config, j);
-        if (*field != NULL) {
-            *joint = j;
-            return -1;
-        }
-    }
-    return 0;
+    const char *allowed;
+    return rig_device_config_explain(config, joint, field, &allowed);
 }
 
 rig_td_device_expectation rig_device_config_expectation(const rig_device_config *config)

@@ -13,6 +13,18 @@
 
 #define RIG_MODEL_NAME_SIZE RIG_TD_NAME_SIZE
 
+/* What the discrete compensator can realise (docs/device-file.md): servo gains Kp, Kv and
+ * compensator poles |mu| within these, 1/s. Below 0.1 1/s a loop takes minutes to settle and
+ * eq. (15)'s gain grows past float32; above 1e5 1/s no servo has such a bandwidth. */
+#define RIG_GAIN_MIN 0.1
+#define RIG_GAIN_MAX 1e5
+#define RIG_POLE_MIN 0.1
+#define RIG_POLE_MAX 1e5
+/* The longest the runtime may go without fresh feedback before it faults: the arm moves
+ * blind meanwhile (0.1 s at 1 m/s is 10 cm). One tick is always allowed (a period may be
+ * longer). */
+#define RIG_FEEDBACK_STALE_MAX_NS 100000000u
+
 typedef struct rig_joint_config {
     double kp, kv;          /* the servo's gains, eq. (4), 1/s */
     double mu1, mu2;        /* compensator poles, eq. (15), 1/s, < 0 */
@@ -43,5 +55,12 @@ rig_td_device_expectation rig_device_config_expectation(const rig_device_config 
 
 /* Returns 0, or -1 with *joint (or -1 for the device) and *field naming what is wrong. */
 int rig_device_config_check(const rig_device_config *config, int *joint, const char **field);
+
+/* The same, and *allowed says what the field must be ("a gain from 0.1 to 1e5 1/s"). Beyond
+ * each value's own range it checks what eq. (15) needs at the period: in velocity mode the
+ * position loop the runtime closes must be stable, and the compensator's float32 filter
+ * coefficients finite. */
+int rig_device_config_explain(const rig_device_config *config, int *joint, const char **field,
+                              const char **allowed);
 
 #endif
