@@ -8,6 +8,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cli_checks.hpp"
 #include "taught_data_file.hpp"
 
 extern "C" {
@@ -21,7 +22,7 @@ int main(int argc, char **argv)
     double period = 0.001, duration = 1.5, accel_limit = 11.8, rest = 0.2;
     std::vector<double> start = {0.0, 0.6, 1.2}, move = {0.5, -0.3, 0.4};
     app.add_option("output", path, "taught-data file to write")->required();
-    app.add_option("--period", period, "sample period, s")->check(CLI::Range(50e-6, 1.0));
+    app.add_option("--period", period, "sample period, s")->check(rig::finite_range(50e-6, 1.0));
     app.add_option("--duration", duration, "move time, s")->check(CLI::PositiveNumber);
     app.add_option("--rest", rest, "time at rest after the move, s")->check(CLI::NonNegativeNumber);
     app.add_option("--start", start, "start position per joint, rad");
@@ -37,7 +38,7 @@ int main(int argc, char **argv)
     bool with_reserve = false;
     app.add_flag("--stop-reserve", with_reserve,
                  "name the stop reserve in the header, as rig-plan does (default: 0, unknown)");
-    CLI11_PARSE(app, argc, argv);
+    if (auto status = rig::parse_command_line(app, argc, argv, 2)) return *status;
 
     if (start.size() != move.size() || start.empty() || start.size() > RIG_MAX_JOINTS) {
         std::fprintf(stderr, "rig-fixture: --start and --move need the same number (1 to %d) "

@@ -19,7 +19,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cli_checks.hpp"
 #include "device_file.hpp"
+#include "file_checks.hpp"
 #include "sample_problem.hpp"
 #include "taught_data_file.hpp"
 
@@ -124,13 +126,21 @@ int main(int argc, char **argv)
         ->required();
     app.add_flag("--autostart", autostart,
                  "arm and start the plan at boot, with no host (emulator tests and bench demos)");
-    CLI11_PARSE(app, argc, argv);
+    if (auto status = rig::parse_command_line(app, argc, argv, 2)) return *status;
 
     try {
         std::string error;
-        if (out_dir.empty() || std::filesystem::weakly_canonical(out_dir) == "/") {
-            std::fprintf(stderr, "rig-image: --out-dir '%s': give a directory of its own\n",
-                         out_dir.c_str());
+        std::string unusable = rig::output_dir_problem(out_dir, "--out-dir");
+        if (unusable.empty()) {
+            std::vector<std::string> outputs;
+            for (const char *name : {"device.bin", "plan.bin", "partitions.hex"}) {
+                outputs.push_back(out_dir + "/" + name);
+                outputs.push_back(out_dir + "/" + name + ".partial");
+            }
+            unusable = rig::overwrite_problem(outputs, {device_path, plan_path});
+        }
+        if (!unusable.empty()) {
+            std::fprintf(stderr, "rig-image: %s\n", unusable.c_str());
             return 2;
         }
         auto device = rig::load_device_file(device_path, error);

@@ -21,7 +21,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cli_checks.hpp"
 #include "device_file.hpp"
+#include "file_checks.hpp"
 #include "number_text.hpp"
 #include "plan_player.hpp"
 #include "taught_data_file.hpp"
@@ -473,7 +475,7 @@ void print_summary(const rig_runtime &rt, const Session &s, const rig_linux_loop
 
 } // namespace
 
-int main(int argc, char **argv)
+static int play_main(int argc, char **argv)
 {
     Options options;
     CLI::App app{"Play a taught-data file through the rig runtime"};
@@ -487,16 +489,16 @@ int main(int argc, char **argv)
     app.add_flag("--fast", options.fast, "no real-time pacing: tick back to back (simulation)");
     app.add_option("--priority", options.priority, "SCHED_FIFO priority")->check(CLI::Range(1, 99));
     app.add_option("--settle", options.settle_s, "seconds to keep ticking after the end, s")
-        ->check(CLI::Range(0.0, 60.0));
+        ->check(rig::finite_range(0.0, 60.0));
     app.add_option("--sim-start-offset", options.sim_start_offset,
                    "sim only: start every joint this far from the plan's first sample, rad")
-        ->check(CLI::Range(-1.0, 1.0));
+        ->check(rig::finite_range(-1.0, 1.0));
     app.add_option("--feed-override", options.feed_override,
                    "play at this fraction of the planned speed (0..1): a time scale along "
                    "the path, within the limits")
-        ->check(CLI::Range(0.0, 1.0));
+        ->check(rig::finite_range(0.0, 1.0));
     take_signals();
-    CLI11_PARSE(app, argc, argv);
+    if (auto status = rig::parse_command_line(app, argc, argv, EXIT_REFUSED)) return *status;
 
     std::string error;
     std::optional<rig::DeviceFile> device = rig::load_device_file(options.device_path, error);
@@ -531,11 +533,11 @@ int main(int argc, char **argv)
                      RIG_SAMPLE_FIFO_CAPACITY - 1u);
         return EXIT_REFUSED;
     }
-    if (!options.telemetry_path.empty() &&
-        std::filesystem::weakly_canonical(options.telemetry_path) ==
-            std::filesystem::weakly_canonical(options.plan_path)) {
-        std::fprintf(stderr, "rig-play: refused: --telemetry %s would overwrite the plan\n",
-                     options.telemetry_path.c_str());
+    // By file identity, so a hard link or another spelling of the plan is caught too.
+    std::string overwrite = rig::overwrite_problem({options.telemetry_path},
+                                                   {options.plan_path, options.device_path});
+    if (!overwrite.empty()) {
+        std::fprintf(stderr, "rig-play: refused: --telemetry: %s\n", overwrite.c_str());
         return EXIT_REFUSED;
     }
     HalInstance hal;
@@ -569,11 +571,16 @@ int main(int argc, char **argv)
     session.worst_command.assign(rig_runtime_config(rt.get())->joint_count, 0.0);
     if (!options.telemetry_path.empty()) {
         session.csv.open(options.telemetry_path);
+        if (session.csv) {
+            write_csv_header(session, rig_runtime_config(rt.get())->joint_count);
+            session.csv.flush(); // a full disk or /dev/full shows here, before motion
+        }
         if (!session.csv) {
-            std::fprintf(stderr, "rig-play: %s: cannot write\n", options.telemetry_path.c_str());
+            std::fprintf(stderr, "rig-play: refused before motion: --telemetry %s: cannot "
+                                 "write: %s\n",
+                         options.telemetry_path.c_str(), std::strerror(errno));
             return EXIT_REFUSED;
         }
-        write_csv_header(session, rig_runtime_config(rt.get())->joint_count);
     }
     if (!options.fast) {
         char warning[256];
@@ -589,6 +596,14 @@ int main(int argc, char **argv)
         return EXIT_FAULT;
     }
     print_summary(*rt, session, stats, options);
+    if (session.csv.is_open()) {
+        session.csv.close();
+        if (session.csv.fail()) {
+            std::fprintf(stderr, "rig-play: warning: --telemetry %s: writing failed during the "
+                                 "motion; the telemetry is incomplete\n",
+                         options.telemetry_path.c_str());
+        }
+    }
     if (hal.comedi) {
         std::printf("  Comedi: %u failed instruction lists, %u lockstep waits ran out\n",
                     hal.comedi->io_errors, hal.comedi->lockstep_timeouts);
@@ -610,4 +625,9 @@ int main(int argc, char **argv)
     default:
         return EXIT_STOPPED;
     }
+}
+
+int main(int argc, char **argv)
+{
+    return rig::run_tool("rig-play", EXIT_REFUSED, [&] { return play_main(argc, argv); });
 }

@@ -4,13 +4,17 @@
 // info and validate also put every sample through the runtime's own plan check against the
 // limits the header claims (rest at both ends; no position range: rig-td knows no device).
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <iostream>
 #include <vector>
 
 #include <CLI/CLI.hpp>
 
+#include "cli_checks.hpp"
+#include "file_checks.hpp"
 #include "number_text.hpp"
 #include "sample_problem.hpp"
 #include "taught_data_file.hpp"
@@ -143,8 +147,8 @@ bool write_csv(const std::string &path, std::ostream &out, std::string &error)
             out << "\n";
         },
         error);
-    if (ok && !out) {
-        error = "cannot write the CSV";
+    if (ok && !out.flush()) {
+        error = "cannot write the CSV: " + std::string(errno ? std::strerror(errno) : "write error");
         return false;
     }
     return ok;
@@ -152,7 +156,7 @@ bool write_csv(const std::string &path, std::ostream &out, std::string &error)
 
 } // namespace
 
-int main(int argc, char **argv)
+static int td_main(int argc, char **argv)
 {
     CLI::App app{"Inspect, validate or export a rig taught-data file"};
     app.require_subcommand(1);
@@ -167,7 +171,7 @@ int main(int argc, char **argv)
     csv->add_option("file", path, "taught-data file")->required();
     csv->add_option("-o,--output", output,
                     "CSV file, written whole or not at all (default: standard output)");
-    CLI11_PARSE(app, argc, argv);
+    if (auto status = rig::parse_command_line(app, argc, argv, 1)) return *status;
 
     std::string error;
     if (*validate || *info) {
@@ -242,4 +246,9 @@ int main(int argc, char **argv)
         return 1;
     }
     return 0;
+}
+
+int main(int argc, char **argv)
+{
+    return rig::run_tool("rig-td", 1, [&] { return td_main(argc, argv); });
 }

@@ -5,6 +5,8 @@
 // limits), nothing written; 2 the plan was written but leaves the allowance or the limits
 // (the conventional method, or the paper-printed corner rule), which the report shows.
 
+#include "cli_checks.hpp"
+#include "file_checks.hpp" // host/common
 #include "gcode_task.hpp"
 #include "output.hpp"
 #include "plan.hpp"
@@ -15,7 +17,7 @@
 #include <filesystem>
 #include <iostream>
 
-int main(int argc, char **argv) {
+static int run(int argc, char **argv) {
     CLI::App app{"rig-plan: plans a task (or a G-code program) into taught data within the "
                  "allowance, the assigned velocity and the joint acceleration limits"};
     std::string task_path, robot_path, method = "paper", out_dir = ".";
@@ -27,7 +29,20 @@ int main(int argc, char **argv) {
         ->check(CLI::IsMember({"paper", "conventional"}));
     app.add_option("--out-dir", out_dir, "directory for plan.rtd, plan.csv, report.txt, "
                                          "report.json (created if missing)");
-    CLI11_PARSE(app, argc, argv);
+    if (auto status = rig::parse_command_line(app, argc, argv, 1)) return *status;
+    // The output directory and the inputs are checked before any work (file_checks.hpp).
+    std::string unusable = rig::output_dir_problem(out_dir, "--out-dir");
+    if (unusable.empty()) {
+        std::vector<std::string> outputs;
+        for (const char *name : {"plan.rtd", "plan.csv", "report.txt", "report.json"})
+            for (const char *suffix : {"", ".partial"})
+                outputs.push_back(out_dir + "/" + name + suffix);
+        unusable = rig::overwrite_problem(outputs, {task_path, robot_path});
+    }
+    if (!unusable.empty()) {
+        std::cerr << "rig-plan: refused: " << unusable << "\n";
+        return 1;
+    }
 
     auto task = robot_path.empty() ? rig::load_task(task_path)
                                    : rig::load_gcode_task(task_path, robot_path);
@@ -53,4 +68,8 @@ int main(int argc, char **argv) {
         return 2;
     }
     return 0;
+}
+
+int main(int argc, char **argv) {
+    return rig::run_tool("rig-plan", 1, [&] { return run(argc, argv); });
 }

@@ -6,17 +6,20 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 
 #include <CLI/CLI.hpp>
 
+#include "cli_checks.hpp"
 #include "closed_loop.hpp"
+#include "file_checks.hpp"
 #include "plan_player.hpp"
 #include "motion_metrics.hpp"
 #include "simulation_report.hpp"
 #include "task_check.hpp"
 
-int main(int argc, char **argv)
+static int simulate_main(int argc, char **argv)
 {
     CLI::App app{"Simulate a plan on a device's servos and measure the realized motion"};
     std::string task_path, plan_path, device_path, out_dir, label;
@@ -34,8 +37,23 @@ int main(int argc, char **argv)
                  "comparison only: raise the device's acceleration limits to what the plan "
                  "claims, so that a plan a device would refuse (the conventional one) can be "
                  "simulated");
-    app.add_option("--settle", settle, "seconds simulated after the last sample")->check(CLI::Range(0.0, 10.0));
-    CLI11_PARSE(app, argc, argv);
+    app.add_option("--settle", settle, "seconds simulated after the last sample")->check(rig::finite_range(0.0, 10.0));
+    if (auto status = rig::parse_command_line(app, argc, argv, 2)) return *status;
+    // Before the simulation runs: where its results go, and that they overwrite no input.
+    const char *names[] = {"simulation.csv", "simulation.txt", "simulation.json"};
+    std::string unusable = rig::output_dir_problem(out_dir, "--out-dir");
+    if (unusable.empty()) {
+        std::vector<std::string> outputs;
+        for (const char *name : names) {
+            outputs.push_back(out_dir + "/" + name);
+            outputs.push_back(out_dir + "/" + name + ".partial");
+        }
+        unusable = rig::overwrite_problem(outputs, {task_path, plan_path, device_path});
+    }
+    if (!unusable.empty()) {
+        std::fprintf(stderr, "rig-simulate: %s\n", unusable.c_str());
+        return 2;
+    }
 
     // load_task: checked, and with [path] gcode the program read (docs/gcode.md).
     rig::Expected<rig::Task> task = rig::load_task(task_path);
@@ -114,16 +132,35 @@ int main(int argc, char **argv)
     rig::CartesianTrace trace = rig::trace_cartesian(run, task.value());
     rig::MotionMetrics metrics = rig::measure_motion(run, trace, task.value(), *device);
 
-    std::filesystem::create_directories(out_dir);
-    std::ofstream csv(out_dir + "/simulation.csv"), text(out_dir + "/simulation.txt"),
-        json(out_dir + "/simulation.json");
-    rig::write_simulation_csv(csv, run, trace);
-    rig::write_metrics_text(text, metrics, label);
-    rig::write_metrics_json(json, metrics, label);
-    if (!csv || !text || !json) {
-        std::fprintf(stderr, "rig-simulate: cannot write into %s\n", out_dir.c_str());
+    std::error_code made;
+    std::filesystem::create_directories(out_dir, made);
+    if (made) {
+        std::fprintf(stderr, "rig-simulate: --out-dir %s: cannot create: %s\n", out_dir.c_str(),
+                     made.message().c_str());
         return 2;
+    }
+    // Each file whole or not at all (write_file_atomically).
+    const std::function<void(std::ostream &)> writers[] = {
+        [&](std::ostream &out) { rig::write_simulation_csv(out, run, trace); },
+        [&](std::ostream &out) { rig::write_metrics_text(out, metrics, label); },
+        [&](std::ostream &out) { rig::write_metrics_json(out, metrics, label); }};
+    for (std::size_t i = 0; i < 3; i++) {
+        if (!rig::write_file_atomically(
+                out_dir + "/" + names[i],
+                [&](std::ostream &out) {
+                    writers[i](out);
+                    return static_cast<bool>(out);
+                },
+                error)) {
+            std::fprintf(stderr, "rig-simulate: %s\n", error.c_str());
+            return 2;
+        }
     }
     rig::write_metrics_text(std::cout, metrics, label);
     return run.final_state == RIG_STATE_DONE ? 0 : 1;
+}
+
+int main(int argc, char **argv)
+{
+    return rig::run_tool("rig-simulate", 2, [&] { return simulate_main(argc, argv); });
 }

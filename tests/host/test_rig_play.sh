@@ -32,10 +32,10 @@ ticks=$("$play" "$work/plan.rtd" -d "$device" --fast | sed -n 's/.* after \([0-9
 check telemetry_has_every_tick 0 "^$ticks$" bash -c "tail -n +2 '$work/t.csv' | wc -l"
 check refuses_a_step_in_the_plan 2 "sample 700, joint 1: second difference beyond the acceleration limit: 5[0-9]{4}\.?[0-9]* rad/s\^2 against the plan's limit 11.8" \
   "$play" "$work/step.rtd" -d "$device" --fast
-check refuses_to_overwrite_the_plan 2 "would overwrite the plan" "$play" "$work/plan.rtd" -d "$device" --fast -t "$work/plan.rtd"
+check refuses_to_overwrite_the_plan 2 "refusing to write .*plan.rtd: it is the input" "$play" "$work/plan.rtd" -d "$device" --fast -t "$work/plan.rtd"
 check td_refuses_a_step_in_the_plan 1 "sample 700, joint 1: second difference" "$td" validate "$work/step.rtd"
 check feed_override_plays_slower 0 "state DONE after ([3-9][0-9]{3}) ticks" "$play" "$work/plan.rtd" -d "$device" --fast --feed-override 0.5
-check refuses_bad_feed_override 105 "feed-override: Value 1.5 not in range" "$play" "$work/plan.rtd" -d "$device" --fast --feed-override 1.5
+check refuses_bad_feed_override 2 "feed-override: must be a finite number from 0 to 1, found 1.5" "$play" "$work/plan.rtd" -d "$device" --fast --feed-override 1.5
 # A signal during the motion (real-time pacing): a controlled stop along the path, exit 3.
 for signal in INT TERM HUP QUIT; do
   "$play" "$work/plan.rtd" -d "$device" -t "$work/sig.csv" >"$work/sig.out" 2>&1 &
