@@ -215,6 +215,12 @@ Expected<bool> Reader::block(const GcodeBlock &b) {
             if (!(p->value > 0))
                 return refuse(b.line, p->text, "the tolerance must be positive, found " +
                                                    show(p->value) + " (G61 for an exact stop)");
+            if (rho < kMinAllowance)
+                return refuse(b.line, p->text, "the tolerance must be at least " +
+                                                   show(kMinAllowance * 1e3) +
+                                                   " mm (1 nm, what the planner's arithmetic "
+                                                   "can honour), found " + show(rho * 1e3) +
+                                                   " mm");
             if (!(rho > task_.tracking_reserve))
                 return refuse(b.line, p->text, "the tolerance " + show(rho * 1e3) +
                                                    " mm must exceed corner.tracking_reserve (" +

@@ -15,6 +15,11 @@
 
 namespace rig {
 
+// The smallest allowance (rho, m) a task or a program's G64 P may give: below a nanometre the
+// rounding of positions (about 1e-16 m at 1 m) and of the corner's geometry is no longer small
+// against it, so the plan could not be held to it; and no arm is placed that finely.
+constexpr double kMinAllowance = 1e-9;
+
 // How a corner's radius follows from the allowance (docs/planner.md, "Corners").
 enum class CornerRule {
     tube,           // default: largest deviation from the objective path = allowance

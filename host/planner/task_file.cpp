@@ -19,7 +19,6 @@ namespace {
 
 constexpr double kMaxLinkLength = 100.0; // m
 constexpr double kMaxToolSpeed = 100.0;  // m/s
-constexpr double kMinAllowance = 1e-9;   // m
 
 // Reads fields of a parsed table, recording the first error with its line.
 class FieldReader {
@@ -299,9 +298,7 @@ void read_motion(FieldReader &in, Task &task, bool from_program) {
             in.fail(field, "must be at most " + FieldReader::show(kMaxToolSpeed) +
                                " m/s (faster than any arm's tool), found " +
                                FieldReader::show(v) + " m/s");
-    // Below a nanometre the rounding of positions (about 1e-16 m at 1 m) and of the corner's
-    // geometry is no longer small against the allowance, so the plan could not be checked
-    // against it; and no arm is placed that finely.
+    // kMinAllowance (task.hpp): what the planner's arithmetic can honour.
     if (!in.failed() && task.allowance > 0 && task.allowance < kMinAllowance)
         in.fail("motion.allowance", "must be at least " + FieldReader::show(kMinAllowance) +
                                         " m (1 nm, what the planner's arithmetic can honour), "

@@ -1051,6 +1051,57 @@ static void refuses_unusable_configuration(void **state)
     assert_int_equal(rig_device_config_check(&c, &joint, &field), 0);
 }
 
+/* What eq. (15) cannot realise at the period is refused by the firmware's own check, with
+ * what is allowed (docs/device-file.md): the values that used to fail only mid-plan. */
+static void refuses_what_the_compensator_cannot_realise(void **state)
+{
+    (void)state;
+    int joint;
+    const char *field, *allowed;
+    rig_device_config c = f.device; /* velocity mode, Kp 23, Kv 150, mu -60, 1 ms */
+    assert_int_equal(rig_device_config_explain(&c, &joint, &field, &allowed), 0);
+    c.joint[2].kv = 1e-300; /* was a NaN filter */
+    assert_int_equal(rig_device_config_explain(&c, &joint, &field, &allowed), -1);
+    assert_int_equal(joint, 2);
+    assert_string_equal(field, "kv");
+    assert_string_equal(allowed, "a gain from 0.1 to 1e5 1/s");
+    c = f.device;
+    c.joint[0].mu1 = -1e-9;
+    assert_int_equal(rig_device_config_explain(&c, &joint, &field, &allowed), -1);
+    assert_string_equal(field, "mu1");
+    c = f.device;
+    c.joint[0].kp = 1e300;
+    assert_int_equal(rig_device_config_explain(&c, &joint, &field, &allowed), -1);
+    assert_string_equal(field, "kp");
+    assert_string_equal(allowed, "a gain from 0.1 to 1e5 1/s");
+    /* In range, but the loop the runtime closes at 1 ms is unstable: with Kv = 150 the
+     * sampled loop's last stable Kp is 2051.3 (Jury's conditions; checked both sides). */
+    c = f.device;
+    c.joint[1].kp = 2000.0;
+    assert_int_equal(rig_device_config_explain(&c, &joint, &field, &allowed), 0);
+    c.joint[1].kp = 2100.0;
+    assert_int_equal(rig_device_config_explain(&c, &joint, &field, &allowed), -1);
+    assert_int_equal(joint, 1);
+    assert_string_equal(field, "kp");
+    assert_non_null(strstr(allowed, "stable"));
+    assert_int_equal(rig_runtime_init(&f.rt, &c, rig_sim_hal(&f.sim)), RIG_ERR_CONFIG);
+    /* Position mode: the drive closes its loops, so the same Kp is not the runtime's loop. */
+    c.mode = RIG_OUTPUT_POSITION;
+    assert_int_equal(rig_device_config_explain(&c, &joint, &field, &allowed), 0);
+    /* Stale feedback is bounded in time: 100 ticks of 1 ms pass, 101 do not; one tick of a
+     * 0.2 s period is always allowed. */
+    c = f.device;
+    c.feedback_stale_ticks = 100;
+    assert_int_equal(rig_device_config_explain(&c, &joint, &field, &allowed), 0);
+    c.feedback_stale_ticks = 101;
+    assert_int_equal(rig_device_config_explain(&c, &joint, &field, &allowed), -1);
+    assert_int_equal(joint, -1);
+    assert_string_equal(field, "feedback_stale_ticks");
+    c.period_ns = 200000000u;
+    c.feedback_stale_ticks = 1;
+    assert_int_equal(rig_device_config_explain(&c, &joint, &field, &allowed), 0);
+}
+
 static void categories_are_as_documented(void **state)
 {
     (void)state;
@@ -1116,6 +1167,7 @@ int main(void)
         TEST(velocity_mode_plays_to_done, setup_velocity),
         TEST(telemetry_records_each_tick_and_counts_drops, setup_position),
         TEST(refuses_unusable_configuration, setup_position),
+        TEST(refuses_what_the_compensator_cannot_realise, setup_velocity),
         TEST(categories_are_as_documented, setup_position),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
