@@ -15,8 +15,8 @@ const char *kind(const toml::node &node)
         return node.is_array_of_tables() && !node.as_array()->empty() ? "an array of tables"
                                                                        : "an array";
     case toml::node_type::string: return "a string";
-    case toml::node_type::integer: return "an integer";
-    case toml::node_type::floating_point: return "a float";
+    case toml::node_type::integer:
+    case toml::node_type::floating_point: return "a number";
     case toml::node_type::boolean: return "a boolean";
     default: return "a date or time";
     }

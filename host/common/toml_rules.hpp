@@ -11,7 +11,7 @@
 namespace rig::toml_rules {
 
 // What a node is, as a message says it: "a table", "an array of tables", "an array",
-// "a string", "an integer", "a float", "a boolean", "a date or time".
+// "a string", "a number", "a boolean", "a date or time".
 const char *kind(const toml::node &node);
 
 // "" if node is one table; else why it is not the table [name] must be: an array of tables
