@@ -37,7 +37,7 @@ check one_channel_per_joint 2 "short.toml:[0-9]+:[0-9]+: \[comedi\]: field 'ao_c
   "$play" "$work/plan.rtd" -d "$work/short.toml"
 check channels_are_indices 2 "negative_channel.toml:[0-9]+:[0-9]+: \[comedi\]: field 'ai_channels' must hold integers from 0 to 65535, got -1" \
   "$play" "$work/plan.rtd" -d "$work/negative_channel.toml"
-check scale_nonzero 2 "zero_scale.toml:[0-9]+:[0-9]+: \[comedi\]: field 'ai_volts_per_rad' must hold finite nonzero numbers, got 0.0" \
+check scale_nonzero 2 "zero_scale.toml:[0-9]+:[0-9]+: \[comedi\]: field 'ai_volts_per_rad' must hold finite nonzero numbers, got 0" \
   "$play" "$work/plan.rtd" -d "$work/zero_scale.toml"
 check velocity_mode_only 2 "position_mode.toml:[0-9]+:[0-9]+: \[comedi\]: .*output_mode must be \"velocity\"" \
   "$play" "$work/plan.rtd" -d "$work/position_mode.toml"

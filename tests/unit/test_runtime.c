@@ -1089,7 +1089,8 @@ static void refuses_what_the_compensator_cannot_realise(void **state)
     c.mode = RIG_OUTPUT_POSITION;
     assert_int_equal(rig_device_config_explain(&c, &joint, &field, &allowed), 0);
     /* Stale feedback is bounded in time: 100 ticks of 1 ms pass, 101 do not; one tick of a
-     * 0.2 s period is always allowed. */
+     * 0.2 s period is always allowed (position mode: at 0.2 s the velocity-mode loop would
+     * be unstable). */
     c = f.device;
     c.feedback_stale_ticks = 100;
     assert_int_equal(rig_device_config_explain(&c, &joint, &field, &allowed), 0);
@@ -1098,6 +1099,7 @@ static void refuses_what_the_compensator_cannot_realise(void **state)
     assert_int_equal(joint, -1);
     assert_string_equal(field, "feedback_stale_ticks");
     c.period_ns = 200000000u;
+    c.mode = RIG_OUTPUT_POSITION; /* at 0.2 s the runtime's own Kp loop would be unstable */
     c.feedback_stale_ticks = 1;
     assert_int_equal(rig_device_config_explain(&c, &joint, &field, &allowed), 0);
 }
