@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
 
 namespace rig {
 
@@ -80,6 +81,19 @@ Measures measure(const Task &task, const PlannedPath &path, const SampledTraject
             m.peak_speed_sample = k;
         }
         m.speed_ratio = std::max(m.speed_ratio, v / step_speed_limit(task, x, k));
+        const double rho = std::max(sample_allowance(task, x, k - 1), sample_allowance(task, x, k));
+        for (const double f : {0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875}) {
+            const Vec3 c = forward(task.arm, x.q[k - 1] + f * (x.q[k] - x.q[k - 1]));
+            double e = distance_to_segment(path, x.near_segments[k - 1][0], c);
+            for (const int s : {x.near_segments[k - 1][1], x.near_segments[k][0], x.near_segments[k][1]})
+                if (s >= 0)
+                    e = std::min(e, distance_to_segment(path, s, c));
+            if (e > m.max_chord_deviation) {
+                m.max_chord_deviation = e;
+                m.max_chord_deviation_sample = k;
+            }
+            m.chord_deviation_ratio = std::max(m.chord_deviation_ratio, e / rho);
+        }
     }
     for (std::size_t k = 0; k < n; ++k) {
         // The nearest of the objective segments beside the sample: an upper bound on the

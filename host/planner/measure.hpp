@@ -26,6 +26,12 @@ struct Measures {
     // m; the largest deviation / the whole allowance of its sample (sample_allowance)
     double max_deviation = 0, deviation_ratio = 0;
     std::size_t max_deviation_sample = 0;
+    // Between samples: the servo interpolates joint positions linearly, and forward() of that
+    // joint-space chord bows away from the Cartesian path. m, the largest distance of a chord
+    // point (every 1/8 of each step) to the objective path, and / the larger allowance of
+    // its two samples. Reported; not yet planned within (docs/planner.md).
+    double max_chord_deviation = 0, chord_deviation_ratio = 0;
+    std::size_t max_chord_deviation_sample = 0; // the step into this sample
     bool within_joint_limits = true;
     double worst_accel_ratio() const { return accel_ratio.maxCoeff(); }
     double worst_velocity_ratio() const { return velocity_ratio.maxCoeff(); }

@@ -1,29 +1,30 @@
-// Writing a plan's four files: all of them are rendered in memory first, so a failure to
-// render any of them writes nothing.
+// Writing a plan's four files. The taught data is encoded first, so a plan the format
+// refuses writes nothing; each file then goes to FILE.partial and is renamed into place, so a
+// reader sees the old file or the whole new one, never a part.
 #include "output.hpp"
 
 #include "taught_data_file.hpp" // host/common: write_file_atomically
 
+#include <functional>
 #include <ostream>
 
 namespace rig {
 
 namespace {
 
-// Each file beside its target, then renamed into place: a reader sees the old file or the
-// whole new one.
-Expected<bool> write_file(const std::string &path, const void *data, std::size_t size) {
+Expected<bool> write_file(const std::string &path,
+                          const std::function<bool(std::ostream &)> &write) {
     std::string error;
-    bool ok = write_file_atomically(
-        path,
-        [&](std::ostream &out) {
-            out.write(static_cast<const char *>(data), static_cast<std::streamsize>(size));
-            return static_cast<bool>(out);
-        },
-        error);
-    if (!ok)
+    if (!write_file_atomically(path, write, error))
         return Error{"", error}; // error names the file
     return true;
+}
+
+std::function<bool(std::ostream &)> bytes_of(const void *data, std::size_t size) {
+    return [data, size](std::ostream &out) {
+        out.write(static_cast<const char *>(data), static_cast<std::streamsize>(size));
+        return static_cast<bool>(out);
+    };
 }
 
 } // namespace
@@ -32,18 +33,17 @@ Expected<bool> write_outputs(const Plan &plan, const std::string &dir) {
     auto rtd = taught_data_bytes(plan);
     if (!rtd)
         return rtd.error();
-    const std::string csv = csv_text(plan), txt = report_text(plan), json = report_json(plan);
-    const struct {
-        const char *name;
-        const void *data;
-        std::size_t size;
-    } files[] = {{"plan.rtd", rtd->data(), rtd->size()},
-                 {"plan.csv", csv.data(), csv.size()},
-                 {"report.txt", txt.data(), txt.size()},
-                 {"report.json", json.data(), json.size()}};
-    for (const auto &f : files)
-        if (auto r = write_file(dir + "/" + f.name, f.data, f.size); !r)
-            return r.error();
+    if (auto r = write_file(dir + "/plan.rtd", bytes_of(rtd->data(), rtd->size())); !r)
+        return r.error();
+    rtd->clear();
+    rtd->shrink_to_fit(); // not held while the CSV is written
+    if (auto r = write_file(dir + "/plan.csv", [&](std::ostream &out) { return write_csv(plan, out); }); !r)
+        return r.error();
+    const std::string txt = report_text(plan), json = report_json(plan);
+    if (auto r = write_file(dir + "/report.txt", bytes_of(txt.data(), txt.size())); !r)
+        return r.error();
+    if (auto r = write_file(dir + "/report.json", bytes_of(json.data(), json.size())); !r)
+        return r.error();
     return true;
 }
 

@@ -67,6 +67,9 @@ struct PaperOptions {
     // ... and a corner is done once its prediction is within servo_band x rho below that.
     double servo_band = 0.004;
     int max_servo_rounds = 12;
+    // Refuse, before sampling, a plan of more samples than this (0: only the taught-data
+    // format's cap; rig-plan --max-samples).
+    std::uint64_t max_samples = 0;
 };
 
 // The paper's method with the gaps closed. The limits are guaranteed on the sampled data:
@@ -82,6 +85,6 @@ Expected<Plan> plan_paper(const Task &task, const PaperOptions &options = {});
 // The conventional method of the paper's comparison: the raw polyline sampled uniformly at
 // v_a, sharp corners and all. Its measures show the violations; it claims, in the taught
 // data, the accelerations it actually needs (so a device with the task's limits refuses it).
-Expected<Plan> plan_conventional(const Task &task);
+Expected<Plan> plan_conventional(const Task &task, std::uint64_t max_samples = 0);
 
 } // namespace rig

@@ -60,13 +60,13 @@ TimeLaw uniform_time_law(const PlannedPath &path, double v_a) {
 
 } // namespace
 
-Expected<Plan> plan_conventional(const Task &task) {
+Expected<Plan> plan_conventional(const Task &task, std::uint64_t max_samples) {
     Plan plan;
     plan.planner = "rig-plan/conventional";
     plan.task = task;
     plan.path = raw_polyline(task);
     plan.law = uniform_time_law(plan.path, task.assigned_velocity);
-    auto samples = sample_time_law(task.arm, plan.path, plan.law, task.sample_period);
+    auto samples = sample_time_law(task.arm, plan.path, plan.law, task.sample_period, max_samples);
     if (!samples)
         return samples.error();
     plan.samples = std::move(samples.value());

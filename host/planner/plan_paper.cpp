@@ -53,7 +53,8 @@ Expected<Plan> plan_on_path(const Task &task, const PlannedPath &path,
                            : paper_time_law(task.arm, plan.path, limits);
         if (!law)
             return law.error();
-        auto samples = sample_time_law(task.arm, plan.path, law.value(), task.sample_period);
+        auto samples = sample_time_law(task.arm, plan.path, law.value(), task.sample_period,
+                                       options.max_samples);
         if (!samples)
             return samples.error();
         plan.law = std::move(law.value());

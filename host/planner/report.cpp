@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <vector>
 
 namespace rig {
 
@@ -47,6 +48,30 @@ double task_v_t_max(const Plan &plan, const CornerSummary &c) {
 }
 
 } // namespace
+
+std::string shrunk_corners_line(const Plan &plan, std::size_t at_most) {
+    std::vector<std::size_t> shrunk;
+    for (std::size_t i = 0; i < plan.path.corners.size(); ++i)
+        if (plan.path.corners[i].shrunk)
+            shrunk.push_back(i);
+    if (shrunk.empty())
+        return "";
+    std::string out = std::to_string(shrunk.size()) + " of " +
+                      std::to_string(plan.path.corners.size()) +
+                      " corner(s) shrunk to fit half their segments (corner.fit = \"shrink\"), "
+                      "each within a smaller deviation than its rule's: ";
+    for (std::size_t n = 0; n < shrunk.size() && n < at_most; ++n) {
+        const std::size_t i = shrunk[n];
+        const Corner &k = plan.path.corners[i];
+        const auto &names = plan.task.waypoint_names;
+        out += (n ? ", " : "") +
+               (i + 1 < names.size() ? names[i + 1] : "corner " + std::to_string(i)) + " (r " +
+               fixed("%.4g", k.rule_radius * 1e3) + " -> " + fixed("%.4g", k.radius * 1e3) + " mm)";
+    }
+    if (shrunk.size() > at_most)
+        out += ", and " + std::to_string(shrunk.size() - at_most) + " more";
+    return out;
+}
 
 std::string report_text(const Plan &plan) {
     const Task &task = plan.task;
@@ -91,6 +116,8 @@ std::string report_text(const Plan &plan) {
             out << "\n";
         }
     }
+    if (const std::string shrunk = shrunk_corners_line(plan, plan.path.corners.size()); !shrunk.empty())
+        out << shrunk << "\n";
     out << "lines (length / duration)\n";
     for (const LineSummary &l : plan.law.lines) {
         out << "  " << l.segment << ": " << fixed("%.4g", l.length * 1e3) << " mm; MJAS "
@@ -130,6 +157,10 @@ std::string report_text(const Plan &plan) {
     out << "  largest deviation " << fixed("%.6g", m.max_deviation * 1e3)
         << " mm, ratio to rho " << fixed("%.6f", m.deviation_ratio)
         << (m.deviation_ratio > 1.0 ? "  OUTSIDE THE ALLOWANCE" : "") << "\n";
+    out << "  between samples (forward kinematics of the joint-space chord): largest deviation "
+        << fixed("%.6g", m.max_chord_deviation * 1e3) << " mm, ratio to rho "
+        << fixed("%.6f", m.chord_deviation_ratio)
+        << (m.chord_deviation_ratio > 1.0 ? "  (outside the allowance between samples)" : "") << "\n";
     out << "  joint position limits " << (m.within_joint_limits ? "met" : "VIOLATED") << "\n";
     if (plan.servo) {
         const ServoPrediction &s = *plan.servo;
@@ -223,7 +254,9 @@ std::string report_json(const Plan &plan) {
       << num(m.velocity_ratio[1]) << ", " << num(m.velocity_ratio[2]) << "], \"peak_speed\": "
       << num(m.peak_speed) << ", \"speed_ratio\": " << num(m.speed_ratio)
       << ", \"max_deviation\": " << num(m.max_deviation) << ", \"deviation_ratio\": "
-      << num(m.deviation_ratio) << ", \"within_joint_limits\": "
+      << num(m.deviation_ratio) << ", \"max_chord_deviation\": " << num(m.max_chord_deviation)
+      << ", \"chord_deviation_ratio\": " << num(m.chord_deviation_ratio)
+      << ", \"within_joint_limits\": "
       << (m.within_joint_limits ? "true" : "false") << "},\n  \"claimed_limits\": ["
       << num(plan.claimed_limits[0]) << ", " << num(plan.claimed_limits[1]) << ", "
       << num(plan.claimed_limits[2]) << "],\n  \"servo\": ";

@@ -14,6 +14,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cstdint>
 #include <filesystem>
 #include <iostream>
 
@@ -29,6 +30,10 @@ static int run(int argc, char **argv) {
         ->check(CLI::IsMember({"paper", "conventional"}));
     app.add_option("--out-dir", out_dir, "directory for plan.rtd, plan.csv, report.txt, "
                                          "report.json (created if missing)");
+    std::uint64_t max_samples = 0;
+    app.add_option("--max-samples", max_samples,
+                   "refuse, before sampling, a plan of more samples than this (default: only "
+                   "the taught-data format's cap, 2^26)");
     if (auto status = rig::parse_command_line(app, argc, argv, 1)) return *status;
     // The output directory and the inputs are checked before any work (file_checks.hpp).
     std::string unusable = rig::output_dir_problem(out_dir, "--out-dir");
@@ -50,7 +55,10 @@ static int run(int argc, char **argv) {
         std::cerr << "rig-plan: refused: " << task.error().text() << "\n";
         return 1;
     }
-    auto plan = method == "paper" ? rig::plan_paper(task.value()) : rig::plan_conventional(task.value());
+    rig::PaperOptions options;
+    options.max_samples = max_samples;
+    auto plan = method == "paper" ? rig::plan_paper(task.value(), options)
+                                  : rig::plan_conventional(task.value(), max_samples);
     if (!plan) {
         std::cerr << "rig-plan: refused: " << plan.error().text() << "\n";
         return 1;
@@ -62,6 +70,9 @@ static int run(int argc, char **argv) {
         return 1;
     }
     std::cout << rig::report_text(plan.value());
+    // One line however many corners: the report lists them all.
+    if (const std::string shrunk = rig::shrunk_corners_line(plan.value(), 5); !shrunk.empty())
+        std::cerr << "rig-plan: warning: " << shrunk << "\n";
     if (!plan->measures.meets_limits() || !plan->within_allowance()) {
         std::cerr << "rig-plan: warning: this plan breaks its limits or its allowance (see the "
                      "report)\n";

@@ -2,6 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+
+extern "C" {
+#include "rig_taught_data.h" // RIG_TD_MAX_SAMPLES
+}
 
 namespace rig {
 
@@ -32,8 +37,34 @@ struct Sampler {
 
 } // namespace
 
+double sample_count(double duration, double period) {
+    // k = 0 .. ceil(duration / t_s), and the start and end each held once more.
+    return std::ceil(duration / period) + 3.0;
+}
+
+Expected<bool> check_sample_count(double duration, double period, std::uint64_t max_samples) {
+    const double n = sample_count(duration, period);
+    const bool over_format = !(n <= static_cast<double>(RIG_TD_MAX_SAMPLES));
+    const bool over_option = max_samples > 0 && !(n <= static_cast<double>(max_samples));
+    if (!over_format && !over_option)
+        return true;
+    char buf[320];
+    std::snprintf(buf, sizeof buf,
+                  "the plan would need %.6g samples (duration %.6g s at t_s = %.6g s), more than "
+                  "%s %llu: nothing was sampled or written; raise motion.assigned_velocity or "
+                  "motion.sample_period%s",
+                  n, duration, period,
+                  over_option ? "--max-samples" : "the taught-data format's cap of",
+                  static_cast<unsigned long long>(over_option ? max_samples : RIG_TD_MAX_SAMPLES),
+                  over_option ? ", or --max-samples" : "");
+    return Error{"sampling", buf};
+}
+
 Expected<SampledTrajectory> sample_time_law(const ArmGeometry &arm, const PlannedPath &path,
-                                            const TimeLaw &law, double period) {
+                                            const TimeLaw &law, double period,
+                                            std::uint64_t max_samples) {
+    if (auto fits = check_sample_count(law.duration, period, max_samples); !fits)
+        return fits.error();
     SampledTrajectory out;
     out.period = period;
     Sampler sampler{arm, path, out, {}};

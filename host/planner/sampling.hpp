@@ -10,6 +10,7 @@
 #include "time_law.hpp"
 
 #include <array>
+#include <cstdint>
 #include <vector>
 
 namespace rig {
@@ -24,7 +25,17 @@ struct SampledTrajectory {
     std::vector<std::array<int, 2>> near_segments;
 };
 
+// How many samples sample_time_law makes of a time law of this duration (as a double, so a
+// duration no format could hold does not overflow).
+double sample_count(double duration, double period);
+
+// Refuses, before any sample is made, a plan of more samples than the taught-data format
+// holds (RIG_TD_MAX_SAMPLES) or than max_samples (0: no limit of its own), naming both.
+Expected<bool> check_sample_count(double duration, double period, std::uint64_t max_samples);
+
+// Refuses as check_sample_count does before it starts.
 Expected<SampledTrajectory> sample_time_law(const ArmGeometry &arm, const PlannedPath &path,
-                                            const TimeLaw &law, double period);
+                                            const TimeLaw &law, double period,
+                                            std::uint64_t max_samples = 0);
 
 } // namespace rig

@@ -59,7 +59,7 @@ struct Task {
     double assigned_velocity = 0;        // v_a of (6), m/s
     double sample_period = 0;            // t_s, s
     CornerRule corner_rule = CornerRule::tube;
-    CornerFit corner_fit = CornerFit::refuse;
+    CornerFit corner_fit = CornerFit::shrink; // as TOTG, LinuxCNC and Grbl do
     TimeLawKind time_law = TimeLawKind::paper;
     // Given: the planner shrinks the corners until the servo model's realized path stays within
     // rho - tracking_reserve (plan_paper, servo_model.hpp). Absent: only the plan is within rho.

@@ -329,7 +329,7 @@ void read_corner(FieldReader &in, Task &task, bool from_program) {
     else
         in.fail("corner.rule", "must be \"tube\", \"vertex\", \"paper-printed\", "
                                "\"paper-reported\" or \"g2\", found " + FieldReader::quoted(rule));
-    const std::string fit = in.text("corner.fit", false, "refuse");
+    const std::string fit = in.text("corner.fit", false, "shrink");
     if (fit != "refuse" && fit != "shrink")
         in.fail("corner.fit", "must be \"refuse\" or \"shrink\", found " + FieldReader::quoted(fit));
     task.corner_fit = fit == "shrink" ? CornerFit::shrink : CornerFit::refuse;

@@ -140,9 +140,12 @@ void refuses_what_the_arm_cannot_do(void **) {
                    {"job.ngc:4: G1 X900", "unreachable"});
     expect_refusal(program(std::string(start) + "G1 X380\nG1 X360\n"),
                    {"job.ngc:4: G1 X380", "reversal corner"});
-    // A corner too tight for its G64 P (the corner rule's tangent does not fit).
+    // A corner too tight for its G64 P (the corner rule's tangent does not fit), with
+    // corner.fit = "refuse" (the default, "shrink", narrows it instead).
+    rig::Task refusing = gcode_test::robot();
+    refusing.corner_fit = rig::CornerFit::refuse;
     expect_refusal("G21 G90 F600 G64 P20\n" + std::string(start) + "G1 X352\nG1 Y2\n",
-                   {"job.ngc:3: G1 X352", "segment too short"});
+                   {"job.ngc:3: G1 X352", "segment too short"}, refusing);
 }
 
 } // namespace

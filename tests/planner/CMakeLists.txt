@@ -1,6 +1,6 @@
 # Planner tests and benchmarks (issue 3).
 foreach(name kinematics corner corner_g2 task_refusals time_law time_optimal paper_task servo_model property
-             velocity_limits)
+             velocity_limits defaults_and_limits)
   rig_cmocka_test(test_planner_${name} test_${name}.cpp LIBS rig_planner LABELS planner)
   # As for rig_planner: Eigen at -O0 would put the suite over its time budget.
   if(CMAKE_BUILD_TYPE STREQUAL "Debug")
@@ -27,7 +27,14 @@ add_test(NAME test_planner_cli_refuses_bad_task
           ${CMAKE_CURRENT_BINARY_DIR}/cli-bad/out
           $<TARGET_FILE:rig-plan> ${CMAKE_CURRENT_BINARY_DIR}/bad_task.toml
           --out-dir ${CMAKE_CURRENT_BINARY_DIR}/cli-bad/out)
+# A plan of more samples than --max-samples (the paper task needs 1571): refused before
+# sampling, and nothing written.
+add_test(NAME test_planner_cli_refuses_too_many_samples
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/host/refuses.sh 1 "max-samples"
+          ${CMAKE_CURRENT_BINARY_DIR}/cli-too-many/out
+          $<TARGET_FILE:rig-plan> ${PROJECT_SOURCE_DIR}/examples/paper_task.toml --max-samples 1000
+          --out-dir ${CMAKE_CURRENT_BINARY_DIR}/cli-too-many/out)
 set_tests_properties(test_planner_cli_paper_task test_planner_cli_refuses_missing_file
-  test_planner_cli_refuses_bad_task PROPERTIES LABELS planner)
+  test_planner_cli_refuses_bad_task test_planner_cli_refuses_too_many_samples PROPERTIES LABELS planner)
 
 add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../bench ${CMAKE_CURRENT_BINARY_DIR}/bench)

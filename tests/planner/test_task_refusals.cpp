@@ -146,8 +146,10 @@ void refuses_reversal_corner(void **) {
 }
 
 void refuses_segment_too_short_for_its_corners(void **) {
-    expect_refusal(edit(paper_task_toml(), "[[0.41, 0.10, 0.15], [0.28, -0.10, 0.30]]",
-                        "[[0.41, 0.10, 0.15], [0.405, 0.11, 0.16]]"),
+    // With fit = "refuse" (the default, "shrink", narrows the corner instead).
+    expect_refusal(edit(edit(paper_task_toml(), "[[0.41, 0.10, 0.15], [0.28, -0.10, 0.30]]",
+                             "[[0.41, 0.10, 0.15], [0.405, 0.11, 0.16]]"),
+                        "rule = \"tube\"", "rule = \"tube\"\nfit = \"refuse\""),
                    {"test.toml:13", "path.corners[0]", "segment too short for its corners",
                     "tangent length"});
 }
