@@ -161,7 +161,8 @@ void degenerate_g2_corners_are_handled(void **) {
     std::string toml = rig_test::paper_task_toml("g2");
     toml = rig_test::edit(toml, "corners = [[0.41, 0.10, 0.15], [0.28, -0.10, 0.30]]",
                           "corners = [[0.41, 0.10, 0.15], [0.405, 0.11, 0.16]]");
-    auto refused = rig::build_path(rig_test::task_from(toml));
+    auto refused = rig::build_path(rig_test::task_from(
+        rig_test::edit(toml, "rule = \"g2\"", "rule = \"g2\"\nfit = \"refuse\"")));
     assert_false(refused.ok());
     std::printf("refused: %s\n", refused.error().text().c_str());
     assert_non_null(std::strstr(refused.error().text().c_str(), "test.toml:"));
