@@ -16,6 +16,8 @@ add_library(rig_planner STATIC
   line_profile.cpp
   time_law.cpp
   time_law_optimal.cpp
+  s_curve.cpp
+  time_law_jerk.cpp
   sampling.cpp
   event_samples.cpp
   measure.cpp

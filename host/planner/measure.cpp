@@ -112,6 +112,18 @@ Measures measure(const Task &task, const PlannedPath &path, const SampledTraject
     }
     m.accel_ratio = m.peak_accel.cwiseQuotient(task.accel_limit);
     m.velocity_ratio = m.peak_velocity.cwiseQuotient(task.velocity_limit); // 0 for no limit
+    if (has_jerk_limit(task)) {
+        for (std::size_t k = 1; k + 2 < n; ++k) {
+            const Vec3 ddd = (x.q[k + 2] - 3.0 * x.q[k + 1] + 3.0 * x.q[k] - x.q[k - 1]).cwiseAbs() /
+                             (ts * ts * ts);
+            for (int j = 0; j < 3; ++j)
+                if (ddd[j] > m.peak_jerk[j]) {
+                    m.peak_jerk[j] = ddd[j];
+                    m.peak_jerk_sample[static_cast<std::size_t>(j)] = k;
+                }
+        }
+        m.jerk_ratio = m.peak_jerk.cwiseQuotient(task.jerk_limit);
+    }
     return m;
 }
 

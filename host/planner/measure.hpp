@@ -5,6 +5,8 @@
 //   speed               |p[k] - p[k-1]| / t_s                against v_a         (6)
 //   deviation           distance of p[k] to the objective path against rho       (7)
 //   joint positions     against the robot's joint limits
+//   joint jerk          |q[k+2] - 3 q[k+1] + 3 q[k] - q[k-1]| / t_s^3  against the jerk
+//                       limits, when the task gives them (limits.joint_jerk)
 // The planner refuses to hand out taught data whose measured ratios exceed 1.
 
 #include "path.hpp"
@@ -33,11 +35,17 @@ struct Measures {
     double max_chord_deviation = 0, chord_deviation_ratio = 0;
     std::size_t max_chord_deviation_sample = 0; // the step into this sample
     bool within_joint_limits = true;
+    // Largest |third difference| / t_s^3 per joint, rad/s^3, and its ratio to the jerk limit
+    // (both 0 when the task has no jerk limits).
+    Vec3 peak_jerk{0, 0, 0};
+    Vec3 jerk_ratio{0, 0, 0};
+    std::array<std::size_t, 3> peak_jerk_sample{0, 0, 0};
     double worst_accel_ratio() const { return accel_ratio.maxCoeff(); }
     double worst_velocity_ratio() const { return velocity_ratio.maxCoeff(); }
+    double worst_jerk_ratio() const { return jerk_ratio.maxCoeff(); }
     bool meets_limits() const {
         return worst_accel_ratio() <= 1.0 && worst_velocity_ratio() <= 1.0 &&
-               speed_ratio <= 1.0 && within_joint_limits;
+               speed_ratio <= 1.0 && worst_jerk_ratio() <= 1.0 && within_joint_limits;
     }
 };
 

@@ -20,7 +20,7 @@
 namespace rig {
 
 struct Plan {
-    std::string planner; // identifier written into the taught data
+    std::string planner; // identifier written into the taught data: rig-plan/<time law>
     Task task;
     PlannedPath path;
     TimeLaw law;
@@ -30,6 +30,7 @@ struct Plan {
     double limit_factor = 1;      // the time law planned with limits * limit_factor
     double speed_factor = 1;      // ... and v_a * speed_factor
     double velocity_factor = 1;   // ... and the joint velocity limits * velocity_factor
+    double jerk_factor = 1;       // ... and the jerk limits * jerk_factor (jerk-limited law)
     int attempts = 0;             // how many plans it took to meet the limits when sampled
     // Written into the taught data: how many samples ahead of the current one a controlled
     // stop along the path needs in the worst case (stop_reserve.hpp); 0 = unknown.
@@ -72,7 +73,8 @@ struct PaperOptions {
     std::uint64_t max_samples = 0;
 };
 
-// The paper's method with the gaps closed. The limits are guaranteed on the sampled data:
+// The paper's method with the gaps closed (or, with motion.time_law = "jerk-limited", its
+// stages around the jerk-limited time law of time_law_jerk.hpp). The limits are guaranteed on the sampled data:
 // the time law is planned with a margin, the samples are measured, and while any ratio
 // exceeds 1 the plan is redone with the limits tightened by the measured excess. A plan that
 // cannot be brought within the limits is an error, never a file.

@@ -1,6 +1,7 @@
 #include "plan.hpp"
 #include "stop_reserve.hpp"
 #include "time_law_optimal.hpp"
+#include "time_law_jerk.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -17,6 +18,17 @@ std::string mm(double metres) {
     return buf;
 }
 
+// The task's time law (motion.time_law) on the path.
+Expected<TimeLaw> time_law_of(const Task &task, const PlannedPath &path,
+                              const TimeLawLimits &limits) {
+    switch (task.time_law) {
+    case TimeLawKind::paper: return paper_time_law(task.arm, path, limits);
+    case TimeLawKind::time_optimal: return optimal_time_law(task.arm, path, limits);
+    case TimeLawKind::jerk_limited: return jerk_limited_time_law(task.arm, path, limits);
+    }
+    return Error{"planner", "unknown time law"};
+}
+
 // The paper's method on a given planned path: the time law, sampled and measured, redone with
 // tighter limits until the samples meet them.
 Expected<Plan> plan_on_path(const Task &task, const PlannedPath &path,
@@ -24,13 +36,14 @@ Expected<Plan> plan_on_path(const Task &task, const PlannedPath &path,
                             const PaperOptions &options) {
     Plan plan;
     const bool optimal = task.time_law == TimeLawKind::time_optimal;
-    plan.planner = optimal ? "rig-plan/time-optimal" : "rig-plan/paper";
+    plan.planner = std::string("rig-plan/") + time_law_name(task.time_law);
     plan.task = task;
     plan.path = path;
     plan.corner_allowance = corner_allowance;
     plan.claimed_limits = task.accel_limit;
     const double margin = optimal ? options.optimal_margin : options.initial_margin;
     plan.limit_factor = 1.0 - margin;
+    plan.jerk_factor = 1.0 - options.initial_margin;
     // Rounding in the samples' forward kinematics is ~1e-16 m on steps of ~1e-4 m: a margin of
     // 1e-9 on the speed keeps the measured speed below v_a.
     plan.speed_factor = 1.0 - 1e-9;
@@ -46,11 +59,12 @@ Expected<Plan> plan_on_path(const Task &task, const PlannedPath &path,
         for (const double v : task.segment_velocity)
             limits.segment_speed_limit.push_back(v * plan.speed_factor);
         limits.knot_spacing = options.knot_spacing;
+        limits.jerk_limit = task.jerk_limit * plan.jerk_factor;
+        limits.constant_corner_speed = task.constant_corner_speed;
         // At an exact stop the servo is given time to settle: ten of its slower time constants.
         if (task.servo)
             limits.stop_dwell = 10.0 / std::min(std::fabs(task.servo->mu1), std::fabs(task.servo->mu2));
-        auto law = optimal ? optimal_time_law(task.arm, plan.path, limits)
-                           : paper_time_law(task.arm, plan.path, limits);
+        auto law = time_law_of(task, plan.path, limits);
         if (!law)
             return law.error();
         auto samples = sample_time_law(task.arm, plan.path, law.value(), task.sample_period,
@@ -76,13 +90,18 @@ Expected<Plan> plan_on_path(const Task &task, const PlannedPath &path,
         const double worst_velocity = plan.measures.worst_velocity_ratio();
         if (worst_velocity > 1.0)
             plan.velocity_factor *= (1.0 - 1e-6) / worst_velocity;
+        const double worst_jerk = plan.measures.worst_jerk_ratio();
+        if (worst_jerk > 1.0)
+            plan.jerk_factor *= std::min(0.99, 0.995 / worst_jerk);
     }
     char buf[240];
     std::snprintf(buf, sizeof buf,
                   "could not meet the limits on the sampled data in %d plans (worst joint "
-                  "acceleration ratio %.6g, joint velocity ratio %.6g, speed ratio %.6g)",
+                  "acceleration ratio %.6g, joint velocity ratio %.6g, speed ratio %.6g, joint "
+                  "jerk ratio %.6g)",
                   options.max_attempts, plan.measures.worst_accel_ratio(),
-                  plan.measures.worst_velocity_ratio(), plan.measures.speed_ratio);
+                  plan.measures.worst_velocity_ratio(), plan.measures.speed_ratio,
+                  plan.measures.worst_jerk_ratio());
     return Error{"planner", buf};
 }
 

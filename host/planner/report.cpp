@@ -89,9 +89,15 @@ std::string report_text(const Plan &plan) {
     out << "joint velocity limits ";
     if (task.velocity_limit.array().isFinite().any())
         out << fixed("%.4g", task.velocity_limit[0]) << ", " << fixed("%.4g", task.velocity_limit[1])
-            << ", " << fixed("%.4g", task.velocity_limit[2]) << " rad/s\n\n";
+            << ", " << fixed("%.4g", task.velocity_limit[2]) << " rad/s\n";
     else
-        out << "none (limits.joint_velocity not given)\n\n";
+        out << "none (limits.joint_velocity not given)\n";
+    if (has_jerk_limit(task))
+        out << "joint jerk limits " << fixed("%.4g", task.jerk_limit[0]) << ", "
+            << fixed("%.4g", task.jerk_limit[1]) << ", " << fixed("%.4g", task.jerk_limit[2])
+            << " rad/s^3; corner speed " << (task.constant_corner_speed ? "constant" : "variable")
+            << "\n";
+    out << "\n";
     if (plan.planner != "rig-plan/conventional") {
         out << "corners\n";
         for (std::size_t i = 0; i < plan.path.corners.size(); ++i) {
@@ -149,6 +155,10 @@ std::string report_text(const Plan &plan) {
         else
             out << "  joint " << j + 1 << " peak |qd| " << fixed("%.6g", m.peak_velocity[j])
                 << " rad/s (no limit)\n";
+    for (int j = 0; j < 3 && has_jerk_limit(task); ++j)
+        out << "  joint " << j + 1 << " peak |qddd| " << fixed("%.6g", m.peak_jerk[j])
+            << " rad/s^3, ratio to limit " << fixed("%.6f", m.jerk_ratio[j])
+            << (m.jerk_ratio[j] > 1.0 ? "  VIOLATED" : "") << "\n";
     if (m.over_limit_samples > 0)
         out << "  " << m.over_limit_samples << " of " << plan.samples.q.size()
             << " samples exceed a joint acceleration limit\n";
@@ -251,7 +261,10 @@ std::string report_json(const Plan &plan) {
       << m.over_limit_samples << ", \"peak_joint_velocity\": [" << num(m.peak_velocity[0]) << ", "
       << num(m.peak_velocity[1]) << ", " << num(m.peak_velocity[2])
       << "], \"joint_velocity_ratio\": [" << num(m.velocity_ratio[0]) << ", "
-      << num(m.velocity_ratio[1]) << ", " << num(m.velocity_ratio[2]) << "], \"peak_speed\": "
+      << num(m.velocity_ratio[1]) << ", " << num(m.velocity_ratio[2]) << "], \"peak_joint_jerk\": ["
+      << num(m.peak_jerk[0]) << ", " << num(m.peak_jerk[1]) << ", " << num(m.peak_jerk[2])
+      << "], \"joint_jerk_ratio\": [" << num(m.jerk_ratio[0]) << ", " << num(m.jerk_ratio[1])
+      << ", " << num(m.jerk_ratio[2]) << "], \"peak_speed\": "
       << num(m.peak_speed) << ", \"speed_ratio\": " << num(m.speed_ratio)
       << ", \"max_deviation\": " << num(m.max_deviation) << ", \"deviation_ratio\": "
       << num(m.deviation_ratio) << ", \"max_chord_deviation\": " << num(m.max_chord_deviation)

@@ -93,7 +93,7 @@ Expected<SampledTrajectory> sample_time_law(const ArmGeometry &arm, const Planne
             ++span;
         const Span &sp = law.spans[span];
         const double tau = std::clamp(t - sp.t0, 0.0, sp.duration);
-        const double s = sp.s0 + sp.v0 * tau + 0.5 * sp.a * tau * tau;
+        const double s = sp.s0 + sp.v0 * tau + 0.5 * sp.a * tau * tau + sp.j * tau * tau * tau / 6.0;
         if (auto r = sampler.add(sp.piece, s); !r)
             return r.error();
     }

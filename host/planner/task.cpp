@@ -36,4 +36,13 @@ const char *corner_rule_name(CornerRule rule) {
     return "?";
 }
 
+const char *time_law_name(TimeLawKind law) {
+    switch (law) {
+    case TimeLawKind::paper: return "paper";
+    case TimeLawKind::time_optimal: return "time-optimal";
+    case TimeLawKind::jerk_limited: return "jerk-limited";
+    }
+    return "?";
+}
+
 } // namespace rig

@@ -29,12 +29,15 @@ enum class CornerRule {
     g2,             // a curvature-continuous blend, deviation = allowance (corner_g2.hpp)
 };
 
+// How fast the tool moves along the planned path (docs/planner.md, "Time laws").
+enum class TimeLawKind {
+    paper,        // default: the paper's arcs at constant speed, MJAS/AVS/MJDS lines
+    time_optimal, // reachability on the rounded path, arcs at variable speed (time_law_optimal.hpp)
+    jerk_limited, // joint jerk limits too, on G2 corners (time_law_jerk.hpp)
+};
+
 // What to do when a corner's tangent length does not fit its share (half) of a segment.
 enum class CornerFit { refuse, shrink };
-
-// How fast the path is followed (task file motion.time_law): the paper's (arcs at constant
-// speed, lines MJAS/AVS/MJDS, time_law.hpp) or the time-optimal one (time_law_optimal.hpp).
-enum class TimeLawKind { paper, time_optimal };
 
 // The servo's closed loop as the planner models it (task file [servo]): every joint realises
 // y = G(s) r with G(s) = mu1 mu2 / ((s - mu1)(s - mu2)), two real stable poles in 1/s. With
@@ -53,6 +56,11 @@ struct Task {
     Vec3 velocity_limit{std::numeric_limits<double>::infinity(),
                         std::numeric_limits<double>::infinity(),
                         std::numeric_limits<double>::infinity()};
+    // Joint jerk limits, rad/s^3 (limits.joint_jerk); infinity: none. Given only with the
+    // jerk-limited time law, and checked on the samples' third differences.
+    Vec3 jerk_limit = Vec3::Constant(std::numeric_limits<double>::infinity());
+    TimeLawKind time_law = TimeLawKind::paper;
+    bool constant_corner_speed = true; // motion.corner_speed = "constant" (or "variable")
     std::vector<Vec3> waypoints;         // start, corners..., end (m)
     double allowance = 0;                // rho of (7), m
     double tracking_reserve = 0;         // part of rho kept for tracking error not modelled, m
@@ -112,5 +120,9 @@ double corner_rho(const Task &task, std::size_t corner);
 double corner_planning_allowance(const Task &task, std::size_t corner);
 
 const char *corner_rule_name(CornerRule rule);
+const char *time_law_name(TimeLawKind law);
+
+// Whether the task limits joint jerk (some limits.joint_jerk given).
+inline bool has_jerk_limit(const Task &task) { return task.jerk_limit.allFinite(); }
 
 } // namespace rig

@@ -210,7 +210,7 @@ void read_robot(FieldReader &in, Task &task) {
 }
 
 void read_limits(FieldReader &in, Task &task) {
-    in.only_keys("limits", {"joint_acceleration", "joint_velocity"});
+    in.only_keys("limits", {"joint_acceleration", "joint_velocity", "joint_jerk"});
     const auto each_positive = [&](const std::string &field, const Vec3 &v) {
         for (int j = 0; j < 3 && !in.failed(); ++j)
             if (!(v[j] > 0))
@@ -224,6 +224,11 @@ void read_limits(FieldReader &in, Task &task) {
     if (in.find("limits.joint_velocity")) {
         task.velocity_limit = in.vec3("limits.joint_velocity");
         each_positive("limits.joint_velocity", task.velocity_limit);
+    }
+    // Only with the jerk-limited time law (check_time_law).
+    if (in.find("limits.joint_jerk")) {
+        task.jerk_limit = in.vec3("limits.joint_jerk");
+        each_positive("limits.joint_jerk", task.jerk_limit);
     }
 }
 
@@ -277,7 +282,20 @@ void read_path(FieldReader &in, Task &task, PathSource source) {
 
 void read_motion(FieldReader &in, Task &task, bool from_program) {
     in.only_keys("motion", {"allowance", "assigned_velocity", "sample_period", "rapid_velocity",
-                            "time_law"});
+                            "time_law", "corner_speed"});
+    const std::string law = in.text("motion.time_law", false, "paper");
+    if (law == "time-optimal")
+        task.time_law = TimeLawKind::time_optimal;
+    else if (law == "jerk-limited")
+        task.time_law = TimeLawKind::jerk_limited;
+    else if (law != "paper")
+        in.fail("motion.time_law", "must be \"paper\", \"time-optimal\" or \"jerk-limited\", "
+                                   "found \"" + law + "\"");
+    const std::string corner_speed = in.text("motion.corner_speed", false, "constant");
+    if (corner_speed != "constant" && corner_speed != "variable")
+        in.fail("motion.corner_speed",
+                "must be \"constant\" or \"variable\", found \"" + corner_speed + "\"");
+    task.constant_corner_speed = corner_speed == "constant";
     // With a program these are optional: its G64 P and F set them (docs/gcode.md); given, they
     // are what is in force before its first G64 P or F.
     const auto optional_positive = [&](const std::string &field, bool required) {
@@ -287,11 +305,6 @@ void read_motion(FieldReader &in, Task &task, bool from_program) {
     task.assigned_velocity = optional_positive("motion.assigned_velocity", !from_program);
     task.rapid_velocity = optional_positive("motion.rapid_velocity", false);
     task.sample_period = in.positive("motion.sample_period", true, 0.0);
-    const std::string law = in.text("motion.time_law", false, "paper");
-    if (law == "time-optimal")
-        task.time_law = TimeLawKind::time_optimal;
-    else if (law != "paper")
-        in.fail("motion.time_law", "must be \"paper\" or \"time-optimal\", found \"" + law + "\"");
     for (const auto &[field, v] : {std::pair{"motion.assigned_velocity", task.assigned_velocity},
                                    std::pair{"motion.rapid_velocity", task.rapid_velocity}})
         if (!in.failed() && v > kMaxToolSpeed)
@@ -315,7 +328,9 @@ void read_motion(FieldReader &in, Task &task, bool from_program) {
 
 void read_corner(FieldReader &in, Task &task, bool from_program) {
     in.only_keys("corner", {"rule", "fit", "tracking_reserve"});
-    const std::string rule = in.text("corner.rule", false, "tube");
+    // The jerk-limited law needs curvature-continuous corners: g2 is its default.
+    const bool jerk_law = task.time_law == TimeLawKind::jerk_limited;
+    const std::string rule = in.text("corner.rule", false, jerk_law ? "g2" : "tube");
     if (rule == "tube")
         task.corner_rule = CornerRule::tube;
     else if (rule == "vertex")
@@ -333,6 +348,10 @@ void read_corner(FieldReader &in, Task &task, bool from_program) {
     if (fit != "refuse" && fit != "shrink")
         in.fail("corner.fit", "must be \"refuse\" or \"shrink\", found " + FieldReader::quoted(fit));
     task.corner_fit = fit == "shrink" ? CornerFit::shrink : CornerFit::refuse;
+    if (!in.failed() && jerk_law && task.corner_rule != CornerRule::g2)
+        in.fail("corner.rule", "must be \"g2\" with motion.time_law = \"jerk-limited\", found \"" +
+                                   rule + "\": at a circular arc's ends the curvature jumps, and "
+                                   "no finite jerk can follow it");
     task.tracking_reserve = in.number("corner.tracking_reserve", false, 0.0);
     // With a program, the reserve is checked against each G64 P by the program's reader.
     if (!in.failed() && from_program && !(task.tracking_reserve >= 0))
@@ -344,6 +363,22 @@ void read_corner(FieldReader &in, Task &task, bool from_program) {
                 "must be at least 0 and less than motion.allowance (" +
                     FieldReader::show(task.allowance) + " m), found " +
                     FieldReader::show(task.tracking_reserve));
+}
+
+// The fields that only the jerk-limited law uses, against the law chosen.
+void check_time_law(FieldReader &in, const Task &task) {
+    if (in.failed())
+        return;
+    const bool jerk_law = task.time_law == TimeLawKind::jerk_limited;
+    if (jerk_law && !has_jerk_limit(task))
+        in.fail("motion.time_law", "\"jerk-limited\" needs limits.joint_jerk = [j1, j2, j3] "
+                                   "(rad/s^3), which is missing");
+    else if (!jerk_law && has_jerk_limit(task))
+        in.fail("limits.joint_jerk", "is honoured only by motion.time_law = \"jerk-limited\" "
+                                     "(the paper's time law does not limit jerk)");
+    else if (!jerk_law && !task.constant_corner_speed)
+        in.fail("motion.corner_speed", "\"variable\" needs motion.time_law = \"jerk-limited\" "
+                                       "(the paper's time law crosses every corner at one speed)");
 }
 
 // [servo]: the closed loop's two poles. A pole slower than -0.1 1/s (a time constant over
@@ -389,6 +424,7 @@ Expected<Task> parse(const std::string &text, const std::string &name, PathSourc
     read_motion(in, task, from_program);
     read_path(in, task, source);
     read_corner(in, task, from_program);
+    check_time_law(in, task);
     read_servo(in, task);
     if (in.failed())
         return in.error();

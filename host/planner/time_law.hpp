@@ -12,11 +12,15 @@
 
 namespace rig {
 
-// s(tau) = s0 + v0 tau + a tau^2 / 2 on piece `piece`, for tau in [0, duration].
+// s(tau) = s0 + v0 tau + a tau^2 / 2 + j tau^3 / 6 on piece `piece`, for tau in [0, duration].
+// The path jerk j is 0 for the paper's law. The jerk-limited law needs it: its acceleration is
+// continuous (S-curves), and a chain of constant-acceleration spans would make it a staircase
+// whose every step is an unbounded jerk on the samples' third differences.
 struct Span {
     int piece = 0;
     double t0 = 0, duration = 0;
     double s0 = 0, v0 = 0, a = 0;
+    double j = 0;
 };
 
 // Per line, how its length and time split into the paper's sub-segments.
@@ -63,6 +67,10 @@ struct TimeLawLimits {
     // model, long enough for the servo to settle there, so the motion stops at the vertex too.
     double stop_dwell = 0;
     double knot_spacing = 0.5e-3; // distance between line knots, m
+    // The jerk-limited law only (time_law_jerk.hpp): joint jerk limits, rad/s^3 (the task's,
+    // less a margin), and whether each corner is crossed at one speed.
+    Vec3 jerk_limit{0, 0, 0};
+    bool constant_corner_speed = true;
 };
 
 // The paper's time law: arcs at constant speed min(v_t^max, v_a) (9); lines split into MJAS,

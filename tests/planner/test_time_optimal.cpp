@@ -351,8 +351,8 @@ void time_law_key_is_read_and_refused_when_bad(void **) {
         const char *value, *message;
     };
     const Bad bad[] = {
-        {"\"fastest\"", "must be \"paper\" or \"time-optimal\", found \"fastest\""},
-        {"\"\"", "must be \"paper\" or \"time-optimal\", found \"\""},
+        {"\"fastest\"", "must be \"paper\", \"time-optimal\" or \"jerk-limited\", found \"fastest\""},
+        {"\"\"", "must be \"paper\", \"time-optimal\" or \"jerk-limited\", found \"\""},
         {"1", "must be a string, found a number"},
         {"nan", "must be a string, found a number"},
         {"true", "must be a string, found a boolean"},
