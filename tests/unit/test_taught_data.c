@@ -965,7 +965,7 @@ static void file_size_arithmetic(void **state)
     assert_int_equal(rig_td_file_size(&h), 192 + 2 * 24 + 4 + 4);
     /* The largest file: 8 joints, every sample its own block; no 32-bit overflow. */
     h = header_for(2, RIG_TD_MAX_SAMPLES, 1);
-    h.joint_count = RIG_MAX_JOINTS;
+    h.joint_count = RIG_TD_JOINT_SLOTS;
     assert_int_equal(rig_td_block_count(&h), RIG_TD_MAX_SAMPLES);
     assert_true(rig_td_file_size(&h) ==
                 192u + (uint64_t)RIG_TD_MAX_SAMPLES * (8u * 8u + 4u) + 4u);
@@ -977,9 +977,10 @@ static void file_size_arithmetic(void **state)
     assert_int_equal(get_u32(24), SAMPLES / 5);
     assert_int_equal(get_u32(28), BLOCK);
     assert_int_equal(file[8], 2);
-    /* The reader's block buffer: 32 samples x 8 joints x 8 bytes = 2 KB, and no more. */
+    /* The reader's block buffer: 32 samples x the build's joints x 8 bytes (2 KB on the host,
+     * with 8), and no more. */
     rig_td_reader r;
-    assert_int_equal(sizeof r.block, 2048);
+    assert_int_equal(sizeof r.block, RIG_TD_MAX_BLOCK_SAMPLES * RIG_MAX_JOINTS * 8u);
     assert_int_equal(RIG_TD_WRITER_SAMPLE_MAX(JOINTS), SAMPLE_BYTES + 4);
 }
 
