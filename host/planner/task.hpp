@@ -68,7 +68,6 @@ struct Task {
     double sample_period = 0;            // t_s, s
     CornerRule corner_rule = CornerRule::tube;
     CornerFit corner_fit = CornerFit::shrink; // as TOTG, LinuxCNC and Grbl do
-    TimeLawKind time_law = TimeLawKind::paper;
     // Given: the planner shrinks the corners until the servo model's realized path stays within
     // rho - tracking_reserve (plan_paper, servo_model.hpp). Absent: only the plan is within rho.
     std::optional<ServoPoles> servo;
