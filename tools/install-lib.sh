@@ -16,12 +16,14 @@ install_debian_packages() {
   [ "$(id -u)" -eq 0 ] || sudo="sudo"
   echo "$who: installing Debian packages: ${missing[*]}" >&2
   export DEBIAN_FRONTEND=noninteractive
-  if ! $sudo apt-get update -qq; then
+  # Wait for another apt (unattended-upgrades, a second setup) instead of failing at once.
+  local lock=(-o DPkg::Lock::Timeout=600)
+  if ! $sudo apt-get "${lock[@]}" update -qq; then
     echo "$who: FAILED: apt-get update (is the Debian mirror reachable?)" >&2
     return 1
   fi
   # --no-install-recommends: qemu's recommends alone pull in a desktop's worth of packages.
-  if ! $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null; then
+  if ! $sudo apt-get "${lock[@]}" install -y -qq --no-install-recommends "${missing[@]}" >/dev/null; then
     echo "$who: FAILED: apt-get install ${missing[*]}" >&2
     return 1
   fi
