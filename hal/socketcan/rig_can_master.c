@@ -285,6 +285,12 @@ static void receive_tpdo(rig_can_master *m, int a, uint16_t sw, int32_t actual, 
     if (has_echo && echo != m->sync_count) {
         ax->late_replies++; /* it answers an earlier SYNC: its values are old */
         ax->late_this_cycle = true;
+        /* Its position is not this cycle's, but its statusword is still the newest word on
+         * the drive's state there is: the orderly end walks a drive that is always late down
+         * by it (a cycle behind), instead of sending the same step until its timeout. */
+        if (!ax->answered) {
+            ax->statusword = sw;
+        }
         return;
     }
     if (ax->answered) {

@@ -1214,6 +1214,21 @@ static void a_drive_one_cycle_late_faults_by_the_echo(void **state)
     assert_string_equal(why, "node 2 (joint 2): late replies: 3 in a row answered an earlier "
                              "SYNC (counter 1..240 echoed by 0x20010008)");
     assert_true(bus.master.axis[0].rtt_count >= c); /* every timely reply is timed */
+    /* The orderly end walks the late drive down by its late statuswords, a cycle behind the
+     * others, instead of repeating one step until the enable timeout (2 s) ends it. */
+    uint16_t cws[3][8];
+    int ncw[3] = {0};
+    uint32_t cycles = shut_down(20, cws, ncw);
+    printf("orderly end with the late drive: %u cycles, node 2 controlwords", cycles);
+    for (int k = 0; k < ncw[1]; k++) {
+        printf(" %04x", cws[1][k]);
+    }
+    printf("\n");
+    assert_in_range(cycles, 1, 6);
+    assert_int_equal(bus.master.stats.shut_down_timeouts, 0);
+    assert_true(bus.drive[1].state == RIG_CIA402_READY_TO_SWITCH_ON ||
+                bus.drive[1].state == RIG_CIA402_SWITCH_ON_DISABLED);
+    assert_int_equal(bus.drive[1].nmt, RIG_CO_NMT_STATE_PRE_OPERATIONAL);
     /* The SYNC carries its counter (DLC 1) and wraps at 240. */
     bus_init_timed(&bus, 1, -1, NULL, 240, 0x20010008u, 3);
     bus_bring_up(&bus, 100);
