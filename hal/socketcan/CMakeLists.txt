@@ -24,7 +24,15 @@ if(RIG_HOST_BUILD AND CMAKE_SYSTEM_NAME STREQUAL "Linux")
   target_link_libraries(rig_hal_socketcan PUBLIC rig_canopen)
   rig_c_warnings(rig_hal_socketcan)
 
-  add_executable(rig-drive-sim drive_sim/rig_drive_sim.c)
-  target_link_libraries(rig-drive-sim PRIVATE rig_can_drive rig_hal_socketcan)
-  rig_c_warnings(rig-drive-sim)
+  # The run in C (rig_drive_sim.c), the command line in C++ with CLI11 as every rig tool.
+  add_library(rig_drive_sim_run STATIC drive_sim/rig_drive_sim.c)
+  target_include_directories(rig_drive_sim_run PUBLIC drive_sim)
+  target_link_libraries(rig_drive_sim_run PUBLIC rig_can_drive rig_hal_socketcan)
+  rig_c_warnings(rig_drive_sim_run)
+  find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
+  add_executable(rig-drive-sim drive_sim/rig_drive_sim_main.cpp)
+  # cli_checks.hpp: the command-line checks every host tool shares.
+  target_include_directories(rig-drive-sim PRIVATE ${CLI11_INCLUDE_DIR} ${PROJECT_SOURCE_DIR}/host/common)
+  target_link_libraries(rig-drive-sim PRIVATE rig_drive_sim_run)
+  rig_cxx_warnings(rig-drive-sim)
 endif()

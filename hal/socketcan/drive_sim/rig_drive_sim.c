@@ -1,4 +1,5 @@
-/* rig-drive-sim: N simulated CiA 402 drives on a CAN interface (docs/can-bus.md).
+/* rig-drive-sim: N simulated CiA 402 drives on a CAN interface (docs/can-bus.md). The
+ * command line is read in rig_drive_sim_main.cpp (CLI11, as every rig tool); this is the run.
  *
  * Each drive is a rig_can_drive (the protocol logic, no I/O) around the joint plant of
  * hal/sim; this program only moves frames between them and a CAN_RAW socket, and keeps the
@@ -19,29 +20,12 @@
 #include <string.h>
 #include <time.h>
 
-#include "rig_can_drive.h"
+#include "rig_drive_sim.h"
 #include "rig_socketcan.h"
 
-#define MAX_DRIVES 8
+#define MAX_DRIVES RIG_DRIVE_SIM_MAX_DRIVES
 
-typedef struct options {
-    const char *ifname;
-    int count;
-    uint8_t node[MAX_DRIVES];
-    double initial[MAX_DRIVES];
-    double counts_per_rad;
-    double kp, kv;
-    double following_error_window;
-    double following_error_time;
-    double quick_stop_decel;
-    int fault_node; /* 0: injections apply to every drive */
-    rig_can_drive_faults faults;
-    bool boot_in_fault;
-    rig_can_drive_pdo rpdo, tpdo; /* power-on mapping; count 0: rig's */
-    const char *log_path;
-    const char *ready_path;
-    uint32_t idle_exit_ms; /* 0: run until SIGINT/SIGTERM */
-} options;
+typedef rig_drive_sim_options options;
 
 static volatile sig_atomic_t stop;
 
@@ -51,65 +35,8 @@ static void on_signal(int sig)
     stop = 1;
 }
 
-static void usage(void)
-{
-    fprintf(stderr,
-            "usage: rig-drive-sim [options]\n"
-            "  --interface IF          CAN interface (default vcan0)\n"
-            "  --nodes 1,2,3           node ids, one drive each (default 1,2,3)\n"
-            "  --initial a,b,c         initial joint positions, rad (default 0)\n"
-            "  --counts-per-rad X      encoder scale (default 10000)\n"
-            "  --kp X --kv X           the plant's gains, 1/s (default 23, 150)\n"
-            "  --following-window X    0x6065: |target - actual| above X rad for longer than\n"
-            "  --following-time S      0x6066 (S seconds, default 0): bit 13 and FAULT 0x8611\n"
-            "  --quick-stop-decel A    0x6085: the quick stop ramp, rad/s^2 (default 20)\n"
-            "fault injection (counts are SYNCs since the drive's boot-up):\n"
-            "  --fault-node ID         apply the injections below (and --mapping) to this node only\n"
-            "  --silent-after N        send nothing at all from the N-th SYNC on\n"
-            "  --mute-heartbeat-after N  stop the heartbeat from the N-th SYNC on\n"
-            "  --fault-after N         raise a fault (EMCY) at the N-th SYNC\n"
-            "  --fault-code C          its EMCY error code (default 0x5000)\n"
-            "  --drop-every N          drop every N-th TPDO\n"
-            "  --late-after N --late-cycles L  from the N-th SYNC on, answer L SYNCs late\n"
-            "  --garbage-every N       send a malformed frame after every N-th SYNC\n"
-            "  --following-error-after N  report a following error from the N-th SYNC on\n"
-            "  --enable-delay N        stay switched on N SYNCs before enabling (a brake)\n"
-            "  --warning-after N --warning-code C  one EMCY C without the error bit (a warning)\n"
-            "  --error-after N --error-code C  one EMCY C with the error bit, staying enabled\n"
-            "  --boot-in-fault         power on in FAULT (exercises the master's fault reset)\n"
-            "  --mapping PDO=E,E[@T]   power-on mapping of rpdo1 or tpdo1: entries like\n"
-            "                          0x60410010, transmission type T (default 1); e.g. the\n"
-            "                          common factory default tpdo1=0x60410010@255\n"
-            "other:\n"
-            "  --log FILE              per SYNC and drive: sync node position(rad) statusword\n"
-            "  --ready-file FILE       created once the socket is open\n"
-            "  --idle-exit-ms MS       exit after MS ms without a frame (default: never)\n");
-}
-
-static int parse_list(const char *s, double *out, int max)
-{
-    int n = 0;
-    char *end;
-    while (*s && n < max) {
-        out[n++] = strtod(s, &end);
-        if (end == s) {
-            return -1;
-        }
-        s = *end == ',' ? end + 1 : end;
-        if (*end && *end != ',') {
-            return -1;
-        }
-    }
-    return n;
-}
-
-static uint32_t parse_u32(const char *s)
-{
-    return (uint32_t)strtoul(s, NULL, 0);
-}
-
 /* --mapping rpdo1=E,E[@T] or tpdo1=E,E[@T]. */
-static int parse_mapping(const char *v, options *o)
+int rig_drive_sim_parse_mapping(const char *v, rig_drive_sim_options *o)
 {
     rig_can_drive_pdo *p = strncmp(v, "rpdo1=", 6) == 0   ? &o->rpdo
                            : strncmp(v, "tpdo1=", 6) == 0 ? &o->tpdo
@@ -138,117 +65,6 @@ static int parse_mapping(const char *v, options *o)
         }
     }
     return p->count > 0 ? 0 : -1;
-}
-
-static int parse(int argc, char **argv, options *o)
-{
-    memset(o, 0, sizeof *o);
-    o->ifname = "vcan0";
-    o->count = 3;
-    for (int i = 0; i < 3; i++) {
-        o->node[i] = (uint8_t)(i + 1);
-    }
-    o->counts_per_rad = 10000.0;
-    o->kp = 23.0;
-    o->kv = 150.0;
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
-        bool takes = true;
-        if (strcmp(a, "--boot-in-fault") == 0) {
-            o->boot_in_fault = true;
-            takes = false;
-        } else if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
-            usage();
-            exit(0);
-        } else if (v == NULL) {
-            fprintf(stderr, "rig-drive-sim: %s wants a value\n", a);
-            return -1;
-        } else if (strcmp(a, "--interface") == 0) {
-            o->ifname = v;
-        } else if (strcmp(a, "--nodes") == 0) {
-            double ids[MAX_DRIVES];
-            int n = parse_list(v, ids, MAX_DRIVES);
-            if (n < 1) {
-                fprintf(stderr, "rig-drive-sim: --nodes %s: want ids like 1,2,3\n", v);
-                return -1;
-            }
-            o->count = n;
-            for (int k = 0; k < n; k++) {
-                if (ids[k] < 1 || ids[k] > 127) {
-                    fprintf(stderr, "rig-drive-sim: node id %g out of 1..127\n", ids[k]);
-                    return -1;
-                }
-                o->node[k] = (uint8_t)ids[k];
-            }
-        } else if (strcmp(a, "--initial") == 0) {
-            if (parse_list(v, o->initial, MAX_DRIVES) < 1) {
-                fprintf(stderr, "rig-drive-sim: --initial %s: want radians like 0,0.1\n", v);
-                return -1;
-            }
-        } else if (strcmp(a, "--counts-per-rad") == 0) {
-            o->counts_per_rad = strtod(v, NULL);
-        } else if (strcmp(a, "--kp") == 0) {
-            o->kp = strtod(v, NULL);
-        } else if (strcmp(a, "--kv") == 0) {
-            o->kv = strtod(v, NULL);
-        } else if (strcmp(a, "--following-window") == 0) {
-            o->following_error_window = strtod(v, NULL);
-        } else if (strcmp(a, "--following-time") == 0) {
-            o->following_error_time = strtod(v, NULL);
-        } else if (strcmp(a, "--quick-stop-decel") == 0) {
-            o->quick_stop_decel = strtod(v, NULL);
-        } else if (strcmp(a, "--fault-node") == 0) {
-            o->fault_node = (int)parse_u32(v);
-        } else if (strcmp(a, "--silent-after") == 0) {
-            o->faults.silent_after = parse_u32(v);
-        } else if (strcmp(a, "--mute-heartbeat-after") == 0) {
-            o->faults.mute_heartbeat_after = parse_u32(v);
-        } else if (strcmp(a, "--fault-after") == 0) {
-            o->faults.fault_after = parse_u32(v);
-        } else if (strcmp(a, "--fault-code") == 0) {
-            o->faults.fault_code = (uint16_t)parse_u32(v);
-        } else if (strcmp(a, "--drop-every") == 0) {
-            o->faults.drop_every = parse_u32(v);
-        } else if (strcmp(a, "--late-after") == 0) {
-            o->faults.late_after = parse_u32(v);
-        } else if (strcmp(a, "--late-cycles") == 0) {
-            o->faults.late_cycles = parse_u32(v);
-        } else if (strcmp(a, "--garbage-every") == 0) {
-            o->faults.garbage_every = parse_u32(v);
-        } else if (strcmp(a, "--warning-after") == 0) {
-            o->faults.warning_after = parse_u32(v);
-        } else if (strcmp(a, "--warning-code") == 0) {
-            o->faults.warning_code = (uint16_t)parse_u32(v);
-        } else if (strcmp(a, "--error-after") == 0) {
-            o->faults.error_after = parse_u32(v);
-        } else if (strcmp(a, "--error-code") == 0) {
-            o->faults.error_code = (uint16_t)parse_u32(v);
-        } else if (strcmp(a, "--enable-delay") == 0) {
-            o->faults.enable_delay = parse_u32(v);
-        } else if (strcmp(a, "--following-error-after") == 0) {
-            o->faults.following_error_after = parse_u32(v);
-        } else if (strcmp(a, "--mapping") == 0) {
-            if (parse_mapping(v, o) != 0) {
-                fprintf(stderr, "rig-drive-sim: --mapping %s: want rpdo1= or tpdo1= and entries "
-                                "like 0x60410010,0x60640020, optionally @TYPE\n", v);
-                return -1;
-            }
-        } else if (strcmp(a, "--log") == 0) {
-            o->log_path = v;
-        } else if (strcmp(a, "--ready-file") == 0) {
-            o->ready_path = v;
-        } else if (strcmp(a, "--idle-exit-ms") == 0) {
-            o->idle_exit_ms = parse_u32(v);
-        } else {
-            fprintf(stderr, "rig-drive-sim: unknown option %s (see --help)\n", a);
-            return -1;
-        }
-        if (takes) {
-            i++;
-        }
-    }
-    return 0;
 }
 
 typedef struct sim {
@@ -323,12 +139,9 @@ static void print_stats(void)
             s.tx_dropped);
 }
 
-int main(int argc, char **argv)
+int rig_drive_sim_run(const rig_drive_sim_options *options_in)
 {
-    if (parse(argc, argv, &s.opt) != 0) {
-        usage();
-        return 2;
-    }
+    s.opt = *options_in;
     const options *o = &s.opt;
     for (int d = 0; d < o->count; d++) {
         bool faulty = o->fault_node == 0 || o->fault_node == o->node[d];
