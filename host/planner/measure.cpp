@@ -58,14 +58,22 @@ Measures measure(const Task &task, const PlannedPath &path, const SampledTraject
     Measures m;
     const double ts = x.period;
     const std::size_t n = x.q.size();
-    for (std::size_t k = 1; k + 1 < n; ++k) {
-        const Vec3 dd = (x.q[k + 1] - 2.0 * x.q[k] + x.q[k - 1]).cwiseAbs() / (ts * ts);
+    // The differences the servo sees: the runtime holds the plan at its first sample before it
+    // and at its last after it (rig_sample_check.h), so q[-1] = q[-2] = q[0] and
+    // q[n] = q[n+1] = q[n-1]; the differences across those holds are the start and the end
+    // at rest, checked like every other.
+    const auto held = [&](long k) {
+        return x.q[static_cast<std::size_t>(std::clamp(k, 0L, static_cast<long>(n) - 1))];
+    };
+    const long last = static_cast<long>(n) - 1;
+    for (long k = 0; k <= last; ++k) {
+        const Vec3 dd = (held(k + 1) - 2.0 * held(k) + held(k - 1)).cwiseAbs() / (ts * ts);
         if ((dd.array() > task.accel_limit.array()).any())
             ++m.over_limit_samples;
         for (int j = 0; j < 3; ++j)
             if (dd[j] > m.peak_accel[j]) {
                 m.peak_accel[j] = dd[j];
-                m.peak_accel_sample[static_cast<std::size_t>(j)] = k;
+                m.peak_accel_sample[static_cast<std::size_t>(j)] = static_cast<std::size_t>(k);
             }
     }
     for (std::size_t k = 1; k < n; ++k) {
@@ -113,13 +121,16 @@ Measures measure(const Task &task, const PlannedPath &path, const SampledTraject
     m.accel_ratio = m.peak_accel.cwiseQuotient(task.accel_limit);
     m.velocity_ratio = m.peak_velocity.cwiseQuotient(task.velocity_limit); // 0 for no limit
     if (has_jerk_limit(task)) {
-        for (std::size_t k = 1; k + 2 < n; ++k) {
-            const Vec3 ddd = (x.q[k + 2] - 3.0 * x.q[k + 1] + 3.0 * x.q[k] - x.q[k - 1]).cwiseAbs() /
-                             (ts * ts * ts);
+        // From the start's hold (q[1] - q[0]) to the end's (q[n-2] - q[n-1]).
+        for (long k = -1; k <= last; ++k) {
+            const Vec3 ddd =
+                (held(k + 2) - 3.0 * held(k + 1) + 3.0 * held(k) - held(k - 1)).cwiseAbs() /
+                (ts * ts * ts);
             for (int j = 0; j < 3; ++j)
                 if (ddd[j] > m.peak_jerk[j]) {
                     m.peak_jerk[j] = ddd[j];
-                    m.peak_jerk_sample[static_cast<std::size_t>(j)] = k;
+                    m.peak_jerk_sample[static_cast<std::size_t>(j)] =
+                        static_cast<std::size_t>(std::max(k, 0L));
                 }
         }
         m.jerk_ratio = m.peak_jerk.cwiseQuotient(task.jerk_limit);

@@ -7,6 +7,8 @@
 //   joint positions     against the robot's joint limits
 //   joint jerk          |q[k+2] - 3 q[k+1] + 3 q[k] - q[k-1]| / t_s^3  against the jerk
 //                       limits, when the task gives them (limits.joint_jerk)
+// The differences run across the holds before the first sample and after the last, as the
+// runtime plays them (rig_sample_check.h): the start and the end at rest are checked too.
 // The planner refuses to hand out taught data whose measured ratios exceed 1.
 
 #include "path.hpp"

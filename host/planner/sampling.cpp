@@ -38,8 +38,8 @@ struct Sampler {
 } // namespace
 
 double sample_count(double duration, double period) {
-    // k = 0 .. ceil(duration / t_s), and the start and end each held once more.
-    return std::ceil(duration / period) + 3.0;
+    // k = 0 .. ceil(duration / t_s).
+    return std::ceil(duration / period) + 1.0;
 }
 
 Expected<bool> check_sample_count(double duration, double period, std::uint64_t max_samples) {
@@ -77,9 +77,10 @@ Expected<SampledTrajectory> sample_time_law(const ArmGeometry &arm, const Planne
     const double end_s = path.pieces.back().length;
     const auto steps = static_cast<long>(std::ceil(law.duration / period));
 
-    // Held at the start for one period, so the servo starts from rest.
-    if (auto r = sampler.add(0, 0.0); !r)
-        return r.error();
+    // No sample is repeated at either end: the runtime holds the plan at its first sample
+    // before it and at its last after it (rig_sample_check.h), and measure() checks the
+    // differences across both holds, so k = 0 is the start at rest and the first k t_s >= T
+    // the end at rest.
     std::size_t span = 0;
     for (long k = 0; k <= steps; ++k) {
         const double t = static_cast<double>(k) * period;
@@ -97,9 +98,6 @@ Expected<SampledTrajectory> sample_time_law(const ArmGeometry &arm, const Planne
         if (auto r = sampler.add(sp.piece, s); !r)
             return r.error();
     }
-    // Held at the end for one period: the last two samples are the end point at rest.
-    if (auto r = sampler.add(last_piece, end_s); !r)
-        return r.error();
     return out;
 }
 

@@ -2,8 +2,9 @@
 // Stage 3, sampling: the time law read at the fixed period t_s and turned into joint
 // positions by inverse kinematics (2). The result is the taught data before it is written.
 //
-// The first and last samples are the start and end points, each repeated once so that the
-// servo sees the arm at rest before the first step and after the last.
+// The first and last samples are the start and end points, each once: the runtime holds a
+// plan at its first sample before it starts and at its last after it ends
+// (firmware/core/rig_sample_check.h), which is where the arm is at rest.
 
 #include "expected.hpp"
 #include "path.hpp"

@@ -27,7 +27,7 @@ add_test(NAME test_planner_cli_refuses_bad_task
           ${CMAKE_CURRENT_BINARY_DIR}/cli-bad/out
           $<TARGET_FILE:rig-plan> ${CMAKE_CURRENT_BINARY_DIR}/bad_task.toml
           --out-dir ${CMAKE_CURRENT_BINARY_DIR}/cli-bad/out)
-# A plan of more samples than --max-samples (the paper task needs 1571): refused before
+# A plan of more samples than --max-samples (the paper task needs 1559): refused before
 # sampling, and nothing written.
 add_test(NAME test_planner_cli_refuses_too_many_samples
   COMMAND ${PROJECT_SOURCE_DIR}/tests/host/refuses.sh 1 "max-samples"

@@ -54,13 +54,13 @@ void refuse_stays_available(void **) {
     expect_parts(path.error().text(), {"segment too short for its corners"});
 }
 
-// The paper task needs 1571 samples at 1 ms: --max-samples 1000 refuses it, naming both.
+// The paper task needs 1559 samples at 1 ms: --max-samples 1000 refuses it, naming both.
 void more_samples_than_asked_is_refused_before_sampling(void **) {
     rig::PaperOptions options;
     options.max_samples = 1000;
     auto plan = rig::plan_paper(task_from(paper_task_toml()), options);
     assert_false(static_cast<bool>(plan));
-    expect_parts(plan.error().text(), {"sampling", "would need 1561", "--max-samples 1000"});
+    expect_parts(plan.error().text(), {"sampling", "would need 1559", "--max-samples 1000"});
     options.max_samples = 2000; // within it: planned
     assert_true(static_cast<bool>(rig::plan_paper(task_from(paper_task_toml()), options)));
 }

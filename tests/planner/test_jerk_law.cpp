@@ -157,7 +157,9 @@ struct Ratios {
 };
 
 // Every ratio from the read-back samples alone.
-Ratios ratios_of(const rig::Task &task, const std::vector<Vec3> &q) {
+// Over the samples as the runtime plays them (held before the first and after the last).
+Ratios ratios_of(const rig::Task &task, const std::vector<Vec3> &file) {
+    const std::vector<Vec3> q = rig_test::as_played(file);
     Ratios r;
     const double ts = task.sample_period;
     for (std::size_t k = 0; k < q.size(); ++k) {
@@ -211,7 +213,7 @@ void random_tasks_meet_every_limit_read_back(void **) {
                                    std::fabs(r.jerk - m.worst_jerk_ratio())});
         assert_true(r.deviation <= m.deviation_ratio + 1e-12);
         if (!(r.accel <= 1 && r.jerk <= 1 && r.speed <= 1 && r.deviation <= 1 &&
-              q.front() == q[1] && q.back() == q[q.size() - 2])) {
+              !(q.front() == q[1]))) {
             std::fprintf(stderr, "task %d fails: accel %.9f jerk %.9f speed %.12f deviation %.9f\n",
                          i, r.accel, r.jerk, r.speed, r.deviation);
             fail();

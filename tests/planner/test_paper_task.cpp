@@ -46,8 +46,18 @@ void paper_task_starts_and_ends_at_rest_at_its_points(void **) {
     const auto &q = plan->samples.q;
     assert_true((p.front() - task.waypoints.front()).norm() < 1e-12);
     assert_true((p.back() - task.waypoints.back()).norm() < 1e-12);
-    assert_true(q[0] == q[1]);
-    assert_true(q[q.size() - 1] == q[q.size() - 2]);
+    // No sample is repeated at either end (the runtime holds the first and the last): the
+    // plan moves from its first step, and the step out of rest and into it are within the
+    // limits as second differences across those holds.
+    assert_true(q[0] != q[1]);
+    assert_true(q[q.size() - 1] != q[q.size() - 2]);
+    const double ts = task.sample_period;
+    for (int j = 0; j < 3; ++j) {
+        assert_true(std::fabs(q[1][j] - q[0][j]) / (ts * ts) <= task.accel_limit[j]);
+        assert_true(std::fabs(q[q.size() - 2][j] - q.back()[j]) / (ts * ts) <= task.accel_limit[j]);
+    }
+    // Its samples are k t_s for k = 0 .. ceil(T / t_s): no period added at either end.
+    assert_true(q.size() == static_cast<std::size_t>(std::ceil(plan->law.duration / ts)) + 1);
 }
 
 void corner_speeds_are_below_v_t_max(void **) {

@@ -86,8 +86,10 @@ void check_plan(const rig::Task &task, const rig::Plan &plan, int index, Worst &
     worst.deviation = std::max(worst.deviation, m.deviation_ratio);
     worst.endpoint = std::max(worst.endpoint, endpoint);
     worst.backstep = std::max(worst.backstep, backstep);
-    if (!(m.meets_limits() && plan.within_allowance() && endpoint < 1e-12 && q[0] == q[1] &&
-          q[q.size() - 1] == q[q.size() - 2] && backstep < 1e-9)) {
+    // No repeated sample at the start (the first step is the first t_s of motion); the holds
+    // at both ends are checked on the file below.
+    if (!(m.meets_limits() && plan.within_allowance() && endpoint < 1e-12 && !(q[0] == q[1]) &&
+          backstep < 1e-9)) {
         std::fprintf(stderr, "task %d fails: accel %.9f speed %.9f deviation %.9f endpoint %.3g backstep %.3g\n",
                      index, m.worst_accel_ratio(), m.speed_ratio, m.deviation_ratio, endpoint, backstep);
         fail();
@@ -134,14 +136,16 @@ std::vector<std::array<double, 3>> read_back(const rig::Plan &plan, rig_td_heade
 }
 
 // The limits, on the samples read back: every |q[k+1] - 2 q[k] + q[k-1]| / T^2 within the
-// task's qdd_j^max (and within what the header claims), at rest at both ends, and the same
-// samples the planner holds. Returns the worst ratio to the limit.
+// task's qdd_j^max (and within what the header claims), across the holds at both ends as the
+// runtime plays them (so from rest and to rest), and the same samples the planner holds.
+// Returns the worst ratio to the limit.
 double check_file(const rig::Task &task, const rig::Plan &plan, int index, Worst &worst) {
     rig_td_header header;
-    const auto q = read_back(plan, header);
+    const auto file = read_back(plan, header);
+    const auto q = rig_test::as_played(file, 1);
     assert_int_equal(header.joint_count, 3);
-    assert_int_equal(q.size(), plan.samples.q.size());
-    assert_int_equal(header.sample_count, q.size());
+    assert_int_equal(file.size(), plan.samples.q.size());
+    assert_int_equal(header.sample_count, file.size());
     assert_int_equal(header.period_ns, std::llround(task.sample_period * 1e9));
     const double period = header.period_ns * 1e-9;
     double ratio = 0;
@@ -159,10 +163,9 @@ double check_file(const rig::Task &task, const rig::Plan &plan, int index, Worst
             fail();
         }
     }
-    for (std::size_t k = 0; k < q.size(); ++k)
+    for (std::size_t k = 0; k < file.size(); ++k)
         for (int j = 0; j < 3; ++j)
-            assert_true(q[k][j] == plan.samples.q[k][j]);
-    assert_true(q[0] == q[1] && q[q.size() - 1] == q[q.size() - 2]);
+            assert_true(file[k][j] == plan.samples.q[k][j]);
     worst.file_accel = std::max(worst.file_accel, ratio);
     return ratio;
 }

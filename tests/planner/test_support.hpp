@@ -16,6 +16,7 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <vector>
 
 extern "C" {
 #include "rig_taught_data.h"
@@ -69,6 +70,17 @@ inline rig::Task task_from(const std::string &toml) {
         fail();
     }
     return checked.value();
+}
+
+// The samples as the runtime plays them: held at the first before it starts and at the last
+// after it ends (firmware/core/rig_sample_check.h), `hold` copies each side, so a test's
+// differences over the result include the start and the end at rest.
+template <class Sample>
+std::vector<Sample> as_played(const std::vector<Sample> &q, std::size_t hold = 3) {
+    std::vector<Sample> out(hold, q.front());
+    out.insert(out.end(), q.begin(), q.end());
+    out.insert(out.end(), hold, q.back());
+    return out;
 }
 
 // Replaces the first occurrence of `from` in text (the test's edit to a good task).
