@@ -33,7 +33,7 @@ struct Measures {
     // Between samples: the servo interpolates joint positions linearly, and forward() of that
     // joint-space chord bows away from the Cartesian path. m, the largest distance of a chord
     // point (every 1/8 of each step) to the objective path, and / the larger allowance of
-    // its two samples. Reported; not yet planned within (docs/planner.md).
+    // its two samples. Planned within by chord_deviation_bound (task.hpp); measured here.
     double max_chord_deviation = 0, chord_deviation_ratio = 0;
     std::size_t max_chord_deviation_sample = 0; // the step into this sample
     bool within_joint_limits = true;

@@ -1,5 +1,8 @@
 #include "task.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 namespace rig {
 
 std::string where(const Task &task, const std::string &field) {
@@ -22,7 +25,19 @@ double corner_rho(const Task &task, std::size_t corner) {
 
 double corner_planning_allowance(const Task &task, std::size_t corner) {
     const double rho = corner_rho(task, corner);
-    return rho > 0 ? rho - task.tracking_reserve : 0.0;
+    return rho > 0 ? rho - task.tracking_reserve - chord_deviation_bound(task) : 0.0;
+}
+
+double chord_deviation_bound(const Task &task) {
+    const double h2 = task.sample_period * task.sample_period / 8.0;
+    const Vec3 e = task.accel_limit * h2; // per joint, rad
+    double radius = 0;
+    for (const Vec3 &w : task.waypoints)
+        radius = std::max(radius, std::hypot(w[0], w[1]));
+    const double arm = task.arm.L2 + task.arm.L3;
+    // The offset point's wrist radius differs by at most L2 |e_2| + L3 |e_2 + e_3|.
+    radius += arm * e[1] + task.arm.L3 * e[2];
+    return radius * e[0] + arm * e[1] + task.arm.L3 * e[2];
 }
 
 const char *corner_rule_name(CornerRule rule) {

@@ -115,8 +115,19 @@ inline double planning_allowance(const Task &task) {
 // The assigned velocity of segment i and the allowance of corner c (0: an exact stop).
 double segment_velocity(const Task &task, std::size_t segment);
 double corner_rho(const Task &task, std::size_t corner);
-// What corner c's rule may use: its rho less the tracking reserve (0 at an exact stop).
+// What corner c's rule may use: its rho less the tracking reserve and chord_deviation_bound
+// (0 at an exact stop).
 double corner_planning_allowance(const Task &task, std::size_t corner);
+
+// How far, at most, the servo's reference leaves the planned path between two samples, m.
+// The runtime interpolates joint positions linearly over each period h = t_s; a C^1 joint
+// trajectory with |qdd_j| <= A_j leaves its chord by at most e_j = A_j h^2 / 8, and
+// forward() moves by at most sum_j |dp/dq_j| e_j for such an offset, where |dp/dq_1| is the
+// wrist radius (at most the waypoints' largest, since the path lies in their convex hull,
+// plus what e moves it), |dp/dq_2| the shoulder-to-wrist distance (<= L2 + L3) and
+// |dp/dq_3| = L3. Every corner's rule is given this much less, so the chords stay within
+// rho; grows as t_s^2 (docs/planner.md, "Between samples").
+double chord_deviation_bound(const Task &task);
 
 const char *corner_rule_name(CornerRule rule);
 const char *time_law_name(TimeLawKind law);

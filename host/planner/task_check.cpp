@@ -44,6 +44,31 @@ Expected<Task> check_task(Task task) {
             return Error{where(task, names[i]), buf};
         }
     }
+    // Between samples the reference may leave the path by chord_deviation_bound: a period so
+    // coarse that this reaches the allowance (less the tracking reserve) leaves no room for
+    // any corner. Exact stops (rho 0) hold their samples to the path, not their chords.
+    const double chord = chord_deviation_bound(task);
+    const std::size_t corners = w.size() >= 2 ? w.size() - 2 : 0;
+    double tightest = corners == 0 ? task.allowance : 0.0;
+    for (std::size_t c = 0; c < corners; ++c) {
+        const double rho = corner_rho(task, c);
+        if (rho > 0 && (tightest == 0 || rho < tightest))
+            tightest = rho;
+    }
+    if (tightest > 0 && !(chord < tightest - task.tracking_reserve)) {
+        const double room = tightest - task.tracking_reserve;
+        char buf[400];
+        std::snprintf(buf, sizeof buf,
+                      "%.6g s is too coarse for an allowance of %.6g mm: between samples the "
+                      "joint-space chord may leave the path by up to %.6g mm (A_j t_s^2 / 8 "
+                      "through the arm), which must stay below rho%s = %.6g mm; use a "
+                      "sample_period below %.3g s, lower limits.joint_acceleration, or raise "
+                      "the allowance",
+                      task.sample_period, tightest * 1e3, chord * 1e3,
+                      task.tracking_reserve > 0 ? " - tracking_reserve" : "", room * 1e3,
+                      task.sample_period * std::sqrt(std::max(room, 0.0) / chord));
+        return Error{where(task, "motion.sample_period"), buf};
+    }
     for (std::size_t i = 0; i + 1 < w.size(); ++i) {
         const Vec3 a = w[i], b = w[i + 1];
         const double length = (b - a).norm();

@@ -284,13 +284,21 @@ void events_fire_at_their_points(void **) {
         assert_true(e.sample + 1 >= nearest && e.sample <= nearest + 1);
     }
     assert_true(plan.events[0].event.value == 2.0); // M3 carries the S in force
-    // The stop corner: the arm at rest at the vertex (two samples there).
+    // The stop corner: the arm comes to rest at the vertex and leaves it from rest, so the
+    // sample nearest the moment of rest is at most half a period from it, and within
+    // a (t_s / 2)^2 / 2 of the vertex for the tool's largest acceleration a, at most
+    // (L1 + L2 + L3) max_j A_j here (no sample need land on the vertex itself: no
+    // repeated samples are written since issue 12).
     const Vec3 stop = points[2];
-    int at_vertex = 0;
+    double nearest_stop = 1e9;
     for (const Vec3 &x : played.p)
-        at_vertex += (x - stop).norm() < 1e-9;
-    std::printf("exact stop: %d samples within 1 nm of the vertex\n", at_vertex);
-    assert_true(at_vertex >= 1);
+        nearest_stop = std::min(nearest_stop, (x - stop).norm());
+    const double ts = task.sample_period;
+    const double reach = task.arm.L1 + task.arm.L2 + task.arm.L3;
+    const double bound = reach * task.accel_limit.maxCoeff() * (ts / 2) * (ts / 2) / 2;
+    std::printf("exact stop: nearest sample %.3g m from the vertex (bound %.3g m)\n",
+                nearest_stop, bound);
+    assert_true(nearest_stop <= bound);
 }
 
 } // namespace

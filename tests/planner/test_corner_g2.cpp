@@ -140,9 +140,12 @@ void g2_rule_plans_the_paper_task_within_the_allowance(void **) {
     if (!plan)
         std::fprintf(stderr, "%s\n", plan.error().text().c_str());
     assert_true(plan.ok());
-    for (const rig::Corner &k : plan->path.corners) {
+    // Each blend uses what its rule is given: rho less the chord bound (docs/planner.md).
+    for (std::size_t c = 0; c < plan->path.corners.size(); ++c) {
+        const rig::Corner &k = plan->path.corners[c];
         assert_true(k.g2 != nullptr);
-        assert_true(std::fabs(rig::corner_deviation_from_path(k) / task.allowance - 1) < 1e-8);
+        assert_true(std::fabs(rig::corner_deviation_from_path(k) /
+                                  rig::corner_planning_allowance(task, c) - 1) < 1e-8);
     }
     std::printf("paper task, g2 corners, paper law: duration %.4f s, deviation / rho %.6f, "
                 "accel ratio %.5f\n",

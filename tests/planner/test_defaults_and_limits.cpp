@@ -79,21 +79,41 @@ void more_samples_than_the_format_holds_is_refused(void **) {
 }
 
 // Between samples the joint-space chord goes further from the path than the samples, the more
-// the coarser the period.
-void chord_deviation_is_measured_between_samples(void **) {
-    const auto ratios = [](const std::string &period) {
-        auto plan = rig::plan_paper(task_from(
-            edit(paper_task_toml(), "sample_period = 0.001", "sample_period = " + period)));
-        assert_true(static_cast<bool>(plan));
-        std::printf("t_s %s s: samples %.6f rho, chords %.6f rho\n", period.c_str(),
-                    plan->measures.deviation_ratio, plan->measures.chord_deviation_ratio);
-        return std::pair{plan->measures.deviation_ratio, plan->measures.chord_deviation_ratio};
+// the coarser the period (t_s^2): the corners are planned within rho less its bound, so the
+// chords stay within rho, and a period whose bound leaves no room is refused, naming both.
+void chord_deviation_is_planned_within_the_allowance(void **) {
+    const auto at = [](const std::string &period) {
+        return task_from(edit(paper_task_toml(), "sample_period = 0.001", "sample_period = " + period));
     };
-    const auto fine = ratios("0.001"), coarse = ratios("0.05");
-    // The chords find the arcs' apex the samples step over (0.9999 against 0.9908 at 1 ms).
-    assert_true(fine.second >= fine.first && fine.second <= 1.0 + 1e-3);
-    assert_true(coarse.first <= 1.0);
-    assert_true(coarse.second > coarse.first + 0.03);
+    for (const char *period : {"0.001", "0.01", "0.03", "0.04"}) {
+        const rig::Task task = at(period);
+        const double bound = rig::chord_deviation_bound(task);
+        auto plan = rig::plan_paper(task);
+        assert_true(static_cast<bool>(plan));
+        const rig::Measures &m = plan->measures;
+        std::printf("t_s %s s: bound %.4g mm (%.4f rho); samples %.6f rho, chords %.6f rho\n",
+                    period, bound * 1e3, bound / task.allowance, m.deviation_ratio,
+                    m.chord_deviation_ratio);
+        assert_true(m.deviation_ratio <= 1.0 - bound / task.allowance);
+        assert_true(m.chord_deviation_ratio <= 1.0);
+        // At a coarse period the bound is needed: the chords go beyond what the corners were
+        // given (at 1 ms they stay inside it).
+        if (task.sample_period >= 0.03)
+            assert_true(m.max_chord_deviation > task.allowance - bound);
+    }
+    for (const char *period : {"0.05", "0.1"}) {
+        auto parsed = rig::parse_task(edit(paper_task_toml(), "sample_period = 0.001",
+                                           std::string("sample_period = ") + period),
+                                      "test.toml");
+        assert_true(static_cast<bool>(parsed));
+        auto checked = rig::check_task(parsed.value());
+        assert_false(static_cast<bool>(checked));
+        char bound[32];
+        std::snprintf(bound, sizeof bound, "%.6g mm", rig::chord_deviation_bound(parsed.value()) * 1e3);
+        expect_parts(checked.error().text(),
+                     {"test.toml:", "motion.sample_period", (std::string(period) + " s").c_str(),
+                      "allowance of 4 mm", bound});
+    }
 }
 
 void sample_count_matches_the_sampler(void **) {
@@ -113,7 +133,7 @@ int main(void) {
         cmocka_unit_test(more_samples_than_asked_is_refused_before_sampling),
         cmocka_unit_test(more_samples_than_the_format_holds_is_refused),
         cmocka_unit_test(sample_count_matches_the_sampler),
-        cmocka_unit_test(chord_deviation_is_measured_between_samples),
+        cmocka_unit_test(chord_deviation_is_planned_within_the_allowance),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
