@@ -141,6 +141,54 @@ bool read_taught_data(const std::string &path, TaughtData &out, std::string &err
     return ok;
 }
 
+bool stream_taught_data(const rig_td_header &header, const std::vector<rig_td_event> &events,
+                        const std::function<const double *(std::uint32_t)> &sample,
+                        const std::function<bool(const uint8_t *, std::size_t)> &put,
+                        std::string &error)
+{
+    rig_td_writer writer;
+    uint8_t buffer[RIG_TD_HEADER_SIZE];
+    static_assert(RIG_TD_HEADER_SIZE >= RIG_TD_WRITER_SAMPLE_MAX(RIG_MAX_JOINTS) &&
+                      RIG_TD_HEADER_SIZE >= RIG_TD_EVENT_SIZE &&
+                      RIG_TD_HEADER_SIZE >= RIG_TD_TRAILER_SIZE,
+                  "one buffer for every piece");
+    rig_td_result result = rig_td_writer_begin(&writer, &header, buffer);
+    if (result != RIG_TD_HEADER) {
+        error = std::string("header refused: ") + rig_td_result_text(result);
+        return false;
+    }
+    if (events.size() != header.event_count) {
+        error = std::to_string(events.size()) + " events given for an event_count of " +
+                std::to_string(header.event_count);
+        return false;
+    }
+    if (!put(buffer, RIG_TD_HEADER_SIZE)) return false;
+    for (std::size_t i = 0; i < events.size(); i++) {
+        result = rig_td_writer_event(&writer, &events[i], buffer);
+        if (result != RIG_TD_EVENT) {
+            error = "event " + std::to_string(i) + " refused: " + rig_td_result_text(result);
+            return false;
+        }
+        if (!put(buffer, RIG_TD_EVENT_SIZE)) return false;
+    }
+    for (std::uint32_t k = 0; k < header.sample_count; k++) {
+        std::size_t written = 0;
+        result = rig_td_writer_sample(&writer, sample(k), buffer, &written);
+        if (result != RIG_TD_SAMPLE) {
+            error = "sample " + std::to_string(k) + " refused: " + rig_td_result_text(result);
+            return false;
+        }
+        // The sample, and a block's CRC after the block's last sample.
+        if (!put(buffer, written)) return false;
+    }
+    result = rig_td_writer_end(&writer, buffer);
+    if (result != RIG_TD_COMPLETE) {
+        error = std::string("trailer refused: ") + rig_td_result_text(result);
+        return false;
+    }
+    return put(buffer, RIG_TD_TRAILER_SIZE);
+}
+
 bool encode_taught_data(const TaughtData &data, std::vector<uint8_t> &bytes, std::string &error)
 {
     if (data.positions.size() != data.samples() * data.joints()) {
@@ -149,45 +197,23 @@ bool encode_taught_data(const TaughtData &data, std::vector<uint8_t> &bytes, std
                 " joints";
         return false;
     }
-    rig_td_writer writer;
+    bytes.clear();
+    rig_td_writer check;
     uint8_t header[RIG_TD_HEADER_SIZE];
-    rig_td_result result = rig_td_writer_begin(&writer, &data.header, header);
-    if (result != RIG_TD_HEADER) {
-        error = std::string("header refused: ") + rig_td_result_text(result);
+    if (rig_td_writer_begin(&check, &data.header, header) == RIG_TD_HEADER) // a valid header:
+        bytes.reserve(static_cast<std::size_t>(rig_td_file_size(&data.header))); // its size
+    const bool ok = stream_taught_data(
+        data.header, data.events, [&](std::uint32_t k) { return data.sample(k); },
+        [&](const uint8_t *piece, std::size_t size) {
+            bytes.insert(bytes.end(), piece, piece + size);
+            return true;
+        },
+        error);
+    if (ok && bytes.size() != rig_td_file_size(&data.header)) {
+        error = "trailer refused: the file's size differs from its header's";
         return false;
     }
-    // The header is valid, so its size is what the file will be.
-    bytes.assign(static_cast<std::size_t>(rig_td_file_size(&data.header)), 0);
-    std::memcpy(bytes.data(), header, RIG_TD_HEADER_SIZE);
-    std::size_t at = RIG_TD_HEADER_SIZE;
-    if (data.events.size() != data.header.event_count) {
-        error = std::to_string(data.events.size()) + " events given for an event_count of " +
-                std::to_string(data.header.event_count);
-        return false;
-    }
-    for (std::size_t i = 0; i < data.events.size(); i++) {
-        result = rig_td_writer_event(&writer, &data.events[i], bytes.data() + at);
-        if (result != RIG_TD_EVENT) {
-            error = "event " + std::to_string(i) + " refused: " + rig_td_result_text(result);
-            return false;
-        }
-        at += RIG_TD_EVENT_SIZE;
-    }
-    for (std::size_t k = 0; k < data.samples(); k++) {
-        std::size_t written = 0;
-        result = rig_td_writer_sample(&writer, data.sample(k), bytes.data() + at, &written);
-        if (result != RIG_TD_SAMPLE) {
-            error = "sample " + std::to_string(k) + " refused: " + rig_td_result_text(result);
-            return false;
-        }
-        at += written; // the sample, and a block's CRC after the block's last sample
-    }
-    result = rig_td_writer_end(&writer, bytes.data() + at);
-    if (result != RIG_TD_COMPLETE || at + RIG_TD_TRAILER_SIZE != bytes.size()) {
-        error = std::string("trailer refused: ") + rig_td_result_text(result);
-        return false;
-    }
-    return true;
+    return ok;
 }
 
 bool write_taught_data(const std::string &path, const TaughtData &data, std::string &error)

@@ -63,6 +63,16 @@ bool scan_taught_data(const std::string &path,
 // with a sentence in error.
 bool encode_taught_data(const TaughtData &data, std::vector<uint8_t> &bytes, std::string &error);
 
+// The one encoder: header, events (header.event_count of them) and sample(k) for k <
+// sample_count (each joint_count positions) through the firmware's writer, handed to put()
+// piece by piece (at most RIG_TD_HEADER_SIZE bytes at a time) as they are made, so a file
+// of any length is written in constant memory. False with a sentence in error if the writer
+// refuses something, or false as soon as put() returns false (error then left empty).
+bool stream_taught_data(const rig_td_header &header, const std::vector<rig_td_event> &events,
+                        const std::function<const double *(std::uint32_t)> &sample,
+                        const std::function<bool(const uint8_t *, std::size_t)> &put,
+                        std::string &error);
+
 // Encodes and writes a file atomically (write_file_atomically).
 bool write_taught_data(const std::string &path, const TaughtData &data, std::string &error);
 

@@ -30,13 +30,14 @@ std::function<bool(std::ostream &)> bytes_of(const void *data, std::size_t size)
 } // namespace
 
 Expected<bool> write_outputs(const Plan &plan, const std::string &dir) {
-    auto rtd = taught_data_bytes(plan);
-    if (!rtd)
-        return rtd.error();
-    if (auto r = write_file(dir + "/plan.rtd", bytes_of(rtd->data(), rtd->size())); !r)
-        return r.error();
-    rtd->clear();
-    rtd->shrink_to_fit(); // not held while the CSV is written
+    if (auto fits = check_taught_data(plan); !fits)
+        return fits.error();
+    // Streamed from the samples as it is encoded: no copy of the samples, no bytes held.
+    std::string rtd_error;
+    if (auto r = write_file(dir + "/plan.rtd",
+                            [&](std::ostream &out) { return write_taught_data(plan, out, rtd_error); });
+        !r)
+        return rtd_error.empty() ? r.error() : Error{dir + "/plan.rtd", rtd_error};
     if (auto r = write_file(dir + "/plan.csv", [&](std::ostream &out) { return write_csv(plan, out); }); !r)
         return r.error();
     const std::string txt = report_text(plan), json = report_json(plan);

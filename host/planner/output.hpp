@@ -14,7 +14,14 @@
 
 namespace rig {
 
+// The taught data whole, in memory (for tests and tools that want the bytes) ...
 Expected<std::vector<std::uint8_t>> taught_data_bytes(const Plan &plan);
+// ... or streamed into `out` as it is encoded, in constant memory beyond the plan; false with
+// error set if the format refuses the plan or `out` fails.
+bool write_taught_data(const Plan &plan, std::ostream &out, std::string &error);
+// Whether the format will take the plan (its header, and every sample finite), so that
+// write_outputs can refuse before it writes anything.
+Expected<bool> check_taught_data(const Plan &plan);
 
 // Header t,q1,q2,q3,x,y,z,speed,s: s, rad, m, m/s (speed from the first difference to the
 // previous sample), s the path parameter in m. Each number the shortest text that reads back

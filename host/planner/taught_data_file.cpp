@@ -1,15 +1,20 @@
 // The taught data of a plan, encoded by the firmware's own writer (rig_taught_data.h), so
-// the host and the device share one implementation of the format.
+// the host and the device share one implementation of the format. It is streamed from the
+// samples into the file as it is encoded: nothing the size of the samples is held twice.
 #include "output.hpp"
 
 #include "taught_data_file.hpp" // host/common: the one encoder of taught data
 
 #include <cmath>
 #include <cstdio>
+#include <ostream>
 
 namespace rig {
 
-Expected<std::vector<std::uint8_t>> taught_data_bytes(const Plan &plan) {
+namespace {
+
+// The header and the event track of a plan, or an error if the format cannot hold it.
+Expected<TaughtData> header_of(const Plan &plan) {
     TaughtData data;
     rig_td_header &header = data.header;
     header.format_version = RIG_TD_FORMAT_VERSION; // 2: samples in CRC blocks
@@ -39,12 +44,59 @@ Expected<std::vector<std::uint8_t>> taught_data_bytes(const Plan &plan) {
             data.events.push_back(event);
         }
     }
-    data.positions.reserve(3 * plan.samples.q.size());
+    return data;
+}
+
+// Vec3 is three contiguous doubles: the writer reads a sample where it lies.
+const double *sample_of(const Plan &plan, std::uint32_t k) { return plan.samples.q[k].data(); }
+
+} // namespace
+
+Expected<bool> check_taught_data(const Plan &plan) {
+    auto data = header_of(plan);
+    if (!data)
+        return data.error();
+    rig_td_writer writer;
+    std::uint8_t header[RIG_TD_HEADER_SIZE];
+    const rig_td_result r = rig_td_writer_begin(&writer, &data->header, header);
+    if (r != RIG_TD_HEADER)
+        return Error{"taught data", std::string("header refused: ") + rig_td_result_text(r)};
     for (const Vec3 &q : plan.samples.q)
-        data.positions.insert(data.positions.end(), {q[0], q[1], q[2]});
+        if (!q.allFinite())
+            return Error{"taught data", "a sample is not a finite number"};
+    return true;
+}
+
+bool write_taught_data(const Plan &plan, std::ostream &out, std::string &error) {
+    auto data = header_of(plan);
+    if (!data) {
+        error = data.error().text();
+        return false;
+    }
+    return stream_taught_data(
+               data->header, data->events, [&](std::uint32_t k) { return sample_of(plan, k); },
+               [&](const std::uint8_t *piece, std::size_t size) {
+                   out.write(reinterpret_cast<const char *>(piece),
+                             static_cast<std::streamsize>(size));
+                   return static_cast<bool>(out);
+               },
+               error) &&
+           static_cast<bool>(out);
+}
+
+Expected<std::vector<std::uint8_t>> taught_data_bytes(const Plan &plan) {
+    auto data = header_of(plan);
+    if (!data)
+        return data.error();
     std::vector<std::uint8_t> bytes;
     std::string error;
-    if (!encode_taught_data(data, bytes, error))
+    if (!stream_taught_data(
+            data->header, data->events, [&](std::uint32_t k) { return sample_of(plan, k); },
+            [&](const std::uint8_t *piece, std::size_t size) {
+                bytes.insert(bytes.end(), piece, piece + size);
+                return true;
+            },
+            error))
         return Error{"taught data", error};
     return bytes;
 }
