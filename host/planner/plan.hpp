@@ -13,6 +13,7 @@
 #include "time_law.hpp"
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -71,6 +72,9 @@ struct PaperOptions {
     // Refuse, before sampling, a plan of more samples than this (0: only the taught-data
     // format's cap; rig-plan --max-samples).
     std::uint64_t max_samples = 0;
+    // Told the name of each stage as it ends ("time law", "sampling", "measuring", ...; with
+    // the attempt or servo round), for a progress line on long plans (rig-plan); may be empty.
+    std::function<void(const std::string &stage)> progress;
 };
 
 // The paper's method with the gaps closed (or, with motion.time_law = "jerk-limited", its

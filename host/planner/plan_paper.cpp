@@ -64,16 +64,23 @@ Expected<Plan> plan_on_path(const Task &task, const PlannedPath &path,
         // At an exact stop the servo is given time to settle: ten of its slower time constants.
         if (task.servo)
             limits.stop_dwell = 10.0 / std::min(std::fabs(task.servo->mu1), std::fabs(task.servo->mu2));
+        const auto done = [&](const char *stage) {
+            if (options.progress)
+                options.progress(std::string(stage) + " (attempt " + std::to_string(plan.attempts) + ")");
+        };
         auto law = time_law_of(task, plan.path, limits);
         if (!law)
             return law.error();
+        done("time law");
         auto samples = sample_time_law(task.arm, plan.path, law.value(), task.sample_period,
                                        options.max_samples);
         if (!samples)
             return samples.error();
         plan.law = std::move(law.value());
         plan.samples = std::move(samples.value());
+        done("sampling");
         plan.measures = measure(task, plan.path, plan.samples);
+        done("measuring");
         if (!plan.measures.within_joint_limits)
             return Error{"sampling", "a sample breaks a joint position limit"};
         if (plan.measures.meets_limits()) {
@@ -149,6 +156,8 @@ Expected<Plan> plan_paper(const Task &task, const PaperOptions &options) {
             return planned;
         Plan &plan = planned.value();
         plan.servo = predict_servo(task, plan.path, plan.samples, *task.servo);
+        if (options.progress)
+            options.progress("servo model (round " + std::to_string(round) + ")");
         plan.servo_target = path_target;
         plan.servo_rounds = round;
         // paper-printed is eq. (8) as printed, there to show that it leaves the allowance:

@@ -14,7 +14,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include <chrono>
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 
@@ -55,8 +57,17 @@ static int run(int argc, char **argv) {
         std::cerr << "rig-plan: refused: " << task.error().text() << "\n";
         return 1;
     }
+    // Stage lines on stderr, only once the plan has taken a second: a short plan prints none.
+    const auto started = std::chrono::steady_clock::now();
+    const auto progress = [&](const std::string &stage) {
+        const double elapsed =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+        if (elapsed >= 1.0)
+            std::fprintf(stderr, "rig-plan: %.1f s: %s done\n", elapsed, stage.c_str());
+    };
     rig::PaperOptions options;
     options.max_samples = max_samples;
+    options.progress = progress;
     auto plan = method == "paper" ? rig::plan_paper(task.value(), options)
                                   : rig::plan_conventional(task.value(), max_samples);
     if (!plan) {
@@ -69,6 +80,7 @@ static int run(int argc, char **argv) {
         std::cerr << "rig-plan: " << written.error().text() << "\n";
         return 1;
     }
+    progress("writing " + out_dir + "/plan.rtd, plan.csv, report.txt, report.json");
     std::cout << rig::report_text(plan.value());
     // One line however many corners: the report lists them all.
     if (const std::string shrunk = rig::shrunk_corners_line(plan.value(), 5); !shrunk.empty())
