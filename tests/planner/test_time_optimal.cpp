@@ -6,6 +6,7 @@
 // - never slower than the paper's law on the same path;
 // - refusals of the new key.
 
+#include "random_task.hpp"
 #include "time_law_optimal.hpp"
 
 #include <cinttypes>
@@ -122,49 +123,18 @@ void joint_line_pieces_and_exact_stops(void **) {
 // ---- Random tasks ---------------------------------------------------------------------
 
 constexpr std::uint64_t seed = 20261215;
-
-struct Random {
-    std::mt19937_64 engine{seed};
-    double uniform(double lo, double hi) {
-        return lo + (hi - lo) * static_cast<double>(engine() >> 11) * 0x1.0p-53;
-    }
-    double log_uniform(double lo, double hi) { return std::exp(uniform(std::log(lo), std::log(hi))); }
-    int integer(int lo, int hi) { return lo + static_cast<int>(engine() % static_cast<std::uint64_t>(hi - lo + 1)); }
-};
-
-bool in_region(const Vec3 &p) {
-    const double r = std::hypot(p[0], p[1]), a = std::atan2(p[1], p[0]);
-    return r > 0.2 && r < 0.5 && std::fabs(a) < 1.2 && p[2] > -0.05 && p[2] < 0.4;
-}
+using rig_test::Random;
 
 // A reachable-looking polyline with random limits (joint velocity limits in half of them);
 // one task in three changes its speed and allowance along the path (as a program's F and
 // G64 P / G61 do), with some exact stops.
-rig::Task random_task(Random &rnd) {
-    rig::Task t;
-    t.file = "random";
-    t.robot_model = "rig-default-3r";
-    t.arm.joint_min = {-2.8, -1.0, 0.2};
-    t.arm.joint_max = {2.8, 1.5, 2.8};
-    const int n = rnd.integer(3, 10);
-    Vec3 p{rnd.uniform(0.25, 0.45), rnd.uniform(-0.2, 0.2), rnd.uniform(0.0, 0.35)};
-    t.waypoints.push_back(p);
-    while (static_cast<int>(t.waypoints.size()) < n) {
-        const Vec3 dir = Vec3{rnd.uniform(-1, 1), rnd.uniform(-1, 1), rnd.uniform(-1, 1)}.normalized();
-        const Vec3 next = t.waypoints.back() + dir * rnd.uniform(0.03, 0.2);
-        if (in_region(next))
-            t.waypoints.push_back(next);
-    }
-    for (int i = 0; i < n; ++i)
-        t.waypoint_names.push_back(i == 0 ? "path.start" : i == n - 1 ? "path.end"
-                                                      : "path.corners[" + std::to_string(i - 1) + "]");
-    t.allowance = rnd.uniform(0.5e-3, 10e-3);
-    t.assigned_velocity = rnd.log_uniform(0.05, 1.0);
-    for (int j = 0; j < 3; ++j)
-        t.accel_limit[j] = rnd.log_uniform(2.0, 40.0);
-    const double periods[] = {0.001, 0.002, 0.004};
-    t.sample_period = periods[rnd.integer(0, 2)];
-    t.corner_fit = rig::CornerFit::shrink;
+rig::Task shaped_task(Random &rnd) {
+    rig_test::TaskShape shape;
+    shape.max_waypoints = 10;
+    shape.random_start = true;
+    shape.random_rule = false;
+    rig::Task t = rig_test::random_task(rnd, shape);
+    const int n = static_cast<int>(t.waypoints.size());
     if (rnd.integer(0, 1) == 0) // joint velocity limits for half of them, often binding
         for (int j = 0; j < 3; ++j)
             t.velocity_limit[j] = rnd.log_uniform(0.1, 3.0);
@@ -187,7 +157,7 @@ rig::Task random_task(Random &rnd) {
 // The next reachable random task, checked.
 rig::Task next_task(Random &rnd) {
     for (;;)
-        if (auto task = rig::check_task(random_task(rnd)))
+        if (auto task = rig::check_task(shaped_task(rnd)))
             return task.value();
 }
 
@@ -268,6 +238,7 @@ void random_tasks_meet_every_limit_on_the_written_samples(void **) {
     constexpr int count = 200;
     std::printf("seed %" PRIu64 ", %d tasks\n", seed, count);
     Random rnd;
+    rnd.engine.seed(seed);
     const std::string dir = (std::filesystem::temp_directory_path() /
                              ("rig-topt-" + std::to_string(::getpid()))).string();
     Judged worst;
@@ -314,6 +285,7 @@ void random_tasks_meet_every_limit_on_the_written_samples(void **) {
 void time_optimal_is_never_slower_than_the_paper_law(void **) {
     constexpr int count = 100;
     Random rnd;
+    rnd.engine.seed(seed);
     double worst = 0, best = inf, sum = 0;
     for (int i = 0; i < count; ++i) {
         rig::Task task = next_task(rnd);

@@ -4,6 +4,7 @@
 // bad values are refused naming file, line, field and value.
 
 #include "plan.hpp"
+#include "random_task.hpp"
 
 #include <cinttypes>
 #include <cmath>
@@ -21,53 +22,18 @@ namespace {
 constexpr std::uint64_t seed = 20261215;
 constexpr int task_count = 200;
 
-// Uniform in [lo, hi) from 53 random bits: the same numbers on every platform.
-struct Random {
-    std::mt19937_64 engine{seed};
-    double uniform(double lo, double hi) {
-        return lo + (hi - lo) * static_cast<double>(engine() >> 11) * 0x1.0p-53;
-    }
-    double log_uniform(double lo, double hi) { return std::exp(uniform(std::log(lo), std::log(hi))); }
-    int integer(int lo, int hi) {
-        return lo + static_cast<int>(engine() % static_cast<std::uint64_t>(hi - lo + 1));
-    }
-};
-
-bool in_region(const Vec3 &p) {
-    const double r = std::hypot(p[0], p[1]), a = std::atan2(p[1], p[0]);
-    return r > 0.2 && r < 0.5 && std::fabs(a) < 1.2 && p[2] > -0.05 && p[2] < 0.4;
-}
+using rig_test::Random;
 
 // A random reachable-looking polyline task with joint velocity limits around what its v_a
 // needs (the arm's q' is about 1-5 rad/m here, so 0.1-1 m/s asks 0.1-5 rad/s): some bind, some not.
-rig::Task random_task(Random &rnd) {
-    rig::Task t;
-    t.file = "random";
-    t.robot_model = "rig-default-3r";
-    t.arm.joint_min = {-2.8, -1.0, 0.2};
-    t.arm.joint_max = {2.8, 1.5, 2.8};
-    const int n = rnd.integer(3, 10);
-    Vec3 p{0.35, 0.0, 0.15};
-    t.waypoints.push_back(p);
-    while (static_cast<int>(t.waypoints.size()) < n) {
-        const Vec3 dir = Vec3{rnd.uniform(-1, 1), rnd.uniform(-1, 1), rnd.uniform(-1, 1)}.normalized();
-        const Vec3 next = t.waypoints.back() + dir * rnd.uniform(0.03, 0.2);
-        if (in_region(next))
-            t.waypoints.push_back(next);
-    }
-    for (int i = 0; i < n; ++i)
-        t.waypoint_names.push_back(i == 0 ? "path.start" : i == n - 1 ? "path.end"
-                                                      : "path.corners[" + std::to_string(i - 1) + "]");
-    t.allowance = rnd.uniform(0.5e-3, 10e-3);
-    t.assigned_velocity = rnd.log_uniform(0.1, 1.0);
-    for (int j = 0; j < 3; ++j) {
-        t.accel_limit[j] = rnd.log_uniform(2.0, 40.0);
-        t.velocity_limit[j] = rnd.log_uniform(0.3, 6.0);
-    }
-    const double periods[] = {0.001, 0.002, 0.004};
-    t.sample_period = periods[rnd.integer(0, 2)];
-    t.corner_fit = rig::CornerFit::shrink;
-    return t;
+rig::Task shaped_task(Random &rnd) {
+    rig_test::TaskShape shape;
+    shape.max_waypoints = 10;
+    shape.min_velocity = 0.1;
+    shape.velocity_lo = 0.3;
+    shape.velocity_hi = 6.0;
+    shape.random_rule = false;
+    return rig_test::random_task(rnd, shape);
 }
 
 // The largest |q[k] - q[k-1]| / t_s / qd_j^max over the samples and joints.
@@ -82,11 +48,12 @@ double velocity_ratio_of_samples(const rig::Task &task, const rig::SampledTrajec
 
 void random_tasks_keep_their_joint_velocity_limits(void **) {
     Random rnd;
+    rnd.engine.seed(seed);
     int planned = 0, binding = 0, drawn = 0;
     double worst = 0;
     while (planned < task_count) {
         ++drawn;
-        auto task = rig::check_task(random_task(rnd));
+        auto task = rig::check_task(shaped_task(rnd));
         if (!task)
             continue; // not reachable: draw another
         auto plan = rig::plan_paper(task.value());
