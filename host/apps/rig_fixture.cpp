@@ -9,13 +9,16 @@
 #include <CLI/CLI.hpp>
 
 #include "cli_checks.hpp"
+#include "file_checks.hpp"
 #include "taught_data_file.hpp"
 
 extern "C" {
 #include "rig_playback.h"
 }
 
-int main(int argc, char **argv)
+namespace {
+
+int fixture_main(int argc, char **argv)
 {
     CLI::App app{"Write a smooth joint-space move as a taught-data file"};
     std::string path, model = "rig-default-3r";
@@ -23,18 +26,21 @@ int main(int argc, char **argv)
     std::vector<double> start = {0.0, 0.6, 1.2}, move = {0.5, -0.3, 0.4};
     app.add_option("output", path, "taught-data file to write")->required();
     app.add_option("--period", period, "sample period, s")->check(rig::finite_range(50e-6, 1.0));
-    app.add_option("--duration", duration, "move time, s")->check(CLI::PositiveNumber);
-    app.add_option("--rest", rest, "time at rest after the move, s")->check(CLI::NonNegativeNumber);
-    app.add_option("--start", start, "start position per joint, rad");
-    app.add_option("--move", move, "displacement per joint, rad");
+    // A day at most, so that the sample count below is computed from numbers in range; the
+    // format's cap on samples is checked on the count itself.
+    app.add_option("--duration", duration, "move time, s")->check(rig::finite_above(0.0, 86400.0));
+    app.add_option("--rest", rest, "time at rest after the move, s")
+        ->check(rig::finite_range(0.0, 86400.0));
+    app.add_option("--start", start, "start position per joint, rad")->check(rig::finite_number());
+    app.add_option("--move", move, "displacement per joint, rad")->check(rig::finite_number());
     app.add_option("--accel-limit", accel_limit, "limit the plan honours, rad/s^2")
-        ->check(CLI::PositiveNumber);
+        ->check(rig::finite_above(0.0));
     app.add_option("--robot-model", model, "robot model identifier");
     long step_at = -1;
     double step = 0.05;
     app.add_option("--step-at", step_at, "a bad plan: add --step to joint 1 from this sample on")
-        ->check(CLI::NonNegativeNumber);
-    app.add_option("--step", step, "the step, rad");
+        ->check(CLI::Range(0L, static_cast<long>(RIG_TD_MAX_SAMPLES)));
+    app.add_option("--step", step, "the step, rad")->check(rig::finite_number());
     bool with_reserve = false;
     app.add_flag("--stop-reserve", with_reserve,
                  "name the stop reserve in the header, as rig-plan does (default: 0, unknown)");
@@ -56,12 +62,20 @@ int main(int argc, char **argv)
             return 2;
         }
     }
+    const double moving_samples = std::ceil(duration / period);
+    const double all_samples = moving_samples + 1.0 + std::round(rest / period);
+    if (all_samples > RIG_TD_MAX_SAMPLES) {
+        std::fprintf(stderr, "rig-fixture: --duration %g and --rest %g at --period %g make %.0f "
+                             "samples; the taught-data format holds at most %u\n",
+                     duration, rest, period, all_samples, RIG_TD_MAX_SAMPLES);
+        return 2;
+    }
     rig::TaughtData td;
     td.header.format_version = RIG_TD_FORMAT_VERSION;
     td.header.joint_count = static_cast<uint16_t>(start.size());
     td.header.period_ns = static_cast<uint32_t>(std::lround(period * 1e9));
-    std::size_t moving = static_cast<std::size_t>(std::ceil(duration / period));
-    std::size_t samples = moving + 1 + static_cast<std::size_t>(std::lround(rest / period));
+    const auto moving = static_cast<std::size_t>(moving_samples);
+    const auto samples = static_cast<std::size_t>(all_samples);
     td.header.sample_count = static_cast<uint32_t>(samples);
     for (std::size_t j = 0; j < start.size(); j++) td.header.accel_limit[j] = accel_limit;
     std::snprintf(td.header.robot_model, sizeof td.header.robot_model, "%.32s", model.c_str());
@@ -90,4 +104,11 @@ int main(int argc, char **argv)
     std::printf("rig-fixture: wrote %s: %zu samples of %zu joints\n", path.c_str(), samples,
                 start.size());
     return 0;
+}
+
+} // namespace
+
+int main(int argc, char **argv)
+{
+    return rig::run_tool("rig-fixture", 2, [&] { return fixture_main(argc, argv); });
 }

@@ -112,9 +112,7 @@ std::string describe_plan_report(const rig_plan_report &r, const std::string &pl
     return plan_path + ": refused";
 }
 
-} // namespace
-
-int main(int argc, char **argv)
+int image_main(int argc, char **argv)
 {
     CLI::App app{"rig-image: the device-record and plan partitions of an STM32F4 generator"};
     std::string device_path, plan_path, out_dir;
@@ -128,135 +126,138 @@ int main(int argc, char **argv)
                  "arm and start the plan at boot, with no host (emulator tests and bench demos)");
     if (auto status = rig::parse_command_line(app, argc, argv, 2)) return *status;
 
-    try {
-        std::string error;
-        std::string unusable = rig::output_dir_problem(out_dir, "--out-dir");
-        if (unusable.empty()) {
-            std::vector<std::string> outputs;
-            for (const char *name : {"device.bin", "plan.bin", "partitions.hex"}) {
-                outputs.push_back(out_dir + "/" + name);
-                outputs.push_back(out_dir + "/" + name + ".partial");
-            }
-            unusable = rig::overwrite_problem(outputs, {device_path, plan_path});
+    std::string error;
+    std::string unusable = rig::output_dir_problem(out_dir, "--out-dir");
+    if (unusable.empty()) {
+        std::vector<std::string> outputs;
+        for (const char *name : {"device.bin", "plan.bin", "partitions.hex"}) {
+            outputs.push_back(out_dir + "/" + name);
+            outputs.push_back(out_dir + "/" + name + ".partial");
         }
-        if (!unusable.empty()) {
-            std::fprintf(stderr, "rig-image: %s\n", unusable.c_str());
-            return 2;
-        }
-        auto device = rig::load_device_file(device_path, error);
-        if (!device) {
-            std::fprintf(stderr, "rig-image: %s\n", error.c_str());
-            return 2;
-        }
-        std::uint32_t reload;
-        int core_clock;
-        if (rig_stm32f4_systick_reload(RIG_STM32F4_CORE_HZ, device->device.period_ns, &reload,
-                                       &core_clock) != 0) {
-            std::fprintf(stderr, "rig-image: %s: period %u ns: not a whole number of the "
-                                 "generator's %u Hz (or %u Hz) clock cycles, or over %u ms\n",
-                         device_path.c_str(), device->device.period_ns, RIG_STM32F4_CORE_HZ,
-                         RIG_STM32F4_CORE_HZ / 8u,
-                         static_cast<unsigned>(0x1000000ull * 8u * 1000u / RIG_STM32F4_CORE_HZ));
-            return 2;
-        }
-        std::vector<std::uint8_t> plan;
-        if (!read_bytes(plan_path, plan, error)) {
-            std::fprintf(stderr, "rig-image: %s\n", error.c_str());
-            return 2;
-        }
-        if (plan.size() > RIG_PLAN_SIZE) {
-            std::fprintf(stderr, "rig-image: %s: %zu bytes; the plan partition holds %u\n",
-                         plan_path.c_str(), plan.size(), RIG_PLAN_SIZE);
-            return 2;
-        }
-        rig_td_reader reader;
-        rig_plan_report report;
-        if (rig_plan_check(&reader, plan.data(), plan.size(), &device->device,
-                           RIG_STM32F4_SAMPLE_FIFO_CAPACITY, &report) != RIG_PLAN_OK) {
-            std::fprintf(stderr, "rig-image: %s\n",
-                         describe_plan_report(report, plan_path, device->device).c_str());
-            return 2;
-        }
-        if (report.length != plan.size()) {
-            std::fprintf(stderr, "rig-image: %s: %zu bytes after the end of the plan\n",
-                         plan_path.c_str(), plan.size() - report.length);
-            return 2;
-        }
+        unusable = rig::overwrite_problem(outputs, {device_path, plan_path});
+    }
+    if (!unusable.empty()) {
+        std::fprintf(stderr, "rig-image: %s\n", unusable.c_str());
+        return 2;
+    }
+    auto device = rig::load_device_file(device_path, error);
+    if (!device) {
+        std::fprintf(stderr, "rig-image: %s\n", error.c_str());
+        return 2;
+    }
+    std::uint32_t reload;
+    int core_clock;
+    if (rig_stm32f4_systick_reload(RIG_STM32F4_CORE_HZ, device->device.period_ns, &reload,
+                                   &core_clock) != 0) {
+        std::fprintf(stderr, "rig-image: %s: period %u ns: not a whole number of the "
+                             "generator's %u Hz (or %u Hz) clock cycles, or over %u ms\n",
+                     device_path.c_str(), device->device.period_ns, RIG_STM32F4_CORE_HZ,
+                     RIG_STM32F4_CORE_HZ / 8u,
+                     static_cast<unsigned>(0x1000000ull * 8u * 1000u / RIG_STM32F4_CORE_HZ));
+        return 2;
+    }
+    std::vector<std::uint8_t> plan;
+    if (!read_bytes(plan_path, plan, error)) {
+        std::fprintf(stderr, "rig-image: %s\n", error.c_str());
+        return 2;
+    }
+    if (plan.size() > RIG_PLAN_SIZE) {
+        std::fprintf(stderr, "rig-image: %s: %zu bytes; the plan partition holds %u\n",
+                     plan_path.c_str(), plan.size(), RIG_PLAN_SIZE);
+        return 2;
+    }
+    rig_td_reader reader;
+    rig_plan_report report;
+    if (rig_plan_check(&reader, plan.data(), plan.size(), &device->device,
+                       RIG_STM32F4_SAMPLE_FIFO_CAPACITY, &report) != RIG_PLAN_OK) {
+        std::fprintf(stderr, "rig-image: %s\n",
+                     describe_plan_report(report, plan_path, device->device).c_str());
+        return 2;
+    }
+    if (report.length != plan.size()) {
+        std::fprintf(stderr, "rig-image: %s: %zu bytes after the end of the plan\n",
+                     plan_path.c_str(), plan.size() - report.length);
+        return 2;
+    }
 
-        // The simulated servo starts where the plan does.
-        rig_device_record record{};
-        record.hal = RIG_RECORD_HAL_SIM;
-        record.flags = autostart ? RIG_RECORD_FLAG_AUTOSTART : 0u;
-        record.device = device->device;
-        double start[RIG_MAX_JOINTS] = {};
-        {
-            rig_td_reader r;
-            rig_td_reader_init(&r);
-            std::size_t at = 0, consumed = 0;
-            // The plan checked whole above, so its first sample comes (after the header and,
-            // in version 3, the events) before its end.
-            rig_td_result got;
-            while ((got = rig_td_reader_feed(&r, plan.data() + at, plan.size() - at,
-                                             &consumed)) == RIG_TD_HEADER ||
-                   got == RIG_TD_EVENT) {
-                at += consumed;
-            }
-            for (int j = 0; j < r.header.joint_count; j++) start[j] = r.sample[j];
+    // The simulated servo starts where the plan does.
+    rig_device_record record{};
+    record.hal = RIG_RECORD_HAL_SIM;
+    record.flags = autostart ? RIG_RECORD_FLAG_AUTOSTART : 0u;
+    record.device = device->device;
+    double start[RIG_MAX_JOINTS] = {};
+    {
+        rig_td_reader r;
+        rig_td_reader_init(&r);
+        std::size_t at = 0, consumed = 0;
+        // The plan checked whole above, so its first sample comes (after the header and,
+        // in version 3, the events) before its end.
+        rig_td_result got;
+        while ((got = rig_td_reader_feed(&r, plan.data() + at, plan.size() - at,
+                                         &consumed)) == RIG_TD_HEADER ||
+               got == RIG_TD_EVENT) {
+            at += consumed;
         }
-        record.sim = rig::make_sim_config(*device, start);
-        std::vector<std::uint8_t> record_bytes(RIG_DEVICE_RECORD_MAX_SIZE);
-        std::int32_t length = rig_device_record_write(&record, record_bytes.data(),
-                                                      record_bytes.size());
-        if (length < 0) {
-            std::fprintf(stderr, "rig-image: %s: cannot be written as a device record (%s)\n",
-                         device_path.c_str(),
-                         rig_record_result_name(static_cast<rig_record_result>(length)));
-            return 2;
-        }
-        record_bytes.resize(static_cast<std::size_t>(length));
-        // Read back as the generator will, so its checks (rig_sim_init's among them) run here.
-        rig_device_record again;
-        rig_record_error record_error;
-        rig_record_result back = rig_device_record_read(record_bytes.data(), record_bytes.size(),
-                                                        &again, &record_error);
-        if (back != RIG_RECORD_OK) {
-            std::fprintf(stderr, "rig-image: %s: the generator would refuse its record: %s%s%s\n",
-                         device_path.c_str(), rig_record_result_name(back),
-                         back == RIG_RECORD_ERR_FIELD ? ", field " : "",
-                         back == RIG_RECORD_ERR_FIELD ? record_error.field : "");
-            return 2;
-        }
+        for (int j = 0; j < r.header.joint_count; j++) start[j] = r.sample[j];
+    }
+    record.sim = rig::make_sim_config(*device, start);
+    std::vector<std::uint8_t> record_bytes(RIG_DEVICE_RECORD_MAX_SIZE);
+    std::int32_t length = rig_device_record_write(&record, record_bytes.data(),
+                                                  record_bytes.size());
+    if (length < 0) {
+        std::fprintf(stderr, "rig-image: %s: cannot be written as a device record (%s)\n",
+                     device_path.c_str(),
+                     rig_record_result_name(static_cast<rig_record_result>(length)));
+        return 2;
+    }
+    record_bytes.resize(static_cast<std::size_t>(length));
+    // Read back as the generator will, so its checks (rig_sim_init's among them) run here.
+    rig_device_record again;
+    rig_record_error record_error;
+    rig_record_result back = rig_device_record_read(record_bytes.data(), record_bytes.size(),
+                                                    &again, &record_error);
+    if (back != RIG_RECORD_OK) {
+        std::fprintf(stderr, "rig-image: %s: the generator would refuse its record: %s%s%s\n",
+                     device_path.c_str(), rig_record_result_name(back),
+                     back == RIG_RECORD_ERR_FIELD ? ", field " : "",
+                     back == RIG_RECORD_ERR_FIELD ? record_error.field : "");
+        return 2;
+    }
 
-        std::filesystem::create_directories(out_dir);
-        auto bytes_writer = [](const std::vector<std::uint8_t> &b) {
-            return [&b](std::ostream &out) {
-                out.write(reinterpret_cast<const char *>(b.data()),
-                          static_cast<std::streamsize>(b.size()));
-                return static_cast<bool>(out);
-            };
+    std::filesystem::create_directories(out_dir);
+    auto bytes_writer = [](const std::vector<std::uint8_t> &b) {
+        return [&b](std::ostream &out) {
+            out.write(reinterpret_cast<const char *>(b.data()),
+                      static_cast<std::streamsize>(b.size()));
+            return static_cast<bool>(out);
         };
-        const std::string dir = out_dir + "/";
-        if (!rig::write_file_atomically(dir + "device.bin", bytes_writer(record_bytes), error) ||
-            !rig::write_file_atomically(dir + "plan.bin", bytes_writer(plan), error) ||
-            !rig::write_file_atomically(
-                dir + "partitions.hex",
-                [&](std::ostream &out) {
-                    put_hex_block(out, RIG_DEVICE_RECORD_ADDRESS, record_bytes);
-                    put_hex_block(out, RIG_PLAN_ADDRESS, plan);
-                    put_hex_record(out, 1, 0, nullptr, 0);
-                    return static_cast<bool>(out);
-                },
-                error)) {
-            std::fprintf(stderr, "rig-image: %s\n", error.c_str());
-            return 1;
-        }
-        std::printf("rig-image: device record %d bytes at 0x%08X, plan %zu bytes (%u samples) at "
-                    "0x%08X%s\n",
-                    length, RIG_DEVICE_RECORD_ADDRESS, plan.size(), report.header.sample_count,
-                    RIG_PLAN_ADDRESS, autostart ? ", autostart" : "");
-        return 0;
-    } catch (const std::exception &e) {
-        std::fprintf(stderr, "rig-image: %s\n", e.what());
+    };
+    const std::string dir = out_dir + "/";
+    if (!rig::write_file_atomically(dir + "device.bin", bytes_writer(record_bytes), error) ||
+        !rig::write_file_atomically(dir + "plan.bin", bytes_writer(plan), error) ||
+        !rig::write_file_atomically(
+            dir + "partitions.hex",
+            [&](std::ostream &out) {
+                put_hex_block(out, RIG_DEVICE_RECORD_ADDRESS, record_bytes);
+                put_hex_block(out, RIG_PLAN_ADDRESS, plan);
+                put_hex_record(out, 1, 0, nullptr, 0);
+                return static_cast<bool>(out);
+            },
+            error)) {
+        std::fprintf(stderr, "rig-image: %s\n", error.c_str());
         return 1;
     }
+    std::printf("rig-image: device record %d bytes at 0x%08X, plan %zu bytes (%u samples) at "
+                "0x%08X%s\n",
+                length, RIG_DEVICE_RECORD_ADDRESS, plan.size(), report.header.sample_count,
+                RIG_PLAN_ADDRESS, autostart ? ", autostart" : "");
+    return 0;
+}
+
+} // namespace
+
+int main(int argc, char **argv)
+{
+    // An exception (a file system error, say) ends the tool as a failed write does.
+    return rig::run_tool("rig-image", 1, [&] { return image_main(argc, argv); });
 }

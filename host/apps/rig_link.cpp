@@ -26,6 +26,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cli_checks.hpp"
+#include "file_checks.hpp"
 #include "number_text.hpp"
 #include "taught_data_file.hpp"
 
@@ -662,9 +664,7 @@ int decode_capture(const std::string &capture_path, const std::string &csv_path)
     return damaged == 0 ? EXIT_OK : EXIT_REFUSED;
 }
 
-} // namespace
-
-int main(int argc, char **argv)
+int link_main(int argc, char **argv)
 {
     CLI::App app{"rig-link: drive a reference input generator over its serial link"};
     Options options;
@@ -675,9 +675,9 @@ int main(int argc, char **argv)
         ->check(CLI::IsMember({9600, 19200, 38400, 57600, 115200, 230400, 460800, 921600,
                                   1500000, 2000000, 3000000}));
     app.add_option("--timeout", options.timeout, "seconds to wait for each answer")
-        ->check(CLI::Range(0.01, 600.0));
+        ->check(rig::finite_range(0.01, 600.0));
     app.add_option("--until-timeout", options.until_timeout, "seconds an until=STATE step may wait")
-        ->check(CLI::Range(0.01, 36000.0));
+        ->check(rig::finite_range(0.01, 36000.0));
     app.require_subcommand(1);
 
     std::vector<CLI::App *> simple;
@@ -686,7 +686,7 @@ int main(int argc, char **argv)
     }
     auto *override_cmd = app.add_subcommand("override", "set the feed override (0..1 of the planned speed)");
     double fraction = 1.0;
-    override_cmd->add_option("fraction", fraction, "0..1")->required()->check(CLI::Range(0.0, 1.0));
+    override_cmd->add_option("fraction", fraction, "0..1")->required()->check(rig::finite_range(0.0, 1.0));
 
     auto *upload_cmd = app.add_subcommand("upload", "upload a plan into the plan partition and commit it");
     std::string plan_path;
@@ -716,9 +716,9 @@ int main(int argc, char **argv)
     double seconds = 0;
     telemetry_cmd->add_option("-o,--out", telemetry_out, "CSV file")->required();
     telemetry_cmd->add_option("--seconds", seconds, "record this long (default: until DONE, STOPPED or FAULT)")
-        ->check(CLI::Range(0.0, 36000.0));
+        ->check(rig::finite_range(0.0, 36000.0));
 
-    CLI11_PARSE(app, argc, argv);
+    if (auto status = rig::parse_command_line(app, argc, argv, EXIT_ERROR)) return *status;
 
     std::vector<Step> steps;
     std::string error;
@@ -800,4 +800,11 @@ int main(int argc, char **argv)
         }
     }
     return status;
+}
+
+} // namespace
+
+int main(int argc, char **argv)
+{
+    return rig::run_tool("rig-link", EXIT_ERROR, [&] { return link_main(argc, argv); });
 }

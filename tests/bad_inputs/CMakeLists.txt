@@ -9,7 +9,8 @@ add_test(NAME bad_inputs
                  --tool rig-td=$<TARGET_FILE:rig-td>
                  --tool rig-image=$<TARGET_FILE:rig-image>
                  --tool rig-fixture=$<TARGET_FILE:rig-fixture>
-                 --tool rig-drive-sim=$<TARGET_FILE:rig-drive-sim>)
+                 --tool rig-drive-sim=$<TARGET_FILE:rig-drive-sim>
+                 --tool rig-link=$<TARGET_FILE:rig-link>)
 set_tests_properties(bad_inputs PROPERTIES LABELS "bad-input")
 
 add_test(NAME bad_inputs_doc

@@ -212,8 +212,9 @@ def doc_text(cases):
              "as described), `{plan_link}` a hard link to it; `{robot}` and `{program}` are",
              "`examples/dispense_cell.toml` and `examples/bead.ngc`; `{out}` is a directory",
              "not yet made, `{dir}` an empty directory, `{file}` a file.", "",
-             "Exit statuses: rig-plan and rig-td 1 refused; rig-simulate, rig-play, rig-image",
-             "and rig-fixture 2 refused (docs/runtime.md has rig-play's others).", ""]
+             "Exit statuses: rig-plan and rig-td 1 refused; rig-simulate, rig-play, rig-image,",
+             "rig-fixture and rig-link 2 refused (docs/runtime.md has rig-play's others,",
+             "docs/serial-link.md rig-link's).", ""]
     for area, title in AREAS:
         rows = [c for c in cases if c["area"] == area]
         lines += [f"## {title}", "", f"{len(rows)} cases.", "",
