@@ -239,6 +239,15 @@ bool write_file_atomically(const std::string &path,
     // Write beside the target and rename, so a reader never sees half a file.
     const std::string temporary = path + ".partial";
     error.clear();
+    // The rename would put a regular file in place of a device, a FIFO or a socket (as root:
+    // -o /dev/full would replace the device node), so only a regular file is overwritten.
+    std::error_code ec;
+    const auto kind = std::filesystem::status(path, ec).type();
+    if (!ec && kind != std::filesystem::file_type::regular &&
+        kind != std::filesystem::file_type::not_found) {
+        error = path + ": exists and is not a regular file; name a file to write";
+        return false;
+    }
     bool written = false;
     {
         std::ofstream file(temporary, std::ios::binary | std::ios::trunc);

@@ -116,6 +116,10 @@ def make_inputs(case, source, good_plan, box):
     # A second name for the plan, the same inode: an overwrite check by name misses it.
     os.link(os.path.join(box, "plan.rtd"), os.path.join(box, "plan_link.rtd"))
     places["plan_link"] = "plan_link.rtd"
+    # A symbolic link to a device: an output named so must not replace the link with a file
+    # (as a rename would: the old -o /dev/full, run as root, replaced the device node).
+    os.symlink("/dev/null", os.path.join(box, "null_device"))
+    places["null"] = "null_device"
     for name, text in case.get("extra", {}).items():
         path = os.path.join(box, name)
         os.makedirs(os.path.dirname(path), exist_ok=True)
@@ -211,7 +215,8 @@ def doc_text(cases):
              "the change the first column describes; `{plan}` is the paper task's plan (damaged",
              "as described), `{plan_link}` a hard link to it; `{robot}` and `{program}` are",
              "`examples/dispense_cell.toml` and `examples/bead.ngc`; `{out}` is a directory",
-             "not yet made, `{dir}` an empty directory, `{file}` a file.", "",
+             "not yet made, `{dir}` an empty directory, `{file}` a file, `{null}` a symbolic",
+             "link to /dev/null.", "",
              "Exit statuses: rig-plan and rig-td 1 refused; rig-simulate, rig-play, rig-image,",
              "rig-fixture and rig-link 2 refused (docs/runtime.md has rig-play's others,",
              "docs/serial-link.md rig-link's).", ""]
