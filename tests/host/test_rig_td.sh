@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # rig-td end to end: info shows the version 2 fields; validate refuses a damaged block, and a
 # plan whose samples break the limits its header claims (the runtime's own per-sample check,
-# in rig-play's words), which info reports; csv -o writes whole or not at all and never onto
-# its input.
+# in rig-play's words), which info reports; validate's memory does not grow with the plan;
+# csv -o writes whole or not at all and never onto its input.
 # Usage: test_rig_td.sh BUILD_DIR
 set -u
 build=$1
@@ -63,5 +63,20 @@ check csv_of_damaged_file_writes_nothing 1 "block CRC does not match" \
 check csv_no_output_left 0 "^none$" bash -c "ls '$work'/damaged.csv* 2>/dev/null || echo none"
 check csv_stdout_of_damaged_file_prints_nothing 0 "^0$" \
   bash -c "'$td' csv '$work/damaged.rtd' 2>/dev/null | wc -c"
+
+# Validation streams (issue 13: it held every sample until the CRC was checked, 4.2 GB of
+# RSS for a 4.3 GB file): its peak RSS on a 9.7 MB plan (400 s at 1 ms) is that on the 41 KB
+# one. Measured (Debug, ASan, 9 runs): from 68 KB less to 64 KB more; holding the samples
+# would add the file's 9.7 MB. The bound, 640 KB, is 10x the most measured.
+"$fixture" --duration 400 "$work/long.rtd" >/dev/null
+peak_kb() {
+  python3 -c 'import resource, subprocess, sys
+subprocess.run(sys.argv[1:], stdout=subprocess.DEVNULL, check=True)
+print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)' "$@"
+}
+short_kb=$(peak_kb "$td" validate "$work/plan.rtd")
+long_kb=$(peak_kb "$td" validate "$work/long.rtd")
+check validate_in_constant_memory 0 "^grew -?[0-9]+ KB$" bash -c \
+  "echo grew $((long_kb - short_kb)) KB; [ $((long_kb - short_kb)) -lt 640 ]"
 
 finish_checks
