@@ -218,8 +218,8 @@ def doc_text(cases):
              "not yet made, `{dir}` an empty directory, `{file}` a file, `{null}` a symbolic",
              "link to /dev/null.", "",
              "Exit statuses: rig-plan and rig-td 1 refused; rig-simulate, rig-play, rig-image,",
-             "rig-fixture and rig-link 2 refused (docs/runtime.md has rig-play's others,",
-             "docs/serial-link.md rig-link's).", ""]
+             "rig-fixture, rig-link and rig-drive-sim 2 refused (docs/runtime.md has",
+             "rig-play's others, docs/serial-link.md rig-link's).", ""]
     for area, title in AREAS:
         rows = [c for c in cases if c["area"] == area]
         lines += [f"## {title}", "", f"{len(rows)} cases.", "",

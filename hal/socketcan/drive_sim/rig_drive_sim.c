@@ -52,17 +52,21 @@ int rig_drive_sim_parse_mapping(const char *v, rig_drive_sim_options *o)
         if (p->count >= RIG_CO_PDO_MAP_MAX) {
             return -1;
         }
-        p->entry[p->count++] = (uint32_t)strtoul(c, &end, 0);
-        if (end == c || (*end && *end != ',' && *end != '@')) {
+        /* strtoull, then the range: strtoul alone reads "-1" as its largest value. */
+        unsigned long long entry = strtoull(c, &end, 0);
+        if (end == c || *c == '-' || entry > 0xFFFFFFFFull ||
+            (*end && *end != ',' && *end != '@')) {
             return -1;
         }
+        p->entry[p->count++] = (uint32_t)entry;
         c = *end == ',' ? end + 1 : end;
     }
     if (*c == '@') {
-        p->transmission = (uint8_t)strtoul(c + 1, &end, 0);
-        if (*end) {
+        unsigned long long type = strtoull(c + 1, &end, 0);
+        if (end == c + 1 || c[1] == '-' || *end || type > 0xFFu) { /* a byte (CiA 301) */
             return -1;
         }
+        p->transmission = (uint8_t)type;
     }
     return p->count > 0 ? 0 : -1;
 }

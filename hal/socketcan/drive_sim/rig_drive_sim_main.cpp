@@ -34,23 +34,23 @@ int main(int argc, char **argv)
         ->delimiter(',')->expected(1, RIG_DRIVE_SIM_MAX_DRIVES)->check(CLI::Range(1, 127))
         ->capture_default_str();
     app.add_option("--initial", initial, "initial joint positions, rad, one per node (default 0)")
-        ->delimiter(',')->expected(1, RIG_DRIVE_SIM_MAX_DRIVES)->check(rig::finite_range(-1e6, 1e6));
+        ->delimiter(',')->expected(1, RIG_DRIVE_SIM_MAX_DRIVES)->check(rig::finite_range(-1e3, 1e3));
     app.add_option("--counts-per-rad", o.counts_per_rad, "encoder scale, counts per rad")
         ->check(rig::finite_range(1e-3, 1e12))->capture_default_str();
     app.add_option("--kp", o.kp, "the plant's position gain, 1/s")
-        ->check(rig::finite_range(1e-6, 1e6))->capture_default_str();
+        ->check(rig::finite_range(0.1, 1e5))->capture_default_str();
     app.add_option("--kv", o.kv, "the plant's velocity gain, 1/s")
-        ->check(rig::finite_range(1e-6, 1e6))->capture_default_str();
+        ->check(rig::finite_range(0.1, 1e5))->capture_default_str();
     app.add_option("--following-window", o.following_error_window,
                    "0x6065: |target - actual| above this, rad, for longer than --following-time "
                    "sets statusword bit 13 and faults with EMCY 0x8611 (0: never)")
-        ->check(rig::finite_range(0.0, 1e6));
+        ->check(rig::finite_range(0.0, 100.0));
     app.add_option("--following-time", o.following_error_time,
                    "0x6066: how long the window may be exceeded, s")
-        ->check(rig::finite_range(0.0, 1e6))->capture_default_str();
+        ->check(rig::finite_range(0.0, 60.0))->capture_default_str();
     app.add_option("--quick-stop-decel", o.quick_stop_decel,
                    "0x6085: the quick stop ramp, rad/s^2 (0: the drive's default, 20)")
-        ->check(rig::finite_range(0.0, 1e6));
+        ->check(rig::finite_range(0.0, 1e5));
 
     const char *inject = "Fault injection";
     app.add_option("--fault-node", o.fault_node,
@@ -104,8 +104,8 @@ int main(int argc, char **argv)
     }
     for (const std::string &m : mappings) {
         if (rig_drive_sim_parse_mapping(m.c_str(), &o) != 0) {
-            std::fprintf(stderr, "rig-drive-sim: --mapping %s: want rpdo1= or tpdo1= and entries "
-                                 "like 0x60410010,0x60640020, optionally @TYPE\n", m.c_str());
+            std::fprintf(stderr, "rig-drive-sim: --mapping %s: want rpdo1= or tpdo1= and 32-bit entries "
+                                 "like 0x60410010,0x60640020, optionally @TYPE (0 to 255)\n", m.c_str());
             return 2;
         }
     }
