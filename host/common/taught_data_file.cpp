@@ -241,6 +241,10 @@ bool write_file_atomically(const std::string &path,
     error.clear();
     // The rename would put a regular file in place of a device, a FIFO or a socket (as root:
     // -o /dev/full would replace the device node), so only a regular file is overwritten.
+    if (path.empty()) {
+        error = "\"\": name a file to write";
+        return false;
+    }
     std::error_code ec;
     const auto kind = std::filesystem::status(path, ec).type();
     if (!ec && kind != std::filesystem::file_type::regular &&

@@ -80,8 +80,8 @@ bool write_taught_data(const std::string &path, const TaughtData &data, std::str
 // write() returned true and every byte reached the file, so a reader of path sees the old
 // file or the whole new one, never a part. On failure the .partial is removed, path is left
 // as it was, and error says why: what write() put in it (it starts empty), else that the
-// .partial could not be written. A path that exists and is not a regular file (a directory,
-// a device such as /dev/full, a FIFO) is refused, and nothing is written.
+// .partial could not be written. An empty path, or one that exists and is not a regular
+// file (a directory, a device such as /dev/full, a FIFO), is refused, and nothing is written.
 bool write_file_atomically(const std::string &path,
                            const std::function<bool(std::ostream &)> &write, std::string &error);
 
