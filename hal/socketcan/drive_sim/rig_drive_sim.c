@@ -197,9 +197,13 @@ int rig_drive_sim_run(const rig_drive_sim_options *options_in)
         send_all(&out);
     }
     if (o->ready_path) {
+        /* A harness waits for this file: without it, say so rather than leave it waiting. */
         FILE *f = fopen(o->ready_path, "w");
-        if (f) {
-            fclose(f);
+        if (f == NULL || fclose(f) != 0) {
+            fprintf(stderr, "rig-drive-sim: cannot write %s: %s\n", o->ready_path,
+                    strerror(errno));
+            rig_socketcan_close(&s.can);
+            return 1;
         }
     }
     uint64_t last_rx = now;
@@ -239,9 +243,16 @@ int rig_drive_sim_run(const rig_drive_sim_options *options_in)
         }
     }
     print_stats();
+    int status = 0;
     if (s.log) {
-        fclose(s.log);
+        /* fprintf's errors stay in the stream: the log is whole only if none happened. */
+        bool failed = ferror(s.log) != 0;
+        if (fclose(s.log) != 0 || failed) {
+            fprintf(stderr, "rig-drive-sim: %s: writing failed; the log is incomplete\n",
+                    o->log_path);
+            status = 1;
+        }
     }
     rig_socketcan_close(&s.can);
-    return 0;
+    return status;
 }
