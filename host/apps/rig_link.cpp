@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <optional>
@@ -737,6 +738,19 @@ int link_main(int argc, char **argv)
             return EXIT_ERROR;
         }
         return decode_capture(decode_in, decode_out);
+    }
+    if (run_cmd->parsed() && !telemetry_path.empty() && !capture_path.empty()) {
+        // One file for both would keep only the one written last (each is written whole,
+        // atomically, at the end): refuse before anything is sent.
+        namespace fs = std::filesystem;
+        std::error_code ec;
+        const fs::path t = fs::weakly_canonical(fs::absolute(telemetry_path), ec);
+        const fs::path c = fs::weakly_canonical(fs::absolute(capture_path), ec);
+        if (t == c || rig::same_file(telemetry_path, capture_path)) {
+            std::fprintf(stderr, "rig-link: refused: -t %s and --capture %s are one file\n",
+                         telemetry_path.c_str(), capture_path.c_str());
+            return EXIT_ERROR;
+        }
     }
     if (options.device.empty()) {
         std::fprintf(stderr, "rig-link: --port is required\n");
