@@ -12,6 +12,7 @@
 #include <stdint.h>
 
 #include "rig_joints.h"
+#include "rig_position.h"
 
 typedef enum rig_output_mode {
     /* The drive closes position and velocity loops (CiA 402 cyclic synchronous position):
@@ -45,7 +46,9 @@ typedef enum rig_hal_stop {
 } rig_hal_stop;
 
 typedef struct rig_hal_feedback {
-    double position[RIG_MAX_JOINTS]; /* rad, as measured */
+    /* As measured, in the tick's fixed point (rig_position.h: rig_pos_from_rad for a back-end
+     * that works in double). A joint whose reading is not a number is not fresh. */
+    rig_pos position[RIG_MAX_JOINTS];
     uint32_t fresh_mask;             /* bit j: joint j's position is new this tick */
     uint32_t drive_fault_mask;       /* bit j: joint j's drive reports a fault (category 0) */
     uint32_t drive_fault_code[RIG_MAX_JOINTS]; /* back-end specific (e.g. CiA 402 error code) */
@@ -56,7 +59,7 @@ typedef struct rig_hal_feedback {
 
 typedef struct rig_hal_command {
     rig_output_mode mode;
-    double position[RIG_MAX_JOINTS]; /* rad, RIG_OUTPUT_POSITION */
+    rig_pos position[RIG_MAX_JOINTS]; /* RIG_OUTPUT_POSITION, fixed point (rig_position.h) */
     float volts[RIG_MAX_JOINTS];     /* V, RIG_OUTPUT_VELOCITY, already within the bound */
     /* Set with the safe command of a category 0 stop: a back-end whose drives have a stop of
      * their own applies it (CiA 402: quick stop, the drive's ramp 0x6085 and option 0x605A)

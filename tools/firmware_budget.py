@@ -9,7 +9,8 @@ arm-none-eabi-size and -nm, and the call graph with per-function stack use that 
     indirect calls (the HAL's function table) resolved to the HAL back-ends the image links;
   - the software double-precision routines (__aeabi_d*) reachable from the tick interrupt;
 and exits 1 if the image breaks a budget below (docs/firmware.md says which are goals), and
-with --no-soft-double if any software double routine is reachable from the tick interrupt.
+with --no-soft-double if any software double routine is reachable from the tick interrupt
+with the board's DAC/encoder back-end in the HAL's place (REAL_BACK_END below).
 Usage: firmware_budget.py BUILD_DIR [--no-soft-double]
 """
 import glob
@@ -30,6 +31,17 @@ INDIRECT = {
     # The plan's events switch the HAL's outputs: this image's HAL table has none (NULL).
     "rig_events_advance": [], "rig_events_end": [],
 }
+# The software double check (--no-soft-double) asks about the tick the image would run on a
+# board: the same tick interrupt, runtime and timing wrappers, with the register-level DAC and
+# encoder back-end (drivers/stm32f4_servo_hal.c, built for the part) in place of the simulated
+# servo. The simulated servo is the physics stand-in of the emulator test, in double on
+# purpose (eq. 4's plant, not the generator), so its functions are excluded there, and
+# named: SIMULATED_SERVO. Targets written "FILE:NAME" are matched by file.
+REAL_BACK_END = dict(INDIRECT, **{
+    "timed_read_feedback": ["stm32f4_servo_hal.c:read_feedback"],
+    "timed_write_command": ["stm32f4_servo_hal.c:write_command"],
+})
+SIMULATED_SERVO = ["sim_read_feedback", "sim_write_command"]
 # By source file, before INDIRECT: every function of the link server (main loop only) may call
 # any of the generator's byte and partition callbacks (GCC inlines its helpers into one
 # another); the flash driver's only indirect call is its register model's hook, which the image
@@ -142,7 +154,8 @@ class Graph:
     """GCC's call graph where it has the function (its stack figure is exact), the disassembly
     where it has not (library routines)."""
 
-    def __init__(self, build, image):
+    def __init__(self, build, image, indirect=None):
+        self.indirect = INDIRECT if indirect is None else indirect
         self.stack, self.calls = read_callgraph(build)
         self.asm_stack, self.asm_calls = read_disassembly(image)
         self.by_short = {}
@@ -150,6 +163,11 @@ class Graph:
             self.by_short.setdefault(short(title), []).append(title)
 
     def nodes(self, name):
+        if ".c:" in name and name not in self.stack:  # FILE:NAME, a static function of one file
+            found = [t for t in self.stack if t.endswith("/" + name)]
+            if not found:
+                raise SystemExit(f"firmware budget: no call graph for {name}")
+            return found
         return self.by_short.get(name, [name])
 
     def frame(self, node):
@@ -170,8 +188,8 @@ class Graph:
                     by_file = [BY_FILE["firmware/link/"]]
                 if by_file:
                     targets = by_file[0]
-                elif base in INDIRECT:
-                    targets = INDIRECT[base]
+                elif base in self.indirect:
+                    targets = self.indirect[base]
                 else:
                     raise SystemExit(f"firmware budget: an indirect call in {short(node)} that "
                                      "tools/firmware_budget.py's INDIRECT does not resolve")
@@ -253,7 +271,22 @@ def main():
     print(f"stack, every context nested: {total_stack} B of {MAIN_STACK} B reserved "
           f"({EXCEPTION_FRAME} B per exception frame; library routines from their prologues)")
 
-    doubles = sorted(set(short(n) for n in graph.reachable(TICK_ISR) if soft_double(short(n))))
+    in_image = sorted(set(short(n) for n in graph.reachable(TICK_ISR) if soft_double(short(n))))
+    print(f"software double routines reachable from the tick interrupt in this image (the "
+          f"simulated servo's plant included): {len(in_image)}")
+    board = Graph(build, image, REAL_BACK_END)
+    reached = board.reachable(TICK_ISR)
+    doubles = sorted(set(short(n) for n in reached if soft_double(short(n))))
+    culprits = sorted(set(short(n) for n in reached if not soft_double(short(n)) and
+                          any(soft_double(short(c)) for c in board.callees(n))))
+    if any(short(n) in SIMULATED_SERVO for n in reached):
+        sys.exit("firmware budget: the board's tick still reaches the simulated servo")
+    # Not vacuous: the graph must see the runtime's tick and the back-end's calls in it.
+    for needed in ["rig_runtime_tick", "rig_playback_step", "rig_compensator_step_q",
+                   "stm32f4_servo_hal.c:read_feedback", "stm32f4_servo_hal.c:write_command"]:
+        if not any(n == needed or short(n) == needed or n.endswith("/" + needed)
+                   for n in reached):
+            sys.exit(f"firmware budget: the tick's call graph does not reach {needed}")
     # libgcc gives one routine two names (__aeabi_dadd is __adddf3): count entry addresses.
     address = {}
     for line in subprocess.run(["arm-none-eabi-nm", image], check=True, capture_output=True,
@@ -262,8 +295,9 @@ def main():
         if len(fields) == 3:
             address[fields[2]] = fields[0]
     routines = len(set(address.get(name, name) for name in doubles))
-    print(f"software double routines reachable from the tick interrupt: {routines}"
-          + (f" ({', '.join(doubles)})" if doubles else ""))
+    print(f"software double routines reachable from the tick interrupt with the DAC/encoder "
+          f"back-end (excluded: {', '.join(SIMULATED_SERVO)}): {routines}"
+          + (f" ({', '.join(doubles)}; called by {', '.join(culprits)})" if doubles else ""))
 
     failed = []
     if flash > BUDGET_FLASH:

@@ -96,9 +96,9 @@ int rig_compensator_init_loop(rig_compensator *comp, rig_compensator_mode mode,
     comp->mode = mode;
     comp->kp = kp;
     comp->kv = kv;
-    comp->rate_gain = comp->accel_gain = 0.0;
+    comp->rate_gain = comp->accel_gain = 0.0f;
     comp->g0 = comp->g1 = comp->a1 = comp->a2 = 0.0f;
-    rig_compensator_reset(comp, 0.0);
+    rig_compensator_reset_q(comp, 0);
     if (loop != RIG_LOOP_IN_DRIVE && loop != RIG_LOOP_SAMPLED_KP) {
         return -1;
     }
@@ -109,8 +109,8 @@ int rig_compensator_init_loop(rig_compensator *comp, rig_compensator_mode mode,
         if (!(usable(kp) && usable(kv) && usable(period_s))) {
             return -1;
         }
-        comp->rate_gain = 1.0 / (kp * period_s);
-        comp->accel_gain = 1.0 / (2.0 * period_s * period_s * kp * kv);
+        comp->rate_gain = (float)(1.0 / (kp * period_s));
+        comp->accel_gain = (float)(1.0 / (2.0 * period_s * period_s * kp * kv));
         return 0;
     }
     if (mode != RIG_COMPENSATOR_POLE_ZERO) {
@@ -138,11 +138,29 @@ int rig_compensator_init(rig_compensator *comp, rig_compensator_mode mode, doubl
     return rig_compensator_init_loop(comp, mode, RIG_LOOP_IN_DRIVE, kp, kv, mu1, mu2, period_s);
 }
 
-void rig_compensator_reset(rig_compensator *comp, double r0)
+void rig_compensator_reset_q(rig_compensator *comp, rig_pos r0)
 {
     comp->s1 = 0.0f;
     comp->s2 = 0.0f;
     comp->previous_reference = r0;
+}
+
+rig_pos rig_compensator_step_q(rig_compensator *comp, rig_pos reference)
+{
+    if (comp->mode != RIG_COMPENSATOR_POLE_ZERO) {
+        return reference;
+    }
+    float increment = rig_pos_delta_f(reference - comp->previous_reference);
+    comp->previous_reference = reference;
+    float correction = comp->g0 * increment + comp->s1;
+    comp->s1 = comp->g1 * increment - comp->a1 * correction + comp->s2;
+    comp->s2 = -comp->a2 * correction;
+    return reference + rig_pos_from_f(correction);
+}
+
+void rig_compensator_reset(rig_compensator *comp, double r0)
+{
+    rig_compensator_reset_q(comp, rig_pos_from_rad(r0));
 }
 
 double rig_compensator_step(rig_compensator *comp, double reference)
@@ -150,20 +168,15 @@ double rig_compensator_step(rig_compensator *comp, double reference)
     if (comp->mode != RIG_COMPENSATOR_POLE_ZERO) {
         return reference;
     }
-    float increment = (float)(reference - comp->previous_reference);
-    comp->previous_reference = reference;
-    float correction = comp->g0 * increment + comp->s1;
-    comp->s1 = comp->g1 * increment - comp->a1 * correction + comp->s2;
-    comp->s2 = -comp->a2 * correction;
-    return reference + (double)correction;
+    return rig_pos_to_rad(rig_compensator_step_q(comp, rig_pos_from_rad(reference)));
 }
 
-double rig_compensator_preview(const rig_compensator *comp, const double window[4])
+rig_pos rig_compensator_preview(const rig_compensator *comp, const rig_pos window[4])
 {
     /* u = r + r'/Kp + r''/(Kp Kv), centred on t_k + T/2: the held command acts, on average,
-     * half a period late. */
-    double position = 0.5 * (window[1] + window[2]);
-    double rate = window[2] - window[1];
-    double accel = window[3] - window[2] - window[1] + window[0];
-    return position + rate * comp->rate_gain + accel * comp->accel_gain;
+     * half a period late. Differences in fixed point first, then float32. */
+    float rate = rig_pos_delta_f(window[2] - window[1]);
+    float accel = rig_pos_delta_f((window[3] - window[2]) - (window[1] - window[0]));
+    return window[1] + rig_pos_from_f(0.5f * rate + rate * comp->rate_gain +
+                                      accel * comp->accel_gain);
 }

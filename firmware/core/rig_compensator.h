@@ -21,9 +21,13 @@
  * The tick runs in float32 on increments: F(z) = 1 + (1 - z^-1) G(z), so
  *     u[k] = r[k] + G(z) (r[k] - r[k-1]),
  * where the float32 filter G only carries the (small) correction and the reference itself
- * stays in double. Run in float32 on r directly, rounding would put 1e-7 rad of noise on u. */
+ * stays in fixed point (rig_position.h): the increment is a difference of fixed-point
+ * positions, exact, converted to float32 only then. Run in float32 on r directly, rounding
+ * would put 1e-7 rad of noise on u. */
 
 #include <stdbool.h>
+
+#include "rig_position.h"
 
 typedef enum rig_compensator_mode {
     RIG_COMPENSATOR_OFF = 0,       /* u = r */
@@ -50,11 +54,11 @@ typedef struct rig_compensator {
     rig_compensator_mode mode;
     double kp, kv;
     /* Preview inverse: 1/(Kp t_s) and 1/(2 t_s^2 Kp Kv), computed at init. */
-    double rate_gain, accel_gain;
+    float rate_gain, accel_gain;
     /* G(z) = (g0 + g1 z^-1) / (1 + a1 z^-1 + a2 z^-2), transposed direct form II. */
     float g0, g1, a1, a2;
     float s1, s2;
-    double previous_reference;
+    rig_pos previous_reference;
 } rig_compensator;
 
 /* The designed F(z) = (b0 + b1 z^-1 + b2 z^-2) / (1 + a1 z^-1 + a2 z^-2), in double. */
@@ -90,12 +94,18 @@ int rig_compensator_init(rig_compensator *comp, rig_compensator_mode mode, doubl
                          double mu1, double mu2, double period_s);
 
 /* Starts from rest at reference r0 (no transient at the first sample). */
-void rig_compensator_reset(rig_compensator *comp, double r0);
+void rig_compensator_reset_q(rig_compensator *comp, rig_pos r0);
 
-/* One tick of eq. (15) (or of OFF): the compensated reference u[k] for the reference r[k]. */
+/* One tick of eq. (15) (or of OFF): the compensated reference u[k] for the reference r[k],
+ * in the tick's numbers (fixed point in, float32 inside). */
+rig_pos rig_compensator_step_q(rig_compensator *comp, rig_pos reference);
+
+/* The same in radians, for a host program: converts to and from the fixed point around the
+ * tick's own step (OFF passes the reference through untouched). Not for the tick. */
+void rig_compensator_reset(rig_compensator *comp, double r0);
 double rig_compensator_step(rig_compensator *comp, double reference);
 
 /* One tick of RIG_COMPENSATOR_PREVIEW_INVERSE: window holds r[k-1], r[k], r[k+1], r[k+2]. */
-double rig_compensator_preview(const rig_compensator *comp, const double window[4]);
+rig_pos rig_compensator_preview(const rig_compensator *comp, const rig_pos window[4]);
 
 #endif

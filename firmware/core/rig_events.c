@@ -30,11 +30,11 @@ static void set_output(rig_events *events, const rig_hal *hal, uint16_t output, 
     }
 }
 
-uint32_t rig_events_advance(rig_events *events, double position, const rig_hal *hal)
+uint32_t rig_events_advance(rig_events *events, uint32_t sample, const rig_hal *hal)
 {
     uint32_t fired = 0;
     while (!events->ended && events->next < events->count &&
-           position >= (double)events->event[events->next].sample) {
+           sample >= events->event[events->next].sample) {
         const rig_td_event *e = &events->event[events->next++];
         set_output(events, hal, e->output, e->on != 0, e->value);
         fired++;

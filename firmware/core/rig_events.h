@@ -38,8 +38,9 @@ void rig_events_init(rig_events *events);
  * or for an event before the last one's sample or an output of RIG_TD_MAX_OUTPUTS or more. */
 int rig_events_push(rig_events *events, const rig_td_event *event);
 /* Fires, through hal->outputs->set_output when the back-end has one, every event whose
- * sample position has reached; returns how many fired. */
-uint32_t rig_events_advance(rig_events *events, double position, const rig_hal *hal);
+ * sample the playback has reached: `sample` is floor(tau), the sample the playback is at or
+ * just past (tau >= k is floor(tau) >= k for a whole k); returns how many fired. */
+uint32_t rig_events_advance(rig_events *events, uint32_t sample, const rig_hal *hal);
 /* The plan has ended: drops the events not fired and switches every output that is on off;
  * returns how many outputs it switched. Once only: later calls do nothing. */
 uint32_t rig_events_end(rig_events *events, const rig_hal *hal);

@@ -1,7 +1,5 @@
 #include "rig_playback.h"
 
-#include <math.h>
-
 #include "rig_sample_check.h" /* RIG_SAMPLE_ACCEL_TOLERANCE: the samples are held to the same */
 #include <stddef.h>
 #include <string.h>
@@ -12,35 +10,49 @@ void rig_playback_init(rig_playback *p, uint16_t joint_count, double period_s,
     memset(p, 0, sizeof *p);
     p->joint_count = joint_count;
     for (int j = 0; j < joint_count; j++) {
-        p->step_limit[j] = accel_limit[j] * period_s * period_s;
+        double limit = accel_limit[j] * period_s * period_s;
+        p->step_limit[j] = (float)limit;
+        p->step_allowed[j] =
+            (float)(limit * (1.0 + RIG_SAMPLE_ACCEL_TOLERANCE) + 2.0 / RIG_POS_ONE_RAD);
     }
 }
 
-void rig_playback_place(rig_playback *p, uint32_t index, const double *at, const double *before,
-                        double rate)
+void rig_playback_place(rig_playback *p, uint32_t index, const rig_pos *at, const rig_pos *before,
+                        float rate)
 {
-    size_t bytes = (size_t)p->joint_count * sizeof(double);
+    size_t bytes = (size_t)p->joint_count * sizeof(rig_pos);
     p->index = index;
-    p->phase = 0.0;
+    p->phase = 0.0f;
     p->rate = rate;
     memcpy(p->position, at, bytes);
     memcpy(p->previous, before, bytes);
 }
 
 /* Q at x = tau - index, x in [0, 3]: on segment floor(x), exact at the samples themselves
- * (x = 1 gives q[index + 1] bit for bit, so a plan played at rate 1 is the plan). */
-static double path_at(const double *const w[RIG_PLAYBACK_WINDOW], int j, double x)
+ * (x = 1 gives q[index + 1] bit for bit, so a plan played at rate 1 is the plan). The
+ * segment's difference is taken in fixed point and scaled in float32: its rounding is
+ * relative to the step along the segment, not to the position. */
+static rig_pos path_at(const rig_pos *const w[RIG_PLAYBACK_WINDOW], int j, float x)
 {
-    int s = x < 1.0 ? 0 : (x < 2.0 ? 1 : 2);
-    return w[s][j] + (x - (double)s) * (w[s + 1][j] - w[s][j]);
+    int s = x < 1.0f ? 0 : (x < 2.0f ? 1 : 2);
+    float along = x - (float)s;
+    if (along == 0.0f) {
+        return w[s][j];
+    }
+    return w[s][j] + rig_pos_from_f(along * rig_pos_delta_f(w[s + 1][j] - w[s][j]));
 }
 
-static int allowed(const rig_playback *p, const double *const w[RIG_PLAYBACK_WINDOW], double x,
-                   double share)
+static float absf(float x)
+{
+    return x < 0.0f ? -x : x;
+}
+
+static int allowed(const rig_playback *p, const rig_pos *const w[RIG_PLAYBACK_WINDOW], float x,
+                   float share)
 {
     for (int j = 0; j < p->joint_count; j++) {
-        double second = path_at(w, j, x) - 2.0 * p->position[j] + p->previous[j];
-        if (!(fabs(second) <= share * p->step_limit[j] * (1.0 + RIG_SAMPLE_ACCEL_TOLERANCE))) {
+        float second = rig_pos_delta_f(path_at(w, j, x) - 2 * p->position[j] + p->previous[j]);
+        if (!(absf(second) <= share * p->step_allowed[j])) {
             return 0;
         }
     }
@@ -49,98 +61,132 @@ static int allowed(const rig_playback *p, const double *const w[RIG_PLAYBACK_WIN
 
 /* The x in [lo, hi] on segment s (x - s in [0, 1]) whose second difference is allowed for
  * every joint: an interval, since Q is linear there. Returns 0 if it is empty. */
-static int allowed_interval(const rig_playback *p, const double *const w[RIG_PLAYBACK_WINDOW],
-                            int s, double share, double *lo, double *hi)
+static int allowed_interval(const rig_playback *p, const rig_pos *const w[RIG_PLAYBACK_WINDOW],
+                            int s, float share, float *lo, float *hi)
 {
     for (int j = 0; j < p->joint_count; j++) {
-        double predicted = 2.0 * p->position[j] - p->previous[j];
-        /* The edges at the limit itself: a stop brakes at the limit, not at its tolerance. */
-        double limit = share * p->step_limit[j];
-        double below = predicted - limit - w[s][j];
-        double above = predicted + limit - w[s][j];
-        double slope = w[s + 1][j] - w[s][j];
-        if (slope == 0.0) {
-            if (below > 0.0 || above < 0.0) return 0;
+        /* 2 r[n] - r[n-1] - q[s]: where the constant rate goes, from the segment's start */
+        float predicted = rig_pos_delta_f(2 * p->position[j] - p->previous[j] - w[s][j]);
+        float slope = rig_pos_delta_f(w[s + 1][j] - w[s][j]);
+        /* The edges at the limit itself: a stop brakes at the limit, not at its tolerance;
+         * less what float32 cannot place exactly along the segment, x's step (2.4e-7 near 3)
+         * and the rounding of x times the segment, both relative to the segment's length. */
+        float limit = share * p->step_limit[j] - absf(slope) * 1e-6f;
+        limit = limit > 0.0f ? limit : 0.0f;
+        float below = predicted - limit;
+        float above = predicted + limit;
+        if (slope == 0.0f) {
+            if (below > 0.0f || above < 0.0f) return 0;
             continue;
         }
-        double a = (double)s + below / slope, b = (double)s + above / slope;
-        if (slope < 0.0) {
-            double t = a;
+        float a = (float)s + below / slope, b = (float)s + above / slope;
+        if (slope < 0.0f) {
+            float t = a;
             a = b;
             b = t;
         }
-        *lo = fmax(*lo, a);
-        *hi = fmin(*hi, b);
+        *lo = *lo > a ? *lo : a;
+        *hi = *hi < b ? *hi : b;
         if (!(*lo <= *hi)) return 0;
     }
     return 1;
 }
 
-static double clamp(double x, double lo, double hi)
+static float clamp(float x, float lo, float hi)
 {
     return x < lo ? lo : (x > hi ? hi : x);
 }
 
 /* The allowed x nearest the wanted one, in [first, last]. */
-static double choose(const rig_playback *p, const double *const w[RIG_PLAYBACK_WINDOW],
-                     double first, double last, double wanted, double share)
+static float choose(const rig_playback *p, const rig_pos *const w[RIG_PLAYBACK_WINDOW],
+                    float first, float last, float wanted, float share)
 {
     if (allowed(p, w, wanted, share)) {
         return wanted; /* the usual case: the plan at its rate, or a rate change within limits */
     }
-    double best = -1.0;
+    float best = -1.0f;
     for (int s = 0; s < 2; s++) {
-        double lo = fmax(first, (double)s), hi = fmin(last, (double)s + 1.0);
+        float lo = first > (float)s ? first : (float)s;
+        float hi = last < (float)s + 1.0f ? last : (float)s + 1.0f;
         if (lo > hi || !allowed_interval(p, w, s, share, &lo, &hi)) continue;
-        double x = clamp(wanted, lo, hi);
-        if (best < 0.0 || fabs(x - wanted) < fabs(best - wanted)) best = x;
+        float x = clamp(wanted, lo, hi);
+        if (best < 0.0f || absf(x - wanted) < absf(best - wanted)) best = x;
     }
     /* Rounding can empty both intervals at an edge, and a share below 1 can ask for less than
      * the plan itself needs; the constant rate is always within the full limits. */
-    return best >= 0.0 ? best : fmin(first + p->rate, last);
+    if (best >= 0.0f) return best;
+    float constant = first + p->rate;
+    return constant < last ? constant : last;
 }
 
-uint32_t rig_playback_step(rig_playback *p, const double *const w[RIG_PLAYBACK_WINDOW],
-                           double target, double share)
+uint32_t rig_playback_step(rig_playback *p, const rig_pos *const w[RIG_PLAYBACK_WINDOW],
+                           float target, float share)
 {
-    double first = p->phase, last = p->phase + 1.0;
-    double x = choose(p, w, first, last, clamp(first + target, first, last), share);
+    float first = p->phase, last = p->phase + 1.0f;
+    float x = choose(p, w, first, last, clamp(first + target, first, last), share);
     for (int j = 0; j < p->joint_count; j++) {
         p->previous[j] = p->position[j];
         p->position[j] = path_at(w, j, x);
     }
     p->rate = x - first;
-    uint32_t moved = x >= 2.0 ? 2u : (x >= 1.0 ? 1u : 0u);
+    uint32_t moved = x >= 2.0f ? 2u : (x >= 1.0f ? 1u : 0u);
     p->index += moved;
-    p->phase = x - (double)moved;
+    p->phase = x - (float)moved;
     return moved;
 }
 
-double rig_playback_ahead(const rig_playback *p, const double *const w[RIG_PLAYBACK_WINDOW],
-                          int joint, int ahead)
+rig_pos rig_playback_ahead(const rig_playback *p, const rig_pos *const w[RIG_PLAYBACK_WINDOW],
+                           int joint, int ahead)
 {
-    return path_at(w, joint, p->phase + (double)ahead * p->rate);
+    return path_at(w, joint, p->phase + (float)ahead * p->rate);
+}
+
+/* The plan's samples as push_sample queues them (fixed point), converted a few at a time
+ * without a heap: a window's samples are consecutive, so each has its own slot. */
+#define STOP_NEED_SLOTS (RIG_PLAYBACK_WINDOW + 1)
+
+typedef struct converted_samples {
+    const double *samples;
+    uint16_t joint_count;
+    uint32_t held[STOP_NEED_SLOTS];
+    rig_pos q[STOP_NEED_SLOTS][RIG_MAX_JOINTS];
+} converted_samples;
+
+static const rig_pos *sample_at(converted_samples *c, uint32_t k)
+{
+    uint32_t slot = k % STOP_NEED_SLOTS;
+    if (c->held[slot] != k) {
+        for (int j = 0; j < c->joint_count; j++) {
+            c->q[slot][j] = rig_pos_from_rad(c->samples[(size_t)k * c->joint_count + (size_t)j]);
+        }
+        c->held[slot] = k;
+    }
+    return c->q[slot];
 }
 
 rig_stop_need rig_playback_stop_need(const double *samples, uint32_t count, uint16_t joint_count,
-                                     double period_s, const double *accel_limit, double share)
+                                     double period_s, const double *accel_limit, float share)
 {
     rig_stop_need worst = {0, 0, 0};
     rig_playback p;
     rig_playback_init(&p, joint_count, period_s, accel_limit);
-    size_t stride = joint_count;
+    converted_samples c;
+    c.samples = samples;
+    c.joint_count = joint_count;
+    for (uint32_t i = 0; i < STOP_NEED_SLOTS; i++) c.held[i] = UINT32_MAX;
     for (uint32_t k = 1; k + 1u < count; k++) {
-        rig_playback_place(&p, k, samples + k * stride, samples + (k - 1u) * stride, 1.0);
+        rig_pos at[RIG_MAX_JOINTS];
+        memcpy(at, sample_at(&c, k), sizeof at);
+        rig_playback_place(&p, k, at, sample_at(&c, k - 1u), 1.0f);
         uint32_t ticks = 0;
         /* Bounded: the rate falls every tick it can, and the constant rate is the fallback,
          * so a plan that cannot stop within its own length is reported by its length. */
-        while (p.rate > 0.0 && p.index + 1u < count) {
-            const double *w[RIG_PLAYBACK_WINDOW];
+        while (p.rate > 0.0f && p.index + 1u < count) {
+            const rig_pos *w[RIG_PLAYBACK_WINDOW];
             for (uint32_t i = 0; i < RIG_PLAYBACK_WINDOW; i++) {
-                uint32_t at = p.index + i < count ? p.index + i : count - 1u;
-                w[i] = samples + at * stride;
+                w[i] = sample_at(&c, p.index + i < count ? p.index + i : count - 1u);
             }
-            rig_playback_step(&p, w, 0.0, share);
+            rig_playback_step(&p, w, 0.0f, share);
             ticks++;
         }
         /* The window beyond the index, and one sample more: a stop that starts part-way

@@ -19,11 +19,16 @@
  * plan's samples are (rig_sample_check). So every state has a feasible next step, and every
  * reference lies on the polyline, between two samples that were checked.
  *
+ * Numbers (rig_position.h): positions are rig_pos fixed point, so r[n] and its second difference
+ * are exact integers; the phase, the rate, the limits and the differences the step compares
+ * are float32. A sample is reached bit for bit (x = 1 is exact in float).
+ *
  * Work per step: O(joints), two segments at most. No heap, no recursion, no clock. */
 
 #include <stdint.h>
 
 #include "rig_joints.h"
+#include "rig_position.h"
 
 /* Samples a step reads: q[index] .. q[index + RIG_PLAYBACK_WINDOW - 1] (two segments for the
  * step, one more for the preview compensator's look-ahead at the current rate). */
@@ -32,16 +37,20 @@
 /* The gentlest controlled stop the runtime makes, as a share of the limits: after a
  * following error, when the servo is already behind, it is not asked for all it has. The
  * stop reserve a plan declares is computed for this stop, the longest. */
-#define RIG_PLAYBACK_GENTLE_STOP 0.5
+#define RIG_PLAYBACK_GENTLE_STOP 0.5f
 
 typedef struct rig_playback {
     uint16_t joint_count;
-    double step_limit[RIG_MAX_JOINTS]; /* a_j t_s^2: the largest second difference, rad */
+    float step_limit[RIG_MAX_JOINTS];  /* a_j t_s^2: the largest second difference, rad */
+    /* The same with the sample check's tolerance and the fixed point's rounding of the
+     * samples (each within half a step, so a second difference within 2): what a plan
+     * sample at the limit is allowed. */
+    float step_allowed[RIG_MAX_JOINTS];
     uint32_t index;                    /* the sample the current segment starts at */
-    double phase;                      /* tau - index, in [0, 1) */
-    double rate;                       /* lambda of the last step, samples per tick */
-    double position[RIG_MAX_JOINTS];   /* r[n] = Q(tau_n) */
-    double previous[RIG_MAX_JOINTS];   /* r[n-1] */
+    float phase;                       /* tau - index, in [0, 1) */
+    float rate;                        /* lambda of the last step, samples per tick */
+    rig_pos position[RIG_MAX_JOINTS];  /* r[n] = Q(tau_n) */
+    rig_pos previous[RIG_MAX_JOINTS];  /* r[n-1] */
 } rig_playback;
 
 void rig_playback_init(rig_playback *playback, uint16_t joint_count, double period_s,
@@ -49,26 +58,27 @@ void rig_playback_init(rig_playback *playback, uint16_t joint_count, double peri
 
 /* Places the playback at sample `index`, with r[n] = at and r[n-1] = before, moving at `rate`
  * (0 at rest, 1 when entering the plan at full speed). */
-void rig_playback_place(rig_playback *playback, uint32_t index, const double *at,
-                        const double *before, double rate);
+void rig_playback_place(rig_playback *playback, uint32_t index, const rig_pos *at,
+                        const rig_pos *before, float rate);
 
 /* One tick. window[i] is q[index + i]; beyond the plan's last sample pass the last sample
  * again (the plan is held there). target is the wanted rate in [0, 1]; share (0, 1] scales
  * the limits for a gentler change (never below what the plan itself needs at a constant
  * rate). Returns how many samples the segment start moved on (0, 1 or 2): the caller may
  * drop them. */
-uint32_t rig_playback_step(rig_playback *playback, const double *const window[RIG_PLAYBACK_WINDOW],
-                           double target, double share);
+uint32_t rig_playback_step(rig_playback *playback,
+                           const rig_pos *const window[RIG_PLAYBACK_WINDOW], float target,
+                           float share);
 
 /* Q(tau_n + ahead * rate) for joint j: where the reference goes next at the current rate
  * (ahead = 1 or 2), for the preview compensator's look-ahead. */
-double rig_playback_ahead(const rig_playback *playback,
-                          const double *const window[RIG_PLAYBACK_WINDOW], int joint, int ahead);
+rig_pos rig_playback_ahead(const rig_playback *playback,
+                           const rig_pos *const window[RIG_PLAYBACK_WINDOW], int joint, int ahead);
 
 /* What a controlled stop needs, worst case over the plan: the playback's stop (target 0) at
  * `share` of the limits, run from every sample at full speed. The plan's stop reserve is
  * this at RIG_PLAYBACK_GENTLE_STOP, the longest stop the runtime makes. samples holds
- * count x joint_count positions, sample-major. */
+ * count x joint_count positions in radians, sample-major (converted as push_sample does). */
 typedef struct rig_stop_need {
     uint32_t samples_ahead; /* samples past the current one the stop reads, window included */
     uint32_t ticks;         /* ticks to rest */
@@ -76,6 +86,6 @@ typedef struct rig_stop_need {
 } rig_stop_need;
 
 rig_stop_need rig_playback_stop_need(const double *samples, uint32_t count, uint16_t joint_count,
-                                     double period_s, const double *accel_limit, double share);
+                                     double period_s, const double *accel_limit, float share);
 
 #endif

@@ -11,7 +11,7 @@
 #define SETTLE_TIMEOUT_S 1.0
 /* During a category 1 stop the following error may grow to this many times its limit before
  * the servo is taken as lost (category 0). */
-#define STOPPING_FOLLOWING_SCALE 2.0
+#define STOPPING_FOLLOWING_SCALE 2.0f
 /* The start ramp uses this share of each joint's acceleration limit, leaving the rest to the
  * servo's own transient. An offset so small that the servo's answer to it as a step, about
  * Kp Kv times the step, is within STEP_START_SHARE of the limit (an encoder count, a drive's
@@ -24,12 +24,17 @@ static double period_s(const rig_runtime *rt)
     return rt->period_s;
 }
 
+static float absf(float x)
+{
+    return x < 0.0f ? -x : x;
+}
+
 static int joints(const rig_runtime *rt)
 {
     return rt->config.joint_count;
 }
 
-static void copy_positions(double *to, const double *from, int count)
+static void copy_positions(rig_pos *to, const rig_pos *from, int count)
 {
     memcpy(to, from, (size_t)count * sizeof *to);
 }
@@ -46,7 +51,7 @@ static uint32_t fifo_count(const rig_runtime *rt)
     return count;
 }
 
-static const double *fifo_at(const rig_runtime *rt, uint32_t ahead)
+static const rig_pos *fifo_at(const rig_runtime *rt, uint32_t ahead)
 {
     return rt->sample_fifo[(rt->fifo_tail + ahead) % RIG_SAMPLE_FIFO_CAPACITY];
 }
@@ -76,7 +81,7 @@ static void fifo_clear(rig_runtime *rt)
 /* q[playback.index + i] for i < RIG_PLAYBACK_WINDOW; past the plan's end its last sample (the
  * plan is held there). Returns false if a sample the step reads is not queued yet; a missing
  * one repeats the last queued one. */
-static bool fill_window(const rig_runtime *rt, const double *window[RIG_PLAYBACK_WINDOW])
+static bool fill_window(const rig_runtime *rt, const rig_pos *window[RIG_PLAYBACK_WINDOW])
 {
     uint32_t queued = fifo_count(rt);
     uint32_t last = rt->plan_samples - 1u;
@@ -141,10 +146,10 @@ static void raise_event(rig_runtime *rt, const rig_fault *event)
     rt->settle_ticks = 0;
 }
 
-static void restart_compensators(rig_runtime *rt, const double *at)
+static void restart_compensators(rig_runtime *rt, const rig_pos *at)
 {
     for (int j = 0; j < joints(rt); j++) {
-        rig_compensator_reset(&rt->compensator[j], at[j]);
+        rig_compensator_reset_q(&rt->compensator[j], at[j]);
     }
 }
 
@@ -163,10 +168,12 @@ rig_result rig_runtime_init(rig_runtime *rt, const rig_device_config *config, ri
     rt->hal = hal;
     rt->state = RIG_STATE_IDLE;
     rt->fault.joint = -1;
-    /* Computed once: the tick multiplies by these, it never divides by the period. */
+    /* Computed once: the tick multiplies by these, it never divides by the period, and it
+     * computes in float32 and fixed point only (docs/runtime.md, "Numbers"). */
     rt->period_s = (double)config->period_ns * 1e-9;
-    rt->rate_hz = 1.0 / rt->period_s;
-    rt->settle_timeout_ticks = (uint32_t)ceil(SETTLE_TIMEOUT_S * rt->rate_hz);
+    rt->rate_hz = (float)(1.0 / rt->period_s);
+    rt->settle_timeout_ticks = (uint32_t)ceil(SETTLE_TIMEOUT_S / rt->period_s);
+    rig_supervisor_init(&rt->supervisor, config);
     double accel[RIG_MAX_JOINTS];
     for (int j = 0; j < config->joint_count; j++) {
         const rig_joint_config *c = &config->joint[j];
@@ -179,6 +186,13 @@ rig_result rig_runtime_init(rig_runtime *rt, const rig_device_config *config, ri
             return RIG_ERR_CONFIG;
         }
         accel[j] = c->accel_limit;
+        struct rig_tick_joint *t = &rt->joint[j];
+        t->kp = (float)c->kp;
+        t->volts_per_rad = (float)(c->kp * c->volts_per_rad_s);
+        t->volts_limit = (float)c->volts_limit;
+        t->settled = (float)(SETTLED_COMMAND_SHARE * c->accel_limit / c->kv);
+        t->position_min = rig_pos_from_rad(c->position_min);
+        t->position_max = rig_pos_from_rad(c->position_max);
     }
     rig_playback_init(&rt->playback, config->joint_count, period_s(rt), accel);
     rt->requests.feed_override = 1.0f;
@@ -214,8 +228,8 @@ static rig_mismatch header_mismatch(const rig_runtime *rt, const rig_td_header *
 static rig_result refuse(rig_runtime *rt, rig_fault_reason reason, uint32_t detail, int joint,
                          double value, double limit)
 {
-    rig_fault event = {.reason = reason, .joint = joint, .value = value, .limit = limit,
-                       .detail = detail};
+    rig_fault event = {.reason = reason, .joint = joint, .value = (float)value,
+                       .limit = (float)limit, .detail = detail};
     enter_fault_now(rt, &event);
     fifo_clear(rt);
     return RIG_ERR_MISMATCH;
@@ -236,19 +250,19 @@ static rig_result refuse_bad_sample(rig_runtime *rt)
 /* Minimum jerk: s(x) = 10 x^3 - 15 x^4 + 6 x^5, peak |s''| = 10 / sqrt(3) at x = 1/2 -/+ ... */
 #define MINIMUM_JERK_PEAK_ACCEL 5.773502691896258
 
-static double minimum_jerk(double x)
+static float minimum_jerk(float x)
 {
-    return x * x * x * (10.0 + x * (-15.0 + 6.0 * x));
+    return x * x * x * (10.0f + x * (-15.0f + 6.0f * x));
 }
 
 /* Ticks for the start ramp from the measured position to r[0]; 0 if a step will do. */
-static uint32_t approach_ticks(const rig_runtime *rt, const double *first)
+static uint32_t approach_ticks(const rig_runtime *rt, const rig_pos *first)
 {
     double longest = 0.0;
     bool step_will_do = true;
     for (int j = 0; j < joints(rt); j++) {
         const rig_joint_config *c = &rt->config.joint[j];
-        double distance = fabs(first[j] - rt->supervisor.feedback.position[j]);
+        double distance = fabs(rig_pos_to_rad(first[j] - rt->supervisor.feedback.position[j]));
         longest = fmax(longest, sqrt(MINIMUM_JERK_PEAK_ACCEL * distance /
                                      (APPROACH_ACCEL_SHARE * c->accel_limit)));
         step_will_do = step_will_do &&
@@ -303,10 +317,10 @@ rig_result rig_runtime_arm(rig_runtime *rt, const rig_td_header *plan)
     if (rt->bad_samples != 0) {
         return refuse_bad_sample(rt);
     }
-    const double *first = fifo_at(rt, 0);
-    const double *measured = rt->supervisor.feedback.position;
+    const rig_pos *first = fifo_at(rt, 0);
+    const rig_pos *measured = rt->supervisor.feedback.position;
     for (int j = 0; j < joints(rt); j++) {
-        double distance = fabs(measured[j] - first[j]);
+        double distance = fabs(rig_pos_to_rad(measured[j] - first[j]));
         if (!(distance <= rt->config.joint[j].start_tolerance)) {
             return refuse_plan(rt, RIG_MISMATCH_START_POSITION, j, distance,
                                rt->config.joint[j].start_tolerance);
@@ -318,11 +332,11 @@ rig_result rig_runtime_arm(rig_runtime *rt, const rig_td_header *plan)
      * a step will do, ARMED holds r[0] itself. */
     rt->approach_ticks = approach_ticks(rt, first);
     rt->approach_tick = 0;
-    const double *held = rt->approach_ticks > 0 ? measured : first;
+    const rig_pos *held = rt->approach_ticks > 0 ? measured : first;
     copy_positions(rt->hold, held, joints(rt));
     copy_positions(rt->reference, held, joints(rt));
     copy_positions(rt->previous_reference, held, joints(rt));
-    rig_playback_place(&rt->playback, 0, first, first, 0.0);
+    rig_playback_place(&rt->playback, 0, first, first, 0.0f);
     restart_compensators(rt, held);
     rt->taken.stop = rt->requests.stop;
     rt->taken.hold = rt->requests.hold;
@@ -439,12 +453,18 @@ rig_result rig_runtime_push_sample(rig_runtime *rt, const double *positions)
     }
     if (verdict != RIG_SAMPLE_OK) {
         rt->bad_sample = problem;
+        rig_fault event = {.reason = RIG_FAULT_BAD_SAMPLE, .joint = problem.joint,
+                           .value = (float)problem.value, .limit = (float)problem.limit,
+                           .detail = (uint32_t)problem.verdict};
+        rt->bad_sample_event = event;
         atomic_signal_fence(memory_order_release);
         rt->bad_samples = 1;
         return RIG_ERR_SAMPLE;
     }
-    copy_positions(rt->sample_fifo[rt->fifo_head % RIG_SAMPLE_FIFO_CAPACITY], positions,
-                   joints(rt));
+    rig_pos *slot = rt->sample_fifo[rt->fifo_head % RIG_SAMPLE_FIFO_CAPACITY];
+    for (int j = 0; j < joints(rt); j++) {
+        slot[j] = rig_pos_from_rad(positions[j]); /* the main loop's work, not the tick's */
+    }
     atomic_signal_fence(memory_order_release);
     rt->fifo_head = rt->fifo_head + 1u;
     rt->samples_pushed++;
@@ -481,9 +501,7 @@ static void take_requests(rig_runtime *rt)
     if (rt->bad_samples != rt->bad_samples_taken && rt->state != RIG_STATE_IDLE) {
         rt->bad_samples_taken = rt->bad_samples;
         atomic_signal_fence(memory_order_acquire);
-        const rig_sample_problem *p = &rt->bad_sample;
-        rig_fault event = {.reason = RIG_FAULT_BAD_SAMPLE, .joint = p->joint,
-                           .value = p->value, .limit = p->limit, .detail = (uint32_t)p->verdict};
+        rig_fault event = rt->bad_sample_event;
         raise_event(rt, &event);
     }
     uint32_t stop = rt->requests.stop, hold = rt->requests.hold, resume = rt->requests.resume;
@@ -511,13 +529,14 @@ static bool approaching(const rig_runtime *rt)
 }
 
 /* The start ramp's reference at tick i of n. */
-static double approach_at(const rig_runtime *rt, int j, uint32_t i)
+static rig_pos approach_at(const rig_runtime *rt, int j, uint32_t i)
 {
     if (i >= rt->approach_ticks) {
         return fifo_at(rt, 0)[j];
     }
-    double from = rt->hold[j], to = fifo_at(rt, 0)[j]; /* the ramp starts where ARMED held */
-    return from + (to - from) * minimum_jerk((double)i / (double)rt->approach_ticks);
+    rig_pos from = rt->hold[j], to = fifo_at(rt, 0)[j]; /* the ramp starts where ARMED held */
+    float share = minimum_jerk((float)i / (float)rt->approach_ticks);
+    return from + rig_pos_from_f(rig_pos_delta_f(to - from) * share);
 }
 
 static void approach(rig_runtime *rt)
@@ -544,13 +563,12 @@ static void end_stop_at_rest(rig_runtime *rt)
         uint32_t all = (1u << joints(rt)) - 1u;
         bool settled = (rt->supervisor.feedback.fresh_mask & all) == all &&
                        (rt->previous_fresh_mask & all) == all;
-        const double *measured = rt->supervisor.feedback.position;
+        const rig_pos *measured = rt->supervisor.feedback.position;
         for (int j = 0; j < joints(rt); j++) {
-            const rig_joint_config *c = &rt->config.joint[j];
-            double w = c->kp * (rt->commanded[j] - measured[j]);
-            double speed = (measured[j] - rt->previous_measured[j]) * rt->rate_hz;
-            double allowed = SETTLED_COMMAND_SHARE * c->accel_limit / c->kv;
-            settled = settled && fabs(w) <= allowed && fabs(speed) <= allowed;
+            const struct rig_tick_joint *c = &rt->joint[j];
+            float w = c->kp * rig_pos_delta_f(rt->commanded[j] - measured[j]);
+            float speed = rig_pos_delta_f(measured[j] - rt->previous_measured[j]) * rt->rate_hz;
+            settled = settled && absf(w) <= c->settled && absf(speed) <= c->settled;
         }
         rt->settle_ticks++;
         if (!settled && rt->settle_ticks < rt->settle_timeout_ticks) {
@@ -568,25 +586,25 @@ static void play(rig_runtime *rt)
         approach(rt); /* short, from rest to rest: a stop or hold takes effect after it */
         return;
     }
-    const double *window[RIG_PLAYBACK_WINDOW];
+    const rig_pos *window[RIG_PLAYBACK_WINDOW];
     if (!fill_window(rt, window)) {
         rig_fault event = {.reason = RIG_FAULT_STOP_OVERRUN, .joint = -1,
-                           .value = (double)fifo_count(rt), .limit = RIG_PLAYBACK_WINDOW};
+                           .value = (float)fifo_count(rt), .limit = RIG_PLAYBACK_WINDOW};
         enter_fault_now(rt, &event);
         return;
     }
-    double target = rt->state == RIG_STATE_RUNNING ? (double)rt->requests.feed_override : 0.0;
+    float target = rt->state == RIG_STATE_RUNNING ? rt->requests.feed_override : 0.0f;
     bool servo_behind = rt->state == RIG_STATE_STOPPING &&
                         rt->stopping_category == RIG_STOP_CATEGORY_1 &&
                         rt->fault.reason == RIG_FAULT_FOLLOWING_ERROR;
-    double share = servo_behind ? RIG_PLAYBACK_GENTLE_STOP : 1.0;
+    float share = servo_behind ? RIG_PLAYBACK_GENTLE_STOP : 1.0f;
     uint32_t moved = rig_playback_step(&rt->playback, window, target, share);
     uint32_t last = rt->plan_samples - 1u;
     if (rt->playback.index > last) {
         /* Past the last sample the plan is held there: keep that sample queued. */
         moved -= rt->playback.index - last;
         rt->playback.index = last;
-        rt->playback.phase = 0.0;
+        rt->playback.phase = 0.0f;
     }
     rt->fifo_tail = rt->fifo_tail + moved;
     copy_positions(rt->reference, rt->playback.position, joints(rt));
@@ -601,10 +619,10 @@ static void play(rig_runtime *rt)
         uint32_t needed = rt->stop_reserve < due ? rt->stop_reserve : due;
         if (ahead < needed) {
             rig_fault event = {.reason = RIG_FAULT_PLAN_UNDERRUN, .joint = -1,
-                               .value = (double)ahead, .limit = (double)needed};
+                               .value = (float)ahead, .limit = (float)needed};
             raise_event(rt, &event);
         }
-    } else if (rt->state == RIG_STATE_STOPPING && rt->playback.rate == 0.0) {
+    } else if (rt->state == RIG_STATE_STOPPING && rt->playback.rate == 0.0f) {
         end_stop_at_rest(rt);
     }
 }
@@ -642,7 +660,7 @@ static void supervise_following(rig_runtime *rt)
     }
     bool stopping_for_fault = rt->state == RIG_STATE_STOPPING &&
                               rt->stopping_category == RIG_STOP_CATEGORY_1;
-    double scale = stopping_for_fault ? STOPPING_FOLLOWING_SCALE : 1.0;
+    float scale = stopping_for_fault ? STOPPING_FOLLOWING_SCALE : 1.0f;
     rig_fault event;
     if (rig_supervise_following(&rt->supervisor, &rt->config, rt->reference, scale, &event)) {
         if (stopping_for_fault) {
@@ -655,7 +673,7 @@ static void supervise_following(rig_runtime *rt)
 
 /* r[k+1] and r[k+2] of joint j, for the preview compensator: the start ramp, or the plan
  * ahead at the current rate; the held reference outside a motion. */
-static void look_ahead(const rig_runtime *rt, int j, const double *const *window, double ahead[2])
+static void look_ahead(const rig_runtime *rt, int j, const rig_pos *const *window, rig_pos ahead[2])
 {
     for (int i = 0; i < 2; i++) {
         if (!moving(rt->state)) {
@@ -668,32 +686,32 @@ static void look_ahead(const rig_runtime *rt, int j, const double *const *window
     }
 }
 
-static void compensate(rig_runtime *rt, double *u)
+static void compensate(rig_runtime *rt, rig_pos *u)
 {
-    const double *window[RIG_PLAYBACK_WINDOW];
+    const rig_pos *window[RIG_PLAYBACK_WINDOW];
     bool on_plan = moving(rt->state) && !approaching(rt);
     if (on_plan) {
         (void)fill_window(rt, window); /* short near the queue's end: repeats its last one */
     }
     for (int j = 0; j < joints(rt); j++) {
         rig_compensator *comp = &rt->compensator[j];
-        double r = rt->reference[j];
+        rig_pos r = rt->reference[j];
         if (!tracking(rt->state)) {
             u[j] = r;
         } else if (comp->mode == RIG_COMPENSATOR_OFF) {
             u[j] = r;
         } else {
-            double ahead[2];
+            rig_pos ahead[2];
             look_ahead(rt, j, on_plan ? window : NULL, ahead);
             if (comp->mode == RIG_COMPENSATOR_PREVIEW_INVERSE) {
-                double w[4] = {rt->previous_reference[j], r, ahead[0], ahead[1]};
+                rig_pos w[4] = {rt->previous_reference[j], r, ahead[0], ahead[1]};
                 u[j] = rig_compensator_preview(comp, w);
             } else if (rt->config.mode == RIG_OUTPUT_VELOCITY) {
                 /* The sampled loop's poles are cancelled exactly, so the hold's half-period
                  * delay shows in full: feed F(z) the reference half a period on. */
-                u[j] = rig_compensator_step(comp, 0.5 * (r + ahead[0]));
+                u[j] = rig_compensator_step_q(comp, r + (ahead[0] - r) / 2);
             } else {
-                u[j] = rig_compensator_step(comp, r);
+                u[j] = rig_compensator_step_q(comp, r);
             }
         }
     }
@@ -702,34 +720,38 @@ static void compensate(rig_runtime *rt, double *u)
 /* A command outside a joint's range is not sent: it is clamped to the range while the
  * controlled stop it starts brings the reference (inside, as every checked sample is) to
  * rest. */
-static void check_position_limits(rig_runtime *rt, double *u)
+static void check_position_limits(rig_runtime *rt, rig_pos *u)
 {
     rig_fault event;
-    if (!tracking(rt->state) || !rig_supervise_position(&rt->config, u, &event)) {
+    rig_pos minimum[RIG_MAX_JOINTS], maximum[RIG_MAX_JOINTS];
+    for (int j = 0; j < joints(rt); j++) {
+        minimum[j] = rt->joint[j].position_min;
+        maximum[j] = rt->joint[j].position_max;
+    }
+    if (!tracking(rt->state) ||
+        !rig_supervise_position(&rt->config, u, minimum, maximum, &event)) {
         return;
     }
     raise_event(rt, &event);
     for (int j = 0; j < joints(rt); j++) {
-        const rig_joint_config *c = &rt->config.joint[j];
-        u[j] = isfinite(u[j]) ? fmin(fmax(u[j], c->position_min), c->position_max)
-                              : rt->reference[j];
+        u[j] = u[j] < minimum[j] ? minimum[j] : (u[j] > maximum[j] ? maximum[j] : u[j]);
     }
 }
 
 /* Velocity mode: w = Kp (u - theta) as a voltage, clamped to the DAC bound (the paper's
  * +/-5 V). A bound held for saturation_fault_ticks ticks in a row starts a controlled stop. */
-static uint16_t velocity_command(rig_runtime *rt, const double *u, rig_hal_command *cmd)
+static uint16_t velocity_command(rig_runtime *rt, const rig_pos *u, rig_hal_command *cmd)
 {
     uint16_t saturated = 0;
     for (int j = 0; j < joints(rt); j++) {
-        const rig_joint_config *c = &rt->config.joint[j];
-        double volts = 0.0;
+        const struct rig_tick_joint *c = &rt->joint[j];
+        float volts = 0.0f;
         if (rt->state != RIG_STATE_IDLE) {
-            volts = c->kp * (u[j] - rt->supervisor.feedback.position[j]) * c->volts_per_rad_s;
+            volts = c->volts_per_rad * rig_pos_delta_f(u[j] - rt->supervisor.feedback.position[j]);
         }
-        bool clamped = fabs(volts) > c->volts_limit;
+        bool clamped = absf(volts) > c->volts_limit;
         if (clamped) {
-            volts = copysign(c->volts_limit, volts);
+            volts = volts < 0.0f ? -c->volts_limit : c->volts_limit;
             saturated = (uint16_t)(saturated | (1u << j));
         }
         rig_fault event;
@@ -737,7 +759,7 @@ static uint16_t velocity_command(rig_runtime *rt, const double *u, rig_hal_comma
                                      c->volts_limit, &event)) {
             raise_event(rt, &event);
         }
-        cmd->volts[j] = (float)volts;
+        cmd->volts[j] = volts;
     }
     return saturated;
 }
@@ -754,7 +776,7 @@ static void safe_command(rig_runtime *rt, rig_hal_command *cmd)
     cmd->halt = rig_fault_category(rt->fault.reason) == RIG_STOP_CATEGORY_0;
 }
 
-static uint16_t build_command(rig_runtime *rt, const double *u, rig_hal_command *cmd)
+static uint16_t build_command(rig_runtime *rt, const rig_pos *u, rig_hal_command *cmd)
 {
     memset(cmd, 0, sizeof *cmd);
     cmd->mode = rt->config.mode;
@@ -785,7 +807,7 @@ static void send_command(rig_runtime *rt, const rig_hal_command *cmd)
     }
 }
 
-static void record(rig_runtime *rt, const double *u, const rig_hal_command *cmd,
+static void record(rig_runtime *rt, const rig_pos *u, const rig_hal_command *cmd,
                    uint16_t saturated)
 {
     rig_telemetry_record rec;
@@ -795,18 +817,17 @@ static void record(rig_runtime *rt, const double *u, const rig_hal_command *cmd,
     rec.fault = (uint8_t)rt->fault.reason;
     rec.saturated_mask = saturated;
     rec.sample_index = rt->playback.index;
-    rec.rate = (float)rt->playback.rate;
-    rec.plan_position = (double)rt->playback.index + rt->playback.phase;
+    rec.rate = rt->playback.rate;
+    rec.phase = rt->playback.phase;
+    rec.mode = (uint8_t)cmd->mode;
     rec.outputs = rt->events.outputs;
     rec.events_fired = (uint16_t)rt->events_fired;
     int n = joints(rt);
     copy_positions(rec.reference, rt->reference, n);
     copy_positions(rec.compensated, u, n);
     copy_positions(rec.feedback, rt->supervisor.feedback.position, n);
-    for (int j = 0; j < n; j++) {
-        rec.command[j] = cmd->mode == RIG_OUTPUT_POSITION ? cmd->position[j]
-                                                          : (double)cmd->volts[j];
-    }
+    copy_positions(rec.command_position, cmd->position, n);
+    memcpy(rec.command_volts, cmd->volts, (size_t)n * sizeof rec.command_volts[0]);
     (void)rig_telemetry_push(&rt->telemetry, &rec);
 }
 
@@ -819,7 +840,7 @@ static void fire_events(rig_runtime *rt)
     bool playing = s == RIG_STATE_RUNNING || s == RIG_STATE_HOLDING || s == RIG_STATE_STOPPING ||
                    s == RIG_STATE_DONE || s == RIG_STATE_STOPPED;
     rt->events_fired = playing && !approaching(rt)
-                           ? rig_events_advance(&rt->events, rig_runtime_plan_position(rt), &rt->hal)
+                           ? rig_events_advance(&rt->events, rt->playback.index, &rt->hal)
                            : 0u;
     if (plan_ended(s)) {
         (void)rig_events_end(&rt->events, &rt->hal);
@@ -828,7 +849,7 @@ static void fire_events(rig_runtime *rt)
 
 void rig_runtime_tick(rig_runtime *rt)
 {
-    double u[RIG_MAX_JOINTS] = {0};
+    rig_pos u[RIG_MAX_JOINTS] = {0};
     rig_hal_command cmd;
 
     read_feedback(rt);
@@ -851,14 +872,14 @@ rig_state rig_runtime_state(const rig_runtime *rt) { return rt->state; }
 const rig_fault *rig_runtime_fault(const rig_runtime *rt) { return &rt->fault; }
 const rig_device_config *rig_runtime_config(const rig_runtime *rt) { return &rt->config; }
 bool rig_runtime_has_feedback(const rig_runtime *rt) { return rt->supervisor.have_feedback; }
-const double *rig_runtime_measured(const rig_runtime *rt) { return rt->supervisor.feedback.position; }
-const double *rig_runtime_reference(const rig_runtime *rt) { return rt->reference; }
-double rig_runtime_rate(const rig_runtime *rt) { return rt->playback.rate; }
+const rig_pos *rig_runtime_measured(const rig_runtime *rt) { return rt->supervisor.feedback.position; }
+const rig_pos *rig_runtime_reference(const rig_runtime *rt) { return rt->reference; }
+double rig_runtime_rate(const rig_runtime *rt) { return (double)rt->playback.rate; }
 const rig_sample_problem *rig_runtime_bad_sample(const rig_runtime *rt) { return &rt->bad_sample; }
 
 double rig_runtime_plan_position(const rig_runtime *rt)
 {
-    return (double)rt->playback.index + rt->playback.phase;
+    return (double)rt->playback.index + (double)rt->playback.phase;
 }
 
 uint32_t rig_runtime_samples_played(const rig_runtime *rt)

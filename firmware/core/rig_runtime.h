@@ -101,7 +101,16 @@ typedef struct rig_requests_taken {
 
 typedef struct rig_runtime {
     rig_device_config config;
-    double period_s, rate_hz;      /* t_s and 1/t_s, from config.period_ns at init */
+    double period_s;               /* t_s, from config.period_ns at init (not for the tick) */
+    float rate_hz;                 /* 1/t_s: the tick multiplies, it never divides */
+    /* What the tick compares and multiplies by, per joint, in its own numbers (init). */
+    struct rig_tick_joint {
+        float kp;              /* Kp, 1/s */
+        float volts_per_rad;   /* velocity mode: volts per rad of u - theta, Kp volts_per_rad_s */
+        float volts_limit;     /* the DAC bound, V */
+        float settled;         /* a category 1 stop's 0 V: |w| and |speed| below this, rad/s */
+        rig_pos position_min, position_max;
+    } joint[RIG_MAX_JOINTS];
     uint32_t settle_timeout_ticks; /* a category 1 stop's longest wait at rest, in ticks */
     rig_hal hal;
     volatile rig_state state; /* written by the tick (and between ticks); read anywhere */
@@ -114,12 +123,13 @@ typedef struct rig_runtime {
     /* The plan being played: announced by arm, fed sample by sample by the port. */
     uint32_t plan_samples;
     uint32_t stop_reserve; /* samples a controlled stop needs ahead (the plan's stop_samples) */
-    double sample_fifo[RIG_SAMPLE_FIFO_CAPACITY][RIG_MAX_JOINTS];
+    rig_pos sample_fifo[RIG_SAMPLE_FIFO_CAPACITY][RIG_MAX_JOINTS]; /* fixed point (push_sample) */
     volatile uint32_t fifo_head; /* the port writes here */
     volatile uint32_t fifo_tail; /* the tick reads here: the sample at playback.index */
     uint32_t samples_pushed;     /* by the port */
     rig_sample_check sample_check; /* by the port, on every pushed sample */
     rig_sample_problem bad_sample; /* the first refused one, written before bad_samples */
+    rig_fault bad_sample_event;    /* the same as the tick raises it (float32, by the port) */
     volatile uint32_t bad_samples; /* by the port */
     uint32_t bad_samples_taken;    /* by the tick */
 
@@ -129,12 +139,13 @@ typedef struct rig_runtime {
     /* The reference. */
     rig_playback playback;
     uint32_t approach_ticks, approach_tick; /* the start ramp from the measured position */
-    double reference[RIG_MAX_JOINTS];          /* r of this tick */
-    double previous_reference[RIG_MAX_JOINTS]; /* r of the tick before */
-    double hold[RIG_MAX_JOINTS];               /* the position held in IDLE, ARMED (where the
-                                                  start ramp begins) and FAULT */
-    double commanded[RIG_MAX_JOINTS];          /* u of the last tick */
-    double previous_measured[RIG_MAX_JOINTS];  /* theta of the tick before */
+    /* Positions in fixed point (rig_position.h). */
+    rig_pos reference[RIG_MAX_JOINTS];          /* r of this tick */
+    rig_pos previous_reference[RIG_MAX_JOINTS]; /* r of the tick before */
+    rig_pos hold[RIG_MAX_JOINTS];               /* the position held in IDLE, ARMED (where the
+                                                   start ramp begins) and FAULT */
+    rig_pos commanded[RIG_MAX_JOINTS];          /* u of the last tick */
+    rig_pos previous_measured[RIG_MAX_JOINTS];  /* theta of the tick before */
     uint32_t previous_fresh_mask;              /* and which joints were fresh then */
     rig_stop_category stopping_category;       /* of the stop under way (STOPPING) */
     uint32_t settle_ticks;                     /* category 1: ticks at rest before the safe command */
@@ -175,7 +186,7 @@ rig_result rig_runtime_set_feed_override(rig_runtime *rt, double fraction);
 rig_result rig_runtime_reset(rig_runtime *rt);
 
 /* Queues the next plan sample (joint_count radians) after rig_sample_check against the
- * device's limits and range. RIG_ERR_FULL if there is no room, RIG_ERR_SAMPLE if it fails the
+ * device's limits and range, converted to the tick's fixed point (rig_position.h). RIG_ERR_FULL if there is no room, RIG_ERR_SAMPLE if it fails the
  * check (see rig_runtime_bad_sample), RIG_ERR_STATE once the plan has ended. */
 rig_result rig_runtime_push_sample(rig_runtime *rt, const double *positions);
 uint32_t rig_runtime_fifo_space(const rig_runtime *rt);
@@ -195,8 +206,9 @@ rig_state rig_runtime_state(const rig_runtime *rt);
 const rig_fault *rig_runtime_fault(const rig_runtime *rt);
 const rig_device_config *rig_runtime_config(const rig_runtime *rt);
 bool rig_runtime_has_feedback(const rig_runtime *rt);
-const double *rig_runtime_measured(const rig_runtime *rt); /* last measured theta, rad */
-const double *rig_runtime_reference(const rig_runtime *rt); /* r of the last tick, rad */
+/* Positions in fixed point: rig_pos_to_rad for radians. */
+const rig_pos *rig_runtime_measured(const rig_runtime *rt); /* last measured theta */
+const rig_pos *rig_runtime_reference(const rig_runtime *rt); /* r of the last tick */
 double rig_runtime_plan_position(const rig_runtime *rt); /* tau, in samples */
 double rig_runtime_rate(const rig_runtime *rt);          /* lambda, samples per tick */
 uint32_t rig_runtime_samples_played(const rig_runtime *rt);

@@ -1,6 +1,5 @@
 #include "rig_supervisor.h"
 
-#include <math.h>
 #include <string.h>
 
 rig_stop_category rig_fault_category(rig_fault_reason reason)
@@ -26,17 +25,34 @@ rig_stop_category rig_fault_category(rig_fault_reason reason)
     return RIG_STOP_CATEGORY_0;
 }
 
-void rig_supervisor_reset(rig_supervisor *sup)
+void rig_supervisor_init(rig_supervisor *sup, const rig_device_config *config)
 {
-    rig_hal_feedback keep = sup->feedback;
-    bool had = sup->have_feedback;
     memset(sup, 0, sizeof *sup);
-    sup->feedback = keep; /* the joints are where they were measured */
-    sup->have_feedback = had;
+    double period_s = (double)config->period_ns * 1e-9;
+    for (int j = 0; j < config->joint_count; j++) {
+        const rig_joint_config *c = &config->joint[j];
+        sup->joint[j].kp_period = (float)(c->kp * period_s);
+        sup->joint[j].frozen_motion = (float)c->encoder_frozen_motion;
+        sup->joint[j].following_limit = (float)c->following_error_limit;
+    }
 }
 
-static bool raise(rig_fault *event, rig_fault_reason reason, int joint, double value,
-                  double limit, uint32_t detail)
+void rig_supervisor_reset(rig_supervisor *sup)
+{
+    rig_supervisor keep = *sup;
+    memset(sup, 0, sizeof *sup);
+    memcpy(sup->joint, keep.joint, sizeof sup->joint);
+    sup->feedback = keep.feedback; /* the joints are where they were measured */
+    sup->have_feedback = keep.have_feedback;
+}
+
+static float absf(float x)
+{
+    return x < 0.0f ? -x : x;
+}
+
+static bool raise(rig_fault *event, rig_fault_reason reason, int joint, float value,
+                  float limit, uint32_t detail)
 {
     memset(event, 0, sizeof *event);
     event->reason = reason;
@@ -57,48 +73,46 @@ static bool raise(rig_fault *event, rig_fault_reason reason, int joint, double v
  *     as t^2) is not taken for a frozen one.
  * Only a driven joint is judged. */
 static bool frozen(rig_supervisor *sup, const rig_device_config *config, int j,
-                   double position, const double *reference, const double *commanded,
+                   rig_pos position, const rig_pos *reference, const rig_pos *commanded,
                    bool driven)
 {
     if (!driven || !sup->driven || position != sup->feedback.position[j]) {
         sup->unchanged_ticks[j] = 0;
-        sup->expected_motion[j] = 0.0;
+        sup->expected_motion[j] = 0.0f;
         sup->reference_at_change[j] = reference[j];
         return false;
     }
-    const rig_joint_config *c = &config->joint[j];
+    const rig_supervisor_joint *c = &sup->joint[j];
     sup->unchanged_ticks[j]++;
-    sup->expected_motion[j] += c->kp * fabs(commanded[j] - position) *
-                               (double)config->period_ns * 1e-9;
-    double travelled = fabs(reference[j] - sup->reference_at_change[j]);
+    sup->expected_motion[j] += c->kp_period * absf(rig_pos_delta_f(commanded[j] - position));
+    float travelled = absf(rig_pos_delta_f(reference[j] - sup->reference_at_change[j]));
     return sup->unchanged_ticks[j] >= config->encoder_frozen_ticks &&
-           travelled > c->encoder_frozen_motion &&
-           sup->expected_motion[j] > c->encoder_frozen_motion;
+           travelled > c->frozen_motion && sup->expected_motion[j] > c->frozen_motion;
 }
 
 bool rig_supervise_feedback(rig_supervisor *sup, const rig_device_config *config,
-                            int status, const rig_hal_feedback *fb, const double *reference,
-                            const double *commanded, bool driven, rig_fault *event)
+                            int status, const rig_hal_feedback *fb, const rig_pos *reference,
+                            const rig_pos *commanded, bool driven, rig_fault *event)
 {
     if (status == RIG_HAL_ERR_BUSY) {
         sup->busy_reads++;
     } else if (status != RIG_HAL_OK && status != RIG_HAL_ERR_DRIVE) {
-        return raise(event, RIG_FAULT_HAL, -1, (double)status, 0.0, (uint32_t)-status);
+        return raise(event, RIG_FAULT_HAL, -1, (float)status, 0.0f, (uint32_t)-status);
     }
     bool found = false;
     uint32_t fresh = 0;
     /* All positions first, checks after: whatever is found, the hold uses this tick's. */
     for (int j = 0; j < config->joint_count; j++) {
         uint32_t bit = 1u << j;
-        if ((fb->fresh_mask & bit) && isfinite(fb->position[j])) {
+        if (fb->fresh_mask & bit) {
             bool was_frozen = frozen(sup, config, j, fb->position[j], reference, commanded, driven);
             if (was_frozen && !found) {
                 found = raise(event, RIG_FAULT_ENCODER_FROZEN, j, sup->expected_motion[j],
-                              config->joint[j].encoder_frozen_motion, sup->unchanged_ticks[j]);
+                              sup->joint[j].frozen_motion, sup->unchanged_ticks[j]);
             }
             sup->feedback.position[j] = fb->position[j];
             sup->stale_ticks[j] = 0;
-            fresh |= bit; /* a position that is not a number is no position */
+            fresh |= bit;
         } else {
             sup->stale_ticks[j]++;
         }
@@ -111,30 +125,30 @@ bool rig_supervise_feedback(rig_supervisor *sup, const rig_device_config *config
     }
     for (int j = 0; j < config->joint_count; j++) {
         if (fb->drive_fault_mask & (1u << j)) {
-            return raise(event, RIG_FAULT_DRIVE, j, 0.0, 0.0, fb->drive_fault_code[j]);
+            return raise(event, RIG_FAULT_DRIVE, j, 0.0f, 0.0f, fb->drive_fault_code[j]);
         }
     }
     if (status == RIG_HAL_ERR_DRIVE) {
-        return raise(event, RIG_FAULT_DRIVE, -1, 0.0, 0.0, 0);
+        return raise(event, RIG_FAULT_DRIVE, -1, 0.0f, 0.0f, 0);
     }
     for (int j = 0; j < config->joint_count && !found; j++) {
         if (sup->stale_ticks[j] >= config->feedback_stale_ticks) {
-            found = raise(event, RIG_FAULT_FEEDBACK_STALE, j, (double)sup->stale_ticks[j],
-                          (double)config->feedback_stale_ticks, 0);
+            found = raise(event, RIG_FAULT_FEEDBACK_STALE, j, (float)sup->stale_ticks[j],
+                          (float)config->feedback_stale_ticks, 0);
         }
     }
     if (!found && fb->stop == RIG_HAL_STOP_CONTROLLED) {
-        found = raise(event, RIG_FAULT_DRIVE_ERROR, fb->stop_joint, 0.0, 0.0, fb->stop_code);
+        found = raise(event, RIG_FAULT_DRIVE_ERROR, fb->stop_joint, 0.0f, 0.0f, fb->stop_code);
     }
     return found;
 }
 
 bool rig_supervise_following(const rig_supervisor *sup, const rig_device_config *config,
-                             const double *reference, double scale, rig_fault *event)
+                             const rig_pos *reference, float scale, rig_fault *event)
 {
     for (int j = 0; j < config->joint_count; j++) {
-        double error = fabs(reference[j] - sup->feedback.position[j]);
-        double limit = config->joint[j].following_error_limit * scale;
+        float error = absf(rig_pos_delta_f(reference[j] - sup->feedback.position[j]));
+        float limit = sup->joint[j].following_limit * scale;
         if (!(error <= limit)) {
             return raise(event, RIG_FAULT_FOLLOWING_ERROR, j, error, limit, 0);
         }
@@ -142,22 +156,24 @@ bool rig_supervise_following(const rig_supervisor *sup, const rig_device_config 
     return false;
 }
 
-bool rig_supervise_position(const rig_device_config *config, const double *u,
-                            rig_fault *event)
+bool rig_supervise_position(const rig_device_config *config, const rig_pos *u,
+                            const rig_pos *minimum, const rig_pos *maximum, rig_fault *event)
 {
     for (int j = 0; j < config->joint_count; j++) {
-        if (!(u[j] >= config->joint[j].position_min)) { /* NaN fails here too */
-            return raise(event, RIG_FAULT_POSITION_LIMIT, j, u[j], config->joint[j].position_min, 0);
+        if (u[j] < minimum[j]) {
+            return raise(event, RIG_FAULT_POSITION_LIMIT, j, rig_pos_delta_f(u[j]),
+                         rig_pos_delta_f(minimum[j]), 0);
         }
-        if (!(u[j] <= config->joint[j].position_max)) {
-            return raise(event, RIG_FAULT_POSITION_LIMIT, j, u[j], config->joint[j].position_max, 0);
+        if (u[j] > maximum[j]) {
+            return raise(event, RIG_FAULT_POSITION_LIMIT, j, rig_pos_delta_f(u[j]),
+                         rig_pos_delta_f(maximum[j]), 0);
         }
     }
     return false;
 }
 
 bool rig_supervise_saturation(rig_supervisor *sup, const rig_device_config *config, int j,
-                              bool saturated, double volts, double volts_limit, rig_fault *event)
+                              bool saturated, float volts, float volts_limit, rig_fault *event)
 {
     sup->saturated_ticks[j] = saturated ? sup->saturated_ticks[j] + 1u : 0u;
     if (sup->saturated_ticks[j] >= config->saturation_fault_ticks) {
@@ -175,14 +191,14 @@ bool rig_supervise_write(rig_supervisor *sup, const rig_device_config *config, i
     if (status == RIG_HAL_ERR_BUSY) {
         sup->busy_writes++;
         if (++sup->busy_write_debt >= config->feedback_stale_ticks) {
-            return raise(event, RIG_FAULT_HAL, -1, (double)sup->busy_write_debt,
-                         (double)config->feedback_stale_ticks, (uint32_t)-status);
+            return raise(event, RIG_FAULT_HAL, -1, (float)sup->busy_write_debt,
+                         (float)config->feedback_stale_ticks, (uint32_t)-status);
         }
         return false;
     }
     if (sup->busy_write_debt > 0) sup->busy_write_debt--;
     if (status != RIG_HAL_OK) {
-        return raise(event, RIG_FAULT_HAL, -1, (double)status, 0.0, (uint32_t)-status);
+        return raise(event, RIG_FAULT_HAL, -1, (float)status, 0.0f, (uint32_t)-status);
     }
     return false;
 }

@@ -49,25 +49,36 @@ typedef struct rig_fault {
     rig_fault_reason reason;
     int joint;       /* -1 when not joint-specific */
     uint32_t tick;
-    double value;    /* what was measured */
-    double limit;    /* what it was held against */
+    float value;     /* what was measured (rad, V, ticks, ...): float32, set in the tick */
+    float limit;     /* what it was held against */
     uint32_t detail; /* rig_mismatch, HAL error, drive fault code or rig_sample_verdict */
 } rig_fault;
 
+/* A joint's limits as the tick compares them, float32 from the configuration at init. */
+typedef struct rig_supervisor_joint {
+    float kp_period;       /* Kp t_s: the velocity command's travel per tick, per rad of u - theta */
+    float frozen_motion;   /* encoder_frozen_motion, rad */
+    float following_limit; /* following_error_limit, rad */
+} rig_supervisor_joint;
+
 typedef struct rig_supervisor {
+    rig_supervisor_joint joint[RIG_MAX_JOINTS]; /* from the configuration (init) */
     rig_hal_feedback feedback; /* the last measured position of every joint, fresh or not */
     bool have_feedback;        /* every joint has reported at least once */
     uint32_t stale_ticks[RIG_MAX_JOINTS];
     uint32_t unchanged_ticks[RIG_MAX_JOINTS];
-    double expected_motion[RIG_MAX_JOINTS]; /* rad the servo was told to move it since its
-                                               feedback last changed */
-    double reference_at_change[RIG_MAX_JOINTS]; /* r when its feedback last changed */
+    float expected_motion[RIG_MAX_JOINTS]; /* rad the servo was told to move it since its
+                                              feedback last changed */
+    rig_pos reference_at_change[RIG_MAX_JOINTS]; /* r when its feedback last changed */
     bool driven; /* the last tick drove the joints along a reference */
     uint32_t saturated_ticks[RIG_MAX_JOINTS];
     uint32_t busy_reads, busy_writes; /* HAL calls answered BUSY (retried next tick) */
     uint32_t busy_write_debt; /* BUSY writes not yet paid back by sent ones */
 } rig_supervisor;
 
+/* Everything cleared, the limits taken from the configuration (between ticks: init). */
+void rig_supervisor_init(rig_supervisor *sup, const rig_device_config *config);
+/* Counters cleared; the last feedback and the limits kept. */
 void rig_supervisor_reset(rig_supervisor *sup);
 
 /* Takes this tick's feedback (status is read_feedback's return value) and checks it: a HAL
@@ -75,20 +86,21 @@ void rig_supervisor_reset(rig_supervisor *sup);
  * frozen one, then a controlled stop the HAL asks for (fb->stop): category 0 first. reference and commanded are the last tick's r and u. Returns true and fills
  * *event for the first problem found. */
 bool rig_supervise_feedback(rig_supervisor *sup, const rig_device_config *config,
-                            int status, const rig_hal_feedback *fb, const double *reference,
-                            const double *commanded, bool driven, rig_fault *event);
+                            int status, const rig_hal_feedback *fb, const rig_pos *reference,
+                            const rig_pos *commanded, bool driven, rig_fault *event);
 
 /* |r - theta| within limit x scale for every joint. */
 bool rig_supervise_following(const rig_supervisor *sup, const rig_device_config *config,
-                             const double *reference, double scale, rig_fault *event);
+                             const rig_pos *reference, float scale, rig_fault *event);
 
-/* The command u inside every joint's range. */
-bool rig_supervise_position(const rig_device_config *config, const double *u,
-                            rig_fault *event);
+/* The command u inside every joint's range [minimum, maximum] (fixed point, from the
+ * configuration at init). */
+bool rig_supervise_position(const rig_device_config *config, const rig_pos *u,
+                            const rig_pos *minimum, const rig_pos *maximum, rig_fault *event);
 
 /* Counts joint j's clamped ticks in a row; an event once they reach the limit. */
 bool rig_supervise_saturation(rig_supervisor *sup, const rig_device_config *config, int j,
-                              bool saturated, double volts, double volts_limit, rig_fault *event);
+                              bool saturated, float volts, float volts_limit, rig_fault *event);
 
 /* A write_command status: BUSY is counted and retried (an event once BUSY writes outnumber
  * sent ones by feedback_stale_ticks), anything else is an event. */

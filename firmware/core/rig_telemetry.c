@@ -37,3 +37,15 @@ int rig_telemetry_pop(rig_telemetry *t, rig_telemetry_record *record)
     t->tail = tail + 1u;
     return 1;
 }
+
+double rig_telemetry_plan_position(const rig_telemetry_record *record)
+{
+    return (double)record->sample_index + (double)record->phase;
+}
+
+double rig_telemetry_command(const rig_telemetry_record *record, int joint)
+{
+    /* RIG_OUTPUT_VELOCITY is 1 (rig_hal.h, which this file does not include) */
+    return record->mode == 1 ? (double)record->command_volts[joint]
+                             : rig_pos_to_rad(record->command_position[joint]);
+}

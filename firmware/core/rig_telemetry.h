@@ -8,6 +8,7 @@
 #include <stdint.h>
 
 #include "rig_joints.h"
+#include "rig_position.h"
 
 /* Records the ring holds: a power of two, a build option (the Cortex-M image keeps few: its
  * main loop drains the ring between ticks). */
@@ -15,18 +16,24 @@
 #define RIG_TELEMETRY_CAPACITY 256u
 #endif
 
+#define RIG_TELEMETRY_WIRE 0xFFu
+
 typedef struct rig_telemetry_record {
     uint32_t tick;
     uint8_t state;         /* rig_state */
     uint8_t fault;         /* rig_fault_reason of the active fault, 0 if none */
     uint16_t saturated_mask; /* bit j: joint j's command was clamped this tick */
-    uint32_t sample_index; /* the plan sample the reference is at or just past */
+    uint32_t sample_index; /* the plan sample the reference is at or just past: floor(tau) */
     float rate;            /* playback rate: plan samples per tick, 0..1 */
-    double plan_position;  /* tau, in samples: r lies between samples floor(tau) and the next */
-    double reference[RIG_MAX_JOINTS];   /* r[k], rad */
-    double compensated[RIG_MAX_JOINTS]; /* u[k], rad */
-    double feedback[RIG_MAX_JOINTS];    /* measured theta, rad */
-    double command[RIG_MAX_JOINTS];     /* position (rad) or voltage (V) sent */
+    float phase;           /* tau - sample_index, in [0, 1): r lies between that sample and the next */
+    uint8_t mode;          /* rig_output_mode: which command was sent; RIG_TELEMETRY_WIRE for a
+                              record read from the serial link, whose command is in both */
+    /* Positions in the tick's fixed point (rig_position.h); rig_pos_to_rad for radians. */
+    rig_pos reference[RIG_MAX_JOINTS];        /* r[k] */
+    rig_pos compensated[RIG_MAX_JOINTS];      /* u[k] */
+    rig_pos feedback[RIG_MAX_JOINTS];         /* measured theta */
+    rig_pos command_position[RIG_MAX_JOINTS]; /* sent, RIG_OUTPUT_POSITION */
+    float command_volts[RIG_MAX_JOINTS];      /* sent, V, RIG_OUTPUT_VELOCITY */
     uint16_t outputs;      /* bit o: the plan's event output o is on after this tick */
     uint16_t events_fired; /* the plan's events fired this tick (rig_events.h) */
 } rig_telemetry_record;
@@ -43,5 +50,10 @@ void rig_telemetry_init(rig_telemetry *telemetry);
 int rig_telemetry_push(rig_telemetry *telemetry, const rig_telemetry_record *record);
 /* Returns 1 and copies the oldest record, or 0 if the ring is empty. */
 int rig_telemetry_pop(rig_telemetry *telemetry, rig_telemetry_record *record);
+
+/* For reports, outside the tick (they compute in double): tau, in samples; and joint j's
+ * command as sent, rad (position mode) or V (velocity mode). */
+double rig_telemetry_plan_position(const rig_telemetry_record *record);
+double rig_telemetry_command(const rig_telemetry_record *record, int joint);
 
 #endif

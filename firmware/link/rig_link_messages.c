@@ -97,15 +97,21 @@ void rig_link_put_telemetry(rig_link_frame *frame, const rig_telemetry_record *r
     rig_td_put_u16(p + 6, record->saturated_mask);
     rig_td_put_u32(p + 8, record->sample_index);
     rig_td_put_u32(p + 12, float_bits(record->rate));
-    rig_td_put_f64(p + 16, record->plan_position);
+    rig_td_put_f64(p + 16, rig_telemetry_plan_position(record));
     p[24] = (uint8_t)joint_count;
     uint8_t *at = p + 25;
-    /* The four per-joint arrays, in their order on the wire. */
-    const double *arrays[4] = {record->reference, record->compensated, record->feedback,
-                               record->command};
-    for (int which = 0; which < 4; which++) {
-        const double *values = arrays[which];
-        for (uint16_t j = 0; j < joint_count; j++, at += 8) rig_td_put_f64(at, values[j]);
+    /* The four per-joint arrays, in their order on the wire, in radians (V for a velocity
+     * command): the runtime's fixed point converted here, in the main loop, exactly (a rig_pos
+     * of less than 2^21 rad is a double). */
+    const rig_pos *arrays[3] = {record->reference, record->compensated, record->feedback};
+    for (int which = 0; which < 3; which++) {
+        const rig_pos *values = arrays[which];
+        for (uint16_t j = 0; j < joint_count; j++, at += 8) {
+            rig_td_put_f64(at, rig_pos_to_rad(values[j]));
+        }
+    }
+    for (uint16_t j = 0; j < joint_count; j++, at += 8) {
+        rig_td_put_f64(at, rig_telemetry_command(record, j));
     }
 }
 
@@ -123,13 +129,20 @@ int rig_link_get_telemetry(const rig_link_frame *frame, rig_telemetry_record *re
     record->saturated_mask = rig_td_get_u16(p + 6);
     record->sample_index = rig_td_get_u32(p + 8);
     record->rate = bits_float(rig_td_get_u32(p + 12));
-    record->plan_position = rig_td_get_f64(p + 16);
+    double plan_position = rig_td_get_f64(p + 16);
+    record->phase = (float)(plan_position - (double)record->sample_index);
     const uint8_t *at = p + 25;
-    double *arrays[4] = {record->reference, record->compensated, record->feedback,
-                         record->command};
-    for (int which = 0; which < 4; which++) {
-        double *values = arrays[which];
-        for (uint16_t j = 0; j < joints; j++, at += 8) values[j] = rig_td_get_f64(at);
+    rig_pos *arrays[3] = {record->reference, record->compensated, record->feedback};
+    for (int which = 0; which < 3; which++) {
+        rig_pos *values = arrays[which];
+        for (uint16_t j = 0; j < joints; j++, at += 8) values[j] = rig_pos_from_rad(rig_td_get_f64(at));
+    }
+    /* The wire does not say which command it was: both fields hold it (RIG_TELEMETRY_WIRE). */
+    record->mode = RIG_TELEMETRY_WIRE;
+    for (uint16_t j = 0; j < joints; j++, at += 8) {
+        double command = rig_td_get_f64(at);
+        record->command_position[j] = rig_pos_from_rad(command);
+        record->command_volts[j] = (float)command;
     }
     *joint_count = joints;
     return 0;

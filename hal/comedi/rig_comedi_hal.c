@@ -579,7 +579,7 @@ static int comedi_read_feedback(void *context, rig_hal_feedback *feedback)
             position = (volts - c->ai_volts_at_zero) / c->ai_volts_per_rad;
         }
         if (isfinite(position)) {
-            feedback->position[j] = position;
+            feedback->position[j] = rig_pos_from_rad(position); /* the runtime's fixed point */
             feedback->fresh_mask |= 1u << j;
         }
     }

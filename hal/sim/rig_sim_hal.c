@@ -115,9 +115,9 @@ static void advance_one_period(rig_sim *sim)
         bool linear = c->drive_velocity_limit == 0.0 && c->accel_saturation == 0.0;
         if (sim->config.mode == RIG_OUTPUT_POSITION) {
             if (linear) {
-                rig_plant_step_position(&sim->plant[j], cmd->position[j]);
+                rig_plant_step_position(&sim->plant[j], rig_pos_to_rad(cmd->position[j]));
             } else {
-                step_nonlinear(sim, j, cmd->position[j], 0.0);
+                step_nonlinear(sim, j, rig_pos_to_rad(cmd->position[j]), 0.0);
             }
         } else {
             double volts = rig_sim_dac_output(c, (double)cmd->volts[j]);
@@ -148,8 +148,11 @@ static int sim_read_feedback(void *context, rig_hal_feedback *feedback)
         if (!(sim->frozen_mask & bit)) {
             sim->reported[j] = encoder_reading(&sim->config.joint[j], sim->plant[j].position);
         }
-        feedback->position[j] = sim->reported[j];
-        feedback->fresh_mask |= bit;
+        /* The plant is the physics, in double; the runtime takes fixed point. */
+        feedback->position[j] = rig_pos_from_rad(sim->reported[j]);
+        if (isfinite(sim->reported[j])) {
+            feedback->fresh_mask |= bit; /* a position that is not a number is no position */
+        }
         if (sim->drive_fault_mask & bit) {
             feedback->drive_fault_mask |= bit;
             feedback->drive_fault_code[j] = sim->drive_fault_code;

@@ -652,8 +652,8 @@ int rig_can_master_feedback(const rig_can_master *m, rig_hal_feedback *feedback)
     for (int a = 0; a < (int)m->config.axis_count; a++) {
         const rig_can_axis *ax = &m->axis[a];
         if (ax->have_actual) {
-            feedback->position[a] =
-                rig_can_counts_to_rad(ax->actual, m->config.axis[a].counts_per_rad);
+            feedback->position[a] = rig_pos_from_rad(
+                rig_can_counts_to_rad(ax->actual, m->config.axis[a].counts_per_rad));
         }
         if (ax->fresh && ax->have_actual) {
             feedback->fresh_mask |= 1u << a;

@@ -604,9 +604,14 @@ bool write_telemetry_csv(const std::string &path, const std::vector<TelemetryRow
                 << rig_fault_name(static_cast<rig_fault_reason>(rec.fault)) << ","
                 << rec.sample_index << "," << rec.saturated_mask << ","
                 << rig::round_trip_text(static_cast<double>(rec.rate)) << ","
-                << rig::round_trip_text(rec.plan_position);
-            for (const double *column : {rec.reference, rec.compensated, rec.feedback, rec.command}) {
-                for (int j = 0; j < joints; j++) out << "," << rig::round_trip_text(column[j]);
+                << rig::round_trip_text(rig_telemetry_plan_position(&rec));
+            for (const rig_pos *column : {rec.reference, rec.compensated, rec.feedback}) {
+                for (int j = 0; j < joints; j++) {
+                    out << "," << rig::round_trip_text(rig_pos_to_rad(column[j]));
+                }
+            }
+            for (int j = 0; j < joints; j++) {
+                out << "," << rig::round_trip_text(rig_telemetry_command(&rec, j));
             }
             out << "\n";
         }

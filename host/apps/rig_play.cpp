@@ -13,6 +13,8 @@
 #include <csignal>
 #include <cstring>
 #include <cstdio>
+#include <cstdlib>
+#include <string>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -349,6 +351,18 @@ void write_csv_header(Session &s, int joints)
     s.csv << "\n";
 }
 
+// The shortest decimal that reads back as the same fixed-point position (rig_position.h):
+// what the HAL measured, to its resolution, not the binary fraction's every digit.
+std::string fixed_point_text(rig_pos q)
+{
+    char text[40];
+    for (int digits = 1; digits <= 17; digits++) {
+        std::snprintf(text, sizeof text, "%.*g", digits, rig_pos_to_rad(q));
+        if (rig_pos_from_rad(std::strtod(text, nullptr)) == q) break;
+    }
+    return text;
+}
+
 void write_csv_record(Session &s, const rig_telemetry_record &rec, int joints, double period)
 {
     char number[96];
@@ -356,10 +370,13 @@ void write_csv_record(Session &s, const rig_telemetry_record &rec, int joints, d
                   rig_state_name(static_cast<rig_state>(rec.state)), rec.fault,
                   rec.sample_index, rec.saturated_mask);
     s.csv << number;
-    for (const double *column : {rec.reference, rec.compensated, rec.feedback, rec.command}) {
+    for (const rig_pos *column : {rec.reference, rec.compensated, rec.feedback}) {
         for (int j = 0; j < joints; j++) {
-            s.csv << ',' << rig::round_trip_text(column[j]);
+            s.csv << ',' << rig::round_trip_text(rig_pos_to_rad(column[j]));
         }
+    }
+    for (int j = 0; j < joints; j++) {
+        s.csv << ',' << rig::round_trip_text(rig_telemetry_command(&rec, j));
     }
     s.csv << "\n";
 }
@@ -371,9 +388,10 @@ void summarise(Session &s, const rig_telemetry_record &rec, int joints)
     for (int j = 0; j < joints; j++) {
         if (tracking) {
             s.worst_following[j] =
-                std::max(s.worst_following[j], std::fabs(rec.reference[j] - rec.feedback[j]));
+                std::max(s.worst_following[j],
+                         std::fabs(rig_pos_to_rad(rec.reference[j] - rec.feedback[j])));
         }
-        s.worst_command[j] = std::max(s.worst_command[j], std::fabs(rec.command[j]));
+        s.worst_command[j] = std::max(s.worst_command[j], std::fabs(rig_telemetry_command(&rec, j)));
     }
     if (rec.saturated_mask) s.saturated_ticks++;
     // The plan's events switch outputs (a program's M3/M5 ...): told as they change.
@@ -552,7 +570,7 @@ static int play_main(int argc, char **argv)
         for (int j = 0; j < device->device.joint_count; j++) {
             bool fresh = feedback.fresh_mask & (1u << j);
             std::printf("joint %d: %s\n", j + 1,
-                        fresh ? rig::round_trip_text(feedback.position[j]).c_str() : "no reading");
+                        fresh ? fixed_point_text(feedback.position[j]).c_str() : "no reading");
         }
         if (hal.comedi && hal.comedi->error[0]) std::printf("rig-play: %s\n", hal.comedi->error);
         return rc == RIG_HAL_OK ? EXIT_DONE : EXIT_FAULT;

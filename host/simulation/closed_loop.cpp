@@ -23,18 +23,20 @@ TickRecord record_tick(rig_runtime &rt, const rig_sim &sim, double t)
     // The runtime's own record of the tick just run; the ring is drained every tick.
     while (rig_runtime_pop_telemetry(&rt, &rec)) {
         out.saturated = rec.saturated_mask;
-        out.plan_position = rec.plan_position;
+        out.plan_position = rig_telemetry_plan_position(&rec);
         out.rate = rec.rate;
         out.outputs = rec.outputs;
         out.events_fired = rec.events_fired;
         for (int j = 0; j < config.joint_count; j++) {
-            out.reference[j] = rec.reference[j];
-            out.compensated[j] = rec.compensated[j];
+            out.reference[j] = rig_pos_to_rad(rec.reference[j]);
+            out.compensated[j] = rig_pos_to_rad(rec.compensated[j]);
             const rig_joint_config &c = config.joint[j];
-            out.velocity_command[j] = config.mode == RIG_OUTPUT_VELOCITY
-                                          ? rec.command[j] / c.volts_per_rad_s
-                                          : c.kp * (rec.compensated[j] - rec.feedback[j]);
-            out.volts[j] = config.mode == RIG_OUTPUT_VELOCITY ? rec.command[j] : 0.0;
+            double command = rig_telemetry_command(&rec, j);
+            out.velocity_command[j] =
+                config.mode == RIG_OUTPUT_VELOCITY
+                    ? command / c.volts_per_rad_s
+                    : c.kp * rig_pos_to_rad(rec.compensated[j] - rec.feedback[j]);
+            out.volts[j] = config.mode == RIG_OUTPUT_VELOCITY ? command : 0.0;
         }
     }
     for (int j = 0; j < config.joint_count; j++) out.position[j] = rig_sim_position(&sim, j);

@@ -138,7 +138,9 @@ static int hal_write(void *context, const rig_hal_command *command)
     if (command->halt) {
         rig_can_master_halt(&((can_bus *)context)->master); /* as rig_can_hal does */
     }
-    bus_write(context, command->position);
+    double position[RIG_MAX_JOINTS];
+    for (int j = 0; j < RIG_MAX_JOINTS; j++) position[j] = rig_pos_to_rad(command->position[j]);
+    bus_write(context, position); /* radians, as rig_can_hal converts them */
     return RIG_HAL_OK;
 }
 

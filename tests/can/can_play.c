@@ -174,7 +174,7 @@ static uint32_t play(const options *o, double out[][RIG_MAX_JOINTS], uint32_t *f
         while (rig_runtime_pop_telemetry(&rt, &rec)) {
         }
         for (int j = 0; j < o->axes; j++) {
-            out[t][j] = rig_runtime_measured(&rt)[j];
+            out[t][j] = rig_pos_to_rad(rig_runtime_measured(&rt)[j]);
         }
         if (rig_runtime_state(&rt) == RIG_STATE_STOPPING && stopping_tick == UINT32_MAX) {
             stopping_tick = t;
@@ -379,7 +379,7 @@ int main(int argc, char **argv)
                " rtt_count=%" PRIu32 " name=%s\n",
                a, o.node[a], word(rig_can_axis_phase_name(ax->phase)), ax->missed, ax->extra_answers,
                ax->emcys, sent.controlword[a], sent.target[a], ax->actual,
-               rig_can_rad_to_counts(rt.hold[a], o.counts_per_rad, 0), ax->start_cycle,
+               rig_can_rad_to_counts(rig_pos_to_rad(rt.hold[a]), o.counts_per_rad, 0), ax->start_cycle,
                ax->emcy_warnings, ax->last_warning, ax->emcy_errors, ax->late_replies,
                ax->rtt_min_us, ax->rtt_count ? (double)ax->rtt_sum_us / ax->rtt_count : 0.0,
                ax->rtt_max_us, ax->rtt_count, ax->name[0] ? word(ax->name) : "-");

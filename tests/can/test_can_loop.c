@@ -83,7 +83,7 @@ static uint32_t play(uint32_t ticks, double out[][JOINTS])
         }
         if (out) {
             for (int j = 0; j < JOINTS; j++) {
-                out[t][j] = rig_runtime_measured(&rt)[j];
+                out[t][j] = rig_pos_to_rad(rig_runtime_measured(&rt)[j]);
             }
         }
         if (rig_runtime_state(&rt) == RIG_STATE_FAULT) {
@@ -149,8 +149,8 @@ static uint32_t run_to_fault(int faulty, const rig_can_drive_faults *f, uint32_t
  * runtime's hold at rest, enabled. */
 static void assert_last_command_safe(void)
 {
-    double hold[JOINTS];
-    memcpy(hold, rt.hold, sizeof hold); /* what FAULT holds (read only) */
+    double hold[JOINTS]; /* what FAULT holds (read only), in radians as the CAN HAL sends it */
+    for (int a = 0; a < JOINTS; a++) hold[a] = rig_pos_to_rad(rt.hold[a]);
     bool category_0 = rig_fault_category(rig_runtime_fault(&rt)->reason) == RIG_STOP_CATEGORY_0;
     rig_runtime_tick(&rt);
     for (int a = 0; a < JOINTS; a++) {
@@ -212,7 +212,7 @@ static void watch_the_stop(void)
         assert_true(bus_last_rpdo(&bus, a, &cw, &target));
         assert_int_equal(cw, RIG_CIA402_CW_ENABLE_OPERATION); /* no quick stop */
         int32_t step = abs(target - stop_watch.t1[a]);
-        double r = rig_runtime_reference(&rt)[a];
+        double r = rig_pos_to_rad(rig_runtime_reference(&rt)[a]);
         double p = bus.drive[a].plant.position; /* the simulated joint itself */
         if (stop_watch.seen >= 2 && stopping) {
             stop_watch.stop_step = step > stop_watch.stop_step ? step : stop_watch.stop_step;

@@ -389,9 +389,9 @@ static void three_drives_come_up_and_stream(void **state)
     }
     for (int a = 0; a < 3; a++) {
         /* A type-1 loop lags a 1 rad/s ramp by v / Kp = 1/23 rad in steady state. */
-        double lag = zero3[a] + 0.199 - fb.position[a];
+        double lag = zero3[a] + 0.199 - rig_pos_to_rad(fb.position[a]);
         printf("axis %d: %.4f rad, %.4f rad behind the ramp (v/Kp = %.4f)\n", a,
-               fb.position[a], lag, 1.0 / 23.0);
+               rig_pos_to_rad(fb.position[a]), lag, 1.0 / 23.0);
         assert_true(fabs(lag - 1.0 / 23.0) < 0.002);
         assert_int_equal(bus.master.axis[a].missed, 0);
     }
@@ -764,7 +764,7 @@ static void malformed_and_unexpected_frames_are_counted_and_ignored(void **state
     assert_true(rig_can_master_ready(&bus.master));
     assert_int_equal(after.fresh_mask, 0x7);
     for (int a = 0; a < 3; a++) {
-        assert_true(fabs((after.position[a]) - (before.position[a])) <= 1e-3);
+        assert_true(fabs((rig_pos_to_rad(after.position[a])) - (rig_pos_to_rad(before.position[a]))) <= 1e-3);
     }
 }
 
@@ -821,7 +821,7 @@ static void factory_default_mapping_is_configured(void **state)
     rig_hal_feedback fb;
     assert_int_equal(bus_cycle(&bus, zero3, &fb), 0);
     assert_int_equal(fb.fresh_mask, 0x7);
-    assert_true(fabs(fb.position[1] - 0.1) < 1e-3);
+    assert_true(fabs(rig_pos_to_rad(fb.position[1]) - 0.1) < 1e-3);
 }
 
 static void mismatched_mapping_is_refused_in_verify_mode(void **state)
@@ -1074,9 +1074,9 @@ static void longer_tpdo_uses_its_mapped_bytes(void **state)
     bus_to_master(&bus, &tpdo); /* status enabled and following, 12345 counts, 2 more bytes */
     assert_int_equal(bus_read(&bus, &fb), 0);
     printf("an 8-byte TPDO: position %.4f rad from its first 6 bytes, %u long TPDO(s)\n",
-           fb.position[0], bus.master.axis[0].long_tpdos);
+           rig_pos_to_rad(fb.position[0]), bus.master.axis[0].long_tpdos);
     assert_int_equal(fb.fresh_mask, 0x1);
-    assert_true(fabs(fb.position[0] - 1.2345) < 1e-12);
+    assert_true(fabs(rig_pos_to_rad(fb.position[0]) - 1.2345) < 0.5 / RIG_POS_ONE_RAD + 1e-12);
     assert_int_equal(bus.master.axis[0].long_tpdos, 1);
     assert_int_equal(bus.master.fault, RIG_CAN_FAULT_NONE);
 }

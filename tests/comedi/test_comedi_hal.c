@@ -250,8 +250,8 @@ static void counter_readings_unwrap_across_the_32_bit_wrap(void **state)
         rig_hal_feedback fb;
         assert_int_equal(h.ops->read_feedback(h.context, &fb), RIG_HAL_OK);
         assert_int_equal(fb.fresh_mask, 3u);
-        assert_near(fb.position[0], (double)count[k] / 10000.0, 1e-12);
-        assert_near(fb.position[1], 0.5 - (double)count[k] / 10000.0, 1e-12);
+        assert_near(rig_pos_to_rad(fb.position[0]), (double)count[k] / 10000.0, 0.5 / RIG_POS_ONE_RAD + 1e-12);
+        assert_near(rig_pos_to_rad(fb.position[1]), 0.5 - (double)count[k] / 10000.0, 0.5 / RIG_POS_ONE_RAD + 1e-12);
     }
     rig_comedi_hal_close(&hal);
 }
@@ -456,7 +456,7 @@ static void analog_feedback_scales_and_refuses_saturated_readings(void **state)
     rig_hal_feedback fb;
     assert_int_equal(h.ops->read_feedback(h.context, &fb), RIG_HAL_OK);
     assert_int_equal(fb.fresh_mask, 1u);
-    assert_near(fb.position[0], (2.0 - 0.5) / 3.0, 10.0 / 65535.0 / 3.0);
+    assert_near(rig_pos_to_rad(fb.position[0]), (2.0 - 0.5) / 3.0, 10.0 / 65535.0 / 3.0);
     /* Lockstep: a plant that does not answer leaves the joints stale, unread. */
     hal.hooks = (rig_comedi_hooks){written, no_answer, NULL};
     rig_hal_command cmd;

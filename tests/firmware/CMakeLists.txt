@@ -6,3 +6,13 @@ add_test(NAME qemu_generator
           --image ${CMAKE_BINARY_DIR}/cortex-m/firmware/ports/stm32f4/rig_generator_stm32f405.elf)
 set_tests_properties(qemu_generator PROPERTIES LABELS "firmware" TIMEOUT 600
   FIXTURES_REQUIRED cortex_m_image)
+
+# No software double in the tick a board runs (issue 10, item 5): tools/firmware_budget.py walks
+# the image's call graph from the tick interrupt with the register-level DAC/encoder back-end
+# in the HAL's place, and fails on any libgcc double routine (__aeabi_d*, __aeabi_[fi]2d,
+# __aeabi_d2*, and their GCC names) it reaches (docs/firmware.md, "Numbers on the M4F").
+add_test(NAME firmware_no_soft_double
+  COMMAND python3 ${PROJECT_SOURCE_DIR}/tools/firmware_budget.py ${CMAKE_BINARY_DIR}/cortex-m
+          --no-soft-double)
+set_tests_properties(firmware_no_soft_double PROPERTIES LABELS "firmware"
+  FIXTURES_REQUIRED cortex_m_image)

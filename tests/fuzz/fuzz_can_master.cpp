@@ -119,8 +119,8 @@ void cycle(Bus &bus) {
     std::memset(&feedback, 0, sizeof feedback);
     (void)rig_can_master_feedback(&bus.master, &feedback);
     for (int a = 0; a < axes; a++)
-        if (!std::isfinite(feedback.position[a]))
-            fail("a feedback position that is not finite", a);
+        if (feedback.position[a] <= RIG_POS_MIN || feedback.position[a] >= RIG_POS_MAX)
+            fail("a feedback position that is not finite (saturated fixed point)", a);
     rig_can_axis before[axes];
     std::memcpy(before, bus.master.axis, sizeof before);
     const bool faulted = bus.master.fault != RIG_CAN_FAULT_NONE;

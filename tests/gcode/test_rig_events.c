@@ -41,15 +41,15 @@ static void fire_in_order_at_their_samples(void **state)
     assert_int_equal(rig_events_push(&ev, &b), 0);
     assert_int_equal(rig_events_push(&ev, &c), 0);
     calls = 0;
-    assert_int_equal(rig_events_advance(&ev, 9.999, &hal), 0);
+    assert_int_equal(rig_events_advance(&ev, 9u, &hal), 0);
     assert_int_equal(calls, 0);
-    assert_int_equal(rig_events_advance(&ev, 10.0, &hal), 2);
+    assert_int_equal(rig_events_advance(&ev, 10u, &hal), 2);
     assert_int_equal(calls, 2);
     assert_int_equal(ev.outputs, 0x5);
     assert_int_equal(last_output, 2);
     assert_true(last_on);
-    assert_int_equal(rig_events_advance(&ev, 29.5, &hal), 0);
-    assert_int_equal(rig_events_advance(&ev, 30.25, &hal), 1);
+    assert_int_equal(rig_events_advance(&ev, 29u, &hal), 0);
+    assert_int_equal(rig_events_advance(&ev, 30u, &hal), 1);
     assert_int_equal(last_output, 0);
     assert_false(last_on);
     assert_true(last_value == 2.5);
@@ -77,10 +77,10 @@ static void end_drops_what_is_left(void **state)
     const rig_td_event off = {.sample = 50, .output = 1, .on = 0, .value = 0};
     assert_int_equal(rig_events_push(&ev, &on), 0);
     assert_int_equal(rig_events_push(&ev, &off), 0);
-    assert_int_equal(rig_events_advance(&ev, 20.0, &hal), 1);
+    assert_int_equal(rig_events_advance(&ev, 20u, &hal), 1);
     assert_int_equal(rig_events_end(&ev, &hal), 1);
     assert_int_equal(ev.dropped, 1);
-    assert_int_equal(rig_events_advance(&ev, 60.0, &hal), 0); /* ended: nothing more fires */
+    assert_int_equal(rig_events_advance(&ev, 60u, &hal), 0); /* ended: nothing more fires */
     assert_int_equal(ev.outputs, 0);
 }
 
@@ -93,7 +93,7 @@ static void a_back_end_without_outputs_still_records_them(void **state)
     const rig_td_event on = {.sample = 0, .output = 15, .on = 1, .value = 0};
     assert_int_equal(rig_events_push(&ev, &on), 0);
     calls = 0;
-    assert_int_equal(rig_events_advance(&ev, 0.0, &hal), 1);
+    assert_int_equal(rig_events_advance(&ev, 0u, &hal), 1);
     assert_int_equal(ev.outputs, 0x8000);
     assert_int_equal(calls, 0);
     static const rig_hal_output_ops none = {.set_output = NULL};

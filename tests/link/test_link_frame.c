@@ -257,12 +257,13 @@ static void messages_round_trip(void **state)
     t.saturated_mask = 5;
     t.sample_index = 12;
     t.rate = 0.75f;
-    t.plan_position = 12.0000000001;
+    t.phase = 0.3125f;
+    t.mode = 1; /* RIG_OUTPUT_VELOCITY: the command in volts */
     for (int j = 0; j < RIG_MAX_JOINTS; j++) {
-        t.reference[j] = 0.1 * j + 1e-15;
-        t.compensated[j] = -0.2 * j;
-        t.feedback[j] = 1.0 / (j + 3);
-        t.command[j] = 4.9 - j;
+        t.reference[j] = rig_pos_from_rad(0.1 * j) + 1; /* fixed point, to its last bit */
+        t.compensated[j] = rig_pos_from_rad(-0.2 * j);
+        t.feedback[j] = rig_pos_from_rad(1.0 / (j + 3));
+        t.command_volts[j] = 4.9f - (float)j;
     }
     for (uint16_t joints = 1; joints <= RIG_MAX_JOINTS; joints++) {
         uint16_t got = 0;
@@ -273,11 +274,14 @@ static void messages_round_trip(void **state)
         assert_int_equal(t2.tick, t.tick);
         assert_int_equal(t2.saturated_mask, t.saturated_mask);
         assert_true(t2.rate == t.rate);
-        assert_memory_equal(&t2.plan_position, &t.plan_position, sizeof(double));
-        assert_memory_equal(t2.reference, t.reference, joints * sizeof(double));
-        assert_memory_equal(t2.compensated, t.compensated, joints * sizeof(double));
-        assert_memory_equal(t2.feedback, t.feedback, joints * sizeof(double));
-        assert_memory_equal(t2.command, t.command, joints * sizeof(double));
+        /* radians on the wire, exact both ways */
+        assert_true(t2.phase == t.phase);
+        assert_memory_equal(t2.reference, t.reference, joints * sizeof(rig_pos));
+        assert_memory_equal(t2.compensated, t.compensated, joints * sizeof(rig_pos));
+        assert_memory_equal(t2.feedback, t.feedback, joints * sizeof(rig_pos));
+        for (uint16_t j = 0; j < joints; j++) {
+            assert_true(rig_telemetry_command(&t2, j) == rig_telemetry_command(&t, j));
+        }
         f.length--; /* a record one byte short is refused */
         assert_int_equal(rig_link_get_telemetry(&f, &t2, &got), -1);
     }

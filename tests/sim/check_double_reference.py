@@ -28,10 +28,11 @@ import sys
 import tempfile
 
 SOURCE = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-# Measured (docs/runtime.md, "The numbers, against a double reference"): r exact; u 1.08e-7 and
-# theta 8.5e-8 rad at most, on either plan, from the float32 filter (its coefficients and
+# Measured (docs/runtime.md, "The numbers, against a double reference"): r 1.16e-10 rad, half a
+# step of the runtime's fixed point (rig_position.h: each sample rounded to 2^-32 rad); u 1.15e-7
+# and theta 8.3e-8 rad at most, on either plan, from the float32 filter (its coefficients and
 # state) and the float32 volts.
-BOUNDS = {"r": 0.0, "u": 5e-7, "theta": 5e-7}
+BOUNDS = {"r": 1.2e-9, "u": 5e-7, "theta": 5e-7}
 
 
 def ideal_device(work):

@@ -76,7 +76,7 @@ static tracking play(rig_output_mode mode, rig_compensator_mode compensator, dou
         }
         /* theta after this tick's command has acted is compared with this tick's r. */
         for (int j = 0; j < JOINTS; j++) {
-            double error = fabs(rt.reference[j] - rig_sim_position(&sim, j));
+            double error = fabs(rig_pos_to_rad(rt.reference[j]) - rig_sim_position(&sim, j));
             squares += error * error;
             peak = fmax(peak, error);
             count++;

@@ -200,11 +200,24 @@ void report(const Event &e, bool torque_cap, const Measured &m)
                 m.nominal_path_distance * 1e3);
 }
 
+// A reference peak's bound, as a share of the limit: the limit itself, the sample check's
+// relative tolerance (1e-9), and two steps of the runtime's fixed point (rig_position.h): each
+// sample is rounded to within half a step, so a second difference of samples at the limit may
+// be two steps (4.7e-10 rad, 4.7e-4 rad/s^2 at 1 ms) above it.
+double reference_peak_bound()
+{
+    double t = static_cast<double>(in.device.device.period_ns) * 1e-9, smallest = 1e300;
+    for (int j = 0; j < in.device.device.joint_count; j++) {
+        smallest = std::min(smallest, in.device.device.joint[j].accel_limit);
+    }
+    return 1.0 + 1e-9 + 2.0 / RIG_POS_ONE_RAD / (smallest * t * t);
+}
+
 // The bounds every controlled (category 1 or 2) ending must keep.
 void assert_controlled(const Measured &m)
 {
     assert_true(m.category != RIG_STOP_CATEGORY_0);
-    assert_true(m.ref_peak <= 1.0 + 1e-9);
+    assert_true(m.ref_peak <= reference_peak_bound());
     // The servo's own transient: what the plant does on the undisturbed plan in the same
     // window, or the limit, whichever is larger, with 3 % for the hold's discretisation.
     assert_true(m.plant_peak <= std::max(1.0, m.nominal_plant_peak) * 1.03);
@@ -336,7 +349,7 @@ void underrun(void **)
     on_both_plants(e, [&](const Measured &m) {
         assert_int_equal(m.reason, RIG_FAULT_PLAN_UNDERRUN);
         assert_int_equal(m.final_state, RIG_STATE_FAULT);
-        assert_true(m.ref_peak <= 1.0 + 1e-9);
+        assert_true(m.ref_peak <= reference_peak_bound());
         assert_true(m.plant_peak <= std::max(1.0, m.nominal_plant_peak) * 1.03);
         assert_true(m.off_polyline < 1e-9);
     });
@@ -364,7 +377,7 @@ void bad_sample_ahead(void **state, const Event &e, rig_sample_verdict verdict)
         assert_int_equal(m.reason, RIG_FAULT_BAD_SAMPLE);
         assert_int_equal(m.fault.detail, verdict);
         assert_int_equal(m.final_state, RIG_STATE_FAULT);
-        assert_true(m.ref_peak <= 1.0 + 1e-9);
+        assert_true(m.ref_peak <= reference_peak_bound());
         assert_true(m.plant_peak <= std::max(1.0, m.nominal_plant_peak) * 1.03);
         assert_true(m.off_polyline < 1e-9);
     });
@@ -430,7 +443,7 @@ void following_error(void **)
     on_both_plants(e, [&](const Measured &m) {
         assert_int_equal(m.reason, RIG_FAULT_FOLLOWING_ERROR);
         assert_int_equal(m.final_state, RIG_STATE_FAULT);
-        assert_true(m.ref_peak <= 1.0 + 1e-9);
+        assert_true(m.ref_peak <= reference_peak_bound());
         assert_true(m.off_polyline < 1e-9);
     });
 }
@@ -458,7 +471,7 @@ void start_offset_at_the_tolerance(void **)
     e.start_offset = {tolerance, -tolerance, tolerance};
     on_both_plants(e, [&](const Measured &m) {
         assert_int_equal(m.final_state, RIG_STATE_DONE);
-        assert_true(m.ref_peak <= 1.0 + 1e-9);
+        assert_true(m.ref_peak <= reference_peak_bound());
         assert_true(m.plant_peak <= std::max(1.0, m.nominal_plant_peak) * 1.03);
     });
 }

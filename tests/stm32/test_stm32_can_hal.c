@@ -135,7 +135,7 @@ static int tick(const rig_hal *h, const double *position, rig_hal_feedback *fb)
     int rc = h->ops->read_feedback(h->context, fb);
     rig_hal_command cmd = {.mode = RIG_OUTPUT_POSITION};
     if (position) {
-        memcpy(cmd.position, position, AXES * sizeof position[0]);
+        for (int a = 0; a < AXES; a++) cmd.position[a] = rig_pos_from_rad(position[a]);
     }
     int wc = h->ops->write_command(h->context, position ? &cmd : NULL);
     assert_int_equal(wc, RIG_HAL_OK);
@@ -170,7 +170,7 @@ static void the_master_brings_up_three_drives_and_streams_through_bxcan(void **s
     rig_hal_feedback fb;
     assert_int_equal(tick(&h, NULL, &fb), RIG_HAL_OK);
     for (int a = 0; a < AXES; a++) {
-        start[a] = fb.position[a];
+        start[a] = rig_pos_to_rad(fb.position[a]);
     }
     unsigned sent_before = b.model.sent_count, syncs_before = b.syncs;
     b.syncs_after_all_rpdos = 0;
@@ -185,13 +185,13 @@ static void the_master_brings_up_three_drives_and_streams_through_bxcan(void **s
         assert_int_equal(fb.fresh_mask, (1u << AXES) - 1u);
         for (int a = 0; a < AXES; a++) {
             /* what the master reports is what the drive measured at the last SYNC */
-            double d = fb.position[a] - b.actual_at_sync[a] / COUNTS_PER_RAD;
+            double d = rig_pos_to_rad(fb.position[a]) - b.actual_at_sync[a] / COUNTS_PER_RAD;
             d = d < 0 ? -d : d;
             worst = d > worst ? d : worst;
         }
     }
     for (int a = 0; a < AXES; a++) {
-        double d = fb.position[a] - (start[a] + 0.03);
+        double d = rig_pos_to_rad(fb.position[a]) - (start[a] + 0.03);
         assert_true(d < 1e-3 && d > -1e-3); /* the drives followed the ramp and hold */
     }
     unsigned syncs = b.syncs - syncs_before;
@@ -211,7 +211,9 @@ static void the_master_brings_up_three_drives_and_streams_through_bxcan(void **s
     assert_int_equal(b.hal.stats.io_errors, 0);
     assert_int_equal(b.dev.stats.rx_overruns + b.dev.stats.ring_overflows, 0);
     assert_int_equal(b.hal.master.fault, RIG_CAN_FAULT_NONE);
-    assert_true(worst < 1e-12); /* counts to radians exactly, through the bus and back */
+    /* counts to radians through the bus and back, then the runtime's fixed point: within half
+     * a step (2^-33 rad, 1.2e-10) */
+    assert_true(worst < 1.2e-9);
     rig_can_hal_close(&b.hal);
     assert_true(b.model.init); /* off the bus */
 }

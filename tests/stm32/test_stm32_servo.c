@@ -191,8 +191,9 @@ static void servo_hal_commands_volts_and_reports_radians(void **state)
     rig_hal_feedback fb;
     assert_int_equal(h.ops->read_feedback(h.context, &fb), RIG_HAL_OK);
     assert_int_equal(fb.fresh_mask, 3u);
-    assert_near(fb.position[0], pi / 2.0, 1e-12);
-    assert_near(fb.position[1], 0.25 - 2.0 * pi, 1e-12);
+    /* fixed point (rig_position.h): within a step or two of 2^-32 rad */
+    assert_near(rig_pos_to_rad(fb.position[0]), pi / 2.0, 1e-9);
+    assert_near(rig_pos_to_rad(fb.position[1]), 0.25 - 2.0 * pi, 1e-9);
 }
 
 static void servo_hal_goes_to_zero_volts_on_position_mode_null_and_safe(void **state)

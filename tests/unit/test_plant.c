@@ -110,13 +110,15 @@ static void sim_advances_only_between_command_and_next_read(void **state)
     rig_hal_feedback fb;
     hal.ops->read_feedback(hal.context, &fb);
     hal.ops->read_feedback(hal.context, &fb); /* no command: no time passes */
-    assert_true(fb.position[0] == 0.0);
+    assert_true(fb.position[0] == 0);
     assert_int_equal(fb.fresh_mask, 1);
-    rig_hal_command cmd = {.mode = RIG_OUTPUT_POSITION, .position = {1.0}};
+    rig_hal_command cmd = {.mode = RIG_OUTPUT_POSITION, .position = {(rig_pos)RIG_POS_ONE_RAD}}; /* 1 rad */
     hal.ops->write_command(hal.context, &cmd);
     hal.ops->read_feedback(hal.context, &fb);
     /* measured 6.9e-17 */
-    assert_true(fabs(fb.position[0] - analytic_step(23.0, 150.0, 0.001)) < 5e-16);
+    /* the runtime's fixed point: within half a step (2^-33 rad) of the plant's double */
+    assert_true(fabs(rig_pos_to_rad(fb.position[0]) - analytic_step(23.0, 150.0, 0.001)) <
+                0.5 / RIG_POS_ONE_RAD + 5e-16);
     assert_int_equal(sim.steps, 1);
 }
 
@@ -144,7 +146,7 @@ static void encoder_quantises_feedback(void **state)
     rig_hal_feedback fb;
     hal.ops->read_feedback(hal.context, &fb);
     double count = 2.0 * 3.14159265358979323846 / 4096.0;
-    assert_true(fabs(fb.position[0] - 8.0 * count) < 1e-15);
+    assert_true(fabs(rig_pos_to_rad(fb.position[0]) - 8.0 * count) < 0.5 / RIG_POS_ONE_RAD + 1e-15);
     assert_true(rig_sim_position(&sim, 0) == 0.0123);
 }
 
@@ -175,7 +177,7 @@ static void drive_velocity_limit_caps_speed(void **state)
     c.joint[0].drive_velocity_limit = 0.3;
     rig_sim_init(&sim, &c, NULL);
     rig_hal hal = rig_sim_hal(&sim);
-    rig_hal_command cmd = {.mode = RIG_OUTPUT_POSITION, .position = {2.0}};
+    rig_hal_command cmd = {.mode = RIG_OUTPUT_POSITION, .position = {2 * (rig_pos)RIG_POS_ONE_RAD}}; /* 2 rad */
     double fastest = 0.0;
     for (int k = 0; k < 500; k++) {
         tick(hal, &cmd);
@@ -196,7 +198,7 @@ static void torque_limit_caps_acceleration(void **state)
         c.joint[0].accel_saturation = 4.0;
         rig_sim_init(&sim, &c, NULL);
         rig_hal hal = rig_sim_hal(&sim);
-        rig_hal_command cmd = {.mode = modes[m], .position = {1.0}, .volts = {2.0f}};
+        rig_hal_command cmd = {.mode = modes[m], .position = {(rig_pos)RIG_POS_ONE_RAD}, .volts = {2.0f}};
         double previous = 0.0, peak = 0.0;
         for (int k = 0; k < 300; k++) {
             tick(hal, &cmd);

@@ -137,8 +137,9 @@ static void watch_reset(void)
 
 static void watch_record(void)
 {
-    const double *r = rig_runtime_reference(&f.rt);
-    double tau = last_record.plan_position;
+    double r[JOINTS];
+    for (int j = 0; j < JOINTS; j++) r[j] = rig_pos_to_rad(rig_runtime_reference(&f.rt)[j]);
+    double tau = rig_telemetry_plan_position(&last_record);
     uint32_t k = (uint32_t)tau, k1 = k + 1u < f.plan.sample_count ? k + 1u : k;
     bool on_plan = last_record.state == RIG_STATE_RUNNING ||
                    last_record.state == RIG_STATE_HOLDING ||
@@ -219,8 +220,8 @@ static void plays_a_plan_to_done(void **state)
     for (int k = 0; k < 300; k++) tick(); /* DONE holds the last sample */
     assert_int_equal(rt_state(), RIG_STATE_DONE);
     for (int j = 0; j < JOINTS; j++) {
-        /* measured 2.9e-12 */
-        assert_true(fabs(rig_sim_position(&f.sim, j) - plan_position(499, j)) < 2e-11);
+        /* the last sample in fixed point (within 1.2e-10 rad), and the servo's own 2.9e-12 */
+        assert_true(fabs(rig_sim_position(&f.sim, j) - plan_position(499, j)) < 1.2e-9);
     }
     assert_int_equal(rig_runtime_reset(&f.rt), RIG_OK);
     assert_int_equal(rt_state(), RIG_STATE_IDLE);
@@ -284,7 +285,9 @@ static void stop_request_stops_on_the_path_within_limits(void **state)
     /* The hardest stop the limits allow: some joint brakes at its limit. */
     assert_true(fmax(watch.peak_accel[0], fmax(watch.peak_accel[1], watch.peak_accel[2])) >
                 0.99 * 11.8);
-    assert_true(watch.off_polyline < 5e-16); /* measured 5.6e-17 */
+    /* measured 4.3e-10: the samples' fixed point (half a step, 1.2e-10 rad) and float32 along
+     * the segment (rig_position.h) */
+    assert_true(watch.off_polyline < 5e-9);
     assert_true(rig_runtime_rate(&f.rt) == 0.0);
     for (int k = 0; k < 300; k++) tick();
     /* measured 5.9e-8 */
@@ -343,7 +346,7 @@ static void hold_and_resume_play_the_plan_to_done(void **state)
            watch.off_polyline);
     assert_int_equal(rt_state(), RIG_STATE_DONE);
     for (int j = 0; j < JOINTS; j++) assert_true(watch.peak_accel[j] <= 11.8 * (1.0 + 1e-9));
-    assert_true(watch.off_polyline < 5e-16);
+    assert_true(watch.off_polyline < 5e-9); /* measured 5.5e-10, as above */
 }
 
 static void feed_override_scales_speed_within_limits(void **state)
@@ -364,7 +367,7 @@ static void feed_override_scales_speed_within_limits(void **state)
            watch.peak_accel[0], watch.peak_accel[1], watch.peak_accel[2]);
     assert_int_equal(rt_state(), RIG_STATE_DONE);
     for (int j = 0; j < JOINTS; j++) assert_true(watch.peak_accel[j] <= 11.8 * (1.0 + 1e-9));
-    assert_true(watch.off_polyline < 5e-16);
+    assert_true(watch.off_polyline < 5e-9); /* measured 5.5e-10, as above */
 }
 
 static void start_ramps_from_the_measured_position(void **state)
@@ -378,12 +381,13 @@ static void start_ramps_from_the_measured_position(void **state)
     for (int k = 0; k < 20; k++) tick();
     assert_int_equal(rt_state(), RIG_STATE_ARMED); /* holds where the joints are */
     for (int j = 0; j < JOINTS; j++) {
-        /* measured 1.5e-15 */
-        assert_true(fabs(f.sim.command.position[j] - rig_sim_position(&f.sim, j)) < 1e-14);
+        /* the measured position in fixed point: within half a step (1.2e-10 rad) */
+        assert_true(fabs(rig_pos_to_rad(f.sim.command.position[j]) - rig_sim_position(&f.sim, j)) <
+                    1.2e-9);
     }
     assert_int_equal(rig_runtime_start(&f.rt), RIG_OK);
     int ticks = 0;
-    double ramp_end[JOINTS] = {0};
+    rig_pos ramp_end[JOINTS] = {0};
     while (rig_runtime_samples_played(&f.rt) == 0 && ticks < 1000) {
         tick();
         ticks++;
@@ -392,7 +396,8 @@ static void start_ramps_from_the_measured_position(void **state)
         }
     }
     for (int j = 0; j < JOINTS; j++) {
-        assert_true(ramp_end[j] == plan_position(0, j)); /* the ramp ends on r[0] exactly */
+        /* the ramp ends on r[0] exactly, as push_sample queued it */
+        assert_true(ramp_end[j] == rig_pos_from_rad(plan_position(0, j)));
     }
     printf("# start 9 mrad off r[0]: %d ticks of ramp, peak %.3f/%.3f/%.3f rad/s^2\n", ticks,
            watch.peak_accel[0], watch.peak_accel[1], watch.peak_accel[2]);
@@ -421,7 +426,8 @@ static void preview_inverse_plays_to_done_and_holds(void **state)
     while (rt_state() == RIG_STATE_RUNNING) {
         tick();
         for (int j = 0; j < JOINTS; j++) {
-            worst = fmax(worst, fabs(rig_runtime_reference(&f.rt)[j] - rig_sim_position(&f.sim, j)));
+            worst = fmax(worst, fabs(rig_pos_to_rad(rig_runtime_reference(&f.rt)[j]) -
+                                     rig_sim_position(&f.sim, j)));
         }
     }
     printf("# preview inverse, position mode: peak |r - theta| %.3e rad\n", worst);
@@ -429,7 +435,8 @@ static void preview_inverse_plays_to_done_and_holds(void **state)
     assert_true(worst < 1e-5);
     tick();
     for (int j = 0; j < JOINTS; j++) {
-        assert_true(f.sim.command.position[j] == plan_position(499, j)); /* at rest: u = r */
+        /* at rest: u = r */
+        assert_true(f.sim.command.position[j] == rig_pos_from_rad(plan_position(499, j)));
     }
 }
 
@@ -484,7 +491,9 @@ static void bad_feedback_counts_as_stale(void **state)
     f.sim.plant[2].position = NAN; /* a broken encoder */
     for (int k = 0; k < 3; k++) tick();
     assert_fault(RIG_FAULT_FEEDBACK_STALE, 2);
-    for (int j = 0; j < JOINTS; j++) assert_true(isfinite(f.sim.command.position[j]));
+    for (int j = 0; j < JOINTS; j++) {
+        assert_true(f.sim.command.position[j] > RIG_POS_MIN && f.sim.command.position[j] < RIG_POS_MAX);
+    }
 }
 
 /* The port pushes a sample with a step in it: refused at push, and the plan stops along the
@@ -512,7 +521,7 @@ static void bad_sample_ahead_stops_before_it(void **state)
     assert_fault(RIG_FAULT_BAD_SAMPLE, 0);
     assert_true(rig_runtime_plan_position(&f.rt) < (double)bad - 1.0);
     for (int j = 0; j < JOINTS; j++) assert_true(watch.peak_accel[j] <= 11.8 * (1.0 + 1e-9));
-    assert_true(watch.off_polyline < 5e-16);
+    assert_true(watch.off_polyline < 5e-9); /* measured 5.5e-10, as above */
 }
 
 static void refuses_a_plan_with_a_bad_sample_before_arming(void **state)
@@ -526,7 +535,7 @@ static void refuses_a_plan_with_a_bad_sample_before_arming(void **state)
     assert_int_equal(rig_runtime_bad_sample(&f.rt)->verdict, RIG_SAMPLE_OUT_OF_RANGE);
     assert_int_equal(rig_runtime_arm(&f.rt, &f.plan), RIG_ERR_MISMATCH);
     assert_fault(RIG_FAULT_BAD_SAMPLE, 0);
-    assert_true(rig_runtime_fault(&f.rt)->value > 0.1);
+    assert_true(rig_runtime_fault(&f.rt)->value > 0.1f);
 }
 
 /* ---- plan/device mismatch ---- */
@@ -560,7 +569,7 @@ static void refuses_plan_with_looser_limits(void **state)
     (void)state;
     f.plan.accel_limit[2] = 12.0;
     expect_mismatch(RIG_MISMATCH_ACCEL_LIMIT, 2);
-    assert_true(rig_runtime_fault(&f.rt)->value == 12.0 && rig_runtime_fault(&f.rt)->limit == 11.8);
+    assert_true(rig_runtime_fault(&f.rt)->value == 12.0f && rig_runtime_fault(&f.rt)->limit == 11.8f);
 }
 
 static void refuses_plan_for_other_robot(void **state)
@@ -575,7 +584,8 @@ static void refuses_plan_that_starts_elsewhere(void **state)
     (void)state;
     f.sim.plant[1].position += 0.02;
     expect_mismatch(RIG_MISMATCH_START_POSITION, 1);
-    assert_true(fabs(rig_runtime_fault(&f.rt)->value - 0.02) < 3e-17); /* measured 3.5e-18 */
+    /* fault values are float32: within its rounding of 0.02 (1e-9) and the fixed point's */
+    assert_true(fabs((double)rig_runtime_fault(&f.rt)->value - 0.02) < 3e-9);
 }
 
 static void refuses_to_arm_without_feedback(void **state)
@@ -599,9 +609,9 @@ static void following_error_stops_then_faults(void **state)
     assert_int_equal(rt_state(), RIG_STATE_STOPPING); /* category 1 */
     const rig_fault *fault = rig_runtime_fault(&f.rt);
     assert_int_equal(fault->reason, RIG_FAULT_FOLLOWING_ERROR);
-    printf("# following error at tick %u: %.4f rad > %.4f rad\n", fault->tick, fault->value,
-           fault->limit);
-    assert_true(fault->value > 0.05 && fault->value < 0.06);
+    printf("# following error at tick %u: %.4f rad > %.4f rad\n", fault->tick,
+           (double)fault->value, (double)fault->limit);
+    assert_true(fault->value > 0.05f && fault->value < 0.06f);
     tick_while(RIG_STATE_STOPPING, 3000);
     assert_int_equal(rt_state(), RIG_STATE_FAULT);
     assert_int_equal(rig_runtime_fault(&f.rt)->reason, RIG_FAULT_FOLLOWING_ERROR);
@@ -616,7 +626,7 @@ static void stale_feedback_faults_after_configured_ticks(void **state)
     tick();
     tick();
     assert_int_equal(rt_state(), RIG_STATE_RUNNING); /* 2 stale ticks: still within 3 */
-    double last_measured = rig_runtime_measured(&f.rt)[1];
+    rig_pos last_measured = rig_runtime_measured(&f.rt)[1];
     tick();
     assert_fault(RIG_FAULT_FEEDBACK_STALE, 1); /* category 0 */
     /* The stale joint is held where it last reported, not where its reference had gone. */
@@ -632,9 +642,9 @@ static void frozen_encoder_faults(void **state)
     int ticks = tick_while(RIG_STATE_RUNNING, 1000);
     assert_fault(RIG_FAULT_ENCODER_FROZEN, 2);
     printf("# frozen encoder found after %d ticks: the servo was told to move %.4f rad\n", ticks,
-           rig_runtime_fault(&f.rt)->value);
+           (double)rig_runtime_fault(&f.rt)->value);
     assert_int_equal(ticks, 10);
-    assert_true(rig_runtime_fault(&f.rt)->value > 1e-3);
+    assert_true(rig_runtime_fault(&f.rt)->value > 1e-3f);
 }
 
 static void a_joint_at_rest_is_not_frozen(void **state)
@@ -732,7 +742,7 @@ static void a_command_outside_the_range_is_clamped_and_stops(void **state)
     double worst = -1.0;
     while (rt_state() == RIG_STATE_RUNNING || rt_state() == RIG_STATE_STOPPING) {
         tick();
-        worst = fmax(worst, f.sim.command.position[0]);
+        worst = fmax(worst, rig_pos_to_rad(f.sim.command.position[0]));
     }
     printf("# range ends 1e-6 rad past the plan: %s (%s), highest command %.9f against %.9f\n",
            rig_state_name(rt_state()), rig_fault_name(rig_runtime_fault(&f.rt)->reason), worst,
@@ -871,7 +881,7 @@ static void hal_stop_request_is_a_controlled_stop_along_the_path(void **state)
     assert_fault(RIG_FAULT_DRIVE_ERROR, 1);
     assert_true(ticks > 10); /* it decelerated: not a step to rest */
     for (int j = 0; j < JOINTS; j++) assert_true(watch.peak_accel[j] <= 11.8 * (1.0 + 1e-9));
-    assert_true(watch.off_polyline < 1e-12);
+    assert_true(watch.off_polyline < 5e-9); /* measured 4.8e-10, as above */
     assert_false(stop_ask.halted); /* category 1 ends without the drive's own stop */
     assert_int_equal(rig_fault_category(RIG_FAULT_DRIVE_ERROR), RIG_STOP_CATEGORY_1);
 }
@@ -942,7 +952,7 @@ static void fault_holds_safe_position_until_reset(void **state)
     f.sim.drive_fault_mask = 1;
     tick();
     f.sim.drive_fault_mask = 0;
-    double held[JOINTS];
+    rig_pos held[JOINTS];
     for (int j = 0; j < JOINTS; j++) {
         held[j] = f.sim.command.position[j];
         assert_true(held[j] == rig_runtime_measured(&f.rt)[j]); /* category 0: where it was */
@@ -1000,8 +1010,8 @@ static void velocity_mode_plays_to_done(void **state)
     assert_int_equal(rt_state(), RIG_STATE_DONE);
     for (int k = 0; k < 500; k++) tick();
     for (int j = 0; j < JOINTS; j++) {
-        /* measured 2.8e-15 */
-        assert_true(fabs(rig_sim_position(&f.sim, j) - plan_position(499, j)) < 2e-14);
+        /* the last sample in fixed point (within 1.2e-10 rad), and the servo's 2.8e-15 */
+        assert_true(fabs(rig_sim_position(&f.sim, j) - plan_position(499, j)) < 1.2e-9);
     }
 }
 

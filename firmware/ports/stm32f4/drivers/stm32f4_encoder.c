@@ -29,7 +29,22 @@ int64_t stm32f4_encoder_update(stm32f4_encoder *encoder)
     return encoder->count;
 }
 
-double stm32f4_encoder_radians(int64_t count, double rad_per_count, double zero_rad)
+void stm32f4_encoder_scale_init(stm32f4_encoder_scale *scale, double rad_per_count,
+                                double zero_rad)
 {
-    return zero_rad + (double)count * rad_per_count;
+    double per_count = rad_per_count * RIG_POS_ONE_RAD; /* rig_pos steps per count */
+    double whole = (double)(int64_t)per_count;           /* per_count > 0: truncation is floor */
+    scale->per_count_whole = (int64_t)whole;
+    scale->per_count_frac = (uint32_t)((per_count - whole) * 4294967296.0);
+    scale->zero = rig_pos_from_rad(zero_rad);
+}
+
+rig_pos stm32f4_encoder_position(int64_t count, const stm32f4_encoder_scale *scale)
+{
+    /* count x frac / 2^32 without 96 bits: count = high 2^32 + low, each product fits. */
+    int64_t high = count >> 32; /* arithmetic: the floor for a negative count */
+    uint32_t low = (uint32_t)((uint64_t)count & 0xffffffffu);
+    int64_t fraction = high * (int64_t)scale->per_count_frac +
+                       (int64_t)(((uint64_t)low * scale->per_count_frac) >> 32);
+    return scale->zero + count * scale->per_count_whole + fraction;
 }

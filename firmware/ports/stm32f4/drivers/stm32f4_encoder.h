@@ -12,6 +12,8 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "rig_position.h"
+
 #include "stm32f4_regs.h"
 
 typedef struct stm32f4_encoder {
@@ -28,8 +30,18 @@ void stm32f4_encoder_start(stm32f4_encoder *encoder, stm32f4_tim_regs *tim, bool
 /* Reads the counter and returns the unwrapped count. Integer only: this runs in the tick. */
 int64_t stm32f4_encoder_update(stm32f4_encoder *encoder);
 
-/* The one place counts become radians: the HAL reports positions as double today, so the
- * conversion sits at the edge, here, and moves with the runtime's number format. */
-double stm32f4_encoder_radians(int64_t count, double rad_per_count, double zero_rad);
+/* The one place counts become positions, in the runtime's fixed point (rig_position.h):
+ * rig_pos per count as a whole part and a 32-bit fraction, and the position at count 0, set
+ * once from doubles (stm32f4_encoder_scale_init, at open); per tick integer only. */
+typedef struct stm32f4_encoder_scale {
+    int64_t per_count_whole;  /* floor(2^32 rad_per_count) */
+    uint32_t per_count_frac;  /* the rest, in 2^-32 of a rig_pos step */
+    rig_pos zero;             /* the position at count 0 */
+} stm32f4_encoder_scale;
+
+void stm32f4_encoder_scale_init(stm32f4_encoder_scale *scale, double rad_per_count,
+                                double zero_rad);
+/* zero + count x rad_per_count, within one step of 2^-32 rad (floor of the fraction's part). */
+rig_pos stm32f4_encoder_position(int64_t count, const stm32f4_encoder_scale *scale);
 
 #endif

@@ -41,7 +41,7 @@ int stm32f4_servo_hal_open(stm32f4_servo_hal *hal, const stm32f4_servo_config *c
     hal->config = *config;
     for (uint16_t j = 0; j < config->joint_count; j++) {
         const stm32f4_servo_joint_config *c = &config->joint[j];
-        hal->rad_per_count[j] = 1.0 / c->counts_per_rad;
+        stm32f4_encoder_scale_init(&hal->scale[j], 1.0 / c->counts_per_rad, c->zero_position);
         hal->code[j] = STM32F4_DAC_ZERO_CODE;
         stm32f4_dac_enable(config->dac, channel_of(j));
         stm32f4_encoder_start(&hal->encoder[j], c->encoder_timer, c->invert_encoder,
@@ -64,8 +64,7 @@ static int read_feedback(void *context, rig_hal_feedback *feedback)
     memset(feedback, 0, sizeof *feedback);
     for (uint16_t j = 0; j < hal->config.joint_count; j++) {
         int64_t count = stm32f4_encoder_update(&hal->encoder[j]);
-        feedback->position[j] = stm32f4_encoder_radians(count, hal->rad_per_count[j],
-                                                        hal->config.joint[j].zero_position);
+        feedback->position[j] = stm32f4_encoder_position(count, &hal->scale[j]);
         feedback->fresh_mask |= 1u << j;
     }
     return RIG_HAL_OK;

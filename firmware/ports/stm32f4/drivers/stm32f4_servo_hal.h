@@ -10,8 +10,8 @@
  * DACs (not built); with CiA 402 drives the arm runs in position mode over bxCAN instead
  * (stm32f4_bxcan.h), which has no such limit.
  *
- *   read_feedback:  updates every encoder (integer), converts counts to radians at the edge
- *                   (stm32f4_encoder_radians), every joint fresh.
+ *   read_feedback:  updates every encoder and converts its count to the runtime's fixed point
+ *                   (stm32f4_encoder_position), integer only; every joint fresh.
  *   write_command:  volts -> code -> DHR12Rx; a NULL command writes 0 V. Position mode is
  *                   RIG_HAL_ERR_ARGUMENT (and the outputs go to 0 V).
  *
@@ -45,7 +45,7 @@ typedef struct stm32f4_servo_config {
 typedef struct stm32f4_servo_hal {
     stm32f4_servo_config config;
     stm32f4_encoder encoder[STM32F4_SERVO_MAX_JOINTS];
-    double rad_per_count[STM32F4_SERVO_MAX_JOINTS]; /* 1 / counts_per_rad, set at open */
+    stm32f4_encoder_scale scale[STM32F4_SERVO_MAX_JOINTS]; /* from counts_per_rad, at open */
     uint16_t code[STM32F4_SERVO_MAX_JOINTS];        /* the last code written */
 } stm32f4_servo_hal;
 
