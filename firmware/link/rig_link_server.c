@@ -65,8 +65,8 @@ static void send_status(rig_link_server *server, uint32_t sequence)
     status.fault_joint = fault->joint < 0 ? 0xFF : (uint8_t)fault->joint;
     status.plan_state = (uint8_t)plan->state;
     status.fault_detail = fault->detail;
-    status.fault_value = fault->value;
-    status.fault_limit = fault->limit;
+    status.fault_value = (double)fault->value;
+    status.fault_limit = (double)fault->limit;
     status.samples_played = rig_runtime_samples_played(rt);
     status.plan_samples = valid ? plan->header.sample_count : 0;
     status.plan_size = valid ? plan->size : 0;
