@@ -250,9 +250,28 @@ static rig_result refuse_bad_sample(rig_runtime *rt)
 /* Minimum jerk: s(x) = 10 x^3 - 15 x^4 + 6 x^5, peak |s''| = 10 / sqrt(3) at x = 1/2 -/+ ... */
 #define MINIMUM_JERK_PEAK_ACCEL 5.773502691896258
 
-static float minimum_jerk(float x)
+/* s(x) in unsigned Q30, x in Q30 (0 <= x <= 2^30), in integers: in float32, the polynomial
+ * cancels near x = 1 to a relative error of ~1e-6 of the ramp's whole distance, which in a
+ * second difference can exceed the acceleration limit (a long ramp at a short period). Here
+ * each product is truncated once to 2^-30: the ramp is exact to a few 2^-30 of its distance.
+ * s = x^3 q with q = 10 - 15 x + 6 x^2 in [1, 10]; x^3 q = s <= 1, so no product passes 2^61. */
+#define Q30_ONE ((uint64_t)1 << 30)
+
+static uint64_t minimum_jerk_q30(uint64_t x)
 {
-    return x * x * x * (10.0f + x * (-15.0f + 6.0f * x));
+    uint64_t x2 = (x * x) >> 30, x3 = (x2 * x) >> 30;
+    uint64_t q = 10u * Q30_ONE - 15u * x + 6u * x2;
+    return (x3 * q) >> 30;
+}
+
+/* d * s for s in Q30 (s <= 2^30) and any difference of rig_pos d (|d| < 2^62), without an
+ * overflow: the high and low 32 bits of |d| apart (truncated toward zero). */
+static rig_pos scale_q30(rig_pos d, uint64_t s)
+{
+    uint64_t magnitude = d < 0 ? (uint64_t)0 - (uint64_t)d : (uint64_t)d;
+    uint64_t high = magnitude >> 32, low = magnitude & 0xffffffffu;
+    uint64_t scaled = ((high * s) << 2) + ((low * s) >> 30);
+    return d < 0 ? -(rig_pos)scaled : (rig_pos)scaled;
 }
 
 /* Ticks for the start ramp from the measured position to r[0]; 0 if a step will do. */
@@ -332,6 +351,9 @@ rig_result rig_runtime_arm(rig_runtime *rt, const rig_td_header *plan)
      * a step will do, ARMED holds r[0] itself. */
     rt->approach_ticks = approach_ticks(rt, first);
     rt->approach_tick = 0;
+    /* 2^62 / n rounded: x = i / n in Q30 is then one multiply a tick, within 2^-31 */
+    uint64_t n = rt->approach_ticks > 0 ? rt->approach_ticks : 1u;
+    rt->approach_reciprocal = (((uint64_t)1 << 62) + n / 2u) / n;
     const rig_pos *held = rt->approach_ticks > 0 ? measured : first;
     copy_positions(rt->hold, held, joints(rt));
     copy_positions(rt->reference, held, joints(rt));
@@ -535,8 +557,8 @@ static rig_pos approach_at(const rig_runtime *rt, int j, uint32_t i)
         return fifo_at(rt, 0)[j];
     }
     rig_pos from = rt->hold[j], to = fifo_at(rt, 0)[j]; /* the ramp starts where ARMED held */
-    float share = minimum_jerk((float)i / (float)rt->approach_ticks);
-    return from + rig_pos_from_f(rig_pos_delta_f(to - from) * share);
+    uint64_t x = ((uint64_t)i * rt->approach_reciprocal) >> 32; /* i / n in Q30, i < n */
+    return from + scale_q30(to - from, minimum_jerk_q30(x < Q30_ONE ? x : Q30_ONE));
 }
 
 static void approach(rig_runtime *rt)

@@ -139,6 +139,7 @@ typedef struct rig_runtime {
     /* The reference. */
     rig_playback playback;
     uint32_t approach_ticks, approach_tick; /* the start ramp from the measured position */
+    uint64_t approach_reciprocal;           /* 2^62 / approach_ticks, set at arm */
     /* Positions in fixed point (rig_position.h). */
     rig_pos reference[RIG_MAX_JOINTS];          /* r of this tick */
     rig_pos previous_reference[RIG_MAX_JOINTS]; /* r of the tick before */

@@ -370,10 +370,11 @@ static void feed_override_scales_speed_within_limits(void **state)
     assert_true(watch.off_polyline < 5e-9); /* measured 5.5e-10, as above */
 }
 
-static void start_ramps_from_the_measured_position(void **state)
+/* Moves the joints `offset` off r[0], arms, starts and plays the ramp to r[0]; checks that
+ * it ends on r[0] exactly and keeps to half the acceleration limit; returns its ticks. */
+static int ramp_from(double offset)
 {
-    (void)state;
-    for (int j = 0; j < JOINTS; j++) f.sim.plant[j].position += (j == 1 ? -1.0 : 1.0) * 0.009;
+    for (int j = 0; j < JOINTS; j++) f.sim.plant[j].position += (j == 1 ? -1.0 : 1.0) * offset;
     tick();
     top_up();
     watch_reset();
@@ -388,7 +389,7 @@ static void start_ramps_from_the_measured_position(void **state)
     assert_int_equal(rig_runtime_start(&f.rt), RIG_OK);
     int ticks = 0;
     rig_pos ramp_end[JOINTS] = {0};
-    while (rig_runtime_samples_played(&f.rt) == 0 && ticks < 1000) {
+    while (rig_runtime_samples_played(&f.rt) == 0 && ticks < 5000) {
         tick();
         ticks++;
         if (rig_runtime_samples_played(&f.rt) == 0) {
@@ -399,14 +400,34 @@ static void start_ramps_from_the_measured_position(void **state)
         /* the ramp ends on r[0] exactly, as push_sample queued it */
         assert_true(ramp_end[j] == rig_pos_from_rad(plan_position(0, j)));
     }
-    printf("# start 9 mrad off r[0]: %d ticks of ramp, peak %.3f/%.3f/%.3f rad/s^2\n", ticks,
-           watch.peak_accel[0], watch.peak_accel[1], watch.peak_accel[2]);
+    printf("# start %g rad off r[0]: %d ticks of ramp, peak %.3f/%.3f/%.3f rad/s^2\n", offset,
+           ticks, watch.peak_accel[0], watch.peak_accel[1], watch.peak_accel[2]);
     for (int j = 0; j < JOINTS; j++) {
         assert_true(watch.peak_accel[j] <= 0.5 * 11.8 * 1.01); /* half the limit, by design */
     }
-    assert_true(ticks > 10);
     tick_while(RIG_STATE_RUNNING, 2000);
     assert_int_equal(rt_state(), RIG_STATE_DONE);
+    return ticks;
+}
+
+static void start_ramps_from_the_measured_position(void **state)
+{
+    (void)state;
+    assert_true(ramp_from(0.009) > 10);
+}
+
+/* A large offset: the ramp's second differences (a t_s^2 = 1.2e-5 rad here) are small next
+ * to its distance, so s(x) must be exact to the position's resolution, not to float32's
+ * (relative 6e-8 of 2.5 rad would be 1.5e-7 rad of noise in a second difference). */
+static void a_long_start_ramp_keeps_to_the_limit(void **state)
+{
+    (void)state;
+    for (int j = 0; j < JOINTS; j++) {
+        f.device.joint[j].start_tolerance = 3.0;
+        f.device.joint[j].following_error_limit = 3.0;
+    }
+    reinit();
+    assert_true(ramp_from(2.5) > 1000);
 }
 
 static void use_preview_inverse(void)
@@ -1143,6 +1164,7 @@ int main(void)
         TEST(hold_and_resume_play_the_plan_to_done, setup_position),
         TEST(feed_override_scales_speed_within_limits, setup_position),
         TEST(start_ramps_from_the_measured_position, setup_position),
+        TEST(a_long_start_ramp_keeps_to_the_limit, setup_position),
         TEST(preview_inverse_plays_to_done_and_holds, setup_position),
         TEST(refuses_to_arm_without_the_stop_reserve_queued, setup_position),
         TEST(refuses_a_plan_without_a_stop_reserve, setup_position),
