@@ -104,7 +104,10 @@ bool rig_supervise_feedback(rig_supervisor *sup, const rig_device_config *config
     /* All positions first, checks after: whatever is found, the hold uses this tick's. */
     for (int j = 0; j < config->joint_count; j++) {
         uint32_t bit = 1u << j;
-        if (fb->fresh_mask & bit) {
+        /* An end of rig_pos's range is what a back-end's conversion makes of a non-number
+         * (rig_position.h): no position, so never a measurement a hold could copy. */
+        bool usable = fb->position[j] > RIG_POS_MIN && fb->position[j] < RIG_POS_MAX;
+        if ((fb->fresh_mask & bit) && usable) {
             bool was_frozen = frozen(sup, config, j, fb->position[j], reference, commanded, driven);
             if (was_frozen && !found) {
                 found = raise(event, RIG_FAULT_ENCODER_FROZEN, j, sup->expected_motion[j],

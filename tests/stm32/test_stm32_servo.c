@@ -250,6 +250,12 @@ static void servo_hal_refuses_what_it_cannot_serve(void **state)
     rig_init(&r, 1);
     r.config.joint[0].counts_per_rad = INFINITY;
     assert_int_equal(stm32f4_servo_hal_open(&r.hal, &r.config), RIG_HAL_ERR_ARGUMENT);
+    rig_init(&r, 1);
+    r.config.joint[0].zero_position = NAN; /* would be RIG_POS_MIN added to every position */
+    assert_int_equal(stm32f4_servo_hal_open(&r.hal, &r.config), RIG_HAL_ERR_ARGUMENT);
+    rig_init(&r, 1);
+    r.config.joint[0].zero_position = -INFINITY;
+    assert_int_equal(stm32f4_servo_hal_open(&r.hal, &r.config), RIG_HAL_ERR_ARGUMENT);
     rig_init(&r, 2);
     r.config.joint[1].encoder_timer = NULL;
     assert_int_equal(stm32f4_servo_hal_open(&r.hal, &r.config), RIG_HAL_ERR_ARGUMENT);

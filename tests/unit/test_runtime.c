@@ -517,6 +517,21 @@ static void bad_feedback_counts_as_stale(void **state)
     }
 }
 
+/* A back-end that converts a non-number (or a reading beyond 2^28 rad) gives an end of
+ * rig_pos's range with the fresh bit set: no position either; held where it last was. */
+static void feedback_at_the_range_end_counts_as_stale(void **state)
+{
+    (void)state;
+    arm_and_start();
+    f.sim.plant[2].position = -1e9; /* rig_pos_from_rad gives RIG_POS_MIN, as for NaN */
+    for (int k = 0; k < 3; k++) tick();
+    assert_fault(RIG_FAULT_FEEDBACK_STALE, 2);
+    for (int k = 0; k < 3; k++) tick();
+    for (int j = 0; j < JOINTS; j++) {
+        assert_true(fabs(rig_pos_to_rad(f.sim.command.position[j])) < 3.0);
+    }
+}
+
 /* The port pushes a sample with a step in it: refused at push, and the plan stops along the
  * path before it, within the limits (category 1), then holds. */
 static void bad_sample_ahead_stops_before_it(void **state)
@@ -1169,6 +1184,7 @@ int main(void)
         TEST(refuses_to_arm_without_the_stop_reserve_queued, setup_position),
         TEST(refuses_a_plan_without_a_stop_reserve, setup_position),
         TEST(refuses_non_finite_samples_and_feedback, setup_position),
+        TEST(feedback_at_the_range_end_counts_as_stale, setup_position),
         TEST(bad_feedback_counts_as_stale, setup_position),
         TEST(bad_sample_ahead_stops_before_it, setup_position),
         TEST(refuses_a_plan_with_a_bad_sample_before_arming, setup_position),

@@ -8,6 +8,13 @@ static bool usable_scale(double counts_per_rad)
     return counts_per_rad > 0.0 && counts_per_rad < 1e300;
 }
 
+static bool usable_zero(double zero_rad)
+{
+    /* finite and within rig_pos's range (2^28 rad): NaN fails the comparison, and so would
+     * become RIG_POS_MIN, an offset every position would carry */
+    return zero_rad > -268435456.0 && zero_rad < 268435456.0;
+}
+
 static bool usable(const stm32f4_servo_config *config)
 {
     if (config->joint_count == 0 || config->joint_count > STM32F4_SERVO_MAX_JOINTS ||
@@ -20,7 +27,7 @@ static bool usable(const stm32f4_servo_config *config)
     for (uint16_t j = 0; j < config->joint_count; j++) {
         const stm32f4_servo_joint_config *c = &config->joint[j];
         if (c->encoder_timer == NULL || !usable_scale(c->counts_per_rad) ||
-            c->input_filter > 15u) {
+            !usable_zero(c->zero_position) || c->input_filter > 15u) {
             return false;
         }
     }
