@@ -60,18 +60,23 @@ static inline float rig_pos_delta_f(rig_pos d)
     return (float)high + (float)low * RIG_POS_RAD_F;
 }
 
-/* float32 radians (an increment, a correction) to rig_pos: the whole radians and the
- * fraction converted apart (truncation by VCVT), so the result is within 2^-31 rad plus
- * float32's own rounding of rad; saturated at +/-2^28 rad, NaN gives 0. */
+/* float32 radians (an increment, a correction) to rig_pos, rounded to nearest: the whole
+ * radians and the fraction converted apart by VCVT (which truncates; the rest is rounded
+ * here), so the result is within 2^-33 rad plus float32's own rounding of rad; saturated at
+ * +/-2^28 rad, NaN gives 0. */
 static inline rig_pos rig_pos_from_f(float rad)
 {
     if (!(rad > -268435456.0f && rad < 268435456.0f)) {
         return rad > 0.0f ? RIG_POS_MAX : (rad < 0.0f ? RIG_POS_MIN : 0);
     }
-    int32_t whole = (int32_t)rad;            /* toward zero */
-    float fraction = rad - (float)whole;     /* exact: |fraction| < 1 */
-    int32_t half_steps = (int32_t)(fraction * 2147483648.0f); /* 2^31: |.| < 2^31 */
-    return (rig_pos)whole * 4294967296 + (rig_pos)half_steps * 2;
+    int32_t whole = (int32_t)rad;        /* toward zero */
+    float fraction = rad - (float)whole; /* exact: |fraction| < 1 */
+    float magnitude = (fraction < 0.0f ? -fraction : fraction) * 4294967296.0f; /* exact */
+    uint32_t steps = (uint32_t)magnitude; /* < 2^32; truncated */
+    /* exact: at or above 2^24, magnitude is a whole number, and steps is it */
+    float rest = magnitude - (float)steps;
+    rig_pos rounded = (rig_pos)steps + (rest >= 0.5f ? 1 : 0);
+    return (rig_pos)whole * 4294967296 + (fraction < 0.0f ? -rounded : rounded);
 }
 
 #endif

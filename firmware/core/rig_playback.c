@@ -70,8 +70,10 @@ static int allowed_interval(const rig_playback *p, const rig_pos *const w[RIG_PL
         float slope = rig_pos_delta_f(w[s + 1][j] - w[s][j]);
         /* The edges at the limit itself: a stop brakes at the limit, not at its tolerance;
          * less what float32 cannot place exactly along the segment, x's step (2.4e-7 near 3)
-         * and the rounding of x times the segment, both relative to the segment's length. */
-        float limit = share * p->step_limit[j] - absf(slope) * 1e-6f;
+         * and the rounding of x times the segment, both relative to the segment's length;
+         * and, absolute, rig_pos_from_f's rounding of r (2^-33 rad) in each of the second
+         * difference's terms, with room to spare (4 steps of 2^-32 rad). */
+        float limit = share * p->step_limit[j] - absf(slope) * 1e-6f - 4.0f * RIG_POS_RAD_F;
         limit = limit > 0.0f ? limit : 0.0f;
         float below = predicted - limit;
         float above = predicted + limit;

@@ -410,6 +410,19 @@ static int ramp_from(double offset)
     return ticks;
 }
 
+/* rig_pos_from_f rounds to nearest: a float32 times 2^32 is exact in double, so it agrees
+ * with rig_pos_from_rad step for step. */
+static void float_increments_round_to_the_nearest_step(void **state)
+{
+    (void)state;
+    const float values[] = {1e-9f, -1e-9f, 3.3e-10f, -3.3e-10f, 0.1f, -0.1f, 0.7f, -2.9999f,
+                            1.0f / 3.0f, -1.0f / 3.0f, 123.456f, -123.456f, 0.0f};
+    for (size_t i = 0; i < sizeof values / sizeof values[0]; i++) {
+        assert_true(rig_pos_from_f(values[i]) == rig_pos_from_rad((double)values[i]));
+    }
+    assert_true(rig_pos_from_f(NAN) == 0 && rig_pos_from_f(INFINITY) == RIG_POS_MAX);
+}
+
 static void start_ramps_from_the_measured_position(void **state)
 {
     (void)state;
@@ -1178,6 +1191,7 @@ int main(void)
         TEST(stop_respects_each_joints_own_limit, setup_position),
         TEST(hold_and_resume_play_the_plan_to_done, setup_position),
         TEST(feed_override_scales_speed_within_limits, setup_position),
+        TEST(float_increments_round_to_the_nearest_step, setup_position),
         TEST(start_ramps_from_the_measured_position, setup_position),
         TEST(a_long_start_ramp_keeps_to_the_limit, setup_position),
         TEST(preview_inverse_plays_to_done_and_holds, setup_position),
