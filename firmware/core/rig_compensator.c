@@ -145,6 +145,17 @@ void rig_compensator_reset_q(rig_compensator *comp, rig_pos r0)
     comp->previous_reference = r0;
 }
 
+/* reference + correction; a correction that is not a number, or beyond rig_pos's range
+ * (infinite), gives RIG_POS_MIN, a non-number's rig_pos (rig_position.h), which the tick's
+ * position check refuses and replaces by the reference, as it did the double tick's NaN. */
+static rig_pos corrected(rig_pos reference, float correction)
+{
+    if (!(correction > -268435456.0f && correction < 268435456.0f)) {
+        return RIG_POS_MIN;
+    }
+    return reference + rig_pos_from_f(correction);
+}
+
 rig_pos rig_compensator_step_q(rig_compensator *comp, rig_pos reference)
 {
     if (comp->mode != RIG_COMPENSATOR_POLE_ZERO) {
@@ -155,7 +166,7 @@ rig_pos rig_compensator_step_q(rig_compensator *comp, rig_pos reference)
     float correction = comp->g0 * increment + comp->s1;
     comp->s1 = comp->g1 * increment - comp->a1 * correction + comp->s2;
     comp->s2 = -comp->a2 * correction;
-    return reference + rig_pos_from_f(correction);
+    return corrected(reference, correction);
 }
 
 void rig_compensator_reset(rig_compensator *comp, double r0)
@@ -177,6 +188,5 @@ rig_pos rig_compensator_preview(const rig_compensator *comp, const rig_pos windo
      * half a period late. Differences in fixed point first, then float32. */
     float rate = rig_pos_delta_f(window[2] - window[1]);
     float accel = rig_pos_delta_f((window[3] - window[2]) - (window[1] - window[0]));
-    return window[1] + rig_pos_from_f(0.5f * rate + rate * comp->rate_gain +
-                                      accel * comp->accel_gain);
+    return corrected(window[1], 0.5f * rate + rate * comp->rate_gain + accel * comp->accel_gain);
 }

@@ -756,7 +756,11 @@ static void check_position_limits(rig_runtime *rt, rig_pos *u)
     }
     raise_event(rt, &event);
     for (int j = 0; j < joints(rt); j++) {
-        u[j] = u[j] < minimum[j] ? minimum[j] : (u[j] > maximum[j] ? maximum[j] : u[j]);
+        if (u[j] <= RIG_POS_MIN || u[j] >= RIG_POS_MAX) {
+            u[j] = rt->reference[j]; /* a non-number (a compensator's): no command at all */
+        } else {
+            u[j] = u[j] < minimum[j] ? minimum[j] : (u[j] > maximum[j] ? maximum[j] : u[j]);
+        }
     }
 }
 

@@ -800,6 +800,36 @@ static void a_command_outside_the_range_is_clamped_and_stops(void **state)
     assert_true(worst <= f.device.joint[0].position_max);
 }
 
+/* A compensator whose output is not a number (NaN, or infinite) is caught as the old double
+ * tick caught it: a position-limit event, and the reference sent instead, never 0 or a step
+ * to an end of the range. */
+static void a_non_finite_correction_sends_the_reference(float gain)
+{
+    arm_and_start();
+    for (int k = 0; k < 50; k++) tick();
+    f.rt.compensator[1].g0 = gain; /* the next increment's correction: gain times it */
+    tick();
+    assert_true(rig_runtime_fault(&f.rt)->reason == RIG_FAULT_POSITION_LIMIT);
+    assert_int_equal(rig_runtime_fault(&f.rt)->joint, 1);
+    assert_true(f.sim.command.position[1] == rig_runtime_reference(&f.rt)[1]);
+    tick_while(RIG_STATE_STOPPING, 2000);
+    for (int j = 0; j < JOINTS; j++) {
+        assert_true(fabs(rig_pos_to_rad(f.sim.command.position[j])) < 3.0);
+    }
+}
+
+static void a_nan_correction_sends_the_reference(void **state)
+{
+    (void)state;
+    a_non_finite_correction_sends_the_reference(NAN);
+}
+
+static void an_infinite_correction_sends_the_reference(void **state)
+{
+    (void)state;
+    a_non_finite_correction_sends_the_reference(INFINITY);
+}
+
 static void sustained_saturation_stops(void **state)
 {
     (void)state;
@@ -1217,6 +1247,8 @@ int main(void)
         TEST(mostly_busy_writes_are_a_hal_fault, setup_position),
         TEST(a_stop_that_runs_out_of_samples_is_category_0, setup_position),
         TEST(a_command_outside_the_range_is_clamped_and_stops, setup_position),
+        TEST(a_nan_correction_sends_the_reference, setup_position),
+        TEST(an_infinite_correction_sends_the_reference, setup_position),
         TEST(sustained_saturation_stops, setup_velocity),
         TEST(brief_saturation_is_tolerated, setup_velocity),
         TEST(underrun_is_predicted_and_stops_on_the_queued_samples, setup_position),
