@@ -251,6 +251,12 @@ static void servo_hal_refuses_what_it_cannot_serve(void **state)
     r.config.joint[0].counts_per_rad = INFINITY;
     assert_int_equal(stm32f4_servo_hal_open(&r.hal, &r.config), RIG_HAL_ERR_ARGUMENT);
     rig_init(&r, 1);
+    r.config.joint[0].counts_per_rad = 1e-12; /* 2^32 / 1e-12 steps a count: beyond int64 */
+    assert_int_equal(stm32f4_servo_hal_open(&r.hal, &r.config), RIG_HAL_ERR_ARGUMENT);
+    rig_init(&r, 1);
+    r.config.joint[0].counts_per_rad = 1e10;
+    assert_int_equal(stm32f4_servo_hal_open(&r.hal, &r.config), RIG_HAL_ERR_ARGUMENT);
+    rig_init(&r, 1);
     r.config.joint[0].zero_position = NAN; /* would be RIG_POS_MIN added to every position */
     assert_int_equal(stm32f4_servo_hal_open(&r.hal, &r.config), RIG_HAL_ERR_ARGUMENT);
     rig_init(&r, 1);

@@ -4,8 +4,11 @@
 
 static bool usable_scale(double counts_per_rad)
 {
-    /* finite and positive, without libm: NaN fails the comparison, infinity the bound */
-    return counts_per_rad > 0.0 && counts_per_rad < 1e300;
+    /* Within what an encoder can be, without libm (NaN fails the comparison): at least 1e-3
+     * counts per radian keeps the Q32 steps per count (2^32 / counts_per_rad, 4.3e12 at
+     * most) far inside int64 (below 4.7e-10 the conversion would overflow); at most 1e9
+     * (more than any encoder's) keeps a count at least 4 steps of 2^-32 rad. */
+    return counts_per_rad >= 1e-3 && counts_per_rad <= 1e9;
 }
 
 static bool usable_zero(double zero_rad)

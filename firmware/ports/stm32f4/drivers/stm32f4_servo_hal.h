@@ -29,7 +29,7 @@
 
 typedef struct stm32f4_servo_joint_config {
     stm32f4_tim_regs *encoder_timer;
-    double counts_per_rad;   /* encoder counts (4 per line) per joint radian, > 0 */
+    double counts_per_rad;   /* encoder counts (4 per line) per joint radian, 1e-3 to 1e9 */
     double zero_position;    /* rad: the joint's position when the counter starts (homing) */
     bool invert_encoder;
     uint8_t input_filter;    /* IC1F/IC2F, 0..15 */
@@ -51,8 +51,8 @@ typedef struct stm32f4_servo_hal {
 
 /* Checks the configuration, enables the DAC channels at 0 V and starts the encoders.
  * Returns RIG_HAL_OK, or RIG_HAL_ERR_ARGUMENT (nothing touched) when the configuration is not
- * usable: no joints or more than two, a missing register block, counts_per_rad not positive
- * and finite, a volts_limit outside (0, 5]. */
+ * usable: no joints or more than two, a missing register block, counts_per_rad outside
+ * [1e-3, 1e9], a zero_position not finite or beyond 2^28 rad, a volts_limit outside (0, 5]. */
 int stm32f4_servo_hal_open(stm32f4_servo_hal *hal, const stm32f4_servo_config *config);
 
 rig_hal stm32f4_servo_hal_as_hal(stm32f4_servo_hal *hal);
