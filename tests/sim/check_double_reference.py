@@ -32,7 +32,7 @@ SOURCE = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file_
 # step of the runtime's fixed point (rig_position.h: each sample rounded to 2^-32 rad); u 1.15e-7
 # and theta 8.3e-8 rad at most, on either plan, from the float32 filter (its coefficients and
 # state) and the float32 volts.
-BOUNDS = {"r": 1.2e-9, "u": 5e-7, "theta": 5e-7}
+BOUNDS = {"r": 1.2e-10, "u": 5e-7, "theta": 5e-7}
 
 
 def ideal_device(work):

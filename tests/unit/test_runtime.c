@@ -220,8 +220,8 @@ static void plays_a_plan_to_done(void **state)
     for (int k = 0; k < 300; k++) tick(); /* DONE holds the last sample */
     assert_int_equal(rt_state(), RIG_STATE_DONE);
     for (int j = 0; j < JOINTS; j++) {
-        /* the last sample in fixed point (within 1.2e-10 rad), and the servo's own 2.9e-12 */
-        assert_true(fabs(rig_sim_position(&f.sim, j) - plan_position(499, j)) < 1.2e-9);
+        /* the last sample in fixed point (within 2^-33 = 1.16e-10 rad), the servo's 2.9e-12 */
+        assert_true(fabs(rig_sim_position(&f.sim, j) - plan_position(499, j)) < 1.5e-10);
     }
     assert_int_equal(rig_runtime_reset(&f.rt), RIG_OK);
     assert_int_equal(rt_state(), RIG_STATE_IDLE);
@@ -384,7 +384,7 @@ static int ramp_from(double offset)
     for (int j = 0; j < JOINTS; j++) {
         /* the measured position in fixed point: within half a step (1.2e-10 rad) */
         assert_true(fabs(rig_pos_to_rad(f.sim.command.position[j]) - rig_sim_position(&f.sim, j)) <
-                    1.2e-9);
+                    1.2e-10);
     }
     assert_int_equal(rig_runtime_start(&f.rt), RIG_OK);
     int ticks = 0;
