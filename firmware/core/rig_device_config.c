@@ -14,19 +14,20 @@ typedef struct problem {
 
 static const problem no_problem = {NULL, NULL};
 
+static int float_finite(double x)
+{
+    return isfinite(x) && fabs(x) < (double)FLT_MAX;
+}
+
+/* Above 0, and a float32: the tick keeps its limits in float32 (docs/runtime.md, "Numbers") */
 static int positive(double x)
 {
-    return isfinite(x) && x > 0.0;
+    return float_finite(x) && x > 0.0;
 }
 
 static int within(double x, double low, double high)
 {
     return isfinite(x) && x >= low && x <= high;
-}
-
-static int float_finite(double x)
-{
-    return isfinite(x) && fabs(x) < (double)FLT_MAX;
 }
 
 /* The velocity-mode loop the runtime closes each tick, w[k] = Kp (u[k] - theta[k]) into the
@@ -83,8 +84,12 @@ static problem joint_problem(const rig_device_config *config, int j)
         return (problem){"mu1/mu2", "poles for which eq. (15) at period_s has finite float32 "
                                     "coefficients"};
     }
-    static const char above_zero[] = "a finite number above 0";
+    static const char above_zero[] = "a number above 0 and below 3.4e38 (float32)";
     if (!positive(c->accel_limit)) return (problem){"accel_limit", above_zero};
+    /* the tick's settle bound, a share of accel_limit / kv, in float32 too */
+    if (!float_finite(c->accel_limit / c->kv)) {
+        return (problem){"accel_limit", "with kv, accel_limit / kv below 3.4e38 (float32)"};
+    }
     if (!isfinite(c->position_min) || !isfinite(c->position_max) ||
         !(c->position_min < c->position_max)) {
         return (problem){"position_min/position_max", "finite, position_min below position_max"};
@@ -98,6 +103,10 @@ static problem joint_problem(const rig_device_config *config, int j)
     if (!positive(c->encoder_frozen_motion)) return (problem){"encoder_frozen_motion", above_zero};
     if (config->mode == RIG_OUTPUT_VELOCITY) {
         if (!positive(c->volts_per_rad_s)) return (problem){"volts_per_rad_s", above_zero};
+        if (!float_finite(c->kp * c->volts_per_rad_s)) { /* the tick's volts per radian */
+            return (problem){"volts_per_rad_s", "with kp, kp * volts_per_rad_s below 3.4e38 "
+                                                "(float32)"};
+        }
         if (!positive(c->volts_limit)) return (problem){"volts_limit", above_zero};
     }
     return no_problem;

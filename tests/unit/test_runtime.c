@@ -1140,6 +1140,39 @@ static void refuses_unusable_configuration(void **state)
     assert_int_equal(rig_device_config_check(&c, &joint, &field), 0);
 }
 
+/* Every value the tick keeps in float32 must be one: a limit or gain beyond float32's range
+ * would be infinite in the tick; refused, naming the field. */
+static void refuses_what_float32_cannot_hold(void **state)
+{
+    (void)state;
+    int joint;
+    const char *field, *allowed;
+    rig_device_config c = f.device; /* velocity mode */
+    c.joint[1].volts_per_rad_s = 1e38; /* finite, but kp times it is not a float32 */
+    assert_int_equal(rig_device_config_explain(&c, &joint, &field, &allowed), -1);
+    assert_int_equal(joint, 1);
+    assert_string_equal(field, "volts_per_rad_s");
+    assert_non_null(strstr(allowed, "float32"));
+    assert_int_equal(rig_runtime_init(&f.rt, &c, rig_sim_hal(&f.sim)), RIG_ERR_CONFIG);
+    static const struct {
+        size_t offset;
+        const char *field;
+    } limits[] = {
+        {offsetof(rig_joint_config, accel_limit), "accel_limit"},
+        {offsetof(rig_joint_config, following_error_limit), "following_error_limit"},
+        {offsetof(rig_joint_config, encoder_frozen_motion), "encoder_frozen_motion"},
+        {offsetof(rig_joint_config, volts_limit), "volts_limit"},
+    };
+    for (size_t i = 0; i < sizeof limits / sizeof limits[0]; i++) {
+        c = f.device;
+        *(double *)((char *)&c.joint[0] + limits[i].offset) = 1e300;
+        assert_int_equal(rig_device_config_explain(&c, &joint, &field, &allowed), -1);
+        assert_int_equal(joint, 0);
+        assert_string_equal(field, limits[i].field);
+        assert_non_null(strstr(allowed, "float32"));
+    }
+}
+
 /* What eq. (15) cannot realise at the period is refused by the firmware's own check, with
  * what is allowed (docs/device-file.md): the values that used to fail only mid-plan. */
 static void refuses_what_the_compensator_cannot_realise(void **state)
@@ -1263,6 +1296,7 @@ int main(void)
         TEST(velocity_mode_plays_to_done, setup_velocity),
         TEST(telemetry_records_each_tick_and_counts_drops, setup_position),
         TEST(refuses_unusable_configuration, setup_position),
+        TEST(refuses_what_float32_cannot_hold, setup_velocity),
         TEST(refuses_what_the_compensator_cannot_realise, setup_velocity),
         TEST(categories_are_as_documented, setup_position),
     };
