@@ -41,6 +41,11 @@ endif()
 add_compile_definitions(RIG_MAX_JOINTS=${RIG_JOINTS} RIG_SAMPLE_FIFO_CAPACITY=${RIG_SAMPLE_FIFO}u
                         RIG_TELEMETRY_CAPACITY=${RIG_TELEMETRY_RECORDS}u)
 
+# No fused multiply-add: the Cortex-M4F has VFMA, x86-64 builds have none by default, and
+# clang contracts a * b + c by default (GCC does not in ISO C), so the tick must round each
+# operation on its own to be tick for tick identical on both (docs/firmware.md).
+add_compile_options(-ffp-contract=off)
+
 option(RIG_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 # The fuzz build (tools/build-fuzz.sh, docs/fuzzing.md): clang, every library instrumented for
 # libFuzzer with ASan and UBSan; only the fuzz targets are built there.

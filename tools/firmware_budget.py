@@ -129,11 +129,19 @@ def read_callgraph(build):
     return stack, calls
 
 
+# The 64-bit integer <-> float conversions are library routines too (the FPU's VCVT converts
+# 32-bit integers only); rig_position.h says the tick uses none, and this check holds it to it.
+SOFT_CONVERSIONS = {"__aeabi_l2f", "__aeabi_ul2f", "__aeabi_f2lz", "__aeabi_f2ulz",
+                    "__floatdisf", "__floatundisf", "__fixsfdi", "__fixunssfdi"}
+
+
 def soft_double(name):
-    """libgcc's software double precision: the AEABI names (__aeabi_dadd, __aeabi_i2d, ...)
-    and the GCC ones they alias (__adddf3, __floatsidf, __fixdfsi, __extendsfdf2, ...)."""
-    return bool(re.match(r"__aeabi_(d[a-z0-9]+|[a-z0-9]+2d)$", name) or
-                re.match(r"__[a-z0-9]*df[a-z0-9]*$", name))
+    """libgcc's software double precision: the AEABI names (__aeabi_dadd, __aeabi_i2d,
+    __aeabi_l2d, the flag-setting compares __aeabi_cdcmple, __aeabi_cdcmpeq,
+    __aeabi_cdrcmple, ...) and the GCC ones they alias (__adddf3, __floatsidf, __fixdfsi,
+    __extendsfdf2, ...); and the 64-bit integer to and from float conversions."""
+    return bool(re.match(r"__aeabi_(d[a-z0-9]+|cd[a-z0-9]+|[a-z0-9]+2d)$", name) or
+                re.match(r"__[a-z0-9]*df[a-z0-9]*$", name) or name in SOFT_CONVERSIONS)
 
 
 def read_cache(build):
@@ -240,7 +248,7 @@ def main():
 
     cache = read_cache(build)
     joints, fifo = int(cache["RIG_JOINTS"]), int(cache["RIG_SAMPLE_FIFO"])
-    fifo_bytes = fifo * joints * 8  # double per joint and sample (rig_runtime.sample_fifo)
+    fifo_bytes = fifo * joints * 8  # a rig_pos (int64) per joint and sample (rig_runtime.sample_fifo)
     ram_without_fifo = ram - fifo_bytes
     print(f"build: {joints} joints, a {fifo}-sample FIFO ({fifo_bytes} B), "
           f"{cache['RIG_TELEMETRY_RECORDS']} telemetry records")
