@@ -91,6 +91,9 @@ static bool fill_window(const rig_runtime *rt, const rig_pos *window[RIG_PLAYBAC
         uint32_t at = i < last_in_plan ? i : last_in_plan;
         if (at >= queued) {
             complete = complete && i >= STEP_SAMPLES;
+            /* With the FIFO empty this is a stale slot (queued - 1 wraps; fifo_at keeps the
+             * pointer inside the array): harmless, since then i = 0 already made the window
+             * incomplete, and the tick's only caller faults without reading it. */
             at = queued - 1u;
         }
         window[i] = fifo_at(rt, at);
