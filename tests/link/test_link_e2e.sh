@@ -41,8 +41,10 @@ start_harness() {
 }
 
 # The command's worth of one encoder count (the bound on the command, docs/serial-link.md):
-# 2 pi / counts_per_rev x kp x volts_per_rad_s of the paper's device.
-count_volts=$(python3 -c 'import math; print(2 * math.pi / 1048576 * 23.0 * 2.5 * 1.0001)')
+# 2 pi / counts_per_rev x kp x volts_per_rad_s of the paper's device, and the command's own
+# float32 rounding (the tick computes volts in float32, docs/runtime.md "Numbers"): two ulps
+# at up to 8 V, 2 x 2^-21 V. Measured over the bound without it: 5.3e-8 V.
+count_volts=$(python3 -c 'import math; print(2 * math.pi / 1048576 * 23.0 * 2.5 + 2 * 2.0 ** -21)')
 
 start_harness pty --pty "$work/pty.name"
 pty=$(cat "$work/pty.name")
