@@ -529,7 +529,7 @@ public:
             if (state != RIG_STATE_FAULT &&
                 std::find(wanted.begin(), wanted.end(), state) != wanted.end()) {
                 std::printf("%s: %s\n", name.c_str(), describe_status(reply->status).c_str());
-                return EXIT_OK;
+                return await_telemetry_in(state, name);
             }
             if (state == RIG_STATE_FAULT) {
                 std::fprintf(stderr, "rig-link: %s: the device is in FAULT: %s\n", name.c_str(),
@@ -544,6 +544,28 @@ public:
         std::fprintf(stderr, "rig-link: %s: not reached within %s s\n", name.c_str(),
                      rig::round_trip_text(options_.until_timeout).c_str());
         return EXIT_ERROR;
+    }
+
+    // While recording, the telemetry lags the status by the records still in the device's
+    // ring and on the line (tens of ticks on a busy host): wait for the first record in the
+    // state reached, so that the recording holds where the motion ended, before a later step
+    // (telemetry off) stops the stream. Not an error if it does not come (the ring may have
+    // dropped it): the CSV then ends earlier, and says so by its ticks.
+    int await_telemetry_in(rig_state state, const std::string &name)
+    {
+        auto deadline = after(2.0);
+        auto seen = [&] {
+            return std::any_of(session_.telemetry.rbegin(), session_.telemetry.rend(),
+                               [&](const TelemetryRow &row) { return row.record.state == state; });
+        };
+        while (session_.recording && !seen() && Clock::now() < deadline) {
+            std::string error;
+            if (!session_.listen(0.01, error)) {
+                std::fprintf(stderr, "rig-link: %s: %s\n", name.c_str(), error.c_str());
+                return EXIT_ERROR;
+            }
+        }
+        return EXIT_OK;
     }
 
     int upload(const std::string &path, bool unchecked)
