@@ -47,11 +47,14 @@ static float absf(float x)
     return x < 0.0f ? -x : x;
 }
 
+/* Whether every joint's second difference at x is allowed; Q(x) of each joint in `at` (the
+ * usual case goes on with them, rather than computing them again). */
 static int allowed(const rig_playback *p, const rig_pos *const w[RIG_PLAYBACK_WINDOW], float x,
-                   float share)
+                   float share, rig_pos *at)
 {
     for (int j = 0; j < p->joint_count; j++) {
-        float second = rig_pos_delta_f(path_at(w, j, x) - 2 * p->position[j] + p->previous[j]);
+        at[j] = path_at(w, j, x);
+        float second = rig_pos_delta_f(at[j] - 2 * p->position[j] + p->previous[j]);
         if (!(absf(second) <= share * p->step_allowed[j])) {
             return 0;
         }
@@ -99,11 +102,14 @@ static float clamp(float x, float lo, float hi)
     return x < lo ? lo : (x > hi ? hi : x);
 }
 
-/* The allowed x nearest the wanted one, in [first, last]. */
+/* The allowed x nearest the wanted one, in [first, last]; *at_known tells whether `at` holds
+ * Q(x) (it does when the wanted x is allowed). */
 static float choose(const rig_playback *p, const rig_pos *const w[RIG_PLAYBACK_WINDOW],
-                    float first, float last, float wanted, float share)
+                    float first, float last, float wanted, float share, rig_pos *at,
+                    int *at_known)
 {
-    if (allowed(p, w, wanted, share)) {
+    *at_known = allowed(p, w, wanted, share, at);
+    if (*at_known) {
         return wanted; /* the usual case: the plan at its rate, or a rate change within limits */
     }
     float best = -1.0f;
@@ -125,10 +131,12 @@ uint32_t rig_playback_step(rig_playback *p, const rig_pos *const w[RIG_PLAYBACK_
                            float target, float share)
 {
     float first = p->phase, last = p->phase + 1.0f;
-    float x = choose(p, w, first, last, clamp(first + target, first, last), share);
+    rig_pos at[RIG_MAX_JOINTS];
+    int at_known;
+    float x = choose(p, w, first, last, clamp(first + target, first, last), share, at, &at_known);
     for (int j = 0; j < p->joint_count; j++) {
         p->previous[j] = p->position[j];
-        p->position[j] = path_at(w, j, x);
+        p->position[j] = at_known ? at[j] : path_at(w, j, x);
     }
     p->rate = x - first;
     uint32_t moved = x >= 2.0f ? 2u : (x >= 1.0f ? 1u : 0u);

@@ -34,9 +34,11 @@ static int joints(const rig_runtime *rt)
     return rt->config.joint_count;
 }
 
+/* A loop of int64 moves, not memcpy: the tick copies a few positions at a time, eight times
+ * a tick, where newlib-nano's memcpy costs some 40 instructions a call (bench_firmware_tick). */
 static void copy_positions(rig_pos *to, const rig_pos *from, int count)
 {
-    memcpy(to, from, (size_t)count * sizeof *to);
+    for (int j = 0; j < count; j++) to[j] = from[j];
 }
 
 /* ---- the sample FIFO ----
@@ -696,11 +698,13 @@ static void supervise_following(rig_runtime *rt)
     }
 }
 
-/* r[k+1] and r[k+2] of joint j, for the preview compensator: the start ramp, or the plan
- * ahead at the current rate; the held reference outside a motion. */
-static void look_ahead(const rig_runtime *rt, int j, const rig_pos *const *window, rig_pos ahead[2])
+/* r[k+1] and r[k+2] of joint j (the first `count` of them: pole-zero in velocity mode needs
+ * one, preview-inverse two): the start ramp, or the plan ahead at the current rate; the held
+ * reference outside a motion. */
+static void look_ahead(const rig_runtime *rt, int j, const rig_pos *const *window, int count,
+                       rig_pos ahead[2])
 {
-    for (int i = 0; i < 2; i++) {
+    for (int i = 0; i < count; i++) {
         if (!moving(rt->state)) {
             ahead[i] = rt->reference[j];
         } else if (approaching(rt)) {
@@ -727,13 +731,14 @@ static void compensate(rig_runtime *rt, rig_pos *u)
             u[j] = r;
         } else {
             rig_pos ahead[2];
-            look_ahead(rt, j, on_plan ? window : NULL, ahead);
             if (comp->mode == RIG_COMPENSATOR_PREVIEW_INVERSE) {
+                look_ahead(rt, j, on_plan ? window : NULL, 2, ahead);
                 rig_pos w[4] = {rt->previous_reference[j], r, ahead[0], ahead[1]};
                 u[j] = rig_compensator_preview(comp, w);
             } else if (rt->config.mode == RIG_OUTPUT_VELOCITY) {
                 /* The sampled loop's poles are cancelled exactly, so the hold's half-period
                  * delay shows in full: feed F(z) the reference half a period on. */
+                look_ahead(rt, j, on_plan ? window : NULL, 1, ahead);
                 u[j] = rig_compensator_step_q(comp, r + (ahead[0] - r) / 2);
             } else {
                 u[j] = rig_compensator_step_q(comp, r);
@@ -805,10 +810,16 @@ static void safe_command(rig_runtime *rt, rig_hal_command *cmd)
     cmd->halt = rig_fault_category(rt->fault.reason) == RIG_STOP_CATEGORY_0;
 }
 
+/* Every field a back-end reads is set: mode, halt and the joints' entries (not cleared
+ * whole: the joints past joint_count are never read). */
 static uint16_t build_command(rig_runtime *rt, const rig_pos *u, rig_hal_command *cmd)
 {
-    memset(cmd, 0, sizeof *cmd);
     cmd->mode = rt->config.mode;
+    cmd->halt = false;
+    for (int j = 0; j < joints(rt); j++) {
+        cmd->position[j] = 0;
+        cmd->volts[j] = 0.0f;
+    }
     if (rt->state == RIG_STATE_FAULT) {
         safe_command(rt, cmd);
         return 0;
@@ -839,25 +850,28 @@ static void send_command(rig_runtime *rt, const rig_hal_command *cmd)
 static void record(rig_runtime *rt, const rig_pos *u, const rig_hal_command *cmd,
                    uint16_t saturated)
 {
-    rig_telemetry_record rec;
-    memset(&rec, 0, sizeof rec);
-    rec.tick = rt->tick;
-    rec.state = (uint8_t)rt->state;
-    rec.fault = (uint8_t)rt->fault.reason;
-    rec.saturated_mask = saturated;
-    rec.sample_index = rt->playback.index;
-    rec.rate = rt->playback.rate;
-    rec.phase = rt->playback.phase;
-    rec.mode = (uint8_t)cmd->mode;
-    rec.outputs = rt->events.outputs;
-    rec.events_fired = (uint16_t)rt->events_fired;
-    int n = joints(rt);
-    copy_positions(rec.reference, rt->reference, n);
-    copy_positions(rec.compensated, u, n);
-    copy_positions(rec.feedback, rt->supervisor.feedback.position, n);
-    copy_positions(rec.command_position, cmd->position, n);
-    memcpy(rec.command_volts, cmd->volts, (size_t)n * sizeof rec.command_volts[0]);
-    (void)rig_telemetry_push(&rt->telemetry, &rec);
+    rig_telemetry_record *rec = rig_telemetry_claim(&rt->telemetry);
+    if (rec == NULL) {
+        return; /* the ring is full: dropped, counted */
+    }
+    rec->tick = rt->tick;
+    rec->state = (uint8_t)rt->state;
+    rec->fault = (uint8_t)rt->fault.reason;
+    rec->saturated_mask = saturated;
+    rec->sample_index = rt->playback.index;
+    rec->rate = rt->playback.rate;
+    rec->phase = rt->playback.phase;
+    rec->mode = (uint8_t)cmd->mode;
+    rec->outputs = rt->events.outputs;
+    rec->events_fired = (uint16_t)rt->events_fired;
+    for (int j = 0; j < joints(rt); j++) {
+        rec->reference[j] = rt->reference[j];
+        rec->compensated[j] = u[j];
+        rec->feedback[j] = rt->supervisor.feedback.position[j];
+        rec->command_position[j] = cmd->position[j];
+        rec->command_volts[j] = cmd->volts[j];
+    }
+    rig_telemetry_publish(&rt->telemetry);
 }
 
 /* The plan's events fire as the playback position (time-scaled: override, hold, stop) passes
@@ -878,7 +892,7 @@ static void fire_events(rig_runtime *rt)
 
 void rig_runtime_tick(rig_runtime *rt)
 {
-    rig_pos u[RIG_MAX_JOINTS] = {0};
+    rig_pos u[RIG_MAX_JOINTS]; /* compensate() sets every joint's */
     rig_hal_command cmd;
 
     read_feedback(rt);

@@ -10,19 +10,22 @@ void rig_telemetry_init(rig_telemetry *t)
 
 /* head and tail run freely and wrap at 2^32; their difference is the fill level because the
  * capacity is a power of two. */
-int rig_telemetry_push(rig_telemetry *t, const rig_telemetry_record *record)
+rig_telemetry_record *rig_telemetry_claim(rig_telemetry *t)
 {
     uint32_t head = t->head;
     if (head - t->tail >= RIG_TELEMETRY_CAPACITY) {
         t->dropped++;
-        return -1;
+        return NULL;
     }
-    t->ring[head % RIG_TELEMETRY_CAPACITY] = *record;
+    return &t->ring[head % RIG_TELEMETRY_CAPACITY];
+}
+
+void rig_telemetry_publish(rig_telemetry *t)
+{
     /* The record must be complete before the port can see the new head (the tick may be an
      * interrupt on a single core: a compiler fence is the barrier that matters there). */
     atomic_signal_fence(memory_order_release);
-    t->head = head + 1u;
-    return 0;
+    t->head = t->head + 1u;
 }
 
 int rig_telemetry_pop(rig_telemetry *t, rig_telemetry_record *record)

@@ -46,8 +46,13 @@ typedef struct rig_telemetry {
 } rig_telemetry;
 
 void rig_telemetry_init(rig_telemetry *telemetry);
-/* Returns 0, or -1 if the ring was full (the record is dropped and counted). */
-int rig_telemetry_push(rig_telemetry *telemetry, const rig_telemetry_record *record);
+/* The tick writes its record in place, not through a copy (a record is some 300 B, which a
+ * copy and the clearing of a local would cost again every tick): claim returns the free slot,
+ * or NULL if the ring is full (the record is dropped and counted); publish hands the claimed
+ * slot to the port. A slot keeps what it last held in the fields a record does not set: the
+ * joints past joint_count are zero from init on, since a runtime's joint count never changes. */
+rig_telemetry_record *rig_telemetry_claim(rig_telemetry *telemetry);
+void rig_telemetry_publish(rig_telemetry *telemetry);
 /* Returns 1 and copies the oldest record, or 0 if the ring is empty. */
 int rig_telemetry_pop(rig_telemetry *telemetry, rig_telemetry_record *record);
 
