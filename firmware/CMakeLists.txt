@@ -26,6 +26,10 @@ target_link_libraries(rig_core PUBLIC rig_taught_data rig_hal)
 rig_c_warnings(rig_core)
 if(NOT CMAKE_CROSSCOMPILING)
   target_link_libraries(rig_core PUBLIC m)
+else()
+  # A generator reports a bad field by name; the sentences of what it must be are the host's
+  # (rig_device_config.c).
+  target_compile_definitions(rig_core PRIVATE RIG_CONFIG_TEXT=0)
 endif()
 
 add_subdirectory(link)

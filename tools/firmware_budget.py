@@ -1,16 +1,18 @@
 #!/usr/bin/env python3
 """The Cortex-M build's size, RAM, stack and number-format report, checked against budgets.
 
-Reads the cross build (tools/build-cortex-m.sh): the static libraries and the image through
+Reads the cross build (tools/build-cortex-m.sh): the static libraries and the two images (the
+simulated servo's and the CANopen master's, firmware/ports/stm32f4/CMakeLists.txt) through
 arm-none-eabi-size and -nm, and the call graph with per-function stack use that GCC writes with
--fcallgraph-info=su (one .ci file per object). Prints
+-fcallgraph-info=su (one .ci file per object). Prints, for each image,
   - text/data/bss per library and for the image, and the largest static RAM symbols;
   - the worst-case stack depth from the tick interrupt and from main, with the path, and
-    indirect calls (the HAL's function table) resolved to the HAL back-ends the image links;
+    indirect calls (the HAL's function table) resolved to the HAL back-end the image links;
   - the software double-precision routines (__aeabi_d*) reachable from the tick interrupt;
-and exits 1 if the image breaks a budget below (docs/firmware.md says which are goals), and
-with --no-soft-double if any software double routine is reachable from the tick interrupt
-with the board's DAC/encoder back-end in the HAL's place (REAL_BACK_END below).
+and exits 1 if an image breaks a budget below (docs/firmware.md says which are goals), and
+with --no-soft-double if any software double routine is reachable from the tick interrupt:
+of the CANopen image, and of the simulated servo's image with the board's DAC/encoder
+back-end in the HAL's place (REAL_BACK_END below).
 Usage: firmware_budget.py BUILD_DIR [--no-soft-double]
 """
 import glob
@@ -20,6 +22,7 @@ import subprocess
 import sys
 
 IMAGE = "firmware/ports/stm32f4/rig_generator_stm32f405.elf"
+CAN_IMAGE = "firmware/ports/stm32f4/rig_generator_stm32f405_can.elf"
 TICK_ISR = "rig_port_tick_handler"
 # Every call through a function pointer, by the function that makes it, and what it can reach
 # in this image: the runtime calls the HAL's table (the port's timing wrappers), the wrappers the
@@ -42,6 +45,18 @@ REAL_BACK_END = dict(INDIRECT, **{
     "timed_write_command": ["stm32f4_servo_hal.c:write_command"],
 })
 SIMULATED_SERVO = ["sim_read_feedback", "sim_write_command"]
+# The CANopen image (stm32f4_backend_can.c): the wrappers call the CAN HAL adapter's two
+# functions (hal/socketcan/rig_can_hal.c). Its hooks are NULL on the device: rig_can_hal's
+# on_send (inlined into write_command) and should_stop (bring-up), the bxCAN driver's on_write
+# and on_wait (a register model's).
+CAN_INDIRECT = dict(INDIRECT, **{
+    "timed_read_feedback": ["rig_can_hal.c:read_feedback"],
+    "timed_write_command": ["rig_can_hal.c:write_command"],
+    "write_command": [], "rig_can_hal_bring_up": [], "write_reg": [], "wait_msr": [],
+})
+# CAN1's interrupts (the bxCAN driver's service) run at the tick's priority: they never nest
+# with it, so the deeper of the two counts.
+CAN_ISR = "rig_port_can1_handler"
 # By source file, before INDIRECT: every function of the link server (main loop only) may call
 # any of the generator's byte and partition callbacks (GCC inlines its helpers into one
 # another); the flash driver's only indirect call is its register model's hook, which the image
@@ -59,8 +74,6 @@ FAULT_PATH = "rig_port_fatal"
 # padding (ARM DDI 0403, B1.5.7).
 EXCEPTION_FRAME = 108
 MAIN_STACK = 8 * 1024  # stm32f405.ld's rig_stack_size
-# The CANopen master and its bxCAN transport: built for the part, not yet linked into the image.
-CANOPEN_LIBRARIES = ["librig_canopen.a", "librig_can_drive.a", "librig_stm32f4_can_hal.a"]
 
 BUDGET_FLASH = 64 * 1024  # the image's text + data
 BUDGET_RAM = 64 * 1024    # data + bss, the FIFO (24 KB: 512 samples x 6 joints) included
@@ -114,9 +127,13 @@ def read_disassembly(image):
     return stack, calls
 
 
-def read_callgraph(build):
+def read_callgraph(build, skip=()):
+    """The graph of every object in the build but those of the targets in skip (the other
+    image's own objects: both define the back-end's functions)."""
     stack, calls = {}, {}
     for path in glob.glob(os.path.join(build, "**", "*.ci"), recursive=True):
+        if any(f"/CMakeFiles/{target}.dir/" in path for target in skip):
+            continue
         with open(path) as f:
             for line in f:
                 m = re.match(r'node: \{ title: "([^"]+)" label: "[^\\]*\\n[^\\]*\\n(\d+) bytes', line)
@@ -162,9 +179,9 @@ class Graph:
     """GCC's call graph where it has the function (its stack figure is exact), the disassembly
     where it has not (library routines)."""
 
-    def __init__(self, build, image, indirect=None):
+    def __init__(self, build, image, indirect=None, skip=()):
         self.indirect = INDIRECT if indirect is None else indirect
-        self.stack, self.calls = read_callgraph(build)
+        self.stack, self.calls = read_callgraph(build, skip)
         self.asm_stack, self.asm_calls = read_disassembly(image)
         self.by_short = {}
         for title in self.stack:
@@ -228,74 +245,58 @@ class Graph:
         return found
 
 
-def main():
-    build = sys.argv[1]
-    image = os.path.join(build, IMAGE)
-    libraries = sorted(glob.glob(os.path.join(build, "**", "*.a"), recursive=True))
-    print("Cortex-M4F libraries, bytes:")
-    print(f"  {'text':>7} {'data':>6} {'bss':>7}  library")
-    per_library = {}
-    for lib in libraries:
-        rows = size_rows([lib])
-        total = [r for r in rows if r[-1] == "(TOTALS)"][0]
-        per_library[os.path.basename(lib)] = [int(v) for v in total[:3]]
-    for name, (text, data, bss) in per_library.items():
-        print(f"  {text:7d} {data:6d} {bss:7d}  {name}")
+def image_size(image, label):
     text, data, bss = [int(v) for v in size_rows([image])[0][:3]]
-    flash, ram = text + data, data + bss
-    print(f"image {os.path.basename(image)}: text {text}, data {data}, bss {bss}: "
-          f"flash {flash} B (budget {BUDGET_FLASH}), static RAM {ram} B (budget {BUDGET_RAM})")
+    print(f"image {os.path.basename(image)} ({label}): text {text}, data {data}, bss {bss}: "
+          f"flash {text + data} B (budget {BUDGET_FLASH}), static RAM {data + bss} B "
+          f"(budget {BUDGET_RAM})")
+    return text + data, data + bss
 
-    cache = read_cache(build)
-    joints, fifo = int(cache["RIG_JOINTS"]), int(cache["RIG_SAMPLE_FIFO"])
-    fifo_bytes = fifo * joints * 8  # a rig_pos (int64) per joint and sample (rig_runtime.sample_fifo)
-    ram_without_fifo = ram - fifo_bytes
-    print(f"build: {joints} joints, a {fifo}-sample FIFO ({fifo_bytes} B), "
-          f"{cache['RIG_TELEMETRY_RECORDS']} telemetry records")
-    print(f"static RAM without the FIFO: {ram_without_fifo} B (budget {BUDGET_RAM_WITHOUT_FIFO})")
-    canopen = sum(per_library.get(name, [0])[0] for name in CANOPEN_LIBRARIES)
-    print(f"flash with the CANopen master's libraries added whole: {flash + canopen} B "
-          f"(goal {GOAL_FLASH_WITH_CANOPEN}: {flash + canopen - GOAL_FLASH_WITH_CANOPEN:+d} B; "
-          "the image does not link them yet, so this is an upper bound)")
 
+def largest_ram(image):
     symbols = subprocess.run(["arm-none-eabi-nm", "-S", "--size-sort", "-r", image], check=True,
                              capture_output=True, text=True).stdout.splitlines()
     big = [s.split() for s in symbols if len(s.split()) == 4 and s.split()[2] in "bBdD"][:6]
     print("largest static RAM: " + ", ".join(f"{n} {int(sz, 16)} B" for _, sz, _, n in big))
 
-    graph = Graph(build, image)
+
+def stacks(graph):
+    """Worst-case depth from main, the tick and a fault, and all contexts nested."""
     path_text = lambda path: " > ".join(short(p) for p in path)
     roots = {"main": "rig_start", "tick": TICK_ISR, "fault": FAULT_PATH}
     depth = {}
+    if CAN_ISR in graph.stack:  # an image with the CANopen back-end
+        roots["CAN1 interrupt"] = CAN_ISR
     for what, root in roots.items():
         depth[what], path = graph.worst(root)
         print(f"stack, worst case from {root}: {depth[what]} B ({path_text(path)})")
+    depth["tick"] = max(depth["tick"], depth.get("CAN1 interrupt", 0))
     usart = max(graph.worst(root)[0] for root in USART_ISRS)
     print(f"stack, worst case of the USART interrupts: {usart} B")
     # main, then a USART interrupt, the tick above it, and a fault above all: each interrupt
     # with its exception frame.
-    total_stack = depth["main"] + usart + depth["tick"] + depth["fault"] + 3 * EXCEPTION_FRAME
-    tick_depth, main_depth = depth["tick"], depth["main"]
-    print(f"stack, every context nested: {total_stack} B of {MAIN_STACK} B reserved "
+    total = depth["main"] + usart + depth["tick"] + depth["fault"] + 3 * EXCEPTION_FRAME
+    print(f"stack, every context nested: {total} B of {MAIN_STACK} B reserved "
           f"({EXCEPTION_FRAME} B per exception frame; library routines from their prologues)")
+    failed = []
+    if total > MAIN_STACK:
+        failed.append(f"stack {total} > {MAIN_STACK}")
+    if depth["tick"] == 0 or depth["main"] == 0:
+        failed.append("no call graph (was the build made with -fcallgraph-info=su?)")
+    return failed
 
-    in_image = sorted(set(short(n) for n in graph.reachable(TICK_ISR) if soft_double(short(n))))
-    print(f"software double routines reachable from the tick interrupt in this image (the "
-          f"simulated servo's plant included): {len(in_image)}")
-    board = Graph(build, image, REAL_BACK_END)
-    reached = board.reachable(TICK_ISR)
+
+def soft_doubles(graph, image, needed, what):
+    """The software double routines reachable from the tick interrupt, counted by entry
+    address (libgcc gives one routine two names: __aeabi_dadd is __adddf3). Fails unless the
+    graph reaches every function in needed, so that it cannot pass by seeing nothing."""
+    reached = graph.reachable(TICK_ISR)
+    for name in needed:
+        if not any(n == name or short(n) == name or n.endswith("/" + name) for n in reached):
+            sys.exit(f"firmware budget: the tick's call graph ({what}) does not reach {name}")
     doubles = sorted(set(short(n) for n in reached if soft_double(short(n))))
     culprits = sorted(set(short(n) for n in reached if not soft_double(short(n)) and
-                          any(soft_double(short(c)) for c in board.callees(n))))
-    if any(short(n) in SIMULATED_SERVO for n in reached):
-        sys.exit("firmware budget: the board's tick still reaches the simulated servo")
-    # Not vacuous: the graph must see the runtime's tick and the back-end's calls in it.
-    for needed in ["rig_runtime_tick", "rig_playback_step", "rig_compensator_step_q",
-                   "stm32f4_servo_hal.c:read_feedback", "stm32f4_servo_hal.c:write_command"]:
-        if not any(n == needed or short(n) == needed or n.endswith("/" + needed)
-                   for n in reached):
-            sys.exit(f"firmware budget: the tick's call graph does not reach {needed}")
-    # libgcc gives one routine two names (__aeabi_dadd is __adddf3): count entry addresses.
+                          any(soft_double(short(c)) for c in graph.callees(n))))
     address = {}
     for line in subprocess.run(["arm-none-eabi-nm", image], check=True, capture_output=True,
                                text=True).stdout.splitlines():
@@ -303,23 +304,81 @@ def main():
         if len(fields) == 3:
             address[fields[2]] = fields[0]
     routines = len(set(address.get(name, name) for name in doubles))
-    print(f"software double routines reachable from the tick interrupt with the DAC/encoder "
-          f"back-end (excluded: {', '.join(SIMULATED_SERVO)}): {routines}"
+    print(f"software double routines reachable from the tick interrupt {what}: {routines}"
           + (f" ({', '.join(doubles)}; called by {', '.join(culprits)})" if doubles else ""))
+    return reached, doubles
 
+
+def main():
+    build = sys.argv[1]
+    no_soft_double = "--no-soft-double" in sys.argv[2:]
+    image = os.path.join(build, IMAGE)
+    can_image = os.path.join(build, CAN_IMAGE)
+    sim_target, can_target = [os.path.basename(i)[:-4] for i in (image, can_image)]
+    libraries = sorted(glob.glob(os.path.join(build, "**", "*.a"), recursive=True))
+    print("Cortex-M4F libraries, bytes:")
+    print(f"  {'text':>7} {'data':>6} {'bss':>7}  library")
+    for lib in libraries:
+        rows = size_rows([lib])
+        text, data, bss = [int(v) for v in [r for r in rows if r[-1] == "(TOTALS)"][0][:3]]
+        print(f"  {text:7d} {data:6d} {bss:7d}  {os.path.basename(lib)}")
+
+    cache = read_cache(build)
+    joints, fifo = int(cache["RIG_JOINTS"]), int(cache["RIG_SAMPLE_FIFO"])
+    fifo_bytes = fifo * joints * 8  # a rig_pos (int64) per joint and sample (rig_runtime.sample_fifo)
+    print(f"build: {joints} joints, a {fifo}-sample FIFO ({fifo_bytes} B), "
+          f"{cache['RIG_TELEMETRY_RECORDS']} telemetry records")
     failed = []
+
+    # The simulated servo's image (the emulator test's).
+    print("--- the simulated servo's image")
+    flash, ram = image_size(image, "simulated servo")
+    ram_without_fifo = ram - fifo_bytes
+    print(f"static RAM without the FIFO: {ram_without_fifo} B (budget {BUDGET_RAM_WITHOUT_FIFO})")
+    largest_ram(image)
+    graph = Graph(build, image, skip=[can_target])
+    failed += stacks(graph)
+    in_image = sorted(set(short(n) for n in graph.reachable(TICK_ISR) if soft_double(short(n))))
+    print(f"software double routines reachable from the tick interrupt in this image (the "
+          f"simulated servo's plant included): {len(in_image)}")
+    board = Graph(build, image, REAL_BACK_END, skip=[can_target])
+    reached, doubles = soft_doubles(
+        board, image, ["rig_runtime_tick", "rig_playback_step", "rig_compensator_step_q",
+                       "stm32f4_servo_hal.c:read_feedback", "stm32f4_servo_hal.c:write_command"],
+        f"with the DAC/encoder back-end (excluded: {', '.join(SIMULATED_SERVO)})")
+    if any(short(n) in SIMULATED_SERVO for n in reached):
+        sys.exit("firmware budget: the board's tick still reaches the simulated servo")
     if flash > BUDGET_FLASH:
         failed.append(f"flash {flash} > {BUDGET_FLASH}")
     if ram > BUDGET_RAM:
         failed.append(f"static RAM {ram} > {BUDGET_RAM}")
-    if total_stack > MAIN_STACK:
-        failed.append(f"stack {total_stack} > {MAIN_STACK}")
-    if tick_depth == 0 or main_depth == 0:
-        failed.append("no call graph (was the build made with -fcallgraph-info=su?)")
     if ram_without_fifo > BUDGET_RAM_WITHOUT_FIFO:
         failed.append(f"static RAM without the FIFO {ram_without_fifo} > {BUDGET_RAM_WITHOUT_FIFO}")
-    if "--no-soft-double" in sys.argv[2:] and doubles:
+    if no_soft_double and doubles:
         failed.append("software double reachable from the tick interrupt: " + ", ".join(doubles))
+
+    # The CANopen master's image: the board's, whole (no stand-in to exclude).
+    print("--- the CANopen master's image")
+    can_flash, can_ram = image_size(can_image, "CANopen master on bxCAN")
+    print(f"flash with the CANopen master: {can_flash} B (goal {GOAL_FLASH_WITH_CANOPEN}: "
+          f"{can_flash - GOAL_FLASH_WITH_CANOPEN:+d} B)")
+    print(f"static RAM without the FIFO: {can_ram - fifo_bytes} B")
+    largest_ram(can_image)
+    can_graph = Graph(build, can_image, CAN_INDIRECT, skip=[sim_target])
+    failed += [f"CANopen image: {f}" for f in stacks(can_graph)]
+    _, can_doubles = soft_doubles(
+        can_graph, can_image,
+        ["rig_runtime_tick", "rig_playback_step", "rig_compensator_step_q",
+         "rig_can_hal.c:read_feedback", "rig_can_hal.c:write_command",
+         "rig_can_master_feedback", "rig_can_master_end_cycle", "stm32f4_bxcan_send",
+         "stm32f4_bxcan_receive"], "of the CANopen image")
+    if can_flash > BUDGET_FLASH:
+        failed.append(f"CANopen image: flash {can_flash} > {BUDGET_FLASH}")
+    if can_ram > BUDGET_RAM:
+        failed.append(f"CANopen image: static RAM {can_ram} > {BUDGET_RAM}")
+    if no_soft_double and can_doubles:
+        failed.append("software double reachable from the CANopen image's tick interrupt: " +
+                      ", ".join(can_doubles))
     if failed:
         sys.exit("firmware budget broken: " + "; ".join(failed))
 

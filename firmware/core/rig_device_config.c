@@ -6,6 +6,18 @@
 
 #include "rig_device_config.h"
 
+/* What a field must be, a sentence fragment for the host's messages (device files, rig-image).
+ * A generator reports the field and the joint only, so its build (RIG_CONFIG_TEXT 0, the
+ * cross build's) keeps none of these sentences in flash: 0.8 KB. */
+#ifndef RIG_CONFIG_TEXT
+#define RIG_CONFIG_TEXT 1
+#endif
+#if RIG_CONFIG_TEXT
+#define ALLOWED(text) text
+#else
+#define ALLOWED(text) ""
+#endif
+
 /* A field that is wrong and what it must be instead (a sentence fragment for messages). */
 typedef struct problem {
     const char *field;
@@ -64,48 +76,51 @@ static int compensator_realisable(const rig_device_config *config, const rig_joi
 static problem joint_problem(const rig_device_config *config, int j)
 {
     const rig_joint_config *c = &config->joint[j];
-    static const char gain[] = "a gain from 0.1 to 1e5 1/s";
+    static const char gain[] = ALLOWED("a gain from 0.1 to 1e5 1/s");
     if (!within(c->kp, RIG_GAIN_MIN, RIG_GAIN_MAX)) return (problem){"kp", gain};
     if (!within(c->kv, RIG_GAIN_MIN, RIG_GAIN_MAX)) return (problem){"kv", gain};
     if (c->compensator != RIG_COMPENSATOR_OFF && c->compensator != RIG_COMPENSATOR_POLE_ZERO &&
         c->compensator != RIG_COMPENSATOR_PREVIEW_INVERSE) {
-        return (problem){"compensator", "off, pole-zero or preview-inverse"};
+        return (problem){"compensator", ALLOWED("off, pole-zero or preview-inverse")};
     }
     bool poles = c->compensator == RIG_COMPENSATOR_POLE_ZERO;
-    static const char pole[] = "a stable pole from -1e5 to -0.1 1/s";
+    static const char pole[] = ALLOWED("a stable pole from -1e5 to -0.1 1/s");
     if (poles && !within(-c->mu1, RIG_POLE_MIN, RIG_POLE_MAX)) return (problem){"mu1", pole};
     if (poles && !within(-c->mu2, RIG_POLE_MIN, RIG_POLE_MAX)) return (problem){"mu2", pole};
     if (config->mode == RIG_OUTPUT_VELOCITY &&
         !sampled_loop_stable(c->kp, c->kv, (double)config->period_ns * 1e-9)) {
-        return (problem){"kp", "small enough for the position loop the runtime closes each "
-                               "period (velocity mode) to be stable: lower kp or period_s"};
+        return (problem){"kp", ALLOWED("small enough for the position loop the runtime closes "
+                                       "each period (velocity mode) to be stable: lower kp or "
+                                       "period_s")};
     }
     if (poles && !compensator_realisable(config, c)) {
-        return (problem){"mu1/mu2", "poles for which eq. (15) at period_s has finite float32 "
-                                    "coefficients"};
+        return (problem){"mu1/mu2", ALLOWED("poles for which eq. (15) at period_s has finite "
+                                            "float32 coefficients")};
     }
-    static const char above_zero[] = "a number above 0 and below 3.4e38 (float32)";
+    static const char above_zero[] = ALLOWED("a number above 0 and below 3.4e38 (float32)");
     if (!positive(c->accel_limit)) return (problem){"accel_limit", above_zero};
     /* the tick's settle bound, a share of accel_limit / kv, in float32 too */
     if (!float_finite(c->accel_limit / c->kv)) {
-        return (problem){"accel_limit", "with kv, accel_limit / kv below 3.4e38 (float32)"};
+        return (problem){"accel_limit",
+                         ALLOWED("with kv, accel_limit / kv below 3.4e38 (float32)")};
     }
     if (!isfinite(c->position_min) || !isfinite(c->position_max) ||
         !(c->position_min < c->position_max)) {
-        return (problem){"position_min/position_max", "finite, position_min below position_max"};
+        return (problem){"position_min/position_max",
+                         ALLOWED("finite, position_min below position_max")};
     }
     if (!positive(c->following_error_limit)) return (problem){"following_error_limit", above_zero};
     if (!positive(c->start_tolerance)) return (problem){"start_tolerance", above_zero};
     /* Otherwise a start the arm check accepts would fault as following error at once. */
     if (c->start_tolerance > c->following_error_limit) {
-        return (problem){"start_tolerance", "at most following_error_limit"};
+        return (problem){"start_tolerance", ALLOWED("at most following_error_limit")};
     }
     if (!positive(c->encoder_frozen_motion)) return (problem){"encoder_frozen_motion", above_zero};
     if (config->mode == RIG_OUTPUT_VELOCITY) {
         if (!positive(c->volts_per_rad_s)) return (problem){"volts_per_rad_s", above_zero};
         if (!float_finite(c->kp * c->volts_per_rad_s)) { /* the tick's volts per radian */
-            return (problem){"volts_per_rad_s", "with kp, kp * volts_per_rad_s below 3.4e38 "
-                                                "(float32)"};
+            return (problem){"volts_per_rad_s",
+                             ALLOWED("with kp, kp * volts_per_rad_s below 3.4e38 (float32)")};
         }
         if (!positive(c->volts_limit)) return (problem){"volts_limit", above_zero};
     }
@@ -115,22 +130,27 @@ static problem joint_problem(const rig_device_config *config, int j)
 static problem device_problem(const rig_device_config *config)
 {
     if (config->joint_count < 1 || config->joint_count > RIG_MAX_JOINTS) {
-        return (problem){"joint_count", "1 to RIG_MAX_JOINTS joints"};
+        return (problem){"joint_count", ALLOWED("1 to RIG_MAX_JOINTS joints")};
     }
     if (config->period_ns < RIG_TD_MIN_PERIOD_NS || config->period_ns > RIG_TD_MAX_PERIOD_NS) {
-        return (problem){"period", "50 us to 1 s"};
+        return (problem){"period", ALLOWED("50 us to 1 s")};
     }
     if (config->mode != RIG_OUTPUT_POSITION && config->mode != RIG_OUTPUT_VELOCITY) {
-        return (problem){"mode", "position or velocity"};
+        return (problem){"mode", ALLOWED("position or velocity")};
     }
     /* Bounded in time, not ticks: the arm moves blind until the fault. */
     if (config->feedback_stale_ticks < 1 ||
         (config->feedback_stale_ticks > 1 &&
          (uint64_t)config->feedback_stale_ticks * config->period_ns > RIG_FEEDBACK_STALE_MAX_NS)) {
-        return (problem){"feedback_stale_ticks", "at least 1 tick, and more only up to 0.1 s"};
+        return (problem){"feedback_stale_ticks",
+                         ALLOWED("at least 1 tick, and more only up to 0.1 s")};
     }
-    if (config->saturation_fault_ticks < 1) return (problem){"saturation_fault_ticks", "at least 1"};
-    if (config->encoder_frozen_ticks < 1) return (problem){"encoder_frozen_ticks", "at least 1"};
+    if (config->saturation_fault_ticks < 1) {
+        return (problem){"saturation_fault_ticks", ALLOWED("at least 1")};
+    }
+    if (config->encoder_frozen_ticks < 1) {
+        return (problem){"encoder_frozen_ticks", ALLOWED("at least 1")};
+    }
     return no_problem;
 }
 

@@ -11,12 +11,15 @@ static const uint8_t record_magic[8] = {'R', 'I', 'G', 'D', 'E', 'V', 0, 1};
 #define DEVICE_BYTES 54u /* joint_count, period_ns, mode, model, three tick counts */
 #define DEVICE_JOINT_BYTES (12u * 8u + 4u)
 #define SIM_JOINT_BYTES (7u * 8u + 2u * 4u)
+#define CAN_BYTES (21u * 4u)  /* the master's settings, a u32 each */
+#define CAN_JOINT_BYTES (4u + 8u) /* node id, counts_per_rad */
 #define CRC_BYTES 4u
 
 static size_t record_length(rig_record_hal hal, uint16_t joints)
 {
     size_t n = HEAD_BYTES + DEVICE_BYTES + joints * DEVICE_JOINT_BYTES + CRC_BYTES;
     if (hal == RIG_RECORD_HAL_SIM) n += joints * SIM_JOINT_BYTES;
+    if (hal == RIG_RECORD_HAL_CAN) n += CAN_BYTES + joints * CAN_JOINT_BYTES;
     return n;
 }
 
@@ -128,6 +131,21 @@ int32_t rig_device_record_write(const rig_device_record *record, uint8_t *out, s
             put_f64(&c, s->accel_saturation);
         }
     }
+    if (record->hal == RIG_RECORD_HAL_CAN) {
+        const rig_can_master_config *m = &record->can;
+        const uint32_t settings[21] = {
+            m->heartbeat_producer_ms, m->heartbeat_timeout_ms, m->master_node_id,
+            m->master_heartbeat_ms, m->drive_consumer_timeout_ms, m->silent_cycles,
+            m->boot_timeout_ms, m->sdo_timeout_ms, m->enable_timeout_ms,
+            m->fault_reset_attempts, (uint32_t)m->pdo_setup, m->device_type, m->identity[0],
+            m->identity[1], m->identity[2], m->identity[3], m->identity_check,
+            m->sync_counter, m->cycle_echo, m->late_limit, 0u /* reserved */};
+        for (unsigned k = 0; k < 21u; k++) put_u32(&c, settings[k]);
+        for (int j = 0; j < d->joint_count; j++) {
+            put_u32(&c, m->axis[j].node_id);
+            put_f64(&c, m->axis[j].counts_per_rad);
+        }
+    }
     if (c.at + CRC_BYTES != length) return RIG_RECORD_ERR_SPACE; /* the layout's own sizes */
     put_u32(&c, rig_crc32(0u, out, c.at));
     return (int32_t)c.at;
@@ -140,8 +158,8 @@ static rig_record_result field_error(rig_record_error *error, const char *field,
     return RIG_RECORD_ERR_FIELD;
 }
 
-rig_record_result rig_device_record_read(const uint8_t *bytes, size_t size,
-                                         rig_device_record *record, rig_record_error *error)
+rig_record_result rig_device_record_decode(const uint8_t *bytes, size_t size,
+                                           rig_device_record *record, rig_record_error *error)
 {
     error->field = "";
     error->joint = -1;
@@ -219,10 +237,73 @@ rig_record_result rig_device_record_read(const uint8_t *bytes, size_t size,
             q->drive_velocity_limit = get_f64(&c);
             q->accel_saturation = get_f64(&c);
         }
-        rig_sim probe;
-        if (rig_sim_init(&probe, s, &joint) != 0) return field_error(error, "sim", joint);
+    }
+    if (record->hal == RIG_RECORD_HAL_CAN) {
+        if (d->period_ns % 1000u != 0u) return field_error(error, "period_ns", -1);
+        rig_can_master_config *m = &record->can;
+        uint32_t v[21];
+        for (unsigned k = 0; k < 21u; k++) v[k] = get_u32(&c);
+        /* Each value must fit its field as written: a wider one is not this record's. */
+        static const uint32_t most[21] = {
+            0xFFFFu, UINT32_MAX, 0xFFu, 0xFFFFu, 0xFFFFu, UINT32_MAX, UINT32_MAX, UINT32_MAX,
+            UINT32_MAX, 0xFFu, RIG_CAN_PDO_VERIFY, UINT32_MAX, UINT32_MAX, UINT32_MAX,
+            UINT32_MAX, UINT32_MAX, 0xFu, 0xFFu, UINT32_MAX, 0xFFFFu, 0u};
+        for (unsigned k = 0; k < 21u; k++) {
+            if (v[k] > most[k]) return field_error(error, "can", -1);
+        }
+        m->axis_count = d->joint_count;
+        m->period_us = d->period_ns / 1000u;
+        m->heartbeat_producer_ms = (uint16_t)v[0];
+        m->heartbeat_timeout_ms = v[1];
+        m->master_node_id = (uint8_t)v[2];
+        m->master_heartbeat_ms = (uint16_t)v[3];
+        m->drive_consumer_timeout_ms = (uint16_t)v[4];
+        m->silent_cycles = v[5];
+        m->boot_timeout_ms = v[6];
+        m->sdo_timeout_ms = v[7];
+        m->enable_timeout_ms = v[8];
+        m->fault_reset_attempts = (uint8_t)v[9];
+        m->pdo_setup = (rig_can_pdo_setup)v[10];
+        m->device_type = v[11];
+        for (int k = 0; k < 4; k++) m->identity[k] = v[12 + k];
+        m->identity_check = (uint8_t)v[16];
+        m->sync_counter = (uint8_t)v[17];
+        m->cycle_echo = v[18];
+        m->late_limit = (uint16_t)v[19];
+        for (int j = 0; j < d->joint_count; j++) {
+            uint32_t node = get_u32(&c);
+            if (node > 0xFFu) return field_error(error, "node_id", j);
+            m->axis[j].node_id = (uint8_t)node;
+            m->axis[j].counts_per_rad = get_f64(&c);
+        }
     }
     return RIG_RECORD_OK;
+}
+
+rig_record_result rig_device_record_check_backend(const rig_device_record *record,
+                                                  rig_record_error *error)
+{
+    error->field = "";
+    error->joint = -1;
+    if (record->hal == RIG_RECORD_HAL_SIM) {
+        int joint = -1;
+        rig_sim probe;
+        if (rig_sim_init(&probe, &record->sim, &joint) != 0) {
+            return field_error(error, "sim", joint);
+        }
+    }
+    if (record->hal == RIG_RECORD_HAL_CAN &&
+        rig_can_master_config_check(&record->can) != RIG_CAN_OK) {
+        return field_error(error, "can", -1);
+    }
+    return RIG_RECORD_OK;
+}
+
+rig_record_result rig_device_record_read(const uint8_t *bytes, size_t size,
+                                         rig_device_record *record, rig_record_error *error)
+{
+    rig_record_result r = rig_device_record_decode(bytes, size, record, error);
+    return r != RIG_RECORD_OK ? r : rig_device_record_check_backend(record, error);
 }
 
 const char *rig_record_result_name(rig_record_result result)

@@ -7,12 +7,15 @@
  * boot: one codec for both, here. Layout (little-endian, every field at a fixed place given
  * its joint count; docs/firmware.md):
  *   magic "RIGDEV\0\1", u16 version, u16 hal, u32 length (bytes, the CRC included),
- *   u32 flags, the device configuration (rig_device_config), the simulated servo
- *   (rig_sim_config, hal = RIG_RECORD_HAL_SIM only), u32 CRC-32 of every byte before it. */
+ *   u32 flags, the device configuration (rig_device_config), the back-end's section: the
+ *   simulated servo (rig_sim_config, hal = RIG_RECORD_HAL_SIM) or the CANopen master
+ *   (rig_can_master_config, hal = RIG_RECORD_HAL_CAN; none for DAC), u32 CRC-32 of every byte
+ *   before it. */
 
 #include <stddef.h>
 #include <stdint.h>
 
+#include "rig_can_master.h"
 #include "rig_device_config.h"
 #include "rig_sim_hal.h"
 
@@ -33,7 +36,11 @@ typedef struct rig_device_record {
     rig_record_hal hal;
     uint32_t flags;
     rig_device_config device;
-    rig_sim_config sim; /* hal == RIG_RECORD_HAL_SIM */
+    union { /* the back-end's section: one record is for one back-end */
+        rig_sim_config sim;        /* hal == RIG_RECORD_HAL_SIM */
+        rig_can_master_config can; /* hal == RIG_RECORD_HAL_CAN; its period_us is the
+                                    * device's period, which must be whole microseconds */
+    };
 } rig_device_record;
 
 typedef enum rig_record_result {
@@ -57,7 +64,19 @@ typedef struct rig_record_error {
 } rig_record_error;
 
 /* Decodes and checks a record that starts at bytes (size: what may be read): the layout, the
- * CRC, rig_device_config_check, and for a simulated servo rig_sim_init's checks. */
+ * CRC, rig_device_config_check, and the back-end's section decoded (for the CANopen master,
+ * field "period_ns" when the period is not whole microseconds, "can" or "node_id" for a value
+ * wider than its field). What every reader needs; the back-end's own checks are apart, so
+ * that an image links only its own back-end's (stm32f4_backend.h). */
+rig_record_result rig_device_record_decode(const uint8_t *bytes, size_t size,
+                                           rig_device_record *record, rig_record_error *error);
+
+/* The back-end's own checks of a decoded record: rig_sim_init's (field "sim", with the joint)
+ * or rig_can_master_config_check's (field "can"). */
+rig_record_result rig_device_record_check_backend(const rig_device_record *record,
+                                                  rig_record_error *error);
+
+/* Both: what rig-image runs on the record it wrote, as a generator of either back-end would. */
 rig_record_result rig_device_record_read(const uint8_t *bytes, size_t size,
                                          rig_device_record *record, rig_record_error *error);
 

@@ -165,14 +165,9 @@ static int write_command(void *context, const rig_hal_command *command)
     if (command != NULL && command->mode != RIG_OUTPUT_POSITION) {
         return RIG_HAL_ERR_ARGUMENT; /* CiA 402 CSP takes positions only */
     }
-    /* The master scales radians to each drive's counts (in double: a Linux back-end). */
-    double position[RIG_MAX_JOINTS];
-    if (command != NULL) {
-        for (int a = 0; a < (int)hal->master.config.axis_count; a++) {
-            position[a] = rig_pos_to_rad(command->position[a]);
-        }
-    }
-    rig_can_master_set_command(&hal->master, command ? position : NULL);
+    /* The master scales the fixed-point positions to each drive's counts in integers, so this
+     * tick has no software double on a Cortex-M4F (rig_can_pos_to_counts). */
+    rig_can_master_set_command(&hal->master, command ? command->position : NULL);
     if (command != NULL && command->halt) {
         rig_can_master_halt(&hal->master);
     }

@@ -55,6 +55,120 @@ double rig_can_counts_to_rad(int32_t counts, double counts_per_rad)
     return (double)counts / counts_per_rad;
 }
 
+int rig_can_scale_init(rig_can_scale *scale, double factor)
+{
+    if (!isfinite(factor) || factor == 0.0) {
+        return -1;
+    }
+    /* |factor| = f 2^e, f in [0.5, 1), by halving and doubling (exact: powers of two; at most
+     * 1100 steps, at init), rather than frexp and ldexp, which would bring scalbn. */
+    double f = fabs(factor);
+    int e = 0;
+    while (f >= 1.0) {
+        f *= 0.5;
+        e++;
+    }
+    while (f < 0.5) {
+        f *= 2.0;
+        e--;
+    }
+    scale->mantissa = (uint64_t)(f * 18446744073709551616.0); /* exact: in [2^63, 2^64) */
+    scale->shift = 64 - e;
+    scale->negative = factor < 0.0;
+    return 0;
+}
+
+void rig_can_scale_invert(rig_can_scale *inverse, const rig_can_scale *scale)
+{
+    /* 1 / (M 2^-shift) = (2^127 / M) 2^(shift - 127), with M in [2^63, 2^64): the quotient is
+     * in (2^63, 2^64], by restoring long division, 64 steps (init only). The dividend's top 64
+     * bits are 2^63, below M unless M = 2^63 (a power of two: the inverse is one too). */
+    uint64_t m = scale->mantissa, r = (uint64_t)1 << 63, q = 0;
+    inverse->negative = scale->negative;
+    if (m == r) {
+        inverse->mantissa = r;
+        inverse->shift = 126 - scale->shift;
+        return;
+    }
+    for (int i = 0; i < 64; i++) {
+        uint64_t carry = r >> 63;
+        r <<= 1;
+        q <<= 1;
+        if (carry != 0u || r >= m) {
+            r -= m; /* the true remainder is below 2m: modulo 2^64 it is exact */
+            q |= 1u;
+        }
+    }
+    inverse->shift = 127 - scale->shift;
+    if (r >= m - r) { /* to nearest */
+        q++;
+        if (q == 0u) { /* 2^64: one bit more */
+            q = (uint64_t)1 << 63;
+            inverse->shift--;
+        }
+    }
+    inverse->mantissa = q;
+}
+
+/* a * b as 128 bits (hi, lo), from four 32 x 32 -> 64-bit products. */
+static void mul_64x64(uint64_t a, uint64_t b, uint64_t *hi, uint64_t *lo)
+{
+    uint64_t a0 = (uint32_t)a, a1 = a >> 32, b0 = (uint32_t)b, b1 = b >> 32;
+    uint64_t p00 = a0 * b0, p01 = a0 * b1, p10 = a1 * b0, p11 = a1 * b1;
+    uint64_t mid = (p00 >> 32) + (uint32_t)p01 + (uint32_t)p10; /* < 3 * 2^32: no carry out */
+    *lo = (mid << 32) | (uint32_t)p00;
+    *hi = p11 + (p01 >> 32) + (p10 >> 32) + (mid >> 32);
+}
+
+int64_t rig_can_scale_apply(const rig_can_scale *s, int64_t x, uint64_t low_limit,
+                            uint64_t high_limit)
+{
+    bool negative = (x < 0) != s->negative;
+    uint64_t limit = negative ? low_limit : high_limit;
+    uint64_t magnitude = x < 0 ? 0u - (uint64_t)x : (uint64_t)x;
+    uint64_t q;
+    if (magnitude == 0u || s->mantissa == 0u) {
+        q = 0u;
+    } else if (s->shift <= 0) {
+        q = UINT64_MAX; /* at least 2^63: saturates */
+    } else if (s->shift >= 128) {
+        q = 0u; /* the product is below 2^128 * 2^-1: rounds to 0 */
+    } else {
+        uint64_t hi, lo;
+        mul_64x64(magnitude, s->mantissa, &hi, &lo);
+        /* + half of the last place kept, then the shift: rounding to nearest, halves away from
+         * zero (as lround); the product is below 2^128 - 2^127, so the add cannot wrap. */
+        int half = s->shift - 1;
+        if (half < 64) {
+            uint64_t add = (uint64_t)1 << half;
+            lo += add;
+            hi += lo < add;
+        } else {
+            hi += (uint64_t)1 << (half - 64);
+        }
+        if (s->shift >= 64) {
+            q = hi >> (s->shift - 64);
+        } else {
+            q = (hi >> s->shift) != 0u ? UINT64_MAX : (lo >> s->shift) | (hi << (64 - s->shift));
+        }
+    }
+    if (q > limit) {
+        q = limit;
+    }
+    return negative ? -(int64_t)q : (int64_t)q; /* limits below 2^63: no overflow */
+}
+
+int32_t rig_can_pos_to_counts(const rig_can_scale *to_counts, rig_pos position)
+{
+    return (int32_t)rig_can_scale_apply(to_counts, position, (uint64_t)INT32_MAX + 1u,
+                                        (uint64_t)INT32_MAX);
+}
+
+rig_pos rig_can_counts_to_pos(const rig_can_scale *to_pos, int32_t counts)
+{
+    return rig_can_scale_apply(to_pos, counts, (uint64_t)RIG_POS_MAX, (uint64_t)RIG_POS_MAX);
+}
+
 static void plan_write(rig_can_axis *ax, uint16_t index, uint8_t subindex, uint8_t size,
                        uint32_t value)
 {
@@ -147,7 +261,7 @@ static void plan_start_up(const rig_can_master *m, rig_can_axis *ax, uint8_t nod
     }
 }
 
-int rig_can_master_init(rig_can_master *master, const rig_can_master_config *config)
+int rig_can_master_config_check(const rig_can_master_config *config)
 {
     uint8_t v;
     int8_t i;
@@ -168,8 +282,9 @@ int rig_can_master_init(rig_can_master *master, const rig_can_master_config *con
     }
     for (uint16_t a = 0; a < config->axis_count; a++) {
         const rig_can_axis_config *ax = &config->axis[a];
+        rig_can_scale scale;
         if (ax->node_id < RIG_CO_NODE_MIN || ax->node_id > RIG_CO_NODE_MAX ||
-            !isfinite(ax->counts_per_rad) || ax->counts_per_rad == 0.0) {
+            rig_can_scale_init(&scale, ax->counts_per_rad) != 0) {
             return RIG_CAN_ERR_CONFIG;
         }
         for (uint16_t b = 0; b < a; b++) {
@@ -181,10 +296,26 @@ int rig_can_master_init(rig_can_master *master, const rig_can_master_config *con
             return RIG_CAN_ERR_CONFIG;
         }
     }
+    return RIG_CAN_OK;
+}
+
+int rig_can_master_init(rig_can_master *master, const rig_can_master_config *config)
+{
+    if (rig_can_master_config_check(config) != RIG_CAN_OK) {
+        return RIG_CAN_ERR_CONFIG;
+    }
     memset(master, 0, sizeof *master);
     master->config = *config;
     master->fault_axis = -1;
     for (uint16_t a = 0; a < config->axis_count; a++) {
+        /* counts per rig_pos step: counts_per_rad 2^-32 (the exact scale, shifted), and its
+         * inverse */
+        rig_can_scale scale;
+        (void)rig_can_scale_init(&scale, config->axis[a].counts_per_rad);
+        rig_can_scale_invert(&master->to_pos[a], &scale);
+        master->to_pos[a].shift -= 32;
+        master->to_counts[a] = scale;
+        master->to_counts[a].shift += 32;
         plan_start_up(master, &master->axis[a], config->axis[a].node_id);
     }
     return RIG_CAN_OK;
@@ -652,8 +783,7 @@ int rig_can_master_feedback(const rig_can_master *m, rig_hal_feedback *feedback)
     for (int a = 0; a < (int)m->config.axis_count; a++) {
         const rig_can_axis *ax = &m->axis[a];
         if (ax->have_actual) {
-            feedback->position[a] = rig_pos_from_rad(
-                rig_can_counts_to_rad(ax->actual, m->config.axis[a].counts_per_rad));
+            feedback->position[a] = rig_can_counts_to_pos(&m->to_pos[a], ax->actual);
         }
         if (ax->fresh && ax->have_actual) {
             feedback->fresh_mask |= 1u << a;
@@ -678,7 +808,7 @@ int rig_can_master_feedback(const rig_can_master *m, rig_hal_feedback *feedback)
     return rc;
 }
 
-void rig_can_master_set_command(rig_can_master *m, const double *position)
+void rig_can_master_set_command(rig_can_master *m, const rig_pos *position)
 {
     if (position == NULL) {
         m->command_valid = false;
@@ -767,8 +897,7 @@ static void send_rpdo(rig_can_master *m, int a, rig_can_outbox *out)
         target = ax->target;
     } else if (ax->phase == RIG_CAN_AXIS_OPERATIONAL) {
         cw = RIG_CIA402_CW_ENABLE_OPERATION;
-        target = m->command_valid ? rig_can_rad_to_counts(m->command[a], ac->counts_per_rad,
-                                                          ax->target)
+        target = m->command_valid ? rig_can_pos_to_counts(&m->to_counts[a], m->command[a])
                                   : ax->target;
     } else {
         /* The walk: the target sits on the actual position until the drive follows it. */

@@ -232,13 +232,27 @@ typedef struct rig_can_master_stats {
     uint32_t shut_down_timeouts; /* axes sent NMT pre-operational without reaching disabled */
 } rig_can_master_stats;
 
+/* A scale factor as an integer: |factor| = mantissa * 2^-shift, mantissa in [2^63, 2^64) (0 for
+ * a factor of 0), so that the per-tick conversions between counts and rig_pos are integer
+ * multiplies (rig_can_scale_apply) and no software double (the Cortex-M4F's FPU is single
+ * precision; rig_position.h). */
+typedef struct rig_can_scale {
+    uint64_t mantissa;
+    int32_t shift;
+    bool negative;
+} rig_can_scale;
+
 typedef struct rig_can_master {
     rig_can_master_config config;
     rig_can_axis axis[RIG_MAX_JOINTS];
+    /* Per axis, from counts_per_rad at init: rig_pos -> counts (counts_per_rad / 2^32,
+     * exact) and counts -> rig_pos (2^32 / counts_per_rad, relative error <= 2^-64). */
+    rig_can_scale to_counts[RIG_MAX_JOINTS];
+    rig_can_scale to_pos[RIG_MAX_JOINTS];
     uint64_t now_us;
     uint32_t cycle;
     bool command_valid;
-    double command[RIG_MAX_JOINTS]; /* rad */
+    rig_pos command[RIG_MAX_JOINTS]; /* rig_position.h's fixed point */
     rig_can_fault_reason fault;     /* the first fault */
     int fault_axis;                 /* -1: the bus */
     uint32_t fault_detail;
@@ -259,20 +273,25 @@ typedef struct rig_can_master {
  * unusable period). The master starts every axis from RESET at the first end_cycle. */
 int rig_can_master_init(rig_can_master *master, const rig_can_master_config *config);
 
+/* rig_can_master_init's checks of a configuration alone (a device record's reader runs them
+ * without a master): RIG_CAN_OK or RIG_CAN_ERR_CONFIG. */
+int rig_can_master_config_check(const rig_can_master_config *config);
+
 /* Feeds one received frame (data or error frame) at time now_us. */
 void rig_can_master_receive(rig_can_master *master, const rig_can_frame *frame, uint64_t now_us);
 
 /* Closes the cycle: see the file comment. */
 void rig_can_master_begin_cycle(rig_can_master *master, uint64_t now_us);
 
-/* Fills feedback for the axes (positions in rad, fresh bits from the closed cycle, drive
+/* Fills feedback for the axes (positions as rig_pos, rig_can_counts_to_pos, fresh bits from the closed cycle, drive
  * faults with code (reason << 16) | (detail & 0xFFFF)). Returns 0, RIG_HAL_ERR_IO on bus-off,
  * RIG_HAL_ERR_DRIVE if an axis has a fault. */
 int rig_can_master_feedback(const rig_can_master *master, rig_hal_feedback *feedback);
 
-/* The target positions (rad) to stream to the OPERATIONAL axes from the next end_cycle on.
- * NULL stops streaming: each axis then holds its last target. */
-void rig_can_master_set_command(rig_can_master *master, const double *position);
+/* The target positions (rig_pos, rig_position.h) to stream to the OPERATIONAL axes from the
+ * next end_cycle on, converted by rig_can_pos_to_counts. NULL stops streaming: each axis then
+ * holds its last target. */
+void rig_can_master_set_command(rig_can_master *master, const rig_pos *position);
 
 /* The runtime's category 0 stop (rig_hal_command.halt): from the next end_cycle every
  * started axis gets quick stop with its target where it was sent last, as after a master
@@ -312,10 +331,36 @@ const rig_can_sdo_step *rig_can_master_failed_step(const rig_can_master *master,
 const char *rig_can_fault_name(rig_can_fault_reason reason);
 const char *rig_can_axis_phase_name(rig_can_axis_phase phase);
 
-/* rad <-> counts with the axis' scale: rounding to nearest, saturating at the int32 range; a
- * non-finite position gives `fallback`. */
+/* rad <-> counts with the axis' scale, in double (the simulated drive, host tools; not the
+ * master's tick): rounding to nearest, saturating at the int32 range; a non-finite position
+ * gives `fallback`. */
 int32_t rig_can_rad_to_counts(double rad, double counts_per_rad, int32_t fallback);
 double rig_can_counts_to_rad(int32_t counts, double counts_per_rad);
+
+/* The master's own conversions, per tick, integer only (64 x 64 -> 128-bit products made of
+ * 32-bit multiplies, which the M4's UMULL does in one instruction each):
+ *   rig_can_scale_init:    factor as a scale, exactly (a double's 53 bits fit the mantissa);
+ *                          init only (double). -1 for 0, NaN or infinity.
+ *   rig_can_scale_invert:  1 / scale, its mantissa rounded to nearest (relative error at most
+ *                          2^-64); init only.
+ *   rig_can_scale_apply:   round(x * scale): the exact product of x and the stored scale,
+ *                          rounded to nearest, halves away from zero (as lround), saturated
+ *                          at -low_limit and high_limit.
+ *   rig_can_pos_to_counts: counts = round(position * counts_per_rad / 2^32), saturated at the
+ *                          int32 range; the scale is counts_per_rad exactly, so this is the
+ *                          correctly rounded count (the double path, rig_can_rad_to_counts of
+ *                          rig_pos_to_rad, rounds twice on the way).
+ *   rig_can_counts_to_pos: position = round(counts * 2^32 / counts_per_rad), saturated at
+ *                          +/-RIG_POS_MAX; the scale's relative error is at most 2^-64, so
+ *                          the result is the correctly rounded one unless the exact value is
+ *                          within |position| 2^-64 steps of a half step (2^-33 rad): under
+ *                          0.004 of a step for any position under 2^28 rad. */
+int rig_can_scale_init(rig_can_scale *scale, double factor);
+void rig_can_scale_invert(rig_can_scale *inverse, const rig_can_scale *scale);
+int64_t rig_can_scale_apply(const rig_can_scale *scale, int64_t x, uint64_t low_limit,
+                            uint64_t high_limit);
+int32_t rig_can_pos_to_counts(const rig_can_scale *to_counts, rig_pos position);
+rig_pos rig_can_counts_to_pos(const rig_can_scale *to_pos, int32_t counts);
 
 /* The CiA 402 interpolation period 0x60C2 encoding of period_us: value and power of ten.
  * Returns 0, or -1 if period_us is neither 1..255 us nor a whole 1..255 ms. */

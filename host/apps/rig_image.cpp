@@ -117,6 +117,7 @@ int image_main(int argc, char **argv)
     CLI::App app{"rig-image: the device-record and plan partitions of an STM32F4 generator"};
     std::string device_path, plan_path, out_dir;
     bool autostart = false;
+    std::string hal = "sim";
     app.add_option("-d,--device", device_path, "device file (TOML, docs/device-file.md)")
         ->required();
     app.add_option("-p,--plan", plan_path, "taught-data file (.rtd)")->required();
@@ -124,6 +125,10 @@ int image_main(int argc, char **argv)
         ->required();
     app.add_flag("--autostart", autostart,
                  "arm and start the plan at boot, with no host (emulator tests and bench demos)");
+    app.add_option("--hal", hal,
+                   "the image's back-end: sim (rig_generator_stm32f405, the simulated servo) or "
+                   "can (rig_generator_stm32f405_can, CiA 402 drives from the [can] section)")
+        ->check(CLI::IsMember({"sim", "can"}));
     if (auto status = rig::parse_command_line(app, argc, argv, 2)) return *status;
 
     std::string error;
@@ -180,9 +185,20 @@ int image_main(int argc, char **argv)
         return 2;
     }
 
+    if (hal == "can" && !device->can.present) {
+        std::fprintf(stderr, "rig-image: %s: --hal can needs a [can] section (docs/can-bus.md)\n",
+                     device_path.c_str());
+        return 2;
+    }
+    if (hal == "can" && device->device.period_ns % 1000u != 0) {
+        std::fprintf(stderr, "rig-image: %s: period %u ns: the CANopen master needs whole "
+                             "microseconds (0x60C2)\n",
+                     device_path.c_str(), device->device.period_ns);
+        return 2;
+    }
     // The simulated servo starts where the plan does.
     rig_device_record record{};
-    record.hal = RIG_RECORD_HAL_SIM;
+    record.hal = hal == "can" ? RIG_RECORD_HAL_CAN : RIG_RECORD_HAL_SIM;
     record.flags = autostart ? RIG_RECORD_FLAG_AUTOSTART : 0u;
     record.device = device->device;
     double start[RIG_MAX_JOINTS] = {};
@@ -200,7 +216,11 @@ int image_main(int argc, char **argv)
         }
         for (int j = 0; j < r.header.joint_count; j++) start[j] = r.sample[j];
     }
-    record.sim = rig::make_sim_config(*device, start);
+    if (record.hal == RIG_RECORD_HAL_CAN) {
+        record.can = rig::make_can_master_config(*device);
+    } else {
+        record.sim = rig::make_sim_config(*device, start);
+    }
     std::vector<std::uint8_t> record_bytes(RIG_DEVICE_RECORD_MAX_SIZE);
     std::int32_t length = rig_device_record_write(&record, record_bytes.data(),
                                                   record_bytes.size());

@@ -233,31 +233,7 @@ bool make_hal(const Options &options, const rig::DeviceFile &device, const rig::
             return false;
         }
         rig_can_hal_config config{};
-        rig_can_master_config_defaults(&config.master);
-        config.master.axis_count = device.device.joint_count;
-        config.master.period_us = device.device.period_ns / 1000u;
-        config.master.heartbeat_producer_ms = static_cast<uint16_t>(c.heartbeat_producer_ms);
-        config.master.heartbeat_timeout_ms = c.heartbeat_timeout_ms;
-        config.master.silent_cycles = c.silent_cycles;
-        config.master.boot_timeout_ms = c.boot_timeout_ms;
-        config.master.sdo_timeout_ms = c.sdo_timeout_ms;
-        config.master.enable_timeout_ms = c.enable_timeout_ms;
-        config.master.pdo_setup = c.pdo_mapping == "verify" ? RIG_CAN_PDO_VERIFY
-                                                            : RIG_CAN_PDO_CONFIGURE;
-        config.master.device_type = c.device_type;
-        config.master.identity_check = static_cast<uint8_t>(c.identity_check);
-        for (int k = 0; k < 4; k++) config.master.identity[k] = c.identity[k];
-        config.master.master_node_id = static_cast<uint8_t>(c.master_node_id);
-        config.master.master_heartbeat_ms = static_cast<uint16_t>(c.master_heartbeat_ms);
-        config.master.drive_consumer_timeout_ms =
-            static_cast<uint16_t>(c.drive_consumer_timeout_ms);
-        config.master.sync_counter = static_cast<uint8_t>(c.sync_counter);
-        config.master.cycle_echo = c.cycle_echo;
-        config.master.late_limit = static_cast<uint16_t>(c.late_limit);
-        for (int j = 0; j < device.device.joint_count; j++) {
-            config.master.axis[j].node_id = static_cast<uint8_t>(c.node_ids[j]);
-            config.master.axis[j].counts_per_rad = c.counts_per_rad[j];
-        }
+        config.master = rig::make_can_master_config(device);
         std::snprintf(config.ifname, sizeof config.ifname, "%s", c.interface.c_str());
         config.lockstep = c.lockstep;
         config.lockstep_timeout_ms = c.lockstep_timeout_ms;

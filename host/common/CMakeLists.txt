@@ -15,5 +15,5 @@ rig_cxx_warnings(rig_host_taught_data)
 add_library(rig_host_common STATIC device_file.cpp plan_player.cpp sample_problem.cpp)
 target_include_directories(rig_host_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rig_host_common PUBLIC rig_host_taught_data rig_core rig_hal_sim
-                      PkgConfig::TOMLPLUSPLUS)
+                      rig_canopen PkgConfig::TOMLPLUSPLUS)
 rig_cxx_warnings(rig_host_common)

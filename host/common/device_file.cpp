@@ -630,6 +630,38 @@ rig_sim_config make_sim_config(const DeviceFile &file, const double *start)
     return sim;
 }
 
+rig_can_master_config make_can_master_config(const DeviceFile &file)
+{
+    const CanOptions &c = file.can;
+    rig_can_master_config m{};
+    rig_can_master_config_defaults(&m);
+    m.axis_count = file.device.joint_count;
+    m.period_us = file.device.period_ns / 1000u;
+    m.heartbeat_producer_ms = static_cast<uint16_t>(c.heartbeat_producer_ms);
+    m.heartbeat_timeout_ms = c.heartbeat_timeout_ms;
+    m.silent_cycles = c.silent_cycles;
+    m.boot_timeout_ms = c.boot_timeout_ms;
+    m.sdo_timeout_ms = c.sdo_timeout_ms;
+    m.enable_timeout_ms = c.enable_timeout_ms;
+    m.pdo_setup = c.pdo_mapping == "verify" ? RIG_CAN_PDO_VERIFY : RIG_CAN_PDO_CONFIGURE;
+    m.device_type = c.device_type;
+    m.identity_check = static_cast<uint8_t>(c.identity_check);
+    for (int k = 0; k < 4; k++) m.identity[k] = c.identity[k];
+    m.master_node_id = static_cast<uint8_t>(c.master_node_id);
+    m.master_heartbeat_ms = static_cast<uint16_t>(c.master_heartbeat_ms);
+    m.drive_consumer_timeout_ms = static_cast<uint16_t>(c.drive_consumer_timeout_ms);
+    m.sync_counter = static_cast<uint8_t>(c.sync_counter);
+    m.cycle_echo = c.cycle_echo;
+    m.late_limit = static_cast<uint16_t>(c.late_limit);
+    for (int j = 0; j < file.device.joint_count && j < static_cast<int>(c.node_ids.size()) &&
+                    j < static_cast<int>(c.counts_per_rad.size());
+         j++) {
+        m.axis[j].node_id = static_cast<uint8_t>(c.node_ids[j]);
+        m.axis[j].counts_per_rad = c.counts_per_rad[j];
+    }
+    return m;
+}
+
 std::optional<rig_compensator_mode> compensator_mode(const std::string &name)
 {
     if (name == "off") return RIG_COMPENSATOR_OFF;

@@ -7,6 +7,7 @@
 #include <vector>
 
 extern "C" {
+#include "rig_can_master.h"
 #include "rig_runtime.h"
 #include "rig_sim_hal.h"
 }
@@ -88,6 +89,11 @@ std::optional<DeviceFile> load_device_file(const std::string &path, std::string 
 
 // The simulated HAL for a device, its joints starting at start (radians).
 rig_sim_config make_sim_config(const DeviceFile &file, const double *start);
+
+// The CANopen master's configuration from the [can] section (rig-play --hal socketcan, and
+// rig-image's CAN device record): rig_can_master_config_defaults, then every field the file
+// names; the period is the device's (whole microseconds: the caller checks).
+rig_can_master_config make_can_master_config(const DeviceFile &file);
 
 // "off", "pole-zero" (eq. 15) or "preview-inverse"; nothing for another word.
 std::optional<rig_compensator_mode> compensator_mode(const std::string &name);

@@ -92,7 +92,11 @@ int bus_read(can_bus *bus, rig_hal_feedback *feedback)
 void bus_write(can_bus *bus, const double *command)
 {
     if (command) {
-        rig_can_master_set_command(&bus->master, command);
+        rig_pos position[RIG_MAX_JOINTS];
+        for (int a = 0; a < bus->axes; a++) {
+            position[a] = rig_pos_from_rad(command[a]);
+        }
+        rig_can_master_set_command(&bus->master, position);
     }
     for (int a = 0; a < bus->axes; a++) {
         bus->actual_at_write[a] = bus->master.axis[a].actual;

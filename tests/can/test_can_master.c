@@ -173,7 +173,7 @@ static void startup_sequence_byte_for_byte(void **state)
     now += 1000;
     rig_can_master_begin_cycle(&m, now);
     assert_true(rig_can_master_ready(&m));
-    double cmd[1] = {1.5};
+    rig_pos cmd[1] = {rig_pos_from_rad(1.5)};
     rig_can_master_set_command(&m, cmd);
     out.count = 0;
     rig_can_master_end_cycle(&m, &out);
@@ -339,6 +339,75 @@ static void rejects_unusable_configurations(void **state)
     assert_int_equal(rig_can_master_init(&m, &c), 0);
     c.axis_count = 0;
     assert_int_equal(rig_can_master_init(&m, &c), RIG_CAN_ERR_CONFIG);
+}
+
+/* The master's fixed-point conversions (rig_can_pos_to_counts, rig_can_counts_to_pos), at
+ * exact ties and the ends of the ranges, then against a reference in x87 long double (64-bit
+ * mantissa: exact for these products) over many positions. */
+static void converts_fixed_point_to_counts(void **state)
+{
+    (void)state;
+    rig_can_scale to_counts, to_pos;
+    /* 4096 counts/rad: a count is 2^20 steps of 2^-32 rad, so halves are exact ties. */
+    assert_int_equal(rig_can_scale_init(&to_counts, 4096.0), 0);
+    to_counts.shift += 32;
+    rig_can_scale_invert(&to_pos, &to_counts);
+    assert_int_equal(rig_can_pos_to_counts(&to_counts, 5 << 19), 3);   /* 2.5: away from 0 */
+    assert_int_equal(rig_can_pos_to_counts(&to_counts, -(5 << 19)), -3);
+    assert_int_equal(rig_can_pos_to_counts(&to_counts, (5 << 19) - 1), 2);
+    assert_int_equal(rig_can_pos_to_counts(&to_counts, INT64_MAX), INT32_MAX);
+    assert_int_equal(rig_can_pos_to_counts(&to_counts, INT64_MIN), INT32_MIN);
+    assert_int_equal(rig_can_pos_to_counts(&to_counts, 0), 0);
+    assert_true(rig_can_counts_to_pos(&to_pos, 1234) == (rig_pos)1234 << 20);
+    assert_true(rig_can_counts_to_pos(&to_pos, INT32_MIN) == -((rig_pos)1 << 51));
+    /* A scale too large for the position range saturates at RIG_POS_MAX. */
+    assert_int_equal(rig_can_scale_init(&to_pos, 1e-6), 0);
+    to_pos.shift += 32;
+    rig_can_scale_invert(&to_pos, &to_pos);
+    assert_true(rig_can_counts_to_pos(&to_pos, -1000000) == RIG_POS_MIN);
+    /* Negative scales turn the sign. */
+    assert_int_equal(rig_can_scale_init(&to_counts, -10000.0), 0);
+    to_counts.shift += 32;
+    assert_int_equal(rig_can_pos_to_counts(&to_counts, rig_pos_from_rad(0.5)), -5000);
+    rig_can_scale_invert(&to_pos, &to_counts);
+    assert_true(rig_can_counts_to_pos(&to_pos, -5000) == rig_pos_from_rad(0.5));
+    assert_int_equal(rig_can_scale_init(&to_pos, 0.0), -1);
+    assert_int_equal(rig_can_scale_init(&to_pos, NAN), -1);
+
+    static const double scales[] = {10000.0, 16688338.0, 166886.0537, -2607.594587, 0.75};
+    uint64_t lcg = 12345;
+    unsigned checked = 0, near_tie = 0;
+    for (unsigned k = 0; k < sizeof scales / sizeof scales[0]; k++) {
+        double cpr = scales[k];
+        assert_int_equal(rig_can_scale_init(&to_counts, cpr), 0);
+        to_counts.shift += 32;
+        rig_can_scale_invert(&to_pos, &to_counts);
+        for (int i = 0; i < 20000; i++) {
+            lcg = lcg * 6364136223846793005u + 1442695040888963407u;
+            rig_pos p = (int64_t)(lcg >> 28) - ((int64_t)1 << 35); /* +/-8 rad */
+            long double exact = (long double)p * cpr / 4294967296.0L;
+            long double frac = fabsl(exact - truncl(exact));
+            if (fabsl(exact) < 2147483647.0L && fabsl(frac - 0.5L) > 1e-9L) {
+                assert_int_equal(rig_can_pos_to_counts(&to_counts, p), (int32_t)llroundl(exact));
+                checked++;
+            } else {
+                near_tie++;
+            }
+            int32_t c = (int32_t)(lcg >> 40) - (1 << 23);
+            long double back = (long double)c * 4294967296.0L / cpr;
+            /* the inverse's rounding and the reference's: |back| 2^-64 steps each */
+            long double band = fabsl(back) * 0x1p-61L + 1e-9L;
+            if (fabsl(fabsl(back - truncl(back)) - 0.5L) > band) {
+                assert_true(rig_can_counts_to_pos(&to_pos, c) == (rig_pos)llroundl(back));
+                checked++;
+            } else {
+                near_tie++;
+            }
+        }
+    }
+    printf("fixed-point conversions: %u checked against long double, %u near a tie skipped\n",
+           checked, near_tie);
+    assert_true(checked > 190000u);
 }
 
 static void converts_radians_to_counts(void **state)
@@ -1465,6 +1534,7 @@ int main(void)
         cmocka_unit_test(a_drive_without_a_name_starts_all_the_same),
         cmocka_unit_test(rejects_unusable_configurations),
         cmocka_unit_test(converts_radians_to_counts),
+        cmocka_unit_test(converts_fixed_point_to_counts),
         cmocka_unit_test(three_drives_come_up_and_stream),
         cmocka_unit_test(drive_booting_in_fault_is_reset_with_an_edge),
         cmocka_unit_test(drive_that_stays_in_fault_fails_start_up),

@@ -17,8 +17,12 @@ says: the semihosting exit code, the console (USART2) and the link (USART1).
            DONE, the telemetry against the host's; then an upload, refused (QEMU programs no
            flash), and ARM refused after it.
   record   no device record flashed (erased flash): refused, named.
+  can      the CANopen image (--can-image): QEMU has no bxCAN, so it must boot, check its
+           record and the plan, find the bus absent (CAN1 never acknowledges initialization),
+           say so and end without arming (exit 7, no telemetry); a corrupt plan is refused
+           before the bus is tried; each image refuses the other's device record.
 
-Usage: qemu_generator_test.py --build HOST_BUILD --image ELF [--only NAME ...]
+Usage: qemu_generator_test.py --build HOST_BUILD --image ELF [--can-image ELF] [--only NAME ...]
 """
 import argparse
 import csv
@@ -144,8 +148,9 @@ def boot(image, work, device_bin, plan_bin):
     return result.returncode, text, raw
 
 
-def make_partitions(build, device, plan, out, autostart=True):
-    command = [os.path.join(build, "host/apps/rig-image"), "-d", device, "-p", plan, "-o", out]
+def make_partitions(build, device, plan, out, autostart=True, hal="sim"):
+    command = [os.path.join(build, "host/apps/rig-image"), "-d", device, "-p", plan, "-o", out,
+               "--hal", hal]
     if autostart:
         command.append("--autostart")
     must(command, "rig-image")
@@ -350,17 +355,67 @@ def scenario_record(args, work, plan, device):
     print("record:", [line for line in console.splitlines() if "refused" in line][0])
 
 
+def scenario_can(args, work, plan, device):
+    """The CANopen image. What emulation cannot test (docs/firmware.md): the bus itself, the
+    drives' start-up and the CAN tick; tests/stm32 runs the driver on a register model and
+    tests/can the master against simulated drives."""
+    expect(args.can_image, "can: needs --can-image")
+    cia402 = os.path.join(SOURCE, "examples/cia402_device.toml")
+    can_bin, plan_bin = make_partitions(args.build, cia402, plan, os.path.join(work, "can"),
+                                        hal="can")
+    code, console, raw = boot(args.can_image, work, can_bin, plan_bin)
+    expect(code == 7, f"can: the image should find no bus and end unarmed (exit 7), got {code}",
+           console)
+    for line in ["device: 3 joints, CANopen master on bxCAN, model 'rig-default-3r'",
+                 "samples of 3 joints, period 1000000 ns", "bytes: valid",
+                 "CANopen master on bxCAN not ready: CAN bus absent: CAN1 never acknowledged "
+                 "initialization", ": not armed"]:
+        expect(line in console, f"can: the console does not say {line!r}", console)
+    expect("autostart: running" not in console and not link_frames(raw),
+           "can: something ran, or the link sent frames", console)
+    print("can:", [line for line in console.splitlines() if "not ready" in line][0])
+    # The plan is checked before the bus is tried.
+    with open(plan_bin, "rb") as f:
+        data = bytearray(f.read())
+    data[192 + 100] ^= 0x40
+    bad = os.path.join(work, "can", "corrupt.bin")
+    with open(bad, "wb") as f:
+        f.write(data)
+    code, console, raw = boot(args.can_image, work, can_bin, bad)
+    expect(code == 3 and "plan refused: not an intact taught-data file" in console,
+           f"can: a corrupt plan should be refused first (exit 3), got {code}", console)
+    # Each image takes its own back-end's record only.
+    sim_bin, _ = make_partitions(args.build, device, plan, os.path.join(work, "can_sim"))
+    code, console, _ = boot(args.can_image, work, sim_bin, plan_bin)
+    expect(code == 4 and "this image drives the CANopen master on bxCAN only" in console,
+           f"can: the CANopen image should refuse a simulated servo's record (exit 4), got {code}",
+           console)
+    code, console, _ = boot(args.image, work, can_bin, plan_bin)
+    expect(code == 4 and "this image drives the simulated servo only" in console,
+           f"can: the simulated servo's image should refuse a CAN record (exit 4), got {code}",
+           console)
+    result = run([os.path.join(args.build, "host/apps/rig-image"), "-d", device, "-p", plan,
+                  "-o", os.path.join(work, "can_none"), "--hal", "can"])
+    expect(result.returncode == 2 and "--hal can needs a [can] section" in result.stderr,
+           "can: rig-image should refuse --hal can without a [can] section", result.stderr)
+    print("can: corrupt plan refused before the bus; records of the other back-end refused")
+
+
 SCENARIOS = {"paper": scenario_paper, "gcode": scenario_gcode, "corrupt": scenario_corrupt,
              "limits": scenario_limits,
              "link": scenario_link, "record": scenario_record}
+# With --can-image only (its own ctest, qemu_generator_can).
+CAN_SCENARIOS = {"can": scenario_can}
 
 
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--build", required=True, help="the host build directory")
     parser.add_argument("--image", required=True, help="rig_generator_stm32f405.elf")
+    parser.add_argument("--can-image", help="rig_generator_stm32f405_can.elf")
     parser.add_argument("--only", action="append", default=[])
     args = parser.parse_args()
+    SCENARIOS.update(CAN_SCENARIOS)
     unknown = [name for name in args.only if name not in SCENARIOS]
     if unknown:
         sys.exit(f"FAIL: unknown scenario {unknown}; known: {sorted(SCENARIOS)}")
@@ -370,7 +425,8 @@ def main():
               os.path.join(SOURCE, "examples/paper_task.toml"), "--out-dir", plan_dir], "rig-plan")
         plan = os.path.join(plan_dir, "plan.rtd")
         device = os.path.join(SOURCE, "examples/paper_device.toml")
-        for name in args.only or SCENARIOS:
+        default = [n for n in SCENARIOS if n not in CAN_SCENARIOS or args.can_image]
+        for name in args.only or default:
             SCENARIOS[name](args, work, plan, device)
     print("qemu_generator_test: OK")
 

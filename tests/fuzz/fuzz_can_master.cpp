@@ -164,13 +164,15 @@ rig_can_frame frame_from(Program &p) {
     return f;
 }
 
-double position_from(Program &p) {
+// The master takes fixed-point positions (rig_position.h): the int64 extremes, which
+// rig_can_pos_to_counts must saturate, far ones, and ordinary ones.
+rig_pos position_from(Program &p) {
     const std::uint8_t kind = p.byte();
     switch (kind % 8) {
-    case 0: return std::numeric_limits<double>::quiet_NaN();
-    case 1: return std::numeric_limits<double>::infinity();
-    case 2: return (kind & 8 ? -1 : 1) * 1e12;
-    default: return static_cast<std::int16_t>(p.u16()) * 1e-4;
+    case 0: return INT64_MIN;
+    case 1: return INT64_MAX;
+    case 2: return rig_pos_from_rad((kind & 8 ? -1 : 1) * 1e12);
+    default: return rig_pos_from_rad(static_cast<std::int16_t>(p.u16()) * 1e-4);
     }
 }
 
@@ -186,7 +188,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t *data, std::size_t size
     (void)ready;
     bus = fresh;
     Program p{data, size};
-    double command[RIG_MAX_JOINTS] = {};
+    rig_pos command[RIG_MAX_JOINTS] = {};
     while (p.more()) {
         const std::uint8_t op = p.byte();
         switch (op % 16) {

@@ -162,12 +162,99 @@ static void unusable_values_are_named(void **state)
     assert_int_equal(rig_device_record_write(&in, bytes, 100), RIG_RECORD_ERR_SPACE);
 }
 
+/* A CANopen record: the sample's device in position mode with the master's section, every
+ * setting distinct so that none can be read in another's place. */
+static rig_device_record can_record(void)
+{
+    rig_device_record r = sample_record();
+    r.hal = RIG_RECORD_HAL_CAN;
+    r.device.mode = RIG_OUTPUT_POSITION;
+    memset(&r.can, 0, sizeof r.can);
+    rig_can_master_config *m = &r.can;
+    rig_can_master_config_defaults(m);
+    m->axis_count = 3;
+    m->period_us = 1000u;
+    m->heartbeat_producer_ms = 101;
+    m->heartbeat_timeout_ms = 351;
+    m->master_node_id = 126;
+    m->master_heartbeat_ms = 99;
+    m->drive_consumer_timeout_ms = 333;
+    m->silent_cycles = 11;
+    m->boot_timeout_ms = 2001;
+    m->sdo_timeout_ms = 501;
+    m->enable_timeout_ms = 2002;
+    m->fault_reset_attempts = 3;
+    m->pdo_setup = RIG_CAN_PDO_VERIFY;
+    m->device_type = 0x00020192u;
+    for (int k = 0; k < 4; k++) m->identity[k] = 0x1000u + (uint32_t)k;
+    m->identity_check = 0x5u;
+    m->sync_counter = 10;
+    m->cycle_echo = 0x20010008u;
+    m->late_limit = 4;
+    for (int j = 0; j < 3; j++) {
+        m->axis[j].node_id = (uint8_t)(5 + j);
+        m->axis[j].counts_per_rad = 2670177.7 * (j == 1 ? -1.0 : 1.0) + j;
+    }
+    return r;
+}
+
+static void can_section_round_trip_and_checks(void **state)
+{
+    (void)state;
+    rig_device_record in = can_record(), out;
+    rig_record_error error;
+    size_t n = written(&in);
+    assert_int_equal(n, 20 + 54 + 3 * 100 + 21 * 4 + 3 * 12 + 4);
+    assert_int_equal(rig_device_record_read(bytes, n, &out, &error), RIG_RECORD_OK);
+    assert_int_equal(out.hal, RIG_RECORD_HAL_CAN);
+    assert_memory_equal(&out.device, &in.device, sizeof in.device);
+    assert_memory_equal(&out.can, &in.can, sizeof in.can);
+
+    /* Decoding alone does not run the back-end's checks; rig_device_record_read does. */
+    in.can.axis[2].node_id = in.can.axis[0].node_id; /* a node twice */
+    n = written(&in);
+    assert_int_equal(rig_device_record_decode(bytes, n, &out, &error), RIG_RECORD_OK);
+    assert_int_equal(rig_device_record_check_backend(&out, &error), RIG_RECORD_ERR_FIELD);
+    assert_string_equal(error.field, "can");
+    assert_int_equal(rig_device_record_read(bytes, n, &out, &error), RIG_RECORD_ERR_FIELD);
+    assert_string_equal(error.field, "can");
+
+    in = can_record();
+    in.device.period_ns = 1000500u; /* not whole microseconds: no 0x60C2 for it */
+    n = written(&in);
+    assert_int_equal(rig_device_record_decode(bytes, n, &out, &error), RIG_RECORD_ERR_FIELD);
+    assert_string_equal(error.field, "period_ns");
+
+    /* A value wider than its field: the master node id's word (the 3rd setting) at 0x1FF. */
+    in = can_record();
+    n = written(&in);
+    size_t settings = 20 + 54 + 3 * 100;
+    bytes[settings + 2 * 4 + 1] = 0x01;
+    reseal(n);
+    assert_int_equal(rig_device_record_decode(bytes, n, &out, &error), RIG_RECORD_ERR_FIELD);
+    assert_string_equal(error.field, "can");
+    n = written(&in);
+    bytes[settings + 21 * 4 + 12 + 1] = 0x01; /* joint 2's node id: 0x106 */
+    reseal(n);
+    assert_int_equal(rig_device_record_decode(bytes, n, &out, &error), RIG_RECORD_ERR_FIELD);
+    assert_string_equal(error.field, "node_id");
+    assert_int_equal(error.joint, 1);
+
+    /* A zero scale: the master has no counts for it. */
+    in = can_record();
+    in.can.axis[1].counts_per_rad = 0.0;
+    n = written(&in);
+    assert_int_equal(rig_device_record_read(bytes, n, &out, &error), RIG_RECORD_ERR_FIELD);
+    assert_string_equal(error.field, "can");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(round_trip_is_exact),
         cmocka_unit_test(damage_is_refused),
         cmocka_unit_test(unusable_values_are_named),
+        cmocka_unit_test(can_section_round_trip_and_checks),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

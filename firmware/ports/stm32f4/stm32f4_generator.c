@@ -1,6 +1,9 @@
 /* The reference input generator on an STM32F405/407: boot, the checks before any motion, the
  * tick, and the main loop that feeds the plan from flash and serves the link.
  *
+ * The HAL back-end is the image's (stm32f4_backend.h): the simulated servo or the CANopen
+ * master, linked from one file each around this one.
+ *
  * Contexts (rig_runtime.h): SysTick calls rig_runtime_tick and nothing else; the main loop does
  * everything else through the link server (firmware/link), which masks the tick around the
  * between-ticks calls (arm, start, disarm, reset). */
@@ -13,9 +16,9 @@
 #include "rig_link_server.h"
 #include "rig_plan_check.h"
 #include "rig_runtime.h"
-#include "rig_sim_hal.h"
 #include "rig_stm32f4_layout.h"
 #include "semihosting.h"
+#include "stm32f4_backend.h"
 #include "stm32f4_clock.h"
 #include "stm32f4_console.h"
 #include "stm32f4_flash.h"
@@ -46,18 +49,19 @@ typedef enum generator_exit {
     EXIT_PLAN_REFUSED = 3,
     EXIT_DEVICE_REFUSED = 4,
     EXIT_BOOT_FAILED = 5,
-    EXIT_FATAL = 6
+    EXIT_FATAL = 6,
+    EXIT_BACKEND_NOT_READY = 7
 } generator_exit;
 
 static rig_runtime runtime;
-static rig_sim sim;
+static rig_hal backend_hal; /* rig_backend_init's: what the timing wrappers call */
 static rig_device_record record;
 static bool emulated;
 static volatile bool ticking;
 static volatile uint32_t ticks_run;
 
 /* The cost of the ticks that played the plan (RUNNING): the whole tick, and the runtime's part
- * without the HAL's calls (here the simulated servo, which a real back-end replaces). */
+ * without the HAL's calls (the back-end's). */
 static rig_tick_cost tick_cost, runtime_cost;
 static rig_tick_cost any_state_cost; /* every tick from the start, whatever the state */
 /* TIM2 counts from one tick's entry to the next's, over the first PERIOD_PROBE_TICKS, while
@@ -71,7 +75,8 @@ static uint32_t hal_counts; /* of the tick under way */
 static int timed_read_feedback(void *context, rig_hal_feedback *feedback)
 {
     uint32_t begin = rig_stm32f4_tick_cost_now();
-    int r = rig_sim_hal(context).ops->read_feedback(context, feedback);
+    (void)context;
+    int r = backend_hal.ops->read_feedback(backend_hal.context, feedback);
     hal_counts += rig_stm32f4_tick_cost_now() - begin;
     return r;
 }
@@ -79,15 +84,17 @@ static int timed_read_feedback(void *context, rig_hal_feedback *feedback)
 static int timed_write_command(void *context, const rig_hal_command *command)
 {
     uint32_t begin = rig_stm32f4_tick_cost_now();
-    int r = rig_sim_hal(context).ops->write_command(context, command);
+    (void)context;
+    int r = backend_hal.ops->write_command(backend_hal.context, command);
     hal_counts += rig_stm32f4_tick_cost_now() - begin;
     return r;
 }
 
-static const rig_hal_ops timed_sim_ops = {timed_read_feedback, timed_write_command};
+static const rig_hal_ops timed_ops = {timed_read_feedback, timed_write_command};
 
 void rig_port_tick_handler(void)
 {
+    rig_backend_count_tick();
     if (ticking) {
         hal_counts = 0u;
         uint32_t begin = rig_stm32f4_tick_cost_now();
@@ -379,26 +386,35 @@ int main(void)
     bool may_autostart = reset == RIG_RESET_POWER_ON || reset == RIG_RESET_UNKNOWN;
 
     rig_record_error record_error;
-    rig_record_result got = rig_device_record_read(
+    rig_record_result got = rig_device_record_decode(
         (const uint8_t *)RIG_DEVICE_RECORD_ADDRESS, RIG_DEVICE_RECORD_SIZE, &record, &record_error);
     if (got != RIG_RECORD_OK) {
         report_record_error(got, &record_error);
         finish(EXIT_DEVICE_REFUSED);
     }
-    if (record.hal != RIG_RECORD_HAL_SIM) {
-        rig_console_text("device record refused: this image drives the simulated servo only\r\n");
+    if (record.hal != rig_backend_record_hal) {
+        rig_console_text("device record refused: this image drives the ");
+        rig_console_text(rig_backend_name);
+        rig_console_text(" only\r\n");
         finish(EXIT_DEVICE_REFUSED);
     }
-    int bad_joint = -1;
-    if (rig_sim_init(&sim, &record.sim, &bad_joint) != 0 ||
-        rig_runtime_init(&runtime, &record.device,
-                         (rig_hal){.ops = &timed_sim_ops, .context = &sim}) != RIG_OK) {
+    const char *why = "";
+    if (rig_backend_init(&record, &backend_hal, &why) != 0) {
+        rig_console_text("device record refused: ");
+        rig_console_text(why);
+        rig_console_text("\r\n");
+        finish(EXIT_DEVICE_REFUSED);
+    }
+    if (rig_runtime_init(&runtime, &record.device, (rig_hal){.ops = &timed_ops, .context = NULL}) !=
+        RIG_OK) {
         rig_console_text("device record refused: the runtime cannot use it\r\n");
         finish(EXIT_DEVICE_REFUSED);
     }
     rig_console_text("device: ");
     rig_console_u32(record.device.joint_count);
-    rig_console_text(" joints, simulated servo, model '");
+    rig_console_text(" joints, ");
+    rig_console_text(rig_backend_name);
+    rig_console_text(", model '");
     rig_console_text(record.device.robot_model);
     rig_console_text("'\r\n");
 
@@ -429,6 +445,16 @@ int main(void)
     if (rig_stm32f4_tick_start(RIG_STM32_SYSCLK_HZ, record.device.period_ns) != 0) {
         rig_console_text("the period cannot be made from the core clock\r\n");
         finish(EXIT_BOOT_FAILED);
+    }
+    /* The outputs' side (the bus and its drives) comes up with SysTick running, as its clock,
+     * and before the runtime's first tick: a back-end that does not come up never arms. */
+    if (rig_backend_start(&why) != 0) {
+        rig_stm32f4_tick_stop();
+        rig_console_text(rig_backend_name);
+        rig_console_text(" not ready: ");
+        rig_console_text(why);
+        rig_console_text(": not armed\r\n");
+        finish(EXIT_BACKEND_NOT_READY);
     }
     rig_stm32f4_tick_cost_start(&tick_cost);
     runtime_cost = any_state_cost = tick_interval = tick_cost;
@@ -486,11 +512,13 @@ int main(void)
     }
 }
 
-/* The outputs' safe state. The simulated servo has none to take; a board with the DAC back-end
- * writes 0 V here (stm32f4_servo_hal_safe) and drops the amplifiers' enable line, before
- * anything else (docs/firmware.md). */
+/* The outputs' safe state: the back-end's (stm32f4_backend.h). The simulated servo has none
+ * to take; the CANopen master leaves the bus; a board with the DAC back-end would write 0 V
+ * (stm32f4_servo_hal_safe) and drop the amplifiers' enable line, before anything else
+ * (docs/firmware.md). */
 static void safe_outputs(void)
 {
+    rig_backend_safe();
 }
 
 /* What the last fatal path saw, kept across the reset (stm32f405.ld's .noinit). */

@@ -14,6 +14,9 @@ int main(void);
 void rig_reset_handler(void);
 void rig_start(void);
 void rig_unexpected_handler(void);
+/* CAN1's interrupts (TX, RX0, RX1): the CANopen back-end's (stm32f4_backend_can.c); in an
+ * image without it they are unexpected. */
+void rig_port_can1_handler(void) __attribute__((weak, alias("rig_unexpected_handler")));
 
 /* The FPU first: CPACR is 0 at reset, and the first FP instruction would fault. In assembly,
  * so that no compiler may schedule a floating-point instruction ahead of it. */
@@ -74,7 +77,9 @@ static const rig_vector vector_table[16u + RIG_IRQ_COUNT] = {
     [13] = rig_unexpected_handler,       /* reserved */
     [14] = rig_unexpected_handler,       /* PendSV */
     [15] = rig_port_tick_handler,        /* SysTick */
-    [16 ... 16u + USART1_IRQ - 1u] = rig_unexpected_handler,
+    [16 ... 16u + CAN1_TX_IRQ - 1u] = rig_unexpected_handler,
+    [16u + CAN1_TX_IRQ ... 16u + CAN1_RX1_IRQ] = rig_port_can1_handler,
+    [16u + CAN1_RX1_IRQ + 1u ... 16u + USART1_IRQ - 1u] = rig_unexpected_handler,
     [16u + USART1_IRQ] = rig_port_usart1_handler,
     [16u + USART2_IRQ] = rig_port_usart2_handler,
     [16u + USART2_IRQ + 1u ... 16u + RIG_IRQ_COUNT - 1u] = rig_unexpected_handler,

@@ -96,6 +96,9 @@
 #define USART_CR1_UE (1u << 13)
 #define USART1_IRQ 37u
 #define USART2_IRQ 38u
+/* CAN1's interrupt lines (RM0090 section 12.2, table 61): TX mailbox empty, FIFO0, FIFO1. */
+#define CAN1_TX_IRQ 19u
+#define CAN1_RX1_IRQ 21u
 
 /* TIM2, a 32-bit timer, free-running as the tick's cost meter (RM0090 section 18.4). */
 #define TIM2_CR1 RIG_REG(0x40000000u)

@@ -12,10 +12,21 @@ typedef struct binding {
 
 static binding bindings[STM32F4_CAN_SOCKETCAN_PORTS];
 
+/* strcmp over at most the name's size: newlib's strcmp is 0.7 KB of flash, unrolled for long
+ * strings, for a compare of a few characters at open. */
+static bool same_name(const char *a, const char *b)
+{
+    for (unsigned i = 0; i < RIG_SOCKETCAN_IFNAME_SIZE; i++) {
+        if (a[i] != b[i]) return false;
+        if (a[i] == '\0') return true;
+    }
+    return true;
+}
+
 static int find(const char *ifname)
 {
     for (unsigned i = 0; i < STM32F4_CAN_SOCKETCAN_PORTS; i++) {
-        if (bindings[i].dev != NULL && strcmp(bindings[i].ifname, ifname) == 0) {
+        if (bindings[i].dev != NULL && same_name(bindings[i].ifname, ifname)) {
             return (int)i;
         }
     }
