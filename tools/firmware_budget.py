@@ -360,8 +360,9 @@ def main():
     # The CANopen master's image: the board's, whole (no stand-in to exclude).
     print("--- the CANopen master's image")
     can_flash, can_ram = image_size(can_image, "CANopen master on bxCAN")
-    print(f"flash with the CANopen master: {can_flash} B (goal {GOAL_FLASH_WITH_CANOPEN}: "
-          f"{can_flash - GOAL_FLASH_WITH_CANOPEN:+d} B)")
+    met = "met" if can_flash <= GOAL_FLASH_WITH_CANOPEN else "not met"
+    print(f"flash with the CANopen master: {can_flash} B (goal {GOAL_FLASH_WITH_CANOPEN}, "
+          f"{met}: {can_flash - GOAL_FLASH_WITH_CANOPEN:+d} B)")
     print(f"static RAM without the FIFO: {can_ram - fifo_bytes} B")
     largest_ram(can_image)
     can_graph = Graph(build, can_image, CAN_INDIRECT, skip=[sim_target])

@@ -353,8 +353,8 @@ double rig_can_counts_to_rad(int32_t counts, double counts_per_rad);
  *   rig_can_counts_to_pos: position = round(counts * 2^32 / counts_per_rad), saturated at
  *                          +/-RIG_POS_MAX; the scale's relative error is at most 2^-64, so
  *                          the result is the correctly rounded one unless the exact value is
- *                          within |position| 2^-64 steps of a half step (2^-33 rad): under
- *                          0.004 of a step for any position under 2^28 rad. */
+ *                          within |position| 2^-64 steps of a half step (2^-33 rad): 2.3e-8
+ *                          of a step at 100 rad, 1/16 at the range's end (2^28 rad). */
 int rig_can_scale_init(rig_can_scale *scale, double factor);
 void rig_can_scale_invert(rig_can_scale *inverse, const rig_can_scale *scale);
 int64_t rig_can_scale_apply(const rig_can_scale *scale, int64_t x, uint64_t low_limit,

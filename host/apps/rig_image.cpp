@@ -190,6 +190,12 @@ int image_main(int argc, char **argv)
                      device_path.c_str());
         return 2;
     }
+    if (hal == "can" && device->device.mode != RIG_OUTPUT_POSITION) {
+        std::fprintf(stderr, "rig-image: %s: output_mode velocity: the CANopen master streams "
+                             "positions (CiA 402 cyclic synchronous position)\n",
+                     device_path.c_str());
+        return 2;
+    }
     if (hal == "can" && device->device.period_ns % 1000u != 0) {
         std::fprintf(stderr, "rig-image: %s: period %u ns: the CANopen master needs whole "
                              "microseconds (0x60C2)\n",
