@@ -32,7 +32,8 @@ int rig_backend_init(const rig_device_record *record, rig_hal *hal, const char *
 int rig_backend_start(const char **why);
 
 /* Called by the SysTick handler every period, whether the runtime ticks or not: the
- * back-end's clock. */
+ * back-end's clock, and its work in the tick's context before the runtime's first tick (the
+ * CANopen master's bring-up, one cycle a period). */
 void rig_backend_count_tick(void);
 
 /* The outputs' safe state, from a fault handler: bounded, any interrupt state. */

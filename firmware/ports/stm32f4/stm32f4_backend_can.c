@@ -8,7 +8,9 @@
  *
  * The controller's interrupts (CAN1_TX, CAN1_RX0, CAN1_RX1: IRQ 19-21, RM0090 table 61) move
  * frames between the mailboxes and the driver's rings, at the tick's priority (0x40), so that
- * neither preempts the other and the rings need no lock (stm32f4_bxcan.h).
+ * neither preempts the other and the rings need no lock (stm32f4_bxcan.h). So every call of
+ * the CAN HAL after open is made from the SysTick handler: the drives' bring-up too, one
+ * cycle per period (bring_up_step), while the main loop waits for its outcome.
  *
  * The master's clock (rig_socketcan_now_us) counts periods: microseconds in steps of one
  * period, which is the resolution of its timeouts (tens to thousands of ms) and of its round
@@ -37,6 +39,30 @@ static rig_can_hal_config can_config;
 static uint64_t clock_us;   /* written by the SysTick handler only */
 static uint32_t period_us;
 
+/* The drives' bring-up, run by the SysTick handler; the main loop reads the outcome. */
+typedef enum bring_up_state {
+    BRING_UP_IDLE = 0,
+    BRING_UP_RUNNING = 1,
+    BRING_UP_READY = 2,
+    BRING_UP_FAILED = 3
+} bring_up_state;
+static volatile bring_up_state bring_up;
+static uint32_t bring_up_ticks_left;
+static int bring_up_result; /* rig_can_hal_bring_up's last return */
+
+/* One cycle of the bring-up (rig_can_hal_bring_up for one tick: feedback, the master's
+ * start-up steps, its frames out, then SYNC). */
+static void bring_up_step(void)
+{
+    bring_up_result = rig_can_hal_bring_up(&can_hal, 1u, 0u);
+    if (bring_up_result == RIG_HAL_OK) {
+        bring_up = BRING_UP_READY;
+    } else if (bring_up_result != RIG_HAL_ERR_DRIVE || can_hal.master.fault != RIG_CAN_FAULT_NONE ||
+               --bring_up_ticks_left == 0u) {
+        bring_up = BRING_UP_FAILED; /* the bus, a drive's fault, or out of time */
+    }
+}
+
 void rig_port_can1_handler(void)
 {
     stm32f4_bxcan_service(&can1);
@@ -54,6 +80,7 @@ uint64_t rig_socketcan_now_us(void)
 void rig_backend_count_tick(void)
 {
     clock_us += period_us;
+    if (bring_up == BRING_UP_RUNNING) bring_up_step();
 }
 
 int rig_backend_init(const rig_device_record *record, rig_hal *hal, const char **why)
@@ -116,29 +143,39 @@ int rig_backend_start(const char **why)
         NVIC_IPR_BYTE(irq) = 0x40u; /* the tick's: neither preempts the other */
         NVIC_ISER(irq / 32u) = 1u << (irq % 32u);
     }
-    /* Every drive through boot-up, its SDO configuration and the CiA 402 walk; the master's
-     * own timeouts end a stuck axis first, this bound is the last resort. */
+    /* Every drive through boot-up, its SDO configuration and the CiA 402 walk, by the SysTick
+     * handler; the master's own timeouts end a stuck axis first, this bound is the last
+     * resort. */
     const rig_can_master_config *m = &can_config.master;
     uint64_t budget_ms = (uint64_t)m->boot_timeout_ms + m->enable_timeout_ms +
                          (uint64_t)RIG_CAN_SDO_STEPS_MAX * m->sdo_timeout_ms;
-    uint32_t max_ticks = (uint32_t)(budget_ms * 1000u / period_us) + 1u;
-    rc = rig_can_hal_bring_up(&can_hal, max_ticks, period_us);
-    if (rc != RIG_HAL_OK) {
-        *why = rc == RIG_HAL_ERR_IO ? "CAN bus error during the drives' start-up"
+    bring_up_ticks_left = (uint32_t)(budget_ms * 1000u / period_us) + 1u;
+    bring_up = BRING_UP_RUNNING;
+    while (bring_up == BRING_UP_RUNNING) {
+        __asm volatile("wfi"); /* until the next tick */
+    }
+    if (bring_up == BRING_UP_FAILED) {
+        *why = bring_up_result == RIG_HAL_ERR_IO ? "CAN bus error during the drives' start-up"
                : can_hal.master.fault != RIG_CAN_FAULT_NONE
                    ? rig_can_fault_name(can_hal.master.fault)
                    : "the drives did not reach operation enabled in time";
-        (void)rig_can_hal_shut_down(&can_hal, period_us);
+        /* Off the bus: the drives that came up lose the master's heartbeat and stop. */
+        rig_backend_safe();
         return -1;
     }
     return 0;
 }
 
-/* Off the bus at once (the controller back in initialization mode, pending frames aborted):
- * no more targets, and the drives, which consume the master's heartbeat (0x1016, with 0x6007 =
- * quick stop), stop on their own within drive_consumer_timeout_ms. */
+/* No more bring-up, CAN1's interrupts off, and off the bus at once (the controller back in
+ * initialization mode, pending frames aborted, RM0090 section 32.4.1): no more targets, and
+ * the drives, which consume the master's heartbeat (0x1016, with 0x6007 = quick stop), stop
+ * on their own within drive_consumer_timeout_ms. */
 void rig_backend_safe(void)
 {
+    bring_up = BRING_UP_IDLE;
+    for (uint32_t irq = CAN1_TX_IRQ; irq <= CAN1_RX1_IRQ; irq++) {
+        NVIC_ICER(irq / 32u) = 1u << (irq % 32u);
+    }
     if (can1.open) {
         stm32f4_bxcan_close(&can1);
     }

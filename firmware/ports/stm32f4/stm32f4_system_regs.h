@@ -32,6 +32,7 @@
 
 /* NVIC. */
 #define NVIC_ISER(n) RIG_REG(0xE000E100u + 4u * (n))
+#define NVIC_ICER(n) RIG_REG(0xE000E180u + 4u * (n))
 #define NVIC_IPR_BYTE(irq) (*(volatile uint8_t *)(0xE000E400u + (irq)))
 
 /* RCC. */
