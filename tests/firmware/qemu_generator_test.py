@@ -398,6 +398,17 @@ def scenario_can(args, work, plan, device):
                   "-o", os.path.join(work, "can_none"), "--hal", "can"])
     expect(result.returncode == 2 and "--hal can needs a [can] section" in result.stderr,
            "can: rig-image should refuse --hal can without a [can] section", result.stderr)
+    with open(cia402) as f:
+        text = f.read()
+    velocity = os.path.join(work, "cia402_velocity.toml")
+    with open(velocity, "w") as f:
+        f.write(text.replace('output_mode = "position"', 'output_mode = "velocity"').replace(
+            "start_tolerance = 0.005", "start_tolerance = 0.005\nvolts_per_rad_s = 0.5\n"
+            "volts_limit = 5.0", 1))
+    result = run([os.path.join(args.build, "host/apps/rig-image"), "-d", velocity, "-p", plan,
+                  "-o", os.path.join(work, "can_velocity"), "--hal", "can"])
+    expect(result.returncode == 2 and "the CANopen master streams positions" in result.stderr,
+           "can: rig-image should refuse --hal can for a velocity-mode device", result.stderr)
     print("can: corrupt plan refused before the bus; records of the other back-end refused")
 
 

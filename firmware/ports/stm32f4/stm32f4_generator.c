@@ -210,8 +210,9 @@ static void serve(void)
 }
 
 /* The end of the generator's work: under an emulator, the exit code. On a board this is reached
- * only before the tick starts (a refused clock, record or plan): nothing has moved, and the
- * console is drained until a person resets the part. */
+ * only before the runtime's tick starts (a refused clock, record or plan, a back-end that did
+ * not come up): nothing has moved, and the console is drained until a person resets the
+ * part. */
 __attribute__((noreturn)) static void finish(generator_exit code)
 {
     /* Every queued telemetry record reaches the wire (the tick is stopped). */
