@@ -810,13 +810,14 @@ static void safe_command(rig_runtime *rt, rig_hal_command *cmd)
     cmd->halt = rig_fault_category(rt->fault.reason) == RIG_STOP_CATEGORY_0;
 }
 
-/* Every field a back-end reads is set: mode, halt and the joints' entries (not cleared
- * whole: the joints past joint_count are never read). */
+/* Every field is set (not cleared whole with memset, which costs newlib-nano a byte loop):
+ * every joint's entries, those past joint_count too, at 0 (0 V), since a back-end may drive
+ * more channels than the device has joints. */
 static uint16_t build_command(rig_runtime *rt, const rig_pos *u, rig_hal_command *cmd)
 {
     cmd->mode = rt->config.mode;
     cmd->halt = false;
-    for (int j = 0; j < joints(rt); j++) {
+    for (int j = 0; j < RIG_MAX_JOINTS; j++) {
         cmd->position[j] = 0;
         cmd->volts[j] = 0.0f;
     }

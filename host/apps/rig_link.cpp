@@ -517,6 +517,7 @@ public:
     int until(const std::vector<rig_state> &wanted, const std::string &name)
     {
         auto deadline = after(options_.until_timeout);
+        const std::size_t recorded_before = session_.telemetry.size();
         while (Clock::now() < deadline) {
             std::string error;
             auto reply = session_.request(RIG_LINK_CMD_STATUS, {}, options_.timeout, error);
@@ -529,7 +530,7 @@ public:
             if (state != RIG_STATE_FAULT &&
                 std::find(wanted.begin(), wanted.end(), state) != wanted.end()) {
                 std::printf("%s: %s\n", name.c_str(), describe_status(reply->status).c_str());
-                return await_telemetry_in(state, name);
+                return await_telemetry_in(state, recorded_before, name);
             }
             if (state == RIG_STATE_FAULT) {
                 std::fprintf(stderr, "rig-link: %s: the device is in FAULT: %s\n", name.c_str(),
@@ -547,16 +548,20 @@ public:
     }
 
     // While recording, the telemetry lags the status by the records still in the device's
-    // ring and on the line (tens of ticks on a busy host): wait for the first record in the
-    // state reached, so that the recording holds where the motion ended, before a later step
-    // (telemetry off) stops the stream. Not an error if it does not come (the ring may have
-    // dropped it): the CSV then ends earlier, and says so by its ticks.
-    int await_telemetry_in(rig_state state, const std::string &name)
+    // ring and on the line (tens of ticks on a busy host): wait for a record in the state
+    // reached, among those recorded since the step began (an earlier motion's do not count),
+    // so that the recording holds where the motion ended before a later step (telemetry off)
+    // stops the stream. Not an error if it does not come (the ring may have dropped it): the
+    // CSV then ends earlier, and says so by its ticks.
+    int await_telemetry_in(rig_state state, std::size_t recorded_before, const std::string &name)
     {
         auto deadline = after(2.0);
+        std::size_t checked = recorded_before;
         auto seen = [&] {
-            return std::any_of(session_.telemetry.rbegin(), session_.telemetry.rend(),
-                               [&](const TelemetryRow &row) { return row.record.state == state; });
+            for (; checked < session_.telemetry.size(); checked++) {
+                if (session_.telemetry[checked].record.state == state) return true;
+            }
+            return false;
         };
         while (session_.recording && !seen() && Clock::now() < deadline) {
             std::string error;

@@ -341,9 +341,27 @@ static void rejects_unusable_configurations(void **state)
     assert_int_equal(rig_can_master_init(&m, &c), RIG_CAN_ERR_CONFIG);
 }
 
+/* The exact count of position p (2^-32 rad steps) at cpr counts/rad, rounded half away from
+ * zero: cpr is a double, m 2^e with a 53-bit m, so p cpr / 2^32 = p m 2^(e - 32) exactly, an
+ * 89-bit product in __int128. */
+static int64_t exact_counts(rig_pos p, double cpr)
+{
+    int e;
+    double fraction = frexp(cpr, &e); /* cpr = fraction 2^e, 0.5 <= |fraction| < 1 */
+    __int128 mantissa = (__int128)(int64_t)ldexp(fraction, 53), product = (__int128)p * mantissa;
+    int shift = 53 - e + 32; /* value = product / 2^shift */
+    bool negative = product < 0;
+    unsigned __int128 magnitude = negative ? (unsigned __int128)(-product) : (unsigned __int128)product;
+    unsigned __int128 whole = magnitude >> shift, rest = magnitude - (whole << shift);
+    if (rest >= ((unsigned __int128)1 << (shift - 1))) whole++;
+    return negative ? -(int64_t)whole : (int64_t)whole;
+}
+
 /* The master's fixed-point conversions (rig_can_pos_to_counts, rig_can_counts_to_pos), at
- * exact ties and the ends of the ranges, then against a reference in x87 long double (64-bit
- * mantissa: exact for these products) over many positions. */
+ * exact ties and the ends of the ranges, then over many positions: to counts against the
+ * exact count (__int128, ties included), back to positions against x87 long double (64-bit
+ * mantissa, so within the stated band of a tie the reference cannot tell, and the case is
+ * skipped). */
 static void converts_fixed_point_to_counts(void **state)
 {
     (void)state;
@@ -385,14 +403,15 @@ static void converts_fixed_point_to_counts(void **state)
         for (int i = 0; i < 20000; i++) {
             lcg = lcg * 6364136223846793005u + 1442695040888963407u;
             rig_pos p = (int64_t)(lcg >> 28) - ((int64_t)1 << 35); /* +/-8 rad */
-            long double exact = (long double)p * cpr / 4294967296.0L;
-            long double frac = fabsl(exact - truncl(exact));
-            if (fabsl(exact) < 2147483647.0L && fabsl(frac - 0.5L) > 1e-9L) {
-                assert_int_equal(rig_can_pos_to_counts(&to_counts, p), (int32_t)llroundl(exact));
-                checked++;
-            } else {
-                near_tie++;
+            if (i % 1000 == 0) {
+                /* a position just off a half count, and one on it where p can be */
+                p = rig_pos_from_rad((floor(8.0 * (double)i / 20000.0 * fabs(cpr)) + 0.5) / cpr);
             }
+            int64_t exact = exact_counts(p, cpr);
+            int32_t expected = exact > INT32_MAX ? INT32_MAX
+                             : exact < INT32_MIN ? INT32_MIN : (int32_t)exact;
+            assert_int_equal(rig_can_pos_to_counts(&to_counts, p), expected);
+            checked++;
             int32_t c = (int32_t)(lcg >> 40) - (1 << 23);
             long double back = (long double)c * 4294967296.0L / cpr;
             /* the inverse's rounding and the reference's: |back| 2^-64 steps each */
@@ -405,7 +424,8 @@ static void converts_fixed_point_to_counts(void **state)
             }
         }
     }
-    printf("fixed-point conversions: %u checked against long double, %u near a tie skipped\n",
+    printf("fixed-point conversions: %u checked (to counts exactly, back against long double), "
+           "%u near a tie skipped\n",
            checked, near_tie);
     assert_true(checked > 190000u);
 }

@@ -225,7 +225,8 @@ static void can_section_round_trip_and_checks(void **state)
     assert_int_equal(rig_device_record_decode(bytes, n, &out, &error), RIG_RECORD_ERR_FIELD);
     assert_string_equal(error.field, "period_ns");
 
-    /* A value wider than its field: the master node id's word (the 3rd setting) at 0x1FF. */
+    /* A value wider than its field: the master node id's word (the 3rd setting) at 0x17E
+     * (its 126 and 0x100). */
     in = can_record();
     n = written(&in);
     size_t settings = 20 + 54 + 3 * 100;

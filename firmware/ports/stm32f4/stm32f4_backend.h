@@ -11,6 +11,7 @@
  * the HAL it gave, the plan check, then rig_backend_start (the bus and the drives, bounded),
  * and only then the runtime's tick. */
 
+#include <stdbool.h>
 #include <stdint.h>
 
 #include "rig_device_record.h"
@@ -31,10 +32,11 @@ int rig_backend_init(const rig_device_record *record, rig_hal *hal, const char *
  * runtime's tick is not; rig_backend_count_tick is called every period. */
 int rig_backend_start(const char **why);
 
-/* Called by the SysTick handler every period, whether the runtime ticks or not: the
- * back-end's clock, and its work in the tick's context before the runtime's first tick (the
- * CANopen master's bring-up, one cycle a period). */
-void rig_backend_count_tick(void);
+/* Called by the SysTick handler every period, whether the runtime ticks or not (it says
+ * which): the back-end's clock, and its work in the tick's context before the runtime's first
+ * tick (the CANopen master's bring-up, one cycle a period, and then the same cycle, targets
+ * held, until the runtime ticks). */
+void rig_backend_count_tick(bool runtime_ticking);
 
 /* The outputs' safe state, from a fault handler: bounded, any interrupt state. */
 void rig_backend_safe(void);

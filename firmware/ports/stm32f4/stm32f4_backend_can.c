@@ -18,6 +18,7 @@
 #include "stm32f4_backend.h"
 
 #include <errno.h>
+#include <stdatomic.h>
 
 #include "rig_can_hal.h"
 #include "stm32f4_can_socketcan.h"
@@ -77,16 +78,33 @@ uint64_t rig_socketcan_now_us(void)
     return now;
 }
 
-void rig_backend_count_tick(void)
+void rig_backend_count_tick(bool runtime_ticking)
 {
     clock_us += period_us;
-    if (bring_up == BRING_UP_RUNNING) bring_up_step();
+    if (bring_up == BRING_UP_RUNNING) {
+        atomic_signal_fence(memory_order_acquire); /* bring_up_ticks_left, set before */
+        bring_up_step();
+    } else if (bring_up == BRING_UP_READY && !runtime_ticking) {
+        /* Between the bring-up's end and the runtime's first tick (the main loop has yet to
+         * start it, and a USART interrupt may delay that): the same cycle, targets held, so
+         * that no period goes without its SYNC and the master's heartbeat. A fault found here
+         * is the runtime's first read_feedback's. */
+        (void)rig_can_hal_bring_up(&can_hal, 1u, 0u);
+    }
 }
 
 int rig_backend_init(const rig_device_record *record, rig_hal *hal, const char **why)
 {
     if (record->device.mode != RIG_OUTPUT_POSITION) {
         *why = "the CANopen master streams positions (CiA 402 CSP): output_mode must be position";
+        return -1;
+    }
+    /* A fatal error takes CAN1 off the bus (rig_backend_safe): the drives then stop only by
+     * their consumer of the master's heartbeat, so an image without that heartbeat is never
+     * started. */
+    if (record->can.master_heartbeat_ms == 0u) {
+        *why = "the CANopen image needs the master's heartbeat (master_heartbeat_ms above 0): "
+               "after a fatal error the drives stop by it";
         return -1;
     }
     if (rig_can_master_config_check(&record->can) != RIG_CAN_OK) {
@@ -125,6 +143,9 @@ int rig_backend_start(const char **why)
 {
     RCC_AHB1ENR |= RCC_AHB1ENR_GPIOBEN;
     RCC_APB1ENR |= RCC_APB1ENR_CAN1EN;
+    /* A read back before the first access: the clock takes two cycles to reach the
+     * peripheral (ES0182, "Delay after an RCC peripheral clock enabling"). */
+    (void)RCC_APB1ENR;
     pin_af9(8u);
     pin_af9(9u);
     int rc = rig_can_hal_open(&can_hal, &can_config);
@@ -149,11 +170,14 @@ int rig_backend_start(const char **why)
     const rig_can_master_config *m = &can_config.master;
     uint64_t budget_ms = (uint64_t)m->boot_timeout_ms + m->enable_timeout_ms +
                          (uint64_t)RIG_CAN_SDO_STEPS_MAX * m->sdo_timeout_ms;
-    bring_up_ticks_left = (uint32_t)(budget_ms * 1000u / period_us) + 1u;
+    uint64_t ticks = budget_ms * 1000u / period_us + 1u;
+    bring_up_ticks_left = ticks < UINT32_MAX ? (uint32_t)ticks : UINT32_MAX; /* saturated */
+    atomic_signal_fence(memory_order_release); /* the bound is set before the handler runs */
     bring_up = BRING_UP_RUNNING;
     while (bring_up == BRING_UP_RUNNING) {
-        __asm volatile("wfi"); /* until the next tick */
+        __asm volatile("wfi" ::: "memory"); /* until the next tick */
     }
+    atomic_signal_fence(memory_order_acquire); /* the handler's bring_up_result, after */
     if (bring_up == BRING_UP_FAILED) {
         *why = bring_up_result == RIG_HAL_ERR_IO ? "CAN bus error during the drives' start-up"
                : can_hal.master.fault != RIG_CAN_FAULT_NONE

@@ -14,7 +14,9 @@ int rig_backend_init(const rig_device_record *record, rig_hal *hal, const char *
 {
     int bad_joint = -1;
     if (rig_sim_init(&sim, &record->sim, &bad_joint) != 0) {
-        *why = "the simulated servo cannot use it";
+        /* The field, not the joint: a literal, no buffer in RAM (the budget has 4 B to spare).
+         * rig-image makes the same check on the record it writes, naming the joint. */
+        *why = "field 'sim': the simulated servo cannot use it";
         return -1;
     }
     *hal = rig_sim_hal(&sim);
@@ -27,8 +29,9 @@ int rig_backend_start(const char **why)
     return 0;
 }
 
-void rig_backend_count_tick(void)
+void rig_backend_count_tick(bool runtime_ticking)
 {
+    (void)runtime_ticking;
 }
 
 /* The simulated servo has no outputs to make safe. */

@@ -4,7 +4,8 @@
  * The HAL back-end is the image's (stm32f4_backend.h): the simulated servo or the CANopen
  * master, linked from one file each around this one.
  *
- * Contexts (rig_runtime.h): SysTick calls rig_runtime_tick and nothing else; the main loop does
+ * Contexts (rig_runtime.h): SysTick calls the back-end's per-period work (its clock; the
+ * CANopen master's bring-up before the first tick) and rig_runtime_tick; the main loop does
  * everything else through the link server (firmware/link), which masks the tick around the
  * between-ticks calls (arm, start, disarm, reset). */
 #include <stdbool.h>
@@ -94,7 +95,7 @@ static const rig_hal_ops timed_ops = {timed_read_feedback, timed_write_command};
 
 void rig_port_tick_handler(void)
 {
-    rig_backend_count_tick();
+    rig_backend_count_tick(ticking);
     if (ticking) {
         hal_counts = 0u;
         uint32_t begin = rig_stm32f4_tick_cost_now();
