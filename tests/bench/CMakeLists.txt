@@ -13,4 +13,5 @@ rig_c_warnings(bench_tick)
 add_executable(bench_time_laws bench_time_laws.cpp)
 target_link_libraries(bench_time_laws PRIVATE rig_planner)
 target_compile_definitions(bench_time_laws PRIVATE RIG_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+target_include_directories(bench_time_laws PRIVATE ${PROJECT_SOURCE_DIR}/tests/planner) # random_task.hpp
 rig_cxx_warnings(bench_time_laws)

@@ -11,6 +11,7 @@
 // waypoints and the joint positions every 0.1 mm along the rounded path (for toppra).
 
 #include "plan.hpp"
+#include "random_task.hpp"
 #include "task_check.hpp"
 #include "time_law_optimal.hpp"
 
@@ -38,42 +39,36 @@ rig::Task paper_task() {
     return task.value();
 }
 
-// Random tasks over the front of the workspace (as tests/planner/test_property.cpp draws
-// them: rho 0.5-10 mm, v_a 0.05-1 m/s, limits 2-40 rad/s^2, t_s 1/2/4 ms, 3-12 waypoints),
-// with fit = "shrink".
+// Random tasks: the planner tests' one generator (tests/planner/random_task.hpp: rho 0.5-10 mm,
+// v_a 0.05-1 m/s, limits 2-40 rad/s^2, t_s 1/2/4 ms, 3-12 waypoints, fit = "shrink"), from a
+// random start point, tube corners, on the paper task's arm. Each also gets joint jerk limits
+// for the jerk-limited law, log-uniform 20-2000 rad/s^3 as test_jerk_law.cpp draws them, from a
+// second stream, so that the tasks are the same with or without that law.
 struct RandomTasks {
-    std::mt19937_64 engine{20030101};
-    double uniform(double lo, double hi) {
-        return lo + (hi - lo) * static_cast<double>(engine() >> 11) * 0x1.0p-53;
-    }
+    rig_test::Random random;
+    rig_test::Random jerk_random{std::mt19937_64{rig_test::seed + 1}};
     const rig::Task base = paper_task();
-    rig::Task next() {
+    rig::Task next(rig::Vec3 &jerk) {
+        rig_test::TaskShape shape;
+        shape.random_start = true;
+        shape.random_rule = false;
         for (;;) {
+            const rig::Task drawn = rig_test::random_task(random, shape);
             rig::Task t = base;
             t.file = "random";
-            t.arm.joint_min = {-2.8, -1.0, 0.2};
-            t.waypoints.clear();
-            t.waypoint_names.clear();
-            const int n = 3 + static_cast<int>(engine() % 10);
-            t.waypoints.push_back({uniform(0.25, 0.45), uniform(-0.2, 0.2), uniform(0.0, 0.35)});
-            while (static_cast<int>(t.waypoints.size()) < n) {
-                const Vec3 dir = Vec3{uniform(-1, 1), uniform(-1, 1), uniform(-1, 1)}.normalized();
-                const Vec3 p = t.waypoints.back() + dir * uniform(0.03, 0.2);
-                const double r = std::hypot(p[0], p[1]);
-                if (r > 0.2 && r < 0.5 && std::fabs(std::atan2(p[1], p[0])) < 1.2 && p[2] > -0.05 && p[2] < 0.4)
-                    t.waypoints.push_back(p);
-            }
-            for (int i = 0; i < n; ++i)
-                t.waypoint_names.push_back("w" + std::to_string(i));
-            t.allowance = uniform(0.5e-3, 10e-3);
-            t.assigned_velocity = std::exp(uniform(std::log(0.05), std::log(1.0)));
-            for (int j = 0; j < 3; ++j)
-                t.accel_limit[j] = std::exp(uniform(std::log(2.0), std::log(40.0)));
-            const double periods[] = {0.001, 0.002, 0.004};
-            t.sample_period = periods[engine() % 3];
-            t.corner_fit = rig::CornerFit::shrink;
-            if (auto checked = rig::check_task(t))
+            t.arm.joint_min = drawn.arm.joint_min;
+            t.waypoints = drawn.waypoints;
+            t.waypoint_names = drawn.waypoint_names;
+            t.allowance = drawn.allowance;
+            t.assigned_velocity = drawn.assigned_velocity;
+            t.accel_limit = drawn.accel_limit;
+            t.sample_period = drawn.sample_period;
+            t.corner_fit = drawn.corner_fit;
+            if (auto checked = rig::check_task(t)) {
+                for (int j = 0; j < 3; ++j)
+                    jerk[j] = jerk_random.log_uniform(20.0, 2000.0);
                 return checked.value();
+            }
         }
     }
 };
@@ -94,6 +89,15 @@ struct Result {
     int attempts = 0;
     rig::Plan plan;
 };
+
+// The jerk-limited law's task: G2 corners (which it needs), the jerk limits, and the corner
+// speed left free (corner_speed = "variable"), as the time-optimal law's is.
+rig::Task jerk_task(rig::Task task, const rig::Vec3 &jerk) {
+    task.corner_rule = rig::CornerRule::g2;
+    task.jerk_limit = jerk;
+    task.constant_corner_speed = false;
+    return task;
+}
 
 Result plan_with(rig::Task task, rig::TimeLawKind law) {
     task.time_law = law;
@@ -185,11 +189,14 @@ int main(int argc, char **argv) {
     }
     RandomTasks random;
     for (int i = -1; i < tasks; ++i) {
-        const rig::Task task = i < 0 ? random.base : random.next();
+        rig::Vec3 jerk{300, 300, 300}; // the paper task's, as in test_jerk_law.cpp
+        const rig::Task task = i < 0 ? random.base : random.next(jerk);
         const Result paper = plan_with(task, rig::TimeLawKind::paper);
         const Result optimal = plan_with(task, rig::TimeLawKind::time_optimal);
         if (!paper.ok || !optimal.ok)
             continue;
+        const rig::Task jerk_limited = jerk_task(task, jerk);
+        const Result jerk_plan = plan_with(jerk_limited, rig::TimeLawKind::jerk_limited);
         if (i == converge) { // the optimum on ever finer grids, and the minimum-interval effect
             for (const double h : {0.4e-3, 0.2e-3, 0.1e-3, 0.05e-3, 0.02e-3, 0.01e-3, 0.005e-3})
                 std::printf("%s spacing %.3g mm: optimum %.9f s\n", task.file.c_str(), h * 1e3,
@@ -209,6 +216,16 @@ int main(int argc, char **argv) {
                     task.sample_period, opt, coarse, opt_seconds);
         print_result("paper", paper, opt);
         print_result("optimal", optimal, opt);
+        // The jerk-limited law on its own (G2) path, against the optimum there (accelerations
+        // only: a lower bound no jerk-limited law reaches), and its jerk against its limits.
+        if (jerk_plan.ok) {
+            const double jerk_opt = optimum(jerk_limited, jerk_plan.plan.path, 0.02e-3);
+            print_result("jerk", jerk_plan, jerk_opt);
+            std::printf(",jerk_jerk_ratio=%.9g",
+                        jerk_plan.plan.measures.jerk_ratio.maxCoeff());
+        } else {
+            std::printf(",jerk_refused=1");
+        }
         std::printf("\n");
         std::fflush(stdout);
         if (!export_dir.empty())

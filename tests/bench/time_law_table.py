@@ -4,7 +4,8 @@
     python3 tests/bench/time_law_table.py BUILD/tests/planner/bench/bench_time_laws [--tasks 100]
 
 Runs bench_time_laws (rig's laws on the paper task and random tasks, each against the optimum
-on the same rounded path), then stock python toppra (pip install toppra) on the very same
+on the same rounded path; the jerk-limited law on its own G2-cornered path, with jerk limits
+drawn per task), then stock python toppra (pip install toppra) on the very same
 paths: a cubic spline through the joint positions every 0.1 mm of the rounded path, the
 Cartesian speed bound v_a as a fifth coordinate s with velocity limit v_a, TOPP-RA's
 interpolation scheme on a grid every 0.1 mm, sampled at t_s and measured like rig's samples
@@ -121,7 +122,13 @@ def main():
             r["toppra"] = run_toppra(read_export(os.path.join(export, r["task"] + ".txt")))
     paper = rows[0]
     rand = rows[1:]
-    laws = [("paper", "paper law"), ("optimal", "time-optimal")]
+    laws = [("paper", "paper law"), ("optimal", "time-optimal"), ("jerk", "jerk-limited")]
+    # A task the jerk-limited law refused has no jerk_* figures: the random rows for that law
+    # are over the tasks it planned (their number is printed below the table).
+    jerk_refused = [r["task"] for r in rows if "jerk_duration" not in r]
+
+    def planned(k, rs):
+        return [r for r in rs if k + "_duration" in r]
     print(f"| {len(rand)} random tasks + the paper task | " +
           " | ".join(name for _, name in laws) + " | stock toppra |")
     print("|---|" + "---|" * (len(laws) + 1))
@@ -130,7 +137,12 @@ def main():
         return r["toppra"][key] if r["toppra"] else float("nan")
 
     def line(label, per_law, toppra):
-        print(f"| {label} | " + " | ".join(per_law(k) for k, _ in laws) + f" | {toppra} |")
+        def cell(k):
+            try:
+                return per_law(k)
+            except (KeyError, ValueError, IndexError):
+                return "refused" if k == "jerk" else "n/a"
+        print(f"| {label} | " + " | ".join(cell(k) for k, _ in laws) + f" | {toppra} |")
 
     line("paper task: duration, s", lambda k: f"{paper[k + '_duration']:.4f}",
          f"{tp(paper, 'duration'):.4f}")
@@ -158,29 +170,35 @@ def main():
             return tp(r, "duration") / (r["optimum"] if key else r["optimal_duration"])
 
         line(f"random: {what}, median / 90 % / worst",
-             lambda k: " / ".join(fmt.format(v) for v in quantiles([ratio(r, k) for r in rand])),
+             lambda k: " / ".join(fmt.format(v) for v in quantiles([ratio(r, k) for r in planned(k, rand)])),
              " / ".join(fmt.format(v) for v in quantiles([ratio_toppra(r) for r in rand])))
     line("random: worst peak \\|qdd\\| / limit, sampled (tasks over 1)",
-         lambda k: f"{max(r[k + '_accel'] for r in rand):.5f} "
-                   f"({sum(r[k + '_accel'] > 1 for r in rand)})",
+         lambda k: f"{max(r[k + '_accel'] for r in planned(k, rand)):.5f} "
+                   f"({sum(r[k + '_accel'] > 1 for r in planned(k, rand))})",
          f"{max(tp(r, 'accel') for r in rand):.4f} ({sum(tp(r, 'accel') > 1 for r in rand)})")
     line("random: worst peak speed / v_a, sampled (tasks over 1)",
-         lambda k: f"{max(r[k + '_speed'] for r in rand):.9f} "
-                   f"({sum(r[k + '_speed'] > 1 for r in rand)})",
+         lambda k: f"{max(r[k + '_speed'] for r in planned(k, rand)):.9f} "
+                   f"({sum(r[k + '_speed'] > 1 for r in planned(k, rand))})",
          f"{max(tp(r, 'speed') for r in rand):.6f} ({sum(tp(r, 'speed') > 1 for r in rand)})")
     line("random: worst deviation / rho, sampled",
-         lambda k: f"{max(r[k + '_deviation'] for r in rand):.5f}",
+         lambda k: f"{max(r[k + '_deviation'] for r in planned(k, rand)):.5f}",
          f"{max(tp(r, 'deviation') for r in rand):.5f}")
     line("random: median peak \\|jerk\\|, rad/s^3",
-         lambda k: f"{quantiles([r[k + '_jerk'] for r in rand])[0]:.0f}",
+         lambda k: f"{quantiles([r[k + '_jerk'] for r in planned(k, rand)])[0]:.0f}",
          f"{quantiles([tp(r, 'jerk') for r in rand])[0]:.0f}")
     line("random: plan time, median / worst, s",
-         lambda k: " / ".join(f"{v:.3f}" for v in quantiles([r[k + '_seconds'] for r in rand])[::2]),
+         lambda k: " / ".join(f"{v:.3f}" for v in quantiles([r[k + '_seconds'] for r in planned(k, rand)])[::2]),
          " / ".join(f"{v:.3f}" for v in quantiles([tp(r, 'seconds') for r in rand])[::2]))
+    line("random: worst peak \\|jerk\\| / jerk limit, sampled (tasks over 1)",
+         lambda k: f"{max(r['jerk_jerk_ratio'] for r in planned(k, rand)):.5f} "
+                   f"({sum(r['jerk_jerk_ratio'] > 1 for r in planned(k, rand))})"
+         if k == "jerk" else "no limit", "no limit")
     conv = max(r["optimum_coarse"] / r["optimum"] - 1 for r in rows)
     print(f"\nOptimum: rig's time-optimal law at the full limits on a grid of 0.02 mm "
           f"(arcs 0.002 mm); the same at 0.05 mm is at most {conv:.2e} longer. "
-          f"{sum(r['toppra'] is None for r in rows)} toppra failures.")
+          f"{sum(r['toppra'] is None for r in rows)} toppra failures. The jerk-limited law "
+          f"planned {len(rows) - len(jerk_refused)} of {len(rows)} tasks"
+          + (f" (refused: {', '.join(jerk_refused)})" if jerk_refused else "") + ".")
 
 
 if __name__ == "__main__":
