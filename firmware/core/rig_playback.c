@@ -143,6 +143,36 @@ rig_pos rig_playback_ahead(const rig_playback *p, const rig_pos *const w[RIG_PLA
     return path_at(w, joint, p->phase + (float)ahead * p->rate);
 }
 
+rig_stop_need rig_playback_stop_from(rig_stop_source source, void *context, uint32_t count,
+                                     uint32_t k, const rig_playback *initialized, float share)
+{
+    rig_playback p = *initialized;
+    rig_pos at[RIG_MAX_JOINTS];
+    memcpy(at, source(context, k), sizeof at);
+    rig_playback_place(&p, k, at, source(context, k - 1u), 1.0f);
+    uint32_t ticks = 0;
+    /* Bounded: the rate falls every tick it can, and the constant rate is the fallback, so a
+     * plan that cannot stop within its own length is reported by its length. */
+    while (p.rate > 0.0f && p.index + 1u < count) {
+        const rig_pos *w[RIG_PLAYBACK_WINDOW];
+        for (uint32_t i = 0; i < RIG_PLAYBACK_WINDOW; i++) {
+            w[i] = source(context, p.index + i < count ? p.index + i : count - 1u);
+        }
+        rig_playback_step(&p, w, 0.0f, share);
+        ticks++;
+    }
+    /* The window beyond the index, and one sample more: a stop that starts part-way along a
+     * segment (after a feed override or a hold) reads one further. */
+    rig_stop_need need = {p.index - k + RIG_PLAYBACK_WINDOW, ticks, k};
+    return need;
+}
+
+int rig_stop_need_worse(const rig_stop_need *a, const rig_stop_need *b)
+{
+    return a->samples_ahead > b->samples_ahead ||
+           (a->samples_ahead == b->samples_ahead && a->ticks > b->ticks);
+}
+
 /* The plan's samples as push_sample queues them (fixed point), converted a few at a time
  * without a heap: a window's samples are consecutive, so each has its own slot. */
 #define STOP_NEED_SLOTS (RIG_PLAYBACK_WINDOW + 1)
@@ -154,8 +184,9 @@ typedef struct converted_samples {
     rig_pos q[STOP_NEED_SLOTS][RIG_MAX_JOINTS];
 } converted_samples;
 
-static const rig_pos *sample_at(converted_samples *c, uint32_t k)
+static const rig_pos *sample_at(void *context, uint32_t k)
 {
+    converted_samples *c = context;
     uint32_t slot = k % STOP_NEED_SLOTS;
     if (c->held[slot] != k) {
         for (int j = 0; j < c->joint_count; j++) {
@@ -177,28 +208,8 @@ rig_stop_need rig_playback_stop_need(const double *samples, uint32_t count, uint
     c.joint_count = joint_count;
     for (uint32_t i = 0; i < STOP_NEED_SLOTS; i++) c.held[i] = UINT32_MAX;
     for (uint32_t k = 1; k + 1u < count; k++) {
-        rig_pos at[RIG_MAX_JOINTS];
-        memcpy(at, sample_at(&c, k), sizeof at);
-        rig_playback_place(&p, k, at, sample_at(&c, k - 1u), 1.0f);
-        uint32_t ticks = 0;
-        /* Bounded: the rate falls every tick it can, and the constant rate is the fallback,
-         * so a plan that cannot stop within its own length is reported by its length. */
-        while (p.rate > 0.0f && p.index + 1u < count) {
-            const rig_pos *w[RIG_PLAYBACK_WINDOW];
-            for (uint32_t i = 0; i < RIG_PLAYBACK_WINDOW; i++) {
-                w[i] = sample_at(&c, p.index + i < count ? p.index + i : count - 1u);
-            }
-            rig_playback_step(&p, w, 0.0f, share);
-            ticks++;
-        }
-        /* The window beyond the index, and one sample more: a stop that starts part-way
-         * along a segment (after a feed override or a hold) reads one further. */
-        uint32_t ahead = p.index - k + RIG_PLAYBACK_WINDOW;
-        if (ahead > worst.samples_ahead || (ahead == worst.samples_ahead && ticks > worst.ticks)) {
-            worst.samples_ahead = ahead;
-            worst.ticks = ticks;
-            worst.from_sample = k;
-        }
+        rig_stop_need need = rig_playback_stop_from(sample_at, &c, count, k, &p, share);
+        if (rig_stop_need_worse(&need, &worst)) worst = need;
     }
     return worst;
 }

@@ -85,6 +85,17 @@ typedef struct rig_stop_need {
     uint32_t from_sample;   /* where the worst one starts */
 } rig_stop_need;
 
+/* One of those stops: from sample k (1 <= k, k + 1 < count) at full speed, with the limits
+ * of `initialized` (rig_playback_init) at `share`. source(context, i) gives q[i] (i < count)
+ * in fixed point; it is asked for samples k - 1 .. k - 1 + samples_ahead only, so a caller
+ * may produce the samples as they are asked for (the planner streams them). */
+typedef const rig_pos *(*rig_stop_source)(void *context, uint32_t index);
+rig_stop_need rig_playback_stop_from(rig_stop_source source, void *context, uint32_t count,
+                                     uint32_t k, const rig_playback *initialized, float share);
+
+/* Whether stop a needs more than stop b: more samples ahead, or as many and more ticks. */
+int rig_stop_need_worse(const rig_stop_need *a, const rig_stop_need *b);
+
 rig_stop_need rig_playback_stop_need(const double *samples, uint32_t count, uint16_t joint_count,
                                      double period_s, const double *accel_limit, float share);
 

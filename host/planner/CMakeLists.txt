@@ -22,6 +22,7 @@ add_library(rig_planner STATIC
   event_samples.cpp
   measure.cpp
   stop_reserve.cpp
+  plan_samples.cpp
   servo_model.cpp
   plan_paper.cpp
   plan_conventional.cpp

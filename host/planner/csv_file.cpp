@@ -10,14 +10,19 @@ namespace rig {
 
 bool write_csv(const Plan &plan, std::ostream &out) {
     out << "t,q1,q2,q3,x,y,z,speed,s\n";
-    const SampledTrajectory &x = plan.samples;
-    // One line at a time into a fixed buffer: no text of the whole file is ever held.
+    // The samples made again one at a time (checked against those measured), each line into
+    // a fixed buffer: neither the samples nor the text of the whole file is ever held.
+    PlanSamples samples(plan);
+    const double period = plan.task.sample_period;
     char line[9 * (round_trip_max + 1) + 1];
-    for (std::size_t k = 0; k < x.q.size() && out; ++k) {
-        const double speed = k == 0 ? 0.0 : (x.p[k] - x.p[k - 1]).norm() / x.period;
-        const double fields[9] = {static_cast<double>(k) * x.period,
-                                  x.q[k][0], x.q[k][1], x.q[k][2],
-                                  x.p[k][0], x.p[k][1], x.p[k][2], speed, x.s[k]};
+    Vec3 previous{0, 0, 0};
+    for (std::size_t k = 0; k < plan.sample_count && out; ++k) {
+        const Sample &x = samples.next();
+        const double speed = k == 0 ? 0.0 : (x.p - previous).norm() / period;
+        previous = x.p;
+        const double fields[9] = {static_cast<double>(k) * period,
+                                  x.q[0], x.q[1], x.q[2],
+                                  x.p[0], x.p[1], x.p[2], speed, x.s};
         char *at = line;
         for (int i = 0; i < 9; ++i) {
             at = round_trip_chars(at, fields[i]);
@@ -25,7 +30,8 @@ bool write_csv(const Plan &plan, std::ostream &out) {
         }
         out.write(line, at - line);
     }
-    return static_cast<bool>(out);
+    // A stream that failed part-way says so itself; a different sample fails the file.
+    return static_cast<bool>(out) && samples.check().ok();
 }
 
 std::string csv_text(const Plan &plan) {

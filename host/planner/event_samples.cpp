@@ -25,23 +25,45 @@ double waypoint_s(const PlannedPath &path, std::size_t w) {
 
 } // namespace
 
-std::vector<PlannedEvent> place_events(const Task &task, const PlannedPath &path,
-                                       const SampledTrajectory &samples) {
+EventPlacer::EventPlacer(const Task &task, const PlannedPath &path) : task_(task) {
+    for (const Task::Event &e : task.events)
+        at_.push_back(waypoint_s(path, e.waypoint));
+    order_.resize(at_.size());
+    for (std::size_t e = 0; e < order_.size(); ++e)
+        order_[e] = e;
+    std::stable_sort(order_.begin(), order_.end(),
+                     [&](std::size_t a, std::size_t b) { return at_[a] < at_[b]; });
+    sample_.assign(at_.size(), 0);
+}
+
+// s is non-decreasing: an event goes at the first sample at or past its point, or the one
+// before it if that is nearer (the earlier on a tie), or at the last (or the one before) if
+// none is past it. Samples at rest repeat a point: it takes the first of them.
+void EventPlacer::place(std::size_t e) {
+    const double at = at_[e];
+    std::size_t k = run_;
+    if (n_ > 1 && std::fabs(previous_s_ - at) <= std::fabs(s_ - at))
+        k = previous_run_;
+    sample_[e] = static_cast<std::uint32_t>(k);
+}
+
+void EventPlacer::add(double s) {
+    previous_s_ = s_;
+    previous_run_ = run_;
+    if (n_ == 0 || s != s_)
+        run_ = n_;
+    s_ = s;
+    ++n_;
+    while (next_ < order_.size() && s >= at_[order_[next_]])
+        place(order_[next_++]);
+}
+
+std::vector<PlannedEvent> EventPlacer::finish() {
+    while (next_ < order_.size() && n_ > 0)
+        place(order_[next_++]);
     std::vector<PlannedEvent> out;
-    const std::vector<double> &s = samples.s;
-    for (const Task::Event &e : task.events) {
-        const double at = waypoint_s(path, e.waypoint);
-        // s is non-decreasing: the first sample at or past the point, or the one before it if
-        // that is nearer (the earlier on a tie).
-        const auto it = std::lower_bound(s.begin(), s.end(), at);
-        std::size_t k = it == s.end() ? s.size() - 1 : static_cast<std::size_t>(it - s.begin());
-        if (k > 0 && std::fabs(s[k - 1] - at) <= std::fabs(s[k] - at))
-            --k;
-        // Samples at rest repeat a point: take the first of them.
-        while (k > 0 && s[k - 1] == s[k])
-            --k;
-        out.push_back({static_cast<std::uint32_t>(k), e});
-    }
+    for (std::size_t e = 0; e < task_.events.size(); ++e)
+        out.push_back({sample_[e], task_.events[e]});
     return out;
 }
 

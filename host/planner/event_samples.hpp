@@ -18,7 +18,24 @@ struct PlannedEvent {
     Task::Event event;
 };
 
-std::vector<PlannedEvent> place_events(const Task &task, const PlannedPath &path,
-                                       const SampledTrajectory &samples);
+// place_events on samples fed one at a time, in order (their path parameters s, which never
+// decrease), in memory O(events).
+class EventPlacer {
+public:
+    EventPlacer(const Task &task, const PlannedPath &path);
+    void add(double s);
+    std::vector<PlannedEvent> finish();
+
+private:
+    void place(std::size_t e); // event e at the sample just added, or the one before it
+    const Task &task_;
+    std::vector<double> at_;          // each event's path parameter
+    std::vector<std::size_t> order_;  // the events by at_
+    std::size_t next_ = 0;            // into order_: the first not placed yet
+    std::vector<std::uint32_t> sample_;
+    std::size_t n_ = 0;               // samples added
+    double s_ = 0, previous_s_ = 0;   // of the last sample and the one before it
+    std::size_t run_ = 0, previous_run_ = 0; // the first sample of each's run of equal s
+};
 
 } // namespace rig

@@ -51,16 +51,37 @@ struct Measures {
     }
 };
 
-Measures measure(const Task &task, const PlannedPath &path, const SampledTrajectory &samples);
+// measure() one sample at a time, in order, holding only the last few (the differences'
+// window) and running maxima: add() each sample, then finish().
+class Measurer {
+public:
+    Measurer(const Task &task, const PlannedPath &path, double period);
+    void add(const Sample &sample);
+    Measures finish();
+
+private:
+    const Sample &back(std::size_t i) const; // the sample i before the last added one, held at the first
+    void second_difference(long k);          // of sample k, once q[k + 1] is known
+    void third_difference(long k);           // q[k + 2] - 3 q[k + 1] + 3 q[k] - q[k - 1]
+    const Vec3 &held(long k) const;          // q[k] for k within the window, held at both ends
+    const Task &task_;
+    const PlannedPath &path_;
+    double ts_;
+    Measures m_;
+    long n_ = 0;                // samples added
+    std::array<Sample, 4> ring_; // the last four, at k % 4
+};
 
 // How close to its vertex the plan must pass an exact-stop corner (rho 0, G61), m: rounding.
 constexpr double exact_stop_tolerance = 1e-9;
 
-// The speed the step into sample k (k >= 1) may have: the highest v_a of the pieces it
-// crosses (per segment when the speed changes along the path, task.segment_velocity).
-double step_speed_limit(const Task &task, const SampledTrajectory &samples, std::size_t k);
-// The allowance sample k is held against: its corner's rho (per corner when it changes
-// along the path, task.corner_rho), at least exact_stop_tolerance.
-double sample_allowance(const Task &task, const SampledTrajectory &samples, std::size_t k);
+// The speed the step from a sample near `from` to one near `to` may have: the highest v_a of
+// the pieces it crosses (per segment when the speed changes along the path,
+// task.segment_velocity).
+double step_speed_limit(const Task &task, const std::array<int, 2> &from,
+                        const std::array<int, 2> &to);
+// The allowance a sample near these segments is held against: its corner's rho (per corner
+// when it changes along the path, task.corner_rho), at least exact_stop_tolerance.
+double sample_allowance(const Task &task, const std::array<int, 2> &near);
 
 } // namespace rig

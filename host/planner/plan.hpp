@@ -25,7 +25,11 @@ struct Plan {
     Task task;
     PlannedPath path;
     TimeLaw law;
-    SampledTrajectory samples;
+    // The samples are never held: SampleGenerator makes them from the law, once to measure
+    // them (measure_samples) and again, bit for bit the same, to write them.
+    std::size_t sample_count = 0;
+    std::uint64_t sample_digest = 0; // SampleDigest of the samples measured
+    bool samples_finite = true;      // every joint position a finite number
     Measures measures;
     Vec3 claimed_limits{0, 0, 0}; // the acceleration limits the taught data says it honours
     double limit_factor = 1;      // the time law planned with limits * limit_factor
@@ -53,6 +57,33 @@ struct Plan {
     std::vector<PlannedEvent> events;
     bool within_allowance() const { return measures.deviation_ratio <= 1.0; }
 };
+
+// The measuring pass: plan.law's samples made one at a time and measured as they are made
+// (plan.measures, sample_count, sample_digest, samples_finite, events, and with
+// task.servo, plan.servo), none held. An error if a sample leaves the workspace.
+Expected<bool> measure_samples(Plan &plan);
+
+// The samples of a plan made again for writing, one at a time, with the check that they are
+// the ones measured.
+class PlanSamples {
+public:
+    explicit PlanSamples(const Plan &plan);
+    // The next sample; after an error (which measuring would have found) a copy of the last.
+    const Sample &next();
+    // After the last: an error if one could not be made, or if they differ from the samples
+    // measured (their digest), so that a file of them is not put in place.
+    Expected<bool> check() const;
+
+private:
+    const Plan &plan_;
+    SampleGenerator samples_;
+    Sample sample_;
+    SampleDigest digest_;
+    std::optional<Error> error_;
+};
+
+// The samples of a plan whole, made again (for tests and small tools).
+Expected<SampledTrajectory> samples_of(const Plan &plan);
 
 struct PaperOptions {
     double initial_margin = 0.005; // plan with limits * (1 - margin) at first

@@ -66,15 +66,14 @@ Expected<Plan> plan_conventional(const Task &task, std::uint64_t max_samples) {
     plan.task = task;
     plan.path = raw_polyline(task);
     plan.law = uniform_time_law(plan.path, task.assigned_velocity);
-    auto samples = sample_time_law(task.arm, plan.path, plan.law, task.sample_period, max_samples);
-    if (!samples)
-        return samples.error();
-    plan.samples = std::move(samples.value());
-    plan.measures = measure(task, plan.path, plan.samples);
+    if (auto fits = check_sample_count(plan.law.duration, task.sample_period, max_samples); !fits)
+        return fits.error();
+    if (auto measured = measure_samples(plan); !measured)
+        return measured.error();
     plan.attempts = 1;
     plan.claimed_limits = task.accel_limit.cwiseMax(plan.measures.peak_accel);
-    attach_stop_reserve(plan);
-    plan.events = place_events(task, plan.path, plan.samples);
+    if (auto reserved = attach_stop_reserve(plan); !reserved)
+        return reserved.error();
     return plan;
 }
 

@@ -72,20 +72,20 @@ Expected<Plan> plan_on_path(const Task &task, const PlannedPath &path,
         if (!law)
             return law.error();
         done("time law");
-        auto samples = sample_time_law(task.arm, plan.path, law.value(), task.sample_period,
-                                       options.max_samples);
-        if (!samples)
-            return samples.error();
+        if (auto fits = check_sample_count(law->duration, task.sample_period,
+                                           options.max_samples);
+            !fits)
+            return fits.error();
         plan.law = std::move(law.value());
-        plan.samples = std::move(samples.value());
-        done("sampling");
-        plan.measures = measure(task, plan.path, plan.samples);
-        done("measuring");
+        if (auto measured = measure_samples(plan); !measured)
+            return measured.error();
+        done("sampling and measuring");
         if (!plan.measures.within_joint_limits)
             return Error{"sampling", "a sample breaks a joint position limit"};
         if (plan.measures.meets_limits()) {
-            attach_stop_reserve(plan);
-            plan.events = place_events(task, plan.path, plan.samples);
+            if (auto reserved = attach_stop_reserve(plan); !reserved)
+                return reserved.error();
+            done("stop reserve");
             return plan;
         }
         // Tighten by the measured excess (and a little more) and plan again.
@@ -154,8 +154,7 @@ Expected<Plan> plan_paper(const Task &task, const PaperOptions &options) {
         auto planned = plan_on_path(task, path.value(), allowance, options);
         if (!planned || !task.servo)
             return planned;
-        Plan &plan = planned.value();
-        plan.servo = predict_servo(task, plan.path, plan.samples, *task.servo);
+        Plan &plan = planned.value(); // plan.servo: measured with its samples
         if (options.progress)
             options.progress("servo model (round " + std::to_string(round) + ")");
         plan.servo_target = path_target;

@@ -141,7 +141,7 @@ std::string report_text(const Plan &plan) {
         out << "\n";
     }
     out << "\ntotal duration " << fixed("%.6g", plan.law.duration) << " s, "
-        << plan.samples.q.size() << " samples\n";
+        << plan.sample_count << " samples\n";
     out << "measured on the sampled data:\n";
     for (int j = 0; j < 3; ++j)
         out << "  joint " << j + 1 << " peak |qdd| " << fixed("%.6g", m.peak_accel[j])
@@ -160,7 +160,7 @@ std::string report_text(const Plan &plan) {
             << " rad/s^3, ratio to limit " << fixed("%.6f", m.jerk_ratio[j])
             << (m.jerk_ratio[j] > 1.0 ? "  VIOLATED" : "") << "\n";
     if (m.over_limit_samples > 0)
-        out << "  " << m.over_limit_samples << " of " << plan.samples.q.size()
+        out << "  " << m.over_limit_samples << " of " << plan.sample_count
             << " samples exceed a joint acceleration limit\n";
     out << "  peak speed " << fixed("%.6g", m.peak_speed) << " m/s, ratio to v_a "
         << fixed("%.9f", m.speed_ratio) << (m.speed_ratio > 1.0 ? "  VIOLATED" : "") << "\n";
@@ -254,7 +254,7 @@ std::string report_json(const Plan &plan) {
           << ", \"duration\": " << num(l.held_time) << "}}";
     }
     o << "],\n  \"duration\": " << num(plan.law.duration) << ",\n  \"samples\": "
-      << plan.samples.q.size() << ",\n  \"measured\": {\"peak_joint_acceleration\": ["
+      << plan.sample_count << ",\n  \"measured\": {\"peak_joint_acceleration\": ["
       << num(m.peak_accel[0]) << ", " << num(m.peak_accel[1]) << ", " << num(m.peak_accel[2])
       << "], \"joint_acceleration_ratio\": [" << num(m.accel_ratio[0]) << ", "
       << num(m.accel_ratio[1]) << ", " << num(m.accel_ratio[2]) << "], \"over_limit_samples\": "

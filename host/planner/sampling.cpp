@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 
 extern "C" {
 #include "rig_taught_data.h" // RIG_TD_MAX_SAMPLES
@@ -10,32 +11,6 @@ extern "C" {
 
 namespace rig {
 
-namespace {
-
-struct Sampler {
-    const ArmGeometry &arm;
-    const PlannedPath &path;
-    SampledTrajectory &out;
-    std::vector<double> offset; // path parameter at each piece's start
-
-    Expected<bool> add(int piece_index, double s_local) {
-        const Piece &piece = path.pieces[static_cast<std::size_t>(piece_index)];
-        const Vec3 p = piece_point(path, piece, s_local);
-        const IkResult ik = inverse(arm, p);
-        if (ik.status != IkStatus::ok)
-            return Error{"sampling", "a sample left the workspace: " + ik.why};
-        const Vec3 q = out.q.empty() ? ik.q : unwrap_near(ik.q, out.q.back());
-        out.q.push_back(q);
-        out.p.push_back(forward(arm, q));
-        out.s.push_back(offset[static_cast<std::size_t>(piece_index)] +
-                        std::clamp(s_local, 0.0, piece.length));
-        // Line i lies on segment i; the arc of corner i lies between segments i and i + 1.
-        out.near_segments.push_back({piece.index, piece.is_arc ? piece.index + 1 : -1});
-        return true;
-    }
-};
-
-} // namespace
 
 double sample_count(double duration, double period) {
     // k = 0 .. ceil(duration / t_s).
@@ -60,6 +35,57 @@ Expected<bool> check_sample_count(double duration, double period, std::uint64_t 
     return Error{"sampling", buf};
 }
 
+SampleGenerator::SampleGenerator(const ArmGeometry &arm, const PlannedPath &path,
+                                 const TimeLaw &law, double period)
+    : arm_(arm), path_(path), law_(law), period_(period) {
+    double total = 0;
+    for (const Piece &piece : path.pieces) {
+        offset_.push_back(total);
+        total += piece.length;
+    }
+    steps_ = static_cast<long>(std::ceil(law.duration / period));
+}
+
+Expected<bool> SampleGenerator::next(Sample &out) {
+    // No sample is repeated at either end: the runtime holds the plan at its first sample
+    // before it and at its last after it (rig_sample_check.h), and measure() checks the
+    // differences across both holds, so k = 0 is the start at rest and the first k t_s >= T
+    // the end at rest.
+    const double t = static_cast<double>(k_) * period_;
+    int piece_index = static_cast<int>(path_.pieces.size()) - 1;
+    double s_local = path_.pieces.back().length; // exactly the end point
+    if (!(t >= law_.duration || law_.spans.empty())) {
+        while (span_ + 1 < law_.spans.size() &&
+               t >= law_.spans[span_].t0 + law_.spans[span_].duration)
+            ++span_;
+        const Span &sp = law_.spans[span_];
+        const double tau = std::clamp(t - sp.t0, 0.0, sp.duration);
+        piece_index = sp.piece;
+        s_local = sp.s0 + sp.v0 * tau + 0.5 * sp.a * tau * tau + sp.j * tau * tau * tau / 6.0;
+    }
+    const Piece &piece = path_.pieces[static_cast<std::size_t>(piece_index)];
+    const IkResult ik = inverse(arm_, piece_point(path_, piece, s_local));
+    if (ik.status != IkStatus::ok)
+        return Error{"sampling", "a sample left the workspace: " + ik.why};
+    out.q = k_ == 0 ? ik.q : unwrap_near(ik.q, previous_q_);
+    out.p = forward(arm_, out.q);
+    out.s = offset_[static_cast<std::size_t>(piece_index)] + std::clamp(s_local, 0.0, piece.length);
+    // Line i lies on segment i; the arc of corner i lies between segments i and i + 1.
+    out.near_segments = {piece.index, piece.is_arc ? piece.index + 1 : -1};
+    previous_q_ = out.q;
+    ++k_;
+    return true;
+}
+
+void SampleDigest::add(const Sample &sample) {
+    const double fields[7] = {sample.q[0], sample.q[1], sample.q[2], sample.p[0],
+                              sample.p[1], sample.p[2], sample.s};
+    unsigned char bytes[sizeof fields];
+    std::memcpy(bytes, fields, sizeof fields);
+    for (const unsigned char b : bytes)
+        value = (value ^ b) * 1099511628211ull;
+}
+
 Expected<SampledTrajectory> sample_time_law(const ArmGeometry &arm, const PlannedPath &path,
                                             const TimeLaw &law, double period,
                                             std::uint64_t max_samples) {
@@ -67,36 +93,15 @@ Expected<SampledTrajectory> sample_time_law(const ArmGeometry &arm, const Planne
         return fits.error();
     SampledTrajectory out;
     out.period = period;
-    Sampler sampler{arm, path, out, {}};
-    double total = 0;
-    for (const Piece &piece : path.pieces) {
-        sampler.offset.push_back(total);
-        total += piece.length;
-    }
-    const int last_piece = static_cast<int>(path.pieces.size()) - 1;
-    const double end_s = path.pieces.back().length;
-    const auto steps = static_cast<long>(std::ceil(law.duration / period));
-
-    // No sample is repeated at either end: the runtime holds the plan at its first sample
-    // before it and at its last after it (rig_sample_check.h), and measure() checks the
-    // differences across both holds, so k = 0 is the start at rest and the first k t_s >= T
-    // the end at rest.
-    std::size_t span = 0;
-    for (long k = 0; k <= steps; ++k) {
-        const double t = static_cast<double>(k) * period;
-        if (t >= law.duration || law.spans.empty()) {
-            if (auto r = sampler.add(last_piece, end_s); !r) // exactly the end point
-                return r.error();
-            continue;
-        }
-        while (span + 1 < law.spans.size() &&
-               t >= law.spans[span].t0 + law.spans[span].duration)
-            ++span;
-        const Span &sp = law.spans[span];
-        const double tau = std::clamp(t - sp.t0, 0.0, sp.duration);
-        const double s = sp.s0 + sp.v0 * tau + 0.5 * sp.a * tau * tau + sp.j * tau * tau * tau / 6.0;
-        if (auto r = sampler.add(sp.piece, s); !r)
+    SampleGenerator samples(arm, path, law, period);
+    Sample x;
+    for (std::size_t k = 0; k < samples.count(); ++k) {
+        if (auto r = samples.next(x); !r)
             return r.error();
+        out.q.push_back(x.q);
+        out.p.push_back(x.p);
+        out.s.push_back(x.s);
+        out.near_segments.push_back(x.near_segments);
     }
     return out;
 }

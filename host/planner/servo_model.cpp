@@ -48,23 +48,44 @@ std::size_t servo_settle_samples(const ServoPoles &poles, double period) {
     return static_cast<std::size_t>(std::ceil(10.0 / slowest / period));
 }
 
+ServoLoop::ServoLoop(const ServoPoles &poles, double period) : period_(period) {
+    const SampledLoop loop = sampled_loop(poles, period);
+    phi_ = loop.phi;
+    g_u_ = loop.g_u;
+    g_w_ = loop.g_w;
+}
+
+bool ServoLoop::feed(const Vec3 &r, Vec3 &y) {
+    if (!started_) {
+        for (int j = 0; j < 3; ++j)
+            x_[static_cast<std::size_t>(j)] = Eigen::Vector2d(r[j], 0.0); // at rest on the first
+        started_ = true;
+        previous_ = r;
+        return false;
+    }
+    for (int j = 0; j < 3; ++j) {
+        Eigen::Vector2d &x = x_[static_cast<std::size_t>(j)];
+        y[j] = x[0];
+        const double u = previous_[j], next = r[j];
+        x = phi_ * x + g_u_ * u + g_w_ * ((next - u) / period_);
+    }
+    previous_ = r;
+    return true;
+}
+
 std::vector<Vec3> servo_response(const ServoPoles &poles, const std::vector<Vec3> &q,
                                  double period, std::size_t settle_samples) {
     std::vector<Vec3> y;
     if (q.empty())
         return y;
-    const SampledLoop loop = sampled_loop(poles, period);
+    ServoLoop loop(poles, period);
     const std::size_t n = q.size() + settle_samples;
-    y.resize(n);
-    const auto reference = [&](std::size_t k) { return q[std::min(k, q.size() - 1)]; };
-    for (int j = 0; j < 3; ++j) {
-        Eigen::Vector2d x(q.front()[j], 0.0); // at rest on the first sample
-        for (std::size_t k = 0; k < n; ++k) {
-            y[k][j] = x[0];
-            const double u = reference(k)[j], next = reference(k + 1)[j];
-            x = loop.phi * x + loop.g_u * u + loop.g_w * ((next - u) / period);
-        }
-    }
+    y.reserve(n);
+    Vec3 out;
+    // The reference is q, then held at q.back() (n + 1 points: the last step ends there too).
+    for (std::size_t k = 0; k <= n; ++k)
+        if (loop.feed(q[std::min(k, q.size() - 1)], out))
+            y.push_back(out);
     return y;
 }
 
@@ -76,63 +97,97 @@ std::size_t servo_substeps(const Task &task) {
     return static_cast<std::size_t>(std::clamp(std::ceil(step / (1e-3 * task.allowance)), 1.0, 64.0));
 }
 
-ServoPrediction predict_servo(const Task &task, const PlannedPath &path,
-                              const SampledTrajectory &samples, const ServoPoles &poles) {
-    ServoPrediction out;
-    out.poles = poles;
-    const std::vector<Vec3> &w = path.waypoints;
-    const int segments = static_cast<int>(w.size()) - 1;
-    const int corners = static_cast<int>(path.corners.size());
-    out.corner_peak.assign(path.corners.size(), 0.0);
-    const std::size_t n = samples.q.size();
-    if (n == 0 || segments < 1)
-        return out;
+ServoPredictor::ServoPredictor(const Task &task, const PlannedPath &path,
+                               const ServoPoles &poles, double period)
+    : task_(task), path_(path), m_(servo_substeps(task)),
+      h_(period / static_cast<double>(m_)),
+      // The realized point lags its sample by about -1/mu1 - 1/mu2: it is looked for on the
+      // objective segments beside the samples of ten times that lag before it (and one more
+      // segment each way), an upper bound on its distance to the whole objective path.
+      back_(static_cast<std::size_t>(
+          std::ceil(10.0 * (1.0 / std::fabs(poles.mu1) + 1.0 / std::fabs(poles.mu2)) / period))),
+      loop_(poles, h_) {
+    out_.poles = poles;
+    out_.corner_peak.assign(path.corners.size(), 0.0);
+}
+
+void ServoPredictor::feed(const Vec3 &r) {
+    Vec3 y;
+    if (loop_.feed(r, y))
+        evaluate(y);
+}
+
+void ServoPredictor::interpolate(const Vec3 &from, const Vec3 &to) {
     // The reference is linear within each period, so the response at m points a period is
     // that of the same loop at period t_s / m fed the interpolated reference: exact too.
-    const std::size_t m = servo_substeps(task);
-    const double h = samples.period / static_cast<double>(m);
-    std::vector<Vec3> fine;
-    fine.reserve((n - 1) * m + 1);
-    for (std::size_t k = 0; k + 1 < n; ++k)
-        for (std::size_t i = 0; i < m; ++i)
-            fine.push_back(samples.q[k] + (samples.q[k + 1] - samples.q[k]) *
-                                              (static_cast<double>(i) / static_cast<double>(m)));
-    fine.push_back(samples.q.back());
-    const std::vector<Vec3> y = servo_response(poles, fine, h, servo_settle_samples(poles, h));
-    // The realized point lags its sample by about -1/mu1 - 1/mu2: it is looked for on the
-    // objective segments beside the samples of ten times that lag before it (and one more
-    // segment each way), an upper bound on its distance to the whole objective path.
-    const double lag = 1.0 / std::fabs(poles.mu1) + 1.0 / std::fabs(poles.mu2);
-    const std::size_t back = static_cast<std::size_t>(std::ceil(10.0 * lag / samples.period));
-    for (std::size_t f = 0; f < y.size(); ++f) {
-        const std::size_t now = std::min(f / m, n - 1), then = now > back ? now - back : 0;
-        const int lo = std::max(0, samples.near_segments[then][0] - 1);
-        const int hi = std::min(segments - 1, std::max(samples.near_segments[now][0],
-                                                       samples.near_segments[now][1]) + 1);
-        const Vec3 p = forward(task.arm, y[f]);
-        double d = std::numeric_limits<double>::infinity();
-        for (int s = lo; s <= hi; ++s)
-            d = std::min(d, segment_distance(w, s, p));
-        if (d > out.peak_deviation) {
-            out.peak_deviation = d;
-            out.peak_time = static_cast<double>(f) * h;
-            out.peak_point = p;
-        }
-        // Corner c sits at waypoint c + 1, between segments c and c + 1.
-        int nearest = -1;
-        double nearest_distance = std::numeric_limits<double>::infinity();
-        for (int c = std::max(0, lo - 1); c <= std::min(corners - 1, hi); ++c) {
-            const double r = (p - w[static_cast<std::size_t>(c) + 1]).norm();
-            if (r < nearest_distance) {
-                nearest_distance = r;
-                nearest = c;
-            }
-        }
-        if (nearest >= 0)
-            out.corner_peak[static_cast<std::size_t>(nearest)] =
-                std::max(out.corner_peak[static_cast<std::size_t>(nearest)], d);
+    for (std::size_t i = 0; i < m_; ++i)
+        feed(from + (to - from) * (static_cast<double>(i) / static_cast<double>(m_)));
+}
+
+void ServoPredictor::add(const Sample &sample) {
+    if (n_ > 0)
+        interpolate(last_q_, sample.q);
+    near_.push_back(sample.near_segments);
+    last_q_ = sample.q;
+    ++n_;
+}
+
+void ServoPredictor::evaluate(const Vec3 &y) {
+    const std::vector<Vec3> &w = path_.waypoints;
+    const int segments = static_cast<int>(w.size()) - 1;
+    const int corners = static_cast<int>(path_.corners.size());
+    const std::size_t last = static_cast<std::size_t>(n_) - 1;
+    const std::size_t now = std::min(f_ / m_, last), then = now > back_ ? now - back_ : 0;
+    // Segments of samples before `then` are never looked at again.
+    while (first_ < then) {
+        near_.pop_front();
+        ++first_;
     }
-    return out;
+    const std::array<int, 2> &near_then = near_[then - first_], &near_now = near_[now - first_];
+    const int lo = std::max(0, near_then[0] - 1);
+    const int hi = std::min(segments - 1, std::max(near_now[0], near_now[1]) + 1);
+    const Vec3 p = forward(task_.arm, y);
+    double d = std::numeric_limits<double>::infinity();
+    for (int s = lo; s <= hi; ++s)
+        d = std::min(d, segment_distance(w, s, p));
+    if (d > out_.peak_deviation) {
+        out_.peak_deviation = d;
+        out_.peak_time = static_cast<double>(f_) * h_;
+        out_.peak_point = p;
+    }
+    // Corner c sits at waypoint c + 1, between segments c and c + 1.
+    int nearest = -1;
+    double nearest_distance = std::numeric_limits<double>::infinity();
+    for (int c = std::max(0, lo - 1); c <= std::min(corners - 1, hi); ++c) {
+        const double r = (p - w[static_cast<std::size_t>(c) + 1]).norm();
+        if (r < nearest_distance) {
+            nearest_distance = r;
+            nearest = c;
+        }
+    }
+    if (nearest >= 0)
+        out_.corner_peak[static_cast<std::size_t>(nearest)] =
+            std::max(out_.corner_peak[static_cast<std::size_t>(nearest)], d);
+    ++f_;
+}
+
+ServoPrediction ServoPredictor::finish() {
+    if (n_ == 0 || path_.waypoints.size() < 2)
+        return out_;
+    // Through the last sample, and on at it until the loop has settled (the last step ends
+    // at it too).
+    const std::size_t settle = servo_settle_samples(out_.poles, h_);
+    for (std::size_t i = 0; i <= settle + 1; ++i)
+        feed(last_q_);
+    return out_;
+}
+
+ServoPrediction predict_servo(const Task &task, const PlannedPath &path,
+                              const SampledTrajectory &samples, const ServoPoles &poles) {
+    ServoPredictor predictor(task, path, poles, samples.period);
+    for (std::size_t k = 0; k < samples.q.size(); ++k)
+        predictor.add(Sample{samples.q[k], samples.p[k], samples.s[k], samples.near_segments[k]});
+    return predictor.finish();
 }
 
 } // namespace rig

@@ -16,7 +16,11 @@
 #include "sampling.hpp"
 #include "task.hpp"
 
+#include <Eigen/Dense>
+
+#include <array>
 #include <cstddef>
+#include <deque>
 #include <vector>
 
 namespace rig {
@@ -43,6 +47,53 @@ std::size_t servo_settle_samples(const ServoPoles &poles, double period);
 
 // Points a period at which the prediction is evaluated (1 to 64).
 std::size_t servo_substeps(const Task &task);
+
+// The closed loop of every joint fed its reference one point at a time, period apart, from
+// rest at the first: feed(r) gives the response at the point before r (the reference is
+// linear between the two, and the step exact).
+class ServoLoop {
+public:
+    ServoLoop(const ServoPoles &poles, double period);
+    // False for the first point (nothing before it); else y is the response at the previous.
+    bool feed(const Vec3 &r, Vec3 &y);
+
+private:
+    Eigen::Matrix2d phi_;
+    Eigen::Vector2d g_u_, g_w_;
+    double period_;
+    bool started_ = false;
+    Vec3 previous_{0, 0, 0};
+    std::array<Eigen::Vector2d, 3> x_; // [y, y'] per joint
+};
+
+// predict_servo's prediction for samples fed one at a time, in order, holding only the
+// lag's window of their segments: the planner streams its samples through it (memory
+// O(lag), not O(samples)).
+class ServoPredictor {
+public:
+    ServoPredictor(const Task &task, const PlannedPath &path, const ServoPoles &poles,
+                   double period);
+    void add(const Sample &sample);
+    ServoPrediction finish();
+
+private:
+    void interpolate(const Vec3 &from, const Vec3 &to); // feeds the substeps from `from`
+    void feed(const Vec3 &r);
+    void evaluate(const Vec3 &y); // the response at fine point f_
+    const Task &task_;
+    const PlannedPath &path_;
+    std::size_t m_;      // servo_substeps
+    double h_;           // period / m
+    std::size_t back_;   // samples of ten lags
+    ServoLoop loop_;
+    ServoPrediction out_;
+    std::size_t f_ = 0;  // fine points evaluated
+    long n_ = 0;         // samples added
+    Vec3 last_q_{0, 0, 0};
+    // near_segments of samples first_ .. n_ - 1 (then .. now of the newest fine point)
+    std::deque<std::array<int, 2>> near_;
+    std::size_t first_ = 0;
+};
 
 ServoPrediction predict_servo(const Task &task, const PlannedPath &path,
                               const SampledTrajectory &samples, const ServoPoles &poles);

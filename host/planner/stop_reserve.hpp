@@ -15,11 +15,16 @@ struct StopReserve {
     double distance = 0;             // m along the tool path, for that stop
 };
 
-// The worst stop at `share` of the claimed limits (1: an operator stop; the runtime's
-// gentlest, RIG_PLAYBACK_GENTLE_STOP, sets the reserve).
-StopReserve stop_reserve(const Plan &plan, double share);
+// The worst stops at the claimed limits (full: an operator stop) and at the runtime's
+// gentlest share of them (RIG_PLAYBACK_GENTLE_STOP, which sets the reserve), from the
+// plan's samples streamed once more (an error only if they leave the workspace, which the
+// measured samples did not).
+struct StopReserves {
+    StopReserve full, gentle;
+};
+Expected<StopReserves> stop_reserves(const Plan &plan);
 
-// Fills plan.stop_* from stop_reserve(plan).
-void attach_stop_reserve(Plan &plan);
+// Fills plan.stop_* from stop_reserves(plan).
+Expected<bool> attach_stop_reserve(Plan &plan);
 
 } // namespace rig

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <ostream>
 
 namespace rig {
@@ -22,13 +23,13 @@ Expected<TaughtData> header_of(const Plan &plan) {
     header.stop_samples = plan.stop_samples;
     header.joint_count = 3;
     header.period_ns = static_cast<std::uint32_t>(std::llround(plan.task.sample_period * 1e9));
-    header.sample_count = static_cast<std::uint32_t>(plan.samples.q.size());
+    header.sample_count = static_cast<std::uint32_t>(plan.sample_count);
     for (int j = 0; j < 3; ++j)
         header.accel_limit[j] = plan.claimed_limits[j];
     std::snprintf(header.robot_model, sizeof header.robot_model, "%s",
                   plan.task.robot_model.c_str());
     std::snprintf(header.planner, sizeof header.planner, "%s", plan.planner.c_str());
-    if (plan.samples.q.size() > RIG_TD_MAX_SAMPLES)
+    if (plan.sample_count > RIG_TD_MAX_SAMPLES)
         return Error{"taught data", "too many samples for the format"};
     // A plan with events (a program's M3/M5 ...) is written in version 3, with its event
     // track; one without stays in version 2, which every reader since it reads.
@@ -47,8 +48,23 @@ Expected<TaughtData> header_of(const Plan &plan) {
     return data;
 }
 
-// Vec3 is three contiguous doubles: the writer reads a sample where it lies.
-const double *sample_of(const Plan &plan, std::uint32_t k) { return plan.samples.q[k].data(); }
+// The encoded taught data, put piece by piece; the samples made again as the writer asks
+// for them (in order, k = 0, 1, ...), and checked against those measured.
+bool stream_plan(const Plan &plan, const TaughtData &data,
+                 const std::function<bool(const std::uint8_t *, std::size_t)> &put,
+                 std::string &error) {
+    PlanSamples samples(plan);
+    // Vec3 is three contiguous doubles: the writer reads the sample where it lies.
+    if (!stream_taught_data(
+            data.header, data.events, [&](std::uint32_t) { return samples.next().q.data(); },
+            put, error))
+        return false;
+    if (auto same = samples.check(); !same) {
+        error = same.error().text();
+        return false;
+    }
+    return true;
+}
 
 } // namespace
 
@@ -61,9 +77,8 @@ Expected<bool> check_taught_data(const Plan &plan) {
     const rig_td_result r = rig_td_writer_begin(&writer, &data->header, header);
     if (r != RIG_TD_HEADER)
         return Error{"taught data", std::string("header refused: ") + rig_td_result_text(r)};
-    for (const Vec3 &q : plan.samples.q)
-        if (!q.allFinite())
-            return Error{"taught data", "a sample is not a finite number"};
+    if (!plan.samples_finite)
+        return Error{"taught data", "a sample is not a finite number"};
     return true;
 }
 
@@ -73,8 +88,8 @@ bool write_taught_data(const Plan &plan, std::ostream &out, std::string &error) 
         error = data.error().text();
         return false;
     }
-    return stream_taught_data(
-               data->header, data->events, [&](std::uint32_t k) { return sample_of(plan, k); },
+    return stream_plan(
+               plan, data.value(),
                [&](const std::uint8_t *piece, std::size_t size) {
                    out.write(reinterpret_cast<const char *>(piece),
                              static_cast<std::streamsize>(size));
@@ -90,8 +105,8 @@ Expected<std::vector<std::uint8_t>> taught_data_bytes(const Plan &plan) {
         return data.error();
     std::vector<std::uint8_t> bytes;
     std::string error;
-    if (!stream_taught_data(
-            data->header, data->events, [&](std::uint32_t k) { return sample_of(plan, k); },
+    if (!stream_plan(
+            plan, data.value(),
             [&](const std::uint8_t *piece, std::size_t size) {
                 bytes.insert(bytes.end(), piece, piece + size);
                 return true;
