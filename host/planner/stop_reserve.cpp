@@ -1,7 +1,7 @@
 #include "stop_reserve.hpp"
 
 #include <algorithm>
-#include <deque>
+#include <vector>
 #include <optional>
 
 extern "C" {
@@ -18,25 +18,36 @@ namespace {
 class StopWindow {
 public:
     explicit StopWindow(const Plan &plan)
-        : samples_(plan.task.arm, plan.path, plan.law, plan.task.sample_period) {}
+        : samples_(plan.task.arm, plan.path, plan.law, plan.task.sample_period),
+          ring_(64) {}
     struct Held {
-        Sample sample;
         rig_pos q[RIG_MAX_JOINTS]; // as push_sample queues it
+        Vec3 p;                    // the tool position, for the stop's distance
     };
+    // Sample k (k >= first_): in a ring of a power of two slots (an index is a mask, the stop
+    // asks for some hundred samples every tick), doubled when a stop reads further ahead.
     const Held &at(std::size_t k) {
-        while (first_ + held_.size() <= k) {
-            Held h{};
-            if (auto r = samples_.next(h.sample); !r)
+        if (k < next_)
+            return ring_[k & (ring_.size() - 1)];
+        while (next_ <= k) {
+            if (next_ - first_ == ring_.size())
+                grow();
+            Sample x;
+            if (auto r = samples_.next(x); !r && !error_)
                 error_ = r.error();
+            Held &h = ring_[next_ & (ring_.size() - 1)];
             for (int j = 0; j < 3; ++j)
-                h.q[j] = rig_pos_from_rad(h.sample.q[j]);
-            held_.push_back(h);
+                h.q[j] = rig_pos_from_rad(x.q[j]);
+            h.p = x.p;
+            ++next_;
         }
-        return held_[k - first_];
+        return ring_[k & (ring_.size() - 1)];
     }
+    // Between stops: samples before k are not read again, and no pointer into a ring the
+    // last stop outgrew is left.
     void drop_before(std::size_t k) {
-        for (; first_ < k && !held_.empty(); ++first_)
-            held_.pop_front();
+        first_ = std::max(first_, std::min(k, next_));
+        retired_.clear();
     }
     std::size_t count() const { return samples_.count(); }
     const std::optional<Error> &error() const { return error_; }
@@ -45,9 +56,18 @@ public:
     }
 
 private:
+    void grow() {
+        std::vector<Held> bigger(2 * ring_.size());
+        for (std::size_t i = first_; i < next_; ++i)
+            bigger[i & (bigger.size() - 1)] = ring_[i & (ring_.size() - 1)];
+        // The stop under way holds pointers into the old ring (its window): kept until it ends.
+        retired_.push_back(std::move(ring_));
+        ring_ = std::move(bigger);
+    }
     SampleGenerator samples_;
-    std::deque<Held> held_; // samples first_ .. first_ + held_.size() - 1
-    std::size_t first_ = 0;
+    std::vector<Held> ring_;  // samples first_ .. next_ - 1, sample i at i mod ring_.size()
+    std::vector<std::vector<Held>> retired_;
+    std::size_t first_ = 0, next_ = 0;
     std::optional<Error> error_;
 };
 
@@ -81,7 +101,7 @@ Expected<StopReserves> stop_reserves(const Plan &plan) {
             const std::size_t last = std::min(std::size_t(count) - 1,
                                               std::size_t(need.from_sample) + need.samples_ahead);
             for (std::size_t j = need.from_sample; j < last; ++j)
-                out[i].distance += (window.at(j + 1).sample.p - window.at(j).sample.p).norm();
+                out[i].distance += (window.at(j + 1).p - window.at(j).p).norm();
         }
     }
     if (window.error())

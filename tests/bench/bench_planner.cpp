@@ -70,7 +70,7 @@ void bench(const char *name, const rig::Task &raw, int repeats) {
     }
     std::printf("%-22s %4zu corners, path %.3f m, %7zu samples, duration %8.3f s: paper %.4f s "
                 "(%d plan(s)), conventional %.4f s\n",
-                name, plan->path.corners.size(), plan->path.length(), plan->samples.q.size(),
+                name, plan->path.corners.size(), plan->path.length(), plan->sample_count,
                 plan->law.duration, best, plan->attempts, best_conv);
 }
 

@@ -133,13 +133,15 @@ void paper_program_is_the_paper_task(void **) {
     for (std::size_t i = 0; i < 4; ++i)
         assert_true(from_gcode.waypoints[i] == checked->waypoints[i]);
     assert_true(from_gcode.allowance == 0.004 && from_gcode.assigned_velocity == 0.4);
-    const rig::Plan a = plan_of(from_gcode), b = plan_of(checked.value());
-    assert_int_equal(a.samples.q.size(), b.samples.q.size());
+    const rig::Plan plan_a = plan_of(from_gcode), plan_b = plan_of(checked.value());
+    const rig::SampledTrajectory a = rig::samples_of(plan_a).value(),
+                                 b = rig::samples_of(plan_b).value();
+    assert_int_equal(a.q.size(), b.q.size());
     double worst = 0;
-    for (std::size_t k = 0; k < a.samples.q.size(); ++k)
-        worst = std::max(worst, (a.samples.q[k] - b.samples.q[k]).cwiseAbs().maxCoeff());
+    for (std::size_t k = 0; k < a.q.size(); ++k)
+        worst = std::max(worst, (a.q[k] - b.q[k]).cwiseAbs().maxCoeff());
     std::printf("paper program vs paper task: %zu samples each, largest joint difference %.3g rad\n",
-                a.samples.q.size(), worst);
+                a.q.size(), worst);
     assert_true(worst == 0.0);
 }
 

@@ -1,6 +1,6 @@
 # Planner tests and benchmarks (issue 3).
 foreach(name kinematics corner corner_g2 task_refusals time_law time_optimal jerk_law paper_task servo_model property
-             velocity_limits defaults_and_limits)
+             velocity_limits defaults_and_limits streamed_samples)
   rig_cmocka_test(test_planner_${name} test_${name}.cpp LIBS rig_planner LABELS planner)
   # As for rig_planner: Eigen at -O0 would put the suite over its time budget.
   if(CMAKE_BUILD_TYPE STREQUAL "Debug")

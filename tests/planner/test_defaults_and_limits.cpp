@@ -121,7 +121,7 @@ void sample_count_matches_the_sampler(void **) {
     auto plan = rig::plan_paper(task);
     assert_true(static_cast<bool>(plan));
     assert_true(rig::sample_count(plan->law.duration, task.sample_period) ==
-                static_cast<double>(plan->samples.q.size()));
+                static_cast<double>(plan->sample_count));
 }
 
 } // namespace

@@ -20,7 +20,7 @@ void paper_task_meets_every_limit_on_its_samples(void **) {
     assert_true(plan.ok());
     const rig::Measures &m = plan->measures;
     std::printf("paper task: duration %.6f s, %zu samples, %d attempt(s), limit factor %.4f\n",
-                plan->law.duration, plan->samples.q.size(), plan->attempts, plan->limit_factor);
+                plan->law.duration, plan->sample_count, plan->attempts, plan->limit_factor);
     for (std::size_t i = 0; i < plan->path.corners.size(); ++i)
         std::printf("  corner %zu: r %.4f mm, v_t^max at the planning limits %.4f m/s (joint %d), speed %.4f m/s\n", i,
                     plan->path.corners[i].radius * 1e3, plan->law.corners[i].arc.v_t_max,
@@ -42,8 +42,9 @@ void paper_task_starts_and_ends_at_rest_at_its_points(void **) {
     const rig::Task task = paper_task();
     auto plan = rig::plan_paper(task);
     assert_true(plan.ok());
-    const auto &p = plan->samples.p;
-    const auto &q = plan->samples.q;
+    const rig::SampledTrajectory samples = rig::samples_of(plan.value()).value();
+    const auto &p = samples.p;
+    const auto &q = samples.q;
     assert_true((p.front() - task.waypoints.front()).norm() < 1e-12);
     assert_true((p.back() - task.waypoints.back()).norm() < 1e-12);
     // No sample is repeated at either end (the runtime holds the first and the last): the
@@ -128,7 +129,8 @@ void conventional_method_violates_the_acceleration_limits(void **) {
     for (int j = 0; j < 3; ++j)
         assert_true(m.accel_ratio[j] > 1.0);
     // Not only at the start and end (where it jumps from rest to v_a): at the corners too.
-    const auto &q = plan->samples.q;
+    const rig::SampledTrajectory samples = rig::samples_of(plan.value()).value();
+    const auto &q = samples.q;
     double corner_ratio = 0;
     for (std::size_t k = 4; k + 4 < q.size(); ++k)
         for (int j = 0; j < 3; ++j)
@@ -158,6 +160,7 @@ void taught_data_reads_back_sample_for_sample(void **) {
     assert_true(plan.ok());
     auto bytes = rig::taught_data_bytes(plan.value());
     assert_true(bytes.ok());
+    const rig::SampledTrajectory samples = rig::samples_of(plan.value()).value();
     rig_td_reader reader;
     rig_td_reader_init(&reader);
     const uint8_t *data = bytes->data();
@@ -171,19 +174,19 @@ void taught_data_reads_back_sample_for_sample(void **) {
         assert_true(r >= 0);
         if (r == RIG_TD_HEADER) {
             assert_int_equal(reader.header.period_ns, 1000000);
-            assert_int_equal(reader.header.sample_count, plan->samples.q.size());
+            assert_int_equal(reader.header.sample_count, samples.q.size());
             assert_string_equal(reader.header.planner, "rig-plan/paper");
             assert_string_equal(reader.header.robot_model, "rig-default-3r");
             assert_true(reader.header.accel_limit[2] == 11.8);
         }
         if (r == RIG_TD_SAMPLE) {
             for (int j = 0; j < 3; ++j)
-                assert_true(reader.sample[j] == plan->samples.q[k][j]);
+                assert_true(reader.sample[j] == samples.q[k][j]);
             ++k;
         }
     }
     assert_int_equal(rig_td_reader_finish(&reader), RIG_TD_COMPLETE);
-    assert_int_equal(k, plan->samples.q.size());
+    assert_int_equal(k, samples.q.size());
 }
 
 void csv_round_trips_the_samples(void **) {
@@ -197,7 +200,7 @@ void csv_round_trips_the_samples(void **) {
         at = csv.find('\n', at) + 1;
     double t, q1;
     assert_int_equal(std::sscanf(csv.c_str() + at, "%lf,%lf", &t, &q1), 2);
-    assert_true(q1 == plan->samples.q[98][0]);
+    assert_true(q1 == rig::samples_of(plan.value())->q[98][0]);
 }
 
 void report_json_names_the_figures(void **) {

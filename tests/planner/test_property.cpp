@@ -54,8 +54,9 @@ struct Worst {
 
 void check_plan(const rig::Task &task, const rig::Plan &plan, int index, Worst &worst) {
     const rig::Measures &m = plan.measures;
-    const auto &q = plan.samples.q;
-    const auto &p = plan.samples.p;
+    const rig::SampledTrajectory samples = rig::samples_of(plan).value();
+    const auto &q = samples.q;
+    const auto &p = samples.p;
     const double endpoint = std::max((p.front() - task.waypoints.front()).norm(),
                                      (p.back() - task.waypoints.back()).norm());
     std::vector<double> segment_start{0};
@@ -63,10 +64,10 @@ void check_plan(const rig::Task &task, const rig::Plan &plan, int index, Worst &
         segment_start.push_back(segment_start.back() + (task.waypoints[i + 1] - task.waypoints[i]).norm());
     double backstep = 0, last = 0;
     for (std::size_t k = 0; k < q.size(); ++k) {
-        const double l = progress(plan.path, segment_start, plan.samples.near_segments[k], p[k]);
+        const double l = progress(plan.path, segment_start, samples.near_segments[k], p[k]);
         if (k > 0) {
             backstep = std::max(backstep, last - l);
-            assert_true(plan.samples.s[k] >= plan.samples.s[k - 1]);
+            assert_true(samples.s[k] >= samples.s[k - 1]);
         }
         last = l;
     }
@@ -144,7 +145,7 @@ double check_file(const rig::Task &task, const rig::Plan &plan, int index, Worst
     const auto file = read_back(plan, header);
     const auto q = rig_test::as_played(file, 1);
     assert_int_equal(header.joint_count, 3);
-    assert_int_equal(file.size(), plan.samples.q.size());
+    assert_int_equal(file.size(), plan.sample_count);
     assert_int_equal(header.sample_count, file.size());
     assert_int_equal(header.period_ns, std::llround(task.sample_period * 1e9));
     const double period = header.period_ns * 1e-9;
@@ -163,9 +164,10 @@ double check_file(const rig::Task &task, const rig::Plan &plan, int index, Worst
             fail();
         }
     }
+    const rig::SampledTrajectory samples = rig::samples_of(plan).value();
     for (std::size_t k = 0; k < file.size(); ++k)
         for (int j = 0; j < 3; ++j)
-            assert_true(file[k][j] == plan.samples.q[k][j]);
+            assert_true(file[k][j] == samples.q[k][j]);
     worst.file_accel = std::max(worst.file_accel, ratio);
     return ratio;
 }
