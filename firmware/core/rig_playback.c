@@ -153,10 +153,14 @@ rig_stop_need rig_playback_stop_from(rig_stop_source source, void *context, uint
     uint32_t ticks = 0;
     /* Bounded: the rate falls every tick it can, and the constant rate is the fallback, so a
      * plan that cannot stop within its own length is reported by its length. */
+    const rig_pos *w[RIG_PLAYBACK_WINDOW];
+    uint32_t window_at = UINT32_MAX; /* the index w was fetched for: a slow stop stays there */
     while (p.rate > 0.0f && p.index + 1u < count) {
-        const rig_pos *w[RIG_PLAYBACK_WINDOW];
-        for (uint32_t i = 0; i < RIG_PLAYBACK_WINDOW; i++) {
-            w[i] = source(context, p.index + i < count ? p.index + i : count - 1u);
+        if (p.index != window_at) {
+            for (uint32_t i = 0; i < RIG_PLAYBACK_WINDOW; i++) {
+                w[i] = source(context, p.index + i < count ? p.index + i : count - 1u);
+            }
+            window_at = p.index;
         }
         rig_playback_step(&p, w, 0.0f, share);
         ticks++;

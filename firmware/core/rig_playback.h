@@ -88,7 +88,9 @@ typedef struct rig_stop_need {
 /* One of those stops: from sample k (1 <= k, k + 1 < count) at full speed, with the limits
  * of `initialized` (rig_playback_init) at `share`. source(context, i) gives q[i] (i < count)
  * in fixed point; it is asked for samples k - 1 .. k - 1 + samples_ahead only, so a caller
- * may produce the samples as they are asked for (the planner streams them). */
+ * may produce the samples as they are asked for (the planner streams them). The last
+ * RIG_PLAYBACK_WINDOW samples it returned must stay valid until it is called again: the
+ * window is fetched anew only when the stop moves on. */
 typedef const rig_pos *(*rig_stop_source)(void *context, uint32_t index);
 rig_stop_need rig_playback_stop_from(rig_stop_source source, void *context, uint32_t count,
                                      uint32_t k, const rig_playback *initialized, float share);

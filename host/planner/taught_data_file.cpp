@@ -1,6 +1,7 @@
 // The taught data of a plan, encoded by the firmware's own writer (rig_taught_data.h), so
-// the host and the device share one implementation of the format. It is streamed from the
-// samples into the file as it is encoded: nothing the size of the samples is held twice.
+// the host and the device share one implementation of the format. It is streamed into the
+// file as it is encoded, from the samples made again one at a time: nothing the size of the
+// samples is held.
 #include "output.hpp"
 
 #include "taught_data_file.hpp" // host/common: the one encoder of taught data

@@ -108,7 +108,7 @@ Result plan_with(rig::Task task, rig::TimeLawKind law) {
     r.ok = true;
     r.duration = plan->law.duration;
     r.accel = plan->measures.worst_accel_ratio();
-    r.jerk = peak_jerk(rig::samples_of(*plan).value());
+    r.jerk = peak_jerk(rig::samples_of(plan.value()).value());
     r.speed = plan->measures.speed_ratio;
     r.deviation = plan->measures.deviation_ratio;
     r.attempts = plan->attempts;

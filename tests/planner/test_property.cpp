@@ -52,9 +52,9 @@ struct Worst {
     std::string accel_text;
 };
 
-void check_plan(const rig::Task &task, const rig::Plan &plan, int index, Worst &worst) {
+void check_plan(const rig::Task &task, const rig::Plan &plan,
+                const rig::SampledTrajectory &samples, int index, Worst &worst) {
     const rig::Measures &m = plan.measures;
-    const rig::SampledTrajectory samples = rig::samples_of(plan).value();
     const auto &q = samples.q;
     const auto &p = samples.p;
     const double endpoint = std::max((p.front() - task.waypoints.front()).norm(),
@@ -138,9 +138,10 @@ std::vector<std::array<double, 3>> read_back(const rig::Plan &plan, rig_td_heade
 
 // The limits, on the samples read back: every |q[k+1] - 2 q[k] + q[k-1]| / T^2 within the
 // task's qdd_j^max (and within what the header claims), across the holds at both ends as the
-// runtime plays them (so from rest and to rest), and the same samples the planner holds.
+// runtime plays them (so from rest and to rest), and the samples the planner measured (made again).
 // Returns the worst ratio to the limit.
-double check_file(const rig::Task &task, const rig::Plan &plan, int index, Worst &worst) {
+double check_file(const rig::Task &task, const rig::Plan &plan,
+                  const rig::SampledTrajectory &samples, int index, Worst &worst) {
     rig_td_header header;
     const auto file = read_back(plan, header);
     const auto q = rig_test::as_played(file, 1);
@@ -164,7 +165,6 @@ double check_file(const rig::Task &task, const rig::Plan &plan, int index, Worst
             fail();
         }
     }
-    const rig::SampledTrajectory samples = rig::samples_of(plan).value();
     for (std::size_t k = 0; k < file.size(); ++k)
         for (int j = 0; j < 3; ++j)
             assert_true(file[k][j] == samples.q[k][j]);
@@ -191,8 +191,10 @@ int plan_random_tasks(const rig::PaperOptions &options, int count) {
             fail();
         }
         replanned += plan->attempts > 1;
-        check_plan(task.value(), plan.value(), i, worst);
-        assert_true(check_file(task.value(), plan.value(), i, worst) <= 1.0);
+        // The plan's samples made again (the planner holds none): the ones it measured.
+        const rig::SampledTrajectory samples = rig::samples_of(plan.value()).value();
+        check_plan(task.value(), plan.value(), samples, i, worst);
+        assert_true(check_file(task.value(), plan.value(), samples, i, worst) <= 1.0);
         ++i;
     }
     std::printf("%d drawn tasks were not reachable and were redrawn; %d needed more than one plan\n",

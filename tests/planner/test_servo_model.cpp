@@ -86,7 +86,7 @@ void paper_task_prediction_is_within_rho(void **) {
     auto plan = rig::plan_paper(task());
     assert_true(plain.ok() && plan.ok());
     const rig::ServoPrediction before =
-        rig::predict_servo(plain->task, plain->path, rig::samples_of(*plain).value(), paper_poles);
+        rig::predict_servo(plain->task, plain->path, rig::samples_of(plain.value()).value(), paper_poles);
     const rig::ServoPrediction &after = *plan->servo;
     const double rho = plan->task.allowance;
     const rig::PaperOptions options;

@@ -61,7 +61,7 @@ void random_tasks_keep_their_joint_velocity_limits(void **) {
             std::fprintf(stderr, "task %d refused: %s\n", planned, plan.error().text().c_str());
             fail();
         }
-        const double ratio = velocity_ratio_of_samples(task.value(), rig::samples_of(*plan).value());
+        const double ratio = velocity_ratio_of_samples(task.value(), rig::samples_of(plan.value()).value());
         // measure() finds the same figure the test computes.
         assert_true(std::fabs(ratio - plan->measures.worst_velocity_ratio()) <= 1e-12 * ratio);
         if (!(ratio <= 1.0 && plan->measures.meets_limits() && plan->within_allowance())) {
