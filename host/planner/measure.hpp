@@ -60,7 +60,7 @@ public:
     Measures finish();
 
 private:
-    const Sample &back(std::size_t i) const; // the sample i before the last added one, held at the first
+    const Sample &back(std::size_t i) const; // the sample i before the last one added
     void second_difference(long k);          // of sample k, once q[k + 1] is known
     void third_difference(long k);           // q[k + 2] - 3 q[k + 1] + 3 q[k] - q[k - 1]
     const Vec3 &held(long k) const;          // q[k] for k within the window, held at both ends

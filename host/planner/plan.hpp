@@ -1,7 +1,9 @@
 #pragma once
 // A plan: every stage's result for one task, and the two planners that make one.
-//   task -> build_path (geometry) -> time law -> sample_time_law (sampling) -> measure
-// Output (output.hpp) only writes a Plan; nothing is written for a task that fails a stage.
+//   task -> build_path (geometry) -> time law -> measure_samples (sampling, measuring)
+//        -> stop reserve
+// Output (output.hpp) only writes a Plan, making its samples again; nothing is written for a
+// task that fails a stage.
 
 #include "event_samples.hpp"
 #include "expected.hpp"
@@ -103,8 +105,9 @@ struct PaperOptions {
     // Refuse, before sampling, a plan of more samples than this (0: only the taught-data
     // format's cap; rig-plan --max-samples).
     std::uint64_t max_samples = 0;
-    // Told the name of each stage as it ends ("time law", "sampling", "measuring", ...; with
-    // the attempt or servo round), for a progress line on long plans (rig-plan); may be empty.
+    // Told the name of each stage as it ends ("time law", "sampling and measuring", "stop
+    // reserve", ...; with the attempt or servo round), for a progress line on long plans
+    // (rig-plan); may be empty.
     std::function<void(const std::string &stage)> progress;
 };
 

@@ -39,7 +39,6 @@ public:
     // The next sample (k = 0, 1, ... count() - 1) into `out`, or an error if it leaves the
     // workspace.
     Expected<bool> next(Sample &out);
-    long index() const { return k_; } // of the next sample
 
 private:
     const ArmGeometry &arm_;
