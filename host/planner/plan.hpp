@@ -1,7 +1,9 @@
 #pragma once
 // A plan: every stage's result for one task, and the two planners that make one.
-//   task -> build_path (geometry) -> time law -> sample_time_law (sampling) -> measure
-// Output (output.hpp) only writes a Plan; nothing is written for a task that fails a stage.
+//   task -> build_path (geometry) -> time law -> measure_samples (sampling, measuring)
+//        -> stop reserve
+// Output (output.hpp) only writes a Plan, making its samples again; nothing is written for a
+// task that fails a stage.
 
 #include "event_samples.hpp"
 #include "expected.hpp"
@@ -25,7 +27,11 @@ struct Plan {
     Task task;
     PlannedPath path;
     TimeLaw law;
-    SampledTrajectory samples;
+    // The samples are never held: SampleGenerator makes them from the law, once to measure
+    // them (measure_samples) and again, bit for bit the same, to write them.
+    std::size_t sample_count = 0;
+    std::uint64_t sample_digest = 0; // SampleDigest of the samples measured
+    bool samples_finite = true;      // every joint position a finite number
     Measures measures;
     Vec3 claimed_limits{0, 0, 0}; // the acceleration limits the taught data says it honours
     double limit_factor = 1;      // the time law planned with limits * limit_factor
@@ -54,6 +60,33 @@ struct Plan {
     bool within_allowance() const { return measures.deviation_ratio <= 1.0; }
 };
 
+// The measuring pass: plan.law's samples made one at a time and measured as they are made
+// (plan.measures, sample_count, sample_digest, samples_finite, events, and with
+// task.servo, plan.servo), none held. An error if a sample leaves the workspace.
+Expected<bool> measure_samples(Plan &plan);
+
+// The samples of a plan made again for writing, one at a time, with the check that they are
+// the ones measured.
+class PlanSamples {
+public:
+    explicit PlanSamples(const Plan &plan);
+    // The next sample; after an error (which measuring would have found) a copy of the last.
+    const Sample &next();
+    // After the last: an error if one could not be made, or if they differ from the samples
+    // measured (their digest), so that a file of them is not put in place.
+    Expected<bool> check() const;
+
+private:
+    const Plan &plan_;
+    SampleGenerator samples_;
+    Sample sample_;
+    SampleDigest digest_;
+    std::optional<Error> error_;
+};
+
+// The samples of a plan whole, made again (for tests and small tools).
+Expected<SampledTrajectory> samples_of(const Plan &plan);
+
 struct PaperOptions {
     double initial_margin = 0.005; // plan with limits * (1 - margin) at first
     // ... with time_law = "time-optimal": its law bounds the constraints between its grid
@@ -72,8 +105,9 @@ struct PaperOptions {
     // Refuse, before sampling, a plan of more samples than this (0: only the taught-data
     // format's cap; rig-plan --max-samples).
     std::uint64_t max_samples = 0;
-    // Told the name of each stage as it ends ("time law", "sampling", "measuring", ...; with
-    // the attempt or servo round), for a progress line on long plans (rig-plan); may be empty.
+    // Told the name of each stage as it ends ("time law", "sampling and measuring", "stop
+    // reserve", ...; with the attempt or servo round), for a progress line on long plans
+    // (rig-plan); may be empty.
     std::function<void(const std::string &stage)> progress;
 };
 

@@ -52,10 +52,11 @@ struct Worst {
     std::string accel_text;
 };
 
-void check_plan(const rig::Task &task, const rig::Plan &plan, int index, Worst &worst) {
+void check_plan(const rig::Task &task, const rig::Plan &plan,
+                const rig::SampledTrajectory &samples, int index, Worst &worst) {
     const rig::Measures &m = plan.measures;
-    const auto &q = plan.samples.q;
-    const auto &p = plan.samples.p;
+    const auto &q = samples.q;
+    const auto &p = samples.p;
     const double endpoint = std::max((p.front() - task.waypoints.front()).norm(),
                                      (p.back() - task.waypoints.back()).norm());
     std::vector<double> segment_start{0};
@@ -63,10 +64,10 @@ void check_plan(const rig::Task &task, const rig::Plan &plan, int index, Worst &
         segment_start.push_back(segment_start.back() + (task.waypoints[i + 1] - task.waypoints[i]).norm());
     double backstep = 0, last = 0;
     for (std::size_t k = 0; k < q.size(); ++k) {
-        const double l = progress(plan.path, segment_start, plan.samples.near_segments[k], p[k]);
+        const double l = progress(plan.path, segment_start, samples.near_segments[k], p[k]);
         if (k > 0) {
             backstep = std::max(backstep, last - l);
-            assert_true(plan.samples.s[k] >= plan.samples.s[k - 1]);
+            assert_true(samples.s[k] >= samples.s[k - 1]);
         }
         last = l;
     }
@@ -137,14 +138,15 @@ std::vector<std::array<double, 3>> read_back(const rig::Plan &plan, rig_td_heade
 
 // The limits, on the samples read back: every |q[k+1] - 2 q[k] + q[k-1]| / T^2 within the
 // task's qdd_j^max (and within what the header claims), across the holds at both ends as the
-// runtime plays them (so from rest and to rest), and the same samples the planner holds.
+// runtime plays them (so from rest and to rest), and the samples the planner measured (made again).
 // Returns the worst ratio to the limit.
-double check_file(const rig::Task &task, const rig::Plan &plan, int index, Worst &worst) {
+double check_file(const rig::Task &task, const rig::Plan &plan,
+                  const rig::SampledTrajectory &samples, int index, Worst &worst) {
     rig_td_header header;
     const auto file = read_back(plan, header);
     const auto q = rig_test::as_played(file, 1);
     assert_int_equal(header.joint_count, 3);
-    assert_int_equal(file.size(), plan.samples.q.size());
+    assert_int_equal(file.size(), plan.sample_count);
     assert_int_equal(header.sample_count, file.size());
     assert_int_equal(header.period_ns, std::llround(task.sample_period * 1e9));
     const double period = header.period_ns * 1e-9;
@@ -165,7 +167,7 @@ double check_file(const rig::Task &task, const rig::Plan &plan, int index, Worst
     }
     for (std::size_t k = 0; k < file.size(); ++k)
         for (int j = 0; j < 3; ++j)
-            assert_true(file[k][j] == plan.samples.q[k][j]);
+            assert_true(file[k][j] == samples.q[k][j]);
     worst.file_accel = std::max(worst.file_accel, ratio);
     return ratio;
 }
@@ -189,8 +191,10 @@ int plan_random_tasks(const rig::PaperOptions &options, int count) {
             fail();
         }
         replanned += plan->attempts > 1;
-        check_plan(task.value(), plan.value(), i, worst);
-        assert_true(check_file(task.value(), plan.value(), i, worst) <= 1.0);
+        // The plan's samples made again (the planner holds none): the ones it measured.
+        const rig::SampledTrajectory samples = rig::samples_of(plan.value()).value();
+        check_plan(task.value(), plan.value(), samples, i, worst);
+        assert_true(check_file(task.value(), plan.value(), samples, i, worst) <= 1.0);
         ++i;
     }
     std::printf("%d drawn tasks were not reachable and were redrawn; %d needed more than one plan\n",
