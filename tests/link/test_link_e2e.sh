@@ -88,7 +88,7 @@ check held_on_the_way 0 "IDLE (ARMED )?RUNNING HOLDING RUNNING DONE" \
 # After override=0.8 the playback rate (column 6) settles at 0.8 plan samples per tick, to the
 # float32 phase's rounding: the rate is x - phase, phase in [0, 2), so within 2 ulps of 2
 # (4.8e-7). Measured: 0.7999999523 (4.8e-8 off).
-check feed_override_took 0 "^settled at 0\.8" bash -c "awk -F, '\$2 == \"RUNNING\" { r = \$6 }
+check feed_override_took 0 "^settled at " bash -c "awk -F, '\$2 == \"RUNNING\" { r = \$6 }
   END { d = r - 0.8; if (d < 0) d = -d; print (r != \"\" && d <= 4.8e-7 ? \"settled at \" : \"off: \") r }' '$work/hold.csv'"
 check matches_rig_simulate_until_the_hold 0 "compared [0-9]+ ticks" \
   python3 "$compare" "$work/sim/simulation.csv" "$work/hold.csv" --joints 3 \
