@@ -7,6 +7,7 @@ foreach(name kinematics corner corner_g2 task_refusals time_law time_optimal jer
     target_compile_options(test_planner_${name} PRIVATE -O1)
   endif()
 endforeach()
+target_compile_definitions(test_planner_paper_task PRIVATE RIG_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 
 # The command-line tool on the example task: plans and writes its four files (exit 0); a
 # task that cannot be read, or breaks a rule, is refused with exit 1 exactly (not 2, "written

@@ -120,6 +120,21 @@ void tracking_reserve_narrows_the_corners(void **) {
     assert_true(plan->measures.max_deviation <= 0.0011 + 1e-12);
 }
 
+// The conventional method on the example task, [servo] and all (as tools/demo.sh plans it):
+// no servo prediction (it rounds no corner), and its report is written (a prediction without
+// the corners' allowances indexed past them).
+void conventional_method_reports_the_example_task(void **) {
+    auto task = rig::load_task(RIG_EXAMPLES_DIR "/paper_task.toml");
+    assert_true(task.ok());
+    assert_true(task->servo.has_value());
+    auto plan = rig::plan_conventional(task.value());
+    assert_true(plan.ok());
+    assert_false(plan->servo.has_value());
+    const std::string report = rig::report_text(plan.value());
+    assert_true(report.find(" samples\n") != std::string::npos);
+    assert_true(report.find("servo model [servo]") == std::string::npos);
+}
+
 void conventional_method_violates_the_acceleration_limits(void **) {
     auto plan = rig::plan_conventional(paper_task());
     assert_true(plan.ok());
@@ -224,6 +239,7 @@ int main(void) {
         cmocka_unit_test(printed_eq8_option_leaves_the_allowance),
         cmocka_unit_test(tracking_reserve_narrows_the_corners),
         cmocka_unit_test(conventional_method_violates_the_acceleration_limits),
+        cmocka_unit_test(conventional_method_reports_the_example_task),
         cmocka_unit_test(taught_data_reads_back_sample_for_sample),
         cmocka_unit_test(csv_round_trips_the_samples),
         cmocka_unit_test(report_json_names_the_figures),
