@@ -296,6 +296,12 @@ rig_record_result rig_device_record_check_backend(const rig_device_record *recor
         rig_can_master_config_check(&record->can) != RIG_CAN_OK) {
         return field_error(error, "can", -1);
     }
+    /* The generator's fatal path takes CAN1 off the bus: its drives then stop only by their
+     * consumer of the master's heartbeat (stm32f4_backend_can.c), so a record for it needs
+     * one. rig-play on SocketCAN may run without (its process ends the drives' motion). */
+    if (record->hal == RIG_RECORD_HAL_CAN && record->can.master_heartbeat_ms == 0u) {
+        return field_error(error, "can.master_heartbeat_ms", -1);
+    }
     return RIG_RECORD_OK;
 }
 

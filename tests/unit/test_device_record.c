@@ -219,6 +219,15 @@ static void can_section_round_trip_and_checks(void **state)
     assert_int_equal(rig_device_record_read(bytes, n, &out, &error), RIG_RECORD_ERR_FIELD);
     assert_string_equal(error.field, "can");
 
+    /* No master heartbeat: the master accepts it (rig-play on SocketCAN), the image's record
+     * does not (its fatal path relies on the drives' consumer of it). */
+    in = can_record();
+    in.can.master_heartbeat_ms = 0;
+    assert_int_equal(rig_can_master_config_check(&in.can), RIG_CAN_OK);
+    n = written(&in);
+    assert_int_equal(rig_device_record_read(bytes, n, &out, &error), RIG_RECORD_ERR_FIELD);
+    assert_string_equal(error.field, "can.master_heartbeat_ms");
+
     in = can_record();
     in.device.period_ns = 1000500u; /* not whole microseconds: no 0x60C2 for it */
     n = written(&in);
