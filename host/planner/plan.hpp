@@ -63,7 +63,11 @@ struct Plan {
 // The measuring pass: plan.law's samples made one at a time and measured as they are made
 // (plan.measures, sample_count, sample_digest, samples_finite, events, and with
 // task.servo, plan.servo), none held. An error if a sample leaves the workspace.
-Expected<bool> measure_samples(Plan &plan);
+// Whether measuring also predicts the servo's motion from the task's [servo] model: the
+// method's plans do; the conventional method's do not (it rounds no corner, and its report
+// has no servo section).
+enum class PredictServo { from_task_model, no };
+Expected<bool> measure_samples(Plan &plan, PredictServo predict);
 
 // The samples of a plan made again for writing, one at a time, with the check that they are
 // the ones measured.

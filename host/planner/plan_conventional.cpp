@@ -68,7 +68,7 @@ Expected<Plan> plan_conventional(const Task &task, std::uint64_t max_samples) {
     plan.law = uniform_time_law(plan.path, task.assigned_velocity);
     if (auto fits = check_sample_count(plan.law.duration, task.sample_period, max_samples); !fits)
         return fits.error();
-    if (auto measured = measure_samples(plan); !measured)
+    if (auto measured = measure_samples(plan, PredictServo::no); !measured)
         return measured.error();
     plan.attempts = 1;
     plan.claimed_limits = task.accel_limit.cwiseMax(plan.measures.peak_accel);

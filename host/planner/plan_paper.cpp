@@ -77,7 +77,7 @@ Expected<Plan> plan_on_path(const Task &task, const PlannedPath &path,
             !fits)
             return fits.error();
         plan.law = std::move(law.value());
-        if (auto measured = measure_samples(plan); !measured)
+        if (auto measured = measure_samples(plan, PredictServo::from_task_model); !measured)
             return measured.error();
         done("sampling and measuring");
         if (!plan.measures.within_joint_limits)

@@ -4,15 +4,13 @@
 
 namespace rig {
 
-Expected<bool> measure_samples(Plan &plan) {
+Expected<bool> measure_samples(Plan &plan, PredictServo predict) {
     const Task &task = plan.task;
     SampleGenerator samples(task.arm, plan.path, plan.law, task.sample_period);
     Measurer measurer(task, plan.path, task.sample_period);
     EventPlacer events(task, plan.path);
-    // The servo model predicts the rounded corners' motion: the conventional method rounds
-    // none (its report has no servo section), so its plan carries no prediction.
     std::optional<ServoPredictor> servo;
-    if (task.servo && plan.planner != "rig-plan/conventional")
+    if (task.servo && predict == PredictServo::from_task_model)
         servo.emplace(task, plan.path, *task.servo, task.sample_period);
     SampleDigest digest;
     plan.samples_finite = true;
