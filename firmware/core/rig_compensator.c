@@ -1,5 +1,6 @@
 #include "rig_compensator.h"
 
+#include <float.h>
 #include <math.h>
 
 /* z^2 + c1 z + c0 with roots e^(p1 T), e^(p2 T), where p1, p2 are the roots of
@@ -89,16 +90,16 @@ int rig_compensator_design_sampled_loop(double kp, double kv, double mu1, double
     return 0;
 }
 
-int rig_compensator_init_loop(rig_compensator *comp, rig_compensator_mode mode,
-                              rig_compensator_loop loop, double kp, double kv, double mu1,
-                              double mu2, double period_s)
+static bool float_finite(double x)
 {
-    comp->mode = mode;
-    comp->kp = kp;
-    comp->kv = kv;
-    comp->rate_gain = comp->accel_gain = 0.0f;
-    comp->g0 = comp->g1 = comp->a1 = comp->a2 = 0.0f;
-    rig_compensator_reset_q(comp, 0);
+    return isfinite(x) && fabs(x) <= (double)FLT_MAX;
+}
+
+int rig_compensator_design_coefficients(rig_compensator_mode mode, rig_compensator_loop loop,
+                                        double kp, double kv, double mu1, double mu2,
+                                        double period_s, rig_compensator_coefficients *out)
+{
+    *out = (rig_compensator_coefficients){0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f};
     if (loop != RIG_LOOP_IN_DRIVE && loop != RIG_LOOP_SAMPLED_KP) {
         return -1;
     }
@@ -109,8 +110,13 @@ int rig_compensator_init_loop(rig_compensator *comp, rig_compensator_mode mode,
         if (!(usable(kp) && usable(kv) && usable(period_s))) {
             return -1;
         }
-        comp->rate_gain = (float)(1.0 / (kp * period_s));
-        comp->accel_gain = (float)(1.0 / (2.0 * period_s * period_s * kp * kv));
+        double rate_gain = 1.0 / (kp * period_s);
+        double accel_gain = 1.0 / (2.0 * period_s * period_s * kp * kv);
+        if (!float_finite(rate_gain) || !float_finite(accel_gain)) {
+            return -1;
+        }
+        out->rate_gain = (float)rate_gain;
+        out->accel_gain = (float)accel_gain;
         return 0;
     }
     if (mode != RIG_COMPENSATOR_POLE_ZERO) {
@@ -120,16 +126,69 @@ int rig_compensator_init_loop(rig_compensator *comp, rig_compensator_mode mode,
     int designed = loop == RIG_LOOP_SAMPLED_KP
                        ? rig_compensator_design_sampled_loop(kp, kv, mu1, mu2, period_s, &d)
                        : rig_compensator_design_matched(kp, kv, mu1, mu2, period_s, &d);
-    if (designed != 0) {
-        return -1;
-    }
     /* F(z) - 1 = (1 - z^-1) G(z): the numerator of F - 1 vanishes at z = 1 because F(1) = 1,
      * and dividing it by (1 - z^-1) leaves g0 + g1 z^-1. */
-    comp->g0 = (float)(d.b0 - 1.0);
-    comp->g1 = (float)(d.a2 - d.b2);
-    comp->a1 = (float)d.a1;
-    comp->a2 = (float)d.a2;
+    double g0 = d.b0 - 1.0, g1 = d.a2 - d.b2;
+    if (designed != 0 || !float_finite(g0) || !float_finite(g1) || !float_finite(d.a1) ||
+        !float_finite(d.a2) || !isfinite(d.b1)) {
+        return -1;
+    }
+    out->g0 = (float)g0;
+    out->g1 = (float)g1;
+    out->a1 = (float)d.a1;
+    out->a2 = (float)d.a2;
     return 0;
+}
+
+static bool finite_f(float x)
+{
+    return x >= -FLT_MAX && x <= FLT_MAX; /* false for NaN too */
+}
+
+bool rig_compensator_coefficients_usable(rig_compensator_mode mode,
+                                         const rig_compensator_coefficients *c)
+{
+    switch (mode) {
+    case RIG_COMPENSATOR_OFF: return true;
+    case RIG_COMPENSATOR_PREVIEW_INVERSE:
+        return finite_f(c->rate_gain) && c->rate_gain > 0.0f && finite_f(c->accel_gain) &&
+               c->accel_gain > 0.0f;
+    case RIG_COMPENSATOR_POLE_ZERO:
+        /* The poles e^(mu T) of a stable design are inside the unit circle, and the filter
+         * the tick runs must keep them there with its coefficients rounded to float32 (slow
+         * poles at a short period sit within 1e-4 of z = 1). 1 + a2 -/+ a1 in double: exact
+         * for these floats, where float32 would round it. */
+        return finite_f(c->g0) && finite_f(c->g1) && finite_f(c->a1) && finite_f(c->a2) &&
+               c->a2 < 1.0f && c->a2 > -1.0f && 1.0 + (double)c->a2 - (double)c->a1 > 0.0 &&
+               1.0 + (double)c->a2 + (double)c->a1 > 0.0;
+    }
+    return false;
+}
+
+int rig_compensator_init_coefficients(rig_compensator *comp, rig_compensator_mode mode,
+                                      const rig_compensator_coefficients *c)
+{
+    comp->mode = RIG_COMPENSATOR_OFF;
+    comp->c = (rig_compensator_coefficients){0.0f, 0.0f, 0.0f, 0.0f, 0.0f, 0.0f};
+    rig_compensator_reset_q(comp, 0);
+    if (!rig_compensator_coefficients_usable(mode, c)) {
+        return -1;
+    }
+    comp->mode = mode;
+    comp->c = *c;
+    return 0;
+}
+
+int rig_compensator_init_loop(rig_compensator *comp, rig_compensator_mode mode,
+                              rig_compensator_loop loop, double kp, double kv, double mu1,
+                              double mu2, double period_s)
+{
+    rig_compensator_coefficients c;
+    if (rig_compensator_design_coefficients(mode, loop, kp, kv, mu1, mu2, period_s, &c) != 0) {
+        (void)rig_compensator_init_coefficients(comp, RIG_COMPENSATOR_OFF, &c);
+        return -1;
+    }
+    return rig_compensator_init_coefficients(comp, mode, &c);
 }
 
 int rig_compensator_init(rig_compensator *comp, rig_compensator_mode mode, double kp, double kv,
@@ -163,9 +222,9 @@ rig_pos rig_compensator_step_q(rig_compensator *comp, rig_pos reference)
     }
     float increment = rig_pos_delta_f(reference - comp->previous_reference);
     comp->previous_reference = reference;
-    float correction = comp->g0 * increment + comp->s1;
-    comp->s1 = comp->g1 * increment - comp->a1 * correction + comp->s2;
-    comp->s2 = -comp->a2 * correction;
+    float correction = comp->c.g0 * increment + comp->s1;
+    comp->s1 = comp->c.g1 * increment - comp->c.a1 * correction + comp->s2;
+    comp->s2 = -comp->c.a2 * correction;
     return corrected(reference, correction);
 }
 
@@ -188,5 +247,5 @@ rig_pos rig_compensator_preview(const rig_compensator *comp, const rig_pos windo
      * half a period late. Differences in fixed point first, then float32. */
     float rate = rig_pos_delta_f(window[2] - window[1]);
     float accel = rig_pos_delta_f((window[3] - window[2]) - (window[1] - window[0]));
-    return corrected(window[1], 0.5f * rate + rate * comp->rate_gain + accel * comp->accel_gain);
+    return corrected(window[1], 0.5f * rate + rate * comp->c.rate_gain + accel * comp->c.accel_gain);
 }

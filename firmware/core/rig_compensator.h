@@ -50,13 +50,21 @@ typedef enum rig_compensator_loop {
     RIG_LOOP_SAMPLED_KP = 1
 } rig_compensator_loop;
 
+/* What the tick runs on, designed once from the servo model at the period
+ * (rig_compensator_design_coefficients, in double, with libm). The host designs; a generator
+ * gets them designed, in its device record (firmware/device_record), and only checks them
+ * (rig_compensator_init_coefficients), so that no libm and no design code is in its flash. */
+typedef struct rig_compensator_coefficients {
+    /* Pole-zero: G(z) = (g0 + g1 z^-1) / (1 + a1 z^-1 + a2 z^-2), F(z) = 1 + (1 - z^-1) G(z). */
+    float g0, g1, a1, a2;
+    /* Preview inverse: 1/(Kp t_s) and 1/(2 t_s^2 Kp Kv). */
+    float rate_gain, accel_gain;
+} rig_compensator_coefficients;
+
 typedef struct rig_compensator {
     rig_compensator_mode mode;
-    double kp, kv;
-    /* Preview inverse: 1/(Kp t_s) and 1/(2 t_s^2 Kp Kv), computed at init. */
-    float rate_gain, accel_gain;
-    /* G(z) = (g0 + g1 z^-1) / (1 + a1 z^-1 + a2 z^-2), transposed direct form II. */
-    float g0, g1, a1, a2;
+    rig_compensator_coefficients c;
+    /* G(z)'s state, transposed direct form II */
     float s1, s2;
     rig_pos previous_reference;
 } rig_compensator;
@@ -81,7 +89,26 @@ int rig_compensator_design_matched(double kp, double kv, double mu1, double mu2,
 int rig_compensator_design_sampled_loop(double kp, double kv, double mu1, double mu2,
                                         double period_s, rig_compensator_design *design);
 
-/* Sets up the compensator; RIG_COMPENSATOR_OFF passes the reference through (u = r). For
+/* The tick's coefficients for mode (all 0 for RIG_COMPENSATOR_OFF): for
+ * RIG_COMPENSATOR_POLE_ZERO, loop picks the design (RIG_LOOP_IN_DRIVE the matched one,
+ * RIG_LOOP_SAMPLED_KP the sampled-loop one). Returns 0, or -1 if the mode, the loop or a
+ * parameter is not usable, or a coefficient is not a finite float32. */
+int rig_compensator_design_coefficients(rig_compensator_mode mode, rig_compensator_loop loop,
+                                        double kp, double kv, double mu1, double mu2,
+                                        double period_s, rig_compensator_coefficients *out);
+
+/* Whether coefficients designed elsewhere can run in mode: finite, G(z)'s poles inside the
+ * unit circle (Jury: |a2| < 1, |a1| < 1 + a2) for pole-zero, positive gains for the preview
+ * inverse. What a generator can check of its record's coefficients without the design. */
+bool rig_compensator_coefficients_usable(rig_compensator_mode mode,
+                                         const rig_compensator_coefficients *c);
+
+/* Sets up the compensator on coefficients designed elsewhere (a generator's, from its record);
+ * returns 0, or -1 if the mode is unknown or the coefficients are not usable in it. */
+int rig_compensator_init_coefficients(rig_compensator *comp, rig_compensator_mode mode,
+                                      const rig_compensator_coefficients *c);
+
+/* Designs and sets up the compensator; RIG_COMPENSATOR_OFF passes the reference through (u = r). For
  * RIG_COMPENSATOR_POLE_ZERO, loop picks the design: RIG_LOOP_IN_DRIVE the matched one,
  * RIG_LOOP_SAMPLED_KP the sampled-loop one; the other modes ignore it. Returns 0, or -1 if
  * the mode, the loop or a parameter is not usable. */

@@ -58,21 +58,6 @@ static int sampled_loop_stable(double kp, double kv, double period_s)
            1.0 + trace + det > 0.0;
 }
 
-/* Eq. (15) as the runtime would run it at this period: its design exists, and every
- * coefficient of the float32 filter G(z) is finite (rig_compensator_init_loop). */
-static int compensator_realisable(const rig_device_config *config, const rig_joint_config *c)
-{
-    double period_s = (double)config->period_ns * 1e-9;
-    rig_compensator_design d;
-    int designed = config->mode == RIG_OUTPUT_VELOCITY
-                       ? rig_compensator_design_sampled_loop(c->kp, c->kv, c->mu1, c->mu2,
-                                                             period_s, &d)
-                       : rig_compensator_design_matched(c->kp, c->kv, c->mu1, c->mu2, period_s,
-                                                        &d);
-    return designed == 0 && float_finite(d.b0 - 1.0) && float_finite(d.a2 - d.b2) &&
-           float_finite(d.a1) && float_finite(d.a2) && isfinite(d.b1);
-}
-
 static problem joint_problem(const rig_device_config *config, int j)
 {
     const rig_joint_config *c = &config->joint[j];
@@ -87,16 +72,6 @@ static problem joint_problem(const rig_device_config *config, int j)
     static const char pole[] = ALLOWED("a stable pole from -1e5 to -0.1 1/s");
     if (poles && !within(-c->mu1, RIG_POLE_MIN, RIG_POLE_MAX)) return (problem){"mu1", pole};
     if (poles && !within(-c->mu2, RIG_POLE_MIN, RIG_POLE_MAX)) return (problem){"mu2", pole};
-    if (config->mode == RIG_OUTPUT_VELOCITY &&
-        !sampled_loop_stable(c->kp, c->kv, (double)config->period_ns * 1e-9)) {
-        return (problem){"kp", ALLOWED("small enough for the position loop the runtime closes "
-                                       "each period (velocity mode) to be stable: lower kp or "
-                                       "period_s")};
-    }
-    if (poles && !compensator_realisable(config, c)) {
-        return (problem){"mu1/mu2", ALLOWED("poles for which eq. (15) at period_s has finite "
-                                            "float32 coefficients")};
-    }
     static const char above_zero[] = ALLOWED("a number above 0 and below 3.4e38 (float32)");
     if (!positive(c->accel_limit)) return (problem){"accel_limit", above_zero};
     /* the tick's settle bound, a share of accel_limit / kv, in float32 too */
@@ -154,8 +129,8 @@ static problem device_problem(const rig_device_config *config)
     return no_problem;
 }
 
-int rig_device_config_explain(const rig_device_config *config, int *joint, const char **field,
-                              const char **allowed)
+/* Every value in its own range: what needs no design (and no libm). */
+static problem values_problem(const rig_device_config *config, int *joint)
 {
     *joint = -1;
     problem p = device_problem(config);
@@ -163,9 +138,78 @@ int rig_device_config_explain(const rig_device_config *config, int *joint, const
         p = joint_problem(config, j);
         if (p.field != NULL) *joint = j;
     }
+    return p;
+}
+
+static const char unusable_poles[] = ALLOWED("poles for which eq. (15) at period_s has finite "
+                                             "float32 coefficients and a stable filter");
+
+/* Eq. (15) as the runtime runs it at this period, for a joint whose values are in range. */
+static problem design_problem(const rig_device_config *config, int j,
+                              rig_compensator_coefficients *out)
+{
+    const rig_joint_config *c = &config->joint[j];
+    double period_s = (double)config->period_ns * 1e-9;
+    if (config->mode == RIG_OUTPUT_VELOCITY && !sampled_loop_stable(c->kp, c->kv, period_s)) {
+        return (problem){"kp", ALLOWED("small enough for the position loop the runtime closes "
+                                       "each period (velocity mode) to be stable: lower kp or "
+                                       "period_s")};
+    }
+    /* In velocity mode the runtime closes the sampled Kp loop itself, so F(z) cancels that
+     * loop's poles, not the continuous servo's (docs/compensator.md). */
+    rig_compensator_loop loop = config->mode == RIG_OUTPUT_VELOCITY ? RIG_LOOP_SAMPLED_KP
+                                                                     : RIG_LOOP_IN_DRIVE;
+    if (rig_compensator_design_coefficients(c->compensator, loop, c->kp, c->kv, c->mu1, c->mu2,
+                                            period_s, out) != 0 ||
+        !rig_compensator_coefficients_usable(c->compensator, out)) {
+        return (problem){"mu1/mu2", unusable_poles};
+    }
+    return no_problem;
+}
+
+static int report(problem p, int joint, int *joint_out, const char **field,
+                  const char **allowed)
+{
+    *joint_out = p.field == NULL ? -1 : joint;
     *field = p.field;
     *allowed = p.allowed;
     return p.field == NULL ? 0 : -1;
+}
+
+int rig_device_config_design(const rig_device_config *config,
+                             rig_compensator_coefficients out[RIG_MAX_JOINTS], int *joint,
+                             const char **field, const char **allowed)
+{
+    int at;
+    problem p = values_problem(config, &at);
+    for (int j = 0; p.field == NULL && j < config->joint_count; j++) {
+        p = design_problem(config, j, &out[j]);
+        at = j;
+    }
+    return report(p, at, joint, field, allowed);
+}
+
+int rig_device_config_explain_designed(const rig_device_config *config,
+                                       const rig_compensator_coefficients *coefficients,
+                                       int *joint, const char **field, const char **allowed)
+{
+    int at;
+    problem p = values_problem(config, &at);
+    for (int j = 0; p.field == NULL && j < config->joint_count; j++) {
+        if (!rig_compensator_coefficients_usable(config->joint[j].compensator,
+                                                 &coefficients[j])) {
+            p = (problem){"compensator_coefficients", unusable_poles};
+        }
+        at = j;
+    }
+    return report(p, at, joint, field, allowed);
+}
+
+int rig_device_config_explain(const rig_device_config *config, int *joint, const char **field,
+                              const char **allowed)
+{
+    rig_compensator_coefficients designed[RIG_MAX_JOINTS];
+    return rig_device_config_design(config, designed, joint, field, allowed);
 }
 
 int rig_device_config_check(const rig_device_config *config, int *joint, const char **field)

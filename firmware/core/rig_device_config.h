@@ -53,14 +53,29 @@ typedef struct rig_device_config {
 /* What this device accepts of a plan's header (rig_td_check_device). */
 rig_td_device_expectation rig_device_config_expectation(const rig_device_config *config);
 
-/* Returns 0, or -1 with *joint (or -1 for the device) and *field naming what is wrong. */
-int rig_device_config_check(const rig_device_config *config, int *joint, const char **field);
-
-/* The same, and *allowed says what the field must be ("a gain from 0.1 to 1e5 1/s"). Beyond
- * each value's own range it checks what eq. (15) needs at the period: in velocity mode the
- * position loop the runtime closes must be stable, and the compensator's float32 filter
- * coefficients finite. */
+/* Checks a device as the host reads it (a device file, rig-image): every value in its range,
+ * and what eq. (15) needs at the period: in velocity mode the position loop the runtime closes
+ * must be stable, and the compensator's float32 filter must exist and be stable
+ * (rig_device_config_design). Returns 0, or -1 with *joint (or -1 for the device) and *field
+ * naming what is wrong, and *allowed what the field must be ("a gain from 0.1 to 1e5 1/s"). */
 int rig_device_config_explain(const rig_device_config *config, int *joint, const char **field,
                               const char **allowed);
+
+/* The same without *allowed. */
+int rig_device_config_check(const rig_device_config *config, int *joint, const char **field);
+
+/* rig_device_config_explain, and the tick's compensator coefficients it designed for each joint
+ * (in double, with libm: the host's; a generator gets them in its device record). */
+int rig_device_config_design(const rig_device_config *config,
+                             rig_compensator_coefficients out[RIG_MAX_JOINTS], int *joint,
+                             const char **field, const char **allowed);
+
+/* What a generator checks of its device record, without designing: every value in its range,
+ * and coefficients[j] usable by joint j's compensator (finite, a stable filter:
+ * rig_compensator_coefficients_usable), field "compensator_coefficients" if not. Whether they
+ * are the design of the record's own gains is the host's check (rig_device_record_read). */
+int rig_device_config_explain_designed(const rig_device_config *config,
+                                       const rig_compensator_coefficients *coefficients,
+                                       int *joint, const char **field, const char **allowed);
 
 #endif

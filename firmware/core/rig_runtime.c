@@ -8,7 +8,7 @@
  * below this share of what the joint's limit allows in one step (a_max / Kv), or after this
  * long at rest whatever the command. */
 #define SETTLED_COMMAND_SHARE 0.5
-#define SETTLE_TIMEOUT_S 1.0
+#define SETTLE_TIMEOUT_NS 1000000000u
 /* During a category 1 stop the following error may grow to this many times its limit before
  * the servo is taken as lost (category 0). */
 #define STOPPING_FOLLOWING_SCALE 2.0f
@@ -161,11 +161,24 @@ static void restart_compensators(rig_runtime *rt, const rig_pos *at)
 rig_result rig_runtime_init(rig_runtime *rt, const rig_device_config *config, rig_hal hal)
 {
     int joint;
-    const char *field;
+    const char *field, *allowed;
+    rig_compensator_coefficients designed[RIG_MAX_JOINTS];
+    if (rig_device_config_design(config, designed, &joint, &field, &allowed) != 0) {
+        return RIG_ERR_CONFIG;
+    }
+    return rig_runtime_init_designed(rt, config, designed, hal);
+}
+
+rig_result rig_runtime_init_designed(rig_runtime *rt, const rig_device_config *config,
+                                     const rig_compensator_coefficients *coefficients,
+                                     rig_hal hal)
+{
+    int joint;
+    const char *field, *allowed;
     if (hal.ops == NULL || hal.ops->read_feedback == NULL || hal.ops->write_command == NULL) {
         return RIG_ERR_ARGUMENT;
     }
-    if (rig_device_config_check(config, &joint, &field) != 0) {
+    if (rig_device_config_explain_designed(config, coefficients, &joint, &field, &allowed) != 0) {
         return RIG_ERR_CONFIG;
     }
     memset(rt, 0, sizeof *rt);
@@ -177,17 +190,13 @@ rig_result rig_runtime_init(rig_runtime *rt, const rig_device_config *config, ri
      * computes in float32 and fixed point only (docs/runtime.md, "Numbers"). */
     rt->period_s = (double)config->period_ns * 1e-9;
     rt->rate_hz = (float)(1.0 / rt->period_s);
-    rt->settle_timeout_ticks = (uint32_t)ceil(SETTLE_TIMEOUT_S / rt->period_s);
+    rt->settle_timeout_ticks = (SETTLE_TIMEOUT_NS + config->period_ns - 1u) / config->period_ns;
     rig_supervisor_init(&rt->supervisor, config);
     double accel[RIG_MAX_JOINTS];
     for (int j = 0; j < config->joint_count; j++) {
         const rig_joint_config *c = &config->joint[j];
-        /* In velocity mode the runtime closes the sampled Kp loop itself, so F(z) cancels
-         * that loop's poles, not the continuous servo's (docs/compensator.md). */
-        rig_compensator_loop loop = config->mode == RIG_OUTPUT_VELOCITY ? RIG_LOOP_SAMPLED_KP
-                                                                         : RIG_LOOP_IN_DRIVE;
-        if (rig_compensator_init_loop(&rt->compensator[j], c->compensator, loop, c->kp, c->kv,
-                                      c->mu1, c->mu2, period_s(rt)) != 0) {
+        if (rig_compensator_init_coefficients(&rt->compensator[j], c->compensator,
+                                              &coefficients[j]) != 0) {
             return RIG_ERR_CONFIG;
         }
         accel[j] = c->accel_limit;
@@ -279,20 +288,46 @@ static rig_pos scale_q30(rig_pos d, uint64_t s)
     return d < 0 ? -(rig_pos)scaled : (rig_pos)scaled;
 }
 
+/* The least n with n^2 >= k, for 0 <= k (at most 2^31 - 1: a ramp of years at any period).
+ * In integers, bit by bit: exact, where sqrt and ceil in double can land one tick short, and
+ * with no libm in a generator's image. */
+static uint32_t ceil_sqrt(double k)
+{
+    if (!(k < 4611686018427387904.0)) return 0x7FFFFFFFu; /* 2^62, and NaN */
+    uint64_t m = (uint64_t)k;
+    if ((double)m < k) m++; /* ceil(k): n^2 >= k iff n^2 >= ceil(k) */
+    uint64_t root = 0, rest = m;
+    for (uint64_t bit = (uint64_t)1 << 62; bit != 0; bit >>= 2) {
+        if (rest >= root + bit) {
+            rest -= root + bit;
+            root = (root >> 1) + bit;
+        } else {
+            root >>= 1;
+        }
+    }
+    /* root = floor(sqrt(m)) */
+    if (root * root < m) root++;
+    return root < 0x7FFFFFFFu ? (uint32_t)root : 0x7FFFFFFFu;
+}
+
 /* Ticks for the start ramp from the measured position to r[0]; 0 if a step will do. */
 static uint32_t approach_ticks(const rig_runtime *rt, const rig_pos *first)
 {
+    /* The ramp takes n periods T with n^2 T^2 >= MINIMUM_JERK_PEAK_ACCEL d / (share a) for
+     * every joint: its peak acceleration is then within the share. */
     double longest = 0.0;
     bool step_will_do = true;
+    double period = period_s(rt);
     for (int j = 0; j < joints(rt); j++) {
         const rig_joint_config *c = &rt->config.joint[j];
         double distance = fabs(rig_pos_to_rad(first[j] - rt->supervisor.feedback.position[j]));
-        longest = fmax(longest, sqrt(MINIMUM_JERK_PEAK_ACCEL * distance /
-                                     (APPROACH_ACCEL_SHARE * c->accel_limit)));
+        double squared = MINIMUM_JERK_PEAK_ACCEL * distance /
+                         (APPROACH_ACCEL_SHARE * c->accel_limit * period * period);
+        if (squared > longest) longest = squared;
         step_will_do = step_will_do &&
                        distance <= STEP_START_SHARE * c->accel_limit / (c->kp * c->kv);
     }
-    return step_will_do ? 0u : (uint32_t)ceil(longest / period_s(rt));
+    return step_will_do ? 0u : ceil_sqrt(longest);
 }
 
 rig_result rig_runtime_arm(rig_runtime *rt, const rig_td_header *plan)

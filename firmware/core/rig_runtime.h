@@ -157,9 +157,16 @@ typedef struct rig_runtime {
     uint32_t events_fired; /* this tick */
 } rig_runtime;
 
-/* Checks the configuration and starts in IDLE. RIG_ERR_CONFIG names no joint: use
- * rig_device_config_check for the reason. */
+/* Checks the configuration, designs each joint's compensator (rig_device_config_design) and
+ * starts in IDLE. RIG_ERR_CONFIG names no joint: use rig_device_config_check for the reason. */
 rig_result rig_runtime_init(rig_runtime *rt, const rig_device_config *config, rig_hal hal);
+
+/* The same on compensator coefficients designed elsewhere (coefficients[j] for joint j): a
+ * generator's, from its device record, so that its image carries no design (and no libm).
+ * Checked by rig_device_config_explain_designed. */
+rig_result rig_runtime_init_designed(rig_runtime *rt, const rig_device_config *config,
+                                     const rig_compensator_coefficients *coefficients,
+                                     rig_hal hal);
 
 /* IDLE -> ARMED. The plan's header must match the device and name a stop reserve the FIFO
  * can hold; the reserve (or the whole plan, if shorter) must already be queued, else

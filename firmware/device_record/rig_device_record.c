@@ -9,7 +9,7 @@ static const uint8_t record_magic[8] = {'R', 'I', 'G', 'D', 'E', 'V', 0, 1};
 /* Sizes of the fixed parts (see the layout in the header). */
 #define HEAD_BYTES 20u   /* magic, version, hal, length, flags */
 #define DEVICE_BYTES 54u /* joint_count, period_ns, mode, model, three tick counts */
-#define DEVICE_JOINT_BYTES (12u * 8u + 4u)
+#define DEVICE_JOINT_BYTES (12u * 8u + 4u + 6u * 4u) /* the config, then the coefficients */
 #define SIM_JOINT_BYTES (7u * 8u + 2u * 4u)
 #define CAN_BYTES (21u * 4u)  /* the master's settings, a u32 each */
 #define CAN_JOINT_BYTES (4u + 8u) /* node id, counts_per_rad */
@@ -47,6 +47,20 @@ static void put_f64(cursor *c, double v)
     for (int i = 0; i < 8; i++) c->out[c->at++] = (uint8_t)(bits >> (8 * i));
 }
 
+static void put_f32(cursor *c, float v)
+{
+    uint32_t bits;
+    memcpy(&bits, &v, sizeof bits);
+    put_u32(c, bits);
+}
+
+/* The tick's compensator coefficients (rig_compensator_coefficients), in their order. */
+static void put_coefficients(cursor *c, const rig_compensator_coefficients *k)
+{
+    const float v[6] = {k->g0, k->g1, k->a1, k->a2, k->rate_gain, k->accel_gain};
+    for (int i = 0; i < 6; i++) put_f32(c, v[i]);
+}
+
 static uint16_t get_u16(cursor *c)
 {
     uint16_t v = (uint16_t)(c->in[c->at] | (c->in[c->at + 1] << 8));
@@ -59,6 +73,21 @@ static uint32_t get_u32(cursor *c)
     uint32_t v = 0;
     for (int i = 0; i < 4; i++) v |= (uint32_t)c->in[c->at++] << (8 * i);
     return v;
+}
+
+static float get_f32(cursor *c)
+{
+    uint32_t bits = get_u32(c);
+    float v;
+    memcpy(&v, &bits, sizeof v);
+    return v;
+}
+
+static void get_coefficients(cursor *c, rig_compensator_coefficients *k)
+{
+    float v[6];
+    for (int i = 0; i < 6; i++) v[i] = get_f32(c);
+    *k = (rig_compensator_coefficients){v[0], v[1], v[2], v[3], v[4], v[5]};
 }
 
 static double get_f64(cursor *c)
@@ -82,6 +111,14 @@ int32_t rig_device_record_write(const rig_device_record *record, uint8_t *out, s
     }
     size_t length = record_length(record->hal, d->joint_count);
     if (length > size || length > RIG_DEVICE_RECORD_MAX_SIZE) return RIG_RECORD_ERR_SPACE;
+    /* The compensator designed here, on the host, from the record's own gains: the generator
+     * runs these coefficients as they are. */
+    rig_compensator_coefficients designed[RIG_MAX_JOINTS];
+    int bad_joint;
+    const char *field, *allowed;
+    if (rig_device_config_design(d, designed, &bad_joint, &field, &allowed) != 0) {
+        return RIG_RECORD_ERR_FIELD;
+    }
 
     cursor c = {.out = out, .in = NULL, .at = 0};
     memcpy(out, record_magic, sizeof record_magic);
@@ -116,6 +153,7 @@ int32_t rig_device_record_write(const rig_device_record *record, uint8_t *out, s
         put_f64(&c, q->encoder_frozen_motion);
         put_f64(&c, q->volts_per_rad_s);
         put_f64(&c, q->volts_limit);
+        put_coefficients(&c, &designed[j]);
     }
     if (record->hal == RIG_RECORD_HAL_SIM) {
         for (int j = 0; j < d->joint_count; j++) {
@@ -215,10 +253,14 @@ rig_record_result rig_device_record_decode(const uint8_t *bytes, size_t size,
         q->encoder_frozen_motion = get_f64(&c);
         q->volts_per_rad_s = get_f64(&c);
         q->volts_limit = get_f64(&c);
+        get_coefficients(&c, &record->compensator[j]);
     }
     int joint = -1;
-    const char *field = "";
-    if (rig_device_config_check(d, &joint, &field) != 0) return field_error(error, field, joint);
+    const char *field = "", *allowed = "";
+    if (rig_device_config_explain_designed(d, record->compensator, &joint, &field, &allowed) !=
+        0) {
+        return field_error(error, field, joint);
+    }
 
     if (record->hal == RIG_RECORD_HAL_SIM) {
         rig_sim_config *s = &record->sim;
@@ -309,7 +351,21 @@ rig_record_result rig_device_record_read(const uint8_t *bytes, size_t size,
                                          rig_device_record *record, rig_record_error *error)
 {
     rig_record_result r = rig_device_record_decode(bytes, size, record, error);
-    return r != RIG_RECORD_OK ? r : rig_device_record_check_backend(record, error);
+    if (r == RIG_RECORD_OK) r = rig_device_record_check_backend(record, error);
+    if (r != RIG_RECORD_OK) return r;
+    /* What a generator cannot check without the design: the coefficients are its gains'. */
+    rig_compensator_coefficients designed[RIG_MAX_JOINTS];
+    int joint;
+    const char *field, *allowed;
+    if (rig_device_config_design(&record->device, designed, &joint, &field, &allowed) != 0) {
+        return field_error(error, field, joint);
+    }
+    for (int j = 0; j < record->device.joint_count; j++) {
+        if (memcmp(&designed[j], &record->compensator[j], sizeof designed[j]) != 0) {
+            return field_error(error, "compensator_coefficients", j);
+        }
+    }
+    return RIG_RECORD_OK;
 }
 
 const char *rig_record_result_name(rig_record_result result)

@@ -7,7 +7,8 @@
  * boot: one codec for both, here. Layout (little-endian, every field at a fixed place given
  * its joint count; docs/firmware.md):
  *   magic "RIGDEV\0\1", u16 version, u16 hal, u32 length (bytes, the CRC included),
- *   u32 flags, the device configuration (rig_device_config), the back-end's section: the
+ *   u32 flags, the device configuration (rig_device_config; after each joint's fields the
+ *   tick's compensator coefficients, 6 float32, designed by the writer), the back-end's section: the
  *   simulated servo (rig_sim_config, hal = RIG_RECORD_HAL_SIM) or the CANopen master
  *   (rig_can_master_config, hal = RIG_RECORD_HAL_CAN; none for DAC), u32 CRC-32 of every byte
  *   before it. */
@@ -19,7 +20,8 @@
 #include "rig_device_config.h"
 #include "rig_sim_hal.h"
 
-#define RIG_DEVICE_RECORD_VERSION 1u
+/* 2: the compensator's coefficients designed on the host, in the record */
+#define RIG_DEVICE_RECORD_VERSION 2u
 #define RIG_DEVICE_RECORD_MAX_SIZE 2048u
 
 typedef enum rig_record_hal {
@@ -36,6 +38,9 @@ typedef struct rig_device_record {
     rig_record_hal hal;
     uint32_t flags;
     rig_device_config device;
+    /* The tick's compensator for each joint, as designed from device when the record was
+     * written (rig_device_config_design): a generator runs them without designing. */
+    rig_compensator_coefficients compensator[RIG_MAX_JOINTS];
     union { /* the back-end's section: one record is for one back-end */
         rig_sim_config sim;        /* hal == RIG_RECORD_HAL_SIM */
         rig_can_master_config can; /* hal == RIG_RECORD_HAL_CAN; its period_us is the
@@ -53,7 +58,9 @@ typedef enum rig_record_result {
     RIG_RECORD_ERR_FIELD = -6      /* a value no generator can use: see error_field */
 } rig_record_result;
 
-/* Encodes; returns the record's length in bytes, or RIG_RECORD_ERR_SPACE/FIELD. */
+/* Encodes, with the compensator designed from record->device (its compensator[] is not read);
+ * returns the record's length in bytes, or RIG_RECORD_ERR_SPACE/FIELD (FIELD for a device
+ * rig_device_config_check refuses). The host's: it designs in double, with libm. */
 int32_t rig_device_record_write(const rig_device_record *record, uint8_t *out, size_t size);
 
 /* Where a record is wrong: the field (rig_device_config_check's names, or "hal", "flags",
@@ -64,7 +71,7 @@ typedef struct rig_record_error {
 } rig_record_error;
 
 /* Decodes and checks a record that starts at bytes (size: what may be read): the layout, the
- * CRC, rig_device_config_check, and the back-end's section decoded (for the CANopen master,
+ * CRC, rig_device_config_explain_designed (the values, and the coefficients usable), and the back-end's section decoded (for the CANopen master,
  * field "period_ns" when the period is not whole microseconds, "can" or "node_id" for a value
  * wider than its field). What every reader needs; the back-end's own checks are apart, so
  * that an image links only its own back-end's (stm32f4_backend.h). */
@@ -76,7 +83,9 @@ rig_record_result rig_device_record_decode(const uint8_t *bytes, size_t size,
 rig_record_result rig_device_record_check_backend(const rig_device_record *record,
                                                   rig_record_error *error);
 
-/* Both: what rig-image runs on the record it wrote, as a generator of either back-end would. */
+/* Both, and then what only the host can check: that the coefficients are the design of the
+ * record's own gains, bit for bit (field "compensator_coefficients", with the joint). What
+ * rig-image runs on the record it wrote. */
 rig_record_result rig_device_record_read(const uint8_t *bytes, size_t size,
                                          rig_device_record *record, rig_record_error *error);
 

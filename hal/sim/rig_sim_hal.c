@@ -13,7 +13,10 @@ static double quantise(double value, double step)
 double rig_sim_dac_output(const rig_sim_joint_config *joint, double volts)
 {
     double range = joint->dac_range_volts;
-    double step = joint->dac_bits > 0 ? 2.0 * range / ldexp(1.0, (int)joint->dac_bits) : 0.0;
+    /* 2^dac_bits levels by a shift (rig_sim_init allows 24 bits at most): exact, and no
+     * ldexp in a generator's tick */
+    bool quantised = joint->dac_bits > 0 && joint->dac_bits < 32;
+    double step = quantised ? 2.0 * range / (double)((uint32_t)1 << joint->dac_bits) : 0.0;
     double out = quantise(volts, step);
     if (out > range) out = range;
     if (out < -range) out = -range;

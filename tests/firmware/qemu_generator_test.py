@@ -45,9 +45,10 @@ PERIOD_NS = 1000000                 # examples/paper_device.toml
 # The largest |difference| allowed between the device's and the host's u and theta, rad. Both run
 # the same C: the tick in fixed point and IEEE single (the M4F's FPU, x86-64's SSE, both
 # rounding to nearest, no fused multiply-add), the simulated servo in IEEE double (the M4F in
-# software); what may differ is libm at initialisation (newlib against glibc, in the
-# compensator's exp(), then rounded to float32): measured 0 on every plan.
-BOUND_RAD = 1e-12
+# software), and the compensator's coefficients are the host's own design, carried in the
+# device record (the image has no libm but round()). So nothing may differ: measured 0 on every
+# plan, and 0 is the bound.
+BOUND_RAD = 0.0
 
 
 def run(command, **kwargs):

@@ -63,6 +63,30 @@ static rig_device_record sample_record(void)
 
 static uint8_t bytes[RIG_DEVICE_RECORD_MAX_SIZE];
 
+/* The layout's per-joint device fields: 12 f64 and a u32, then the 6 float32 coefficients. */
+#define JOINT_BYTES (12 * 8 + 4 + 6 * 4)
+#define JOINTS_AT (20 + 54)
+
+static void put_f64_at(size_t at, double v)
+{
+    uint64_t bits;
+    memcpy(&bits, &v, sizeof bits);
+    for (int i = 0; i < 8; i++) bytes[at + (size_t)i] = (uint8_t)(bits >> (8 * i));
+}
+
+static void put_f32_at(size_t at, float v)
+{
+    uint32_t bits;
+    memcpy(&bits, &v, sizeof bits);
+    for (int i = 0; i < 4; i++) bytes[at + (size_t)i] = (uint8_t)(bits >> (8 * i));
+}
+
+/* Where joint j's coefficient k (g0, g1, a1, a2, rate_gain, accel_gain) is. */
+static size_t coefficient_at(int j, int k)
+{
+    return JOINTS_AT + (size_t)j * JOINT_BYTES + 12 * 8 + 4 + (size_t)k * 4;
+}
+
 static size_t written(const rig_device_record *r)
 {
     int32_t n = rig_device_record_write(r, bytes, sizeof bytes);
@@ -82,13 +106,21 @@ static void round_trip_is_exact(void **state)
     (void)state;
     rig_device_record in = sample_record(), out;
     size_t n = written(&in);
-    assert_int_equal(n, 20 + 54 + 3 * 100 + 3 * 64 + 4);
+    assert_int_equal(n, 20 + 54 + 3 * JOINT_BYTES + 3 * 64 + 4);
     rig_record_error error;
     assert_int_equal(rig_device_record_read(bytes, sizeof bytes, &out, &error), RIG_RECORD_OK);
     assert_int_equal(out.hal, in.hal);
     assert_int_equal(out.flags, in.flags);
     assert_memory_equal(&out.device, &in.device, sizeof in.device);
     assert_memory_equal(&out.sim, &in.sim, sizeof in.sim);
+    /* The coefficients are the writer's design of the device, bit for bit. */
+    rig_compensator_coefficients designed[RIG_MAX_JOINTS];
+    int joint;
+    const char *field, *allowed;
+    assert_int_equal(rig_device_config_design(&in.device, designed, &joint, &field, &allowed), 0);
+    assert_memory_equal(out.compensator, designed, 3 * sizeof designed[0]);
+    assert_true(out.compensator[1].g0 != 0.0f && out.compensator[1].a2 > 0.0f); /* pole-zero */
+    assert_true(out.compensator[2].rate_gain > 0.0f);                          /* preview */
 }
 
 static void damage_is_refused(void **state)
@@ -106,7 +138,9 @@ static void damage_is_refused(void **state)
                      RIG_RECORD_ERR_MAGIC);
 
     n = written(&in);
-    bytes[8] = 2; /* version */
+    bytes[8] = 1; /* version 1: the compensator designed at boot, no coefficients */
+    assert_int_equal(rig_device_record_read(bytes, n, &out, &error), RIG_RECORD_ERR_VERSION);
+    bytes[8] = 3;
     assert_int_equal(rig_device_record_read(bytes, n, &out, &error), RIG_RECORD_ERR_VERSION);
 
     n = written(&in);
@@ -128,11 +162,40 @@ static void unusable_values_are_named(void **state)
     rig_device_record in = sample_record(), out;
     rig_record_error error;
 
+    /* The writer designs the compensator, so it writes no record for a device it refuses;
+     * the reader's checks are reached by changing a written record's bytes. */
     in.device.joint[1].kp = -1.0;
-    in.sim.joint[1].kp = -1.0;
+    assert_int_equal(rig_device_record_write(&in, bytes, sizeof bytes), RIG_RECORD_ERR_FIELD);
+    in = sample_record();
     size_t n = written(&in);
+    put_f64_at(JOINTS_AT + 1 * JOINT_BYTES, -1.0); /* joint 1's kp */
+    reseal(n);
     assert_int_equal(rig_device_record_read(bytes, n, &out, &error), RIG_RECORD_ERR_FIELD);
     assert_string_equal(error.field, "kp");
+    assert_int_equal(error.joint, 1);
+
+    /* Coefficients a generator cannot run: G(z) with a pole outside the unit circle, or not
+     * a number. Refused by the decoder itself, without the design. */
+    const struct { int joint, k; float value; } unusable[] = {
+        {1, 3, 1.5f}, {1, 2, 2.5f}, {1, 0, NAN}, {1, 1, INFINITY}, {2, 4, -1.0f}, {2, 5, NAN}};
+    for (size_t i = 0; i < sizeof unusable / sizeof unusable[0]; i++) {
+        n = written(&in);
+        put_f32_at(coefficient_at(unusable[i].joint, unusable[i].k), unusable[i].value);
+        reseal(n);
+        assert_int_equal(rig_device_record_decode(bytes, n, &out, &error), RIG_RECORD_ERR_FIELD);
+        assert_string_equal(error.field, "compensator_coefficients");
+        assert_int_equal(error.joint, unusable[i].joint);
+    }
+    /* Usable, but not the design of the record's gains: the decoder cannot tell (a generator
+     * trusts the CRC), the host's read does. Joint 0's are unused (compensator off). */
+    n = written(&in);
+    float g0;
+    memcpy(&g0, &bytes[coefficient_at(1, 0)], sizeof g0);
+    put_f32_at(coefficient_at(1, 0), nextafterf(g0, 0.0f));
+    reseal(n);
+    assert_int_equal(rig_device_record_decode(bytes, n, &out, &error), RIG_RECORD_OK);
+    assert_int_equal(rig_device_record_read(bytes, n, &out, &error), RIG_RECORD_ERR_FIELD);
+    assert_string_equal(error.field, "compensator_coefficients");
     assert_int_equal(error.joint, 1);
 
     in = sample_record();
@@ -204,7 +267,7 @@ static void can_section_round_trip_and_checks(void **state)
     rig_device_record in = can_record(), out;
     rig_record_error error;
     size_t n = written(&in);
-    assert_int_equal(n, 20 + 54 + 3 * 100 + 21 * 4 + 3 * 12 + 4);
+    assert_int_equal(n, 20 + 54 + 3 * JOINT_BYTES + 21 * 4 + 3 * 12 + 4);
     assert_int_equal(rig_device_record_read(bytes, n, &out, &error), RIG_RECORD_OK);
     assert_int_equal(out.hal, RIG_RECORD_HAL_CAN);
     assert_memory_equal(&out.device, &in.device, sizeof in.device);
@@ -238,7 +301,7 @@ static void can_section_round_trip_and_checks(void **state)
      * (its 126 and 0x100). */
     in = can_record();
     n = written(&in);
-    size_t settings = 20 + 54 + 3 * 100;
+    size_t settings = JOINTS_AT + 3 * JOINT_BYTES;
     bytes[settings + 2 * 4 + 1] = 0x01;
     reseal(n);
     assert_int_equal(rig_device_record_decode(bytes, n, &out, &error), RIG_RECORD_ERR_FIELD);

@@ -807,7 +807,7 @@ static void a_non_finite_correction_sends_the_reference(float gain)
 {
     arm_and_start();
     for (int k = 0; k < 50; k++) tick();
-    f.rt.compensator[1].g0 = gain; /* the next increment's correction: gain times it */
+    f.rt.compensator[1].c.g0 = gain; /* the next increment's correction: gain times it */
     tick();
     assert_true(rig_runtime_fault(&f.rt)->reason == RIG_FAULT_POSITION_LIMIT);
     assert_int_equal(rig_runtime_fault(&f.rt)->joint, 1);

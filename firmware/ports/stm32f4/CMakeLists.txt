@@ -26,7 +26,6 @@ foreach(row IN LISTS RIG_STM32F4_IMAGES)
     stm32f4_watchdog.c
     semihosting.c
     stm32f4_generator.c
-    newlib_trim.c
     ${backend})
   target_include_directories(${image} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${image} PRIVATE

@@ -407,8 +407,9 @@ int main(void)
         rig_console_text("\r\n");
         finish(EXIT_DEVICE_REFUSED);
     }
-    if (rig_runtime_init(&runtime, &record.device, (rig_hal){.ops = &timed_ops, .context = NULL}) !=
-        RIG_OK) {
+    /* The compensator as the record carries it, designed by rig-image: no design here. */
+    if (rig_runtime_init_designed(&runtime, &record.device, record.compensator,
+                                  (rig_hal){.ops = &timed_ops, .context = NULL}) != RIG_OK) {
         rig_console_text("device record refused: the runtime cannot use it\r\n");
         finish(EXIT_DEVICE_REFUSED);
     }
