@@ -53,6 +53,7 @@ CAN_INDIRECT = dict(INDIRECT, **{
     "timed_read_feedback": ["rig_can_hal.c:read_feedback"],
     "timed_write_command": ["rig_can_hal.c:write_command"],
     "write_command": [], "rig_can_hal_bring_up": [], "write_reg": [], "wait_msr": [],
+    "wait_bits": [],
 })
 # CAN1's interrupts (the bxCAN driver's service) run at the tick's priority: they never nest
 # with it, so the deeper of the two counts.

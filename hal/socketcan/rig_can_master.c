@@ -880,6 +880,31 @@ static void send_nmt(rig_can_outbox *out, uint8_t command, uint8_t node)
     }
 }
 
+bool rig_can_master_stop_rpdo(const rig_can_master *m, int a, rig_can_frame *frame)
+{
+    if (a < 0 || a >= (int)m->config.axis_count || a >= (int)RIG_MAX_JOINTS) {
+        return false;
+    }
+    const rig_can_axis *ax = &m->axis[a];
+    if (!ax->started || ax->ended || !ax->have_actual) {
+        return false; /* no RPDO of it is processed, or none was ever sent */
+    }
+    /* The drive's own quick stop (its ramp 0x6085, its option 0x605A); the target stays where
+     * it was sent last, so that it never steps. */
+    return rig_co_encode_rpdo(frame, m->config.axis[a].node_id, RIG_CIA402_CW_QUICK_STOP,
+                              ax->target) == RIG_CO_OK;
+}
+
+void rig_can_master_next_sync(const rig_can_master *m, rig_can_frame *frame)
+{
+    if (m->config.sync_counter != 0) {
+        rig_co_encode_sync_counter(frame,
+                                   (uint8_t)(m->sync_count % m->config.sync_counter + 1u));
+    } else {
+        rig_co_encode_sync(frame);
+    }
+}
+
 /* The RPDO of a started axis: what to command, and where. */
 static void send_rpdo(rig_can_master *m, int a, rig_can_outbox *out)
 {
@@ -890,12 +915,15 @@ static void send_rpdo(rig_can_master *m, int a, rig_can_outbox *out)
     }
     uint16_t cw;
     int32_t target;
+    rig_can_frame f;
     if (m->fault != RIG_CAN_FAULT_NONE || m->halted) {
-        /* The drive's own quick stop (its ramp 0x6085, its option 0x605A); the target stays
-         * where it was sent last, so that it never steps. */
-        cw = RIG_CIA402_CW_QUICK_STOP;
-        target = ax->target;
-    } else if (ax->phase == RIG_CAN_AXIS_OPERATIONAL) {
+        if (rig_can_master_stop_rpdo(m, a, &f)) {
+            push(out, &f);
+            ax->controlword = RIG_CIA402_CW_QUICK_STOP;
+        }
+        return;
+    }
+    if (ax->phase == RIG_CAN_AXIS_OPERATIONAL) {
         cw = RIG_CIA402_CW_ENABLE_OPERATION;
         target = m->command_valid ? rig_can_pos_to_counts(&m->to_counts[a], m->command[a])
                                   : ax->target;
@@ -913,7 +941,6 @@ static void send_rpdo(rig_can_master *m, int a, rig_can_outbox *out)
         }
         target = ax->actual;
     }
-    rig_can_frame f;
     if (rig_co_encode_rpdo(&f, ac->node_id, cw, target) == RIG_CO_OK) {
         push(out, &f);
         ax->controlword = cw;
@@ -1074,12 +1101,8 @@ void rig_can_master_end_cycle(rig_can_master *m, rig_can_outbox *out)
     }
     send_own_heartbeat(m, out);
     rig_can_frame sync;
-    if (m->config.sync_counter != 0) {
-        m->sync_count = (uint8_t)(m->sync_count % m->config.sync_counter + 1u);
-        rig_co_encode_sync_counter(&sync, m->sync_count);
-    } else {
-        rig_co_encode_sync(&sync);
-    }
+    rig_can_master_next_sync(m, &sync);
+    m->sync_count = sync.len == 1u ? sync.data[0] : 0u; /* the counter it carries */
     m->sync_sent_us = m->now_us;
     push(out, &sync);
     m->stats.syncs++;

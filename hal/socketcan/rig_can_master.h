@@ -298,6 +298,21 @@ void rig_can_master_set_command(rig_can_master *master, const rig_pos *position)
  * fault, until rig_can_master_reset. */
 void rig_can_master_halt(rig_can_master *master);
 
+/* For a fatal path that will run no more cycles (the STM32F4 image's rig_backend_safe,
+ * stm32f4_can_socketcan_stop_now): the frames that make every drive quick-stop at once.
+ *   rig_can_master_stop_rpdo: axis' RPDO as end_cycle sends it once the master holds a fault,
+ *     quick stop with the target where it was sent last; false for an axis that takes no RPDO
+ *     (not started, ended, or none sent yet: its actual position was never known).
+ *   rig_can_master_next_sync: the SYNC the next end_cycle would send (its counter too), which
+ *     makes the RPDOs take effect (transmission type 1, latched on SYNC).
+ * Both only read the master, so they may run after a cycle was cut short anywhere: each field
+ * they read is written by a single store (the M4's STR), and the target read is the last one
+ * end_cycle encoded for the axis, either the one the drive latched at the last SYNC or, if the
+ * cut fell between end_cycle and the frame's transmission, the next cycle's, one period's
+ * motion further along the same path (docs/can-bus.md, "The fatal path"). */
+bool rig_can_master_stop_rpdo(const rig_can_master *master, int axis, rig_can_frame *frame);
+void rig_can_master_next_sync(const rig_can_master *master, rig_can_frame *frame);
+
 /* Appends this tick's frames to outbox (which the caller empties before). */
 void rig_can_master_end_cycle(rig_can_master *master, rig_can_outbox *outbox);
 

@@ -1338,6 +1338,53 @@ static void a_drive_one_cycle_late_faults_by_the_echo(void **state)
     assert_int_equal(bus.master.axis[0].late_replies, 0);
 }
 
+/* The fatal path's frames (rig_can_master_stop_rpdo, rig_can_master_next_sync, sent by a
+ * fault handler instead of a cycle) are the ones the next cycle sends after a halt: the same
+ * quick stop at the target sent last, the same SYNC with its counter. */
+static void the_fatal_path_frames_are_the_next_halted_cycles(void **state)
+{
+    (void)state;
+    rig_can_frame f;
+    bus_init_timed(&bus, 3, -1, NULL, 7, 0, 3);
+    for (int a = -1; a <= 3; a++) {
+        assert_false(rig_can_master_stop_rpdo(&bus.master, a, &f)); /* none started yet */
+    }
+    bus_bring_up(&bus, 100);
+    for (int k = 0; k < 10; k++) { /* moving; the counter (1..7) has wrapped many times */
+        bus_cycle(&bus, (const double[]){0.001 * k, 0.1 + 0.001 * k, 0.2 - 0.001 * k}, NULL);
+    }
+    rig_can_frame rpdo[3], sync;
+    for (int a = 0; a < 3; a++) {
+        assert_true(rig_can_master_stop_rpdo(&bus.master, a, &rpdo[a]));
+    }
+    assert_false(rig_can_master_stop_rpdo(&bus.master, 3, &f));
+    assert_false(rig_can_master_stop_rpdo(&bus.master, -1, &f));
+    rig_can_master_next_sync(&bus.master, &sync);
+    assert_int_equal(sync.len, 1);
+    rig_can_master_halt(&bus.master);
+    bus_cycle(&bus, (const double[]){1.0, 1.0, 1.0}, NULL);
+    const rig_can_outbox *o = &bus.master_out;
+    int matched = 0;
+    for (uint32_t i = 0; i < o->count; i++) {
+        for (int a = 0; a < 3; a++) {
+            if (o->frame[i].id == rpdo[a].id) {
+                assert_int_equal(o->frame[i].len, rpdo[a].len);
+                assert_memory_equal(o->frame[i].data, rpdo[a].data, rpdo[a].len);
+                matched++;
+            }
+        }
+    }
+    assert_int_equal(matched, 3);
+    const rig_can_frame *last = &o->frame[o->count - 1];
+    assert_int_equal(last->id, RIG_CO_COB_SYNC);
+    assert_int_equal(last->len, sync.len);
+    assert_int_equal(last->data[0], sync.data[0]);
+    assert_int_equal(bus.master.sync_count, sync.data[0]);
+    for (int a = 0; a < 3; a++) {
+        assert_int_equal(bus.drive[a].state, RIG_CIA402_QUICK_STOP_ACTIVE);
+    }
+}
+
 /* The simulator as a reference drive: quick stop decelerates the setpoint from its speed
  * along 0x6085 (20 rad/s^2 by default) and, at a standstill, 0x605A = 2 disables it. */
 static void drive_quick_stop_ramps_along_0x6085(void **state)
@@ -1589,6 +1636,7 @@ int main(void)
         cmocka_unit_test(a_second_node_on_an_axis_cob_id_is_a_collision),
         cmocka_unit_test(a_tpdo_from_an_unmapped_node_is_a_collision),
         cmocka_unit_test(a_drive_one_cycle_late_faults_by_the_echo),
+        cmocka_unit_test(the_fatal_path_frames_are_the_next_halted_cycles),
         cmocka_unit_test(drive_quick_stop_ramps_along_0x6085),
         cmocka_unit_test(drive_following_error_window_and_time_fault),
         cmocka_unit_test(drive_reset_communication_keeps_the_application),

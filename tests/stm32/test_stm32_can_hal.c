@@ -1,7 +1,9 @@
 /* The CANopen master's HAL adapter (hal/socketcan/rig_can_hal.c) on bxCAN: linked with
  * stm32f4_can_socketcan.c in place of the Linux socket layer, as the image links it, over the
  * bxCAN register model, with three simulated CiA 402 drives (rig_can_drive) on the model's
- * bus. The bench plays the interrupts: after every frame time it calls stm32f4_bxcan_service. */
+ * bus. The bench plays the interrupts: after every frame time it calls stm32f4_bxcan_service.
+ * And the image's fatal path on the same bench (stm32f4_can_socketcan_stop_now): the drives'
+ * quick stops, then off the bus, bounded when the bus or the controller never answers. */
 #include <errno.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -31,6 +33,8 @@ typedef struct bench {
     int32_t actual_at_sync[AXES]; /* each drive's position when it answered the last SYNC */
     unsigned rpdos_since_sync;
     unsigned syncs, syncs_after_all_rpdos;
+    rig_can_frame seen[16]; /* the frames on the bus since seen_count was last cleared */
+    unsigned seen_count;
 } bench;
 
 static bench b;
@@ -52,6 +56,10 @@ static void queue_answers(const rig_can_outbox *out)
 static void to_drives(void *user, const rig_can_frame *frame)
 {
     (void)user;
+    if (b.seen_count < sizeof b.seen / sizeof b.seen[0]) {
+        b.seen[b.seen_count] = *frame;
+    }
+    b.seen_count++;
     if (frame->id == RIG_CO_COB_SYNC) {
         b.syncs++;
         b.syncs_after_all_rpdos += b.rpdos_since_sync == AXES;
@@ -249,12 +257,175 @@ static void an_absent_controller_fails_open_with_no_device(void **state)
     assert_int_equal(b.model.steps, 100u); /* the bounded wait, and nothing after */
 }
 
+/* ---- the fatal path (stm32f4_can_socketcan_stop_now, the image's rig_backend_safe) ---- */
+
+#define STOP_POLLS 1000u
+#define RAMP_RAD_PER_TICK 0.0005 /* 0.5 rad/s at 1 ms */
+
+/* The bench open, the drives brought up and moving: a 0.5 rad/s ramp on every axis for 100
+ * ticks; target[] is where they were sent last. */
+static rig_hal bring_up_and_move(double *target)
+{
+    assert_int_equal(open_bench(false), RIG_HAL_OK);
+    rig_hal hal = rig_can_hal_as_hal(&b.hal);
+    const rig_hal *h = &hal;
+    bring_up(h);
+    rig_hal_feedback fb;
+    assert_int_equal(tick(h, NULL, &fb), RIG_HAL_OK);
+    for (int a = 0; a < AXES; a++) {
+        target[a] = rig_pos_to_rad(fb.position[a]);
+    }
+    for (int k = 0; k < 100; k++) {
+        for (int a = 0; a < AXES; a++) {
+            target[a] += RAMP_RAD_PER_TICK;
+        }
+        assert_int_equal(tick(h, target, &fb), RIG_HAL_OK);
+    }
+    for (int a = 0; a < AXES; a++) {
+        assert_int_equal(b.drive[a].state, RIG_CIA402_OPERATION_ENABLED);
+    }
+    return hal;
+}
+
+/* The frames on the bus since seen_count was cleared: a quick stop for every axis, in axis
+ * order, with the targets given, then the SYNC, and nothing else. */
+static void expect_quick_stops_then_sync(const int32_t *targets)
+{
+    assert_int_equal(b.seen_count, AXES + 1);
+    for (int a = 0; a < AXES; a++) {
+        uint8_t node = 0;
+        uint16_t cw = 0;
+        int32_t target = 0;
+        assert_int_equal(rig_co_decode_rpdo(&b.seen[a], &node, &cw, &target), RIG_CO_OK);
+        assert_int_equal(node, a + 1);
+        assert_int_equal(cw, RIG_CIA402_CW_QUICK_STOP);
+        assert_int_equal(target, targets[a]);
+    }
+    assert_int_equal(b.seen[AXES].id, RIG_CO_COB_SYNC);
+    assert_int_equal(b.seen[AXES].len, 0);
+}
+
+/* The fatal path's function with STOP_POLLS, its return `rc`; the model's steps it took (a
+ * poll that finds a wait unfinished is one). */
+static unsigned stop_now_polls(int rc)
+{
+    unsigned steps = b.model.steps;
+    b.seen_count = 0;
+    assert_int_equal(stm32f4_can_socketcan_stop_now(&b.dev, &b.hal.master, STOP_POLLS), rc);
+    return b.model.steps - steps;
+}
+
+static void a_fatal_error_quick_stops_every_drive_then_leaves_the_bus(void **state)
+{
+    (void)state;
+    double target[AXES];
+    (void)bring_up_and_move(target);
+    /* Between ticks: what the master sent last is what each drive latched at the last SYNC. */
+    int32_t held[AXES];
+    for (int a = 0; a < AXES; a++) {
+        held[a] = b.drive[a].target;
+        assert_int_equal(b.hal.master.axis[a].target, held[a]);
+    }
+    unsigned used = stop_now_polls(0);
+    printf("fatal path: %u frames in %u frame times\n", b.seen_count, used);
+    expect_quick_stops_then_sync(held);
+    for (int a = 0; a < AXES; a++) {
+        /* Taken at that SYNC: each drive ramps down from its speed along 0x6085. */
+        assert_int_equal(b.drive[a].state, RIG_CIA402_QUICK_STOP_ACTIVE);
+        assert_true(b.drive[a].ramping);
+        assert_true(b.drive[a].setpoint_velocity > 0.4 && b.drive[a].setpoint_velocity < 0.6);
+    }
+    /* Off the bus, and nothing more goes out. */
+    assert_true(b.model.init);
+    assert_false(b.dev.open);
+    bxcan_model_step(&b.model);
+    assert_int_equal(b.seen_count, AXES + 1);
+    assert_int_equal(stm32f4_bxcan_send(&b.dev, &b.seen[0]), -ENETDOWN);
+}
+
+/* The fault strikes inside a tick, after write_command queued its frames, before the bus
+ * carried them: three mailboxes pending (RPDOs with the new targets), the SYNC in the ring. */
+static void a_fault_mid_cycle_aborts_the_cycle_and_stops_at_the_target_encoded_last(void **state)
+{
+    (void)state;
+    double target[AXES];
+    rig_hal h = bring_up_and_move(target);
+    int32_t held[AXES], encoded[AXES];
+    for (int a = 0; a < AXES; a++) {
+        held[a] = b.drive[a].target;
+        target[a] += RAMP_RAD_PER_TICK;
+    }
+    now_us += PERIOD_US;
+    rig_hal_feedback fb;
+    assert_int_equal(h.ops->read_feedback(h.context, &fb), RIG_HAL_OK);
+    rig_hal_command cmd = {.mode = RIG_OUTPUT_POSITION};
+    for (int a = 0; a < AXES; a++) {
+        cmd.position[a] = rig_pos_from_rad(target[a]);
+    }
+    assert_int_equal(h.ops->write_command(h.context, &cmd), RIG_HAL_OK);
+    assert_int_equal(b.model.regs.TSR & STM32F4_CAN_TSR_TME_ALL, 0); /* all three pending */
+    assert_true(b.dev.tx_head != b.dev.tx_tail);                     /* the SYNC queued */
+    for (int a = 0; a < AXES; a++) {
+        encoded[a] = b.hal.master.axis[a].target;
+        /* one period further along the ramp: 0.5 rad/s x 1 ms x 10000 counts/rad */
+        assert_in_range(encoded[a] - held[a], 4, 6);
+    }
+    (void)stop_now_polls(0);
+    /* The pending RPDOs were aborted (none of their enable-operation words reached a drive),
+     * the queued SYNC never left: only the quick stops, at the targets encoded last. */
+    expect_quick_stops_then_sync(encoded);
+    for (int a = 0; a < AXES; a++) {
+        assert_int_equal(b.drive[a].state, RIG_CIA402_QUICK_STOP_ACTIVE);
+    }
+    assert_true(b.model.init);
+}
+
+/* A bus that never acknowledges (no other node): the mailboxes never empty. The budget ends
+ * the wait, and the controller still leaves the bus. */
+static void the_fatal_path_is_bounded_on_a_bus_that_never_acknowledges(void **state)
+{
+    (void)state;
+    double target[AXES];
+    (void)bring_up_and_move(target);
+    b.model.no_ack = true;
+    unsigned used = stop_now_polls(-ETIMEDOUT);
+    printf("never acknowledged: %u polls (budget %u, close's wait %u)\n", used, STOP_POLLS,
+           b.dev.config.wait_polls);
+    /* The whole budget and close's entry into initialization (acknowledged at once), no more */
+    assert_in_range(used, STOP_POLLS, STOP_POLLS + 2u);
+    assert_int_equal(b.seen_count, 0);
+    assert_true(b.model.init);
+    for (int b2 = 0; b2 < 3; b2++) {
+        assert_false(b.model.tx_pending[b2]); /* close aborted what was left */
+    }
+}
+
+/* The controller stops answering (reads 0, as QEMU's stub does): no TMEx ever; open, the
+ * fatal path gives up after its budget and close's bounded wait; never opened, it sends
+ * nothing and waits for nothing of its own. */
+static void the_fatal_path_is_bounded_without_a_controller(void **state)
+{
+    (void)state;
+    double target[AXES];
+    (void)bring_up_and_move(target);
+    b.model.absent = true;
+    assert_int_equal(stop_now_polls(-ETIMEDOUT), STOP_POLLS + b.dev.config.wait_polls);
+    assert_false(b.dev.open);
+
+    assert_int_equal(open_bench(true), RIG_HAL_ERR_IO);
+    assert_int_equal(stop_now_polls(-ENETDOWN), b.dev.config.wait_polls); /* close's only */
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(the_master_brings_up_three_drives_and_streams_through_bxcan),
         cmocka_unit_test(bus_off_stops_the_master_with_an_io_error),
         cmocka_unit_test(an_absent_controller_fails_open_with_no_device),
+        cmocka_unit_test(a_fatal_error_quick_stops_every_drive_then_leaves_the_bus),
+        cmocka_unit_test(a_fault_mid_cycle_aborts_the_cycle_and_stops_at_the_target_encoded_last),
+        cmocka_unit_test(the_fatal_path_is_bounded_on_a_bus_that_never_acknowledges),
+        cmocka_unit_test(the_fatal_path_is_bounded_without_a_controller),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

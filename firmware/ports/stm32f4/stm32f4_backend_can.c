@@ -99,9 +99,9 @@ int rig_backend_init(const rig_device_record *record, rig_hal *hal, const char *
         *why = "the CANopen master streams positions (CiA 402 CSP): output_mode must be position";
         return -1;
     }
-    /* A fatal error takes CAN1 off the bus (rig_backend_safe): the drives then stop only by
-     * their consumer of the master's heartbeat, so an image without that heartbeat is never
-     * started. */
+    /* A fatal error quick-stops the drives and takes CAN1 off the bus (rig_backend_safe);
+     * when those frames cannot get out, the drives stop only by their consumer of the
+     * master's heartbeat, so an image without that heartbeat is never started. */
     if (record->can.master_heartbeat_ms == 0u) {
         *why = "the CANopen image needs the master's heartbeat (master_heartbeat_ms above 0): "
                "after a fatal error the drives stop by it";
@@ -190,17 +190,29 @@ int rig_backend_start(const char **why)
     return 0;
 }
 
-/* No more bring-up, CAN1's interrupts off, and off the bus at once (the controller back in
- * initialization mode, pending frames aborted, RM0090 section 32.4.1): no more targets, and
- * the drives, which consume the master's heartbeat (0x1016, with 0x6007 = quick stop), stop
- * on their own within drive_consumer_timeout_ms. */
+/* The fatal path's bound on its polls of TSR (stm32f4_can_socketcan_stop_now): a poll is 13
+ * instructions (wait_bits in the image's disassembly), a load from APB1 among them, so some 15
+ * to 30 cycles (an estimate, not measured on a part): 50,000 polls are 4 to 9 ms at 168 MHz,
+ * against about 1 ms that seven frames (six RPDOs and the SYNC, at most 135 bits each) take on
+ * an idle 1 Mbit/s bus, and the watchdog's 100 ms. */
+#define FATAL_TX_POLLS 50000u
+
+/* No more bring-up, CAN1's interrupts off, every started drive told to quick-stop now (its
+ * ramp 0x6085, then 0x605A's switch on disabled) with the target it was sent last, and off the
+ * bus (pending frames aborted, the controller back in initialization mode, RM0090 section
+ * 32.4.1): no more targets. If those frames cannot get out within FATAL_TX_POLLS, the drives'
+ * consumer of the master's heartbeat (0x1016, with 0x6007 = quick stop) still stops them
+ * within drive_consumer_timeout_ms. PRIMASK is set throughout (from thread mode the tick could
+ * still run, and send); a fault handler runs above it anyway. */
 void rig_backend_safe(void)
 {
+    uint32_t mask = rig_stm32f4_mask_tick();
     bring_up = BRING_UP_IDLE;
     for (uint32_t irq = CAN1_TX_IRQ; irq <= CAN1_RX1_IRQ; irq++) {
         NVIC_ICER(irq / 32u) = 1u << (irq % 32u);
     }
     if (can1.open) {
-        stm32f4_bxcan_close(&can1);
+        (void)stm32f4_can_socketcan_stop_now(&can1, &can_hal.master, FATAL_TX_POLLS);
     }
+    rig_stm32f4_unmask_tick(mask);
 }

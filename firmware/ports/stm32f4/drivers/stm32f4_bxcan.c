@@ -15,18 +15,31 @@ static void write_reg(const stm32f4_bxcan *dev, volatile uint32_t *reg, uint32_t
     }
 }
 
-/* Polls until (MSR & mask) == want, at most wait_polls times. */
-static bool wait_msr(const stm32f4_bxcan *dev, uint32_t mask, uint32_t want)
+/* Polls until (*reg & mask) == want, or with `any` until any bit of mask is set; each poll
+ * that finds it unfinished takes one of *polls, and none left ends the wait (false). */
+static bool wait_bits(const stm32f4_bxcan *dev, const volatile uint32_t *reg, uint32_t mask,
+                      uint32_t want, bool any, uint32_t *polls)
 {
-    for (uint32_t i = 0; i < dev->config.wait_polls; i++) {
-        if ((dev->config.can->MSR & mask) == want) {
+    for (;;) {
+        uint32_t v = *reg & mask;
+        if (v == want || (any && v != 0u)) {
             return true;
         }
+        if (*polls == 0u) {
+            return false;
+        }
+        (*polls)--;
         if (dev->config.on_wait) {
             dev->config.on_wait(dev->config.user);
         }
     }
-    return (dev->config.can->MSR & mask) == want;
+}
+
+/* Polls until (MSR & mask) == want, at most wait_polls times. */
+static bool wait_msr(const stm32f4_bxcan *dev, uint32_t mask, uint32_t want)
+{
+    uint32_t polls = dev->config.wait_polls;
+    return wait_bits(dev, &dev->config.can->MSR, mask, want, false, &polls);
 }
 
 uint32_t stm32f4_bxcan_btr(stm32f4_bxcan_timing t)
@@ -225,15 +238,21 @@ int stm32f4_bxcan_open(stm32f4_bxcan *dev, const stm32f4_bxcan_config *config,
     return 0;
 }
 
+void stm32f4_bxcan_abort_pending(const stm32f4_bxcan *dev)
+{
+    write_reg(dev, &dev->config.can->TSR,
+              (STM32F4_CAN_TSR_ABRQ0 << STM32F4_CAN_TSR_MAILBOX_SHIFT(0)) |
+                  (STM32F4_CAN_TSR_ABRQ0 << STM32F4_CAN_TSR_MAILBOX_SHIFT(1)) |
+                  (STM32F4_CAN_TSR_ABRQ0 << STM32F4_CAN_TSR_MAILBOX_SHIFT(2)));
+}
+
 void stm32f4_bxcan_close(stm32f4_bxcan *dev)
 {
     if (dev->config.can == NULL) {
         return;
     }
     stm32f4_can_regs *can = dev->config.can;
-    write_reg(dev, &can->TSR, (STM32F4_CAN_TSR_ABRQ0 << STM32F4_CAN_TSR_MAILBOX_SHIFT(0)) |
-                                  (STM32F4_CAN_TSR_ABRQ0 << STM32F4_CAN_TSR_MAILBOX_SHIFT(1)) |
-                                  (STM32F4_CAN_TSR_ABRQ0 << STM32F4_CAN_TSR_MAILBOX_SHIFT(2)));
+    stm32f4_bxcan_abort_pending(dev);
     can->IER = 0;
     (void)enter_init(dev);
     dev->tx_tail = dev->tx_head;
@@ -310,6 +329,32 @@ int stm32f4_bxcan_send(stm32f4_bxcan *dev, const rig_can_frame *frame)
     dev->tx_head++;
     refill(dev);
     return 0;
+}
+
+int stm32f4_bxcan_send_direct(const stm32f4_bxcan *dev, const rig_can_frame *frame,
+                              uint32_t *polls)
+{
+    if (!dev->open) {
+        return -ENETDOWN;
+    }
+    if (frame->len > RIG_CAN_MAX_DLEN || (frame->flags & RIG_CAN_FLAG_ERR)) {
+        return -EINVAL;
+    }
+    volatile uint32_t *tsr = &dev->config.can->TSR;
+    if (!wait_bits(dev, tsr, STM32F4_CAN_TSR_TME_ALL, STM32F4_CAN_TSR_TME_ALL, true, polls)) {
+        return -ETIMEDOUT;
+    }
+    /* The lowest empty mailbox, by TMEx (CODE would need a check for its value 3); with TXFP
+     * the order of the requests is the bus's, whichever mailbox each is in. */
+    uint32_t empty = (*tsr & STM32F4_CAN_TSR_TME_ALL) / STM32F4_CAN_TSR_TME0;
+    load_mailbox(dev, (empty & 1u) ? 0u : (empty & 2u) ? 1u : 2u, frame);
+    return 0;
+}
+
+bool stm32f4_bxcan_wait_sent(const stm32f4_bxcan *dev, uint32_t *polls)
+{
+    return wait_bits(dev, &dev->config.can->TSR, STM32F4_CAN_TSR_TME_ALL,
+                     STM32F4_CAN_TSR_TME_ALL, false, polls);
 }
 
 /* Counts the mailboxes whose request completed and clears their RQCP (with TXOK, ALST,

@@ -151,6 +151,25 @@ int stm32f4_bxcan_receive(stm32f4_bxcan *dev, rig_can_frame *frame);
 
 stm32f4_bxcan_error_state stm32f4_bxcan_errors(const stm32f4_bxcan *dev);
 
+/* Transmission for a fatal path (RM0090 32.7.1, "Transmission handling"), which cannot trust
+ * the rings (a fault may have struck inside stm32f4_bxcan_service) nor take an interrupt: the
+ * mailboxes written directly, every wait bounded by *polls, one budget the calls share (each
+ * read of TSR that finds a wait unfinished takes one; none left ends it). The rings are left
+ * as they are: close empties them.
+ *   abort_pending: ABRQx on the three mailboxes; a pending request is dropped, one already on
+ *                  the bus ends in success or abort ("Transmit abort"), either way empty.
+ *   send_direct:   waits for an empty mailbox (TMEx), then writes TIxR, TDTxR, TDLxR, TDHxR
+ *                  and sets TXRQ; with TXFP (open sets it) frames leave in the order sent.
+ *                  0; -ETIMEDOUT when no mailbox emptied within the budget (a bus that never
+ *                  acknowledges, bus-off, an absent controller); -EINVAL; -ENETDOWN if not
+ *                  open.
+ *   wait_sent:     waits until the three mailboxes are empty: every request completed (with
+ *                  TXOK, or aborted). False when the budget ran out. */
+void stm32f4_bxcan_abort_pending(const stm32f4_bxcan *dev);
+int stm32f4_bxcan_send_direct(const stm32f4_bxcan *dev, const rig_can_frame *frame,
+                              uint32_t *polls);
+bool stm32f4_bxcan_wait_sent(const stm32f4_bxcan *dev, uint32_t *polls);
+
 /* Aborts pending transmissions, empties the rings and returns the controller to
  * initialization mode (off the bus), bounded like open. */
 void stm32f4_bxcan_close(stm32f4_bxcan *dev);

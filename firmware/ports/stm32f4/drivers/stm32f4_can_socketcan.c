@@ -158,3 +158,28 @@ void rig_socketcan_close(rig_socketcan *can)
     }
     can->fd = -1;
 }
+
+int stm32f4_can_socketcan_stop_now(stm32f4_bxcan *dev, const rig_can_master *master,
+                                   uint32_t polls)
+{
+    int rc = -ENETDOWN;
+    if (dev->open) {
+        stm32f4_bxcan_abort_pending(dev); /* this cycle's frames, if any: superseded */
+        rc = 0;
+        rig_can_frame f;
+        /* Every started axis' RPDO, then (a == RIG_MAX_JOINTS) the SYNC: last, with TXFP. */
+        for (int a = 0; a <= (int)RIG_MAX_JOINTS && rc == 0; a++) {
+            if (a == (int)RIG_MAX_JOINTS) {
+                rig_can_master_next_sync(master, &f);
+            } else if (!rig_can_master_stop_rpdo(master, a, &f)) {
+                continue;
+            }
+            rc = stm32f4_bxcan_send_direct(dev, &f, &polls);
+        }
+        if (rc == 0 && !stm32f4_bxcan_wait_sent(dev, &polls)) {
+            rc = -ETIMEDOUT; /* close aborts what is still pending */
+        }
+    }
+    stm32f4_bxcan_close(dev);
+    return rc;
+}

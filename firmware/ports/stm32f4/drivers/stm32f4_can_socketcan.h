@@ -21,6 +21,7 @@
  * virtual clock in the tests). The library rig_stm32f4_can_hal is this file with
  * rig_can_hal.c: the whole CANopen back-end on bxCAN. */
 
+#include "rig_can_master.h"
 #include "rig_socketcan.h"
 #include "stm32f4_bxcan.h"
 
@@ -31,6 +32,19 @@
  * bindings are taken by other names. Binding a name again replaces it. */
 int stm32f4_can_socketcan_bind(const char *ifname, stm32f4_bxcan *dev,
                                const stm32f4_bxcan_config *config);
+
+/* The fatal path's end of the CANopen master on a controller (the image's rig_backend_safe),
+ * instead of leaving the bus with the drives' last targets held until their consumer of the
+ * master's heartbeat times out: if dev is open, what is pending is aborted, then each axis'
+ * quick-stop RPDO (rig_can_master_stop_rpdo: the drive ramps at its 0x6085) and after them
+ * the SYNC that makes the drives take them (rig_can_master_next_sync) go straight into the
+ * mailboxes (stm32f4_bxcan_send_direct), and their transmission is waited for; then, open or
+ * not, stm32f4_bxcan_close. Reads the master only; no ring, no interrupt, no allocation; at
+ * most `polls` polls of TSR in all, plus close's bounded wait. Returns 0 when every frame went
+ * out, -ETIMEDOUT when the budget ran out first (a bus that never acknowledges, bus-off, an
+ * absent controller: what was not sent is aborted), -ENETDOWN if dev was not open. */
+int stm32f4_can_socketcan_stop_now(stm32f4_bxcan *dev, const rig_can_master *master,
+                                   uint32_t polls);
 
 /* The controller behind an open rig_socketcan (its stats and error state), or NULL. */
 stm32f4_bxcan *stm32f4_can_socketcan_device(const rig_socketcan *can);
