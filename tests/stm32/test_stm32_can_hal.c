@@ -371,6 +371,8 @@ static void a_fault_mid_cycle_aborts_the_cycle_and_stops_at_the_target_encoded_l
         assert_in_range(encoded[a] - held[a], 4, 6);
     }
     (void)stop_now_polls(0);
+    printf("cut mid-cycle: quick stops %d, %d, %d counts beyond the latched targets\n",
+           encoded[0] - held[0], encoded[1] - held[1], encoded[2] - held[2]);
     /* The pending RPDOs were aborted (none of their enable-operation words reached a drive),
      * the queued SYNC never left: only the quick stops, at the targets encoded last. */
     expect_quick_stops_then_sync(encoded);

@@ -183,7 +183,7 @@ int rig_backend_start(const char **why)
                : can_hal.master.fault != RIG_CAN_FAULT_NONE
                    ? rig_can_fault_name(can_hal.master.fault)
                    : "the drives did not reach operation enabled in time";
-        /* Off the bus: the drives that came up lose the master's heartbeat and stop. */
+        /* The drives that came up quick-stopped, then off the bus. */
         rig_backend_safe();
         return -1;
     }
