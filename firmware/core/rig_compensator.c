@@ -117,7 +117,7 @@ int rig_compensator_design_coefficients(rig_compensator_mode mode, rig_compensat
         }
         out->rate_gain = (float)rate_gain;
         out->accel_gain = (float)accel_gain;
-        return 0;
+        return rig_compensator_coefficients_usable(mode, out) ? 0 : -1;
     }
     if (mode != RIG_COMPENSATOR_POLE_ZERO) {
         return -1;
@@ -137,12 +137,25 @@ int rig_compensator_design_coefficients(rig_compensator_mode mode, rig_compensat
     out->g1 = (float)g1;
     out->a1 = (float)d.a1;
     out->a2 = (float)d.a2;
-    return 0;
+    return rig_compensator_coefficients_usable(mode, out) ? 0 : -1;
 }
 
 static bool finite_f(float x)
 {
     return x >= -FLT_MAX && x <= FLT_MAX; /* false for NaN too */
+}
+
+/* 1 + a2 > |a1|, decided exactly in float32 for |a2| < 1. Slow poles at a short period sit
+ * within 1e-8 of z = 1 (1 + a1 + a2 = (1 - z1)(1 - z2)), below float32's resolution at 1, so
+ * the sum rounded would decide nothing. Here s + e = 1 + a2 exactly (Fast2Sum, as |a2| < 1),
+ * and d = s - |a1| is exact wherever it could change the answer (Sterbenz: |a1| within a
+ * factor 2 of s); elsewhere |d| > s/2, far beyond |e| <= ulp(s)/2. */
+static bool inside_jury_band(float a1, float a2)
+{
+    float s = 1.0f + a2;
+    float e = a2 - (s - 1.0f);
+    float d = s - fabsf(a1);
+    return d > -e;
 }
 
 bool rig_compensator_coefficients_usable(rig_compensator_mode mode,
@@ -154,13 +167,11 @@ bool rig_compensator_coefficients_usable(rig_compensator_mode mode,
         return finite_f(c->rate_gain) && c->rate_gain > 0.0f && finite_f(c->accel_gain) &&
                c->accel_gain > 0.0f;
     case RIG_COMPENSATOR_POLE_ZERO:
-        /* The poles e^(mu T) of a stable design are inside the unit circle, and the filter
-         * the tick runs must keep them there with its coefficients rounded to float32 (slow
-         * poles at a short period sit within 1e-4 of z = 1). 1 + a2 -/+ a1 in double: exact
-         * for these floats, where float32 would round it. */
-        return finite_f(c->g0) && finite_f(c->g1) && finite_f(c->a1) && finite_f(c->a2) &&
-               c->a2 < 1.0f && c->a2 > -1.0f && 1.0 + (double)c->a2 - (double)c->a1 > 0.0 &&
-               1.0 + (double)c->a2 + (double)c->a1 > 0.0;
+        /* G(z)'s poles inside the unit circle (Jury: |a2| < 1, |a1| < 1 + a2) with the
+         * coefficients the tick runs, rounded to float32: a filter whose poles are not would
+         * run away in the tick. */
+        return finite_f(c->g0) && finite_f(c->g1) && finite_f(c->a1) && c->a2 < 1.0f &&
+               c->a2 > -1.0f && inside_jury_band(c->a1, c->a2);
     }
     return false;
 }

@@ -92,7 +92,8 @@ int rig_compensator_design_sampled_loop(double kp, double kv, double mu1, double
 /* The tick's coefficients for mode (all 0 for RIG_COMPENSATOR_OFF): for
  * RIG_COMPENSATOR_POLE_ZERO, loop picks the design (RIG_LOOP_IN_DRIVE the matched one,
  * RIG_LOOP_SAMPLED_KP the sampled-loop one). Returns 0, or -1 if the mode, the loop or a
- * parameter is not usable, or a coefficient is not a finite float32. */
+ * parameter is not usable, or the coefficients as float32 are not
+ * (rig_compensator_coefficients_usable: finite, a stable filter). */
 int rig_compensator_design_coefficients(rig_compensator_mode mode, rig_compensator_loop loop,
                                         double kp, double kv, double mu1, double mu2,
                                         double period_s, rig_compensator_coefficients *out);

@@ -160,8 +160,7 @@ static problem design_problem(const rig_device_config *config, int j,
     rig_compensator_loop loop = config->mode == RIG_OUTPUT_VELOCITY ? RIG_LOOP_SAMPLED_KP
                                                                      : RIG_LOOP_IN_DRIVE;
     if (rig_compensator_design_coefficients(c->compensator, loop, c->kp, c->kv, c->mu1, c->mu2,
-                                            period_s, out) != 0 ||
-        !rig_compensator_coefficients_usable(c->compensator, out)) {
+                                            period_s, out) != 0) {
         return (problem){"mu1/mu2", unusable_poles};
     }
     return no_problem;

@@ -480,6 +480,77 @@ static void refuses_unusable_parameters(void **state)
     assert_int_equal(rig_compensator_design_sampled_loop(NAN, KV, MU, MU, T, &d), -1);
 }
 
+/* The coefficients a generator gets in its record are judged as the tick rounds them: G(z)'s
+ * poles inside the unit circle, decided exactly (Jury, |a1| < 1 + a2), also where 1 + a2 is
+ * below float32's resolution. Against an exact reference (1 + a2 - |a1| in double, exact for
+ * floats with |a2| >= 2^-29), on pairs within a few ulps of the stability boundary. */
+static void usable_coefficients_are_decided_exactly(void **state)
+{
+    (void)state;
+    uint64_t seed = 0x9E3779B97F4A7C15u;
+    int naive_wrong = 0, stable = 0;
+    for (int i = 0; i < 200000; i++) {
+        seed = seed * 6364136223846793005u + 1442695040888963407u;
+        float a2 = (float)((double)(seed >> 11) / 9007199254740992.0 * 2.0 - 1.0);
+        if (!(fabs((double)a2) >= 0x1p-29) || a2 >= 1.0f || a2 <= -1.0f) continue;
+        float a1 = (float)(1.0 + (double)a2);
+        for (int k = (int)(seed % 7u) - 3; k > 0; k--) a1 = nextafterf(a1, 4.0f);
+        for (int k = (int)(seed % 7u) - 3; k < 0; k++) a1 = nextafterf(a1, 0.0f);
+        if (seed & (1u << 20)) a1 = -a1;
+        bool exact = 1.0 + (double)a2 - fabs((double)a1) > 0.0;
+        bool naive = 1.0f + a2 > fabsf(a1);
+        rig_compensator_coefficients c = {0.25f, -0.25f, a1, a2, 0.0f, 0.0f};
+        assert_int_equal(rig_compensator_coefficients_usable(RIG_COMPENSATOR_POLE_ZERO, &c),
+                         exact);
+        naive_wrong += naive != exact;
+        stable += exact;
+    }
+    /* The pairs are hard: float32's own sum gets a share of them wrong, and both verdicts
+     * occur. */
+    assert_true(naive_wrong > 1000);
+    assert_true(stable > 20000 && stable < 180000);
+    /* A double pole on the unit circle (an integrator twice), and one just inside. */
+    rig_compensator_coefficients on = {0.25f, -0.25f, -2.0f, 0.99999994f, 0.0f, 0.0f};
+    assert_false(rig_compensator_coefficients_usable(RIG_COMPENSATOR_POLE_ZERO, &on));
+    on.a1 = -1.99999988f;
+    assert_true(rig_compensator_coefficients_usable(RIG_COMPENSATOR_POLE_ZERO, &on));
+    on.a2 = 1.0f;
+    assert_false(rig_compensator_coefficients_usable(RIG_COMPENSATOR_POLE_ZERO, &on));
+    on = (rig_compensator_coefficients){NAN, 0.0f, -1.0f, 0.5f, 0.0f, 0.0f};
+    assert_false(rig_compensator_coefficients_usable(RIG_COMPENSATOR_POLE_ZERO, &on));
+    rig_compensator_coefficients preview = {0.0f, 0.0f, 0.0f, 0.0f, 1.0f, 0.0f};
+    assert_false(rig_compensator_coefficients_usable(RIG_COMPENSATOR_PREVIEW_INVERSE, &preview));
+    preview.accel_gain = 2.0f;
+    assert_true(rig_compensator_coefficients_usable(RIG_COMPENSATOR_PREVIEW_INVERSE, &preview));
+    assert_false(rig_compensator_coefficients_usable((rig_compensator_mode)7, &preview));
+}
+
+/* Slow poles at a short period: 1 + a1 + a2 = (1 - z)^2 is 2.5e-11 for mu = -0.1 1/s at
+ * 50 us, and float32 rounds the filter onto z = 1 (a double integrator): refused, where the
+ * double design alone would be finite. At 1 ms the same poles are usable. */
+static void slow_poles_at_a_short_period_are_refused(void **state)
+{
+    (void)state;
+    rig_compensator_coefficients c;
+    assert_int_equal(rig_compensator_design_coefficients(RIG_COMPENSATOR_POLE_ZERO,
+                                                         RIG_LOOP_IN_DRIVE, KP, KV, -0.1, -0.1,
+                                                         50e-6, &c), -1);
+    assert_int_equal(rig_compensator_design_coefficients(RIG_COMPENSATOR_POLE_ZERO,
+                                                         RIG_LOOP_IN_DRIVE, KP, KV, -0.1, -0.1,
+                                                         1e-3, &c), 0);
+    rig_compensator_design d;
+    assert_int_equal(rig_compensator_design_matched(KP, KV, -0.1, -0.1, 50e-6, &d), 0);
+    assert_true(isfinite(d.a1) && isfinite(d.a2));
+    /* The design, once through the coefficients, is the filter the tick runs. */
+    rig_compensator comp;
+    assert_int_equal(rig_compensator_init(&comp, RIG_COMPENSATOR_POLE_ZERO, KP, KV, MU, MU, T), 0);
+    rig_compensator_coefficients designed;
+    assert_int_equal(rig_compensator_design_coefficients(RIG_COMPENSATOR_POLE_ZERO,
+                                                         RIG_LOOP_IN_DRIVE, KP, KV, MU, MU, T,
+                                                         &designed), 0);
+    assert_memory_equal(&comp.c, &designed, sizeof designed);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -493,6 +564,8 @@ int main(void)
         cmocka_unit_test(float32_increment_form_matches_double_filter),
         cmocka_unit_test(disabled_compensator_passes_reference_through),
         cmocka_unit_test(refuses_unusable_parameters),
+        cmocka_unit_test(usable_coefficients_are_decided_exactly),
+        cmocka_unit_test(slow_poles_at_a_short_period_are_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
