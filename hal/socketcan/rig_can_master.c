@@ -173,7 +173,7 @@ static void plan_write(rig_can_axis *ax, uint16_t index, uint8_t subindex, uint8
                        uint32_t value)
 {
     if (ax->plan_length < RIG_CAN_SDO_STEPS_MAX) {
-        ax->plan[ax->plan_length++] = (rig_can_sdo_step){index, subindex, size, false, value, 0, false};
+        ax->plan[ax->plan_length++] = (rig_can_sdo_step){value, 0, index, subindex, size, false, false};
     }
 }
 
@@ -190,7 +190,7 @@ static void plan_check(rig_can_axis *ax, uint16_t index, uint8_t subindex, uint3
 {
     if (ax->plan_length < RIG_CAN_SDO_STEPS_MAX) {
         ax->plan[ax->plan_length++] =
-            (rig_can_sdo_step){index, subindex, 0, true, value & mask, mask, false};
+            (rig_can_sdo_step){value & mask, mask, index, subindex, 0, true, false};
     }
 }
 

@@ -152,13 +152,14 @@ void rig_can_master_config_defaults(rig_can_master_config *config);
 /* One SDO request of the start-up: a write, a read whose (value & mask) must be `value`, or
  * the read of a text (the device name 0x1008: segmented when longer than 4 bytes), kept in
  * the axis' name; a drive without the object (an abort) has no name, and that is no fault. */
+/* The words first: 16 bytes, not 20 (6 axes of 32 steps each are 3 KB of a generator's RAM). */
 typedef struct rig_can_sdo_step {
+    uint32_t value;
+    uint32_t mask;
     uint16_t index;
     uint8_t subindex;
     uint8_t size;  /* bytes of a write */
     bool check;    /* a read (upload) checked against value */
-    uint32_t value;
-    uint32_t mask;
     bool text;     /* a read of a text into rig_can_axis.name */
 } rig_can_sdo_step;
 
