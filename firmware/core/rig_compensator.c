@@ -95,6 +95,29 @@ static bool float_finite(double x)
     return isfinite(x) && fabs(x) <= (double)FLT_MAX;
 }
 
+/* Whether G(z)'s denominator as rounded to float32 is still the design's, z^2 + a1 z + a2 with
+ * roots z_i = e^(mu_i T): its value at z = 1, (1 - z1)(1 - z2), and 1 - a2 = 1 - z1 z2 both
+ * within POLE_ROUNDING_SHARE of the design's. Slow poles at a short period sit so near z = 1
+ * that float32 moves them by more than their distance from it (mu = -0.3 1/s at 50 us: a
+ * double real pole becomes a pair with damping 0.06). The float32 filter's step response is
+ * then off the design's by about half the share (tests/unit/test_compensator.c). */
+#define POLE_ROUNDING_SHARE 0.01
+
+static bool near_share(double rounded, double designed)
+{
+    return fabs(rounded - designed) <= POLE_ROUNDING_SHARE * fabs(designed);
+}
+
+static bool keeps_its_poles(const rig_compensator_coefficients *c, double mu1, double mu2,
+                            double period_s)
+{
+    /* 1 - e^(mu T) = -expm1(mu T), without the cancellation */
+    double at_one = expm1(mu1 * period_s) * expm1(mu2 * period_s);
+    double one_minus_a2 = -expm1((mu1 + mu2) * period_s);
+    double a1 = (double)c->a1, a2 = (double)c->a2; /* exact: the sums below are of floats */
+    return near_share(1.0 + a1 + a2, at_one) && near_share(1.0 - a2, one_minus_a2);
+}
+
 int rig_compensator_design_coefficients(rig_compensator_mode mode, rig_compensator_loop loop,
                                         double kp, double kv, double mu1, double mu2,
                                         double period_s, rig_compensator_coefficients *out)
@@ -137,8 +160,18 @@ int rig_compensator_design_coefficients(rig_compensator_mode mode, rig_compensat
     out->g1 = (float)g1;
     out->a1 = (float)d.a1;
     out->a2 = (float)d.a2;
-    return rig_compensator_coefficients_usable(mode, out) ? 0 : -1;
+    if (!rig_compensator_coefficients_usable(mode, out)) {
+        return -1;
+    }
+    return keeps_its_poles(out, mu1, mu2, period_s) ? 0 : -1;
 }
+
+/* inside_jury_band's exactness needs IEEE single arithmetic as written: no reassociation, no
+ * excess precision. */
+#if defined(__FAST_MATH__)
+#error "rig_compensator.c: inside_jury_band is exact only without -ffast-math"
+#endif
+_Static_assert(FLT_EVAL_METHOD == 0, "float32 arithmetic evaluated in float32");
 
 static bool finite_f(float x)
 {

@@ -93,7 +93,9 @@ int rig_compensator_design_sampled_loop(double kp, double kv, double mu1, double
  * RIG_COMPENSATOR_POLE_ZERO, loop picks the design (RIG_LOOP_IN_DRIVE the matched one,
  * RIG_LOOP_SAMPLED_KP the sampled-loop one). Returns 0, or -1 if the mode, the loop or a
  * parameter is not usable, or the coefficients as float32 are not
- * (rig_compensator_coefficients_usable: finite, a stable filter). */
+ * (rig_compensator_coefficients_usable: finite, a stable filter), or rounding them to float32
+ * moved G(z)'s poles off the design (1 % of (1 - z1)(1 - z2) or of 1 - z1 z2: slow poles at a
+ * short period). */
 int rig_compensator_design_coefficients(rig_compensator_mode mode, rig_compensator_loop loop,
                                         double kp, double kv, double mu1, double mu2,
                                         double period_s, rig_compensator_coefficients *out);

@@ -264,36 +264,53 @@ static rig_result refuse_bad_sample(rig_runtime *rt)
 /* Minimum jerk: s(x) = 10 x^3 - 15 x^4 + 6 x^5, peak |s''| = 10 / sqrt(3) at x = 1/2 -/+ ... */
 #define MINIMUM_JERK_PEAK_ACCEL 5.773502691896258
 
-/* s(x) in unsigned Q30, x in Q30 (0 <= x <= 2^30), in integers: in float32, the polynomial
- * cancels near x = 1 to a relative error of ~1e-6 of the ramp's whole distance, which in a
- * second difference can exceed the acceleration limit (a long ramp at a short period). Here
- * each product is truncated once to 2^-30: the ramp is exact to a few 2^-30 of its distance.
- * s = x^3 q with q = 10 - 15 x + 6 x^2 in [1, 10]; x^3 q = s <= 1, so no product passes 2^61. */
-#define Q30_ONE ((uint64_t)1 << 30)
+/* s(x) in unsigned Q60, x in Q60 (0 <= x <= 2^60), in integers. In float32 the polynomial
+ * cancels near x = 1 to a relative error of ~1e-6 of the ramp's whole distance, and in Q30 each
+ * truncation to 2^-30 of it, times a distance of 2^33 position units, is already a few units:
+ * in a second difference, over T^2 at 50 us, more than the acceleration limit (a long ramp at
+ * a short period). In Q60 the ramp is exact to the position's own resolution. s = x^3 q with
+ * q = 10 - 15 x + 6 x^2 in [1, 10]: every term below 16 x 2^60 = 2^64, the products below
+ * 2^124 (q's sum wraps below zero and back, modulo 2^64, exactly). */
+#define Q60_ONE ((uint64_t)1 << 60)
 
-static uint64_t minimum_jerk_q30(uint64_t x)
+/* a b / 2^60, truncated, for a b < 2^124: the 128-bit product from 32-bit halves (the M4 has
+ * UMULL, C on a 32-bit part no 128-bit integer). */
+static uint64_t mul_q60(uint64_t a, uint64_t b)
 {
-    uint64_t x2 = (x * x) >> 30, x3 = (x2 * x) >> 30;
-    uint64_t q = 10u * Q30_ONE - 15u * x + 6u * x2;
-    return (x3 * q) >> 30;
+    uint64_t a_hi = a >> 32, a_lo = a & 0xffffffffu, b_hi = b >> 32, b_lo = b & 0xffffffffu;
+    uint64_t low = a_lo * b_lo, cross1 = a_hi * b_lo, cross2 = a_lo * b_hi;
+    uint64_t cross = cross1 + cross2;
+    uint64_t cross_carry = cross < cross1 ? (uint64_t)1 << 32 : 0u; /* 2^64 at 2^32: 2^96 */
+    uint64_t low_sum = low + (cross << 32);
+    uint64_t high = a_hi * b_hi + (cross >> 32) + cross_carry + (low_sum < low ? 1u : 0u);
+    return (high << 4) | (low_sum >> 60);
 }
 
-/* d * s for s in Q30 (s <= 2^30) and any difference of rig_pos d (|d| < 2^62), without an
- * overflow: the high and low 32 bits of |d| apart (truncated toward zero). */
-static rig_pos scale_q30(rig_pos d, uint64_t s)
+static uint64_t minimum_jerk_q60(uint64_t x)
+{
+    uint64_t x2 = mul_q60(x, x), x3 = mul_q60(x2, x);
+    uint64_t q = 10u * Q60_ONE - 15u * x + 6u * x2;
+    return mul_q60(x3, q);
+}
+
+/* d * s for s in Q60 (s <= 2^60) and any difference of rig_pos d (|d| < 2^62), truncated
+ * toward zero. */
+static rig_pos scale_q60(rig_pos d, uint64_t s)
 {
     uint64_t magnitude = d < 0 ? (uint64_t)0 - (uint64_t)d : (uint64_t)d;
-    uint64_t high = magnitude >> 32, low = magnitude & 0xffffffffu;
-    uint64_t scaled = ((high * s) << 2) + ((low * s) >> 30);
+    uint64_t scaled = mul_q60(magnitude, s);
     return d < 0 ? -(rig_pos)scaled : (rig_pos)scaled;
 }
 
-/* The least n with n^2 >= k, for 0 <= k (at most 2^31 - 1: a ramp of years at any period).
- * In integers, bit by bit: exact, where sqrt and ceil in double can land one tick short, and
- * with no libm in a generator's image. */
+/* The longest start ramp, in ticks: 30 hours at the shortest period. Beyond it arm refuses. */
+#define APPROACH_TICKS_MAX 0x7FFFFFFFu
+
+/* The least n with n^2 >= k, for 0 <= k, or APPROACH_TICKS_MAX if that is more. In integers,
+ * bit by bit: exact, where sqrt and ceil in double can land one tick short, and with no libm
+ * in a generator's image. */
 static uint32_t ceil_sqrt(double k)
 {
-    if (!(k < 4611686018427387904.0)) return 0x7FFFFFFFu; /* 2^62, and NaN */
+    if (!(k < 4611686018427387904.0)) return APPROACH_TICKS_MAX; /* 2^62, and NaN */
     uint64_t m = (uint64_t)k;
     if ((double)m < k) m++; /* ceil(k): n^2 >= k iff n^2 >= ceil(k) */
     uint64_t root = 0, rest = m;
@@ -307,23 +324,28 @@ static uint32_t ceil_sqrt(double k)
     }
     /* root = floor(sqrt(m)) */
     if (root * root < m) root++;
-    return root < 0x7FFFFFFFu ? (uint32_t)root : 0x7FFFFFFFu;
+    return root < APPROACH_TICKS_MAX ? (uint32_t)root : APPROACH_TICKS_MAX;
 }
 
-/* Ticks for the start ramp from the measured position to r[0]; 0 if a step will do. */
-static uint32_t approach_ticks(const rig_runtime *rt, const rig_pos *first)
+/* Ticks for the start ramp from the measured position to r[0]; 0 if a step will do. Sets
+ * *longest_joint to the joint that sets its length. */
+static uint32_t approach_ticks(const rig_runtime *rt, const rig_pos *first, int *longest_joint)
 {
     /* The ramp takes n periods T with n^2 T^2 >= MINIMUM_JERK_PEAK_ACCEL d / (share a) for
      * every joint: its peak acceleration is then within the share. */
     double longest = 0.0;
     bool step_will_do = true;
     double period = period_s(rt);
+    *longest_joint = 0;
     for (int j = 0; j < joints(rt); j++) {
         const rig_joint_config *c = &rt->config.joint[j];
         double distance = fabs(rig_pos_to_rad(first[j] - rt->supervisor.feedback.position[j]));
         double squared = MINIMUM_JERK_PEAK_ACCEL * distance /
                          (APPROACH_ACCEL_SHARE * c->accel_limit * period * period);
-        if (squared > longest) longest = squared;
+        if (squared > longest) {
+            longest = squared;
+            *longest_joint = j;
+        }
         step_will_do = step_will_do &&
                        distance <= STEP_START_SHARE * c->accel_limit / (c->kp * c->kv);
     }
@@ -389,9 +411,22 @@ rig_result rig_runtime_arm(rig_runtime *rt, const rig_td_header *plan)
     rt->stop_reserve = plan->stop_samples;
     /* ARMED holds where the joints are and start ramps from there to r[0]; or, for an offset
      * a step will do, ARMED holds r[0] itself. */
-    rt->approach_ticks = approach_ticks(rt, first);
+    int longest_joint;
+    uint32_t ramp = approach_ticks(rt, first, &longest_joint);
+    if (ramp == APPROACH_TICKS_MAX) {
+        /* A ramp that long could not keep to the share: the offset it could take instead. */
+        const rig_joint_config *c = &rt->config.joint[longest_joint];
+        double most = (double)APPROACH_TICKS_MAX * (double)APPROACH_TICKS_MAX *
+                      APPROACH_ACCEL_SHARE * c->accel_limit * period_s(rt) * period_s(rt) /
+                      MINIMUM_JERK_PEAK_ACCEL;
+        return refuse_plan(rt, RIG_MISMATCH_START_POSITION, longest_joint,
+                           fabs(rig_pos_to_rad(measured[longest_joint] - first[longest_joint])),
+                           most);
+    }
+    rt->approach_ticks = ramp;
     rt->approach_tick = 0;
-    /* 2^62 / n rounded: x = i / n in Q30 is then one multiply a tick, within 2^-31 */
+    /* 2^62 / n rounded: x = i / n in Q60 is then one multiply a tick (and a shift), its
+     * relative error 2^-62 n, the same at every tick: a ramp a little longer, still smooth */
     uint64_t n = rt->approach_ticks > 0 ? rt->approach_ticks : 1u;
     rt->approach_reciprocal = (((uint64_t)1 << 62) + n / 2u) / n;
     const rig_pos *held = rt->approach_ticks > 0 ? measured : first;
@@ -597,8 +632,9 @@ static rig_pos approach_at(const rig_runtime *rt, int j, uint32_t i)
         return fifo_at(rt, 0)[j];
     }
     rig_pos from = rt->hold[j], to = fifo_at(rt, 0)[j]; /* the ramp starts where ARMED held */
-    uint64_t x = ((uint64_t)i * rt->approach_reciprocal) >> 32; /* i / n in Q30, i < n */
-    return from + scale_q30(to - from, minimum_jerk_q30(x < Q30_ONE ? x : Q30_ONE));
+    /* i / n in Q60, i < n: i 2^62 / n is below 2^62 (1 + 2^-31), no overflow */
+    uint64_t x = ((uint64_t)i * rt->approach_reciprocal) >> 2;
+    return from + scale_q60(to - from, minimum_jerk_q60(x < Q60_ONE ? x : Q60_ONE));
 }
 
 static void approach(rig_runtime *rt)

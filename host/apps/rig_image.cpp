@@ -243,10 +243,14 @@ int image_main(int argc, char **argv)
     rig_record_result back = rig_device_record_read(record_bytes.data(), record_bytes.size(),
                                                     &again, &record_error);
     if (back != RIG_RECORD_OK) {
-        std::fprintf(stderr, "rig-image: %s: the generator would refuse its record: %s%s%s\n",
-                     device_path.c_str(), rig_record_result_name(back),
-                     back == RIG_RECORD_ERR_FIELD ? ", field " : "",
-                     back == RIG_RECORD_ERR_FIELD ? record_error.field : "");
+        std::string where;
+        if (back == RIG_RECORD_ERR_FIELD) {
+            where = std::string(", field ") + record_error.field;
+            if (record_error.joint >= 0)
+                where += ", joint " + std::to_string(record_error.joint + 1);
+        }
+        std::fprintf(stderr, "rig-image: %s: the generator would refuse its record: %s%s\n",
+                     device_path.c_str(), rig_record_result_name(back), where.c_str());
         return 2;
     }
 

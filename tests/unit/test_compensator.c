@@ -525,19 +525,58 @@ static void usable_coefficients_are_decided_exactly(void **state)
     assert_false(rig_compensator_coefficients_usable((rig_compensator_mode)7, &preview));
 }
 
-/* Slow poles at a short period: 1 + a1 + a2 = (1 - z)^2 is 2.5e-11 for mu = -0.1 1/s at
- * 50 us, and float32 rounds the filter onto z = 1 (a double integrator): refused, where the
- * double design alone would be finite. At 1 ms the same poles are usable. */
+/* The worst difference between the tick's float32 filter (rig_compensator_step, on a unit step
+ * of the reference) and the double design run exactly, over ten of the slow pole's time
+ * constants, as a share of the design's peak. */
+static double rounded_step_error(double mu1, double mu2, double period_s)
+{
+    rig_compensator_design d;
+    assert_int_equal(rig_compensator_design_matched(KP, KV, mu1, mu2, period_s, &d), 0);
+    rig_compensator comp;
+    if (rig_compensator_init(&comp, RIG_COMPENSATOR_POLE_ZERO, KP, KV, mu1, mu2, period_s) != 0) {
+        return NAN;
+    }
+    rig_compensator_reset(&comp, 0.0);
+    long n = lround(10.0 / fmin(-mu1, -mu2) / period_s);
+    double x1 = 0.0, x2 = 0.0, y1 = 0.0, y2 = 0.0, worst = 0.0, peak = 0.0;
+    for (long k = 0; k < n; k++) {
+        double y = d.b0 + d.b1 * x1 + d.b2 * x2 - d.a1 * y1 - d.a2 * y2; /* x = 1 */
+        x2 = x1; x1 = 1.0; y2 = y1; y1 = y;
+        worst = fmax(worst, fabs(rig_compensator_step(&comp, 1.0) - y));
+        peak = fmax(peak, fabs(y));
+    }
+    return worst / peak;
+}
+
+/* Slow poles at a short period sit near z = 1, where float32 moves them: mu = -0.1 1/s at
+ * 50 us rounds G(z) onto a double pole at z = 1 (a double integrator: refused as unstable),
+ * and at 1 ms into a complex pair whose step response is 87 % off the design's. Refused when
+ * rounding moves (1 - z1)(1 - z2) or 1 - z1 z2 by more than 1 %; what is accepted has its
+ * float32 step response within about half of that. */
 static void slow_poles_at_a_short_period_are_refused(void **state)
 {
     (void)state;
-    rig_compensator_coefficients c;
-    assert_int_equal(rig_compensator_design_coefficients(RIG_COMPENSATOR_POLE_ZERO,
-                                                         RIG_LOOP_IN_DRIVE, KP, KV, -0.1, -0.1,
-                                                         50e-6, &c), -1);
-    assert_int_equal(rig_compensator_design_coefficients(RIG_COMPENSATOR_POLE_ZERO,
-                                                         RIG_LOOP_IN_DRIVE, KP, KV, -0.1, -0.1,
-                                                         1e-3, &c), 0);
+    const struct { double mu1, mu2, period_s; bool usable; } cases[] = {
+        {-60, -60, 1e-3, true},    {-60, -60, 50e-6, true}, {-60, -90, 50e-6, true},
+        {-10, -10, 1e-3, true},    {-3, -3, 1e-3, true},    {-1000, -1000, 1e-3, true},
+        {-1, -1, 1e-3, false},     {-5, -5, 1e-4, false},   {-0.1, -0.1, 1e-3, false},
+        {-0.1, -0.2, 1e-4, false}, {-0.3, -0.3, 50e-6, false}, {-0.1, -0.1, 50e-6, false}};
+    double worst_accepted = 0.0;
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        rig_compensator_coefficients c;
+        int got = rig_compensator_design_coefficients(RIG_COMPENSATOR_POLE_ZERO,
+                                                      RIG_LOOP_IN_DRIVE, KP, KV, cases[i].mu1,
+                                                      cases[i].mu2, cases[i].period_s, &c);
+        assert_int_equal(got, cases[i].usable ? 0 : -1);
+        if (cases[i].usable) {
+            double e = rounded_step_error(cases[i].mu1, cases[i].mu2, cases[i].period_s);
+            printf("# mu %g, %g at %g s: float32 step response within %.2g of the design's\n",
+                   cases[i].mu1, cases[i].mu2, cases[i].period_s, e);
+            worst_accepted = fmax(worst_accepted, e);
+        }
+    }
+    assert_true(worst_accepted < 0.005); /* measured 1.6e-3 (-3 1/s at 1 ms) */
+    /* The double design alone is finite at the slowest: the refusal is float32's. */
     rig_compensator_design d;
     assert_int_equal(rig_compensator_design_matched(KP, KV, -0.1, -0.1, 50e-6, &d), 0);
     assert_true(isfinite(d.a1) && isfinite(d.a2));

@@ -41,10 +41,12 @@ static struct {
 } watch;
 
 
+static bool plan_is_still; /* a plan that holds its first position throughout */
+
 static double plan_position(uint32_t k, int j)
 {
     /* A smooth 0.4 s move of 0.2 rad per joint, then rest; 500 samples. */
-    double s = fmin(1.0, (double)k / 400.0);
+    double s = plan_is_still ? 0.0 : fmin(1.0, (double)k / 400.0);
     return 0.1 * j + 0.2 * s * s * s * (10.0 - 15.0 * s + 6.0 * s * s);
 }
 
@@ -443,6 +445,58 @@ static void a_long_start_ramp_keeps_to_the_limit(void **state)
     assert_true(ramp_from(2.5) > 1000);
 }
 
+/* The same 2.5 rad at 50 us, the shortest period: 31,000 ticks of ramp whose second
+ * differences (a t_s^2 = 3e-8 rad) are a few position units. The ramp's own arithmetic must
+ * then be finer than the position's resolution: in Q30 its truncations to 2^-30 of the
+ * distance gave 20.5 rad/s^2 here, 1.74 times the limit. A still plan at this period, the
+ * reference's second differences measured tick by tick. */
+static void a_long_start_ramp_at_the_shortest_period_keeps_to_the_limit(void **state)
+{
+    (void)state;
+    const uint32_t period_ns = 50000u;
+    const double t = period_ns * 1e-9;
+    plan_is_still = true;
+    f.device.period_ns = period_ns;
+    rig_sim_config sim = {.joint_count = JOINTS, .period_s = t, .mode = RIG_OUTPUT_POSITION};
+    for (int j = 0; j < JOINTS; j++) {
+        f.device.joint[j].start_tolerance = 3.0;
+        f.device.joint[j].following_error_limit = 3.0;
+        sim.joint[j] = (rig_sim_joint_config){
+            .kp = 23.0, .kv = 150.0,
+            .initial_position = plan_position(0, j) + (j == 1 ? -2.5 : 2.5),
+            .velocity_per_volt = 1.0, .dac_range_volts = 10.0};
+    }
+    assert_int_equal(rig_sim_init(&f.sim, &sim, NULL), 0);
+    reinit();
+    f.plan.period_ns = period_ns;
+    f.plan.stop_samples = 2;
+    f.pushed = 0;
+    tick();
+    assert_int_equal(rig_runtime_arm(&f.rt, &f.plan), RIG_OK);
+    assert_int_equal(rig_runtime_start(&f.rt), RIG_OK);
+    double r1[JOINTS], r2[JOINTS], peak = 0.0;
+    int ticks = 0;
+    while (rig_runtime_samples_played(&f.rt) == 0 && ticks < 40000) {
+        top_up();
+        rig_runtime_tick(&f.rt);
+        while (rig_runtime_pop_telemetry(&f.rt, &last_record)) {
+        }
+        for (int j = 0; j < JOINTS; j++) {
+            double r = rig_pos_to_rad(rig_runtime_reference(&f.rt)[j]);
+            if (ticks >= 2) peak = fmax(peak, fabs(r - 2.0 * r1[j] + r2[j]) / (t * t));
+            r2[j] = r1[j];
+            r1[j] = r;
+        }
+        ticks++;
+    }
+    plan_is_still = false;
+    printf("# start 2.5 rad off r[0] at 50 us: %d ticks of ramp, peak %.3f rad/s^2\n", ticks,
+           peak);
+    assert_true(ticks > 30000 && ticks < 40000);
+    /* half the limit, by design, and the position's quantum over t^2 (0.09 rad/s^2) */
+    assert_true(peak <= 0.5 * 11.8 + 0.3); /* measured 6.05 */
+}
+
 static void use_preview_inverse(void)
 {
     for (int j = 0; j < JOINTS; j++) {
@@ -635,6 +689,27 @@ static void refuses_plan_that_starts_elsewhere(void **state)
     expect_mismatch(RIG_MISMATCH_START_POSITION, 1);
     /* fault values are float32: within its rounding of 0.02 (1e-9) and the fixed point's */
     assert_true(fabs((double)rig_runtime_fault(&f.rt)->value - 0.02) < 3e-9);
+}
+
+/* A start ramp longer than the runtime's longest (2^31 - 1 ticks) could not keep to its share
+ * of the limit: an offset within start_tolerance at a limit so low (1e-14 rad/s^2, a still
+ * plan meets it) is refused at arm, naming the joint, with the offset such a ramp could take. */
+static void refuses_a_start_ramp_beyond_the_longest(void **state)
+{
+    (void)state;
+    plan_is_still = true;
+    for (int j = 0; j < JOINTS; j++) {
+        f.device.joint[j].accel_limit = 1e-14;
+        f.plan.accel_limit[j] = 1e-14;
+    }
+    reinit();
+    f.sim.plant[2].position += 0.009;
+    expect_mismatch(RIG_MISMATCH_START_POSITION, 2);
+    plan_is_still = false;
+    /* (2^31 - 1)^2 x 0.5 x 1e-14 x (1 ms)^2 / (10 / sqrt(3)) rad */
+    double most = 4.611686e18 * 0.5 * 1e-14 * 1e-6 / 5.773502691896258;
+    assert_true(fabs((double)rig_runtime_fault(&f.rt)->limit - most) < 1e-6 * most);
+    assert_true(fabs((double)rig_runtime_fault(&f.rt)->value - 0.009) < 3e-9);
 }
 
 static void refuses_to_arm_without_feedback(void **state)
@@ -1257,6 +1332,7 @@ int main(void)
         TEST(float_increments_round_to_the_nearest_step, setup_position),
         TEST(start_ramps_from_the_measured_position, setup_position),
         TEST(a_long_start_ramp_keeps_to_the_limit, setup_position),
+        TEST(a_long_start_ramp_at_the_shortest_period_keeps_to_the_limit, setup_position),
         TEST(preview_inverse_plays_to_done_and_holds, setup_position),
         TEST(refuses_to_arm_without_the_stop_reserve_queued, setup_position),
         TEST(refuses_a_plan_without_a_stop_reserve, setup_position),
@@ -1270,6 +1346,7 @@ int main(void)
         TEST(refuses_plan_with_looser_limits, setup_position),
         TEST(refuses_plan_for_other_robot, setup_position),
         TEST(refuses_plan_that_starts_elsewhere, setup_position),
+        TEST(refuses_a_start_ramp_beyond_the_longest, setup_position),
         TEST(refuses_to_arm_without_feedback, setup_position),
         TEST(following_error_stops_then_faults, setup_position),
         TEST(stale_feedback_faults_after_configured_ticks, setup_position),

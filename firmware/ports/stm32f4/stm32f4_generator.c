@@ -549,13 +549,21 @@ static void report_last_fatal(void)
 
 void rig_port_fatal(const char *what, uint32_t detail)
 {
+    /* The tick masked for good (from thread mode it could still run, against outputs already
+     * safe), and the watchdog started before anything else: the end is a reset even where it
+     * had not started yet (a fault at boot), or where the outputs' safe state below hangs or
+     * faults (a fault there enters here again: it skips them; a fault inside a fault handler
+     * locks the core up, which the watchdog ends). */
+    (void)rig_stm32f4_mask_tick();
+    rig_stm32f4_watchdog_start(WATCHDOG_MS);
+    static bool entered;
+    bool again = entered;
+    entered = true;
     /* Nothing more reaches a servo: the outputs first, then the tick. */
-    safe_outputs();
+    if (!again) safe_outputs();
     ticking = false;
     rig_stm32f4_tick_stop();
     fatal_record = (last_fatal){FATAL_MAGIC, what, detail};
-    /* Ends in a reset even where the watchdog had not started yet (a fault at boot). */
-    rig_stm32f4_watchdog_start(WATCHDOG_MS);
     char hex[11];
     rig_console_hex_text(detail, hex);
     rig_console_fatal("\r\nfatal: ");
