@@ -3,7 +3,7 @@
 # rig_canopen:   the master's protocol logic (CiA 301 framing, CiA 402 state machine, the
 #                master). No I/O, plain C11: built for the Cortex-M too.
 # rig_can_drive: the simulated drive's protocol logic around rig_plant. No I/O either.
-# rig_hal_socketcan (Linux only): the SocketCAN layer and the rig_hal adapter.
+# rig_hal_socketcan (Linux only): the SocketCAN layer, the rig_hal adapter and its fatal path.
 # rig-drive-sim (Linux only): the drive simulator program.
 
 add_library(rig_canopen STATIC rig_canopen.c rig_cia402.c rig_can_master.c)
@@ -20,7 +20,8 @@ if(NOT CMAKE_CROSSCOMPILING)
 endif()
 
 if(RIG_HOST_BUILD AND CMAKE_SYSTEM_NAME STREQUAL "Linux")
-  add_library(rig_hal_socketcan STATIC rig_socketcan.c rig_can_hal.c rig_can_describe.c)
+  add_library(rig_hal_socketcan STATIC rig_socketcan.c rig_can_hal.c rig_can_hal_stop.c
+              rig_can_describe.c)
   target_link_libraries(rig_hal_socketcan PUBLIC rig_canopen)
   rig_c_warnings(rig_hal_socketcan)
 

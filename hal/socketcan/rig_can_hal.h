@@ -87,6 +87,21 @@ int rig_can_hal_bring_up(rig_can_hal *hal, uint32_t max_ticks, uint32_t period_u
  * the socket: nothing can be sent). */
 int rig_can_hal_shut_down(rig_can_hal *hal, uint32_t period_us);
 
+/* The fatal path on Linux (rig_can_hal_stop.c; docs/can-bus.md, "The fatal path"), for a
+ * crash handler of a program whose cycle was cut short anywhere (rig-play's SIGSEGV, SIGBUS,
+ * SIGFPE, SIGILL, SIGABRT): writes every started axis' quick stop with the target it was sent
+ * last (rig_can_master_stop_rpdo), then the SYNC that makes them take effect
+ * (rig_can_master_next_sync), straight to the socket. Async-signal-safe: it reads the HAL
+ * (the master's fields it reads are each one aligned store of at most 32 bits), allocates
+ * nothing, takes no lock, and calls only write() (rig_socketcan_write) and, while the
+ * transmit queue is full, poll() with no descriptor for 1 ms, RIG_CAN_HAL_STOP_WAIT_MS times
+ * at most in all. errno is left as it was. Returns 0, -ENETDOWN if the HAL is not open (after
+ * a failed rig_can_hal_open or rig_can_hal_close; nothing written), or the write's negative
+ * errno (the frames from there on not sent). SIGKILL runs no handler: there, the drives'
+ * consumer of the master's heartbeat is what stops them. */
+#define RIG_CAN_HAL_STOP_WAIT_MS 10u
+int rig_can_hal_stop_now(const rig_can_hal *hal);
+
 /* Clears faults (rig_can_master_reset) after the runtime's own reset. */
 int rig_can_hal_reset(rig_can_hal *hal);
 

@@ -107,7 +107,7 @@ out_close_socket:
     return rc;
 }
 
-int rig_socketcan_send(rig_socketcan *can, const rig_can_frame *frame)
+int rig_socketcan_write(const rig_socketcan *can, const rig_can_frame *frame)
 {
     struct can_frame cf;
     memset(&cf, 0, sizeof cf);
@@ -123,19 +123,22 @@ int rig_socketcan_send(rig_socketcan *can, const rig_can_frame *frame)
     }
     cf.len = frame->len;
     memcpy(cf.data, frame->data, frame->len);
+    int saved = errno; /* a signal handler's caller must find errno as it was */
     ssize_t n = write(can->fd, &cf, sizeof cf);
-    if (n == (ssize_t)sizeof cf) {
+    int rc = n == (ssize_t)sizeof cf ? 0 : n >= 0 ? -EIO : -errno;
+    errno = saved;
+    return rc;
+}
+
+int rig_socketcan_send(rig_socketcan *can, const rig_can_frame *frame)
+{
+    int rc = rig_socketcan_write(can, frame);
+    if (rc == 0) {
         can->tx_frames++;
-        return 0;
-    }
-    if (n >= 0) {
-        return -EIO;
-    }
-    int e = errno;
-    if (e == ENOBUFS || e == EAGAIN) {
+    } else if (rc == -ENOBUFS || rc == -EAGAIN) {
         can->tx_busy++;
     }
-    return -e;
+    return rc;
 }
 
 /* The controller's error report in rig's error bits. */

@@ -37,6 +37,11 @@ int rig_socketcan_open(rig_socketcan *can, const char *ifname, const rig_socketc
  * tx_busy), or another negative errno. */
 int rig_socketcan_send(rig_socketcan *can, const rig_can_frame *frame);
 
+/* rig_socketcan_send without the counters, for a signal handler (rig_can_hal_stop_now): it
+ * only reads *can, converts on the stack (memset and memcpy) and calls write(), all three
+ * async-signal-safe (POSIX.1-2017, 2.4.3), and leaves errno as it found it. */
+int rig_socketcan_write(const rig_socketcan *can, const rig_can_frame *frame);
+
 /* Receives one frame, waiting up to timeout_us (0: do not wait). Returns 1 with *frame
  * filled, 0 if none came, or a negative errno. */
 int rig_socketcan_receive(rig_socketcan *can, rig_can_frame *frame, uint64_t timeout_us);

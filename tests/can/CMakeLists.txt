@@ -33,4 +33,5 @@ set_tests_properties(can_vcan_integration PROPERTIES LABELS vcan TIMEOUT 1600
 
 # The HAL adapter over a fake socket layer (fake_socketcan.c stands in for rig_socketcan.c).
 rig_cmocka_test(test_can_hal test_can_hal.c fake_socketcan.c
-  ${PROJECT_SOURCE_DIR}/hal/socketcan/rig_can_hal.c LIBS rig_canopen m LABELS unit)
+  ${PROJECT_SOURCE_DIR}/hal/socketcan/rig_can_hal.c
+  ${PROJECT_SOURCE_DIR}/hal/socketcan/rig_can_hal_stop.c LIBS rig_canopen m LABELS unit)

@@ -22,7 +22,7 @@ int rig_socketcan_open(rig_socketcan *can, const char *ifname, const rig_socketc
                        unsigned filter_count, bool error_frames)
 {
     memset(can, 0, sizeof *can);
-    can->fd = 3;
+    can->fd = fake.open_error == 0 ? 3 : -1; /* as rig_socketcan_open: no socket on failure */
     strncpy(can->ifname, ifname, sizeof can->ifname - 1);
     fake.filters = filter_count;
     fake.error_frames = error_frames;
@@ -30,21 +30,36 @@ int rig_socketcan_open(rig_socketcan *can, const char *ifname, const rig_socketc
     return fake.open_error;
 }
 
-int rig_socketcan_send(rig_socketcan *can, const rig_can_frame *frame)
+/* Both ways of sending go through here: the failures are injected by call number. */
+static int fake_send(const rig_can_frame *frame)
 {
     fake.send_calls++;
     if (fake.fail_from != 0 && fake.send_calls >= fake.fail_from &&
         fake.send_calls < fake.fail_from + fake.fail_count) {
-        if (fake.fail_errno == ENOBUFS || fake.fail_errno == EAGAIN) {
-            can->tx_busy++;
-        }
         return -fake.fail_errno;
     }
     if (fake.sent_count < FAKE_MAX) {
         fake.sent[fake.sent_count++] = *frame;
     }
-    can->tx_frames++;
     return 0;
+}
+
+int rig_socketcan_send(rig_socketcan *can, const rig_can_frame *frame)
+{
+    int rc = fake_send(frame);
+    if (rc == 0) {
+        can->tx_frames++;
+    } else if (rc == -ENOBUFS || rc == -EAGAIN) {
+        can->tx_busy++;
+    }
+    return rc;
+}
+
+int rig_socketcan_write(const rig_socketcan *can, const rig_can_frame *frame)
+{
+    (void)can;
+    fake.write_calls++;
+    return fake_send(frame);
 }
 
 int rig_socketcan_receive(rig_socketcan *can, rig_can_frame *frame, uint64_t timeout_us)

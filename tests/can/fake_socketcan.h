@@ -10,7 +10,8 @@ typedef struct fake_can {
     int open_error;
     unsigned filters;
     bool error_frames;
-    uint32_t send_calls;
+    uint32_t send_calls; /* rig_socketcan_send's and rig_socketcan_write's */
+    uint32_t write_calls; /* rig_socketcan_write's alone (the fatal path's) */
     uint32_t fail_from;  /* the send call (1-based) from which sends fail; 0: never */
     uint32_t fail_count; /* how many in a row */
     int fail_errno;

@@ -1,6 +1,7 @@
 /* The rig_hal adapter of the CAN back-end over a fake socket: ENOBUFS is a retry next tick
  * (cyclic frames dropped and counted, requests kept and sent first), other send errors and
- * bus-off are HAL errors, lockstep waits for the answers and times out, the filters. */
+ * bus-off are HAL errors, lockstep waits for the answers and times out, the filters; the fatal
+ * path (rig_can_hal_stop_now) writes the master's stop frames, in order, and nothing else. */
 #include <errno.h>
 #include <setjmp.h>
 #include <stdarg.h>
@@ -16,20 +17,28 @@
 
 static rig_can_hal hal;
 
-static void open_hal(bool lockstep)
+/* Nodes 1..axes, 1000 counts/rad; sync_counter as 0x1019 (0: SYNC without a counter). */
+static void open_hal_with(bool lockstep, uint16_t axes, uint8_t sync_counter)
 {
     memset(&fake, 0, sizeof fake);
     rig_can_hal_config c;
     memset(&c, 0, sizeof c);
     rig_can_master_config_defaults(&c.master);
-    c.master.axis_count = 2;
+    c.master.axis_count = axes;
     c.master.period_us = 1000;
-    c.master.axis[0] = (rig_can_axis_config){1, 1000.0};
-    c.master.axis[1] = (rig_can_axis_config){2, 1000.0};
+    c.master.sync_counter = sync_counter;
+    for (uint16_t a = 0; a < axes; a++) {
+        c.master.axis[a] = (rig_can_axis_config){(uint8_t)(a + 1), 1000.0};
+    }
     strcpy(c.ifname, "vcan0");
     c.lockstep = lockstep;
     c.lockstep_timeout_ms = 50;
     assert_int_equal(rig_can_hal_open(&hal, &c), RIG_HAL_OK);
+}
+
+static void open_hal(bool lockstep)
+{
+    open_hal_with(lockstep, 2, 0);
 }
 
 static int tick(rig_hal_feedback *fb)
@@ -153,6 +162,108 @@ static void lockstep_waits_then_times_out(void **state)
     assert_int_equal(hal.master.axis[1].phase, RIG_CAN_AXIS_CONFIGURE);
 }
 
+/* A master as a cycle may leave it: axis 0 and 2 started with targets sent, axis 1 not
+ * started, the SYNC counter in use. */
+static void started_axes(void)
+{
+    open_hal_with(false, 3, 240);
+    const int32_t target[3] = {1234, 99, -5678};
+    for (int a = 0; a < 3; a++) {
+        rig_can_axis *ax = &hal.master.axis[a];
+        ax->started = a != 1;
+        ax->have_actual = true;
+        ax->target = target[a];
+        ax->controlword = RIG_CIA402_CW_ENABLE_OPERATION;
+    }
+    hal.master.sync_count = 17;
+}
+
+static void stop_now_sends_the_masters_stop_frames_in_order(void **state)
+{
+    (void)state;
+    started_axes();
+    /* What the master says the fatal path sends: the started axes' quick stops, the SYNC. */
+    rig_can_frame want[RIG_MAX_JOINTS + 1];
+    unsigned n = 0;
+    for (int a = 0; a < (int)RIG_MAX_JOINTS; a++) {
+        n += rig_can_master_stop_rpdo(&hal.master, a, &want[n]) ? 1u : 0u;
+    }
+    rig_can_master_next_sync(&hal.master, &want[n++]);
+    assert_int_equal(n, 3); /* axis 1 never started: no RPDO of it */
+    assert_int_equal(want[0].id, 0x201);
+    assert_int_equal(want[1].id, 0x203);
+    assert_int_equal(want[2].id, 0x080);
+    assert_int_equal(want[2].data[0], 18); /* the next SYNC's counter */
+    uint16_t cw;
+    int32_t target;
+    uint8_t node;
+    assert_int_equal(rig_co_decode_rpdo(&want[1], &node, &cw, &target), RIG_CO_OK);
+    assert_int_equal(cw, RIG_CIA402_CW_QUICK_STOP);
+    assert_int_equal(target, -5678); /* where it was sent last: no step */
+
+    errno = EDOM;
+    assert_int_equal(rig_can_hal_stop_now(&hal), 0);
+    assert_int_equal(errno, EDOM); /* a signal handler's caller finds errno as it was */
+    assert_int_equal(fake.sent_count, n);
+    assert_int_equal(fake.write_calls, n); /* the write without counters, nothing else */
+    assert_int_equal(fake.send_calls, n);
+    for (unsigned i = 0; i < n; i++) {
+        assert_int_equal(fake.sent[i].id, want[i].id);
+        assert_int_equal(fake.sent[i].len, want[i].len);
+        assert_memory_equal(fake.sent[i].data, want[i].data, want[i].len);
+    }
+    /* Only read: the master still holds what it held. */
+    assert_int_equal(hal.master.sync_count, 17);
+    assert_int_equal(hal.master.axis[2].controlword, RIG_CIA402_CW_ENABLE_OPERATION);
+    assert_int_equal(hal.can.tx_frames, 0);
+}
+
+static void stop_now_waits_out_a_full_queue_then_gives_up(void **state)
+{
+    (void)state;
+    started_axes();
+    /* The SYNC (the third write) meets a full queue three times: waited for, then sent. */
+    fake.fail_from = 3;
+    fake.fail_count = 3;
+    fake.fail_errno = ENOBUFS;
+    assert_int_equal(rig_can_hal_stop_now(&hal), 0);
+    assert_int_equal(fake.write_calls, 6);
+    assert_int_equal(fake.sent_count, 3);
+    assert_int_equal(fake.sent[2].id, 0x080);
+    /* A queue that stays full: RIG_CAN_HAL_STOP_WAIT_MS waits in all, then the error, and
+     * nothing after the frame that could not go. */
+    started_axes();
+    fake.fail_from = 2;
+    fake.fail_count = 1000;
+    fake.fail_errno = EAGAIN;
+    assert_int_equal(rig_can_hal_stop_now(&hal), -EAGAIN);
+    assert_int_equal(fake.write_calls, 1 + 1 + RIG_CAN_HAL_STOP_WAIT_MS);
+    assert_int_equal(fake.sent_count, 1);
+    /* Another error: no wait, no more frames. */
+    started_axes();
+    fake.fail_from = 1;
+    fake.fail_count = 1;
+    fake.fail_errno = ENETDOWN;
+    assert_int_equal(rig_can_hal_stop_now(&hal), -ENETDOWN);
+    assert_int_equal(fake.write_calls, 1);
+    assert_int_equal(fake.sent_count, 0);
+}
+
+static void stop_now_sends_nothing_without_an_open_hal(void **state)
+{
+    (void)state;
+    started_axes();
+    rig_can_hal_close(&hal);
+    assert_int_equal(rig_can_hal_stop_now(&hal), -ENETDOWN);
+    /* A failed open leaves no socket either. */
+    fake.open_error = -ENODEV;
+    rig_can_hal_config c = hal.config;
+    assert_int_equal(rig_can_hal_open(&hal, &c), RIG_HAL_ERR_IO);
+    assert_int_equal(rig_can_hal_stop_now(&hal), -ENETDOWN);
+    assert_int_equal(fake.write_calls, 0);
+    assert_int_equal(fake.sent_count, 0);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -162,6 +273,9 @@ int main(void)
         cmocka_unit_test(bus_off_error_frame_is_an_io_error),
         cmocka_unit_test(position_only),
         cmocka_unit_test(lockstep_waits_then_times_out),
+        cmocka_unit_test(stop_now_sends_the_masters_stop_frames_in_order),
+        cmocka_unit_test(stop_now_waits_out_a_full_queue_then_gives_up),
+        cmocka_unit_test(stop_now_sends_nothing_without_an_open_hal),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
