@@ -6,8 +6,11 @@
 //   SIGTERM, SIGHUP or SIGQUIT, taken from the start: a controlled stop in motion, the drives
 //   left disabled during CAN start-up); 4 start-up failed on the bus (a drive that answered
 //   wrongly, slowly or not at all: node, object, expected and found value printed).
-// On CAN every way out ends with the drives disabled and NMT pre-operational.
+// On CAN every way out ends with the drives disabled and NMT pre-operational; a crash
+// (SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT) sends them quick stop first and dies by its
+// signal; SIGKILL leaves them to their consumer of the master's heartbeat.
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <csignal>
@@ -22,6 +25,7 @@
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <unistd.h>
 
 #include "cli_checks.hpp"
 #include "device_file.hpp"
@@ -62,6 +66,73 @@ void take_signals()
     sigemptyset(&action.sa_mask);
     for (int signal : {SIGINT, SIGTERM, SIGHUP, SIGQUIT}) sigaction(signal, &action, nullptr);
 }
+
+// The crash path (docs/can-bus.md, "The fatal path"): a crash (SIGSEGV, SIGBUS, SIGFPE,
+// SIGILL, SIGABRT from an assertion or std::terminate) must not leave the drives in CSP holding
+// their last target, a velocity step, until their consumer of the master's heartbeat runs out.
+// Once the CAN interface is open, the handler sends every started drive quick stop with the
+// target it was sent last, then the SYNC (rig_can_hal_stop_now, async-signal-safe), puts the
+// signal's previous action back (SIG_DFL, or a sanitizer's report) and raises it again, so the
+// process still dies by the signal, with its core dump as configured. Reading the master from
+// the handler is safe: the process is single-threaded, so the handler runs between two of the
+// cut cycle's instructions, and each field it reads is one aligned store of at most 32 bits
+// (the target: the one last encoded, at most one period's motion beyond the latched one).
+// SIGKILL cannot be caught: there the heartbeat consumer remains the only stop.
+constexpr int crash_signals[] = {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT};
+constexpr int crash_signal_count = sizeof crash_signals / sizeof crash_signals[0];
+struct sigaction crash_previous[crash_signal_count];
+std::atomic<const rig_can_hal *> crash_can{nullptr};
+static_assert(std::atomic<const rig_can_hal *>::is_always_lock_free,
+              "read from a signal handler");
+// Its own stack, so that a stack overflow's SIGSEGV still gets to the handler.
+alignas(16) unsigned char crash_stack[64 * 1024];
+
+void write_text(const char *text) { (void)!write(STDERR_FILENO, text, std::strlen(text)); }
+
+void on_crash(int signal, siginfo_t *info, void *)
+{
+    int k = 0;
+    while (k < crash_signal_count - 1 && crash_signals[k] != signal) k++;
+    sigaction(signal, &crash_previous[k], nullptr); // a fault in here goes there too
+    // Once: a second crash signal (another thread, or another signal after this one) finds
+    // nullptr and goes on to die.
+    if (const rig_can_hal *can = crash_can.exchange(nullptr)) {
+        write_text(rig_can_hal_stop_now(can) == 0
+                       ? "rig-play: crashed: quick stop and SYNC sent to the drives\n"
+                       : "rig-play: crashed: the quick stop could not be sent; the drives' "
+                         "heartbeat consumer will stop them\n");
+    }
+    // A fault the kernel raised (si_code > 0) comes back when its instruction runs again on
+    // return, with its own siginfo for the previous handler; a sent one (kill, abort's raise)
+    // is raised again: blocked in here, it is taken on return.
+    if (info == nullptr || info->si_code <= 0) raise(signal);
+}
+
+// Once the CAN interface is open, until it closes (CanHalCloser, crash_stop_off).
+void crash_stop_on(const rig_can_hal *can)
+{
+    static bool installed = false;
+    crash_can.store(can);
+    if (installed) return;
+    installed = true;
+    stack_t stack{};
+    stack.ss_sp = crash_stack;
+    stack.ss_size = sizeof crash_stack;
+    if (sigaltstack(&stack, nullptr) != 0) {
+        std::fprintf(stderr, "rig-play: warning: no alternate signal stack (%s): a stack "
+                             "overflow would not send the drives quick stop\n",
+                     std::strerror(errno));
+    }
+    struct sigaction action {};
+    action.sa_sigaction = on_crash;
+    action.sa_flags = SA_SIGINFO | SA_ONSTACK;
+    sigfillset(&action.sa_mask); // nothing else runs on top of it
+    for (int k = 0; k < crash_signal_count; k++) {
+        sigaction(crash_signals[k], &action, &crash_previous[k]);
+    }
+}
+
+void crash_stop_off() { crash_can.store(nullptr); }
 
 struct Options {
     std::string plan_path, device_path, hal = "sim", telemetry_path;
@@ -108,6 +179,7 @@ struct CanHalCloser {
                                    "disabled in enable_timeout_ms");
             }
         }
+        crash_stop_off(); // before its socket closes
         rig_can_hal_close(can);
         delete can;
     }
@@ -248,6 +320,7 @@ bool make_hal(const Options &options, const rig::DeviceFile &device, const rig::
             return false;
         }
         out.can.get_deleter().opened = true;
+        crash_stop_on(out.can.get());
         out.can->should_stop = stop_requested;
         uint32_t max_ticks = (c.boot_timeout_ms + RIG_CAN_SDO_STEPS_MAX * c.sdo_timeout_ms +
                               c.enable_timeout_ms) *

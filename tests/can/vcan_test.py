@@ -1142,6 +1142,128 @@ def run_rig_play_sigint(args):
     return c
 
 
+def run_rig_play_crash(args, sig):
+    """rig-play streaming a plan in real time, killed mid-motion by a crash signal (sig:
+    SIGSEGV or SIGABRT, sent with kill). Its crash handler (docs/can-bus.md, "The fatal path")
+    must send each node an RPDO with quick stop (0x0002) and the target it was sent last (or,
+    had the signal cut a cycle between its encoding and its sending, the next one: no more than
+    a cycle's motion), then a SYNC, and nothing after; the process must still die by the
+    signal; each drive must answer that SYNC in quick stop active and stay there (the
+    consumer of the master's heartbeat, 5 s here, would have taken it to switch on disabled
+    without passing quick stop active: 0x6007 = 3 with 0x605A = 2)."""
+    name = f"rig_play_crash_{signal.Signals(sig).name[3:].lower()}"
+    c = Checks(name)
+    d = fresh_dir(args, name)
+    device = os.path.join(d, "device.toml")
+    open(device, "w").write(RIG_PLAY_DEVICE.format(ifname=args.interface))
+    plan = os.path.join(d, "plan.td")
+    start_q = ["0", "0.6", "1.2"]
+    # 4 s of minimum-jerk motion, 1 rad for joint 1.
+    subprocess.run([os.path.join(args.build, "host/apps/rig-fixture"), plan, "--start"] +
+                   start_q + ["--move", "1.0", "-0.6", "0.8", "--duration", "4"], check=True,
+                   capture_output=True)
+    cd = candump_start(d, args.interface)
+    drive, drive_log = start_drive_sim(c, args, d, start_q, [])
+    # Sanitizers off the crash signals, so that the previous action the handler restores is
+    # SIG_DFL and the exit is by the signal (under ASan's own SIGSEGV handler it would be an
+    # ASan report and exit 1; SIGABRT is not ASan's by default).
+    env = dict(os.environ)
+    env["ASAN_OPTIONS"] = ":".join(filter(None, [env.get("ASAN_OPTIONS"), "handle_segv=0",
+                                                  "handle_abort=0", "handle_sigbus=0"]))
+    # Real time (not --fast): the plan plays at its own pace, so the signal falls mid-motion.
+    p = subprocess.Popen([os.path.join(args.build, "host/apps/rig-play"), plan, "-d", device,
+                          "--hal", "socketcan"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         text=True, env=env)
+    said_up = []  # "rig-play: CAN: node N (joint N): name" per node, once all are enabled
+    for line in p.stderr:
+        said_up += [line] if "(joint" in line else []
+        if len(said_up) == len(NODES):
+            break
+    c("rig-play brought the drives up", len(said_up) == len(NODES), "".join(said_up)[-300:])
+    # The signal once node 1's target is a fifth of the way (2000 of 10000 counts), where it
+    # moves fastest but one: the candump log as it grows (a guest's ticks can run well behind
+    # the wall clock, so no fixed delay is mid-motion on every machine).
+    start1, moved, seen = round(float(start_q[0]) * CPR), 0, 0
+    end = time.monotonic() + 120
+    while p.poll() is None and moved < 2000 and time.monotonic() < end:
+        time.sleep(0.02)
+        logs = glob.glob(os.path.join(d, "candump-*.log"))
+        with open(logs[0]) as f:
+            f.seek(seen)
+            text = f.read()
+        cut = text.rfind("\n") + 1  # whole lines only
+        seen += len(text[:cut].encode())
+        for m in re.finditer(r"201#0F00([0-9A-F]{8})", text[:cut]):
+            moved = max(moved, abs(int.from_bytes(bytes.fromhex(m.group(1)), "little",
+                                                  signed=True) - start1))
+    c("rig-play still playing at the signal, mid-motion", p.poll() is None and moved >= 2000,
+      f"exit {p.returncode}, node 1 {moved} counts along")
+    t_signal = time.time()
+    p.send_signal(sig)
+    try:
+        out, err = p.communicate(timeout=60)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        out, err = p.communicate()
+    time.sleep(1.0)  # the drives in quick stop active, well before their 5 s consumer
+    stop(drive)
+    drive_log.close()
+    log = candump_stop(cd, d)
+    open(os.path.join(d, "play.txt"), "w").write(out + err)
+    c(f"rig-play dies by {signal.Signals(sig).name}", p.returncode == -sig,
+      f"exit {p.returncode}: {err[-300:]}")
+    c("rig-play says the quick stop went out", "quick stop and SYNC sent" in err, err[-300:])
+    if not c("candump log written", log is not None):
+        return c
+    frames = parse_candump(log)
+    qs = [k for k, f in enumerate(frames) if 0x200 < f[1] <= 0x27F and len(f[2]) == 6 and
+          int.from_bytes(f[2][0:2], "little") == 0x0002]
+    if not c("a quick stop RPDO to each node, one each",
+             sorted(frames[k][1] - 0x200 for k in qs) == NODES,
+             str([hex(frames[k][1]) for k in qs])):
+        return c
+    c("the quick stops come after the signal", frames[qs[0]][0] >= t_signal,
+      f"{(frames[qs[0]][0] - t_signal) * 1000:.1f} ms after it")
+    for k in qs:
+        n = frames[k][1] - 0x200
+        before = rpdos_of(frames[:k], n)
+        stop_target = int.from_bytes(frames[k][2][2:6], "little", signed=True)
+        moving = [t for cw, t in before[-11:] if cw == 0x000F]
+        last_step = abs(moving[-1] - moving[-2]) if len(moving) >= 2 else 0
+        c(f"node {n}: the motion was under way", len(moving) == 11 and
+          abs(moving[-1] - moving[0]) >= 10, f"{moving[-1] - moving[0]} counts in the last 10 "
+          f"cycles" if moving else "no RPDO")
+        step = stop_target - before[-1][1] if before else None
+        c(f"node {n}: the quick stop keeps the target last sent",
+          step is not None and abs(step) <= last_step + 1,
+          f"step {step} counts (a cycle's motion: {last_step})")
+    after = frames[qs[-1] + 1:]
+    syncs = [k for k, f in enumerate(after) if f[1] == 0x080]
+    c("then a SYNC, and no RPDO after it", len(syncs) == 1 and
+      not any(0x200 < f[1] <= 0x27F for f in after), f"{len(syncs)} SYNCs after the quick stops")
+    delay = (after[syncs[0]][0] - t_signal) * 1000 if syncs else None
+    # Measured 2 to 9 ms under TCG; a drive's consumer of the heartbeat (350 ms by default,
+    # 5 s here) must never be what acts.
+    c("the SYNC within 100 ms of the signal", delay is not None and delay < 100,
+      f"{delay:.1f} ms" if delay is not None else "none")
+    if syncs:
+        for n in NODES:
+            # The first TPDO after it may answer the cut cycle's SYNC (still operation
+            # enabled); the last answers this one.
+            sw = [int.from_bytes(f[2][0:2], "little") for f in after[syncs[0]:]
+                  if f[1] == 0x180 + n and len(f[2]) >= 2]
+            c(f"node {n}: answers that SYNC in quick stop active",
+              1 <= len(sw) <= 2 and sw[-1] & 0x6F == 0x07,
+              " ".join(f"0x{w:04x}" for w in sw) if sw else "no TPDO")
+    said = open(os.path.join(d, "drive.txt")).read()
+    for n in NODES:
+        # Its states as the simulator printed them: operation enabled, then quick stop active.
+        states = re.findall(rf"^node {n}: ([a-z ]+),", said, re.M)
+        c(f"node {n}: the simulator has it in quick stop active after operation enabled",
+          states[-2:] == ["operation enabled", "quick stop active"], str(states[-3:]))
+    return c
+
+
 def main():
     here = os.path.dirname(os.path.abspath(__file__))
     ap = argparse.ArgumentParser(description=__doc__,
@@ -1176,7 +1298,8 @@ def main():
     names = list(SCENARIOS) + ["canopen_master", "canopen_drive", "rig_play_fixture",
                                "rig_play_paper_task", "rig_play_sigint_enable_walk",
                                "rig_play_mapping_refused", "rig_play_drive_fault",
-                               "master_killed", "bus_off"]
+                               "master_killed", "bus_off", "rig_play_crash_segv",
+                               "rig_play_crash_abrt"]
     if args.only:
         unknown = sorted(set(args.only) - set(names))
         if unknown:
@@ -1202,6 +1325,10 @@ def main():
             c = run_master_killed(args)
         elif n == "bus_off":
             c = run_bus_off(args)
+        elif n == "rig_play_crash_segv":
+            c = run_rig_play_crash(args, signal.SIGSEGV)
+        elif n == "rig_play_crash_abrt":
+            c = run_rig_play_crash(args, signal.SIGABRT)
         elif n.startswith("rig_play"):
             c = run_rig_play(args, n, n == "rig_play_paper_task")
         else:
