@@ -219,14 +219,7 @@ rig_result rig_runtime_init_designed(rig_runtime *rt, const rig_device_config *c
 
 static rig_mismatch header_mismatch(const rig_runtime *rt, const rig_td_header *plan, int *joint)
 {
-    rig_td_device_expectation device = {
-        .joint_count = rt->config.joint_count,
-        .period_ns = rt->config.period_ns,
-        .robot_model = rt->config.robot_model,
-    };
-    for (int j = 0; j < joints(rt); j++) {
-        device.accel_limit[j] = rt->config.joint[j].accel_limit;
-    }
+    rig_td_device_expectation device = rig_device_config_expectation(&rt->config);
     uint16_t bad_joint = 0;
     rig_td_result result = rig_td_check_device(plan, &device, &bad_joint);
     *joint = -1;
