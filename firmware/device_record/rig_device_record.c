@@ -12,7 +12,7 @@ static const uint8_t record_magic[8] = {'R', 'I', 'G', 'D', 'E', 'V', 0, 1};
 #define DEVICE_JOINT_BYTES (12u * 8u + 4u + 6u * 4u) /* the config, then the coefficients */
 #define SIM_JOINT_BYTES (7u * 8u + 2u * 4u)
 #define CAN_BYTES (21u * 4u)  /* the master's settings, a u32 each */
-#define CAN_JOINT_BYTES (4u + 8u) /* node id, counts_per_rad */
+#define CAN_JOINT_BYTES (4u + 8u + 4u) /* node id, counts_per_rad, quick_stop_decel */
 #define CRC_BYTES 4u
 
 static size_t record_length(rig_record_hal hal, uint16_t joints)
@@ -182,6 +182,10 @@ int32_t rig_device_record_write(const rig_device_record *record, uint8_t *out, s
         for (int j = 0; j < d->joint_count; j++) {
             put_u32(&c, m->axis[j].node_id);
             put_f64(&c, m->axis[j].counts_per_rad);
+            /* The drive's quick stop ramp from the joint's own limit (one limit, not two), here
+             * on the host: the generator reads it as it is. */
+            put_u32(&c, rig_can_quick_stop_decel(d->joint[j].accel_limit,
+                                                 m->axis[j].counts_per_rad));
         }
     }
     if (c.at + CRC_BYTES != length) return RIG_RECORD_ERR_SPACE; /* the layout's own sizes */
@@ -317,6 +321,7 @@ rig_record_result rig_device_record_decode(const uint8_t *bytes, size_t size,
             if (node > 0xFFu) return field_error(error, "node_id", j);
             m->axis[j].node_id = (uint8_t)node;
             m->axis[j].counts_per_rad = get_f64(&c);
+            m->axis[j].quick_stop_decel = get_u32(&c);
         }
     }
     return RIG_RECORD_OK;
@@ -363,6 +368,14 @@ rig_record_result rig_device_record_read(const uint8_t *bytes, size_t size,
     for (int j = 0; j < record->device.joint_count; j++) {
         if (memcmp(&designed[j], &record->compensator[j], sizeof designed[j]) != 0) {
             return field_error(error, "compensator_coefficients", j);
+        }
+    }
+    /* And that each drive's quick stop ramps at its joint's acceleration limit. */
+    for (int j = 0; record->hal == RIG_RECORD_HAL_CAN && j < record->device.joint_count; j++) {
+        if (record->can.axis[j].quick_stop_decel !=
+            rig_can_quick_stop_decel(record->device.joint[j].accel_limit,
+                                     record->can.axis[j].counts_per_rad)) {
+            return field_error(error, "quick_stop_decel", j);
         }
     }
     return RIG_RECORD_OK;

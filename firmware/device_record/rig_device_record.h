@@ -44,7 +44,8 @@ typedef struct rig_device_record {
     union { /* the back-end's section: one record is for one back-end */
         rig_sim_config sim;        /* hal == RIG_RECORD_HAL_SIM */
         rig_can_master_config can; /* hal == RIG_RECORD_HAL_CAN; its period_us is the
-                                    * device's period, which must be whole microseconds */
+                                    * device's period, which must be whole microseconds, its
+                                    * axis_count the joint count */
     };
 } rig_device_record;
 
@@ -58,8 +59,10 @@ typedef enum rig_record_result {
     RIG_RECORD_ERR_FIELD = -6      /* a value no generator can use: see error_field */
 } rig_record_result;
 
-/* Encodes, with the compensator designed from record->device (its compensator[] is not read);
- * returns the record's length in bytes, or RIG_RECORD_ERR_SPACE/FIELD (FIELD for a device
+/* Encodes, with the compensator designed from record->device (its compensator[] is not read)
+ * and, for the CANopen master, each drive's quick stop deceleration from its joint's
+ * accel_limit (rig_can_quick_stop_decel; can.axis[].quick_stop_decel is not read); returns
+ * the record's length in bytes, or RIG_RECORD_ERR_SPACE/FIELD (FIELD for a device
  * rig_device_config_check refuses). The host's: it designs in double, with libm. */
 int32_t rig_device_record_write(const rig_device_record *record, uint8_t *out, size_t size);
 
@@ -84,8 +87,9 @@ rig_record_result rig_device_record_check_backend(const rig_device_record *recor
                                                   rig_record_error *error);
 
 /* Both, and then what only the host can check: that the coefficients are the design of the
- * record's own gains, bit for bit (field "compensator_coefficients", with the joint). What
- * rig-image runs on the record it wrote. */
+ * record's own gains, bit for bit (field "compensator_coefficients", with the joint), and each
+ * drive's quick stop deceleration its joint's accel_limit's (field "quick_stop_decel", with
+ * the joint). What rig-image runs on the record it wrote. */
 rig_record_result rig_device_record_read(const uint8_t *bytes, size_t size,
                                          rig_device_record *record, rig_record_error *error);
 

@@ -12,7 +12,6 @@
 #define OBJ_SYNC_ECHO 0x2001u /* manufacturer: the counter of the SYNC this TPDO answers */
 #define OBJ_FOLLOWING_WINDOW 0x6065u /* counts */
 #define OBJ_FOLLOWING_TIME 0x6066u   /* ms */
-#define OBJ_QUICK_STOP_DECEL 0x6085u /* counts/s^2 */
 #define EMCY_FOLLOWING_ERROR 0x8611u
 #define DEFAULT_QUICK_STOP_DECEL 20.0 /* rad/s^2 */
 #define FOLLOWING_OFF 0xFFFFFFFFu
@@ -302,7 +301,7 @@ static const object objects[] = {
     {RIG_CO_OBJ_TARGET_POSITION, 0, 4, RW},
     {OBJ_FOLLOWING_WINDOW, 0, 4, RW},
     {OBJ_FOLLOWING_TIME, 0, 2, RW},
-    {OBJ_QUICK_STOP_DECEL, 0, 4, RW},
+    {RIG_CO_OBJ_QUICK_STOP_DECEL, 0, 4, RW},
     {RIG_CO_OBJ_INTERPOLATION_PERIOD, 0, 1, RO},
     {RIG_CO_OBJ_INTERPOLATION_PERIOD, 1, 1, RW},
     {RIG_CO_OBJ_INTERPOLATION_PERIOD, 2, 1, RW},
@@ -437,7 +436,7 @@ static uint32_t read_object(const rig_can_drive *d, const object *o)
         return d->following_window;
     case OBJ_FOLLOWING_TIME:
         return d->following_time_ms;
-    case OBJ_QUICK_STOP_DECEL:
+    case RIG_CO_OBJ_QUICK_STOP_DECEL:
         return d->quick_stop_decel;
     case RIG_CO_OBJ_INTERPOLATION_PERIOD:
         return o->subindex == 0 ? 2u : o->subindex == 1 ? d->ip_value : (uint8_t)d->ip_index;
@@ -470,7 +469,7 @@ static uint32_t write_object(rig_can_drive *d, const object *o, uint32_t v)
     case OBJ_FOLLOWING_TIME:
         d->following_time_ms = (uint16_t)v;
         return 0;
-    case OBJ_QUICK_STOP_DECEL:
+    case RIG_CO_OBJ_QUICK_STOP_DECEL:
         if (v == 0) {
             return RIG_CO_SDO_ABORT_RANGE; /* no ramp would never stop */
         }

@@ -1,5 +1,6 @@
 #include "rig_can_master.h"
 
+#include <float.h>
 #include <math.h>
 #include <string.h>
 
@@ -33,6 +34,19 @@ int rig_can_interpolation_period(uint32_t period_us, uint8_t *value, int8_t *ind
         return 0;
     }
     return -1;
+}
+
+uint32_t rig_can_quick_stop_decel(double accel_limit, double counts_per_rad)
+{
+    if (!(accel_limit > 0.0 && accel_limit <= DBL_MAX)) {
+        return 0u; /* none, a negative one, NaN, infinity: no ramp */
+    }
+    double v = accel_limit * fabs(counts_per_rad);
+    if (!(v < 4294967296.0)) {
+        return UINT32_MAX; /* and NaN: a scale the master refuses anyway */
+    }
+    uint32_t q = (uint32_t)v; /* rounded down: v is positive */
+    return q > 0u ? q : 1u;
 }
 
 int32_t rig_can_rad_to_counts(double rad, double counts_per_rad, int32_t fallback)
@@ -219,8 +233,10 @@ static void plan_pdo(rig_can_axis *ax, rig_can_pdo_setup setup, uint16_t comm, u
 }
 
 /* The SDO requests of one axis' start-up, in order (see the header). */
-static void plan_start_up(const rig_can_master *m, rig_can_axis *ax, uint8_t node)
+static void plan_start_up(const rig_can_master *m, rig_can_axis *ax,
+                          const rig_can_axis_config *ac)
 {
+    uint8_t node = ac->node_id;
     static const uint32_t rpdo[] = {RIG_CO_MAP_ENTRY(RIG_CO_OBJ_CONTROLWORD, 0, 16),
                                     RIG_CO_MAP_ENTRY(RIG_CO_OBJ_TARGET_POSITION, 0, 32)};
     const rig_can_master_config *c = &m->config;
@@ -259,6 +275,11 @@ static void plan_start_up(const rig_can_master *m, rig_can_axis *ax, uint8_t nod
         plan_write(ax, RIG_CO_OBJ_HEARTBEAT_CONSUMER, 1, 4,
                    (uint32_t)c->master_node_id << 16 | c->drive_consumer_timeout_ms);
     }
+    /* The ramp of every stop the master leaves to the drive: the fault's and the halt's quick
+     * stop, the fatal path's, the consumer's 0x6007 (which acts only in operation enabled, so
+     * after the consumer is armed is soon enough). Last, so one call: between 0x605A and
+     * 0x1016:01 the compiler makes it two, 12 B more on the M4. */
+    plan_write(ax, RIG_CO_OBJ_QUICK_STOP_DECEL, 0, 4, ac->quick_stop_decel);
 }
 
 int rig_can_master_config_check(const rig_can_master_config *config)
@@ -284,7 +305,7 @@ int rig_can_master_config_check(const rig_can_master_config *config)
         const rig_can_axis_config *ax = &config->axis[a];
         rig_can_scale scale;
         if (ax->node_id < RIG_CO_NODE_MIN || ax->node_id > RIG_CO_NODE_MAX ||
-            rig_can_scale_init(&scale, ax->counts_per_rad) != 0) {
+            rig_can_scale_init(&scale, ax->counts_per_rad) != 0 || ax->quick_stop_decel == 0u) {
             return RIG_CAN_ERR_CONFIG;
         }
         for (uint16_t b = 0; b < a; b++) {
@@ -316,7 +337,7 @@ int rig_can_master_init(rig_can_master *master, const rig_can_master_config *con
         master->to_pos[a].shift -= 32;
         master->to_counts[a] = scale;
         master->to_counts[a].shift += 32;
-        plan_start_up(master, &master->axis[a], config->axis[a].node_id);
+        plan_start_up(master, &master->axis[a], &config->axis[a]);
     }
     return RIG_CAN_OK;
 }

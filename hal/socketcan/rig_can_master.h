@@ -24,7 +24,8 @@
  *   set, mapping count 0, the entries, the count, transmission type 1, COB-ID valid) or, in
  *   RIG_CAN_PDO_VERIFY, read back and compared; 0x6060 = 8, 0x6061 read back == 8,
  *   0x60C2:01/02 = the cycle, 0x1017 = heartbeat period; with the master's own heartbeat,
- *   0x6007 = quick stop, 0x605A = 2 and 0x1016:01 = its consumer on the drive ->
+ *   0x6007 = quick stop, 0x605A = 2 and 0x1016:01 = its consumer on the drive; 0x6085 = the
+ *   quick stop's ramp, from the joint's acceleration limit (rig_can_axis_config) ->
  *   NMT start -> CiA 402 walk through the controlword (a fault-reset edge if the drive is in
  *   FAULT, then shutdown, switch on, enable operation) with the target set to the actual
  *   position -> OPERATIONAL once the statusword says operation enabled and "target followed"
@@ -108,9 +109,13 @@ typedef enum rig_can_pdo_setup {
 } rig_can_pdo_setup;
 
 typedef struct rig_can_axis_config {
-    uint8_t node_id;       /* 1..127 */
-    double counts_per_rad; /* encoder counts per radian at the joint, nonzero */
-} rig_can_axis_config;
+    uint8_t node_id;           /* 1..127 */
+    /* 0x6085, counts/s^2, nonzero: the ramp of every stop the master leaves to the drive (its
+     * quick stop on a fault or halt, the fatal path's, the consumer's 0x6007), from the
+     * joint's acceleration limit: rig_can_quick_stop_decel(accel_limit, counts_per_rad). */
+    uint32_t quick_stop_decel;
+    double counts_per_rad;     /* encoder counts per radian at the joint, nonzero */
+} rig_can_axis_config;         /* 16 bytes: the fields in this order */
 
 typedef struct rig_can_master_config {
     uint16_t axis_count; /* 1..RIG_MAX_JOINTS */
@@ -270,8 +275,9 @@ typedef struct rig_can_master {
     rig_can_master_stats stats;
 } rig_can_master;
 
-/* Returns 0 or RIG_CAN_ERR_CONFIG (a node id out of range or repeated, a zero scale, an
- * unusable period). The master starts every axis from RESET at the first end_cycle. */
+/* Returns 0 or RIG_CAN_ERR_CONFIG (a node id out of range or repeated, a zero scale, a zero
+ * quick stop deceleration, an unusable period). The master starts every axis from RESET at the
+ * first end_cycle. */
 int rig_can_master_init(rig_can_master *master, const rig_can_master_config *config);
 
 /* rig_can_master_init's checks of a configuration alone (a device record's reader runs them
@@ -346,6 +352,12 @@ const rig_can_sdo_step *rig_can_master_failed_step(const rig_can_master *master,
 
 const char *rig_can_fault_name(rig_can_fault_reason reason);
 const char *rig_can_axis_phase_name(rig_can_axis_phase phase);
+
+/* The quick stop deceleration 0x6085 of a joint, counts/s^2: its acceleration limit (rad/s^2)
+ * times |counts_per_rad|, rounded down (a ramp no steeper than the limit the planner holds the
+ * motion to), saturated at UINT32_MAX, at least 1 (0 is no ramp); 0 for a limit that is not
+ * positive and finite. In double (the host, a device record's reader; not the tick). */
+uint32_t rig_can_quick_stop_decel(double accel_limit, double counts_per_rad);
 
 /* rad <-> counts with the axis' scale, in double (the simulated drive, host tools; not the
  * master's tick): rounding to nearest, saturating at the int32 range; a non-finite position

@@ -56,6 +56,7 @@
 #define RIG_CO_OBJ_TPDO1_MAP 0x1A00u
 #define RIG_CO_OBJ_ABORT_CONNECTION 0x6007u /* what the drive does when the master is lost */
 #define RIG_CO_OBJ_QUICK_STOP_OPTION 0x605Au
+#define RIG_CO_OBJ_QUICK_STOP_DECEL 0x6085u /* u32, counts/s^2: the quick stop's ramp */
 #define RIG_CO_OBJ_CONTROLWORD 0x6040u
 #define RIG_CO_OBJ_STATUSWORD 0x6041u
 #define RIG_CO_OBJ_MODES_OF_OPERATION 0x6060u

@@ -658,6 +658,8 @@ rig_can_master_config make_can_master_config(const DeviceFile &file)
          j++) {
         m.axis[j].node_id = static_cast<uint8_t>(c.node_ids[j]);
         m.axis[j].counts_per_rad = c.counts_per_rad[j];
+        m.axis[j].quick_stop_decel =
+            rig_can_quick_stop_decel(file.device.joint[j].accel_limit, c.counts_per_rad[j]);
     }
     return m;
 }

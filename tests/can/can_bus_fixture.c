@@ -9,7 +9,7 @@
 #include "rig_canopen.h"
 
 static void init_drives(can_bus *bus, int axes, int faulty, const rig_can_drive_faults *faults,
-                        const rig_can_master_config *timing)
+                        const rig_can_master_config *timing, const rig_can_axis_config *scale)
 {
     memset(bus, 0, sizeof *bus);
     bus->axes = axes;
@@ -25,9 +25,15 @@ static void init_drives(can_bus *bus, int axes, int faulty, const rig_can_drive_
     mc.axis_count = (uint16_t)axes;
     mc.period_us = bus->period_us;
     for (int a = 0; a < axes; a++) {
+        mc.axis[a] = scale != NULL ? scale[a]
+                                   : (rig_can_axis_config){.counts_per_rad = BUS_COUNTS_PER_RAD};
         mc.axis[a].node_id = (uint8_t)(a + 1);
-        mc.axis[a].counts_per_rad = 10000.0;
-        rig_can_drive_config dc = {.node_id = (uint8_t)(a + 1), .counts_per_rad = 10000.0,
+        if (scale == NULL) {
+            mc.axis[a].quick_stop_decel =
+                rig_can_quick_stop_decel(BUS_ACCEL_LIMIT, BUS_COUNTS_PER_RAD);
+        }
+        rig_can_drive_config dc = {.node_id = (uint8_t)(a + 1),
+                                   .counts_per_rad = mc.axis[a].counts_per_rad,
                                    .kp = 23.0, .kv = 150.0, .initial_position = 0.1 * a};
         const rig_can_drive_faults *f = (faulty < 0 || faulty == a) ? faults : NULL;
         assert_int_equal(rig_can_drive_init(&bus->drive[a], &dc, f), 0);
@@ -37,12 +43,12 @@ static void init_drives(can_bus *bus, int axes, int faulty, const rig_can_drive_
 
 void bus_init(can_bus *bus, int axes, const rig_can_drive_faults *faults)
 {
-    init_drives(bus, axes, -1, faults, NULL);
+    init_drives(bus, axes, -1, faults, NULL, NULL);
 }
 
 void bus_init_one_faulty(can_bus *bus, int axes, int faulty, const rig_can_drive_faults *faults)
 {
-    init_drives(bus, axes, faulty, faults, NULL);
+    init_drives(bus, axes, faulty, faults, NULL, NULL);
 }
 
 void bus_init_timed(can_bus *bus, int axes, int faulty, const rig_can_drive_faults *faults,
@@ -50,7 +56,12 @@ void bus_init_timed(can_bus *bus, int axes, int faulty, const rig_can_drive_faul
 {
     rig_can_master_config timing = {.sync_counter = sync_counter, .cycle_echo = cycle_echo,
                                     .late_limit = late_limit};
-    init_drives(bus, axes, faulty, faults, &timing);
+    init_drives(bus, axes, faulty, faults, &timing, NULL);
+}
+
+void bus_init_scaled(can_bus *bus, int axes, const rig_can_axis_config *scale)
+{
+    init_drives(bus, axes, -1, NULL, NULL, scale);
 }
 
 static void drive_output_to_master(can_bus *bus, int a, const rig_can_outbox *out)

@@ -34,13 +34,20 @@ typedef struct can_bus {
     int32_t target_before_write[BUS_AXES_MAX];
 } can_bus;
 
-/* Three axes (nodes 1..axes), 1 ms, 10000 counts/rad, kp 23, kv 150, start at 0.1 j rad. */
+#define BUS_COUNTS_PER_RAD 10000.0
+#define BUS_ACCEL_LIMIT 11.8 /* rad/s^2: each joint's limit, and so its 0x6085 */
+
+/* Three axes (nodes 1..axes), 1 ms, BUS_COUNTS_PER_RAD, BUS_ACCEL_LIMIT, kp 23, kv 150, start
+ * at 0.1 j rad. */
 void bus_init(can_bus *bus, int axes, const rig_can_drive_faults *faults);
 /* Like bus_init with one drive's own faults (others none). */
 void bus_init_one_faulty(can_bus *bus, int axes, int faulty, const rig_can_drive_faults *faults);
 /* Like bus_init_one_faulty, with the master's SYNC counter, cycle echo and late limit. */
 void bus_init_timed(can_bus *bus, int axes, int faulty, const rig_can_drive_faults *faults,
                     uint8_t sync_counter, uint32_t cycle_echo, uint16_t late_limit);
+/* Like bus_init without faults, each axis with scale[a]'s counts_per_rad and quick_stop_decel
+ * (the drive's scale too; its node id is a + 1 still). */
+void bus_init_scaled(can_bus *bus, int axes, const rig_can_axis_config *scale);
 /* Powers the drives on and runs cycles until the master is ready (asserts it happens within
  * max_cycles); returns the cycles it took. */
 uint32_t bus_bring_up(can_bus *bus, uint32_t max_cycles);

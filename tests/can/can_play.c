@@ -22,6 +22,7 @@
 #include "rig_sim_hal.h"
 
 #define MAX_TICKS 20000
+#define ACCEL_LIMIT 11.8 /* rad/s^2: each joint's, the plan's and the drives' 0x6085 */
 
 typedef struct options {
     const char *ifname;
@@ -100,7 +101,7 @@ static const char *word(const char *name)
 
 /* A minimum-jerk move over min(1200, samples - 100) samples, then rest: a plan the runtime's
  * checks accept (it ends at rest, and the amplitude shrinks with the square of a shorter
- * move so the peak acceleration stays under 11.8 rad/s^2). vcan_test.py predicts the same. */
+ * move so the peak acceleration stays under ACCEL_LIMIT). vcan_test.py predicts the same. */
 static double plan_position(uint32_t k, int j, uint32_t samples)
 {
     const double amplitude[RIG_MAX_JOINTS] = {0.6, -0.4, 0.8, 0.5, -0.5, 0.3, -0.3, 0.2};
@@ -122,7 +123,7 @@ static void runtime_config(const options *o, rig_device_config *d)
     for (int j = 0; j < o->axes; j++) {
         d->joint[j] = (rig_joint_config){
             .kp = 23.0, .kv = 150.0, .mu1 = -60.0, .mu2 = -60.0, .compensator = o->no_plant ? RIG_COMPENSATOR_OFF : RIG_COMPENSATOR_POLE_ZERO,
-            .accel_limit = 11.8, .position_min = -3.0, .position_max = 3.0,
+            .accel_limit = ACCEL_LIMIT, .position_min = -3.0, .position_max = 3.0,
             .following_error_limit = 0.5, .start_tolerance = 1e-3,
             .encoder_frozen_motion = 1e-3};
     }
@@ -135,7 +136,7 @@ static uint32_t play(const options *o, double out[][RIG_MAX_JOINTS], uint32_t *f
                           .period_ns = o->period_us * 1000u, .sample_count = o->samples,
                           .stop_samples = 200};
     for (int j = 0; j < o->axes; j++) {
-        plan.accel_limit[j] = 11.8;
+        plan.accel_limit[j] = ACCEL_LIMIT;
     }
     uint32_t pushed = 0;
     uint32_t after = 0;
@@ -313,7 +314,9 @@ int main(int argc, char **argv)
         hc.master.enable_timeout_ms = o.startup_timeout_ms;
     }
     for (int a = 0; a < o.axes; a++) {
-        hc.master.axis[a] = (rig_can_axis_config){o.node[a], o.counts_per_rad};
+        hc.master.axis[a] = (rig_can_axis_config){
+            .node_id = o.node[a], .counts_per_rad = o.counts_per_rad,
+            .quick_stop_decel = rig_can_quick_stop_decel(ACCEL_LIMIT, o.counts_per_rad)};
     }
     snprintf(hc.ifname, sizeof hc.ifname, "%s", o.ifname);
     hc.lockstep = o.lockstep;

@@ -24,8 +24,11 @@ static void open_hal(bool lockstep)
     rig_can_master_config_defaults(&c.master);
     c.master.axis_count = 2;
     c.master.period_us = 1000;
-    c.master.axis[0] = (rig_can_axis_config){1, 1000.0};
-    c.master.axis[1] = (rig_can_axis_config){2, 1000.0};
+    for (int a = 0; a < 2; a++) {
+        c.master.axis[a] = (rig_can_axis_config){.node_id = (uint8_t)(a + 1),
+                                                 .quick_stop_decel = 10000u,
+                                                 .counts_per_rad = 1000.0};
+    }
     strcpy(c.ifname, "vcan0");
     c.lockstep = lockstep;
     c.lockstep_timeout_ms = 50;

@@ -22,20 +22,27 @@ static rig_can_master m;
 static rig_can_outbox out;
 static uint64_t now;
 
+/* The defaults for `axes` axes at 1 ms; the axes themselves are the caller's. */
+static void config_for(rig_can_master_config *c, uint16_t axes)
+{
+    memset(c, 0, sizeof *c);
+    rig_can_master_config_defaults(c);
+    c->axis_count = axes;
+    c->period_us = 1000;
+}
+
 /* One axis, node 5; its own heartbeat (and the drive's supervision of it) only where the
  * test is about it, so that the others count frames without it. */
 static void master_one_axis_supervised(bool supervised)
 {
     rig_can_master_config c;
-    memset(&c, 0, sizeof c);
-    rig_can_master_config_defaults(&c);
+    config_for(&c, 1);
     if (!supervised) {
         c.master_heartbeat_ms = 0;
     }
-    c.axis_count = 1;
-    c.period_us = 1000;
     c.axis[0].node_id = 5;
     c.axis[0].counts_per_rad = 1000.0;
+    c.axis[0].quick_stop_decel = rig_can_quick_stop_decel(12.3456, 1000.0); /* 12345 */
     assert_int_equal(rig_can_master_init(&m, &c), 0);
     now = 0;
 }
@@ -106,8 +113,9 @@ static void startup_sequence_byte_for_byte(void **state)
 
     /* The PDO mapping the CiA 301 way (COB-ID bit 31 set, count 0, entries, count, type 1,
      * COB-ID valid) for RPDO1 then TPDO1, then the mode, its read-back, the period, the
-     * heartbeat, and the drive's supervision of the master (abort connection, quick stop
-     * option, consumer heartbeat). A write is answered 0x60, the read of 0x6061 with 8. */
+     * heartbeat, the drive's supervision of the master (abort connection, quick stop option,
+     * consumer heartbeat), and the quick stop's ramp. A write is answered 0x60, the read of
+     * 0x6061 with 8. */
     static const uint8_t sdo[][8] = {
         {0x23, 0x00, 0x14, 0x01, 0x05, 0x02, 0x00, 0x80}, /* 0x1400:01 = 0x80000205 */
         {0x2F, 0x00, 0x16, 0x00, 0x00, 0, 0, 0},          /* 0x1600:00 = 0 */
@@ -131,6 +139,7 @@ static void startup_sequence_byte_for_byte(void **state)
         {0x2B, 0x07, 0x60, 0x00, 0x03, 0, 0, 0},          /* 0x6007 = 3: quick stop */
         {0x2B, 0x5A, 0x60, 0x00, 0x02, 0, 0, 0},          /* 0x605A = 2 */
         {0x23, 0x16, 0x10, 0x01, 0x5E, 0x01, 0x7F, 0x00}, /* 0x1016:01: node 127, 350 ms */
+        {0x23, 0x85, 0x60, 0x00, 0x39, 0x30, 0x00, 0x00}, /* 0x6085 = 12345 counts/s^2 */
     };
     for (size_t i = 0; i < sizeof sdo / sizeof sdo[0]; i++) {
         tick();
@@ -311,13 +320,24 @@ static void rejects_unusable_configurations(void **state)
 {
     (void)state;
     rig_can_master_config c;
-    memset(&c, 0, sizeof c);
-    rig_can_master_config_defaults(&c);
-    c.axis_count = 2;
-    c.period_us = 1000;
-    c.axis[0] = (rig_can_axis_config){1, 100.0};
-    c.axis[1] = (rig_can_axis_config){2, 100.0};
+    config_for(&c, 2);
+    c.axis[0] = (rig_can_axis_config){.node_id = 1, .quick_stop_decel = 1000u,
+                                      .counts_per_rad = 100.0};
+    c.axis[1] = (rig_can_axis_config){.node_id = 2, .quick_stop_decel = 1000u,
+                                      .counts_per_rad = 100.0};
     assert_int_equal(rig_can_master_init(&m, &c), 0);
+    /* No ramp for the drive's quick stop: refused. An acceleration limit that gives none (none,
+     * negative, not a number, infinite) gives 0; a tiny one is a ramp still. */
+    c.axis[1].quick_stop_decel = 0u;
+    assert_int_equal(rig_can_master_config_check(&c), RIG_CAN_ERR_CONFIG);
+    assert_int_equal(rig_can_master_init(&m, &c), RIG_CAN_ERR_CONFIG);
+    const double no_ramp[] = {0.0, -1.0, NAN, INFINITY, -INFINITY};
+    for (size_t k = 0; k < sizeof no_ramp / sizeof no_ramp[0]; k++) {
+        assert_int_equal(rig_can_quick_stop_decel(no_ramp[k], 100.0), 0u);
+    }
+    assert_int_equal(rig_can_quick_stop_decel(1e-300, 100.0), 1u);
+    assert_int_equal(rig_can_quick_stop_decel(1e300, 1e300), UINT32_MAX); /* the product: inf */
+    c.axis[1].quick_stop_decel = 1000u;
     c.axis[1].node_id = 1;
     assert_int_equal(rig_can_master_init(&m, &c), RIG_CAN_ERR_CONFIG);
     c.axis[1].node_id = 128;
@@ -1385,8 +1405,131 @@ static void the_fatal_path_frames_are_the_next_halted_cycles(void **state)
     }
 }
 
+/* The place of axis a's start-up write of index:00 in its plan; -1 if there is none. */
+static int plan_place(const rig_can_master *master, int a, uint16_t index)
+{
+    const rig_can_axis *ax = &master->axis[a];
+    for (int k = 0; k < ax->plan_length; k++) {
+        if (ax->plan[k].index == index && ax->plan[k].subindex == 0 && !ax->plan[k].check &&
+            !ax->plan[k].text) {
+            return k;
+        }
+    }
+    return -1;
+}
+
+/* 0x6085 in each axis' start-up: its joint's acceleration limit in counts/s^2 of its own scale
+ * (a negative one by its magnitude), rounded down, saturated at the u32 range, at least 1;
+ * last, after the supervision (0x6007, 0x605A, 0x1016:01) or, without it, after 0x1017. The
+ * longest plan there is (every check and option on) still holds all of it: the last write
+ * would be the one dropped. */
+static void start_up_writes_the_quick_stop_ramp_from_the_acceleration_limit(void **state)
+{
+    (void)state;
+    rig_can_master_config c;
+    config_for(&c, 4);
+    c.device_type = RIG_CO_DEVICE_TYPE_CIA402;
+    c.identity_check = 0xF;
+    c.sync_counter = 10;
+    c.cycle_echo = 0x20010008u;
+    /* counts/rad, rad/s^2: their product, and so 0x6085 */
+    const double scale[4][2] = {{10000.0, 11.8},     /* 118000 */
+                                {-2670177.7, 2.5},   /* 6675444.25 */
+                                {1e6, 5000.0},       /* 5e9: over the u32 range */
+                                {1.0, 0.25}};        /* 0.25: under one count */
+    const uint32_t want[4] = {118000u, 6675444u, UINT32_MAX, 1u};
+    for (int a = 0; a < 4; a++) {
+        c.axis[a] = (rig_can_axis_config){
+            .node_id = (uint8_t)(a + 1), .counts_per_rad = scale[a][0],
+            .quick_stop_decel = rig_can_quick_stop_decel(scale[a][1], scale[a][0])};
+    }
+    assert_int_equal(rig_can_master_init(&m, &c), 0);
+    for (int a = 0; a < 4; a++) {
+        const rig_can_axis *ax = &m.axis[a];
+        int k = plan_place(&m, a, RIG_CO_OBJ_QUICK_STOP_DECEL);
+        printf("axis %d: %g counts/rad, %g rad/s^2: 0x6085 = %u counts/s^2, step %d of %u\n",
+               a, scale[a][0], scale[a][1], k >= 0 ? ax->plan[k].value : 0,
+               k + 1, ax->plan_length);
+        assert_true(k > 2);
+        assert_int_equal(ax->plan[k].value, want[a]);
+        assert_int_equal(ax->plan[k].size, 4);
+        assert_int_equal(k + 1, ax->plan_length);
+        assert_int_equal(ax->plan[k - 3].index, RIG_CO_OBJ_ABORT_CONNECTION);
+        assert_int_equal(ax->plan[k - 2].index, RIG_CO_OBJ_QUICK_STOP_OPTION);
+        assert_int_equal(ax->plan[k - 1].index, RIG_CO_OBJ_HEARTBEAT_CONSUMER);
+        assert_int_equal(ax->plan[k - 1].subindex, 1);
+    }
+    /* Without the master's heartbeat (no 0x6007, 0x605A, 0x1016): after 0x1017, last. */
+    c.master_heartbeat_ms = 0;
+    assert_int_equal(rig_can_master_init(&m, &c), 0);
+    int k = plan_place(&m, 1, RIG_CO_OBJ_QUICK_STOP_DECEL);
+    assert_true(k > 0);
+    assert_int_equal(m.axis[1].plan[k].value, want[1]);
+    assert_int_equal(m.axis[1].plan[k - 1].index, RIG_CO_OBJ_HEARTBEAT_PRODUCER);
+    assert_int_equal(k + 1, m.axis[1].plan_length);
+    assert_int_equal(plan_place(&m, 1, RIG_CO_OBJ_QUICK_STOP_OPTION), -1);
+}
+
+/* A drive whose own 0x6085 is another (the simulator's 20 rad/s^2) takes the master's at
+ * start-up, and its quick stop (the runtime's halt) then decelerates the joint at it: two axes
+ * of different scales and limits, the deceleration measured from the drive's positions, one
+ * per cycle, by second differences over 10 cycles, averaged from 0.4 to 0.9 of the ramp (the
+ * servo, its slow pole at 28 /s, lags the ramp's start), and at no time steeper than it. */
+static void the_quick_stop_decelerates_at_the_joint_limit(void **state)
+{
+    (void)state;
+    const double counts_per_rad[2] = {10000.0, 2000.0}, accel_limit[2] = {11.8, 3.3};
+    const uint32_t want[2] = {118000u, 6600u};
+    rig_can_axis_config scale[2];
+    for (int a = 0; a < 2; a++) {
+        scale[a] = (rig_can_axis_config){
+            .counts_per_rad = counts_per_rad[a],
+            .quick_stop_decel = rig_can_quick_stop_decel(accel_limit[a], counts_per_rad[a])};
+    }
+    bus_init_scaled(&bus, 2, scale);
+    uint32_t power_on[2] = {bus.drive[0].quick_stop_decel, bus.drive[1].quick_stop_decel};
+    bus_bring_up(&bus, 200);
+    const double v0 = 6.0, period = 1e-3; /* rad/s, s */
+    double cmd[2], start[2];
+    for (int a = 0; a < 2; a++) {
+        assert_int_not_equal(power_on[a], want[a]);
+        assert_int_equal(bus.drive[a].quick_stop_decel, want[a]);
+        start[a] = bus.drive[a].plant.position;
+    }
+    for (int k = 0; k < 400; k++) {
+        for (int a = 0; a < 2; a++) cmd[a] = start[a] + v0 * period * k;
+        bus_cycle(&bus, cmd, NULL);
+    }
+    rig_can_master_halt(&bus.master);
+    enum { SAMPLES = 2000, W = 10 };
+    static double x[2][SAMPLES];
+    for (int k = 0; k < SAMPLES; k++) {
+        bus_cycle(&bus, cmd, NULL);
+        for (int a = 0; a < 2; a++) x[a][k] = bus.drive[a].plant.position;
+    }
+    for (int a = 0; a < 2; a++) {
+        double limit = accel_limit[a], ramp = v0 / limit / period; /* cycles */
+        int from = (int)(0.4 * ramp), to = (int)(0.9 * ramp) - 2 * W;
+        double sum = 0.0, peak = 0.0;
+        for (int k = 0; k + 2 * W < SAMPLES; k++) {
+            double decel = -(x[a][k + 2 * W] - 2.0 * x[a][k + W] + x[a][k]) /
+                           (W * W * period * period);
+            sum += k >= from && k <= to ? decel : 0.0;
+            peak = fmax(peak, decel);
+        }
+        double mean = sum / (to - from + 1);
+        printf("axis %d: 0x6085 %u counts/s^2 (power-on %u), a quick stop from %.1f rad/s: "
+               "deceleration %.5f rad/s^2 over cycles %d..%d of a %.0f-cycle ramp, at most "
+               "%.5f, the limit %.5f\n", a, bus.drive[a].quick_stop_decel, power_on[a], v0,
+               mean, from, to + 2 * W, ramp, peak, limit);
+        assert_true(fabs(mean - limit) < 0.005 * limit); /* measured: 0.05 %, 0 % */
+        assert_true(peak <= limit * (1.0 + 1e-4));
+    }
+}
+
 /* The simulator as a reference drive: quick stop decelerates the setpoint from its speed
- * along 0x6085 (20 rad/s^2 by default) and, at a standstill, 0x605A = 2 disables it. */
+ * along 0x6085 (as the master wrote it: BUS_ACCEL_LIMIT) and, at a standstill, 0x605A = 2
+ * disables it. */
 static void drive_quick_stop_ramps_along_0x6085(void **state)
 {
     (void)state;
@@ -1406,16 +1549,18 @@ static void drive_quick_stop_ramps_along_0x6085(void **state)
         peak = fmax(peak, bus.drive[0].plant.position);
         in_quick_stop += bus.drive[0].state == RIG_CIA402_QUICK_STOP_ACTIVE ? 1 : 0;
     }
-    double decel = (double)bus.drive[0].quick_stop_decel / 10000.0;
+    double decel = (double)bus.drive[0].quick_stop_decel / BUS_COUNTS_PER_RAD;
     double want = last_target + 1.0 * 1.0 / (2.0 * decel);
+    int ramp = (int)(1.0 / decel * 1000.0); /* cycles from 1 rad/s to rest */
     double rest = bus.drive[0].plant.position;
-    printf("quick stop from 1 rad/s along %.0f rad/s^2: at rest %.5f rad beyond the last "
-           "target (v^2/2a = %.5f), peak %.5f, %d cycles in quick stop active, then %s\n",
-           decel, rest - last_target, want - last_target, peak - last_target, in_quick_stop,
+    printf("quick stop from 1 rad/s along %.1f rad/s^2: at rest %.5f rad beyond the last "
+           "target (v^2/2a = %.5f), peak %.5f, %d cycles in quick stop active (the ramp %d), "
+           "then %s\n", decel, rest - last_target, want - last_target, peak - last_target,
+           in_quick_stop, ramp,
            rig_cia402_state_name(bus.drive[0].state));
     assert_true(fabs(rest - want) < 2e-4);
     assert_true(peak <= rest + 1e-5);
-    assert_in_range(in_quick_stop, 50, 300);
+    assert_in_range(in_quick_stop, ramp, ramp + 250); /* and the servo's settling */
     assert_int_equal(bus.drive[0].state, RIG_CIA402_SWITCH_ON_DISABLED);
 }
 
@@ -1637,6 +1782,8 @@ int main(void)
         cmocka_unit_test(a_tpdo_from_an_unmapped_node_is_a_collision),
         cmocka_unit_test(a_drive_one_cycle_late_faults_by_the_echo),
         cmocka_unit_test(the_fatal_path_frames_are_the_next_halted_cycles),
+        cmocka_unit_test(start_up_writes_the_quick_stop_ramp_from_the_acceleration_limit),
+        cmocka_unit_test(the_quick_stop_decelerates_at_the_joint_limit),
         cmocka_unit_test(drive_quick_stop_ramps_along_0x6085),
         cmocka_unit_test(drive_following_error_window_and_time_fault),
         cmocka_unit_test(drive_reset_communication_keeps_the_application),

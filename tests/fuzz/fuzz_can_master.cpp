@@ -64,6 +64,7 @@ void setup(Bus &bus) {
     for (int a = 0; a < axes; a++) {
         mc.axis[a].node_id = static_cast<std::uint8_t>(a + 1);
         mc.axis[a].counts_per_rad = counts_per_rad;
+        mc.axis[a].quick_stop_decel = rig_can_quick_stop_decel(11.8, counts_per_rad);
         rig_can_drive_config dc{};
         dc.node_id = static_cast<std::uint8_t>(a + 1);
         dc.counts_per_rad = counts_per_rad;

@@ -118,6 +118,7 @@ static int open_bench(bool absent)
     for (int a = 0; a < AXES; a++) {
         hc.master.axis[a].node_id = (uint8_t)(a + 1);
         hc.master.axis[a].counts_per_rad = COUNTS_PER_RAD;
+        hc.master.axis[a].quick_stop_decel = rig_can_quick_stop_decel(11.8, COUNTS_PER_RAD);
         rig_can_drive_config dc = {.node_id = (uint8_t)(a + 1), .counts_per_rad = COUNTS_PER_RAD,
                                    .kp = 23.0, .kv = 150.0, .initial_position = 0.1 * a};
         assert_int_equal(rig_can_drive_init(&b.drive[a], &dc, NULL), 0);

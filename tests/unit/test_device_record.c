@@ -257,6 +257,8 @@ static rig_device_record can_record(void)
     for (int j = 0; j < 3; j++) {
         m->axis[j].node_id = (uint8_t)(5 + j);
         m->axis[j].counts_per_rad = 2670177.7 * (j == 1 ? -1.0 : 1.0) + j;
+        /* What the writer derives from the joint's acceleration limit (11.8 + j rad/s^2). */
+        m->axis[j].quick_stop_decel = (uint32_t)((11.8 + j) * fabs(m->axis[j].counts_per_rad));
     }
     return r;
 }
@@ -267,11 +269,40 @@ static void can_section_round_trip_and_checks(void **state)
     rig_device_record in = can_record(), out;
     rig_record_error error;
     size_t n = written(&in);
-    assert_int_equal(n, 20 + 54 + 3 * JOINT_BYTES + 21 * 4 + 3 * 12 + 4);
+    assert_int_equal(n, 20 + 54 + 3 * JOINT_BYTES + 21 * 4 + 3 * 16 + 4);
     assert_int_equal(rig_device_record_read(bytes, n, &out, &error), RIG_RECORD_OK);
     assert_int_equal(out.hal, RIG_RECORD_HAL_CAN);
     assert_memory_equal(&out.device, &in.device, sizeof in.device);
     assert_memory_equal(&out.can, &in.can, sizeof in.can);
+
+    /* The master's quick stop ramps (0x6085) are the joints' acceleration limits: the writer
+     * derives them (another one in its input is not written), the host's reader checks them. */
+    for (int j = 0; j < 3; j++) in.can.axis[j].quick_stop_decel = 99u + (uint32_t)j;
+    assert_int_equal(written(&in), n);
+    assert_int_equal(rig_device_record_read(bytes, n, &out, &error), RIG_RECORD_OK);
+    rig_device_record derived = can_record();
+    assert_memory_equal(&out.can, &derived.can, sizeof out.can);
+    in.device.joint[1].accel_limit = 2.5; /* its 0x6085 follows: 2.5 x 2670176.7, rounded down */
+    n = written(&in);
+    assert_int_equal(rig_device_record_read(bytes, n, &out, &error), RIG_RECORD_OK);
+    assert_int_equal(out.can.axis[1].quick_stop_decel, 6675441u);
+    /* Joint 2's ramp one count/s^2 steeper than its limit (the record of another cell, or a
+     * hand's): the generator would run it, the host refuses it; 0 (no ramp) nobody runs. */
+    size_t ramp_at = JOINTS_AT + 3 * JOINT_BYTES + 21 * 4 + 16 + 12;
+    bytes[ramp_at] = (uint8_t)(bytes[ramp_at] + 1u); /* 6675441 ends in 0xF1: no carry */
+    reseal(n);
+    assert_int_equal(rig_device_record_decode(bytes, n, &out, &error), RIG_RECORD_OK);
+    assert_int_equal(out.can.axis[1].quick_stop_decel, 6675442u);
+    assert_int_equal(rig_device_record_check_backend(&out, &error), RIG_RECORD_OK);
+    assert_int_equal(rig_device_record_read(bytes, n, &out, &error), RIG_RECORD_ERR_FIELD);
+    assert_string_equal(error.field, "quick_stop_decel");
+    assert_int_equal(error.joint, 1);
+    memset(&bytes[ramp_at], 0, 4);
+    reseal(n);
+    assert_int_equal(rig_device_record_decode(bytes, n, &out, &error), RIG_RECORD_OK);
+    assert_int_equal(rig_device_record_check_backend(&out, &error), RIG_RECORD_ERR_FIELD);
+    assert_string_equal(error.field, "can");
+    in = can_record();
 
     /* Decoding alone does not run the back-end's checks; rig_device_record_read does. */
     in.can.axis[2].node_id = in.can.axis[0].node_id; /* a node twice */
@@ -307,7 +338,7 @@ static void can_section_round_trip_and_checks(void **state)
     assert_int_equal(rig_device_record_decode(bytes, n, &out, &error), RIG_RECORD_ERR_FIELD);
     assert_string_equal(error.field, "can");
     n = written(&in);
-    bytes[settings + 21 * 4 + 12 + 1] = 0x01; /* joint 2's node id: 0x106 */
+    bytes[settings + 21 * 4 + 16 + 1] = 0x01; /* joint 2's node id: 0x106 */
     reseal(n);
     assert_int_equal(rig_device_record_decode(bytes, n, &out, &error), RIG_RECORD_ERR_FIELD);
     assert_string_equal(error.field, "node_id");

@@ -49,7 +49,8 @@ int main(int argc, char **argv)
                    "0x6066: how long the window may be exceeded, s")
         ->check(rig::finite_range(0.0, 60.0))->capture_default_str();
     app.add_option("--quick-stop-decel", o.quick_stop_decel,
-                   "0x6085: the quick stop ramp, rad/s^2 (0: the drive's default, 20)")
+                   "0x6085 at power-on: the quick stop ramp, rad/s^2, until the master writes "
+                   "its own (0: the drive's default, 20)")
         ->check(rig::finite_range(0.0, 1e5));
 
     const char *inject = "Fault injection";
