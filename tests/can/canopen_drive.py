@@ -87,6 +87,7 @@ class Drive:
         self.master_seen = None   # time of the master's last heartbeat (None: not armed)
         self.abort_connection = 0
         self.quick_stop_option = 0
+        self.quick_stop_decel = None  # 0x6085 as written (the EDS default until then)
         self.report = report
         self.node.add_write_callback(self.on_write)
         self.node.add_read_callback(self.on_read)
@@ -140,6 +141,10 @@ class Drive:
             self.abort_connection = value
         elif index == 0x605A:
             self.quick_stop_option = value
+        elif index == 0x6085:  # the quick stop's ramp, counts/s^2 (this ideal drive stops at once)
+            if value == 0:
+                raise SdoAbortedError(0x06090030)  # value range: no ramp would never stop
+            self.quick_stop_decel = value
 
     @loud
     def on_read(self, index, subindex, od):
@@ -251,7 +256,8 @@ def main():
     finally:
         for d in drives:
             report.setdefault("final", {})[str(d.id)] = {"state": d.state, "position": d.position,
-                                                         "mode": d.mode}
+                                                         "mode": d.mode,
+                                                         "quick_stop_decel": d.quick_stop_decel}
         with open(args.report, "w") as f:
             json.dump(report, f, indent=1)
         network.disconnect()

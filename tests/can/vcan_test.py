@@ -27,6 +27,8 @@ import time
 NODES = [1, 2, 3]
 MASTER_NODE = 127  # the master's own heartbeat, 0x77F (rig_can_master_config_defaults)
 CPR = 10000.0
+A_MAX = 11.8       # rad/s^2: can_play's joints' limit (and the rig-play device file's)
+QUICK_STOP_DECEL = int(A_MAX * CPR)  # 0x6085 from it, counts/s^2 rounded down: 118000
 STALE = 3          # can_play --stale-ticks (the runtime's feedback_stale_ticks)
 INJECT = 600       # drive SYNC count at which faults are injected
 
@@ -193,8 +195,9 @@ class Checks:
 def startup_sdo(n, verify=False, consumer_ms=350, master=127, timed=False):
     """The master's SDO requests to node n at start-up, as (command byte, index, subindex,
     data hex): the PDO mapping written the CiA 301 way (or read back, in verify mode), then
-    the mode, its read-back, the period, the heartbeat, and the supervision of the master:
-    abort connection = quick stop, quick stop option 2, the consumer of its heartbeat."""
+    the mode, its read-back, the period, the heartbeat, the supervision of the master:
+    abort connection = quick stop, quick stop option 2, the consumer of its heartbeat; and
+    the quick stop's ramp 0x6085, the joints' acceleration limit."""
     def w(index, sub, value, size):
         cmd = {1: 0x2F, 2: 0x2B, 4: 0x23}[size]
         return (cmd, index, sub, (value & ((1 << 8 * size) - 1)).to_bytes(4, "little").hex())
@@ -215,7 +218,7 @@ def startup_sdo(n, verify=False, consumer_ms=350, master=127, timed=False):
                 w(mapping, 0, len(entries), 1), w(comm, 2, 1, 1), w(comm, 1, cob, 4)]
     return reqs + [w(0x6060, 0, 8, 1), r(0x6061, 0), w(0x60C2, 1, 1, 1), w(0x60C2, 2, -3, 1),
                    w(0x1017, 0, 100, 2), w(0x6007, 0, 3, 2), w(0x605A, 0, 2, 2),
-                   w(0x1016, 1, master << 16 | consumer_ms, 4)]
+                   w(0x1016, 1, master << 16 | consumer_ms, 4), w(0x6085, 0, QUICK_STOP_DECEL, 4)]
 
 
 def split_at_sync(frames, syncs):
@@ -360,7 +363,8 @@ def check_wire(c, frames, nodes, syncs_sent, garbage_allowed, expect_fault_reset
         got_cmp = [("sdo_answer", 0x43) if g[0] == "sdo_answer" and g[1] in (0x43, 0x4B, 0x4F)
                    else g for g in got]
         c(f"node {n}: NMT reset, boot-up, {'PDO mapping read back' if verify else 'PDO mapping'}"
-          f" (1400/1600, 1800/1A00), 6060=8, 6061?, 60C2:01/02, 1017, NMT start",
+          f" (1400/1600, 1800/1A00), 6060=8, 6061?, 60C2:01/02, 1017, 6007, 605A, 1016:01, "
+          f"6085={QUICK_STOP_DECEL}, NMT start",
           got_cmp == want, "" if got_cmp == want else f"got {got[:48]}")
         walk = [cw for cw, _, _ in cws[:5]]
         want_walk = ([0x0080, 0x0006, 0x0007, 0x000F] if expect_fault_reset
@@ -602,7 +606,7 @@ def check_controlled_stop(c, frames, nodes, node, code):
     (Kp Kv), the old quick stop jumped by the following error); and the joint (its TPDO
     positions, over 10-cycle windows) comes to rest decelerating within 1.5 a_max, no
     faster than the limit allows."""
-    a_max, kp, kv, period = 11.8, 23.0, 150.0, 1e-3
+    a_max, kp, kv, period = A_MAX, 23.0, 150.0, 1e-3
     lead = 2 * a_max / (kp * kv) * CPR
     at = next((k for k, f in enumerate(frames) if f[1] == 0x080 + node and len(f[2]) == 8 and
                int.from_bytes(f[2][0:2], "little") == code and f[2][2] & 1), None)
@@ -846,10 +850,11 @@ def run_canopen_drive(args):
                 (mp, k + 1, v) for k, v in enumerate(entries)] + [(mp, 0, 2), (comm, 2, 1),
                                                                   (comm, 1, cob)]
         want = mapping + [(0x6060, 0, 8), (0x60C2, 1, 1), (0x60C2, 2, -3), (0x1017, 0, 100),
-                          (0x6007, 0, 3), (0x605A, 0, 2), (0x1016, 1, MASTER_NODE << 16 | 2000)]
+                          (0x6007, 0, 3), (0x605A, 0, 2), (0x1016, 1, MASTER_NODE << 16 | 2000),
+                          (0x6085, 0, QUICK_STOP_DECEL)]
         c(f"node {n}: SDO writes: the PDO mapping (CiA 301 order), 6060=8, 60C2:01=1, "
-          f"60C2:02=-3, 1017=100, 6007=3, 605A=2, 1016:01=0x007F07D0", writes == want,
-          str(writes))
+          f"60C2:02=-3, 1017=100, 6007=3, 605A=2, 1016:01=0x007F07D0, 6085={QUICK_STOP_DECEL}",
+          writes == want, str(writes))
         lost = [e for e in ev if e[0] == "heartbeat_lost"]
         c(f"node {n}: its 0x1016 consumer saw the master go (after the orderly end: EMCY only)",
           len(lost) == 1 and 2000 <= lost[0][1] <= 2300 and lost[0][3] == "ready",
@@ -904,7 +909,7 @@ kv = 150.0
 compensator = "pole-zero"
 mu1 = -60.0
 mu2 = -60.0
-accel_limit = 11.8
+accel_limit = {a_max}
 position_min = -2.8
 position_max = 2.8
 following_error_limit = 0.1
@@ -950,7 +955,7 @@ def run_rig_play(args, name, paper_task):
     if not c("rig-play and rig-fixture built", os.path.exists(rig_play) and os.path.exists(fixture)):
         return c
     device = os.path.join(d, "device.toml")
-    open(device, "w").write(RIG_PLAY_DEVICE.format(ifname=args.interface))
+    open(device, "w").write(RIG_PLAY_DEVICE.format(ifname=args.interface, a_max=A_MAX))
     if paper_task:
         planner = os.path.join(args.build, "host/planner/rig-plan")
         task = os.path.join(os.path.dirname(os.path.abspath(__file__)),
@@ -1000,6 +1005,13 @@ def run_rig_play(args, name, paper_task):
         syncs = sum(1 for f in frames if f[1] == 0x080)
         c("a SYNC for every runtime tick, plus the bring-up", syncs >= len(a),
           f"{syncs} SYNCs, {len(a)} runtime ticks")
+        # The device file's accel_limit (A_MAX) as each drive's quick stop ramp, through
+        # rig-play's own configuration of the master (host/common/device_file.cpp).
+        for n in NODES:
+            ramp = [int.from_bytes(f[2][4:8], "little") for f in frames
+                    if f[1] == 0x600 + n and f[2][:4] == b"\x23\x85\x60\x00"]
+            c(f"rig-play: node {n}: 0x6085 = accel_limit x counts_per_rad, rounded down",
+              ramp == [QUICK_STOP_DECEL], f"{ramp}, want [{QUICK_STOP_DECEL}]")
         check_orderly_end(c, frames[last_rpdo_with(frames, 0x000F) + 1:], NODES)
     c("rig-play: says the drives are disabled and pre-operational",
       "drives disabled, NMT pre-operational" in p.stderr, p.stderr[-200:])
@@ -1016,7 +1028,8 @@ def rig_play_inputs(args, d, more_can):
     """The device file (RIG_PLAY_DEVICE with more [can] lines) and a rig-fixture plan:
     their paths and the plan's start, as strings."""
     device = os.path.join(d, "device.toml")
-    open(device, "w").write(RIG_PLAY_DEVICE.format(ifname=args.interface) + more_can)
+    open(device, "w").write(RIG_PLAY_DEVICE.format(ifname=args.interface, a_max=A_MAX) +
+                            more_can)
     plan = os.path.join(d, "plan.td")
     start_q = ["0", "0.6", "1.2"]
     subprocess.run([os.path.join(args.build, "host/apps/rig-fixture"), plan, "--start"] +
