@@ -356,7 +356,9 @@ const char *rig_can_axis_phase_name(rig_can_axis_phase phase);
 /* The quick stop deceleration 0x6085 of a joint, counts/s^2: its acceleration limit (rad/s^2)
  * times |counts_per_rad|, rounded down (a ramp no steeper than the limit the planner holds the
  * motion to), saturated at UINT32_MAX, at least 1 (0 is no ramp); 0 for a limit that is not
- * positive and finite. In double (the host, a device record's reader; not the tick). */
+ * positive and finite. The product is the double one (within 2^-53 of the exact). The host's:
+ * rig-play's configuration, the device record's writer and its host-side reader; a generator
+ * reads the value from its record. */
 uint32_t rig_can_quick_stop_decel(double accel_limit, double counts_per_rad);
 
 /* rad <-> counts with the axis' scale, in double (the simulated drive, host tools; not the
