@@ -28,7 +28,9 @@ static void open_hal_with(bool lockstep, uint16_t axes, uint8_t sync_counter)
     c.master.period_us = 1000;
     c.master.sync_counter = sync_counter;
     for (uint16_t a = 0; a < axes; a++) {
-        c.master.axis[a] = (rig_can_axis_config){(uint8_t)(a + 1), 1000.0};
+        c.master.axis[a] = (rig_can_axis_config){.node_id = (uint8_t)(a + 1),
+                                                 .quick_stop_decel = 10000u,
+                                                 .counts_per_rad = 1000.0};
     }
     strcpy(c.ifname, "vcan0");
     c.lockstep = lockstep;
