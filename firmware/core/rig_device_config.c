@@ -141,8 +141,10 @@ static problem values_problem(const rig_device_config *config, int *joint)
     return p;
 }
 
-static const char unusable_poles[] = ALLOWED("poles for which eq. (15) at period_s has finite "
-                                             "float32 coefficients and a stable filter");
+static const char unusable_poles[] = ALLOWED(
+    "poles for which eq. (15) at period_s has finite float32 coefficients, a stable filter, "
+    "and poles that float32 keeps within 1 % (slow poles at a short period are not: faster "
+    "poles or a longer period_s)");
 
 /* Eq. (15) as the runtime runs it at this period, for a joint whose values are in range. */
 static problem design_problem(const rig_device_config *config, int j,

@@ -27,6 +27,20 @@
 #include <CLI/CLI.hpp>
 #include <unistd.h>
 
+#if defined(__SANITIZE_ADDRESS__)
+#define RIG_PLAY_SANITIZED 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define RIG_PLAY_SANITIZED 1
+#endif
+#endif
+#ifndef RIG_PLAY_SANITIZED
+#define RIG_PLAY_SANITIZED 0
+#endif
+#if RIG_PLAY_SANITIZED
+#include <sanitizer/common_interface_defs.h>
+#endif
+
 #include "cli_checks.hpp"
 #include "device_file.hpp"
 #include "file_checks.hpp"
@@ -89,19 +103,29 @@ alignas(16) unsigned char crash_stack[64 * 1024];
 
 void write_text(const char *text) { (void)!write(STDERR_FILENO, text, std::strlen(text)); }
 
-void on_crash(int signal, siginfo_t *info, void *)
+// Once: a second crash (another signal after this one, a sanitizer's report after its
+// SIGSEGV) finds nullptr and goes on to die.
+void stop_drives_now()
 {
-    int k = 0;
-    while (k < crash_signal_count - 1 && crash_signals[k] != signal) k++;
-    sigaction(signal, &crash_previous[k], nullptr); // a fault in here goes there too
-    // Once: a second crash signal (another thread, or another signal after this one) finds
-    // nullptr and goes on to die.
     if (const rig_can_hal *can = crash_can.exchange(nullptr)) {
         write_text(rig_can_hal_stop_now(can) == 0
                        ? "rig-play: crashed: quick stop and SYNC sent to the drives\n"
                        : "rig-play: crashed: the quick stop could not be sent; the drives' "
                          "heartbeat consumer will stop them\n");
     }
+}
+
+void on_crash(int signal, siginfo_t *info, void *)
+{
+    int k = 0;
+    while (k < crash_signal_count - 1 && crash_signals[k] != signal) k++;
+    // The previous action back (a fault in here goes there too); but an inherited SIG_IGN
+    // would let a sent crash signal pass and the process go on: a crash ends it.
+    struct sigaction previous = crash_previous[k];
+    if (!(previous.sa_flags & SA_SIGINFO) && previous.sa_handler == SIG_IGN)
+        previous.sa_handler = SIG_DFL;
+    sigaction(signal, &previous, nullptr);
+    stop_drives_now();
     // A fault the kernel raised (si_code > 0) comes back when its instruction runs again on
     // return, with its own siginfo for the previous handler; a sent one (kill, abort's raise)
     // is raised again: blocked in here, it is taken on return.
@@ -115,6 +139,11 @@ void crash_stop_on(const rig_can_hal *can)
     crash_can.store(can);
     if (installed) return;
     installed = true;
+#if RIG_PLAY_SANITIZED
+    // A sanitizer's report ends the process with _exit, not a signal (abort_on_error=0, the
+    // default): its death callback sends the same quick stop.
+    __sanitizer_set_death_callback(stop_drives_now);
+#endif
     stack_t stack{};
     stack.ss_sp = crash_stack;
     stack.ss_size = sizeof crash_stack;
