@@ -20,7 +20,8 @@ add_library(rig_core STATIC
   core/rig_playback.c
   core/rig_sample_check.c
   core/rig_plan_check.c
-  core/rig_names.c)
+  core/rig_names.c
+  core/rig_divide.c)
 target_include_directories(rig_core PUBLIC core)
 target_link_libraries(rig_core PUBLIC rig_taught_data rig_hal)
 rig_c_warnings(rig_core)

@@ -81,7 +81,8 @@ BUDGET_RAM = 64 * 1024    # data + bss, the FIFO (24 KB: 512 samples x 6 joints)
 # Static RAM without the sample FIFO: issue 10's budget, 16 KiB for 6 joints, excluding the
 # plan and a 64-sample FIFO (the FIFO's size is the plan's stop reserve, not the runtime's).
 BUDGET_RAM_WITHOUT_FIFO = 16 * 1024
-GOAL_FLASH_WITH_CANOPEN = 48 * 1024
+# Issue 10's code budget: the CANopen image, master and bxCAN driver included.
+BUDGET_FLASH_WITH_CANOPEN = 48 * 1024
 
 
 def size_rows(paths):
@@ -361,9 +362,8 @@ def main():
     # The CANopen master's image: the board's, whole (no stand-in to exclude).
     print("--- the CANopen master's image")
     can_flash, can_ram = image_size(can_image, "CANopen master on bxCAN")
-    met = "met" if can_flash <= GOAL_FLASH_WITH_CANOPEN else "not met"
-    print(f"flash with the CANopen master: {can_flash} B (goal {GOAL_FLASH_WITH_CANOPEN}, "
-          f"{met}: {can_flash - GOAL_FLASH_WITH_CANOPEN:+d} B)")
+    print(f"flash with the CANopen master: {can_flash} B (budget {BUDGET_FLASH_WITH_CANOPEN}, "
+          f"{BUDGET_FLASH_WITH_CANOPEN - can_flash} B left)")
     print(f"static RAM without the FIFO: {can_ram - fifo_bytes} B")
     largest_ram(can_image)
     can_graph = Graph(build, can_image, CAN_INDIRECT, skip=[sim_target])
@@ -374,8 +374,8 @@ def main():
          "rig_can_hal.c:read_feedback", "rig_can_hal.c:write_command",
          "rig_can_master_feedback", "rig_can_master_end_cycle", "stm32f4_bxcan_send",
          "stm32f4_bxcan_receive"], "of the CANopen image")
-    if can_flash > BUDGET_FLASH:
-        failed.append(f"CANopen image: flash {can_flash} > {BUDGET_FLASH}")
+    if can_flash > BUDGET_FLASH_WITH_CANOPEN:
+        failed.append(f"CANopen image: flash {can_flash} > {BUDGET_FLASH_WITH_CANOPEN}")
     if can_ram > BUDGET_RAM:
         failed.append(f"CANopen image: static RAM {can_ram} > {BUDGET_RAM}")
     if no_soft_double and can_doubles:

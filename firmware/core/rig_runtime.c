@@ -1,5 +1,7 @@
 #include "rig_runtime.h"
 
+#include "rig_divide.h"
+
 #include <math.h>
 #include <stdatomic.h>
 #include <string.h>
@@ -421,8 +423,8 @@ rig_result rig_runtime_arm(rig_runtime *rt, const rig_td_header *plan)
     /* 2^62 / n rounded: x = i / n in Q60 is then one multiply a tick (and a shift), its
      * relative error 2^-62 n, the same at every tick: a ramp a little longer or shorter,
      * still smooth, and it ends on r[0] itself (approach_at) */
-    uint64_t n = rt->approach_ticks > 0 ? rt->approach_ticks : 1u;
-    rt->approach_reciprocal = (((uint64_t)1 << 62) + n / 2u) / n;
+    uint32_t n = rt->approach_ticks > 0 ? rt->approach_ticks : 1u;
+    rt->approach_reciprocal = rig_divide_u64(((uint64_t)1 << 62) + n / 2u, n, NULL);
     const rig_pos *held = rt->approach_ticks > 0 ? measured : first;
     copy_positions(rt->hold, held, joints(rt));
     copy_positions(rt->reference, held, joints(rt));

@@ -3,6 +3,8 @@
 
 #include <stdint.h>
 
+#include "rig_divide.h"
+
 /* What the host must know of the STM32F405/407 image: its flash map, its sample FIFO, and how
  * it makes the tick. The flash map (1 MB part): Each partition is
  * a whole number of erase sectors (RM0090 section 3.3, table 5: sectors 0-3 of 16 KB, 4 of
@@ -42,9 +44,9 @@
 static inline int rig_stm32f4_systick_reload(uint32_t core_hz, uint32_t period_ns,
                                              uint32_t *reload, int *core_clock)
 {
-    uint64_t cycles_x1e9 = (uint64_t)core_hz * period_ns;
-    if (cycles_x1e9 % 1000000000u != 0u) return -1;
-    uint64_t cycles = cycles_x1e9 / 1000000000u;
+    uint32_t rest;
+    uint64_t cycles = rig_divide_u64((uint64_t)core_hz * period_ns, 1000000000u, &rest);
+    if (rest != 0u) return -1;
     *core_clock = 1;
     if (cycles - 1u > 0x00FFFFFFu) {
         if (cycles % 8u != 0u || cycles / 8u - 1u > 0x00FFFFFFu) return -1;

@@ -21,6 +21,7 @@
 #include <stdatomic.h>
 
 #include "rig_can_hal.h"
+#include "rig_divide.h"
 #include "stm32f4_can_socketcan.h"
 #include "stm32f4_port.h"
 #include "stm32f4_system_regs.h"
@@ -170,7 +171,7 @@ int rig_backend_start(const char **why)
     const rig_can_master_config *m = &can_config.master;
     uint64_t budget_ms = (uint64_t)m->boot_timeout_ms + m->enable_timeout_ms +
                          (uint64_t)RIG_CAN_SDO_STEPS_MAX * m->sdo_timeout_ms;
-    uint64_t ticks = budget_ms * 1000u / period_us + 1u;
+    uint64_t ticks = rig_divide_u64(budget_ms * 1000u, period_us, NULL) + 1u;
     bring_up_ticks_left = ticks < UINT32_MAX ? (uint32_t)ticks : UINT32_MAX; /* saturated */
     atomic_signal_fence(memory_order_release); /* the bound is set before the handler runs */
     bring_up = BRING_UP_RUNNING;

@@ -3,6 +3,7 @@
 #include <math.h>
 #include <string.h>
 
+#include "rig_divide.h"
 #include "stm32f4_system_regs.h"
 #include "stm32f4_usart.h"
 
@@ -71,9 +72,9 @@ void rig_console_decimal(double value)
         rig_console_text("inf");
         return;
     }
-    uint64_t micro = (uint64_t)(value * 1e6 + 0.5);
-    rig_console_u32((uint32_t)(micro / 1000000u));
-    uint32_t fraction = (uint32_t)(micro % 1000000u);
+    uint32_t fraction;
+    uint64_t whole = rig_divide_u64((uint64_t)(value * 1e6 + 0.5), 1000000u, &fraction);
+    rig_console_u32((uint32_t)whole);
     char text[8] = ".000000";
     for (int i = 6; i >= 1; i--) {
         text[i] = (char)('0' + fraction % 10u);

@@ -14,6 +14,7 @@
 #include <string.h>
 
 #include "rig_device_record.h"
+#include "rig_divide.h"
 #include "rig_link_server.h"
 #include "rig_plan_check.h"
 #include "rig_runtime.h"
@@ -326,7 +327,7 @@ static void report_cost(const char *what, const rig_tick_cost *cost)
     rig_console_text("): min ");
     rig_console_u32(cost->min);
     rig_console_text(", mean ");
-    rig_console_u32((uint32_t)(cost->sum / cost->ticks));
+    rig_console_u32((uint32_t)rig_divide_u64(cost->sum, cost->ticks, NULL));
     rig_console_text(", max ");
     rig_console_u32(cost->max);
     rig_console_text(" over ");
