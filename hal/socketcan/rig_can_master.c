@@ -183,103 +183,128 @@ rig_pos rig_can_counts_to_pos(const rig_can_scale *to_pos, int32_t counts)
     return rig_can_scale_apply(to_pos, counts, (uint64_t)RIG_POS_MAX, (uint64_t)RIG_POS_MAX);
 }
 
-static void plan_write(rig_can_axis *ax, uint16_t index, uint8_t subindex, uint8_t size,
+/* The start-up plan is not stored: 6 axes of 32 requests would be 3 KB of a generator's RAM.
+ * plan_start_up builds it again, from the configuration, each time one request is wanted (at
+ * each step of the start-up, not in operation), and the sink keeps only that one. */
+typedef struct plan_sink {
+    uint8_t wanted; /* the request kept */
+    uint8_t length; /* the requests so far */
+    rig_can_sdo_step step;
+} plan_sink;
+
+static void plan_put(plan_sink *s, rig_can_sdo_step step)
+{
+    if (s->length < RIG_CAN_SDO_STEPS_MAX) {
+        if (s->length == s->wanted) {
+            s->step = step;
+        }
+        s->length++;
+    }
+}
+
+static void plan_write(plan_sink *s, uint16_t index, uint8_t subindex, uint8_t size,
                        uint32_t value)
 {
-    if (ax->plan_length < RIG_CAN_SDO_STEPS_MAX) {
-        ax->plan[ax->plan_length++] = (rig_can_sdo_step){value, 0, index, subindex, size, false, false};
-    }
+    plan_put(s, (rig_can_sdo_step){value, 0, index, subindex, size, false, false});
 }
 
-static void plan_text(rig_can_axis *ax, uint16_t index, uint8_t subindex)
+static void plan_text(plan_sink *s, uint16_t index, uint8_t subindex)
 {
-    if (ax->plan_length < RIG_CAN_SDO_STEPS_MAX) {
-        ax->plan[ax->plan_length++] = (rig_can_sdo_step){.index = index, .subindex = subindex,
-                                                         .text = true};
-    }
+    plan_put(s, (rig_can_sdo_step){.index = index, .subindex = subindex, .text = true});
 }
 
-static void plan_check(rig_can_axis *ax, uint16_t index, uint8_t subindex, uint32_t value,
+static void plan_check(plan_sink *s, uint16_t index, uint8_t subindex, uint32_t value,
                        uint32_t mask)
 {
-    if (ax->plan_length < RIG_CAN_SDO_STEPS_MAX) {
-        ax->plan[ax->plan_length++] =
-            (rig_can_sdo_step){value & mask, mask, index, subindex, 0, true, false};
-    }
+    plan_put(s, (rig_can_sdo_step){value & mask, mask, index, subindex, 0, true, false});
 }
 
 /* One PDO (its communication and mapping objects), configured as CiA 301 says a mapping is
  * changed, or read back. Bit 30 of a COB-ID (no remote request) is the drive's own choice. */
-static void plan_pdo(rig_can_axis *ax, rig_can_pdo_setup setup, uint16_t comm, uint16_t map,
+static void plan_pdo(plan_sink *s, rig_can_pdo_setup setup, uint16_t comm, uint16_t map,
                      uint32_t cob, const uint32_t *entry, uint8_t count)
 {
     if (setup == RIG_CAN_PDO_VERIFY) {
-        plan_check(ax, comm, 1, cob, ~RIG_CO_PDO_COB_NO_RTR);
-        plan_check(ax, comm, 2, RIG_CO_PDO_SYNC_EVERY, 0xFFu);
-        plan_check(ax, map, 0, count, 0xFFu);
+        plan_check(s, comm, 1, cob, ~RIG_CO_PDO_COB_NO_RTR);
+        plan_check(s, comm, 2, RIG_CO_PDO_SYNC_EVERY, 0xFFu);
+        plan_check(s, map, 0, count, 0xFFu);
         for (uint8_t k = 0; k < count; k++) {
-            plan_check(ax, map, (uint8_t)(k + 1), entry[k], 0xFFFFFFFFu);
+            plan_check(s, map, (uint8_t)(k + 1), entry[k], 0xFFFFFFFFu);
         }
         return;
     }
-    plan_write(ax, comm, 1, 4, RIG_CO_PDO_COB_INVALID | cob);
-    plan_write(ax, map, 0, 1, 0);
+    plan_write(s, comm, 1, 4, RIG_CO_PDO_COB_INVALID | cob);
+    plan_write(s, map, 0, 1, 0);
     for (uint8_t k = 0; k < count; k++) {
-        plan_write(ax, map, (uint8_t)(k + 1), 4, entry[k]);
+        plan_write(s, map, (uint8_t)(k + 1), 4, entry[k]);
     }
-    plan_write(ax, map, 0, 1, count);
-    plan_write(ax, comm, 2, 1, RIG_CO_PDO_SYNC_EVERY);
-    plan_write(ax, comm, 1, 4, cob);
+    plan_write(s, map, 0, 1, count);
+    plan_write(s, comm, 2, 1, RIG_CO_PDO_SYNC_EVERY);
+    plan_write(s, comm, 1, 4, cob);
 }
 
 /* The SDO requests of one axis' start-up, in order (see the header). */
-static void plan_start_up(const rig_can_master *m, rig_can_axis *ax,
-                          const rig_can_axis_config *ac)
+static void plan_start_up(const rig_can_master_config *c, const rig_can_axis_config *ac,
+                          plan_sink *s)
 {
     uint8_t node = ac->node_id;
     static const uint32_t rpdo[] = {RIG_CO_MAP_ENTRY(RIG_CO_OBJ_CONTROLWORD, 0, 16),
                                     RIG_CO_MAP_ENTRY(RIG_CO_OBJ_TARGET_POSITION, 0, 32)};
-    const rig_can_master_config *c = &m->config;
     const uint32_t tpdo[] = {RIG_CO_MAP_ENTRY(RIG_CO_OBJ_STATUSWORD, 0, 16),
                              RIG_CO_MAP_ENTRY(RIG_CO_OBJ_POSITION_ACTUAL, 0, 32), c->cycle_echo};
     uint8_t pv = 0;
     int8_t pi = 0;
     (void)rig_can_interpolation_period(c->period_us, &pv, &pi);
-    ax->plan_length = 0;
-    plan_text(ax, RIG_CO_OBJ_DEVICE_NAME, 0); /* for the log: which drive this is */
+    plan_text(s, RIG_CO_OBJ_DEVICE_NAME, 0); /* for the log: which drive this is */
     if (c->device_type != 0) {
-        plan_check(ax, RIG_CO_OBJ_DEVICE_TYPE, 0, c->device_type, 0xFFFFFFFFu);
+        plan_check(s, RIG_CO_OBJ_DEVICE_TYPE, 0, c->device_type, 0xFFFFFFFFu);
     }
     for (uint8_t k = 0; k < 4; k++) {
         if (c->identity_check & (1u << k)) {
-            plan_check(ax, RIG_CO_OBJ_IDENTITY, (uint8_t)(k + 1), c->identity[k], 0xFFFFFFFFu);
+            plan_check(s, RIG_CO_OBJ_IDENTITY, (uint8_t)(k + 1), c->identity[k], 0xFFFFFFFFu);
         }
     }
     if (c->sync_counter != 0) {
-        plan_write(ax, RIG_CO_OBJ_SYNC_OVERFLOW, 0, 1, c->sync_counter);
+        plan_write(s, RIG_CO_OBJ_SYNC_OVERFLOW, 0, 1, c->sync_counter);
     }
-    plan_pdo(ax, c->pdo_setup, RIG_CO_OBJ_RPDO1_COMM, RIG_CO_OBJ_RPDO1_MAP,
+    plan_pdo(s, c->pdo_setup, RIG_CO_OBJ_RPDO1_COMM, RIG_CO_OBJ_RPDO1_MAP,
              RIG_CO_COB_RPDO1 + node, rpdo, 2);
-    plan_pdo(ax, c->pdo_setup, RIG_CO_OBJ_TPDO1_COMM, RIG_CO_OBJ_TPDO1_MAP,
+    plan_pdo(s, c->pdo_setup, RIG_CO_OBJ_TPDO1_COMM, RIG_CO_OBJ_TPDO1_MAP,
              RIG_CO_COB_TPDO1 + node, tpdo, c->cycle_echo != 0 ? 3 : 2);
-    plan_write(ax, RIG_CO_OBJ_MODES_OF_OPERATION, 0, 1, (uint32_t)RIG_CO_MODE_CSP);
-    plan_check(ax, RIG_CO_OBJ_MODES_DISPLAY, 0, (uint32_t)RIG_CO_MODE_CSP, 0xFFu);
-    plan_write(ax, RIG_CO_OBJ_INTERPOLATION_PERIOD, 1, 1, pv);
-    plan_write(ax, RIG_CO_OBJ_INTERPOLATION_PERIOD, 2, 1, (uint8_t)pi); /* the i8 as its byte */
-    plan_write(ax, RIG_CO_OBJ_HEARTBEAT_PRODUCER, 0, 2, c->heartbeat_producer_ms);
+    plan_write(s, RIG_CO_OBJ_MODES_OF_OPERATION, 0, 1, (uint32_t)RIG_CO_MODE_CSP);
+    plan_check(s, RIG_CO_OBJ_MODES_DISPLAY, 0, (uint32_t)RIG_CO_MODE_CSP, 0xFFu);
+    plan_write(s, RIG_CO_OBJ_INTERPOLATION_PERIOD, 1, 1, pv);
+    plan_write(s, RIG_CO_OBJ_INTERPOLATION_PERIOD, 2, 1, (uint8_t)pi); /* the i8 as its byte */
+    plan_write(s, RIG_CO_OBJ_HEARTBEAT_PRODUCER, 0, 2, c->heartbeat_producer_ms);
     if (c->master_heartbeat_ms > 0) {
-        plan_write(ax, RIG_CO_OBJ_ABORT_CONNECTION, 0, 2,
+        plan_write(s, RIG_CO_OBJ_ABORT_CONNECTION, 0, 2,
                    (uint32_t)RIG_CO_ABORT_CONNECTION_QUICK_STOP);
-        plan_write(ax, RIG_CO_OBJ_QUICK_STOP_OPTION, 0, 2,
+        plan_write(s, RIG_CO_OBJ_QUICK_STOP_OPTION, 0, 2,
                    (uint32_t)RIG_CO_QUICK_STOP_TO_DISABLED);
-        plan_write(ax, RIG_CO_OBJ_HEARTBEAT_CONSUMER, 1, 4,
+        plan_write(s, RIG_CO_OBJ_HEARTBEAT_CONSUMER, 1, 4,
                    (uint32_t)c->master_node_id << 16 | c->drive_consumer_timeout_ms);
     }
     /* The ramp of every stop the master leaves to the drive: the fault's and the halt's quick
      * stop, the fatal path's, the consumer's 0x6007 (which acts only in operation enabled, so
      * after the consumer is armed is soon enough). Last, so one call: between 0x605A and
      * 0x1016:01 the compiler makes it two, 12 B more on the M4. */
-    plan_write(ax, RIG_CO_OBJ_QUICK_STOP_DECEL, 0, 4, ac->quick_stop_decel);
+    plan_write(s, RIG_CO_OBJ_QUICK_STOP_DECEL, 0, 4, ac->quick_stop_decel);
+}
+
+/* Request k of axis a's start-up in *out; -1 past its end. */
+int rig_can_master_plan_step(const rig_can_master *m, int a, uint8_t k, rig_can_sdo_step *out)
+{
+    plan_sink s = {.wanted = k, .length = 0, .step = {0}};
+    plan_start_up(&m->config, &m->config.axis[a], &s);
+    *out = s.step;
+    return k < s.length ? 0 : -1;
+}
+
+static uint8_t plan_length(const rig_can_master *m, int a)
+{
+    plan_sink s = {.wanted = UINT8_MAX, .length = 0, .step = {0}};
+    plan_start_up(&m->config, &m->config.axis[a], &s);
+    return s.length;
 }
 
 int rig_can_master_config_check(const rig_can_master_config *config)
@@ -337,7 +362,7 @@ int rig_can_master_init(rig_can_master *master, const rig_can_master_config *con
         master->to_pos[a].shift -= 32;
         master->to_counts[a] = scale;
         master->to_counts[a].shift += 32;
-        plan_start_up(master, &master->axis[a], &config->axis[a]);
+        master->axis[a].plan_length = plan_length(master, a);
     }
     return RIG_CAN_OK;
 }
@@ -474,6 +499,7 @@ static void receive_heartbeat(rig_can_master *m, int a, uint8_t state)
     if (state == RIG_CO_NMT_STATE_BOOTUP) {
         if (ax->phase == RIG_CAN_AXIS_WAIT_BOOT) {
             ax->step = 0;
+            (void)rig_can_master_plan_step(m, a, 0, &ax->current);
             ax->segmenting = false;
             ax->sdo_pending = false;
             enter_phase(m, ax, RIG_CAN_AXIS_CONFIGURE);
@@ -529,7 +555,9 @@ static void receive_emcy(rig_can_master *m, int a, uint16_t code, uint8_t reg)
 static void next_step(rig_can_master *m, rig_can_axis *ax)
 {
     ax->step++;
-    if (ax->step >= ax->plan_length) {
+    if (ax->step < ax->plan_length) {
+        (void)rig_can_master_plan_step(m, (int)(ax - m->axis), ax->step, &ax->current);
+    } else {
         enter_phase(m, ax, RIG_CAN_AXIS_START);
     }
 }
@@ -584,7 +612,7 @@ static void receive_sdo(rig_can_master *m, int a, const rig_co_sdo *sdo)
         m->stats.unexpected++;
         return;
     }
-    const rig_can_sdo_step *st = &ax->plan[ax->step];
+    const rig_can_sdo_step *st = &ax->current;
     bool segment = sdo->kind == RIG_CO_SDO_SEGMENT;
     bool named = sdo->index == st->index && sdo->subindex == st->subindex;
     if ((segment && !ax->segmenting) || (!segment && !named)) {
@@ -751,7 +779,7 @@ static void close_axis_cycle(rig_can_master *m, int a)
         break;
     case RIG_CAN_AXIS_CONFIGURE:
         if (ax->sdo_pending && elapsed_ms(m, ax->sdo_sent_us, c->sdo_timeout_ms)) {
-            const rig_can_sdo_step *st = &ax->plan[ax->step];
+            const rig_can_sdo_step *st = &ax->current;
             ax->sdo_pending = false;
             ax->sdo_abort_due = true; /* CiA 301: the client aborts a transfer it gives up */
             axis_fault(m, a, RIG_CAN_FAULT_SDO_TIMEOUT,
@@ -866,7 +894,7 @@ static void send_sdo(rig_can_master *m, int a, const rig_co_sdo *sdo, rig_can_ou
 static void send_sdo_step(rig_can_master *m, int a, rig_can_outbox *out)
 {
     rig_can_axis *ax = &m->axis[a];
-    const rig_can_sdo_step *st = &ax->plan[ax->step];
+    const rig_can_sdo_step *st = &ax->current;
     rig_co_sdo sdo = {.index = st->index, .subindex = st->subindex};
     if (st->text && ax->segmenting) {
         sdo.kind = RIG_CO_SDO_SEGMENT_REQUEST;
@@ -886,7 +914,7 @@ static void send_sdo_step(rig_can_master *m, int a, rig_can_outbox *out)
 static void send_sdo_abort(rig_can_master *m, int a, rig_can_outbox *out)
 {
     rig_can_axis *ax = &m->axis[a];
-    const rig_can_sdo_step *st = &ax->plan[ax->step];
+    const rig_can_sdo_step *st = &ax->current;
     rig_co_sdo sdo = {.kind = RIG_CO_SDO_ABORT, .index = st->index, .subindex = st->subindex,
                       .value = RIG_CO_SDO_ABORT_TIMEOUT};
     send_sdo(m, a, &sdo, out);
@@ -1210,7 +1238,7 @@ const rig_can_sdo_step *rig_can_master_failed_step(const rig_can_master *m, int 
     bool sdo_fault = ax->fault == RIG_CAN_FAULT_SDO_ABORT ||
                      ax->fault == RIG_CAN_FAULT_SDO_TIMEOUT ||
                      ax->fault == RIG_CAN_FAULT_CONFIG_MISMATCH;
-    return sdo_fault && ax->step < ax->plan_length ? &ax->plan[ax->step] : NULL;
+    return sdo_fault && ax->step < ax->plan_length ? &ax->current : NULL;
 }
 
 const char *rig_can_fault_name(rig_can_fault_reason reason)

@@ -157,7 +157,7 @@ void rig_can_master_config_defaults(rig_can_master_config *config);
 /* One SDO request of the start-up: a write, a read whose (value & mask) must be `value`, or
  * the read of a text (the device name 0x1008: segmented when longer than 4 bytes), kept in
  * the axis' name; a drive without the object (an abort) has no name, and that is no fault. */
-/* The words first: 16 bytes, not 20 (6 axes of 32 steps each are 3 KB of a generator's RAM). */
+/* The words first: 16 bytes, not 20. */
 typedef struct rig_can_sdo_step {
     uint32_t value;
     uint32_t mask;
@@ -175,9 +175,9 @@ typedef struct rig_can_sdo_step {
 typedef struct rig_can_axis {
     rig_can_axis_phase phase;
     uint64_t phase_since_us;
-    rig_can_sdo_step plan[RIG_CAN_SDO_STEPS_MAX]; /* the start-up's SDO requests, in order */
-    uint8_t plan_length;
-    uint8_t step;            /* CONFIGURE: the request in plan[] */
+    uint8_t plan_length;     /* the start-up's SDO requests (rig_can_master_plan_step) */
+    uint8_t step;            /* CONFIGURE: the request under way, */
+    rig_can_sdo_step current; /* and what it is */
     bool sdo_pending;        /* a request is out, its answer not in */
     bool sdo_abort_due;      /* a request timed out: abort it (0x05040000) at the next tick */
     uint64_t sdo_sent_us;
@@ -349,6 +349,11 @@ int rig_can_master_reset(rig_can_master *master);
 /* The start-up SDO request an axis failed on (SDO abort or timeout, a mismatch: its object,
  * and for a mismatch the expected value and mask, with the found one in axis.found), or NULL. */
 const rig_can_sdo_step *rig_can_master_failed_step(const rig_can_master *master, int axis);
+
+/* Request k of an axis' start-up, in order (built from the configuration, not stored): 0, or
+ * -1 past the last (*out is then zeros). */
+int rig_can_master_plan_step(const rig_can_master *master, int axis, uint8_t k,
+                             rig_can_sdo_step *out);
 
 const char *rig_can_fault_name(rig_can_fault_reason reason);
 const char *rig_can_axis_phase_name(rig_can_axis_phase phase);

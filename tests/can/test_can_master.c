@@ -31,6 +31,14 @@ static void config_for(rig_can_master_config *c, uint16_t axes)
     c->period_us = 1000;
 }
 
+/* Request k of axis a's start-up, which must exist. */
+static rig_can_sdo_step plan_at(const rig_can_master *master, int a, int k)
+{
+    rig_can_sdo_step st;
+    assert_int_equal(rig_can_master_plan_step(master, a, (uint8_t)k, &st), 0);
+    return st;
+}
+
 /* One axis, node 5; its own heartbeat (and the drive's supervision of it) only where the
  * test is about it, so that the others count frames without it. */
 static void master_one_axis_supervised(bool supervised)
@@ -207,11 +215,50 @@ static void answer_requests_until(uint16_t index, uint8_t subindex)
         uint8_t answer[8] = {0x60, q[1], q[2], q[3]};
         if (q[0] == 0x40) {
             answer[0] = 0x43;
-            rig_co_put_u32(&answer[4], m.axis[0].plan[m.axis[0].step].value);
+            rig_co_put_u32(&answer[4], m.axis[0].current.value);
         }
         feed(0x585, 8, answer);
     }
     fail_msg("the master never asked for 0x%04x:%02x", index, subindex);
+}
+
+/* The start-up plan is built again from the configuration for each request (not stored): each
+ * request the master sends is rig_can_master_plan_step's, in order, and there is none past
+ * the last. */
+static void start_up_requests_are_the_rebuilt_plan(void **state)
+{
+    (void)state;
+    master_one_axis_supervised(true);
+    uint8_t length = m.axis[0].plan_length;
+    assert_true(length > 20 && length <= RIG_CAN_SDO_STEPS_MAX);
+    rig_can_sdo_step past;
+    assert_int_equal(rig_can_master_plan_step(&m, 0, length, &past), -1);
+    assert_int_equal(past.index, 0);
+    tick(); /* NMT reset communication, the master's heartbeat, SYNC */
+    feed(0x705, 1, (const uint8_t[]){0x00}); /* boot-up */
+    for (int k = 0; k < length; k++) {
+        rig_can_sdo_step st = plan_at(&m, 0, k);
+        tick();
+        assert_int_equal(m.axis[0].step, k);
+        const uint8_t *q = out.frame[0].data;
+        assert_int_equal(out.frame[0].id, 0x605);
+        assert_int_equal(rig_co_get_u16(&q[1]), st.index);
+        assert_int_equal(q[3], st.subindex);
+        uint8_t answer[8] = {0x60, q[1], q[2], q[3]};
+        if (st.text) {
+            answer[0] = 0x80; /* no name: the object is optional */
+            rig_co_put_u32(&answer[4], 0x06020000u);
+        } else if (st.check) {
+            answer[0] = 0x43;
+            rig_co_put_u32(&answer[4], st.value);
+        } else {
+            uint32_t bytes = st.size == 4 ? 0xFFFFFFFFu : (1u << 8 * st.size) - 1u;
+            assert_int_equal(rig_co_get_u32(&q[4]) & bytes, st.value);
+        }
+        feed(0x585, 8, answer);
+    }
+    assert_int_equal(m.axis[0].phase, RIG_CAN_AXIS_START);
+    assert_int_equal(m.fault, RIG_CAN_FAULT_NONE);
 }
 
 static void sdo_abort_is_a_fault_with_its_code(void **state)
@@ -302,7 +349,7 @@ static void a_drive_without_a_name_starts_all_the_same(void **state)
     assert_int_equal(m.fault, RIG_CAN_FAULT_NONE);
     assert_string_equal(m.axis[0].name, "");
     tick();
-    assert_int_equal(rig_co_get_u16(&out.frame[0].data[1]), m.axis[0].plan[1].index);
+    assert_int_equal(rig_co_get_u16(&out.frame[0].data[1]), plan_at(&m, 0, 1).index);
 
     master_one_axis();
     tick();
@@ -1408,10 +1455,9 @@ static void the_fatal_path_frames_are_the_next_halted_cycles(void **state)
 /* The place of axis a's start-up write of index:00 in its plan; -1 if there is none. */
 static int plan_place(const rig_can_master *master, int a, uint16_t index)
 {
-    const rig_can_axis *ax = &master->axis[a];
-    for (int k = 0; k < ax->plan_length; k++) {
-        if (ax->plan[k].index == index && ax->plan[k].subindex == 0 && !ax->plan[k].check &&
-            !ax->plan[k].text) {
+    for (int k = 0; k < master->axis[a].plan_length; k++) {
+        rig_can_sdo_step st = plan_at(master, a, k);
+        if (st.index == index && st.subindex == 0 && !st.check && !st.text) {
             return k;
         }
     }
@@ -1448,24 +1494,24 @@ static void start_up_writes_the_quick_stop_ramp_from_the_acceleration_limit(void
         const rig_can_axis *ax = &m.axis[a];
         int k = plan_place(&m, a, RIG_CO_OBJ_QUICK_STOP_DECEL);
         printf("axis %d: %g counts/rad, %g rad/s^2: 0x6085 = %u counts/s^2, step %d of %u\n",
-               a, scale[a][0], scale[a][1], k >= 0 ? ax->plan[k].value : 0,
+               a, scale[a][0], scale[a][1], k >= 0 ? plan_at(&m, a, k).value : 0,
                k + 1, ax->plan_length);
         assert_true(k > 2);
-        assert_int_equal(ax->plan[k].value, want[a]);
-        assert_int_equal(ax->plan[k].size, 4);
+        assert_int_equal(plan_at(&m, a, k).value, want[a]);
+        assert_int_equal(plan_at(&m, a, k).size, 4);
         assert_int_equal(k + 1, ax->plan_length);
-        assert_int_equal(ax->plan[k - 3].index, RIG_CO_OBJ_ABORT_CONNECTION);
-        assert_int_equal(ax->plan[k - 2].index, RIG_CO_OBJ_QUICK_STOP_OPTION);
-        assert_int_equal(ax->plan[k - 1].index, RIG_CO_OBJ_HEARTBEAT_CONSUMER);
-        assert_int_equal(ax->plan[k - 1].subindex, 1);
+        assert_int_equal(plan_at(&m, a, k - 3).index, RIG_CO_OBJ_ABORT_CONNECTION);
+        assert_int_equal(plan_at(&m, a, k - 2).index, RIG_CO_OBJ_QUICK_STOP_OPTION);
+        assert_int_equal(plan_at(&m, a, k - 1).index, RIG_CO_OBJ_HEARTBEAT_CONSUMER);
+        assert_int_equal(plan_at(&m, a, k - 1).subindex, 1);
     }
     /* Without the master's heartbeat (no 0x6007, 0x605A, 0x1016): after 0x1017, last. */
     c.master_heartbeat_ms = 0;
     assert_int_equal(rig_can_master_init(&m, &c), 0);
     int k = plan_place(&m, 1, RIG_CO_OBJ_QUICK_STOP_DECEL);
     assert_true(k > 0);
-    assert_int_equal(m.axis[1].plan[k].value, want[1]);
-    assert_int_equal(m.axis[1].plan[k - 1].index, RIG_CO_OBJ_HEARTBEAT_PRODUCER);
+    assert_int_equal(plan_at(&m, 1, k).value, want[1]);
+    assert_int_equal(plan_at(&m, 1, k - 1).index, RIG_CO_OBJ_HEARTBEAT_PRODUCER);
     assert_int_equal(k + 1, m.axis[1].plan_length);
     assert_int_equal(plan_place(&m, 1, RIG_CO_OBJ_QUICK_STOP_OPTION), -1);
 }
@@ -1740,6 +1786,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(startup_sequence_byte_for_byte),
+        cmocka_unit_test(start_up_requests_are_the_rebuilt_plan),
         cmocka_unit_test(sdo_abort_is_a_fault_with_its_code),
         cmocka_unit_test(wrong_mode_display_is_a_mismatch_naming_the_object),
         cmocka_unit_test(sdo_timeout_and_boot_timeout),
