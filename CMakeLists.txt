@@ -27,12 +27,15 @@ endif()
 # Build options that size the runtime's tables (docs/firmware.md, "Numbers on the M4F"): the
 # most joints the build holds (hal/rig_joints.h; the taught-data format keeps its 8 slots
 # whatever this is), the sample FIFO and the telemetry ring (powers of two). The host holds
-# every plan the format can carry; the image what an F405 cell drives, in little RAM (its main
-# loop drains the telemetry ring between ticks).
+# every plan the format can carry; the image what an F405 cell drives, in little RAM: its main
+# loop wakes at every tick and drains the telemetry ring into the link's USART ring (which
+# holds 4 more), so 4 records bridge 3 ticks of a late main loop; a link slower than the
+# records (6 joints at 1 kHz need more than 2 Mbaud) drops them, counted, however large the
+# ring.
 if(CMAKE_CROSSCOMPILING)
   set(RIG_JOINTS 6 CACHE STRING "most joints the build holds (1-8)")
   set(RIG_SAMPLE_FIFO 512 CACHE STRING "samples the FIFO queues (a power of two)")
-  set(RIG_TELEMETRY_RECORDS 8 CACHE STRING "telemetry records the ring holds (a power of two)")
+  set(RIG_TELEMETRY_RECORDS 4 CACHE STRING "telemetry records the ring holds (a power of two)")
 else()
   set(RIG_JOINTS 8 CACHE STRING "most joints the build holds (1-8)")
   set(RIG_SAMPLE_FIFO 2048 CACHE STRING "samples the FIFO queues (a power of two)")

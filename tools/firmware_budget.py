@@ -364,7 +364,7 @@ def main():
     can_flash, can_ram = image_size(can_image, "CANopen master on bxCAN")
     print(f"flash with the CANopen master: {can_flash} B (budget {BUDGET_FLASH_WITH_CANOPEN}, "
           f"{BUDGET_FLASH_WITH_CANOPEN - can_flash} B left)")
-    print(f"static RAM without the FIFO: {can_ram - fifo_bytes} B")
+    print(f"static RAM without the FIFO: {can_ram - fifo_bytes} B (budget {BUDGET_RAM_WITHOUT_FIFO})")
     largest_ram(can_image)
     can_graph = Graph(build, can_image, CAN_INDIRECT, skip=[sim_target])
     failed += [f"CANopen image: {f}" for f in stacks(can_graph)]
@@ -378,6 +378,9 @@ def main():
         failed.append(f"CANopen image: flash {can_flash} > {BUDGET_FLASH_WITH_CANOPEN}")
     if can_ram > BUDGET_RAM:
         failed.append(f"CANopen image: static RAM {can_ram} > {BUDGET_RAM}")
+    if can_ram - fifo_bytes > BUDGET_RAM_WITHOUT_FIFO:
+        failed.append(f"CANopen image: static RAM without the FIFO {can_ram - fifo_bytes} > "
+                      f"{BUDGET_RAM_WITHOUT_FIFO}")
     if no_soft_double and can_doubles:
         failed.append("software double reachable from the CANopen image's tick interrupt: " +
                       ", ".join(can_doubles))

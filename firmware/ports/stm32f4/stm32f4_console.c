@@ -11,7 +11,7 @@
 
 void rig_console_init(uint32_t bus_hz, bool tx_interrupt)
 {
-    rig_usart_init(&rig_usart_console, USART2_BASE, bus_hz, CONSOLE_BAUD, false, tx_interrupt);
+    rig_usart_init(&rig_usart_console, USART2_BASE, bus_hz, CONSOLE_BAUD, NULL, tx_interrupt);
 }
 
 void rig_console_poll(void)

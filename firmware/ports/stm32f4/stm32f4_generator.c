@@ -57,7 +57,6 @@ typedef enum generator_exit {
 
 static rig_runtime runtime;
 static rig_hal backend_hal; /* rig_backend_init's: what the timing wrappers call */
-static rig_device_record record;
 static bool emulated;
 static volatile bool ticking;
 static volatile uint32_t ticks_run;
@@ -361,33 +360,22 @@ static void report_final(void)
 
 /* The plan check at boot. Its reader (2 KB) lives on the stack, which the boot's deeper
  * device record check needs anyway, instead of in static RAM for the whole run. */
-static __attribute__((noinline)) void check_stored_plan(rig_plan_report *plan)
+static __attribute__((noinline)) void check_stored_plan(const rig_device_config *device,
+                                                        rig_plan_report *plan)
 {
     rig_td_reader reader;
-    rig_plan_check(&reader, (const uint8_t *)RIG_PLAN_ADDRESS, RIG_PLAN_SIZE, &record.device,
+    rig_plan_check(&reader, (const uint8_t *)RIG_PLAN_ADDRESS, RIG_PLAN_SIZE, device,
                    RIG_SAMPLE_FIFO_CAPACITY, plan);
 }
 
-int main(void)
+/* The device record, the runtime and the back-end set up, the stored plan checked, the tick
+ * started and the outputs' side brought up; every refusal ends here (finish). Returns whether
+ * the record asks to autostart a valid stored plan. The record (1,240 B, decoded into the
+ * runtime's and the back-end's own copies) and the plan's report live on this function's
+ * stack, not in static RAM: it has returned before the main loop runs, which reuses it. */
+static __attribute__((noinline)) bool boot(bool may_autostart)
 {
-    rig_clock clock = rig_stm32f4_clock_init();
-    emulated = clock.status == RIG_CLOCK_EMULATED;
-    rig_reset_cause reset = rig_stm32f4_reset_cause();
-    rig_console_init(clock.apb1_hz, !emulated);
-    rig_usart_init(&rig_usart_link, USART1_BASE, clock.apb2_hz, LINK_BAUD, true, !emulated);
-    rig_console_text("rig generator, STM32F405: clock ");
-    rig_console_text(rig_clock_status_name(clock.status));
-    rig_console_text("; reset by ");
-    rig_console_text(rig_reset_cause_name(reset));
-    rig_console_text("\r\n");
-    report_last_fatal();
-    if (clock.status != RIG_CLOCK_PLL && clock.status != RIG_CLOCK_EMULATED) {
-        finish(EXIT_BOOT_FAILED);
-    }
-    /* A reset in the middle of a motion must not start it over from its first sample: only a
-     * power-on or the reset pin (or an emulator, which has no reset flags) may autostart. */
-    bool may_autostart = reset == RIG_RESET_POWER_ON || reset == RIG_RESET_UNKNOWN;
-
+    rig_device_record record;
     rig_record_error record_error;
     rig_record_result got = rig_device_record_decode(
         (const uint8_t *)RIG_DEVICE_RECORD_ADDRESS, RIG_DEVICE_RECORD_SIZE, &record, &record_error);
@@ -429,8 +417,8 @@ int main(void)
     const rig_link_store store = {RIG_PLAN_SIZE, store_erase, store_write, store_read, NULL};
     rig_link_server_init(&link, &runtime, &io, &store);
 
-    static rig_plan_report plan;
-    check_stored_plan(&plan);
+    rig_plan_report plan;
+    check_stored_plan(&record.device, &plan);
     report_plan(&plan);
     if (plan.verdict == RIG_PLAN_OK) {
         /* The link's own check of the stored plan, which makes it armable: run to its end now,
@@ -460,15 +448,37 @@ int main(void)
         rig_console_text(": not armed\r\n");
         finish(EXIT_BACKEND_NOT_READY);
     }
+    /* Autostart plays the plan checked at boot, never one a host uploads later. */
+    return (record.flags & RIG_RECORD_FLAG_AUTOSTART) != 0u && plan.verdict == RIG_PLAN_OK;
+}
+
+int main(void)
+{
+    rig_clock clock = rig_stm32f4_clock_init();
+    emulated = clock.status == RIG_CLOCK_EMULATED;
+    rig_reset_cause reset = rig_stm32f4_reset_cause();
+    rig_console_init(clock.apb1_hz, !emulated);
+    static uint8_t link_rx_ring[RIG_USART_RX_RING];
+    rig_usart_init(&rig_usart_link, USART1_BASE, clock.apb2_hz, LINK_BAUD, link_rx_ring, !emulated);
+    rig_console_text("rig generator, STM32F405: clock ");
+    rig_console_text(rig_clock_status_name(clock.status));
+    rig_console_text("; reset by ");
+    rig_console_text(rig_reset_cause_name(reset));
+    rig_console_text("\r\n");
+    report_last_fatal();
+    if (clock.status != RIG_CLOCK_PLL && clock.status != RIG_CLOCK_EMULATED) {
+        finish(EXIT_BOOT_FAILED);
+    }
+    /* A reset in the middle of a motion must not start it over from its first sample: only a
+     * power-on or the reset pin (or an emulator, which has no reset flags) may autostart. */
+    bool may_autostart = reset == RIG_RESET_POWER_ON || reset == RIG_RESET_UNKNOWN;
+    bool autostart = boot(may_autostart);
     rig_stm32f4_tick_cost_start(&tick_cost);
     runtime_cost = any_state_cost = tick_interval = tick_cost;
     ticking = true;
     rig_stm32f4_watchdog_start(WATCHDOG_MS);
     uint32_t ticks_seen = ticks_run;
 
-    /* Autostart plays the plan checked at boot, never one a host uploads later. */
-    bool autostart = (record.flags & RIG_RECORD_FLAG_AUTOSTART) != 0u &&
-                     plan.verdict == RIG_PLAN_OK;
     bool started = false, reported = false;
     if (autostart && !may_autostart) {
         rig_console_text("autostart refused after a reset by ");

@@ -18,9 +18,10 @@ static void pin_af7(uint32_t pin)
 }
 
 void rig_usart_init(rig_usart *usart, uint32_t base, uint32_t bus_hz, uint32_t baud,
-                    bool receive, bool tx_interrupt)
+                    uint8_t *rx_ring, bool tx_interrupt)
 {
     usart->base = base;
+    usart->rx = rx_ring;
     usart->tx_interrupt = tx_interrupt;
     usart->rx_head = usart->rx_tail = 0u;
     usart->rx_overruns = 0u;
@@ -39,7 +40,7 @@ void rig_usart_init(rig_usart *usart, uint32_t base, uint32_t bus_hz, uint32_t b
      * (RM0090 section 30.3.4). */
     USART_BRR(base) = (bus_hz + baud / 2u) / baud;
     uint32_t cr1 = USART_CR1_UE | USART_CR1_TE;
-    if (receive) cr1 |= USART_CR1_RE | USART_CR1_RXNEIE;
+    if (rx_ring != NULL) cr1 |= USART_CR1_RE | USART_CR1_RXNEIE;
     USART_CR1(base) = cr1;
     uint32_t irq = base == USART1_BASE ? USART1_IRQ : USART2_IRQ;
     NVIC_IPR_BYTE(irq) = 0x80u; /* below the tick (0x40): the tick is never late */
@@ -84,7 +85,7 @@ int rig_usart_tx_idle(const rig_usart *usart)
 
 int rig_usart_read(rig_usart *usart, uint8_t *byte)
 {
-    if (usart->rx_tail == usart->rx_head) return 0;
+    if (usart->rx == NULL || usart->rx_tail == usart->rx_head) return 0;
     *byte = usart->rx[usart->rx_tail & (RIG_USART_RX_RING - 1u)];
     __asm volatile("dmb" ::: "memory"); /* the byte is read before the slot is given back */
     usart->rx_tail++;
@@ -94,7 +95,7 @@ int rig_usart_read(rig_usart *usart, uint8_t *byte)
 void rig_usart_interrupt(rig_usart *u)
 {
     uint32_t sr = USART_SR(u->base);
-    if (sr & (USART_SR_RXNE | USART_SR_ORE)) {
+    if (u->rx != NULL && (sr & (USART_SR_RXNE | USART_SR_ORE))) {
         /* Reading DR clears RXNE, and ORE after the SR read (RM0090 section 30.6.1). */
         uint8_t byte = (uint8_t)USART_DR(u->base);
         if (sr & USART_SR_ORE) u->rx_overruns++;

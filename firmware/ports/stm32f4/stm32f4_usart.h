@@ -15,7 +15,8 @@
 
 typedef struct rig_usart {
     uint32_t base;
-    uint8_t rx[RIG_USART_RX_RING];
+    uint8_t *rx; /* RIG_USART_RX_RING bytes, the caller's; NULL: the USART does not receive
+                    (the console: 256 B of RAM it would never use) */
     volatile uint32_t rx_head; /* the interrupt writes */
     uint32_t rx_tail;          /* the main loop reads */
     volatile uint32_t rx_overruns; /* bytes lost: the ring was full, or ORE */
@@ -30,8 +31,9 @@ typedef struct rig_usart {
 extern rig_usart rig_usart_link;    /* USART1 */
 extern rig_usart rig_usart_console; /* USART2 */
 
+/* rx_ring: the receive ring, RIG_USART_RX_RING bytes, or NULL for a USART that only sends. */
 void rig_usart_init(rig_usart *usart, uint32_t base, uint32_t bus_hz, uint32_t baud,
-                    bool receive, bool tx_interrupt);
+                    uint8_t *rx_ring, bool tx_interrupt);
 /* Queues bytes; returns how many fit (the rest is the caller's to retry or drop). */
 size_t rig_usart_write(rig_usart *usart, const uint8_t *bytes, size_t count);
 size_t rig_usart_tx_space(const rig_usart *usart);
