@@ -474,7 +474,8 @@ static void a_long_start_ramp_at_the_shortest_period_keeps_to_the_limit(void **s
     tick();
     assert_int_equal(rig_runtime_arm(&f.rt, &f.plan), RIG_OK);
     assert_int_equal(rig_runtime_start(&f.rt), RIG_OK);
-    double r1[JOINTS], r2[JOINTS], peak = 0.0;
+    /* the reference's second differences, and the simulated servo's (what the joint does) */
+    double r1[JOINTS], r2[JOINTS], q1[JOINTS], q2[JOINTS], peak = 0.0, plant_peak = 0.0;
     int ticks = 0;
     while (rig_runtime_samples_played(&f.rt) == 0 && ticks < 40000) {
         top_up();
@@ -483,18 +484,26 @@ static void a_long_start_ramp_at_the_shortest_period_keeps_to_the_limit(void **s
         }
         for (int j = 0; j < JOINTS; j++) {
             double r = rig_pos_to_rad(rig_runtime_reference(&f.rt)[j]);
-            if (ticks >= 2) peak = fmax(peak, fabs(r - 2.0 * r1[j] + r2[j]) / (t * t));
+            double q = rig_sim_position(&f.sim, j);
+            if (ticks >= 2) {
+                peak = fmax(peak, fabs(r - 2.0 * r1[j] + r2[j]) / (t * t));
+                plant_peak = fmax(plant_peak, fabs(q - 2.0 * q1[j] + q2[j]) / (t * t));
+            }
             r2[j] = r1[j];
             r1[j] = r;
+            q2[j] = q1[j];
+            q1[j] = q;
         }
         ticks++;
     }
     plan_is_still = false;
-    printf("# start 2.5 rad off r[0] at 50 us: %d ticks of ramp, peak %.3f rad/s^2\n", ticks,
-           peak);
+    printf("# start 2.5 rad off r[0] at 50 us: %d ticks of ramp, peak %.3f rad/s^2 in the "
+           "reference, %.3f in the simulated servo\n", ticks, peak, plant_peak);
     assert_true(ticks > 30000 && ticks < 40000);
     /* half the limit, by design, and the position's quantum over t^2 (0.09 rad/s^2) */
     assert_true(peak <= 0.5 * 11.8 + 0.3); /* measured 6.05 */
+    /* the servo, which filters the quantum, within the ramp's share */
+    assert_true(plant_peak <= 0.5 * 11.8 * 1.01);
 }
 
 static void use_preview_inverse(void)
