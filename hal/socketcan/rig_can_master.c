@@ -185,7 +185,9 @@ rig_pos rig_can_counts_to_pos(const rig_can_scale *to_pos, int32_t counts)
 
 /* The start-up plan is not stored: 6 axes of 32 requests would be 3 KB of a generator's RAM.
  * plan_start_up builds it again, from the configuration, each time one request is wanted (at
- * each step of the start-up, not in operation), and the sink keeps only that one. */
+ * each step of an axis' start-up, one at most per axis and cycle: in the tick's context on a
+ * generator, during the bring-up or a reset's replay of it, never while the axis is
+ * operational), and the sink keeps only that one. */
 typedef struct plan_sink {
     uint8_t wanted; /* the request kept */
     uint8_t length; /* the requests so far */
@@ -295,6 +297,10 @@ static void plan_start_up(const rig_can_master_config *c, const rig_can_axis_con
 int rig_can_master_plan_step(const rig_can_master *m, int a, uint8_t k, rig_can_sdo_step *out)
 {
     plan_sink s = {.wanted = k, .length = 0, .step = {0}};
+    if (a < 0 || a >= (int)m->config.axis_count) {
+        *out = s.step;
+        return -1;
+    }
     plan_start_up(&m->config, &m->config.axis[a], &s);
     *out = s.step;
     return k < s.length ? 0 : -1;
@@ -497,11 +503,19 @@ static void receive_heartbeat(rig_can_master *m, int a, uint8_t state)
 {
     rig_can_axis *ax = &m->axis[a];
     if (state == RIG_CO_NMT_STATE_BOOTUP) {
-        if (ax->phase == RIG_CAN_AXIS_WAIT_BOOT) {
+        /* A boot-up before NMT start: the one awaited, or a drive that reset while being
+         * configured (a brown-out, its watchdog), whose objects are back at their defaults:
+         * its configuration starts again from the first request, never goes on from where it
+         * was (the mapping, the consumer heartbeat and 0x6085 would stay unwritten). */
+        bool configuring = (ax->phase == RIG_CAN_AXIS_CONFIGURE ||
+                            ax->phase == RIG_CAN_AXIS_START) &&
+                           !ax->started && ax->fault == RIG_CAN_FAULT_NONE;
+        if (ax->phase == RIG_CAN_AXIS_WAIT_BOOT || configuring) {
             ax->step = 0;
             (void)rig_can_master_plan_step(m, a, 0, &ax->current);
             ax->segmenting = false;
             ax->sdo_pending = false;
+            ax->sdo_abort_due = false;
             enter_phase(m, ax, RIG_CAN_AXIS_CONFIGURE);
         } else if (ax->started && ax->fault == RIG_CAN_FAULT_NONE) {
             axis_fault(m, a, RIG_CAN_FAULT_NMT_STATE, state); /* the drive restarted */

@@ -351,7 +351,7 @@ int rig_can_master_reset(rig_can_master *master);
 const rig_can_sdo_step *rig_can_master_failed_step(const rig_can_master *master, int axis);
 
 /* Request k of an axis' start-up, in order (built from the configuration, not stored): 0, or
- * -1 past the last (*out is then zeros). */
+ * -1 past the last or for no such axis (*out is then zeros). */
 int rig_can_master_plan_step(const rig_can_master *master, int axis, uint8_t k,
                              rig_can_sdo_step *out);
 

@@ -335,6 +335,29 @@ static void sdo_timeout_and_boot_timeout(void **state)
     assert_int_equal(out.count, 1);
 }
 
+/* A drive that resets while it is being configured (its objects back at their defaults) is
+ * configured again from the first request: the answer to the request under way never comes,
+ * and the requests before it must be made again. */
+static void a_drive_that_reboots_while_configured_is_configured_again(void **state)
+{
+    (void)state;
+    master_one_axis();
+    tick();
+    feed(0x705, 1, (const uint8_t[]){0x00});
+    answer_requests_until(RIG_CO_OBJ_RPDO1_MAP, 2); /* mid-way through RPDO1's mapping */
+    uint8_t mid = m.axis[0].step;
+    assert_true(mid > 3);
+    feed(0x705, 1, (const uint8_t[]){0x00}); /* a boot-up again, its answer never sent */
+    assert_int_equal(m.axis[0].phase, RIG_CAN_AXIS_CONFIGURE);
+    assert_int_equal(m.axis[0].step, 0);
+    tick();
+    expect_frame(0, 0x605, 8, (const uint8_t[]){0x40, 0x08, 0x10, 0x00, 0, 0, 0, 0}); /* 0x1008 */
+    feed(0x585, 8, (const uint8_t[]){0x80, 0x08, 0x10, 0x00, 0x00, 0x00, 0x02, 0x06});
+    answer_requests_until(RIG_CO_OBJ_RPDO1_COMM, 1); /* the mapping's first request, again */
+    assert_int_equal(m.fault, RIG_CAN_FAULT_NONE);
+    assert_true(m.axis[0].step < mid);
+}
+
 /* 0x1008 is optional: a drive that aborts its upload has no name, and starts all the same;
  * one whose segment carries the wrong toggle gets no answer counted. */
 static void a_drive_without_a_name_starts_all_the_same(void **state)
@@ -1791,6 +1814,7 @@ int main(void)
         cmocka_unit_test(wrong_mode_display_is_a_mismatch_naming_the_object),
         cmocka_unit_test(sdo_timeout_and_boot_timeout),
         cmocka_unit_test(a_drive_without_a_name_starts_all_the_same),
+        cmocka_unit_test(a_drive_that_reboots_while_configured_is_configured_again),
         cmocka_unit_test(rejects_unusable_configurations),
         cmocka_unit_test(converts_radians_to_counts),
         cmocka_unit_test(converts_fixed_point_to_counts),
