@@ -51,7 +51,10 @@ static inline double rig_pos_to_rad(rig_pos q)
  * radians and the fraction apart. */
 static inline float rig_pos_delta_f(rig_pos d)
 {
-    if (d >= -2147483647 && d <= 2147483647) {
+    /* d fits int32_t: on the M4 one compare of the high word with the low word's sign, where
+     * a range test on int64 is six. -2^31 included, which the split below converts to the
+     * same -0.5 exactly. */
+    if ((int32_t)d == d) {
         return (float)(int32_t)d * RIG_POS_RAD_F;
     }
     /* |d| >= 0.5 rad: the fraction's own rounding (2^-24 of a radian) is relative 1e-7 */
