@@ -41,7 +41,11 @@ void rig_supervisor_reset(rig_supervisor *sup)
 {
     rig_supervisor keep = *sup;
     memset(sup, 0, sizeof *sup);
-    memcpy(sup->joint, keep.joint, sizeof sup->joint);
+    for (int j = 0; j < RIG_MAX_JOINTS; j++) {
+        sup->joint[j].kp_period = keep.joint[j].kp_period;
+        sup->joint[j].frozen_motion = keep.joint[j].frozen_motion;
+        sup->joint[j].following_limit = keep.joint[j].following_limit;
+    }
     sup->feedback = keep.feedback; /* the joints are where they were measured */
     sup->have_feedback = keep.have_feedback;
 }
@@ -72,22 +76,20 @@ static bool raise(rig_fault *event, rig_fault_reason reason, int joint, float va
  *     the joint was told to make, so a servo slow to start (theta grows as t^4 while r grows
  *     as t^2) is not taken for a frozen one.
  * Only a driven joint is judged. */
-static bool frozen(rig_supervisor *sup, const rig_device_config *config, int j,
-                   rig_pos position, const rig_pos *reference, const rig_pos *commanded,
-                   bool driven)
+static bool frozen(rig_supervisor_joint *s, const rig_device_config *config, rig_pos position,
+                   rig_pos last, rig_pos reference, rig_pos commanded, bool judged)
 {
-    if (!driven || !sup->driven || position != sup->feedback.position[j]) {
-        sup->unchanged_ticks[j] = 0;
-        sup->expected_motion[j] = 0.0f;
-        sup->reference_at_change[j] = reference[j];
+    if (!judged || position != last) {
+        s->unchanged_ticks = 0;
+        s->expected_motion = 0.0f;
+        s->reference_at_change = reference;
         return false;
     }
-    const rig_supervisor_joint *c = &sup->joint[j];
-    sup->unchanged_ticks[j]++;
-    sup->expected_motion[j] += c->kp_period * absf(rig_pos_delta_f(commanded[j] - position));
-    float travelled = absf(rig_pos_delta_f(reference[j] - sup->reference_at_change[j]));
-    return sup->unchanged_ticks[j] >= config->encoder_frozen_ticks &&
-           travelled > c->frozen_motion && sup->expected_motion[j] > c->frozen_motion;
+    s->unchanged_ticks++;
+    s->expected_motion += s->kp_period * absf(rig_pos_delta_f(commanded - position));
+    float travelled = absf(rig_pos_delta_f(reference - s->reference_at_change));
+    return s->unchanged_ticks >= config->encoder_frozen_ticks &&
+           travelled > s->frozen_motion && s->expected_motion > s->frozen_motion;
 }
 
 bool rig_supervise_feedback(rig_supervisor *sup, const rig_device_config *config,
@@ -101,23 +103,27 @@ bool rig_supervise_feedback(rig_supervisor *sup, const rig_device_config *config
     }
     bool found = false;
     uint32_t fresh = 0;
+    uint32_t reported = fb->fresh_mask; /* read once: sup->feedback may be *fb's type */
+    bool judged = driven && sup->driven; /* this tick and the last drove the joints */
+    int stale = -1; /* the first joint without fresh feedback for too long */
     /* All positions first, checks after: whatever is found, the hold uses this tick's. */
     for (int j = 0; j < config->joint_count; j++) {
-        uint32_t bit = 1u << j;
+        rig_supervisor_joint *s = &sup->joint[j];
+        rig_pos position = fb->position[j];
         /* An end of rig_pos's range is what a back-end's conversion makes of a non-number
          * (rig_position.h): no position, so never a measurement a hold could copy. */
-        bool usable = fb->position[j] > RIG_POS_MIN && fb->position[j] < RIG_POS_MAX;
-        if ((fb->fresh_mask & bit) && usable) {
-            bool was_frozen = frozen(sup, config, j, fb->position[j], reference, commanded, driven);
-            if (was_frozen && !found) {
-                found = raise(event, RIG_FAULT_ENCODER_FROZEN, j, sup->expected_motion[j],
-                              sup->joint[j].frozen_motion, sup->unchanged_ticks[j]);
+        bool usable = position > RIG_POS_MIN && position < RIG_POS_MAX;
+        if ((reported & (1u << j)) && usable) {
+            if (frozen(s, config, position, sup->feedback.position[j], reference[j],
+                       commanded[j], judged) && !found) {
+                found = raise(event, RIG_FAULT_ENCODER_FROZEN, j, s->expected_motion,
+                              s->frozen_motion, s->unchanged_ticks);
             }
-            sup->feedback.position[j] = fb->position[j];
-            sup->stale_ticks[j] = 0;
-            fresh |= bit;
-        } else {
-            sup->stale_ticks[j]++;
+            sup->feedback.position[j] = position;
+            s->stale_ticks = 0;
+            fresh |= 1u << j;
+        } else if (++s->stale_ticks >= config->feedback_stale_ticks && stale < 0) {
+            stale = j; /* a fresh joint's count is 0, never at the limit (at least 1) */
         }
     }
     sup->feedback.fresh_mask = fresh;
@@ -126,19 +132,19 @@ bool rig_supervise_feedback(rig_supervisor *sup, const rig_device_config *config
     if (!sup->have_feedback && (fresh & all) == all) {
         sup->have_feedback = true;
     }
-    for (int j = 0; j < config->joint_count; j++) {
-        if (fb->drive_fault_mask & (1u << j)) {
-            return raise(event, RIG_FAULT_DRIVE, j, 0.0f, 0.0f, fb->drive_fault_code[j]);
-        }
+    uint32_t faulted = fb->drive_fault_mask & all;
+    if (faulted != 0) {
+        int j = 0;
+        while (!(faulted & (1u << j))) j++; /* the lowest joint's */
+        return raise(event, RIG_FAULT_DRIVE, j, 0.0f, 0.0f, fb->drive_fault_code[j]);
     }
     if (status == RIG_HAL_ERR_DRIVE) {
         return raise(event, RIG_FAULT_DRIVE, -1, 0.0f, 0.0f, 0);
     }
-    for (int j = 0; j < config->joint_count && !found; j++) {
-        if (sup->stale_ticks[j] >= config->feedback_stale_ticks) {
-            found = raise(event, RIG_FAULT_FEEDBACK_STALE, j, (float)sup->stale_ticks[j],
-                          (float)config->feedback_stale_ticks, 0);
-        }
+    if (!found && stale >= 0) {
+        found = raise(event, RIG_FAULT_FEEDBACK_STALE, stale,
+                      (float)sup->joint[stale].stale_ticks,
+                      (float)config->feedback_stale_ticks, 0);
     }
     if (!found && fb->stop == RIG_HAL_STOP_CONTROLLED) {
         found = raise(event, RIG_FAULT_DRIVE_ERROR, fb->stop_joint, 0.0f, 0.0f, fb->stop_code);
@@ -178,8 +184,9 @@ bool rig_supervise_position(const rig_device_config *config, const rig_pos *u,
 bool rig_supervise_saturation(rig_supervisor *sup, const rig_device_config *config, int j,
                               bool saturated, float volts, float volts_limit, rig_fault *event)
 {
-    sup->saturated_ticks[j] = saturated ? sup->saturated_ticks[j] + 1u : 0u;
-    if (sup->saturated_ticks[j] >= config->saturation_fault_ticks) {
+    rig_supervisor_joint *s = &sup->joint[j];
+    s->saturated_ticks = saturated ? s->saturated_ticks + 1u : 0u;
+    if (s->saturated_ticks >= config->saturation_fault_ticks) {
         return raise(event, RIG_FAULT_SATURATION, j, volts, volts_limit, 0);
     }
     return false;

@@ -54,24 +54,26 @@ typedef struct rig_fault {
     uint32_t detail; /* rig_mismatch, HAL error, drive fault code or rig_sample_verdict */
 } rig_fault;
 
-/* A joint's limits as the tick compares them, float32 from the configuration at init. */
+/* One joint's limits, float32 from the configuration at init, and its counters, together so
+ * that the tick reaches all of a joint's through one pointer (on the M4 a loop over several
+ * arrays keeps a pointer each, more than the registers hold). */
 typedef struct rig_supervisor_joint {
     float kp_period;       /* Kp t_s: the velocity command's travel per tick, per rad of u - theta */
     float frozen_motion;   /* encoder_frozen_motion, rad */
     float following_limit; /* following_error_limit, rad */
+    /* The counters (rig_supervisor_reset clears them). */
+    uint32_t stale_ticks;
+    uint32_t unchanged_ticks;
+    float expected_motion; /* rad the servo was told to move it since its feedback last changed */
+    rig_pos reference_at_change; /* r when its feedback last changed */
+    uint32_t saturated_ticks;
 } rig_supervisor_joint;
 
 typedef struct rig_supervisor {
-    rig_supervisor_joint joint[RIG_MAX_JOINTS]; /* from the configuration (init) */
+    rig_supervisor_joint joint[RIG_MAX_JOINTS];
     rig_hal_feedback feedback; /* the last measured position of every joint, fresh or not */
     bool have_feedback;        /* every joint has reported at least once */
-    uint32_t stale_ticks[RIG_MAX_JOINTS];
-    uint32_t unchanged_ticks[RIG_MAX_JOINTS];
-    float expected_motion[RIG_MAX_JOINTS]; /* rad the servo was told to move it since its
-                                              feedback last changed */
-    rig_pos reference_at_change[RIG_MAX_JOINTS]; /* r when its feedback last changed */
     bool driven; /* the last tick drove the joints along a reference */
-    uint32_t saturated_ticks[RIG_MAX_JOINTS];
     uint32_t busy_reads, busy_writes; /* HAL calls answered BUSY (retried next tick) */
     uint32_t busy_write_debt; /* BUSY writes not yet paid back by sent ones */
 } rig_supervisor;
