@@ -28,18 +28,26 @@ void rig_playback_place(rig_playback *p, uint32_t index, const rig_pos *at, cons
     memcpy(p->previous, before, bytes);
 }
 
-/* Q at x = tau - index, x in [0, 3]: on segment floor(x), exact at the samples themselves
- * (x = 1 gives q[index + 1] bit for bit, so a plan played at rate 1 is the plan). The
- * segment's difference is taken in fixed point and scaled in float32: its rounding is
- * relative to the step along the segment, not to the position. */
-static rig_pos path_at(const rig_pos *const w[RIG_PLAYBACK_WINDOW], int j, float x)
+/* x = tau - index, x in [0, 3], as the segment floor(x) and the way along it: the same for
+ * every joint, so found once for all of them. */
+static rig_path_point point_at(float x)
 {
     int s = x < 1.0f ? 0 : (x < 2.0f ? 1 : 2);
-    float along = x - (float)s;
-    if (along == 0.0f) {
-        return w[s][j];
+    rig_path_point at = {s, x - (float)s};
+    return at;
+}
+
+/* Q at x (rig_path_point_at), exact at the samples themselves (x = 1 gives q[index + 1] bit
+ * for bit, so a plan played at rate 1 is the plan). The segment's difference is taken in
+ * fixed point and scaled in float32: its rounding is relative to the step along the
+ * segment, not to the position. */
+rig_pos rig_playback_at(const rig_pos *const w[RIG_PLAYBACK_WINDOW], int j, rig_path_point x)
+{
+    rig_pos start = w[x.segment][j];
+    if (x.along == 0.0f) {
+        return start;
     }
-    return w[s][j] + rig_pos_from_f(along * rig_pos_delta_f(w[s + 1][j] - w[s][j]));
+    return start + rig_pos_from_f(x.along * rig_pos_delta_f(w[x.segment + 1][j] - start));
 }
 
 static float absf(float x)
@@ -52,8 +60,9 @@ static float absf(float x)
 static int allowed(const rig_playback *p, const rig_pos *const w[RIG_PLAYBACK_WINDOW], float x,
                    float share, rig_pos *at)
 {
+    rig_path_point point = point_at(x);
     for (int j = 0; j < p->joint_count; j++) {
-        at[j] = path_at(w, j, x);
+        at[j] = rig_playback_at(w, j, point);
         float second = rig_pos_delta_f(at[j] - 2 * p->position[j] + p->previous[j]);
         if (!(absf(second) <= share * p->step_allowed[j])) {
             return 0;
@@ -134,9 +143,10 @@ uint32_t rig_playback_step(rig_playback *p, const rig_pos *const w[RIG_PLAYBACK_
     rig_pos at[RIG_MAX_JOINTS];
     int at_known;
     float x = choose(p, w, first, last, clamp(first + target, first, last), share, at, &at_known);
+    rig_path_point point = point_at(x);
     for (int j = 0; j < p->joint_count; j++) {
         p->previous[j] = p->position[j];
-        p->position[j] = at_known ? at[j] : path_at(w, j, x);
+        p->position[j] = at_known ? at[j] : rig_playback_at(w, j, point);
     }
     p->rate = x - first;
     uint32_t moved = x >= 2.0f ? 2u : (x >= 1.0f ? 1u : 0u);
@@ -145,10 +155,9 @@ uint32_t rig_playback_step(rig_playback *p, const rig_pos *const w[RIG_PLAYBACK_
     return moved;
 }
 
-rig_pos rig_playback_ahead(const rig_playback *p, const rig_pos *const w[RIG_PLAYBACK_WINDOW],
-                           int joint, int ahead)
+rig_path_point rig_playback_ahead(const rig_playback *p, int ahead)
 {
-    return path_at(w, joint, p->phase + (float)ahead * p->rate);
+    return point_at(p->phase + (float)ahead * p->rate);
 }
 
 rig_stop_need rig_playback_stop_from(rig_stop_source source, void *context, uint32_t count,

@@ -70,10 +70,19 @@ uint32_t rig_playback_step(rig_playback *playback,
                            const rig_pos *const window[RIG_PLAYBACK_WINDOW], float target,
                            float share);
 
-/* Q(tau_n + ahead * rate) for joint j: where the reference goes next at the current rate
- * (ahead = 1 or 2), for the preview compensator's look-ahead. */
-rig_pos rig_playback_ahead(const rig_playback *playback,
-                           const rig_pos *const window[RIG_PLAYBACK_WINDOW], int joint, int ahead);
+/* A point of the window's polyline, x = tau - index in [0, 3]: on the segment from
+ * q[index + segment] to the next, `along` of the way. The same for every joint: found once
+ * for all of them (rig_playback_ahead), then Q at it joint by joint. */
+typedef struct rig_path_point {
+    int segment;
+    float along;
+} rig_path_point;
+rig_pos rig_playback_at(const rig_pos *const window[RIG_PLAYBACK_WINDOW], int joint,
+                        rig_path_point x);
+
+/* tau_n + ahead * rate: where the reference goes next at the current rate (ahead = 1 or 2),
+ * for the compensators' look-ahead (Q there by rig_playback_at). */
+rig_path_point rig_playback_ahead(const rig_playback *playback, int ahead);
 
 /* What a controlled stop needs, worst case over the plan: the playback's stop (target 0) at
  * `share` of the limits, run from every sample at full speed. The plan's stop reserve is

@@ -207,8 +207,8 @@ rig_result rig_runtime_init_designed(rig_runtime *rt, const rig_device_config *c
         t->volts_per_rad = (float)(c->kp * c->volts_per_rad_s);
         t->volts_limit = (float)c->volts_limit;
         t->settled = (float)(SETTLED_COMMAND_SHARE * c->accel_limit / c->kv);
-        t->position_min = rig_pos_from_rad(c->position_min);
-        t->position_max = rig_pos_from_rad(c->position_max);
+        rt->position_min[j] = rig_pos_from_rad(c->position_min);
+        rt->position_max[j] = rig_pos_from_rad(c->position_max);
     }
     rig_playback_init(&rt->playback, config->joint_count, period_s(rt), accel);
     rt->requests.feed_override = 1.0f;
@@ -765,47 +765,60 @@ static void supervise_following(rig_runtime *rt)
     }
 }
 
+/* Where the compensators' look-ahead comes from this tick, the same for every joint: the
+ * reference held outside a motion, the start ramp, or the plan ahead at the current rate
+ * (the window and the points one and two ticks on). */
+typedef struct look_ahead_source {
+    bool held, ramp;
+    const rig_pos *window[RIG_PLAYBACK_WINDOW];
+    rig_path_point next[2];
+} look_ahead_source;
+
 /* r[k+1] and r[k+2] of joint j (the first `count` of them: pole-zero in velocity mode needs
- * one, preview-inverse two): the start ramp, or the plan ahead at the current rate; the held
- * reference outside a motion. */
-static void look_ahead(const rig_runtime *rt, int j, const rig_pos *const *window, int count,
+ * one, preview-inverse two). */
+static void look_ahead(const rig_runtime *rt, const look_ahead_source *from, int j, int count,
                        rig_pos ahead[2])
 {
     for (int i = 0; i < count; i++) {
-        if (!moving(rt->state)) {
+        if (from->held) {
             ahead[i] = rt->reference[j];
-        } else if (approaching(rt)) {
+        } else if (from->ramp) {
             ahead[i] = approach_at(rt, j, rt->approach_tick + (uint32_t)i + 1u);
         } else {
-            ahead[i] = rig_playback_ahead(&rt->playback, window, j, i + 1);
+            ahead[i] = rig_playback_at(from->window, j, from->next[i]);
         }
     }
 }
 
 static void compensate(rig_runtime *rt, rig_pos *u)
 {
-    const rig_pos *window[RIG_PLAYBACK_WINDOW];
-    bool on_plan = moving(rt->state) && !approaching(rt);
-    if (on_plan) {
-        (void)fill_window(rt, window); /* short near the queue's end: repeats its last one */
+    if (!tracking(rt->state)) {
+        copy_positions(u, rt->reference, joints(rt));
+        return;
+    }
+    look_ahead_source from;
+    from.held = !moving(rt->state);
+    from.ramp = !from.held && approaching(rt);
+    if (!from.held && !from.ramp) {
+        (void)fill_window(rt, from.window); /* short near the queue's end: repeats its last one */
+        from.next[0] = rig_playback_ahead(&rt->playback, 1);
+        from.next[1] = rig_playback_ahead(&rt->playback, 2);
     }
     for (int j = 0; j < joints(rt); j++) {
         rig_compensator *comp = &rt->compensator[j];
         rig_pos r = rt->reference[j];
-        if (!tracking(rt->state)) {
-            u[j] = r;
-        } else if (comp->mode == RIG_COMPENSATOR_OFF) {
+        if (comp->mode == RIG_COMPENSATOR_OFF) {
             u[j] = r;
         } else {
             rig_pos ahead[2];
             if (comp->mode == RIG_COMPENSATOR_PREVIEW_INVERSE) {
-                look_ahead(rt, j, on_plan ? window : NULL, 2, ahead);
+                look_ahead(rt, &from, j, 2, ahead);
                 rig_pos w[4] = {rt->previous_reference[j], r, ahead[0], ahead[1]};
                 u[j] = rig_compensator_preview(comp, w);
             } else if (rt->config.mode == RIG_OUTPUT_VELOCITY) {
                 /* The sampled loop's poles are cancelled exactly, so the hold's half-period
                  * delay shows in full: feed F(z) the reference half a period on. */
-                look_ahead(rt, j, on_plan ? window : NULL, 1, ahead);
+                look_ahead(rt, &from, j, 1, ahead);
                 u[j] = rig_compensator_step_q(comp, r + (ahead[0] - r) / 2);
             } else {
                 u[j] = rig_compensator_step_q(comp, r);
@@ -820,11 +833,7 @@ static void compensate(rig_runtime *rt, rig_pos *u)
 static void check_position_limits(rig_runtime *rt, rig_pos *u)
 {
     rig_fault event;
-    rig_pos minimum[RIG_MAX_JOINTS], maximum[RIG_MAX_JOINTS];
-    for (int j = 0; j < joints(rt); j++) {
-        minimum[j] = rt->joint[j].position_min;
-        maximum[j] = rt->joint[j].position_max;
-    }
+    const rig_pos *minimum = rt->position_min, *maximum = rt->position_max;
     if (!tracking(rt->state) ||
         !rig_supervise_position(&rt->config, u, minimum, maximum, &event)) {
         return;

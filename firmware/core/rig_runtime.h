@@ -109,8 +109,9 @@ typedef struct rig_runtime {
         float volts_per_rad;   /* velocity mode: volts per rad of u - theta, Kp volts_per_rad_s */
         float volts_limit;     /* the DAC bound, V */
         float settled;         /* a category 1 stop's 0 V: |w| and |speed| below this, rad/s */
-        rig_pos position_min, position_max;
     } joint[RIG_MAX_JOINTS];
+    /* Each joint's range, fixed point, as rig_supervise_position takes it (init). */
+    rig_pos position_min[RIG_MAX_JOINTS], position_max[RIG_MAX_JOINTS];
     uint32_t settle_timeout_ticks; /* a category 1 stop's longest wait at rest, in ticks */
     rig_hal hal;
     volatile rig_state state; /* written by the tick (and between ticks); read anywhere */
