@@ -37,16 +37,14 @@ static rig_path_point point_at(float x)
     return at;
 }
 
-/* Q at x (rig_path_point_at), exact at the samples themselves (x = 1 gives q[index + 1] bit
- * for bit, so a plan played at rate 1 is the plan). The segment's difference is taken in
- * fixed point and scaled in float32: its rounding is relative to the step along the
- * segment, not to the position. */
-rig_pos rig_playback_at(const rig_pos *const w[RIG_PLAYBACK_WINDOW], int j, rig_path_point x)
+/* Q at x (rig_playback_at takes a sample itself without a call; here x = 1 gives q[index + 1]
+ * bit for bit too, as 0 * a finite difference is 0). The segment's difference is
+ * taken in fixed point and scaled in float32: its rounding is relative to the step along
+ * the segment, not to the position. */
+rig_pos rig_playback_between(const rig_pos *const w[RIG_PLAYBACK_WINDOW], int j,
+                             rig_path_point x)
 {
     rig_pos start = w[x.segment][j];
-    if (x.along == 0.0f) {
-        return start;
-    }
     return start + rig_pos_from_f(x.along * rig_pos_delta_f(w[x.segment + 1][j] - start));
 }
 
@@ -146,7 +144,7 @@ uint32_t rig_playback_step(rig_playback *p, const rig_pos *const w[RIG_PLAYBACK_
     rig_path_point point = point_at(x);
     for (int j = 0; j < p->joint_count; j++) {
         p->previous[j] = p->position[j];
-        p->position[j] = at_known ? at[j] : rig_playback_at(w, j, point);
+        p->position[j] = at_known ? at[j] : rig_playback_between(w, j, point);
     }
     p->rate = x - first;
     uint32_t moved = x >= 2.0f ? 2u : (x >= 1.0f ? 1u : 0u);

@@ -77,8 +77,15 @@ typedef struct rig_path_point {
     int segment;
     float along;
 } rig_path_point;
-rig_pos rig_playback_at(const rig_pos *const window[RIG_PLAYBACK_WINDOW], int joint,
-                        rig_path_point x);
+rig_pos rig_playback_between(const rig_pos *const window[RIG_PLAYBACK_WINDOW], int joint,
+                             rig_path_point x);
+/* Q at x, exact at the samples themselves (x = 1 gives q[index + 1] bit for bit, so a plan
+ * played at rate 1 is the plan); on a sample, the usual case, without a call. */
+static inline rig_pos rig_playback_at(const rig_pos *const window[RIG_PLAYBACK_WINDOW], int joint,
+                                      rig_path_point x)
+{
+    return x.along == 0.0f ? window[x.segment][joint] : rig_playback_between(window, joint, x);
+}
 
 /* tau_n + ahead * rate: where the reference goes next at the current rate (ahead = 1 or 2),
  * for the compensators' look-ahead (Q there by rig_playback_at). */

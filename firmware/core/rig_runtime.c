@@ -774,20 +774,17 @@ typedef struct look_ahead_source {
     rig_path_point next[2];
 } look_ahead_source;
 
-/* r[k+1] and r[k+2] of joint j (the first `count` of them: pole-zero in velocity mode needs
- * one, preview-inverse two). */
-static void look_ahead(const rig_runtime *rt, const look_ahead_source *from, int j, int count,
-                       rig_pos ahead[2])
+/* r[k+1+i] of joint j, i = 0 or 1 (pole-zero in velocity mode needs r[k+1], preview-inverse
+ * r[k+2] too). */
+static rig_pos look_ahead(const rig_runtime *rt, const look_ahead_source *from, int j, int i)
 {
-    for (int i = 0; i < count; i++) {
-        if (from->held) {
-            ahead[i] = rt->reference[j];
-        } else if (from->ramp) {
-            ahead[i] = approach_at(rt, j, rt->approach_tick + (uint32_t)i + 1u);
-        } else {
-            ahead[i] = rig_playback_at(from->window, j, from->next[i]);
-        }
+    if (from->held) {
+        return rt->reference[j];
     }
+    if (from->ramp) {
+        return approach_at(rt, j, rt->approach_tick + (uint32_t)i + 1u);
+    }
+    return rig_playback_at(from->window, j, from->next[i]);
 }
 
 static void compensate(rig_runtime *rt, rig_pos *u)
@@ -810,16 +807,15 @@ static void compensate(rig_runtime *rt, rig_pos *u)
         if (comp->mode == RIG_COMPENSATOR_OFF) {
             u[j] = r;
         } else {
-            rig_pos ahead[2];
             if (comp->mode == RIG_COMPENSATOR_PREVIEW_INVERSE) {
-                look_ahead(rt, &from, j, 2, ahead);
-                rig_pos w[4] = {rt->previous_reference[j], r, ahead[0], ahead[1]};
+                rig_pos w[4] = {rt->previous_reference[j], r, look_ahead(rt, &from, j, 0),
+                                look_ahead(rt, &from, j, 1)};
                 u[j] = rig_compensator_preview(comp, w);
             } else if (rt->config.mode == RIG_OUTPUT_VELOCITY) {
                 /* The sampled loop's poles are cancelled exactly, so the hold's half-period
                  * delay shows in full: feed F(z) the reference half a period on. */
-                look_ahead(rt, &from, j, 1, ahead);
-                u[j] = rig_compensator_step_q(comp, r + (ahead[0] - r) / 2);
+                rig_pos ahead = look_ahead(rt, &from, j, 0);
+                u[j] = rig_compensator_step_q(comp, r + (ahead - r) / 2);
             } else {
                 u[j] = rig_compensator_step_q(comp, r);
             }
@@ -859,17 +855,16 @@ static uint16_t velocity_command(rig_runtime *rt, const rig_pos *u, rig_hal_comm
         if (rt->state != RIG_STATE_IDLE) {
             volts = c->volts_per_rad * rig_pos_delta_f(u[j] - rt->supervisor.feedback.position[j]);
         }
-        bool clamped = absf(volts) > c->volts_limit;
-        if (clamped) {
+        if (absf(volts) > c->volts_limit) {
             volts = volts < 0.0f ? -c->volts_limit : c->volts_limit;
             saturated = (uint16_t)(saturated | (1u << j));
         }
-        rig_fault event;
-        if (rig_supervise_saturation(&rt->supervisor, &rt->config, j, clamped, volts,
-                                     c->volts_limit, &event)) {
-            raise_event(rt, &event);
-        }
         cmd->volts[j] = volts;
+    }
+    /* After the loop: an event changes the state, which no joint's command depends on. */
+    rig_fault event;
+    if (rig_supervise_saturation(&rt->supervisor, &rt->config, saturated, cmd->volts, &event)) {
+        raise_event(rt, &event);
     }
     return saturated;
 }
@@ -897,15 +892,15 @@ static uint16_t build_command(rig_runtime *rt, const rig_pos *u, rig_hal_command
         cmd->position[j] = 0;
         cmd->volts[j] = 0.0f;
     }
-    if (rt->state == RIG_STATE_FAULT) {
-        safe_command(rt, cmd);
-        return 0;
+    uint16_t saturated = 0;
+    if (rt->state != RIG_STATE_FAULT) {
+        if (rt->config.mode == RIG_OUTPUT_POSITION) {
+            copy_positions(cmd->position, u, joints(rt));
+            return 0;
+        }
+        saturated = velocity_command(rt, u, cmd);
     }
-    if (rt->config.mode == RIG_OUTPUT_POSITION) {
-        copy_positions(cmd->position, u, joints(rt));
-        return 0;
-    }
-    uint16_t saturated = velocity_command(rt, u, cmd);
+    /* In FAULT, or in it now by velocity_command's saturation check */
     if (rt->state == RIG_STATE_FAULT) {
         safe_command(rt, cmd);
     }

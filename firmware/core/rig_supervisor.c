@@ -181,13 +181,19 @@ bool rig_supervise_position(const rig_device_config *config, const rig_pos *u,
     return false;
 }
 
-bool rig_supervise_saturation(rig_supervisor *sup, const rig_device_config *config, int j,
-                              bool saturated, float volts, float volts_limit, rig_fault *event)
+bool rig_supervise_saturation(rig_supervisor *sup, const rig_device_config *config,
+                              uint32_t saturated, const float *volts, rig_fault *event)
 {
-    rig_supervisor_joint *s = &sup->joint[j];
-    s->saturated_ticks = saturated ? s->saturated_ticks + 1u : 0u;
-    if (s->saturated_ticks >= config->saturation_fault_ticks) {
-        return raise(event, RIG_FAULT_SATURATION, j, volts, volts_limit, 0);
+    for (int j = 0; j < config->joint_count; j++) {
+        rig_supervisor_joint *s = &sup->joint[j];
+        s->saturated_ticks = (saturated & (1u << j)) ? s->saturated_ticks + 1u : 0u;
+    }
+    for (int j = 0; j < config->joint_count; j++) {
+        /* A count of at least 1 (the limit's least) is a command clamped this tick: its
+         * magnitude is the bound itself. */
+        if (sup->joint[j].saturated_ticks >= config->saturation_fault_ticks) {
+            return raise(event, RIG_FAULT_SATURATION, j, volts[j], absf(volts[j]), 0);
+        }
     }
     return false;
 }

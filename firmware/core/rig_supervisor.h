@@ -100,9 +100,12 @@ bool rig_supervise_following(const rig_supervisor *sup, const rig_device_config 
 bool rig_supervise_position(const rig_device_config *config, const rig_pos *u,
                             const rig_pos *minimum, const rig_pos *maximum, rig_fault *event);
 
-/* Counts joint j's clamped ticks in a row; an event once they reach the limit. */
-bool rig_supervise_saturation(rig_supervisor *sup, const rig_device_config *config, int j,
-                              bool saturated, float volts, float volts_limit, rig_fault *event);
+/* Counts each joint's clamped ticks in a row (bit j of saturated: joint j's command was
+ * clamped to the bound, volts[j] what was sent); an event for the first joint whose count
+ * reaches the limit, the bound its limit. All joints at once: the runtime takes only the
+ * first event of a tick's (raise_event keeps the first cause). */
+bool rig_supervise_saturation(rig_supervisor *sup, const rig_device_config *config,
+                              uint32_t saturated, const float *volts, rig_fault *event);
 
 /* A write_command status: BUSY is counted and retried (an event once BUSY writes outnumber
  * sent ones by feedback_stale_ticks), anything else is an event. */
