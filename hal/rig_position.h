@@ -17,6 +17,7 @@
  * float conversions below use only what the FPU does itself (VCVT between float32 and 32-bit
  * integers), never a 64-bit conversion routine. */
 
+#include <math.h>
 #include <stdint.h>
 
 typedef int64_t rig_pos;
@@ -65,21 +66,27 @@ static inline float rig_pos_delta_f(rig_pos d)
 
 /* float32 radians (an increment, a correction) to rig_pos, rounded to nearest: the whole
  * radians and the fraction converted apart by VCVT (which truncates; the rest is rounded
- * here), so the result is within 2^-33 rad plus float32's own rounding of rad; saturated at
- * +/-2^28 rad, NaN gives 0. */
-static inline rig_pos rig_pos_from_f(float rad)
+ * here), so the result is within 2^-33 rad plus float32's own rounding of rad. For
+ * |rad| < 2^28, which the caller has checked (rig_pos_from_f checks it). */
+static inline rig_pos rig_pos_from_f_within(float rad)
 {
-    if (!(rad > -268435456.0f && rad < 268435456.0f)) {
-        return rad > 0.0f ? RIG_POS_MAX : (rad < 0.0f ? RIG_POS_MIN : 0);
-    }
     int32_t whole = (int32_t)rad;        /* toward zero */
     float fraction = rad - (float)whole; /* exact: |fraction| < 1 */
-    float magnitude = (fraction < 0.0f ? -fraction : fraction) * 4294967296.0f; /* exact */
+    float magnitude = fabsf(fraction) * 4294967296.0f; /* exact; fabsf is VABS */
     uint32_t steps = (uint32_t)magnitude; /* < 2^32; truncated */
     /* exact: at or above 2^24, magnitude is a whole number, and steps is it */
     float rest = magnitude - (float)steps;
     rig_pos rounded = (rig_pos)steps + (rest >= 0.5f ? 1 : 0);
     return (rig_pos)whole * 4294967296 + (fraction < 0.0f ? -rounded : rounded);
+}
+
+/* The same for any float: saturated at +/-2^28 rad, NaN gives 0. */
+static inline rig_pos rig_pos_from_f(float rad)
+{
+    if (!(rad > -268435456.0f && rad < 268435456.0f)) {
+        return rad > 0.0f ? RIG_POS_MAX : (rad < 0.0f ? RIG_POS_MIN : 0);
+    }
+    return rig_pos_from_f_within(rad);
 }
 
 #endif

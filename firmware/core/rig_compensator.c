@@ -256,7 +256,7 @@ static rig_pos corrected(rig_pos reference, float correction)
     if (!(correction > -268435456.0f && correction < 268435456.0f)) {
         return RIG_POS_MIN;
     }
-    return reference + rig_pos_from_f(correction);
+    return reference + rig_pos_from_f_within(correction); /* the range checked just now */
 }
 
 rig_pos rig_compensator_step_q(rig_compensator *comp, rig_pos reference)

@@ -1,6 +1,7 @@
 #include "rig_playback.h"
 
 #include "rig_sample_check.h" /* RIG_SAMPLE_ACCEL_TOLERANCE: the samples are held to the same */
+#include <math.h>
 #include <stddef.h>
 #include <string.h>
 
@@ -48,9 +49,12 @@ rig_pos rig_playback_between(const rig_pos *const w[RIG_PLAYBACK_WINDOW], int j,
     return start + rig_pos_from_f(x.along * rig_pos_delta_f(w[x.segment + 1][j] - start));
 }
 
+/* fabsf is the FPU's VABS, one instruction and no library call, where x < 0 ? -x : x is a
+ * compare and a branch at -Os; they differ only in the sign of -0 and of a NaN, which no
+ * caller here has (a rig_pos_delta_f is never -0) or could tell apart in a comparison. */
 static float absf(float x)
 {
-    return x < 0.0f ? -x : x;
+    return fabsf(x);
 }
 
 /* Whether every joint's second difference at x is allowed; Q(x) of each joint in `at` (the

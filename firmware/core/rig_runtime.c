@@ -26,9 +26,12 @@ static double period_s(const rig_runtime *rt)
     return rt->period_s;
 }
 
+/* fabsf is the FPU's VABS, one instruction and no library call, where x < 0 ? -x : x is a
+ * compare and a branch at -Os; they differ only in the sign of -0 and of a NaN, which no
+ * caller here has (a rig_pos_delta_f is never -0) or could tell apart in a comparison. */
 static float absf(float x)
 {
-    return x < 0.0f ? -x : x;
+    return fabsf(x);
 }
 
 static int joints(const rig_runtime *rt)

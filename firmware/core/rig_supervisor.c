@@ -1,5 +1,6 @@
 #include "rig_supervisor.h"
 
+#include <math.h>
 #include <string.h>
 
 rig_stop_category rig_fault_category(rig_fault_reason reason)
@@ -50,9 +51,12 @@ void rig_supervisor_reset(rig_supervisor *sup)
     sup->have_feedback = keep.have_feedback;
 }
 
+/* fabsf is the FPU's VABS, one instruction and no library call, where x < 0 ? -x : x is a
+ * compare and a branch at -Os; they differ only in the sign of -0 and of a NaN, which no
+ * caller here has (a rig_pos_delta_f is never -0) or could tell apart in a comparison. */
 static float absf(float x)
 {
-    return x < 0.0f ? -x : x;
+    return fabsf(x);
 }
 
 static bool raise(rig_fault *event, rig_fault_reason reason, int joint, float value,
