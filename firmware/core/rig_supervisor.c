@@ -81,17 +81,19 @@ static bool raise(rig_fault *event, rig_fault_reason reason, int joint, float va
  *     as t^2) is not taken for a frozen one.
  * Only a driven joint is judged. */
 static bool frozen(rig_supervisor_joint *s, const rig_device_config *config, rig_pos position,
-                   rig_pos last, rig_pos reference, rig_pos commanded, bool judged)
+                   rig_pos last, const rig_pos *reference, const rig_pos *commanded, bool judged)
 {
+    /* r and u by pointer: read only where they are used (by value, GCC at -Os loads both
+     * ahead of the test and keeps them on the stack) */
     if (!judged || position != last) {
         s->unchanged_ticks = 0;
         s->expected_motion = 0.0f;
-        s->reference_at_change = reference;
+        s->reference_at_change = *reference;
         return false;
     }
     s->unchanged_ticks++;
-    s->expected_motion += s->kp_period * absf(rig_pos_delta_f(commanded - position));
-    float travelled = absf(rig_pos_delta_f(reference - s->reference_at_change));
+    s->expected_motion += s->kp_period * absf(rig_pos_delta_f(*commanded - position));
+    float travelled = absf(rig_pos_delta_f(*reference - s->reference_at_change));
     return s->unchanged_ticks >= config->encoder_frozen_ticks &&
            travelled > s->frozen_motion && s->expected_motion > s->frozen_motion;
 }
@@ -118,8 +120,8 @@ bool rig_supervise_feedback(rig_supervisor *sup, const rig_device_config *config
          * (rig_position.h): no position, so never a measurement a hold could copy. */
         bool usable = position > RIG_POS_MIN && position < RIG_POS_MAX;
         if ((reported & (1u << j)) && usable) {
-            if (frozen(s, config, position, sup->feedback.position[j], reference[j],
-                       commanded[j], judged) && !found) {
+            if (frozen(s, config, position, sup->feedback.position[j], &reference[j],
+                       &commanded[j], judged) && !found) {
                 found = raise(event, RIG_FAULT_ENCODER_FROZEN, j, s->expected_motion,
                               s->frozen_motion, s->unchanged_ticks);
             }
