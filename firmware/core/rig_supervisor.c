@@ -190,6 +190,13 @@ bool rig_supervise_position(const rig_device_config *config, const rig_pos *u,
 bool rig_supervise_saturation(rig_supervisor *sup, const rig_device_config *config,
                               uint32_t saturated, const float *volts, rig_fault *event)
 {
+    /* A count is above 0 only for a joint clamped last tick: with none then or now, every
+     * count is 0 and stays 0 (the usual tick). */
+    uint32_t counting = saturated | sup->saturated_last;
+    sup->saturated_last = saturated;
+    if (counting == 0) {
+        return false;
+    }
     for (int j = 0; j < config->joint_count; j++) {
         rig_supervisor_joint *s = &sup->joint[j];
         s->saturated_ticks = (saturated & (1u << j)) ? s->saturated_ticks + 1u : 0u;

@@ -74,6 +74,7 @@ typedef struct rig_supervisor {
     rig_hal_feedback feedback; /* the last measured position of every joint, fresh or not */
     bool have_feedback;        /* every joint has reported at least once */
     bool driven; /* the last tick drove the joints along a reference */
+    uint32_t saturated_last; /* the last tick's clamped joints: those whose saturated_ticks > 0 */
     uint32_t busy_reads, busy_writes; /* HAL calls answered BUSY (retried next tick) */
     uint32_t busy_write_debt; /* BUSY writes not yet paid back by sent ones */
 } rig_supervisor;
