@@ -46,6 +46,45 @@ static void copy_positions(rig_pos *to, const rig_pos *from, int count)
     for (int j = 0; j < count; j++) to[j] = from[j];
 }
 
+/* GCC turns a loop that zeroes fields back into a call of memset (-ftree-loop-distribute-
+ * patterns), which newlib-nano runs as a general loop: some 60 instructions for a struct of
+ * 80 B, where the stores themselves are a dozen STRDs. Only the clears below opt out, and
+ * only with GCC (clang, the fuzz build's compiler, has no such attribute and does not
+ * matter here). */
+#if defined(__GNUC__) && !defined(__clang__)
+#define RIG_STORES_NOT_MEMSET __attribute__((optimize("no-tree-loop-distribute-patterns")))
+#else
+#define RIG_STORES_NOT_MEMSET
+#endif
+
+/* Every field of the feedback at 0 before read_feedback, so that a back-end that does not set
+ * one (a drive fault it has no way to see, the stop it never asks for) reports nothing. */
+RIG_STORES_NOT_MEMSET static void clear_feedback(rig_hal_feedback *fb)
+{
+#pragma GCC unroll 16
+    for (int j = 0; j < RIG_MAX_JOINTS; j++) {
+        fb->position[j] = 0;
+        fb->drive_fault_code[j] = 0;
+    }
+    fb->fresh_mask = 0;
+    fb->drive_fault_mask = 0;
+    fb->stop = RIG_HAL_STOP_NONE;
+    fb->stop_joint = 0;
+    fb->stop_code = 0;
+}
+
+/* Every joint's entries of the command, those past joint_count too, at 0 (0 V), since a
+ * back-end may drive more channels than the device has joints (build_command sets the rest).
+ * A loop: unrolled it is 28 B more flash for a dozen instructions a tick. */
+RIG_STORES_NOT_MEMSET static void clear_command(rig_hal_command *cmd)
+{
+    for (int j = 0; j < RIG_MAX_JOINTS; j++) {
+        cmd->position[j] = 0;
+        cmd->volts[j] = 0.0f;
+    }
+    cmd->halt = false;
+}
+
 /* ---- the sample FIFO ----
  * The port fills it and the tick empties it, possibly from a timer interrupt: the fences keep
  * a sample's bytes ahead of the index that publishes it. The tail is the sample the playback's
@@ -579,7 +618,7 @@ static void read_feedback(rig_runtime *rt)
     copy_positions(rt->previous_measured, rt->supervisor.feedback.position, joints(rt));
     rt->previous_fresh_mask = rt->supervisor.feedback.fresh_mask;
     rig_hal_feedback fb;
-    memset(&fb, 0, sizeof fb);
+    clear_feedback(&fb);
     int status = rt->hal.ops->read_feedback(rt->hal.context, &fb);
     rig_fault event;
     if (rig_supervise_feedback(&rt->supervisor, &rt->config, status, &fb, rt->reference,
@@ -884,17 +923,10 @@ static void safe_command(rig_runtime *rt, rig_hal_command *cmd)
     cmd->halt = rig_fault_category(rt->fault.reason) == RIG_STOP_CATEGORY_0;
 }
 
-/* Every field is set (not cleared whole with memset, which costs newlib-nano a byte loop):
- * every joint's entries, those past joint_count too, at 0 (0 V), since a back-end may drive
- * more channels than the device has joints. */
 static uint16_t build_command(rig_runtime *rt, const rig_pos *u, rig_hal_command *cmd)
 {
     cmd->mode = rt->config.mode;
-    cmd->halt = false;
-    for (int j = 0; j < RIG_MAX_JOINTS; j++) {
-        cmd->position[j] = 0;
-        cmd->volts[j] = 0.0f;
-    }
+    clear_command(cmd);
     uint16_t saturated = 0;
     if (rt->state != RIG_STATE_FAULT) {
         if (rt->config.mode == RIG_OUTPUT_POSITION) {
