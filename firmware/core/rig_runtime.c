@@ -999,7 +999,10 @@ static void fire_events(rig_runtime *rt)
 
 void rig_runtime_tick(rig_runtime *rt)
 {
-    rig_pos u[RIG_MAX_JOINTS]; /* compensate() sets every joint's */
+    /* u in place: compensate() sets every joint's, and from there to the tick's end nothing
+     * reads the last tick's u (supervise_feedback and a stop's end at rest, which do, come
+     * before), so this tick's needs no copy of its own. */
+    rig_pos *u = rt->commanded;
     rig_hal_command cmd;
 
     read_feedback(rt);
@@ -1011,7 +1014,6 @@ void rig_runtime_tick(rig_runtime *rt)
     check_position_limits(rt, u);
     uint16_t saturated = build_command(rt, u, &cmd);
     send_command(rt, &cmd);
-    copy_positions(rt->commanded, u, joints(rt));
     record(rt, u, &cmd, saturated);
     rt->tick++;
 }

@@ -146,7 +146,8 @@ typedef struct rig_runtime {
     rig_pos previous_reference[RIG_MAX_JOINTS]; /* r of the tick before */
     rig_pos hold[RIG_MAX_JOINTS];               /* the position held in IDLE, ARMED (where the
                                                    start ramp begins) and FAULT */
-    rig_pos commanded[RIG_MAX_JOINTS];          /* u of the last tick */
+    rig_pos commanded[RIG_MAX_JOINTS];          /* u of the last tick (the tick computes its
+                                                   own in place, from compensate() on) */
     rig_pos previous_measured[RIG_MAX_JOINTS];  /* theta of the tick before */
     uint32_t previous_fresh_mask;              /* and which joints were fresh then */
     rig_stop_category stopping_category;       /* of the stop under way (STOPPING) */
