@@ -124,16 +124,20 @@ static void fifo_clear(rig_runtime *rt)
  * preview compensator's look-ahead at the current rate. */
 #define STEP_SAMPLES 3u
 
-/* q[playback.index + i] for i < RIG_PLAYBACK_WINDOW; past the plan's end its last sample (the
- * plan is held there). Returns false if a sample the step reads is not queued yet; a missing
- * one repeats the last queued one. */
-static bool fill_window(const rig_runtime *rt, const rig_pos *window[RIG_PLAYBACK_WINDOW])
+/* The window play() takes and the two samples beyond it: the step moves the segment start on
+ * by at most 2, and compensate() then reads the window from there (tick_window). */
+#define TICK_WINDOW (RIG_PLAYBACK_WINDOW + 2)
+
+/* q[playback.index + i] for i < count; past the plan's end its last sample (the plan is held
+ * there). Returns false if a sample the step reads is not queued yet; a missing one repeats
+ * the last queued one. */
+static bool fill_window(const rig_runtime *rt, const rig_pos **window, uint32_t count)
 {
     uint32_t queued = fifo_count(rt);
     uint32_t last = rt->plan_samples - 1u;
     uint32_t last_in_plan = rt->playback.index < last ? last - rt->playback.index : 0u;
     bool complete = true;
-    for (uint32_t i = 0; i < RIG_PLAYBACK_WINDOW; i++) {
+    for (uint32_t i = 0; i < count; i++) {
         uint32_t at = i < last_in_plan ? i : last_in_plan;
         if (at >= queued) {
             complete = complete && i >= STEP_SAMPLES;
@@ -715,15 +719,30 @@ static void end_stop_at_rest(rig_runtime *rt)
     copy_positions(rt->hold, rt->reference, joints(rt));
 }
 
+/* The samples play() took, for compensate() in the same tick. They are the samples it would
+ * find itself: the FIFO's slots from the tail to the head hold what the port pushed, which it
+ * never writes again (push_sample writes only the slot at the head, and only while the FIFO
+ * is not full), and the head does not move within a tick, since the port pushes from its main
+ * loop, which the tick interrupt (or, on Linux, the one thread) does not interleave with. So
+ * with the tail and the index both `moved` on, compensate()'s q[index + i] is sample[moved +
+ * i], the same clamps at the plan's end and the queue's giving the same slot. (A port that
+ * pushed from another core meanwhile would see what it sees when its push comes just after
+ * the tick.) */
+typedef struct tick_window {
+    const rig_pos *sample[TICK_WINDOW];
+    uint32_t moved; /* the segment start's step this tick: compensate()'s window starts there */
+    bool filled;    /* play() filled it (not on the start ramp, nor when it faulted) */
+} tick_window;
+
 /* One tick of the playback along the plan. */
-static void play(rig_runtime *rt)
+static void play(rig_runtime *rt, tick_window *taken)
 {
     if (approaching(rt)) {
         approach(rt); /* short, from rest to rest: a stop or hold takes effect after it */
         return;
     }
-    const rig_pos *window[RIG_PLAYBACK_WINDOW];
-    if (!fill_window(rt, window)) {
+    const rig_pos **window = taken->sample;
+    if (!fill_window(rt, window, TICK_WINDOW)) {
         rig_fault event = {.reason = RIG_FAULT_STOP_OVERRUN, .joint = -1,
                            .value = (float)fifo_count(rt), .limit = RIG_PLAYBACK_WINDOW};
         enter_fault_now(rt, &event);
@@ -743,6 +762,8 @@ static void play(rig_runtime *rt)
         rt->playback.phase = 0.0f;
     }
     rt->fifo_tail = rt->fifo_tail + moved;
+    taken->moved = moved;
+    taken->filled = true;
     copy_positions(rt->reference, rt->playback.position, joints(rt));
 
     if (rt->state == RIG_STATE_RUNNING && rt->playback.index >= last) {
@@ -764,14 +785,14 @@ static void play(rig_runtime *rt)
 }
 
 /* r[k] for this tick, by state. */
-static void advance_reference(rig_runtime *rt)
+static void advance_reference(rig_runtime *rt, tick_window *taken)
 {
     copy_positions(rt->previous_reference, rt->reference, joints(rt));
     switch (rt->state) {
     case RIG_STATE_RUNNING:
     case RIG_STATE_HOLDING:
     case RIG_STATE_STOPPING:
-        play(rt);
+        play(rt, taken);
         break;
     case RIG_STATE_IDLE:
     case RIG_STATE_FAULT:
@@ -812,7 +833,7 @@ static void supervise_following(rig_runtime *rt)
  * (the window and the points one and two ticks on). */
 typedef struct look_ahead_source {
     bool held, ramp;
-    const rig_pos *window[RIG_PLAYBACK_WINDOW];
+    const rig_pos *const *window;
     rig_path_point next[2];
 } look_ahead_source;
 
@@ -829,7 +850,7 @@ static rig_pos look_ahead(const rig_runtime *rt, const look_ahead_source *from, 
     return rig_playback_at(from->window, j, from->next[i]);
 }
 
-static void compensate(rig_runtime *rt, rig_pos *u)
+static void compensate(rig_runtime *rt, tick_window *taken, rig_pos *u)
 {
     if (!tracking(rt->state)) {
         copy_positions(u, rt->reference, joints(rt));
@@ -839,7 +860,13 @@ static void compensate(rig_runtime *rt, rig_pos *u)
     from.held = !moving(rt->state);
     from.ramp = !from.held && approaching(rt);
     if (!from.held && !from.ramp) {
-        (void)fill_window(rt, from.window); /* short near the queue's end: repeats its last one */
+        /* Short near the queue's end: repeats its last one. play() took it unless this is the
+         * tick the start ramp ended. */
+        if (!taken->filled) {
+            (void)fill_window(rt, taken->sample, RIG_PLAYBACK_WINDOW);
+            taken->moved = 0;
+        }
+        from.window = taken->sample + taken->moved;
         from.next[0] = rig_playback_ahead(&rt->playback, 1);
         from.next[1] = rig_playback_ahead(&rt->playback, 2);
     }
@@ -1007,10 +1034,12 @@ void rig_runtime_tick(rig_runtime *rt)
 
     read_feedback(rt);
     take_requests(rt);
-    advance_reference(rt);
+    tick_window taken;
+    taken.filled = false;
+    advance_reference(rt, &taken);
     fire_events(rt);
     supervise_following(rt);
-    compensate(rt, u);
+    compensate(rt, &taken, u);
     check_position_limits(rt, u);
     uint16_t saturated = build_command(rt, u, &cmd);
     send_command(rt, &cmd);
