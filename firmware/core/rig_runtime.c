@@ -40,10 +40,15 @@ static int joints(const rig_runtime *rt)
 }
 
 /* A loop of int64 moves, not memcpy: the tick copies a few positions at a time, eight times
- * a tick, where newlib-nano's memcpy costs some 40 instructions a call (bench_firmware_tick). */
+ * a tick, where newlib-nano's memcpy costs some 40 instructions a call (bench_firmware_tick).
+ * Tested at the bottom (GCC at -Os keeps a for loop's test at the top, a branch more a joint). */
 static void copy_positions(rig_pos *to, const rig_pos *from, int count)
 {
-    for (int j = 0; j < count; j++) to[j] = from[j];
+    if (count <= 0) return;
+    const rig_pos *end = from + count;
+    do {
+        *to++ = *from++;
+    } while (from != end);
 }
 
 /* GCC turns a loop that zeroes fields back into a call of memset (-ftree-loop-distribute-
