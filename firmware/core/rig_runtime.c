@@ -835,9 +835,12 @@ static void supervise_following(rig_runtime *rt)
 
 /* Where the compensators' look-ahead comes from this tick, the same for every joint: the
  * reference held outside a motion, the start ramp, or the plan ahead at the current rate
- * (the window and the points one and two ticks on). */
+ * (the window and the points one and two ticks on). When the value at a point is a row of
+ * positions as it is, the reference held or a sample itself (rig_playback_at's case without
+ * a call, the plan at rate 1), `row` is that row, found once for all joints. */
 typedef struct look_ahead_source {
-    bool held, ramp;
+    bool ramp;
+    const rig_pos *row[2];
     const rig_pos *const *window;
     rig_path_point next[2];
 } look_ahead_source;
@@ -846,13 +849,13 @@ typedef struct look_ahead_source {
  * r[k+2] too). */
 static rig_pos look_ahead(const rig_runtime *rt, const look_ahead_source *from, int j, int i)
 {
-    if (from->held) {
-        return rt->reference[j];
+    if (from->row[i] != NULL) {
+        return from->row[i][j];
     }
     if (from->ramp) {
         return approach_at(rt, j, rt->approach_tick + (uint32_t)i + 1u);
     }
-    return rig_playback_at(from->window, j, from->next[i]);
+    return rig_playback_between(from->window, j, from->next[i]);
 }
 
 static void compensate(rig_runtime *rt, tick_window *taken, rig_pos *u)
@@ -862,9 +865,10 @@ static void compensate(rig_runtime *rt, tick_window *taken, rig_pos *u)
         return;
     }
     look_ahead_source from;
-    from.held = !moving(rt->state);
-    from.ramp = !from.held && approaching(rt);
-    if (!from.held && !from.ramp) {
+    bool held = !moving(rt->state);
+    from.ramp = !held && approaching(rt);
+    from.row[0] = from.row[1] = held ? rt->reference : NULL;
+    if (!held && !from.ramp) {
         /* Short near the queue's end: repeats its last one. play() took it unless this is the
          * tick the start ramp ended. */
         if (!taken->filled) {
@@ -872,8 +876,12 @@ static void compensate(rig_runtime *rt, tick_window *taken, rig_pos *u)
             taken->moved = 0;
         }
         from.window = taken->sample + taken->moved;
-        from.next[0] = rig_playback_ahead(&rt->playback, 1);
-        from.next[1] = rig_playback_ahead(&rt->playback, 2);
+        for (int i = 0; i < 2; i++) {
+            from.next[i] = rig_playback_ahead(&rt->playback, i + 1);
+            if (from.next[i].along == 0.0f) {
+                from.row[i] = from.window[from.next[i].segment];
+            }
+        }
     }
     for (int j = 0; j < joints(rt); j++) {
         rig_compensator *comp = &rt->compensator[j];
