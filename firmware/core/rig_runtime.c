@@ -52,10 +52,10 @@ static void copy_positions(rig_pos *to, const rig_pos *from, int count)
 }
 
 /* GCC turns a loop that zeroes fields back into a call of memset (-ftree-loop-distribute-
- * patterns), which newlib-nano runs as a general loop: some 60 instructions for a struct of
- * 80 B, where the stores themselves are a dozen STRDs. Only the clears below opt out, and
- * only with GCC (clang, the fuzz build's compiler, has no such attribute and does not
- * matter here). */
+ * patterns), which newlib-nano runs as a general loop: some 60 instructions for the 88 B of
+ * the feedback (6 joints), where the stores themselves are a dozen STRDs. Only the clears
+ * below opt out, and only with GCC (clang, the fuzz build's compiler, has no such attribute
+ * and does not matter here). */
 #if defined(__GNUC__) && !defined(__clang__)
 #define RIG_STORES_NOT_MEMSET __attribute__((optimize("no-tree-loop-distribute-patterns")))
 #else
@@ -80,7 +80,7 @@ RIG_STORES_NOT_MEMSET static void clear_feedback(rig_hal_feedback *fb)
 
 /* Every joint's entries of the command, those past joint_count too, at 0 (0 V), since a
  * back-end may drive more channels than the device has joints (build_command sets the rest).
- * A loop: unrolled it is 28 B more flash for a dozen instructions a tick. */
+ * A loop: unrolled it is 28 B more flash for 15 instructions a tick. */
 RIG_STORES_NOT_MEMSET static void clear_command(rig_hal_command *cmd)
 {
     for (int j = 0; j < RIG_MAX_JOINTS; j++) {
