@@ -40,10 +40,54 @@ static int joints(const rig_runtime *rt)
 }
 
 /* A loop of int64 moves, not memcpy: the tick copies a few positions at a time, eight times
- * a tick, where newlib-nano's memcpy costs some 40 instructions a call (bench_firmware_tick). */
+ * a tick, where newlib-nano's memcpy costs some 40 instructions a call (bench_firmware_tick).
+ * Tested at the bottom (GCC at -Os keeps a for loop's test at the top, a branch more a joint). */
 static void copy_positions(rig_pos *to, const rig_pos *from, int count)
 {
-    for (int j = 0; j < count; j++) to[j] = from[j];
+    if (count <= 0) return;
+    const rig_pos *end = from + count;
+    do {
+        *to++ = *from++;
+    } while (from != end);
+}
+
+/* GCC turns a loop that zeroes fields back into a call of memset (-ftree-loop-distribute-
+ * patterns), which newlib-nano runs as a general loop: some 60 instructions for the 88 B of
+ * the feedback (6 joints), where the stores themselves are a dozen STRDs. Only the clears
+ * below opt out, and only with GCC (clang, the fuzz build's compiler, has no such attribute
+ * and does not matter here). */
+#if defined(__GNUC__) && !defined(__clang__)
+#define RIG_STORES_NOT_MEMSET __attribute__((optimize("no-tree-loop-distribute-patterns")))
+#else
+#define RIG_STORES_NOT_MEMSET
+#endif
+
+/* Every field of the feedback at 0 before read_feedback, so that a back-end that does not set
+ * one (a drive fault it has no way to see, the stop it never asks for) reports nothing. */
+RIG_STORES_NOT_MEMSET static void clear_feedback(rig_hal_feedback *fb)
+{
+#pragma GCC unroll 16
+    for (int j = 0; j < RIG_MAX_JOINTS; j++) {
+        fb->position[j] = 0;
+        fb->drive_fault_code[j] = 0;
+    }
+    fb->fresh_mask = 0;
+    fb->drive_fault_mask = 0;
+    fb->stop = RIG_HAL_STOP_NONE;
+    fb->stop_joint = 0;
+    fb->stop_code = 0;
+}
+
+/* Every joint's entries of the command, those past joint_count too, at 0 (0 V), since a
+ * back-end may drive more channels than the device has joints (build_command sets the rest).
+ * A loop: unrolled it is 28 B more flash for 15 instructions a tick. */
+RIG_STORES_NOT_MEMSET static void clear_command(rig_hal_command *cmd)
+{
+    for (int j = 0; j < RIG_MAX_JOINTS; j++) {
+        cmd->position[j] = 0;
+        cmd->volts[j] = 0.0f;
+    }
+    cmd->halt = false;
 }
 
 /* ---- the sample FIFO ----
@@ -85,16 +129,20 @@ static void fifo_clear(rig_runtime *rt)
  * preview compensator's look-ahead at the current rate. */
 #define STEP_SAMPLES 3u
 
-/* q[playback.index + i] for i < RIG_PLAYBACK_WINDOW; past the plan's end its last sample (the
- * plan is held there). Returns false if a sample the step reads is not queued yet; a missing
- * one repeats the last queued one. */
-static bool fill_window(const rig_runtime *rt, const rig_pos *window[RIG_PLAYBACK_WINDOW])
+/* The window play() takes and the two samples beyond it: the step moves the segment start on
+ * by at most 2, and compensate() then reads the window from there (tick_window). */
+#define TICK_WINDOW (RIG_PLAYBACK_WINDOW + 2)
+
+/* q[playback.index + i] for i < count; past the plan's end its last sample (the plan is held
+ * there). Returns false if a sample the step reads is not queued yet; a missing one repeats
+ * the last queued one. */
+static bool fill_window(const rig_runtime *rt, const rig_pos **window, uint32_t count)
 {
     uint32_t queued = fifo_count(rt);
     uint32_t last = rt->plan_samples - 1u;
     uint32_t last_in_plan = rt->playback.index < last ? last - rt->playback.index : 0u;
     bool complete = true;
-    for (uint32_t i = 0; i < RIG_PLAYBACK_WINDOW; i++) {
+    for (uint32_t i = 0; i < count; i++) {
         uint32_t at = i < last_in_plan ? i : last_in_plan;
         if (at >= queued) {
             complete = complete && i >= STEP_SAMPLES;
@@ -579,7 +627,7 @@ static void read_feedback(rig_runtime *rt)
     copy_positions(rt->previous_measured, rt->supervisor.feedback.position, joints(rt));
     rt->previous_fresh_mask = rt->supervisor.feedback.fresh_mask;
     rig_hal_feedback fb;
-    memset(&fb, 0, sizeof fb);
+    clear_feedback(&fb);
     int status = rt->hal.ops->read_feedback(rt->hal.context, &fb);
     rig_fault event;
     if (rig_supervise_feedback(&rt->supervisor, &rt->config, status, &fb, rt->reference,
@@ -676,15 +724,30 @@ static void end_stop_at_rest(rig_runtime *rt)
     copy_positions(rt->hold, rt->reference, joints(rt));
 }
 
+/* The samples play() took, for compensate() in the same tick. They are the samples it would
+ * find itself: the FIFO's slots from the tail to the head hold what the port pushed, which it
+ * never writes again (push_sample writes only the slot at the head, and only while the FIFO
+ * is not full), and the head does not move within a tick, since the port pushes from its main
+ * loop, which the tick interrupt (or, on Linux, the one thread) does not interleave with. So
+ * with the tail and the index both `moved` on, compensate()'s q[index + i] is sample[moved +
+ * i], the same clamps at the plan's end and the queue's giving the same slot. (A port that
+ * pushed from another core meanwhile would see what it sees when its push comes just after
+ * the tick.) */
+typedef struct tick_window {
+    const rig_pos *sample[TICK_WINDOW];
+    uint32_t moved; /* the segment start's step this tick: compensate()'s window starts there */
+    bool filled;    /* play() filled it (not on the start ramp, nor when it faulted) */
+} tick_window;
+
 /* One tick of the playback along the plan. */
-static void play(rig_runtime *rt)
+static void play(rig_runtime *rt, tick_window *taken)
 {
     if (approaching(rt)) {
         approach(rt); /* short, from rest to rest: a stop or hold takes effect after it */
         return;
     }
-    const rig_pos *window[RIG_PLAYBACK_WINDOW];
-    if (!fill_window(rt, window)) {
+    const rig_pos **window = taken->sample;
+    if (!fill_window(rt, window, TICK_WINDOW)) {
         rig_fault event = {.reason = RIG_FAULT_STOP_OVERRUN, .joint = -1,
                            .value = (float)fifo_count(rt), .limit = RIG_PLAYBACK_WINDOW};
         enter_fault_now(rt, &event);
@@ -704,6 +767,8 @@ static void play(rig_runtime *rt)
         rt->playback.phase = 0.0f;
     }
     rt->fifo_tail = rt->fifo_tail + moved;
+    taken->moved = moved;
+    taken->filled = true;
     copy_positions(rt->reference, rt->playback.position, joints(rt));
 
     if (rt->state == RIG_STATE_RUNNING && rt->playback.index >= last) {
@@ -725,14 +790,14 @@ static void play(rig_runtime *rt)
 }
 
 /* r[k] for this tick, by state. */
-static void advance_reference(rig_runtime *rt)
+static void advance_reference(rig_runtime *rt, tick_window *taken)
 {
     copy_positions(rt->previous_reference, rt->reference, joints(rt));
     switch (rt->state) {
     case RIG_STATE_RUNNING:
     case RIG_STATE_HOLDING:
     case RIG_STATE_STOPPING:
-        play(rt);
+        play(rt, taken);
         break;
     case RIG_STATE_IDLE:
     case RIG_STATE_FAULT:
@@ -770,10 +835,13 @@ static void supervise_following(rig_runtime *rt)
 
 /* Where the compensators' look-ahead comes from this tick, the same for every joint: the
  * reference held outside a motion, the start ramp, or the plan ahead at the current rate
- * (the window and the points one and two ticks on). */
+ * (the window and the points one and two ticks on). When the value at a point is a row of
+ * positions as it is, the reference held or a sample itself (rig_playback_at's case without
+ * a call, the plan at rate 1), `row` is that row, found once for all joints. */
 typedef struct look_ahead_source {
-    bool held, ramp;
-    const rig_pos *window[RIG_PLAYBACK_WINDOW];
+    bool ramp;
+    const rig_pos *row[2];
+    const rig_pos *const *window;
     rig_path_point next[2];
 } look_ahead_source;
 
@@ -781,28 +849,39 @@ typedef struct look_ahead_source {
  * r[k+2] too). */
 static rig_pos look_ahead(const rig_runtime *rt, const look_ahead_source *from, int j, int i)
 {
-    if (from->held) {
-        return rt->reference[j];
+    if (from->row[i] != NULL) {
+        return from->row[i][j];
     }
     if (from->ramp) {
         return approach_at(rt, j, rt->approach_tick + (uint32_t)i + 1u);
     }
-    return rig_playback_at(from->window, j, from->next[i]);
+    return rig_playback_between(from->window, j, from->next[i]);
 }
 
-static void compensate(rig_runtime *rt, rig_pos *u)
+static void compensate(rig_runtime *rt, tick_window *taken, rig_pos *u)
 {
     if (!tracking(rt->state)) {
         copy_positions(u, rt->reference, joints(rt));
         return;
     }
     look_ahead_source from;
-    from.held = !moving(rt->state);
-    from.ramp = !from.held && approaching(rt);
-    if (!from.held && !from.ramp) {
-        (void)fill_window(rt, from.window); /* short near the queue's end: repeats its last one */
-        from.next[0] = rig_playback_ahead(&rt->playback, 1);
-        from.next[1] = rig_playback_ahead(&rt->playback, 2);
+    bool held = !moving(rt->state);
+    from.ramp = !held && approaching(rt);
+    from.row[0] = from.row[1] = held ? rt->reference : NULL;
+    if (!held && !from.ramp) {
+        /* Short near the queue's end: repeats its last one. play() took it unless this is the
+         * tick the start ramp ended. */
+        if (!taken->filled) {
+            (void)fill_window(rt, taken->sample, RIG_PLAYBACK_WINDOW);
+            taken->moved = 0;
+        }
+        from.window = taken->sample + taken->moved;
+        for (int i = 0; i < 2; i++) {
+            from.next[i] = rig_playback_ahead(&rt->playback, i + 1);
+            if (from.next[i].along == 0.0f) {
+                from.row[i] = from.window[from.next[i].segment];
+            }
+        }
     }
     for (int j = 0; j < joints(rt); j++) {
         rig_compensator *comp = &rt->compensator[j];
@@ -884,17 +963,10 @@ static void safe_command(rig_runtime *rt, rig_hal_command *cmd)
     cmd->halt = rig_fault_category(rt->fault.reason) == RIG_STOP_CATEGORY_0;
 }
 
-/* Every field is set (not cleared whole with memset, which costs newlib-nano a byte loop):
- * every joint's entries, those past joint_count too, at 0 (0 V), since a back-end may drive
- * more channels than the device has joints. */
 static uint16_t build_command(rig_runtime *rt, const rig_pos *u, rig_hal_command *cmd)
 {
     cmd->mode = rt->config.mode;
-    cmd->halt = false;
-    for (int j = 0; j < RIG_MAX_JOINTS; j++) {
-        cmd->position[j] = 0;
-        cmd->volts[j] = 0.0f;
-    }
+    clear_command(cmd);
     uint16_t saturated = 0;
     if (rt->state != RIG_STATE_FAULT) {
         if (rt->config.mode == RIG_OUTPUT_POSITION) {
@@ -967,19 +1039,23 @@ static void fire_events(rig_runtime *rt)
 
 void rig_runtime_tick(rig_runtime *rt)
 {
-    rig_pos u[RIG_MAX_JOINTS]; /* compensate() sets every joint's */
+    /* u in place: compensate() sets every joint's, and from there to the tick's end nothing
+     * reads the last tick's u (supervise_feedback and a stop's end at rest, which do, come
+     * before), so this tick's needs no copy of its own. */
+    rig_pos *u = rt->commanded;
     rig_hal_command cmd;
 
     read_feedback(rt);
     take_requests(rt);
-    advance_reference(rt);
+    tick_window taken;
+    taken.filled = false;
+    advance_reference(rt, &taken);
     fire_events(rt);
     supervise_following(rt);
-    compensate(rt, u);
+    compensate(rt, &taken, u);
     check_position_limits(rt, u);
     uint16_t saturated = build_command(rt, u, &cmd);
     send_command(rt, &cmd);
-    copy_positions(rt->commanded, u, joints(rt));
     record(rt, u, &cmd, saturated);
     rt->tick++;
 }
