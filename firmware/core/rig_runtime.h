@@ -24,7 +24,9 @@
  *   - rig_runtime_tick: the tick context only.
  *   - rig_runtime_push_sample, rig_runtime_fifo_space: the main loop, any time, concurrently
  *     with the tick: the FIFO is single-producer (push) single-consumer (tick), each index
- *     written by one side only, with fences between a sample's bytes and its index.
+ *     written by one side only, with fences between a sample's bytes and its index. Never
+ *     from within a tick (a HAL callback): the tick takes its window of samples once and uses
+ *     it for the playback and the compensator's look-ahead alike.
  *   - rig_runtime_request_stop/hold/resume, rig_runtime_set_feed_override: the main loop,
  *     any time. They only post a request (a counter or a 32-bit word that only the caller
  *     writes); the next tick acts on it, so they never race with the tick's state.

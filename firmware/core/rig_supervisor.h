@@ -104,7 +104,9 @@ bool rig_supervise_position(const rig_device_config *config, const rig_pos *u,
 /* Counts each joint's clamped ticks in a row (bit j of saturated: joint j's command was
  * clamped to the bound, volts[j] what was sent); an event for the first joint whose count
  * reaches the limit, the bound its limit. All joints at once: the runtime takes only the
- * first event of a tick's (raise_event keeps the first cause). */
+ * first event of a tick's (raise_event keeps the first cause). The only writer of the
+ * counts: it skips the joints when none was clamped this tick or the last, since every count
+ * is then 0, so a count must never be set anywhere else. */
 bool rig_supervise_saturation(rig_supervisor *sup, const rig_device_config *config,
                               uint32_t saturated, const float *volts, rig_fault *event);
 
