@@ -15,7 +15,9 @@
  * Conversions from and to double (the taught data on disk, the Linux HALs' physics, reports)
  * are made outside the tick: at init, in push_sample, in the back-ends, in the main loop. The
  * float conversions below use only what the FPU does itself (VCVT between float32 and 32-bit
- * integers), never a 64-bit conversion routine. */
+ * integers), never a 64-bit conversion routine. The tick takes |x| of a float32 as fabsf, the
+ * FPU's VABS (x < 0 ? -x : x is a compare and a branch at -Os); the two differ only in the
+ * sign of -0 and of a NaN, which no comparison tells apart. */
 
 #include <math.h>
 #include <stdint.h>

@@ -49,14 +49,6 @@ rig_pos rig_playback_between(const rig_pos *const w[RIG_PLAYBACK_WINDOW], int j,
     return start + rig_pos_from_f(x.along * rig_pos_delta_f(w[x.segment + 1][j] - start));
 }
 
-/* fabsf is the FPU's VABS, one instruction and no library call, where x < 0 ? -x : x is a
- * compare and a branch at -Os; they differ only in the sign of -0 and of a NaN, which no
- * caller here has (a rig_pos_delta_f is never -0) or could tell apart in a comparison. */
-static float absf(float x)
-{
-    return fabsf(x);
-}
-
 /* Whether every joint's second difference at x is allowed; Q(x) of each joint in `at` (the
  * usual case goes on with them, rather than computing them again). */
 static int allowed(const rig_playback *p, const rig_pos *const w[RIG_PLAYBACK_WINDOW], float x,
@@ -66,7 +58,7 @@ static int allowed(const rig_playback *p, const rig_pos *const w[RIG_PLAYBACK_WI
     for (int j = 0; j < p->joint_count; j++) {
         at[j] = rig_playback_at(w, j, point);
         float second = rig_pos_delta_f(at[j] - 2 * p->position[j] + p->previous[j]);
-        if (!(absf(second) <= share * p->step_allowed[j])) {
+        if (!(fabsf(second) <= share * p->step_allowed[j])) {
             return 0;
         }
     }
@@ -87,7 +79,7 @@ static int allowed_interval(const rig_playback *p, const rig_pos *const w[RIG_PL
          * and the rounding of x times the segment, both relative to the segment's length;
          * and, absolute, rig_pos_from_f's rounding of r (2^-33 rad) in each of the second
          * difference's terms, with room to spare (4 steps of 2^-32 rad). */
-        float limit = share * p->step_limit[j] - absf(slope) * 1e-6f - 4.0f * RIG_POS_RAD_F;
+        float limit = share * p->step_limit[j] - fabsf(slope) * 1e-6f - 4.0f * RIG_POS_RAD_F;
         limit = limit > 0.0f ? limit : 0.0f;
         float below = predicted - limit;
         float above = predicted + limit;
@@ -129,7 +121,7 @@ static float choose(const rig_playback *p, const rig_pos *const w[RIG_PLAYBACK_W
         float hi = last < (float)s + 1.0f ? last : (float)s + 1.0f;
         if (lo > hi || !allowed_interval(p, w, s, share, &lo, &hi)) continue;
         float x = clamp(wanted, lo, hi);
-        if (best < 0.0f || absf(x - wanted) < absf(best - wanted)) best = x;
+        if (best < 0.0f || fabsf(x - wanted) < fabsf(best - wanted)) best = x;
     }
     /* Rounding can empty both intervals at an edge, and a share below 1 can ask for less than
      * the plan itself needs; the constant rate is always within the full limits. */

@@ -26,14 +26,6 @@ static double period_s(const rig_runtime *rt)
     return rt->period_s;
 }
 
-/* fabsf is the FPU's VABS, one instruction and no library call, where x < 0 ? -x : x is a
- * compare and a branch at -Os; they differ only in the sign of -0 and of a NaN, which no
- * caller here has (a rig_pos_delta_f is never -0) or could tell apart in a comparison. */
-static float absf(float x)
-{
-    return fabsf(x);
-}
-
 static int joints(const rig_runtime *rt)
 {
     return rt->config.joint_count;
@@ -713,7 +705,7 @@ static void end_stop_at_rest(rig_runtime *rt)
             const struct rig_tick_joint *c = &rt->joint[j];
             float w = c->kp * rig_pos_delta_f(rt->commanded[j] - measured[j]);
             float speed = rig_pos_delta_f(measured[j] - rt->previous_measured[j]) * rt->rate_hz;
-            settled = settled && absf(w) <= c->settled && absf(speed) <= c->settled;
+            settled = settled && fabsf(w) <= c->settled && fabsf(speed) <= c->settled;
         }
         rt->settle_ticks++;
         if (!settled && rt->settle_ticks < rt->settle_timeout_ticks) {
@@ -937,7 +929,7 @@ static uint16_t velocity_command(rig_runtime *rt, const rig_pos *u, rig_hal_comm
         if (rt->state != RIG_STATE_IDLE) {
             volts = c->volts_per_rad * rig_pos_delta_f(u[j] - rt->supervisor.feedback.position[j]);
         }
-        if (absf(volts) > c->volts_limit) {
+        if (fabsf(volts) > c->volts_limit) {
             volts = volts < 0.0f ? -c->volts_limit : c->volts_limit;
             saturated = (uint16_t)(saturated | (1u << j));
         }

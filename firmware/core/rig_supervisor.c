@@ -51,14 +51,6 @@ void rig_supervisor_reset(rig_supervisor *sup)
     sup->have_feedback = keep.have_feedback;
 }
 
-/* fabsf is the FPU's VABS, one instruction and no library call, where x < 0 ? -x : x is a
- * compare and a branch at -Os; they differ only in the sign of -0 and of a NaN, which no
- * caller here has (a rig_pos_delta_f is never -0) or could tell apart in a comparison. */
-static float absf(float x)
-{
-    return fabsf(x);
-}
-
 static bool raise(rig_fault *event, rig_fault_reason reason, int joint, float value,
                   float limit, uint32_t detail)
 {
@@ -92,8 +84,8 @@ static bool frozen(rig_supervisor_joint *s, const rig_device_config *config, rig
         return false;
     }
     s->unchanged_ticks++;
-    s->expected_motion += s->kp_period * absf(rig_pos_delta_f(*commanded - position));
-    float travelled = absf(rig_pos_delta_f(*reference - s->reference_at_change));
+    s->expected_motion += s->kp_period * fabsf(rig_pos_delta_f(*commanded - position));
+    float travelled = fabsf(rig_pos_delta_f(*reference - s->reference_at_change));
     return s->unchanged_ticks >= config->encoder_frozen_ticks &&
            travelled > s->frozen_motion && s->expected_motion > s->frozen_motion;
 }
@@ -162,7 +154,7 @@ bool rig_supervise_following(const rig_supervisor *sup, const rig_device_config 
                              const rig_pos *reference, float scale, rig_fault *event)
 {
     for (int j = 0; j < config->joint_count; j++) {
-        float error = absf(rig_pos_delta_f(reference[j] - sup->feedback.position[j]));
+        float error = fabsf(rig_pos_delta_f(reference[j] - sup->feedback.position[j]));
         float limit = sup->joint[j].following_limit * scale;
         if (!(error <= limit)) {
             return raise(event, RIG_FAULT_FOLLOWING_ERROR, j, error, limit, 0);
@@ -205,7 +197,7 @@ bool rig_supervise_saturation(rig_supervisor *sup, const rig_device_config *conf
         /* A count of at least 1 (the limit's least) is a command clamped this tick: its
          * magnitude is the bound itself. */
         if (sup->joint[j].saturated_ticks >= config->saturation_fault_ticks) {
-            return raise(event, RIG_FAULT_SATURATION, j, volts[j], absf(volts[j]), 0);
+            return raise(event, RIG_FAULT_SATURATION, j, volts[j], fabsf(volts[j]), 0);
         }
     }
     return false;
