@@ -137,7 +137,7 @@ static int choose_range(rig_comedi_hal *hal, comedi_t *device, unsigned subdevic
                     "exist (the channel has %d ranges)", path, subdevice, channel, wanted, count);
     }
     int best = -1;
-    double best_width = INFINITY;
+    double best_width = (double)INFINITY; /* float in C11: -Wdouble-promotion under clang */
     for (int r = 0; r < count; r++) {
         if (wanted != RIG_COMEDI_FIND && r != wanted) continue;
         const comedi_range *range = hal->lib->get_range(device, subdevice, channel, (unsigned)r);
@@ -208,7 +208,7 @@ static lsampl_t volts_to_raw(const rig_comedi_converter *c, double volts)
 /* NaN for a reading at either end of the range (the input is out of range). */
 static double raw_to_volts(const rig_comedi_converter *c, lsampl_t raw)
 {
-    if (raw == 0 || raw >= c->maxdata) return NAN;
+    if (raw == 0 || raw >= c->maxdata) return (double)NAN;
     if (c->soft_calibrated) return comedi_to_physical(raw, &c->polynomial);
     comedi_range range = c->range_volts;
     return comedi_to_phys(raw, &range, c->maxdata);
