@@ -22,13 +22,18 @@ int rig_can_hal_stop_now(const rig_can_hal *hal)
     int rc = 0;
     uint32_t waits = 0;
     rig_can_frame f;
+    unsigned stops = 0;
     /* Every started axis' RPDO, then (a == RIG_MAX_JOINTS) the SYNC, last: the RPDOs are
-     * synchronous, a drive takes them at the SYNC. A raw socket keeps its frames in order. */
+     * synchronous, a drive takes them at the SYNC. A raw socket keeps its frames in order.
+     * No started axis, no SYNC either: it would only make the drives act on what they hold. */
     for (int a = 0; a <= (int)RIG_MAX_JOINTS && rc == 0; a++) {
         if (a == (int)RIG_MAX_JOINTS) {
+            if (stops == 0) break;
             rig_can_master_next_sync(&hal->master, &f);
         } else if (!rig_can_master_stop_rpdo(&hal->master, a, &f)) {
             continue;
+        } else {
+            stops++;
         }
         /* A full transmit queue (this cycle's frames still in it, a short txqueuelen):
          * 1 ms waits, RIG_CAN_HAL_STOP_WAIT_MS in all. poll() without descriptors is the

@@ -220,6 +220,26 @@ static void stop_now_sends_the_masters_stop_frames_in_order(void **state)
     assert_int_equal(hal.can.tx_frames, 0);
 }
 
+/* Open, no axis started yet (booting, being configured): no quick stop, and no SYNC either,
+ * which would only make the drives act on what they hold. */
+static void stop_now_sends_no_sync_without_a_started_axis(void **state)
+{
+    (void)state;
+    started_axes();
+    for (int a = 0; a < 3; a++) {
+        hal.master.axis[a].started = false;
+    }
+    assert_int_equal(rig_can_hal_stop_now(&hal), 0);
+    assert_int_equal(fake.write_calls, 0);
+    assert_int_equal(fake.sent_count, 0);
+    /* One started axis again: its quick stop, then the SYNC. */
+    hal.master.axis[2].started = true;
+    assert_int_equal(rig_can_hal_stop_now(&hal), 0);
+    assert_int_equal(fake.sent_count, 2);
+    assert_int_equal(fake.sent[0].id, 0x203);
+    assert_int_equal(fake.sent[1].id, 0x080);
+}
+
 static void stop_now_waits_out_a_full_queue_then_gives_up(void **state)
 {
     (void)state;
@@ -276,6 +296,7 @@ int main(void)
         cmocka_unit_test(position_only),
         cmocka_unit_test(lockstep_waits_then_times_out),
         cmocka_unit_test(stop_now_sends_the_masters_stop_frames_in_order),
+        cmocka_unit_test(stop_now_sends_no_sync_without_a_started_axis),
         cmocka_unit_test(stop_now_waits_out_a_full_queue_then_gives_up),
         cmocka_unit_test(stop_now_sends_nothing_without_an_open_hal),
     };

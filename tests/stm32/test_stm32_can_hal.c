@@ -344,6 +344,21 @@ static void a_fatal_error_quick_stops_every_drive_then_leaves_the_bus(void **sta
     assert_int_equal(stm32f4_bxcan_send(&b.dev, &b.seen[0]), -ENETDOWN);
 }
 
+/* A fatal error before any drive was started (booting, being configured): no quick stop to
+ * send, and no SYNC either, which would only make the drives act on what they hold. */
+static void a_fatal_error_before_any_drive_started_sends_nothing(void **state)
+{
+    (void)state;
+    assert_int_equal(open_bench(false), RIG_HAL_OK);
+    for (int a = 0; a < AXES; a++) {
+        assert_false(b.hal.master.axis[a].started);
+    }
+    (void)stop_now_polls(0);
+    assert_int_equal(b.seen_count, 0);
+    assert_true(b.model.init); /* off the bus all the same */
+    assert_false(b.dev.open);
+}
+
 /* The fault strikes inside a tick, after write_command queued its frames, before the bus
  * carried them: three mailboxes pending (RPDOs with the new targets), the SYNC in the ring. */
 static void a_fault_mid_cycle_aborts_the_cycle_and_stops_at_the_target_encoded_last(void **state)
@@ -426,6 +441,7 @@ int main(void)
         cmocka_unit_test(bus_off_stops_the_master_with_an_io_error),
         cmocka_unit_test(an_absent_controller_fails_open_with_no_device),
         cmocka_unit_test(a_fatal_error_quick_stops_every_drive_then_leaves_the_bus),
+        cmocka_unit_test(a_fatal_error_before_any_drive_started_sends_nothing),
         cmocka_unit_test(a_fault_mid_cycle_aborts_the_cycle_and_stops_at_the_target_encoded_last),
         cmocka_unit_test(the_fatal_path_is_bounded_on_a_bus_that_never_acknowledges),
         cmocka_unit_test(the_fatal_path_is_bounded_without_a_controller),

@@ -167,12 +167,17 @@ int stm32f4_can_socketcan_stop_now(stm32f4_bxcan *dev, const rig_can_master *mas
         stm32f4_bxcan_abort_pending(dev); /* this cycle's frames, if any: superseded */
         rc = 0;
         rig_can_frame f;
-        /* Every started axis' RPDO, then (a == RIG_MAX_JOINTS) the SYNC: last, with TXFP. */
+        unsigned stops = 0;
+        /* Every started axis' RPDO, then (a == RIG_MAX_JOINTS) the SYNC: last, with TXFP.
+         * No started axis, no SYNC either (rig_can_hal_stop_now's reason). */
         for (int a = 0; a <= (int)RIG_MAX_JOINTS && rc == 0; a++) {
             if (a == (int)RIG_MAX_JOINTS) {
+                if (stops == 0) break;
                 rig_can_master_next_sync(master, &f);
             } else if (!rig_can_master_stop_rpdo(master, a, &f)) {
                 continue;
+            } else {
+                stops++;
             }
             rc = stm32f4_bxcan_send_direct(dev, &f, &polls);
         }
