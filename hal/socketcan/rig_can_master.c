@@ -289,8 +289,11 @@ static void plan_start_up(const rig_can_master_config *c, const rig_can_axis_con
     /* The ramp of every stop the master leaves to the drive: the fault's and the halt's quick
      * stop, the fatal path's, the consumer's 0x6007 (which acts only in operation enabled, so
      * after the consumer is armed is soon enough). Last, so one call: between 0x605A and
-     * 0x1016:01 the compiler makes it two, 12 B more on the M4. */
+     * 0x1016:01 the compiler makes it two, 12 B more on the M4. Then read back: a drive that
+     * took the write but keeps another ramp (clamped to its own range, or in other units)
+     * would stop faster than the joint's limit, or longer than the plan's stop reserve. */
     plan_write(s, RIG_CO_OBJ_QUICK_STOP_DECEL, 0, 4, ac->quick_stop_decel);
+    plan_check(s, RIG_CO_OBJ_QUICK_STOP_DECEL, 0, ac->quick_stop_decel, 0xFFFFFFFFu);
 }
 
 /* Request k of axis a's start-up in *out; -1 past its end. */

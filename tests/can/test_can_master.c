@@ -123,7 +123,7 @@ static void startup_sequence_byte_for_byte(void **state)
      * COB-ID valid) for RPDO1 then TPDO1, then the mode, its read-back, the period, the
      * heartbeat, the drive's supervision of the master (abort connection, quick stop option,
      * consumer heartbeat), and the quick stop's ramp. A write is answered 0x60, the read of
-     * 0x6061 with 8. */
+     * 0x6061 with 8, that of 0x6085 with the ramp written. */
     static const uint8_t sdo[][8] = {
         {0x23, 0x00, 0x14, 0x01, 0x05, 0x02, 0x00, 0x80}, /* 0x1400:01 = 0x80000205 */
         {0x2F, 0x00, 0x16, 0x00, 0x00, 0, 0, 0},          /* 0x1600:00 = 0 */
@@ -148,6 +148,7 @@ static void startup_sequence_byte_for_byte(void **state)
         {0x2B, 0x5A, 0x60, 0x00, 0x02, 0, 0, 0},          /* 0x605A = 2 */
         {0x23, 0x16, 0x10, 0x01, 0x5E, 0x01, 0x7F, 0x00}, /* 0x1016:01: node 127, 350 ms */
         {0x23, 0x85, 0x60, 0x00, 0x39, 0x30, 0x00, 0x00}, /* 0x6085 = 12345 counts/s^2 */
+        {0x40, 0x85, 0x60, 0x00, 0, 0, 0, 0},             /* and read back */
     };
     for (size_t i = 0; i < sizeof sdo / sizeof sdo[0]; i++) {
         tick();
@@ -158,6 +159,10 @@ static void startup_sequence_byte_for_byte(void **state)
         assert_true(rig_can_master_waiting(&m));
         bool read = sdo[i][0] == 0x40;
         uint8_t answer[8] = {read ? 0x4F : 0x60, sdo[i][1], sdo[i][2], sdo[i][3], read ? 8 : 0};
+        if (read && sdo[i][1] == 0x85) { /* 0x6085: the 12345 written, four bytes */
+            const uint8_t ramp[8] = {0x43, 0x85, 0x60, 0x00, 0x39, 0x30, 0x00, 0x00};
+            memcpy(answer, ramp, sizeof answer);
+        }
         feed(0x585, 8, answer);
         assert_false(rig_can_master_waiting(&m));
     }
@@ -283,6 +288,21 @@ static void sdo_abort_is_a_fault_with_its_code(void **state)
                              "to 0x6060:00");
 }
 
+/* The read just answered was refused: a configuration mismatch naming index:subindex
+ * (detail), the value wanted and the value found; and nothing moves: no NMT start, no RPDO. */
+static void expect_mismatch_and_nothing_moves(uint32_t detail, uint32_t wanted, uint32_t found)
+{
+    assert_int_equal(m.fault, RIG_CAN_FAULT_CONFIG_MISMATCH);
+    assert_int_equal(m.fault_detail, detail);
+    const rig_can_sdo_step *st = rig_can_master_failed_step(&m, 0);
+    assert_non_null(st);
+    assert_int_equal(st->value, wanted);
+    assert_int_equal(m.axis[0].found, found);
+    tick();
+    assert_int_equal(out.count, 1);
+    expect_sync_last();
+}
+
 static void wrong_mode_display_is_a_mismatch_naming_the_object(void **state)
 {
     (void)state;
@@ -291,15 +311,26 @@ static void wrong_mode_display_is_a_mismatch_naming_the_object(void **state)
     feed(0x705, 1, (const uint8_t[]){0x00});
     answer_requests_until(0x6061, 0);
     feed(0x585, 8, (const uint8_t[]){0x4F, 0x61, 0x60, 0x00, 0x01, 0, 0, 0}); /* profile pos. */
-    assert_int_equal(m.fault, RIG_CAN_FAULT_CONFIG_MISMATCH);
-    assert_int_equal(m.fault_detail, 0x606100u);
-    const rig_can_sdo_step *st = rig_can_master_failed_step(&m, 0);
-    assert_non_null(st);
-    assert_int_equal(st->value, 8);
-    assert_int_equal(m.axis[0].found, 1);
-    tick(); /* nothing moves: no NMT start, no RPDO */
-    assert_int_equal(out.count, 1);
-    expect_sync_last();
+    expect_mismatch_and_nothing_moves(0x606100u, 8, 1);
+}
+
+/* A drive that takes the quick stop's ramp but keeps another (clamped to its own range, say):
+ * its quick stop would not be the joint's limit, so the read-back refuses it, naming 0x6085. */
+static void a_quick_stop_ramp_read_back_other_is_a_mismatch(void **state)
+{
+    (void)state;
+    master_one_axis();
+    tick();
+    feed(0x705, 1, (const uint8_t[]){0x00});
+    answer_requests_until(0x6085, 0); /* the write */
+    feed(0x585, 8, (const uint8_t[]){0x60, 0x85, 0x60, 0x00, 0, 0, 0, 0});
+    tick();
+    const uint8_t *q = out.frame[0].data;
+    assert_int_equal(out.frame[0].id, 0x605);
+    assert_int_equal(q[0], 0x40); /* then its upload */
+    assert_int_equal(rig_co_get_u16(&q[1]), 0x6085);
+    feed(0x585, 8, (const uint8_t[]){0x43, 0x85, 0x60, 0x00, 0x10, 0x27, 0x00, 0x00}); /* 10000 */
+    expect_mismatch_and_nothing_moves(0x608500u, 12345, 10000);
 }
 
 static void sdo_timeout_and_boot_timeout(void **state)
@@ -1489,9 +1520,22 @@ static int plan_place(const rig_can_master *master, int a, uint16_t index)
 
 /* 0x6085 in each axis' start-up: its joint's acceleration limit in counts/s^2 of its own scale
  * (a negative one by its magnitude), rounded down, saturated at the u32 range, at least 1;
- * last, after the supervision (0x6007, 0x605A, 0x1016:01) or, without it, after 0x1017. The
- * longest plan there is (every check and option on) still holds all of it: the last write
- * would be the one dropped. */
+ * after the supervision (0x6007, 0x605A, 0x1016:01) or, without it, after 0x1017; then read
+ * back, last. The longest plan there is (every check and option on) still holds all of it:
+ * the read-back would be the one dropped. */
+static void expect_quick_stop_ramp_read_back(const rig_can_master *master, int a, int k,
+                                             uint32_t value)
+{
+    rig_can_sdo_step back = plan_at(master, a, k + 1);
+    assert_int_equal(back.index, RIG_CO_OBJ_QUICK_STOP_DECEL);
+    assert_int_equal(back.subindex, 0);
+    assert_true(back.check);
+    assert_int_equal(back.value, value);
+    assert_int_equal(back.mask, 0xFFFFFFFFu);
+    assert_int_equal(k + 2, master->axis[a].plan_length);
+}
+
+
 static void start_up_writes_the_quick_stop_ramp_from_the_acceleration_limit(void **state)
 {
     (void)state;
@@ -1522,7 +1566,7 @@ static void start_up_writes_the_quick_stop_ramp_from_the_acceleration_limit(void
         assert_true(k > 2);
         assert_int_equal(plan_at(&m, a, k).value, want[a]);
         assert_int_equal(plan_at(&m, a, k).size, 4);
-        assert_int_equal(k + 1, ax->plan_length);
+        expect_quick_stop_ramp_read_back(&m, a, k, want[a]);
         assert_int_equal(plan_at(&m, a, k - 3).index, RIG_CO_OBJ_ABORT_CONNECTION);
         assert_int_equal(plan_at(&m, a, k - 2).index, RIG_CO_OBJ_QUICK_STOP_OPTION);
         assert_int_equal(plan_at(&m, a, k - 1).index, RIG_CO_OBJ_HEARTBEAT_CONSUMER);
@@ -1535,7 +1579,7 @@ static void start_up_writes_the_quick_stop_ramp_from_the_acceleration_limit(void
     assert_true(k > 0);
     assert_int_equal(plan_at(&m, 1, k).value, want[1]);
     assert_int_equal(plan_at(&m, 1, k - 1).index, RIG_CO_OBJ_HEARTBEAT_PRODUCER);
-    assert_int_equal(k + 1, m.axis[1].plan_length);
+    expect_quick_stop_ramp_read_back(&m, 1, k, want[1]);
     assert_int_equal(plan_place(&m, 1, RIG_CO_OBJ_QUICK_STOP_OPTION), -1);
 }
 
@@ -1812,6 +1856,7 @@ int main(void)
         cmocka_unit_test(start_up_requests_are_the_rebuilt_plan),
         cmocka_unit_test(sdo_abort_is_a_fault_with_its_code),
         cmocka_unit_test(wrong_mode_display_is_a_mismatch_naming_the_object),
+        cmocka_unit_test(a_quick_stop_ramp_read_back_other_is_a_mismatch),
         cmocka_unit_test(sdo_timeout_and_boot_timeout),
         cmocka_unit_test(a_drive_without_a_name_starts_all_the_same),
         cmocka_unit_test(a_drive_that_reboots_while_configured_is_configured_again),

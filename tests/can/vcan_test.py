@@ -197,7 +197,7 @@ def startup_sdo(n, verify=False, consumer_ms=350, master=127, timed=False):
     data hex): the PDO mapping written the CiA 301 way (or read back, in verify mode), then
     the mode, its read-back, the period, the heartbeat, the supervision of the master:
     abort connection = quick stop, quick stop option 2, the consumer of its heartbeat; and
-    the quick stop's ramp 0x6085, the joints' acceleration limit."""
+    the quick stop's ramp 0x6085, the joints' acceleration limit, then read back."""
     def w(index, sub, value, size):
         cmd = {1: 0x2F, 2: 0x2B, 4: 0x23}[size]
         return (cmd, index, sub, (value & ((1 << 8 * size) - 1)).to_bytes(4, "little").hex())
@@ -218,7 +218,8 @@ def startup_sdo(n, verify=False, consumer_ms=350, master=127, timed=False):
                 w(mapping, 0, len(entries), 1), w(comm, 2, 1, 1), w(comm, 1, cob, 4)]
     return reqs + [w(0x6060, 0, 8, 1), r(0x6061, 0), w(0x60C2, 1, 1, 1), w(0x60C2, 2, -3, 1),
                    w(0x1017, 0, 100, 2), w(0x6007, 0, 3, 2), w(0x605A, 0, 2, 2),
-                   w(0x1016, 1, master << 16 | consumer_ms, 4), w(0x6085, 0, QUICK_STOP_DECEL, 4)]
+                   w(0x1016, 1, master << 16 | consumer_ms, 4), w(0x6085, 0, QUICK_STOP_DECEL, 4),
+                   r(0x6085, 0)]
 
 
 def split_at_sync(frames, syncs):
