@@ -169,6 +169,16 @@ static bool moving(rig_state state)
            state == RIG_STATE_STOPPING;
 }
 
+/* FAULT's hold after a category 1 stop, from what was commanded last: the reference in
+ * velocity mode (the command is 0 V then, the hold only a record), the compensated command
+ * u in position mode, so that the position the servo is sent does not step from u to r. */
+static void hold_last_command(rig_runtime *rt)
+{
+    copy_positions(rt->hold, rt->config.mode == RIG_OUTPUT_POSITION ? rt->commanded
+                                                                     : rt->reference,
+                   joints(rt));
+}
+
 /* An event the supervisor found, handled by its stop category. */
 static void raise_event(rig_runtime *rt, const rig_fault *event)
 {
@@ -181,9 +191,10 @@ static void raise_event(rig_runtime *rt, const rig_fault *event)
     }
     if (!moving(rt->state)) {
         /* Category 1 with nothing moving: the reference is still valid, so FAULT holds it
-         * rather than step to where the joints were measured. */
+         * rather than step to where the joints were measured; in position mode the last
+         * command itself, which the compensator may still be settling onto the reference. */
         enter_fault_now(rt, event);
-        copy_positions(rt->hold, rt->reference, joints(rt));
+        hold_last_command(rt);
         return;
     }
     if (rt->state == RIG_STATE_STOPPING && rt->stopping_category == RIG_STOP_CATEGORY_1) {
@@ -536,10 +547,14 @@ rig_result rig_runtime_set_feed_override(rig_runtime *rt, double fraction)
     return RIG_OK;
 }
 
+static bool servo_settled(const rig_runtime *rt); /* with the tick, below */
+
 rig_result rig_runtime_reset(rig_runtime *rt)
 {
-    if (rt->state != RIG_STATE_FAULT && rt->state != RIG_STATE_DONE &&
-        rt->state != RIG_STATE_STOPPED) {
+    /* FAULT already commands the safe state; DONE and STOPPED still close the loop on the
+     * plan's end, which IDLE leaves (0 V, or the measured position): only once settled. */
+    bool closed = rt->state == RIG_STATE_DONE || rt->state == RIG_STATE_STOPPED;
+    if (!(rt->state == RIG_STATE_FAULT || (closed && servo_settled(rt)))) {
         return RIG_ERR_STATE;
     }
     fifo_clear(rt);
@@ -684,36 +699,50 @@ static void approach(rig_runtime *rt)
     }
 }
 
+/* Whether the servo has settled on its command, so that the loop may be cut (velocity mode:
+ * 0 V) or the command moved to where the joint is (IDLE in position mode): either steps the
+ * velocity loop's acceleration by Kv w, w = Kp (u - theta), and leaves it at Kv times the
+ * joint's speed, so both must be small. Only fresh positions, this tick and the last, say how
+ * fast a joint goes. */
+static bool servo_settled(const rig_runtime *rt)
+{
+    uint32_t all = (1u << joints(rt)) - 1u;
+    bool settled = (rt->supervisor.feedback.fresh_mask & all) == all &&
+                   (rt->previous_fresh_mask & all) == all;
+    const rig_pos *measured = rt->supervisor.feedback.position;
+    for (int j = 0; j < joints(rt); j++) {
+        const struct rig_tick_joint *c = &rt->joint[j];
+        float w = c->kp * rig_pos_delta_f(rt->commanded[j] - measured[j]);
+        float speed = rig_pos_delta_f(measured[j] - rt->previous_measured[j]) * rt->rate_hz;
+        settled = settled && fabsf(w) <= c->settled && fabsf(speed) <= c->settled;
+    }
+    return settled;
+}
+
 /* Ends a stop that has come to rest: STOPPED keeps the loop closed; a category 1 stop gets
- * the safe command, in velocity mode once the servo has settled (cutting a velocity command
- * while the joint still moves would be a step of its own). */
+ * the safe command once the servo has settled: in velocity mode cutting the command while
+ * the joint still moves would be a step of its own; in position mode the compensator goes on
+ * meanwhile, so that the command FAULT holds (hold_last_command) is the reference reached,
+ * not u part-way through its transient. */
 static void end_stop_at_rest(rig_runtime *rt)
 {
     if (rt->stopping_category == RIG_STOP_CATEGORY_2) {
         rt->state = RIG_STATE_STOPPED;
         return;
     }
-    if (rt->config.mode == RIG_OUTPUT_VELOCITY) {
-        /* Cutting w to 0 steps the velocity loop's acceleration by Kv w and leaves it at
-         * Kv times the joint's speed: both must be small. */
-        /* Only fresh positions, this tick and the last, say how fast a joint goes. */
-        uint32_t all = (1u << joints(rt)) - 1u;
-        bool settled = (rt->supervisor.feedback.fresh_mask & all) == all &&
-                       (rt->previous_fresh_mask & all) == all;
-        const rig_pos *measured = rt->supervisor.feedback.position;
-        for (int j = 0; j < joints(rt); j++) {
-            const struct rig_tick_joint *c = &rt->joint[j];
-            float w = c->kp * rig_pos_delta_f(rt->commanded[j] - measured[j]);
-            float speed = rig_pos_delta_f(measured[j] - rt->previous_measured[j]) * rt->rate_hz;
-            settled = settled && fabsf(w) <= c->settled && fabsf(speed) <= c->settled;
-        }
-        rt->settle_ticks++;
-        if (!settled && rt->settle_ticks < rt->settle_timeout_ticks) {
-            return;
-        }
+    bool settled = servo_settled(rt);
+    for (int j = 0; j < joints(rt) && rt->config.mode == RIG_OUTPUT_POSITION; j++) {
+        /* and u on r: within half a tick's second difference, so that u no longer moves by
+         * more than that either when FAULT freezes it */
+        float off = rig_pos_delta_f(rt->commanded[j] - rt->reference[j]);
+        settled = settled && fabsf(off) <= 0.5f * rt->playback.step_limit[j];
+    }
+    rt->settle_ticks++;
+    if (!settled && rt->settle_ticks < rt->settle_timeout_ticks) {
+        return;
     }
     rt->state = RIG_STATE_FAULT; /* the cause is recorded since the stop began */
-    copy_positions(rt->hold, rt->reference, joints(rt));
+    hold_last_command(rt);
 }
 
 /* The samples play() took, for compensate() in the same tick. They are the samples it would

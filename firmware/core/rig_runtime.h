@@ -194,7 +194,9 @@ rig_result rig_runtime_resume(rig_runtime *rt);
 /* Feed override, 0..1 of the planned speed, any time; the playback changes its rate toward
  * it within the limits. RIG_ERR_ARGUMENT outside [0, 1] or not a number. */
 rig_result rig_runtime_set_feed_override(rig_runtime *rt, double fraction);
-/* FAULT, DONE, STOPPED -> IDLE. */
+/* FAULT, DONE, STOPPED -> IDLE; from DONE and STOPPED only once the servo has settled on its
+ * command (RIG_ERR_STATE while it still moves: IDLE's command, 0 V or the measured position,
+ * would step; ask again a tick later). */
 rig_result rig_runtime_reset(rig_runtime *rt);
 
 /* Queues the next plan sample (joint_count radians) after rig_sample_check against the

@@ -1165,6 +1165,82 @@ static void velocity_mode_category_1_ends_in_zero_volts_once_settled(void **stat
     for (int j = 0; j < JOINTS; j++) assert_true(f.sim.command.volts[j] == 0.0f);
 }
 
+/* Position mode, category 1 (an underrun): where the stop ends in FAULT the position the
+ * servo is sent does not step. The compensator goes on until the servo has settled and u is
+ * on r, and FAULT holds that command (it held r at once: a step of 0.6 to 1.9 mrad, up to
+ * 1,900 rad/s^2 as a second difference, on the paper's device). */
+static void position_mode_category_1_ends_without_a_step(void **state)
+{
+    (void)state;
+    f.feed_limit = 200;
+    arm_and_start();
+    tick_while(RIG_STATE_RUNNING, 1000);
+    assert_int_equal(rt_state(), RIG_STATE_STOPPING);
+    rig_pos last[2][JOINTS];
+    double worst = 0.0, at_fault = 0.0;
+    int ticks = 0, fault_at = -1;
+    while (ticks < 3000 && (fault_at < 0 || ticks < fault_at + 5)) {
+        tick();
+        if (fault_at < 0 && rt_state() == RIG_STATE_FAULT) fault_at = ticks; /* its command too */
+        for (int j = 0; j < JOINTS; j++) {
+            rig_pos now = f.sim.command.position[j];
+            if (ticks >= 2) {
+                double second = fabs(rig_pos_to_rad(now - 2 * last[1][j] + last[0][j])) / (T * T);
+                worst = fmax(worst, second);
+                if (fault_at >= 0) at_fault = fmax(at_fault, second);
+            }
+            last[0][j] = last[1][j];
+            last[1][j] = now;
+        }
+        ticks++;
+    }
+    printf("# position mode, category 1: FAULT after %d ticks; the command's largest second "
+           "difference %.3g rad/s^2 in the stop, %.3g from FAULT on\n", fault_at, worst, at_fault);
+    assert_fault(RIG_FAULT_PLAN_UNDERRUN, -1);
+    assert_true(fault_at > 2);
+    assert_true(worst < 2.0 * 11.8); /* the compensator's own lead on the stop: 16.3 */
+    /* FAULT holds the last u, once it is within half a tick's second difference of r: below
+     * the limit by construction, 0.308 measured */
+    assert_true(at_fault <= 1.0);
+}
+
+/* DONE and STOPPED keep the loop closed on the plan's end while the servo settles; IDLE then
+ * commands 0 V or the measured position, so a reset is refused until the servo has settled
+ * (cutting the loop at 0.35 rad/s decelerated the joint at 48 rad/s^2). Once accepted, the
+ * simulated servo's acceleration stays within the limit. */
+static void reset_waits_until_the_servo_has_settled(void **state)
+{
+    (void)state;
+    arm_and_start();
+    for (int k = 0; k < 200; k++) tick();
+    assert_int_equal(rig_runtime_request_stop(&f.rt), RIG_OK);
+    tick_while(RIG_STATE_RUNNING, 10);
+    tick_while(RIG_STATE_STOPPING, 2000);
+    assert_int_equal(rt_state(), RIG_STATE_STOPPED);
+    int refused = 0;
+    while (rig_runtime_reset(&f.rt) != RIG_OK && refused < 2000) {
+        assert_int_equal(rt_state(), RIG_STATE_STOPPED);
+        tick();
+        refused++;
+    }
+    assert_int_equal(rt_state(), RIG_STATE_IDLE);
+    double v[JOINTS], worst = 0.0;
+    for (int j = 0; j < JOINTS; j++) v[j] = rig_sim_velocity(&f.sim, j);
+    for (int k = 0; k < 50; k++) {
+        tick();
+        for (int j = 0; j < JOINTS; j++) {
+            double now = rig_sim_velocity(&f.sim, j);
+            worst = fmax(worst, fabs(now - v[j]) / T);
+            v[j] = now;
+        }
+    }
+    printf("# %s mode: reset refused for %d ticks after STOPPED; then the servo's largest "
+           "acceleration %.3g rad/s^2\n",
+           f.device.mode == RIG_OUTPUT_POSITION ? "position" : "velocity", refused, worst);
+    assert_true(refused > 0 && refused < 2000);
+    assert_true(worst <= 0.5 * 11.8); /* the settled criterion's bound, half the limit: 4.99 */
+}
+
 static void velocity_mode_plays_to_done(void **state)
 {
     (void)state;
@@ -1379,6 +1455,9 @@ int main(void)
         TEST(fault_holds_safe_position_until_reset, setup_position),
         TEST(velocity_mode_fault_commands_zero_volts, setup_velocity),
         TEST(velocity_mode_category_1_ends_in_zero_volts_once_settled, setup_velocity),
+        TEST(position_mode_category_1_ends_without_a_step, setup_position),
+        TEST(reset_waits_until_the_servo_has_settled, setup_velocity),
+        TEST(reset_waits_until_the_servo_has_settled, setup_position),
         TEST(velocity_mode_plays_to_done, setup_velocity),
         TEST(telemetry_records_each_tick_and_counts_drops, setup_position),
         TEST(refuses_unusable_configuration, setup_position),
