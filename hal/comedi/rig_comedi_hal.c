@@ -507,11 +507,17 @@ out_close:
     return rc;
 }
 
-int rig_comedi_hal_zero(rig_comedi_hal *hal)
+int rig_comedi_hal_zero_now(rig_comedi_hal *hal)
 {
     if (hal->device == NULL || hal->zero_list.n_insns == 0) return -1;
     int done = hal->lib->do_insnlist(hal->device, &hal->zero_list);
-    if (done < (int)hal->zero_list.n_insns) {
+    return done < (int)hal->zero_list.n_insns ? -1 : 0;
+}
+
+int rig_comedi_hal_zero(rig_comedi_hal *hal)
+{
+    if (hal->device == NULL || hal->zero_list.n_insns == 0) return -1;
+    if (rig_comedi_hal_zero_now(hal) != 0) {
         char where[160];
         snprintf(where, sizeof where, "%s subdevice %u (analog output)", hal->config.device,
                  hal->ao_subdevice);

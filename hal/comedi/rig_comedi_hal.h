@@ -126,6 +126,11 @@ void rig_comedi_hal_close(rig_comedi_hal *hal);
 
 /* 0 V on every AO channel now: 0, or -1 if the card refused. */
 int rig_comedi_hal_zero(rig_comedi_hal *hal);
+/* The same for a crash's signal handler (rig-play): async-signal-safe as far as comedilib's
+ * comedi_do_insnlist is (one ioctl on the open descriptor, no allocation), so it records no
+ * error text; the list it writes was built at open. 0, or -1 if the card did not take it
+ * (or is not open). */
+int rig_comedi_hal_zero_now(rig_comedi_hal *hal);
 
 rig_hal rig_comedi_hal_as_hal(rig_comedi_hal *hal);
 

@@ -71,14 +71,24 @@ volatile std::sig_atomic_t interrupted = 0;
 
 void on_signal(int) { interrupted = 1; }
 
-// From the very start, before any HAL exists: a signal never kills the process mid-motion;
-// it asks for a controlled stop along the path, and the process exits once at rest.
+// From the very start, before any HAL exists: a signal never kills or suspends the process
+// mid-motion. The ones that end a program ask for a controlled stop along the path, and the
+// process exits once at rest; so does Ctrl-Z (SIGTSTP): a suspended process would leave the
+// drives holding their last command, and on SIGCONT play on from where it was with the arm
+// elsewhere. The ones a failed write raises (SIGPIPE: telemetry into a pipe whose reader left;
+// SIGXFSZ: past the file size limit) and a background process's terminal I/O (SIGTTOU,
+// SIGTTIN) are ignored: the call then fails with its error, which the writer reports as for
+// any other, and the motion goes on. SIGKILL and SIGSTOP cannot be caught.
 void take_signals()
 {
     struct sigaction action {};
     action.sa_handler = on_signal;
     sigemptyset(&action.sa_mask);
-    for (int signal : {SIGINT, SIGTERM, SIGHUP, SIGQUIT}) sigaction(signal, &action, nullptr);
+    for (int signal : {SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGTSTP}) sigaction(signal, &action, nullptr);
+    struct sigaction ignore {};
+    ignore.sa_handler = SIG_IGN;
+    sigemptyset(&ignore.sa_mask);
+    for (int signal : {SIGPIPE, SIGXFSZ, SIGTTOU, SIGTTIN}) sigaction(signal, &ignore, nullptr);
 }
 
 // The crash path (docs/can-bus.md, "The fatal path"): a crash (SIGSEGV, SIGBUS, SIGFPE,
@@ -92,11 +102,16 @@ void take_signals()
 // cut cycle's instructions, and each field it reads is one aligned store of at most 32 bits
 // (the target: the one last encoded, at most one period's motion beyond the latched one).
 // SIGKILL cannot be caught: there the heartbeat consumer remains the only stop.
+// With the Comedi back-end (docs/dac.md) the handler writes 0 V on every analogue output
+// (rig_comedi_hal_zero_now: one ioctl on the open descriptor): the card would hold the last
+// command, an open-loop speed, with no heartbeat on the other side to end it.
 constexpr int crash_signals[] = {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT};
 constexpr int crash_signal_count = sizeof crash_signals / sizeof crash_signals[0];
 struct sigaction crash_previous[crash_signal_count];
 std::atomic<const rig_can_hal *> crash_can{nullptr};
-static_assert(std::atomic<const rig_can_hal *>::is_always_lock_free,
+std::atomic<rig_comedi_hal *> crash_comedi{nullptr};
+static_assert(std::atomic<const rig_can_hal *>::is_always_lock_free &&
+                  std::atomic<rig_comedi_hal *>::is_always_lock_free,
               "read from a signal handler");
 // Its own stack, so that a stack overflow's SIGSEGV still gets to the handler.
 alignas(16) unsigned char crash_stack[64 * 1024];
@@ -112,6 +127,12 @@ void stop_drives_now()
                        ? "rig-play: crashed: quick stop and SYNC sent to the drives\n"
                        : "rig-play: crashed: the quick stop could not be sent; the drives' "
                          "heartbeat consumer will stop them\n");
+    }
+    if (rig_comedi_hal *comedi = crash_comedi.exchange(nullptr)) {
+        write_text(rig_comedi_hal_zero_now(comedi) == 0
+                       ? "rig-play: crashed: 0 V written on every analogue output\n"
+                       : "rig-play: crashed: 0 V could not be written: the amplifiers hold "
+                         "the last command\n");
     }
 }
 
@@ -132,11 +153,11 @@ void on_crash(int signal, siginfo_t *info, void *)
     if (info == nullptr || info->si_code <= 0) raise(signal);
 }
 
-// Once the CAN interface is open, until it closes (CanHalCloser, crash_stop_off).
-void crash_stop_on(const rig_can_hal *can)
+// Once the CAN interface or the Comedi card is open, until it closes (CanHalCloser,
+// ComediHalCloser: crash_stop_off).
+void install_crash_stop()
 {
     static bool installed = false;
-    crash_can.store(can);
     if (installed) return;
     installed = true;
 #if RIG_PLAY_SANITIZED
@@ -161,7 +182,23 @@ void crash_stop_on(const rig_can_hal *can)
     }
 }
 
-void crash_stop_off() { crash_can.store(nullptr); }
+void crash_stop_on(const rig_can_hal *can)
+{
+    crash_can.store(can);
+    install_crash_stop();
+}
+
+void crash_stop_on(rig_comedi_hal *comedi)
+{
+    crash_comedi.store(comedi);
+    install_crash_stop();
+}
+
+void crash_stop_off()
+{
+    crash_can.store(nullptr);
+    crash_comedi.store(nullptr);
+}
 
 struct Options {
     std::string plan_path, device_path, hal = "sim", telemetry_path;
@@ -217,7 +254,12 @@ struct CanHalCloser {
 bool stop_requested(void *) { return interrupted != 0; }
 
 struct ComediHalCloser {
-    void operator()(rig_comedi_hal *comedi) const { rig_comedi_hal_close(comedi); delete comedi; }
+    void operator()(rig_comedi_hal *comedi) const
+    {
+        crash_stop_off(); // before its descriptor closes
+        rig_comedi_hal_close(comedi);
+        delete comedi;
+    }
 };
 struct LockstepCloser {
     void operator()(rig_comedi_lockstep *lockstep) const
@@ -287,6 +329,7 @@ bool make_comedi_hal(const rig::DeviceFile &device, HalInstance &out, std::strin
         out.comedi.reset();
         return false;
     }
+    crash_stop_on(out.comedi.get());
     if (c.lockstep) {
         auto lockstep = std::make_unique<rig_comedi_lockstep>();
         if (rig_comedi_lockstep_open(lockstep.get(), c.lockstep_name.c_str(),

@@ -220,14 +220,14 @@ def scenario_paper_plan(bench, d, plan, first, device, simulate):
     return c
 
 
-def play_interrupted(bench, c, d, plan, first, interrupt):
+def play_interrupted(bench, c, d, plan, first, interrupt, env=None):
     """rig-play on the paper plan with the plant paused after PAUSE_AT steps (rig-play is
     then waiting for that step's feedback); interrupt(rig_play) runs there. Returns rig-play's
     exit status and output, and what interrupt returned."""
     device = bench.device_file(d)
     plant, _ = bench.start_plant(d, first, pause=True)
     p = subprocess.Popen([bench.rig_play, plan, "-d", device, "--hal", "comedi", "--fast"],
-                         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+                         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, env=env)
     c(f"rig-play waits for the plant's step {PAUSE_AT}", bench.wait_pause(p))
     done = interrupt(p)
     bench.resume()
@@ -247,6 +247,23 @@ def scenario_sigint(bench, d, plan, first):
     c("SIGINT mid-plan: a controlled stop, exit 3 (STOPPED)",
       rc == 3 and "state STOPPED" in out and m and int(m[1]) < int(m[2]), f"exit {rc}")
     check_zero(c, bench, "SIGINT")
+    return c
+
+
+def scenario_crash(bench, d, plan, first):
+    """rig-play crashes mid-plan (SIGSEGV): its crash handler writes 0 V on every AO channel
+    before the process dies by the signal, where the card would hold the last command."""
+    c = Checks("crash_segv")
+    # Sanitizers off SIGSEGV, so that the action the handler restores is SIG_DFL and the exit
+    # is by the signal (as in tests/can/vcan_test.py's rig_play_crash_segv).
+    env = dict(os.environ)
+    env["ASAN_OPTIONS"] = ":".join(filter(None, [env.get("ASAN_OPTIONS"), "handle_segv=0"]))
+    rc, out, _ = play_interrupted(bench, c, d, plan, first,
+                                  lambda p: p.send_signal(signal.SIGSEGV), env=env)
+    c("SIGSEGV mid-plan: rig-play dies by it", rc == -signal.SIGSEGV, f"exit {rc}")
+    c("rig-play says 0 V went out", "crashed: 0 V written on every analogue output" in out,
+      out[-300:])
+    check_zero(c, bench, "a crash (SIGSEGV)")
     return c
 
 
@@ -383,6 +400,7 @@ def main():
     scenarios = [("paper_plan",
                   lambda d: scenario_paper_plan(bench, d, plan, first, device, simulate)),
                  ("sigint", lambda d: scenario_sigint(bench, d, plan, first)),
+                 ("crash_segv", lambda d: scenario_crash(bench, d, plan, first)),
                  ("wrong_polarity_fault", lambda d: scenario_fault(bench, d, first)),
                  ("card_gone", lambda d: scenario_card_gone(bench, d, plan, first)),
                  ("refusals", lambda d: scenario_refusals(bench, d, plan)),

@@ -36,8 +36,9 @@ check refuses_to_overwrite_the_plan 2 "refusing to write .*plan.rtd: it is the i
 check td_refuses_a_step_in_the_plan 1 "sample 700, joint 1: second difference" "$td" validate "$work/step.rtd"
 check feed_override_plays_slower 0 "state DONE after ([3-9][0-9]{3}) ticks" "$play" "$work/plan.rtd" -d "$device" --fast --feed-override 0.5
 check refuses_bad_feed_override 2 "feed-override: must be a finite number from 0 to 1, found 1.5" "$play" "$work/plan.rtd" -d "$device" --fast --feed-override 1.5
-# A signal during the motion (real-time pacing): a controlled stop along the path, exit 3.
-for signal in INT TERM HUP QUIT; do
+# A signal during the motion (real-time pacing): a controlled stop along the path, exit 3;
+# Ctrl-Z's too (a suspended process would leave the servos holding its last command).
+for signal in INT TERM HUP QUIT TSTP; do
   "$play" "$work/plan.rtd" -d "$device" -t "$work/sig.csv" >"$work/sig.out" 2>&1 &
   pid=$!
   sleep 0.6
@@ -47,6 +48,18 @@ for signal in INT TERM HUP QUIT; do
   check "sig${signal}_stops_on_the_path" 3 "state STOPPED" bash -c "cat '$work/sig.out'; exit $status"
   check "sig${signal}_was_a_controlled_stop" 0 "STOPPING" bash -c "[ $status -eq 3 ] && cut -d, -f3 '$work/sig.csv' | uniq"
 done
+# Telemetry into a pipe whose reader leaves early (SIGPIPE, ignored): the motion plays on to
+# DONE and the telemetry is reported incomplete; a SIGPIPE sent is ignored too.
+mkfifo "$work/tele.fifo"
+check telemetry_into_a_closed_pipe_plays_on 0 "telemetry is incomplete.*state DONE after|state DONE after.*telemetry is incomplete" bash -c \
+  "(head -c 300 '$work/tele.fifo' >/dev/null &); '$play' '$work/plan.rtd' -d '$device' --fast -t '$work/tele.fifo' 2>&1 | tr '\n' '|'; exit \${PIPESTATUS[0]}"
+"$play" "$work/plan.rtd" -d "$device" >"$work/pipe.out" 2>&1 &
+pid=$!
+sleep 0.4
+kill -s PIPE "$pid"
+wait "$pid"
+status=$?
+check sigpipe_is_ignored 0 "state DONE" bash -c "cat '$work/pipe.out'; exit $status"
 check refuses_corrupt_plan 2 "byte .*CRC does not match" "$play" "$work/corrupt.rtd" -d "$device" --fast
 check refuses_truncated_plan 2 "byte 2000.*truncated" "$play" "$work/truncated.rtd" -d "$device" --fast
 check refuses_other_period 2 "plan period 2000000 ns, device period 1000000 ns" "$play" "$work/plan_2ms.rtd" -d "$device" --fast
