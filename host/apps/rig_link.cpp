@@ -509,7 +509,41 @@ public:
             payload.push_back(static_cast<uint8_t>(fraction >> 8));
             return command(RIG_LINK_CMD_FEED_OVERRIDE, payload, step.text);
         }
+        if (step.word == "reset") return reset(step.text);
         return command(command_type(step.word), {}, step.text);
+    }
+
+    // A reset from DONE or STOPPED is taken once the device's servo has settled on the plan's
+    // end (docs/runtime.md, "Reset"; some 50 ms after a stop): until then it is refused as
+    // "not allowed in this state" with that state, so it is asked again, for up to 2 s.
+    int reset(const std::string &name)
+    {
+        auto deadline = after(2.0);
+        for (;;) {
+            std::string error;
+            auto reply = session_.request(RIG_LINK_CMD_RESET, {}, options_.timeout, error);
+            if (!reply) {
+                std::fprintf(stderr, "rig-link: %s: %s\n", name.c_str(), error.c_str());
+                return EXIT_ERROR;
+            }
+            if (!reply->refused) {
+                std::printf("%s: %s\n", name.c_str(), describe_status(reply->status).c_str());
+                return EXIT_OK;
+            }
+            const rig_link_refusal &r = reply->refusal;
+            bool settling = r.reason == RIG_LINK_WRONG_STATE &&
+                            (r.detail == RIG_STATE_DONE || r.detail == RIG_STATE_STOPPED);
+            if (!settling || Clock::now() >= deadline) {
+                std::fprintf(stderr, "rig-link: %s refused: %s%s\n", name.c_str(),
+                             describe_refusal(r).c_str(),
+                             settling ? " (the servo did not settle within 2 s)" : "");
+                return EXIT_REFUSED;
+            }
+            if (!session_.listen(0.01, error)) {
+                std::fprintf(stderr, "rig-link: %s: %s\n", name.c_str(), error.c_str());
+                return EXIT_ERROR;
+            }
+        }
     }
 
     // Polls the status until one of the states is reached; a FAULT on the way ends the wait

@@ -93,4 +93,12 @@ check feed_override_took 0 "^settled at " bash -c "awk -F, '\$2 == \"RUNNING\" {
 check matches_rig_simulate_until_the_hold 0 "compared [0-9]+ ticks" \
   python3 "$compare" "$work/sim/simulation.csv" "$work/hold.csv" --joints 3 \
   --command-bound "$count_volts" --until HOLDING
+
+# A third device: stopped mid-plan, then reset at once. The device refuses a reset until its
+# servo has settled on where the stop ended (docs/runtime.md, "Reset"); rig-link asks again
+# until it is taken.
+start_harness stopped --socket "$work/stopped.sock"
+check reset_right_after_a_stop_is_taken_once_settled 0 "until=STOPPED: state STOPPED.*reset: state IDLE" \
+  bash -c "'$link' -p '$work/stopped.sock' upload '$plan' >/dev/null &&
+    '$link' -p '$work/stopped.sock' run arm start wait=0.5 stop until=STOPPED reset | tr '\n' ' '"
 finish_checks
