@@ -1043,13 +1043,28 @@ static void shut_down_axis(rig_can_master *m, int a, rig_can_outbox *out)
     if (ax->ended) {
         return;
     }
-    int cw = ax->started && ax->have_actual ? disabling_controlword(rig_cia402_decode(ax->statusword))
-                                            : -1;
+    rig_cia402_state st = rig_cia402_decode(ax->statusword);
+    int cw = ax->started && ax->have_actual ? disabling_controlword(st) : -1;
     /* Late by the clock and by the cycles sent since: a stalled process (or a guest under
-     * emulation, where lockstep ticks wait) is not taken for a drive that does not answer. */
+     * emulation, where lockstep ticks wait) is not taken for a drive that does not answer.
+     * An axis that waited out its quick stop has a second enable_timeout_ms for the walk. */
+    uint64_t limit_us = (uint64_t)m->config.enable_timeout_ms * (ax->quick_stop_cut ? 2u : 1u) *
+                        1000u;
     uint64_t sent_us = (uint64_t)(m->cycle - m->shut_down_cycle) * m->config.period_us;
-    bool late = elapsed_ms(m, m->shut_down_since_us, m->config.enable_timeout_ms) &&
-                sent_us > (uint64_t)m->config.enable_timeout_ms * 1000u;
+    bool late = m->now_us - m->shut_down_since_us > limit_us && sent_us > limit_us;
+    if (cw >= 0 && st == RIG_CIA402_QUICK_STOP_ACTIVE && !ax->quick_stop_cut) {
+        /* Disable voltage in quick stop active (CiA 402 transition 12) turns the power stage
+         * off at once, the ramp 0x6085 abandoned: the joint coasts or its brake drops at
+         * speed. So the quick stop goes on until the drive leaves it by itself (0x605A = 2:
+         * switch on disabled at a standstill), for at most enable_timeout_ms. */
+        if (!late) {
+            cw = RIG_CIA402_CW_QUICK_STOP;
+        } else {
+            ax->quick_stop_cut = true; /* still in it (0x605A 5..8, or not answering) */
+            m->stats.quick_stop_timeouts++;
+            late = false; /* disable voltage now, then the walk's own enable_timeout_ms */
+        }
+    }
     if (cw < 0 || late) {
         m->stats.shut_down_timeouts += cw >= 0 ? 1u : 0u;
         send_nmt(out, RIG_CO_NMT_PRE_OPERATIONAL, m->config.axis[a].node_id);

@@ -42,11 +42,14 @@
  *
  * The orderly end (rig_can_master_shut_down): from then on each started axis is walked down
  * from its last statusword (operation enabled -> disable operation 0x0007, switched on ->
- * shutdown 0x0006, quick stop active -> disable voltage 0x0000) until it reports ready to
- * switch on, switch on disabled or fault, and is then sent NMT pre-operational (0x80) and no
- * more PDOs; an axis that never started gets NMT pre-operational at once, one that does not
- * get there within enable_timeout_ms (by the clock, and of cycles sent) gets it anyway
- * (counted in stats.shut_down_timeouts).
+ * shutdown 0x0006) until it reports ready to switch on, switch on disabled or fault, and is
+ * then sent NMT pre-operational (0x80) and no more PDOs; an axis that never started gets NMT
+ * pre-operational at once, one that does not get there within enable_timeout_ms (by the
+ * clock, and of cycles sent) gets it anyway (counted in stats.shut_down_timeouts). An axis in
+ * quick stop active is sent the quick stop (0x0002) until it leaves it by itself (0x605A = 2:
+ * switch on disabled at a standstill); one still in it after enable_timeout_ms is sent
+ * disable voltage 0x0000 (counted in stats.quick_stop_timeouts) and walked down within
+ * another enable_timeout_ms.
  * The target stays where the axis was told last (at rest after the runtime's controlled
  * stop).
  *
@@ -187,6 +190,7 @@ typedef struct rig_can_axis {
     uint8_t name_length;
     uint32_t found;          /* CONFIG_MISMATCH: the value read */
     bool ended;              /* shut down: NMT pre-operational sent, no more PDOs */
+    bool quick_stop_cut;     /* shut down: still in quick stop after enable_timeout_ms */
     bool started;            /* NMT start sent: PDOs flow */
     uint32_t start_cycle;    /* the cycle in which NMT start was sent */
     bool expect_answer;      /* a SYNC went out since start: a TPDO is due */
@@ -236,6 +240,7 @@ typedef struct rig_can_master_stats {
     uint32_t bus_errors_other;
     uint32_t syncs;
     uint32_t shut_down_timeouts; /* axes sent NMT pre-operational without reaching disabled */
+    uint32_t quick_stop_timeouts; /* axes disabled in quick stop active (their ramp cut) */
 } rig_can_master_stats;
 
 /* A scale factor as an integer: |factor| = mantissa * 2^-shift, mantissa in [2^63, 2^64) (0 for

@@ -198,6 +198,12 @@ struct CanHalCloser {
                                      "0x%04X\n", node, ax.emcy_warnings, ax.last_warning);
             }
             int rc = rig_can_hal_shut_down(can, c.lockstep ? 0u : c.master.period_us);
+            if (can->master.stats.quick_stop_timeouts > 0) {
+                std::fprintf(stderr, "rig-play: CAN: %u drive(s) still in quick stop active "
+                                     "after enable_timeout_ms of the orderly end: sent disable "
+                                     "voltage (a ramp longer than it is cut short)\n",
+                             can->master.stats.quick_stop_timeouts);
+            }
             if (rc == RIG_HAL_OK && can->master.stats.shut_down_timeouts == 0) {
                 std::fprintf(stderr, "rig-play: CAN: drives disabled, NMT pre-operational\n");
             } else {

@@ -391,9 +391,10 @@ int main(int argc, char **argv)
      * pre-operational. Its frames come after the syncs_sent-th SYNC. */
     uint32_t syncs_before = sent.syncs;
     int src = rig_can_hal_shut_down(&can, o.lockstep ? 0 : o.period_us);
-    printf("shutdown=%s shutdown_syncs=%" PRIu32 " shut_down_timeouts=%" PRIu32 "\n",
+    printf("shutdown=%s shutdown_syncs=%" PRIu32 " shut_down_timeouts=%" PRIu32
+           " quick_stop_timeouts=%" PRIu32 "\n",
            src == RIG_HAL_OK ? "ok" : "failed", sent.syncs - syncs_before,
-           m->stats.shut_down_timeouts);
+           m->stats.shut_down_timeouts, m->stats.quick_stop_timeouts);
     rig_can_hal_close(&can);
 
     if (o.compare && rc == 0) {

@@ -1157,6 +1157,101 @@ static void orderly_end_disables_every_drive_then_pre_operational(void **state)
     assert_int_equal(bus.drive_frames_to_master, rx);
 }
 
+/* What a shut-down did to one axis, cycle by cycle, until it was done. */
+typedef struct end_record {
+    uint32_t cycles;
+    uint32_t quick_stops;      /* RPDOs with 0x0002 */
+    uint32_t other_rpdos;      /* RPDOs with any other controlword */
+    uint32_t disable_cycle;    /* the first RPDO with 0x0000 (0: none) */
+    double disable_speed;      /* the joint's speed when it went out, rad/s */
+    uint32_t disabled_cycle;   /* the drive switch on disabled (0: never) */
+    double disabled_speed;     /* the joint's speed then */
+    uint32_t nmt_cycle;        /* the drive NMT pre-operational */
+    double nmt_speed;
+    bool target_kept;          /* every RPDO's target the one sent before the shut-down */
+} end_record;
+
+/* Runs the orderly end until done (asserts within max cycles), recording axis a's part. */
+static end_record shut_down_recorded(int a, uint32_t max)
+{
+    end_record r = {.target_kept = true};
+    int32_t target0 = bus.master.axis[a].target;
+    rig_can_master_shut_down(&bus.master);
+    while (r.cycles < max && !rig_can_master_shut_down_done(&bus.master)) {
+        double v = bus.drive[a].plant.velocity; /* as the RPDO goes out */
+        bus_cycle(&bus, NULL, NULL);
+        r.cycles++;
+        uint16_t cw;
+        int32_t target;
+        if (bus_last_rpdo(&bus, a, &cw, &target)) {
+            r.quick_stops += cw == RIG_CIA402_CW_QUICK_STOP ? 1u : 0u;
+            r.other_rpdos += cw != RIG_CIA402_CW_QUICK_STOP ? 1u : 0u;
+            r.target_kept = r.target_kept && target == target0;
+            if (cw == RIG_CIA402_CW_DISABLE_VOLTAGE && r.disable_cycle == 0) {
+                r.disable_cycle = r.cycles;
+                r.disable_speed = v;
+            }
+        }
+        if (bus.drive[a].state == RIG_CIA402_SWITCH_ON_DISABLED && r.disabled_cycle == 0) {
+            r.disabled_cycle = r.cycles;
+            r.disabled_speed = bus.drive[a].plant.velocity;
+        }
+        if (bus.drive[a].nmt == RIG_CO_NMT_STATE_PRE_OPERATIONAL && r.nmt_cycle == 0) {
+            r.nmt_cycle = r.cycles;
+            r.nmt_speed = bus.drive[a].plant.velocity;
+        }
+    }
+    assert_true(rig_can_master_shut_down_done(&bus.master));
+    return r;
+}
+
+/* The orderly end while a drive is still in its quick stop ramp (the runtime's halt 50 ms
+ * before, from 2 rad/s: rig-play's --settle shorter than the ramp): disable voltage would cut
+ * the ramp (CiA 402 transition 12, the power stage off at speed), so the master keeps the
+ * quick stop until the drive, 0x605A = 2, is switch on disabled at a standstill, and only then
+ * NMT pre-operational. */
+static void orderly_end_lets_a_quick_stop_ramp_finish(void **state)
+{
+    (void)state;
+    bus_init(&bus, 1, NULL);
+    bus_bring_up(&bus, 100);
+    const double v0 = 2.0, period = 1e-3; /* rad/s, s */
+    const int before = 50;                 /* cycles of the quick stop before the end */
+    double cmd[1], start = bus.drive[0].plant.position;
+    for (int k = 0; k < 300; k++) {
+        cmd[0] = start + v0 * period * k;
+        bus_cycle(&bus, cmd, NULL);
+    }
+    rig_can_master_halt(&bus.master);
+    for (int k = 0; k < before; k++) {
+        bus_cycle(&bus, cmd, NULL);
+    }
+    double v_end = bus.drive[0].plant.velocity;
+    assert_int_equal(bus.drive[0].state, RIG_CIA402_QUICK_STOP_ACTIVE);
+    end_record r = shut_down_recorded(0, 3000);
+    double decel = (double)bus.drive[0].quick_stop_decel / BUS_COUNTS_PER_RAD;
+    double ramp_left = (v0 / decel - before * period) / period; /* cycles */
+    printf("orderly end %d ms into a quick stop from %.1f rad/s (at %.3f rad/s): %u cycles of "
+           "0x0002 (the ramp's %.0f left, then the servo's settling), %u other RPDOs; switch on "
+           "disabled by itself in cycle %u at %.2e rad/s, NMT pre-operational in cycle %u at "
+           "%.2e rad/s\n", before, v0, v_end, r.quick_stops, ramp_left, r.other_rpdos,
+           r.disabled_cycle, r.disabled_speed, r.nmt_cycle, r.nmt_speed);
+    assert_true(v_end > 0.5 * v0); /* the end starts at speed */
+    assert_int_equal(r.disable_cycle, 0); /* no 0x0000: the ramp was never cut */
+    assert_int_equal(r.other_rpdos, 0);
+    assert_true(r.target_kept);
+    assert_in_range(r.disabled_cycle, (uint32_t)ramp_left, (uint32_t)ramp_left + 250u);
+    assert_true(fabs(r.disabled_speed) < 0.01); /* at rest (the drive's 1e-3 rad/s) */
+    assert_int_equal(r.nmt_cycle, r.disabled_cycle + 1); /* the TPDO says it, then NMT */
+    assert_true(fabs(r.nmt_speed) < 0.01);
+    assert_int_equal(r.quick_stops, r.disabled_cycle);
+    assert_int_equal(bus.master.stats.quick_stop_timeouts, 0);
+    assert_int_equal(bus.master.stats.shut_down_timeouts, 0);
+}
+
+/* After a drive fault the others were quick-stopped; their 0x605A = 6 keeps them in quick
+ * stop active at rest. The master waits enable_timeout_ms for them to leave it, then sends
+ * disable voltage (counted) and NMT pre-operational; the faulted drive gets NMT at once. */
 static void orderly_end_after_a_drive_fault(void **state)
 {
     (void)state;
@@ -1171,20 +1266,52 @@ static void orderly_end_after_a_drive_fault(void **state)
         bus_cycle(&bus, NULL, NULL); /* the master's quick stop */
     }
     assert_int_equal(bus.drive[0].state, RIG_CIA402_QUICK_STOP_ACTIVE);
-    uint16_t cws[3][8];
-    int ncw[3] = {0};
-    uint32_t cycles = shut_down(20, cws, ncw);
-    printf("orderly end after a fault: %u cycles; quick-stopped axes get %04x\n", cycles,
-           cws[0][0]);
-    assert_int_equal(ncw[1], 0); /* in FAULT already: nothing to do but NMT */
-    assert_int_equal(bus.drive[1].state, RIG_CIA402_FAULT);
+    uint32_t limit = bus.master.config.enable_timeout_ms;
+    end_record r = shut_down_recorded(0, 2 * limit + 10);
+    printf("orderly end after a fault, quick stop option 6: %u cycles of 0x0002, 0x0000 in "
+           "cycle %u at %.2e rad/s (limit %u ms), NMT in cycle %u; %u quick stop timeout(s)\n",
+           r.quick_stops, r.disable_cycle, r.disable_speed, limit, r.nmt_cycle,
+           bus.master.stats.quick_stop_timeouts);
+    assert_int_equal(bus.drive[1].state, RIG_CIA402_FAULT); /* nothing to do but NMT */
+    assert_int_equal(bus.drive[1].nmt, RIG_CO_NMT_STATE_PRE_OPERATIONAL);
+    assert_in_range(r.disable_cycle, limit, limit + 2);
+    assert_int_equal(r.quick_stops, r.disable_cycle - 1);
+    assert_int_equal(r.other_rpdos, 1); /* the 0x0000 */
+    assert_true(r.target_kept);
+    assert_true(fabs(r.disable_speed) < 0.01);
+    assert_int_equal(r.nmt_cycle, r.disable_cycle + 1);
+    assert_int_equal(bus.master.stats.quick_stop_timeouts, 2);
+    assert_int_equal(bus.master.stats.shut_down_timeouts, 0);
     for (int a = 0; a < 3; a += 2) {
-        assert_int_equal(cws[a][0], RIG_CIA402_CW_DISABLE_VOLTAGE);
         assert_int_equal(bus.drive[a].state, RIG_CIA402_SWITCH_ON_DISABLED);
-    }
-    for (int a = 0; a < 3; a++) {
         assert_int_equal(bus.drive[a].nmt, RIG_CO_NMT_STATE_PRE_OPERATIONAL);
     }
+}
+
+/* The bound holds for a ramp longer than enable_timeout_ms too (here 50 ms): the drive is
+ * disabled mid-ramp, as before this wait, and it is counted. */
+static void orderly_end_cuts_a_quick_stop_longer_than_the_timeout(void **state)
+{
+    (void)state;
+    bus_init(&bus, 1, NULL);
+    bus_bring_up(&bus, 100);
+    bus.master.config.enable_timeout_ms = 50;
+    double cmd[1], start = bus.drive[0].plant.position;
+    for (int k = 0; k < 300; k++) {
+        cmd[0] = start + 2e-3 * k; /* 2 rad/s */
+        bus_cycle(&bus, cmd, NULL);
+    }
+    rig_can_master_halt(&bus.master);
+    bus_cycle(&bus, cmd, NULL);
+    end_record r = shut_down_recorded(0, 200);
+    printf("orderly end with enable_timeout_ms 50 in a 170 ms quick stop: 0x0000 in cycle %u "
+           "at %.2f rad/s, NMT in cycle %u; %u quick stop timeout(s)\n", r.disable_cycle,
+           r.disable_speed, r.nmt_cycle, bus.master.stats.quick_stop_timeouts);
+    assert_in_range(r.disable_cycle, 50, 52);
+    assert_true(r.disable_speed > 0.5); /* cut short: what the count reports */
+    assert_int_equal(r.nmt_cycle, r.disable_cycle + 1);
+    assert_int_equal(bus.master.stats.quick_stop_timeouts, 1);
+    assert_int_equal(bus.master.stats.shut_down_timeouts, 0);
 }
 
 static void orderly_end_of_a_silent_drive_gives_up_in_time(void **state)
@@ -1885,7 +2012,9 @@ int main(void)
         cmocka_unit_test(mismatched_mapping_is_refused_in_verify_mode),
         cmocka_unit_test(device_type_and_identity_are_checked),
         cmocka_unit_test(orderly_end_disables_every_drive_then_pre_operational),
+        cmocka_unit_test(orderly_end_lets_a_quick_stop_ramp_finish),
         cmocka_unit_test(orderly_end_after_a_drive_fault),
+        cmocka_unit_test(orderly_end_cuts_a_quick_stop_longer_than_the_timeout),
         cmocka_unit_test(orderly_end_of_a_silent_drive_gives_up_in_time),
         cmocka_unit_test(orderly_end_during_start_up_sends_pre_operational_at_once),
         cmocka_unit_test(drives_stop_when_the_master_heartbeat_stops),

@@ -233,13 +233,15 @@ def split_at_sync(frames, syncs):
     return frames, []
 
 
-def check_orderly_end(c, frames, nodes, silent=(), late=()):
+def check_orderly_end(c, frames, nodes, silent=(), late=(), quick_stop_cut=False):
     """The frames after the play: each node walked down (disable operation 0x0007,
-    shutdown 0x0006, or disable voltage 0x0000 after a quick stop), reports a disabled state
-    in its own statusword, and is then sent NMT pre-operational, after which it gets no RPDO
-    and sends no TPDO (but a node injected to answer late still sends its late ones)."""
+    shutdown 0x0006; a node in quick stop active kept in it, 0x0002, until it leaves it by
+    itself, and disable voltage 0x0000 only once it has, unless quick_stop_cut: a ramp
+    longer than enable_timeout_ms), reports a disabled state in its own statusword, and is
+    then sent NMT pre-operational, after which it gets no RPDO and sends no TPDO (but a node
+    injected to answer late still sends its late ones)."""
     for n in nodes:
-        cws, last_sw, nmt_at, after = [], None, None, []
+        cws, last_sw, nmt_at, after, cut = [], None, None, [], 0
         for k, (ts, fid, data, rtr, ext) in enumerate(frames):
             if rtr or ext:
                 continue
@@ -250,10 +252,15 @@ def check_orderly_end(c, frames, nodes, silent=(), late=()):
                     after.append(f"{fid:03x}")
             elif fid == 0x200 + n and len(data) == 6:
                 cws.append(int.from_bytes(data[0:2], "little"))
+                if cws[-1] == 0x0000 and last_sw is not None and (last_sw & 0x6F) == 0x07:
+                    cut += 1  # disable voltage in quick stop active: the ramp cut (CiA 402 12)
             elif fid == 0x180 + n and len(data) >= 2:
                 last_sw = int.from_bytes(data[0:2], "little")
-        c(f"node {n}: orderly end: controlwords only 0007, 0006, 0000",
-          set(cws) <= {0x0007, 0x0006, 0x0000}, " ".join(f"{w:04x}" for w in cws))
+        c(f"node {n}: orderly end: controlwords only 0002, 0007, 0006, 0000",
+          set(cws) <= {0x0002, 0x0007, 0x0006, 0x0000}, " ".join(f"{w:04x}" for w in cws))
+        if not quick_stop_cut:
+            c(f"node {n}: no disable voltage while it reports quick stop active", cut == 0,
+              f"{cut} sent")
         disabled = last_sw is not None and ((last_sw & 0x6F) == 0x21 or (last_sw & 0x4F) == 0x40
                                             or (last_sw & 0x4F) == 0x08)
         if n in silent:
@@ -565,7 +572,7 @@ def run_play_scenario(name, spec, args):
           f"{dt} (allowed 0..3; its first TPDO after SYNC {syncs})")
     end = next(x for x in kv if "shutdown" in x)
     c("orderly end", end["shutdown"] == "ok" and end["shut_down_timeouts"] ==
-      str(e.get("shut_down_timeouts", 0)), str(end))
+      str(e.get("shut_down_timeouts", 0)) and end["quick_stop_timeouts"] == "0", str(end))
     check_wire(c, frames, NODES, int(cnt["syncs_sent"]), e.get("garbage", False),
                e.get("fault_reset", False), last_safe,
                shutdown_syncs=int(end["shutdown_syncs"]), silent=e.get("silent", ()),
@@ -1105,7 +1112,9 @@ def run_rig_play_drive_fault(args):
       "drives disabled, NMT pre-operational" in p.stderr, p.stderr[-200:])
     if c("candump log written", log is not None):
         frames = parse_candump(log)
-        check_orderly_end(c, frames[last_rpdo_with(frames, 0x0002) + 1:], NODES)
+        # From the fault on: the quick stops (0x0002) go on into the orderly end until each
+        # drive is switch on disabled, and the faulted one's NMT comes first.
+        check_orderly_end(c, frames[last_rpdo_with(frames, 0x000F) + 1:], NODES)
     return c
 
 
