@@ -9,7 +9,8 @@
 //
 // Besides no crash or sanitizer report, the master must keep what rig_can_master.h promises:
 // the outbox never overflows; while it holds a fault every RPDO is a quick stop with the
-// target where it was sent last (it never steps); a shut-down never moves the target; before OPERATIONAL an axis' target is its actual
+// target where it was sent last (it never steps); a shut-down never moves the target, nor
+// sends disable voltage to an axis in quick stop active before enable_timeout_ms; before OPERATIONAL an axis' target is its actual
 // position; an axis ended by the shut-down is sent nothing more; feedback positions are finite.
 
 extern "C" {
@@ -106,6 +107,10 @@ void check_sent(const Bus &bus, const rig_can_outbox &out, const rig_can_axis (&
             fail("a fault without a quick stop at the target sent last", a);
         if (bus.master.shutting_down && target != was.target)
             fail("a shut-down that moves the target", a);
+        if (bus.master.shutting_down && cw == RIG_CIA402_CW_DISABLE_VOLTAGE &&
+            rig_cia402_decode(was.statusword) == RIG_CIA402_QUICK_STOP_ACTIVE &&
+            !bus.master.axis[a].quick_stop_cut)
+            fail("a shut-down that cuts a quick stop before enable_timeout_ms", a);
         if (!faulted && !bus.master.shutting_down && !bus.master.halted &&
             was.phase != RIG_CAN_AXIS_OPERATIONAL &&
             target != was.actual)
