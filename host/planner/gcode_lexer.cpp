@@ -84,6 +84,7 @@ Expected<std::vector<GcodeBlock>> lex_gcode(const std::string &text, const std::
     std::vector<GcodeBlock> blocks;
     int line = 0;
     std::size_t start = 0;
+    bool opened = false; // a '%' line began the program
     while (start <= text.size()) {
         std::size_t end = text.find('\n', start);
         if (end == std::string::npos)
@@ -95,8 +96,16 @@ Expected<std::vector<GcodeBlock>> lex_gcode(const std::string &text, const std::
         if (!stripped)
             return stripped.error();
         const std::string &clean = stripped.value();
-        if (clean.empty() || clean == "%")
-            continue; // blank, a comment, or the program's delimiter line
+        if (clean.empty())
+            continue; // blank or a comment
+        if (clean == "%") {
+            // RS274/NGC and Fanuc: the program lies between two '%' lines, and what follows
+            // the second is not read. A '%' after the first block ends it too (end of tape).
+            if (opened || !blocks.empty())
+                break;
+            opened = true;
+            continue;
+        }
         if (clean[0] == '/')
             continue; // block delete: the line is skipped (LinuxCNC with the switch on)
         GcodeBlock block;

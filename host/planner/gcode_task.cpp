@@ -121,6 +121,9 @@ private:
     double spindle_speed_ = 0;
     bool spindle_on_ = false;
     bool ended_ = false;
+    // Where the program has put the tool: a G91 move adds to it. It moves on with a move too
+    // short to keep as a waypoint, so that the next increment starts from it.
+    Vec3 position_ = Vec3::Zero();
     std::vector<int> segment_lines_; // the program line of each move
 };
 
@@ -320,16 +323,18 @@ Expected<bool> Reader::move(const GcodeBlock &b, const GcodeWord *axis[3], int m
                 return refuse(b.line, word,
                               std::string("the first move sets the start point and must give "
                                           "X, Y and Z: ") + axis_names[i] + " is missing");
-        task_.waypoints.push_back(
-            Vec3(length(axis[0]->value), length(axis[1]->value), length(axis[2]->value)));
+        position_ = Vec3(length(axis[0]->value), length(axis[1]->value), length(axis[2]->value));
+        task_.waypoints.push_back(position_);
     } else {
-        const Vec3 from = task_.waypoints.back();
-        Vec3 to = from;
+        Vec3 to = position_;
         for (int i = 0; i < 3; ++i)
             if (axis[i])
-                to[i] = incremental_ ? from[i] + length(axis[i]->value) : length(axis[i]->value);
-        // A move to where the tool already is adds no waypoint (and no corner).
-        if ((to - from).norm() < duplicate_distance)
+                to[i] = incremental_ ? position_[i] + length(axis[i]->value)
+                                     : length(axis[i]->value);
+        position_ = to;
+        // A move to within duplicate_distance of the last waypoint adds no waypoint (and no
+        // corner); the position has moved on all the same.
+        if ((to - task_.waypoints.back()).norm() < duplicate_distance)
             return true;
         double speed = feed_;
         if (motion_ == 0) {

@@ -1,6 +1,7 @@
-# The G-code front end (issue 14): the reader's refusals, programs planned and read back, and
+# The G-code front end (issue 14): the reader's refusals, programs planned and read back, what
+# CAM posts write (review 8b), and
 # rig-plan on the example program.
-foreach(name refusals programs)
+foreach(name refusals programs posts)
   rig_cmocka_test(test_gcode_${name} test_gcode_${name}.cpp LIBS rig_planner LABELS gcode)
   target_include_directories(test_gcode_${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/planner)
   target_compile_definitions(test_gcode_${name} PRIVATE
