@@ -78,12 +78,26 @@ std::size_t number_length(const std::string &clean, std::size_t i) {
     return digits > 0 ? j - i : 0;
 }
 
+// The UTF-8 byte-order mark some Windows editors write at the start of a file.
+const char kByteOrderMark[] = "\xef\xbb\xbf";
+
+// A block that is only a program number, O<digits> (Fanuc, Haas, Mastercam write one first).
+bool is_program_number(const std::string &clean) {
+    if (clean.size() < 2 || (clean[0] != 'O' && clean[0] != 'o'))
+        return false;
+    for (std::size_t i = 1; i < clean.size(); ++i)
+        if (!is_digit(clean[i]))
+            return false;
+    return true;
+}
+
 } // namespace
 
 Expected<std::vector<GcodeBlock>> lex_gcode(const std::string &text, const std::string &file) {
     std::vector<GcodeBlock> blocks;
     int line = 0;
-    std::size_t start = 0;
+    // A BOM before the first line is the file's encoding, not part of the program.
+    std::size_t start = text.compare(0, 3, kByteOrderMark) == 0 ? 3 : 0;
     bool opened = false; // a '%' line began the program
     while (start <= text.size()) {
         std::size_t end = text.find('\n', start);
@@ -106,6 +120,8 @@ Expected<std::vector<GcodeBlock>> lex_gcode(const std::string &text, const std::
             opened = true;
             continue;
         }
+        if (is_program_number(clean))
+            continue; // "O1001 (NAME)": the program's number, no meaning to the motion
         if (clean[0] == '/')
             continue; // block delete: the line is skipped (LinuxCNC with the switch on)
         GcodeBlock block;
@@ -118,6 +134,9 @@ Expected<std::vector<GcodeBlock>> lex_gcode(const std::string &text, const std::
             if (c == '[')
                 return refuse(file, line, "[", "expressions ([...]) are not supported, found \"" +
                                                    clean.substr(i) + "\"");
+            if (clean.compare(i, 3, kByteOrderMark) == 0)
+                return refuse(file, line, "byte 0xef",
+                              "a UTF-8 byte-order mark is only read at the start of the file");
             if (!std::isalpha(static_cast<unsigned char>(c)))
                 return refuse(file, line, show_char(c),
                               "unexpected character: a word is a letter and a number, found \"" +

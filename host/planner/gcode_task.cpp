@@ -53,7 +53,6 @@ std::string refused_g(int g) {
     case 730: case 740: case 810: case 820: case 830: case 840: case 850: case 860: case 870:
     case 880: case 890: case 980: case 990:
         return "canned cycles are not supported";
-    case 901: case 911: return "arc distance modes are not supported (arcs are not)";
     case 930: return "inverse-time feed (G93) is not supported: give F in units per minute (G94)";
     case 950: return "feed per revolution (G95) is not supported: give F in units per minute (G94)";
     case 960: return "constant surface speed (G96) is not supported";
@@ -71,14 +70,20 @@ int group_of(int g) {
     case 170: case 180: case 190: return 2; // plane (arcs only: no effect on lines)
     case 200: case 210: return 6;           // units
     case 900: case 910: return 3;           // distance
+    case 901: case 911: return 4;           // arc distance (arcs only: no effect on lines)
     case 610: case 611: case 640: return 13; // path control
-    default: return 0;                      // G40, G49, G54, G80, G94, G97: the defaults
+    default: return 0; // G15, G40, G49, G50, G54, G69, G80, G94, G97: the defaults
     }
 }
 
+// Read, and with no effect on the straight moves rig plans: the plane and arc distance modes
+// (arcs are refused), and the cancels a post's safe-start line writes (polar coordinates
+// G15, cutter compensation G40, tool length G49, scaling G50, rotation G69, canned cycles
+// G80), each the state rig plans in anyway.
 bool is_read_g(int g) {
-    static const std::set<int> read = {0,   10,  170, 180, 190, 200, 210, 400, 490,
-                                       540, 610, 611, 640, 800, 900, 910, 940, 970};
+    static const std::set<int> read = {0,   10,  150, 170, 180, 190, 200, 210, 400, 490, 500,
+                                       540, 610, 611, 640, 690, 800, 900, 901, 910, 911, 940,
+                                       970};
     return read.count(g) > 0;
 }
 
@@ -195,6 +200,11 @@ Expected<bool> Reader::block(const GcodeBlock &b) {
                                                                    "(docs/gcode.md lists them)");
         }
     }
+    for (const GcodeWord *w : gs)
+        if (code_of(*w) == 500 && (axis[0] || axis[1] || axis[2] || s))
+            return refuse(b.line, w->text, "G50 is read only as scaling off (a mill's G50): "
+                                           "with X, Y, Z or S it sets a lathe's coordinates "
+                                           "or spindle limit, which rig does not keep");
     // Modal settings first (RS274/NGC's order of execution): units, distance mode, path
     // control, then F, S, T and the output words, then the motion, then the program's end.
     // Units come before F so that "G21 F600" is 600 mm/min, as LinuxCNC reads it.

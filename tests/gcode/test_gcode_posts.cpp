@@ -1,5 +1,6 @@
 // What CAM post-processors write (review 8b, notes/review8-gcode.md): G91 moves finer than a
-// waypoint keep their increments, and the closing '%' ends the program.
+// waypoint keep their increments, the closing '%' ends the program, a program number, the
+// safe-start line's no-op modes and a byte-order mark are read.
 
 #include "gcode_support.hpp" // last: see there
 
@@ -70,12 +71,61 @@ void closing_percent_ends_the_program(void **) {
     expect_in(refusal("%\nG21 G90 G64 P1 F600\nG1 X350 Y0 Z100 %\n"), "job.ngc:3: '%'");
 }
 
+// "O1001 (NAME)" after the opening '%', as every Fanuc, Haas and Mastercam post writes it: a
+// program number, skipped; O-words that are subroutines, loops or conditions are refused.
+void program_number_is_skipped(void **) {
+    const std::string moves = "G21 G90 G94 G64 P0.1\nG0 X350 Y0 Z150\nG1 Z100 F1200\nX400\n";
+    const rig::Task task = gcode_test::task("%\nO1001 (BEAD)\n" + moves + "M30\n%\n");
+    assert_int_equal(task.waypoints.size(), 3);
+    assert_int_equal(task.lines.at("G1 Z100 F1200"), 5); // line numbers unchanged
+    assert_int_equal(gcode_test::task("o0042\n" + moves).waypoints.size(), 3);
+    for (const char *o : {"o100 sub\n", "O100 if [1 GT 0]\n", "o100 call\n", "O1001 G21\n",
+                          "O\n"}) {
+        const std::string message = refusal(moves + o);
+        expect_in(message, "job.ngc:5: O");
+    }
+    expect_in(refusal(moves + "o100 sub\n"), "o-words");
+}
+
+// A post's safe-start line: the arc centre mode (G90.1, G91.1: arcs are refused anyway) and
+// the cancels of scaling (G50), polar coordinates (G15) and rotation (G69) change nothing rig
+// reads, as G40, G49 and G80 do not.
+void safe_start_line_is_read(void **) {
+    const std::string moves = "G0 X350 Y0 Z150\nG1 Z100 F1200\nX400\nY20\nM2\n";
+    const rig::Task fusion =
+        gcode_test::task("G21\nG90 G54 G64 P0.05 G50 G17 G40 G80 G94 G91.1 G49\n" + moves);
+    assert_int_equal(fusion.waypoints.size(), 4);
+    assert_true(std::fabs(fusion.corner_rho.at(0) - 0.05e-3) < 1e-15);
+    const rig::Task haas = gcode_test::task("G21 G90 G64 P0.05\nG15 G69\nG90.1\n" + moves);
+    assert_int_equal(haas.waypoints.size(), 4);
+    expect_in(refusal("G21 G90.1 G91.1\n"), "job.ngc:1: G91.1");
+    expect_in(refusal("G21 G90.1 G91.1\n"), "modal group");
+    // A lathe's G50 sets coordinates or the spindle limit: refused with them.
+    expect_in(refusal("G21 G64 P1 F600\nG1 X350 Y0 Z100\nG50 X0\n"), "job.ngc:3: G50");
+    expect_in(refusal("G21 G50 S2000\n"), "spindle limit");
+}
+
+// A UTF-8 byte-order mark before the first line is skipped; one anywhere else is refused,
+// named as what it is.
+void byte_order_mark_at_the_start(void **) {
+    const std::string moves = "G21 G90 G94 G64 P0.1\nG0 X350 Y0 Z150\nG1 Z100 F1200\nX400\n";
+    const rig::Task task = gcode_test::task("\xef\xbb\xbf" + moves);
+    assert_int_equal(task.waypoints.size(), 3);
+    assert_int_equal(task.lines.at("X400"), 4);
+    const std::string message = refusal(moves + "\xef\xbb\xbfY20\n");
+    expect_in(message, "job.ngc:5: byte 0xef");
+    expect_in(message, "byte-order mark");
+}
+
 } // namespace
 
 int main() {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(g91_moves_finer_than_a_waypoint_keep_their_increments),
         cmocka_unit_test(closing_percent_ends_the_program),
+        cmocka_unit_test(program_number_is_skipped),
+        cmocka_unit_test(safe_start_line_is_read),
+        cmocka_unit_test(byte_order_mark_at_the_start),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }
