@@ -394,6 +394,13 @@ Expected<bool> Reader::finish() {
     double rho = 0;
     for (const double r : task_.corner_rho)
         rho = std::max(rho, r);
+    if (task_.corner_rho.empty()) {
+        // One move, no corner to give a tolerance to: the line takes the one in force at the
+        // program's end (G64 P, else motion.allowance); under G61, or with neither, it has none
+        // and is held as a line between exact stops (line_rho).
+        rho = blend_ == 640 ? tolerance_ : blend_ < 0 ? task_.allowance : 0.0;
+        task_.exact_line = !(rho > 0);
+    }
     task_.allowance = rho > 0 ? rho : std::max(task_.allowance, exact_stop_tolerance);
     task_.assigned_velocity =
         *std::max_element(task_.segment_velocity.begin(), task_.segment_velocity.end());

@@ -33,24 +33,21 @@ double step_speed_limit(const Task &task, const std::array<int, 2> &from,
     return limit;
 }
 
+namespace {
+
 // A sample on corner c's arc is held against that corner's rho; one on a line (where the
-// plan lies on the objective segment) against the larger rho of the corners at its ends. An
-// exact stop (rho 0) is held to within exact_stop_tolerance.
+// plan lies on the objective segment) against the line's, line_rho: the larger rho of the
+// corners at its ends. 0: none (exact stops only).
+double piece_allowance(const Task &task, const std::array<int, 2> &near) {
+    const std::size_t i = static_cast<std::size_t>(near[0]);
+    return near[1] >= 0 ? corner_rho(task, i) : line_rho(task, i);
+}
+
+} // namespace
+
+// A line with no allowance (between exact stops) is held to within exact_stop_tolerance.
 double sample_allowance(const Task &task, const std::array<int, 2> &near) {
-    const std::size_t corners = task.waypoints.size() - 2;
-    double rho = 0;
-    if (near[1] >= 0) {
-        rho = corner_rho(task, static_cast<std::size_t>(near[0]));
-    } else {
-        const std::size_t i = static_cast<std::size_t>(near[0]);
-        if (corners == 0)
-            rho = task.allowance;
-        if (i > 0)
-            rho = std::max(rho, corner_rho(task, i - 1));
-        if (i < corners)
-            rho = std::max(rho, corner_rho(task, i));
-    }
-    return std::max(rho, exact_stop_tolerance);
+    return std::max(piece_allowance(task, near), exact_stop_tolerance);
 }
 
 Measurer::Measurer(const Task &task, const PlannedPath &path, double period)
@@ -113,8 +110,10 @@ void Measurer::add(const Sample &x) {
         }
         m_.speed_ratio = std::max(m_.speed_ratio,
                                   v / step_speed_limit(task_, before.near_segments, x.near_segments));
-        const double rho = std::max(sample_allowance(task_, before.near_segments),
-                                    sample_allowance(task_, x.near_segments));
+        // The chord is held to the allowance of the pieces at its ends; between pieces with
+        // none (exact stops only, line_rho) it is measured but held to nothing.
+        const double rho = std::max(piece_allowance(task_, before.near_segments),
+                                    piece_allowance(task_, x.near_segments));
         for (const double f : {0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875}) {
             const Vec3 c = forward(task_.arm, before.q + f * (x.q - before.q));
             double e = distance_to_segment(path_, before.near_segments[0], c);
@@ -125,7 +124,8 @@ void Measurer::add(const Sample &x) {
                 m_.max_chord_deviation = e;
                 m_.max_chord_deviation_sample = static_cast<std::size_t>(k);
             }
-            m_.chord_deviation_ratio = std::max(m_.chord_deviation_ratio, e / rho);
+            if (rho > 0)
+                m_.chord_deviation_ratio = std::max(m_.chord_deviation_ratio, e / rho);
         }
     }
     // The nearest of the objective segments beside the sample: an upper bound on the

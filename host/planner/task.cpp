@@ -23,6 +23,18 @@ double corner_rho(const Task &task, std::size_t corner) {
     return task.corner_rho.empty() ? task.allowance : task.corner_rho.at(corner);
 }
 
+double line_rho(const Task &task, std::size_t segment) {
+    const std::size_t corners = task.waypoints.size() - 2;
+    if (corners == 0)
+        return task.exact_line ? 0.0 : task.allowance;
+    double rho = 0;
+    if (segment > 0)
+        rho = std::max(rho, corner_rho(task, segment - 1));
+    if (segment < corners)
+        rho = std::max(rho, corner_rho(task, segment));
+    return rho;
+}
+
 double corner_planning_allowance(const Task &task, std::size_t corner) {
     const double rho = corner_rho(task, corner);
     return rho > 0 ? rho - task.tracking_reserve - chord_deviation_bound(task) : 0.0;

@@ -84,6 +84,9 @@ struct Task {
     // assigned_velocity and allowance are then the largest of these.
     std::vector<double> segment_velocity; // m/s
     std::vector<double> corner_rho;       // m
+    // A program of one move with no tolerance in force (G61, or neither G64 P nor
+    // motion.allowance): its line has no allowance, as one between exact stops (line_rho).
+    bool exact_line = false;
     // Where the path came from a program: [path] gcode in the task file (resolved against the
     // task file's folder), or rig-plan's program argument. Empty for a path in the task file.
     std::string gcode_program;
@@ -115,6 +118,11 @@ inline double planning_allowance(const Task &task) {
 // The assigned velocity of segment i and the allowance of corner c (0: an exact stop).
 double segment_velocity(const Task &task, std::size_t segment);
 double corner_rho(const Task &task, std::size_t corner);
+// The allowance of line i (waypoint i -> i + 1): the larger rho of the corners at its ends,
+// or allowance on a path of one line; 0 when it has none (only exact stops at its ends, or
+// exact_line). Such a line holds its samples to the path (exact_stop_tolerance) and not its
+// chords between samples: no sample period holds a joint-space chord to a nanometre.
+double line_rho(const Task &task, std::size_t segment);
 // What corner c's rule may use: its rho less the tracking reserve and chord_deviation_bound
 // (0 at an exact stop).
 double corner_planning_allowance(const Task &task, std::size_t corner);

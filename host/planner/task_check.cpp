@@ -46,10 +46,11 @@ Expected<Task> check_task(Task task) {
     }
     // Between samples the reference may leave the path by chord_deviation_bound: a period so
     // coarse that this reaches the allowance (less the tracking reserve) leaves no room for
-    // any corner. Exact stops (rho 0) hold their samples to the path, not their chords.
+    // any corner. Exact stops (rho 0) hold their samples to the path, not their chords, and so
+    // does a line with no allowance (line_rho).
     const double chord = chord_deviation_bound(task);
     const std::size_t corners = w.size() >= 2 ? w.size() - 2 : 0;
-    double tightest = corners == 0 ? task.allowance : 0.0;
+    double tightest = corners == 0 && w.size() == 2 ? line_rho(task, 0) : 0.0;
     for (std::size_t c = 0; c < corners; ++c) {
         const double rho = corner_rho(task, c);
         if (rho > 0 && (tightest == 0 || rho < tightest))

@@ -1,6 +1,7 @@
 // What CAM post-processors write (review 8b, notes/review8-gcode.md): G91 moves finer than a
 // waypoint keep their increments, the closing '%' ends the program, a program number, the
-// safe-start line's no-op modes and a byte-order mark are read.
+// safe-start line's no-op modes and a byte-order mark are read, and a program of one straight
+// move plans without an allowance it never gave.
 
 #include "gcode_support.hpp" // last: see there
 
@@ -117,6 +118,28 @@ void byte_order_mark_at_the_start(void **) {
     expect_in(message, "byte-order mark");
 }
 
+// One straight seam, no corners, no G64 P and no motion.allowance: the line has no allowance
+// (as one between exact stops), so its samples are held to the path and the chord between
+// them to nothing; it plans. Under G64 P the line takes that tolerance.
+void one_straight_move_plans(void **) {
+    const std::string seam = "G21 G90 G94\nG0 X350 Y0 Z100\nM3 S150\nG1 X400 F600\nM5\nM2\n";
+    const rig::Task task = gcode_test::task(seam); // refused under motion.sample_period before
+    assert_true(task.exact_line);
+    auto plan = rig::plan_paper(task);
+    assert_true(static_cast<bool>(plan));
+    const rig::Measures &m = plan->measures;
+    std::printf("seam: samples %.3g m off the line (ratio %.3g), chords %.3g m (ratio %.3g)\n",
+                m.max_deviation, m.deviation_ratio, m.max_chord_deviation,
+                m.chord_deviation_ratio);
+    assert_true(plan->within_allowance());
+    assert_true(m.max_deviation < rig::exact_stop_tolerance);
+    assert_true(m.chord_deviation_ratio == 0.0); // held to no allowance
+    const rig::Task toleranced = gcode_test::task("G21 G64 P0.1\n" + seam);
+    assert_false(toleranced.exact_line);
+    assert_true(std::fabs(toleranced.allowance - 0.1e-3) < 1e-15);
+    assert_true(std::fabs(rig::line_rho(toleranced, 0) - 0.1e-3) < 1e-15);
+}
+
 } // namespace
 
 int main() {
@@ -126,6 +149,7 @@ int main() {
         cmocka_unit_test(program_number_is_skipped),
         cmocka_unit_test(safe_start_line_is_read),
         cmocka_unit_test(byte_order_mark_at_the_start),
+        cmocka_unit_test(one_straight_move_plans),
     };
     return cmocka_run_group_tests(tests, nullptr, nullptr);
 }

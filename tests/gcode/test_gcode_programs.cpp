@@ -181,6 +181,12 @@ void bead_around_a_rectangle(void **) {
     // a corner at P0.5 would be at a quarter of it if it had been given P2.
     for (std::size_t i : {0, 1, 2, 3})
         assert_true(c.corner_ratio[i] > 0.95);
+    // Between samples the chords stay within the allowance of the pieces they join; the lift
+    // after the exact stop has none (line_rho) and is not held to the 1 nm of the stop's
+    // rounding, which no sample period could meet.
+    std::printf("bead: chords %.6g mm off the path, ratio %.6f\n",
+                plan.measures.max_chord_deviation * 1e3, plan.measures.chord_deviation_ratio);
+    assert_true(plan.measures.chord_deviation_ratio <= 1.0);
 }
 
 // The same kind of path in inches: coordinates, F and P scale by 25.4 mm.
