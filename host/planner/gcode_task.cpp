@@ -129,6 +129,9 @@ private:
     // Where the program has put the tool: a G91 move adds to it. It moves on with a move too
     // short to keep as a waypoint, so that the next increment starts from it.
     Vec3 position_ = Vec3::Zero();
+    // Before the start point: the axes the moves so far have given (in G90), each at
+    // position_. Posts begin with a partial move (G0 Z5, or G0 X Y then G43 Z H1).
+    bool known_[3] = {false, false, false};
     std::vector<int> segment_lines_; // the program line of each move
 };
 
@@ -321,19 +324,23 @@ Expected<bool> Reader::move(const GcodeBlock &b, const GcodeWord *axis[3], int m
     std::string name = b.text();
     if (task_.lines.count(name))
         name += " (line " + std::to_string(b.line) + ")";
-    static const char *axis_names[3] = {"X", "Y", "Z"};
     if (task_.waypoints.empty()) {
-        // The first move names the start point: the taught data begins there, at rest.
+        // The start point: where the moves so far have put X, Y and Z, once all three are
+        // given (in G90). The taught data begins there, at rest; the moves that gave them
+        // start from wherever the robot is, which no program says, so they are not planned:
+        // the runtime arms only with every joint at the start point.
         if (incremental_)
             return refuse(b.line, first->text,
-                          "incremental move (G91) before the position is known: the first move "
-                          "sets the start point and must give X, Y and Z in G90");
-        for (int i = 0; i < 3; ++i)
-            if (!axis[i])
-                return refuse(b.line, word,
-                              std::string("the first move sets the start point and must give "
-                                          "X, Y and Z: ") + axis_names[i] + " is missing");
-        position_ = Vec3(length(axis[0]->value), length(axis[1]->value), length(axis[2]->value));
+                          "incremental move (G91) before the position is known: the moves "
+                          "before the start point must give X, Y and Z in G90");
+        for (int i = 0; i < 3; ++i) {
+            if (axis[i]) {
+                position_[i] = length(axis[i]->value);
+                known_[i] = true;
+            }
+        }
+        if (!(known_[0] && known_[1] && known_[2]))
+            return true; // not yet a point: no waypoint, no name
         task_.waypoints.push_back(position_);
     } else {
         Vec3 to = position_;
@@ -386,6 +393,16 @@ Expected<bool> Reader::move(const GcodeBlock &b, const GcodeWord *axis[3], int m
 }
 
 Expected<bool> Reader::finish() {
+    if (task_.waypoints.empty() && (known_[0] || known_[1] || known_[2])) {
+        std::string missing;
+        for (int i = 0; i < 3; ++i)
+            if (!known_[i])
+                missing += std::string(missing.empty() ? "" : " and ") + "XYZ"[i];
+        return Error{file_, "no start point: the moves never give " + missing +
+                                " (the start point is where X, Y and Z are first all given, "
+                                "in G90; a 2D program, a laser's, needs its Z given once, as "
+                                "G0 Z<height> before its first move)"};
+    }
     if (task_.waypoints.size() < 2)
         return Error{file_, "no path: the program needs a first move (the start point) and at "
                             "least one move from it"};

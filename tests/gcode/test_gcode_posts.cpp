@@ -1,5 +1,5 @@
-// What CAM post-processors write (review 8b, notes/review8-gcode.md): G91 moves finer than a
-// waypoint keep their increments, the closing '%' ends the program, a program number, the
+// What CAM post-processors write (review 8b, notes/review8-gcode.md): a start point from
+// partial first moves, G91 moves finer than a waypoint keep their increments, the closing '%' ends the program, a program number, the
 // safe-start line's no-op modes and a byte-order mark are read, and a program of one straight
 // move plans without an allowance it never gave.
 
@@ -52,6 +52,22 @@ void g91_moves_finer_than_a_waypoint_keep_their_increments(void **) {
     assert_true(std::fabs(before_last[0] - 0.3501) < 1e-12);
     for (const Vec3 &w : many.waypoints)
         assert_true(w[0] < 0.3501 + 1e-12);
+}
+
+// Posts begin with a partial move: Grbl, laser and plasma posts with G0 Z5, Fusion and Haas
+// with G0 X Y and then G43 Z H1. The start point is where X, Y and Z are first all given (the
+// moves that give them start from wherever the robot is, so they are not planned).
+void start_point_from_partial_moves(void **) {
+    const rig::Task task = gcode_test::task("G21 G90 G94 G64 P0.1 F1200\nG0 Z150\nG0 X350 Y0\n"
+                                            "G1 Z100\nX400\nM2\n");
+    assert_int_equal(task.waypoints.size(), 3);
+    assert_true((task.waypoints[0] - mm(350, 0, 150)).norm() < 1e-12);
+    assert_true((task.waypoints[1] - mm(350, 0, 100)).norm() < 1e-12);
+    assert_true((task.waypoints[2] - mm(400, 0, 100)).norm() < 1e-12);
+    // The start point's name is the line that completed it; the moves are named by their own.
+    assert_int_equal(task.waypoint_names.size(), 3);
+    assert_int_equal(task.lines.at(task.waypoint_names[0]), 3);
+    assert_int_equal(task.lines.at(task.waypoint_names[1]), 4);
 }
 
 // RS274/NGC and Fanuc: the program lies between two '%' lines; what follows the second is not
@@ -144,6 +160,7 @@ void one_straight_move_plans(void **) {
 
 int main() {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(start_point_from_partial_moves),
         cmocka_unit_test(g91_moves_finer_than_a_waypoint_keep_their_increments),
         cmocka_unit_test(closing_percent_ends_the_program),
         cmocka_unit_test(program_number_is_skipped),

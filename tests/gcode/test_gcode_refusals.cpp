@@ -81,7 +81,10 @@ void refuses_feed_modes_and_bad_feeds(void **) {
 void refuses_moves_without_what_they_need(void **) {
     expect_refusal(program("G91\nG1 X350 Y0 Z100\n"),
                    {"job.ngc:4: X350", "incremental move (G91) before the position is known"});
-    expect_refusal(program("G1 X350 Y0\n"), {"job.ngc:3: G1", "Z is missing"});
+    expect_refusal(program("G1 X350 Y0\n"), {"job.ngc", "no start point", "never give Z"});
+    expect_refusal(program("G0 Y0\n"), {"job.ngc", "no start point", "never give X and Z"});
+    expect_refusal(program("G0 Z150\nG91\nG1 X10 Y0\n"),
+                   {"job.ngc:5: X10", "incremental move (G91) before the position is known"});
     expect_refusal(program("X350 Y0 Z100\n"), {"job.ngc:3: X350", "no motion mode"});
     expect_refusal("G1 X350 Y0 Z100 F600\n", {"job.ngc:1: F600", "no units in force"});
     expect_refusal("G1 X350 Y0 Z100\n", {"job.ngc:1: X350", "no units in force"});
