@@ -171,12 +171,18 @@ static bool moving(rig_state state)
 
 /* FAULT's hold after a category 1 stop, from what was commanded last: the reference in
  * velocity mode (the command is 0 V then, the hold only a record), the compensated command
- * u in position mode, so that the position the servo is sent does not step from u to r. */
+ * u in position mode, so that the position the servo is sent does not step from u to r;
+ * but r for a joint whose u is outside its range (the event may be the position-limit check,
+ * which runs before u is clamped, or a compensator gone NaN: u at RIG_POS_MIN). */
 static void hold_last_command(rig_runtime *rt)
 {
-    copy_positions(rt->hold, rt->config.mode == RIG_OUTPUT_POSITION ? rt->commanded
-                                                                     : rt->reference,
-                   joints(rt));
+    copy_positions(rt->hold, rt->reference, joints(rt));
+    for (int j = 0; j < joints(rt) && rt->config.mode == RIG_OUTPUT_POSITION; j++) {
+        rig_pos u = rt->commanded[j];
+        if (u >= rt->position_min[j] && u <= rt->position_max[j]) {
+            rt->hold[j] = u;
+        }
+    }
 }
 
 /* An event the supervisor found, handled by its stop category. */
@@ -554,7 +560,10 @@ rig_result rig_runtime_reset(rig_runtime *rt)
     /* FAULT already commands the safe state; DONE and STOPPED still close the loop on the
      * plan's end, which IDLE leaves (0 V, or the measured position): only once settled. */
     bool closed = rt->state == RIG_STATE_DONE || rt->state == RIG_STATE_STOPPED;
-    if (!(rt->state == RIG_STATE_FAULT || (closed && servo_settled(rt)))) {
+    /* or after the settle timeout there, whatever the feedback says (an encoder flickering by
+     * a count, a standing error under gravity never read as settled): as a stop's end */
+    bool waited = rt->tick - rt->ended_at_tick >= rt->settle_timeout_ticks;
+    if (!(rt->state == RIG_STATE_FAULT || (closed && (servo_settled(rt) || waited)))) {
         return RIG_ERR_STATE;
     }
     fifo_clear(rt);
@@ -728,6 +737,7 @@ static void end_stop_at_rest(rig_runtime *rt)
 {
     if (rt->stopping_category == RIG_STOP_CATEGORY_2) {
         rt->state = RIG_STATE_STOPPED;
+        rt->ended_at_tick = rt->tick;
         return;
     }
     bool settled = servo_settled(rt);
@@ -794,6 +804,7 @@ static void play(rig_runtime *rt, tick_window *taken)
 
     if (rt->state == RIG_STATE_RUNNING && rt->playback.index >= last) {
         rt->state = RIG_STATE_DONE;
+        rt->ended_at_tick = rt->tick;
         return;
     }
     if (rt->state == RIG_STATE_RUNNING) {

@@ -154,6 +154,7 @@ typedef struct rig_runtime {
     uint32_t previous_fresh_mask;              /* and which joints were fresh then */
     rig_stop_category stopping_category;       /* of the stop under way (STOPPING) */
     uint32_t settle_ticks;                     /* category 1: ticks at rest before the safe command */
+    uint32_t ended_at_tick;                    /* the tick DONE or STOPPED began (reset's timeout) */
 
     rig_telemetry telemetry;
 
@@ -195,8 +196,8 @@ rig_result rig_runtime_resume(rig_runtime *rt);
  * it within the limits. RIG_ERR_ARGUMENT outside [0, 1] or not a number. */
 rig_result rig_runtime_set_feed_override(rig_runtime *rt, double fraction);
 /* FAULT, DONE, STOPPED -> IDLE; from DONE and STOPPED only once the servo has settled on its
- * command (RIG_ERR_STATE while it still moves: IDLE's command, 0 V or the measured position,
- * would step; ask again a tick later). */
+ * command, or 1 s after they began (RIG_ERR_STATE until then: IDLE's command, 0 V or the
+ * measured position, would step while the joint still moves; ask again a tick later). */
 rig_result rig_runtime_reset(rig_runtime *rt);
 
 /* Queues the next plan sample (joint_count radians) after rig_sample_check against the

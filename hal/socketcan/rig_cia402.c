@@ -47,6 +47,10 @@ uint16_t rig_cia402_next_controlword(rig_cia402_state state, uint16_t last_contr
     case RIG_CIA402_OPERATION_ENABLED:
         return RIG_CIA402_CW_ENABLE_OPERATION;
     case RIG_CIA402_QUICK_STOP_ACTIVE:
+        /* Quick stop again, until the drive leaves it by itself (0x605A = 2: switch on
+         * disabled at a standstill): disable voltage there (transition 12) would turn the
+         * power stage off in the middle of the ramp, enable operation (16) abandon it. */
+        return RIG_CIA402_CW_QUICK_STOP;
     case RIG_CIA402_FAULT_REACTION_ACTIVE:
     case RIG_CIA402_UNKNOWN:
     default:

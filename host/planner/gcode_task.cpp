@@ -132,6 +132,10 @@ private:
     // Before the start point: the axes the moves so far have given (in G90), each at
     // position_. Posts begin with a partial move (G0 Z5, or G0 X Y then G43 Z H1).
     bool known_[3] = {false, false, false};
+    // The blending in force when the first move from the start point is read: a program of
+    // that one move has no corner to give it to, and its line takes it (finish).
+    int first_blend_ = -1;
+    double first_tolerance_ = 0;
     std::vector<int> segment_lines_; // the program line of each move
 };
 
@@ -382,6 +386,10 @@ Expected<bool> Reader::move(const GcodeBlock &b, const GcodeWord *axis[3], int m
             }
             task_.corner_rho.push_back(rho);
         }
+        if (task_.segment_velocity.empty()) {
+            first_blend_ = blend_;
+            first_tolerance_ = tolerance_;
+        }
         task_.segment_velocity.push_back(speed);
         task_.waypoints.push_back(to);
     }
@@ -412,10 +420,10 @@ Expected<bool> Reader::finish() {
     for (const double r : task_.corner_rho)
         rho = std::max(rho, r);
     if (task_.corner_rho.empty()) {
-        // One move, no corner to give a tolerance to: the line takes the one in force at the
-        // program's end (G64 P, else motion.allowance); under G61, or with neither, it has none
-        // and is held as a line between exact stops (line_rho).
-        rho = blend_ == 640 ? tolerance_ : blend_ < 0 ? task_.allowance : 0.0;
+        // One move, no corner to give a tolerance to: the line takes the one in force when
+        // the move was read (G64 P, else motion.allowance); under G61, or with neither, it has
+        // none and is held as a line between exact stops (line_rho).
+        rho = first_blend_ == 640 ? first_tolerance_ : first_blend_ < 0 ? task_.allowance : 0.0;
         task_.exact_line = !(rho > 0);
     }
     task_.allowance = rho > 0 ? rho : std::max(task_.allowance, exact_stop_tolerance);

@@ -1249,6 +1249,56 @@ static void orderly_end_lets_a_quick_stop_ramp_finish(void **state)
     assert_int_equal(bus.master.stats.shut_down_timeouts, 0);
 }
 
+/* A reset (the runtime's, through rig_can_hal_reset) while a drive is still in its quick
+ * stop ramp: the walk back to operation enabled keeps the quick stop until the drive has left
+ * it by itself at a standstill (0x605A = 2), never disable voltage (transition 12) or enable
+ * operation (16) in the middle of the ramp; then shutdown, switch on, enable, at rest. */
+static void reset_during_a_quick_stop_lets_the_ramp_finish(void **state)
+{
+    (void)state;
+    bus_init(&bus, 1, NULL);
+    bus_bring_up(&bus, 100);
+    const double v0 = 2.0, period = 1e-3;
+    double cmd[1], start = bus.drive[0].plant.position;
+    for (int k = 0; k < 300; k++) {
+        cmd[0] = start + v0 * period * k;
+        bus_cycle(&bus, cmd, NULL);
+    }
+    rig_can_master_halt(&bus.master);
+    for (int k = 0; k < 50; k++) {
+        bus_cycle(&bus, cmd, NULL);
+    }
+    assert_int_equal(bus.drive[0].state, RIG_CIA402_QUICK_STOP_ACTIVE);
+    double v_reset = bus.drive[0].plant.velocity;
+    assert_int_equal(rig_can_master_reset(&bus.master), 0);
+    uint32_t c, quick_stops = 0, cut = 0, disabled_at = 0;
+    double disabled_speed = 0;
+    for (c = 1; c < 3000 && !rig_can_master_ready(&bus.master); c++) {
+        bool ramping = bus.drive[0].state == RIG_CIA402_QUICK_STOP_ACTIVE;
+        bus_cycle(&bus, NULL, NULL);
+        uint16_t cw;
+        int32_t target;
+        if (bus_last_rpdo(&bus, 0, &cw, &target) && ramping) {
+            quick_stops += cw == RIG_CIA402_CW_QUICK_STOP ? 1u : 0u;
+            cut += cw != RIG_CIA402_CW_QUICK_STOP ? 1u : 0u;
+        }
+        if (disabled_at == 0 && bus.drive[0].state == RIG_CIA402_SWITCH_ON_DISABLED) {
+            disabled_at = c;
+            disabled_speed = bus.drive[0].plant.velocity;
+        }
+    }
+    printf("reset 50 ms into a quick stop from %.1f rad/s (at %.3f rad/s): %u cycles of 0x0002, "
+           "%u other controlwords in quick stop active; switch on disabled in cycle %u at "
+           "%.2e rad/s; operation enabled again after %u cycles\n",
+           v0, v_reset, quick_stops, cut, disabled_at, disabled_speed, c);
+    assert_true(v_reset > 0.5 * v0);
+    assert_int_equal(cut, 0);
+    assert_true(quick_stops > 100);
+    assert_true(disabled_at > 0 && fabs(disabled_speed) < 0.01);
+    assert_true(rig_can_master_ready(&bus.master));
+    assert_false(bus.master.halted);
+}
+
 /* After a drive fault the others were quick-stopped; their 0x605A = 6 keeps them in quick
  * stop active at rest. The master waits enable_timeout_ms for them to leave it, then sends
  * disable voltage (counted) and NMT pre-operational; the faulted drive gets NMT at once. */
@@ -2013,6 +2063,7 @@ int main(void)
         cmocka_unit_test(device_type_and_identity_are_checked),
         cmocka_unit_test(orderly_end_disables_every_drive_then_pre_operational),
         cmocka_unit_test(orderly_end_lets_a_quick_stop_ramp_finish),
+        cmocka_unit_test(reset_during_a_quick_stop_lets_the_ramp_finish),
         cmocka_unit_test(orderly_end_after_a_drive_fault),
         cmocka_unit_test(orderly_end_cuts_a_quick_stop_longer_than_the_timeout),
         cmocka_unit_test(orderly_end_of_a_silent_drive_gives_up_in_time),

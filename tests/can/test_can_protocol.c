@@ -272,7 +272,11 @@ static void statusword_decodes_every_state(void **state)
 }
 
 /* The master's controlword choice, fed to the drive's transition function, reaches
- * operation enabled from every state in at most four steps. */
+ * operation enabled from every state in at most four steps. Quick stop active is left to the
+ * drive: the walk sends quick stop again, never disable voltage (transition 12, the power
+ * stage off mid-ramp) or enable operation (16), until the drive, 0x605A = 2, goes to switch on
+ * disabled by itself at a standstill (rig_can_drive models that with its ramp; the transition
+ * function has no time, so it is taken here). */
 static void walk_reaches_operation_enabled_from_every_state(void **state)
 {
     (void)state;
@@ -282,6 +286,14 @@ static void walk_reaches_operation_enabled_from_every_state(void **state)
         int steps = 0;
         while (s != RIG_CIA402_OPERATION_ENABLED && steps < 10) {
             uint16_t next = rig_cia402_next_controlword(s, cw);
+            if (s == RIG_CIA402_QUICK_STOP_ACTIVE) {
+                assert_int_equal(next, RIG_CIA402_CW_QUICK_STOP);
+                assert_int_equal(rig_cia402_drive_transition(s, next, cw), s);
+                s = RIG_CIA402_SWITCH_ON_DISABLED; /* the drive's own, at a standstill */
+                cw = next;
+                steps++;
+                continue;
+            }
             s = rig_cia402_drive_transition(s, next, cw);
             cw = next;
             steps++;

@@ -154,6 +154,14 @@ void one_straight_move_plans(void **) {
     assert_false(toleranced.exact_line);
     assert_true(std::fabs(toleranced.allowance - 0.1e-3) < 1e-15);
     assert_true(std::fabs(rig::line_rho(toleranced, 0) - 0.1e-3) < 1e-15);
+    // The tolerance is the one in force when the move was read, not at the program's end.
+    const rig::Task exact_then_g64 =
+        gcode_test::task("G21 G61\nG0 X350 Y0 Z100\nG1 X360 F600\nG64 P1\nM30\n");
+    assert_true(exact_then_g64.exact_line);
+    const rig::Task g64_then_exact =
+        gcode_test::task("G21 G64 P0.1\nG0 X350 Y0 Z100\nG1 X360 F600\nG61\nM30\n");
+    assert_false(g64_then_exact.exact_line);
+    assert_true(std::fabs(g64_then_exact.allowance - 0.1e-3) < 1e-15);
 }
 
 } // namespace

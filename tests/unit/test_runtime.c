@@ -1241,6 +1241,46 @@ static void reset_waits_until_the_servo_has_settled(void **state)
     assert_true(worst <= 0.5 * 11.8); /* the settled criterion's bound, half the limit: 4.99 */
 }
 
+/* Position mode, a category 1 event while nothing moves, from the position-limit check, which
+ * runs before u is clamped: a compensator gone NaN in DONE (u at RIG_POS_MIN). FAULT holds the
+ * reference for that joint, inside its range, not the u that raised it (-2^28 rad). */
+static void a_limit_event_in_done_holds_a_position_in_range(void **state)
+{
+    (void)state;
+    arm_and_start();
+    tick_while(RIG_STATE_RUNNING, 3000);
+    assert_int_equal(rt_state(), RIG_STATE_DONE);
+    for (int k = 0; k < 5; k++) tick();
+    f.rt.compensator[1].c.g0 = NAN;
+    for (int k = 0; k < 5 && rt_state() == RIG_STATE_DONE; k++) tick();
+    assert_int_equal(rt_state(), RIG_STATE_FAULT);
+    tick();
+    double held = rig_pos_to_rad(f.sim.command.position[1]);
+    printf("# a NaN compensator in DONE: FAULT holds joint 2 at %.9f rad (the plan's end %.9f)\n",
+           held, plan_position(499, 1));
+    assert_true(held >= f.device.joint[1].position_min && held <= f.device.joint[1].position_max);
+    assert_true(fabs(held - plan_position(499, 1)) < 1e-9);
+}
+
+/* Feedback that never reads as settled (a joint's ADC flickering by one step, 1e-4 rad, which
+ * at 1 kHz is 0.1 rad/s): the reset from DONE is taken after the settle timeout (1 s). */
+static void reset_is_taken_after_the_settle_timeout_whatever_the_feedback(void **state)
+{
+    (void)state;
+    arm_and_start();
+    tick_while(RIG_STATE_RUNNING, 3000);
+    assert_int_equal(rt_state(), RIG_STATE_DONE);
+    int tries = 0;
+    do {
+        f.sim.plant[0].position += (tries & 1) ? -1e-4 : 1e-4;
+        tick();
+        tries++;
+    } while (rig_runtime_reset(&f.rt) != RIG_OK && tries < 3000);
+    printf("# feedback flickering by 1e-4 rad in DONE: reset taken after %d ticks\n", tries);
+    assert_int_equal(rt_state(), RIG_STATE_IDLE);
+    assert_in_range(tries, 990, 1010); /* 1 s at 1 ms, from the tick DONE began */
+}
+
 static void velocity_mode_plays_to_done(void **state)
 {
     (void)state;
@@ -1458,6 +1498,8 @@ int main(void)
         TEST(position_mode_category_1_ends_without_a_step, setup_position),
         TEST(reset_waits_until_the_servo_has_settled, setup_velocity),
         TEST(reset_waits_until_the_servo_has_settled, setup_position),
+        TEST(a_limit_event_in_done_holds_a_position_in_range, setup_position),
+        TEST(reset_is_taken_after_the_settle_timeout_whatever_the_feedback, setup_velocity),
         TEST(velocity_mode_plays_to_done, setup_velocity),
         TEST(telemetry_records_each_tick_and_counts_drops, setup_position),
         TEST(refuses_unusable_configuration, setup_position),
