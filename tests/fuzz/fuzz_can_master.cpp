@@ -111,9 +111,13 @@ void check_sent(const Bus &bus, const rig_can_outbox &out, const rig_can_axis (&
             rig_cia402_decode(was.statusword) == RIG_CIA402_QUICK_STOP_ACTIVE &&
             !bus.master.axis[a].quick_stop_cut)
             fail("a shut-down that cuts a quick stop before enable_timeout_ms", a);
+        // A fault raised within this end_cycle (an earlier axis' enable timeout, say) sends
+        // the axes after it their quick stop at the target sent last, as any fault does.
+        const bool stopped_by_this_cycle = !faulted && bus.master.fault != RIG_CAN_FAULT_NONE &&
+                                           cw == RIG_CIA402_CW_QUICK_STOP && target == was.target;
         if (!faulted && !bus.master.shutting_down && !bus.master.halted &&
             was.phase != RIG_CAN_AXIS_OPERATIONAL &&
-            target != was.actual)
+            target != was.actual && !stopped_by_this_cycle)
             fail("a target other than the actual position before OPERATIONAL", a);
     }
 }
