@@ -1048,10 +1048,10 @@ static void shut_down_axis(rig_can_master *m, int a, rig_can_outbox *out)
     /* Late by the clock and by the cycles sent since: a stalled process (or a guest under
      * emulation, where lockstep ticks wait) is not taken for a drive that does not answer.
      * An axis that waited out its quick stop has a second enable_timeout_ms for the walk. */
-    uint64_t limit_us = (uint64_t)m->config.enable_timeout_ms * (ax->quick_stop_cut ? 2u : 1u) *
-                        1000u;
+    uint32_t limit_ms = m->config.enable_timeout_ms * (ax->quick_stop_cut ? 2u : 1u);
     uint64_t sent_us = (uint64_t)(m->cycle - m->shut_down_cycle) * m->config.period_us;
-    bool late = m->now_us - m->shut_down_since_us > limit_us && sent_us > limit_us;
+    bool late = elapsed_ms(m, m->shut_down_since_us, limit_ms) &&
+                sent_us > (uint64_t)limit_ms * 1000u;
     if (cw >= 0 && st == RIG_CIA402_QUICK_STOP_ACTIVE && !ax->quick_stop_cut) {
         /* Disable voltage in quick stop active (CiA 402 transition 12) turns the power stage
          * off at once, the ramp 0x6085 abandoned: the joint coasts or its brake drops at

@@ -469,23 +469,40 @@ public:
     Driver(Session &session, const Options &options) : session_(session), options_(options) {}
 
     // Runs one command; prints its answer (an accepted one only if print_status: not each
-    // chunk of an upload). EXIT_OK, EXIT_REFUSED or EXIT_ERROR.
+    // chunk of an upload). EXIT_OK, EXIT_REFUSED or EXIT_ERROR. settle_s > 0: a refusal as not
+    // allowed in DONE or STOPPED, which a reset gets while the device's servo still settles on
+    // the plan's end (docs/runtime.md, "Reset"; some 50 ms after a stop), is asked again for
+    // that long.
     int command(uint8_t type, const std::vector<uint8_t> &payload, const std::string &name,
-                double timeout_s = 0, bool print_status = true)
+                double timeout_s = 0, bool print_status = true, double settle_s = 0)
     {
-        std::string error;
-        auto reply = session_.request(type, payload, timeout_s > 0 ? timeout_s : options_.timeout, error);
-        if (!reply) {
-            std::fprintf(stderr, "rig-link: %s: %s\n", name.c_str(), error.c_str());
-            return EXIT_ERROR;
+        auto deadline = after(settle_s);
+        for (;;) {
+            std::string error;
+            auto reply = session_.request(type, payload, timeout_s > 0 ? timeout_s : options_.timeout, error);
+            if (!reply) {
+                std::fprintf(stderr, "rig-link: %s: %s\n", name.c_str(), error.c_str());
+                return EXIT_ERROR;
+            }
+            if (reply->refused) {
+                const rig_link_refusal &r = reply->refusal;
+                bool settling = settle_s > 0 && r.reason == RIG_LINK_WRONG_STATE &&
+                                (r.detail == RIG_STATE_DONE || r.detail == RIG_STATE_STOPPED);
+                if (settling && Clock::now() < deadline) {
+                    if (!session_.listen(0.01, error)) {
+                        std::fprintf(stderr, "rig-link: %s: %s\n", name.c_str(), error.c_str());
+                        return EXIT_ERROR;
+                    }
+                    continue;
+                }
+                std::fprintf(stderr, "rig-link: %s refused: %s%s\n", name.c_str(),
+                             describe_refusal(r).c_str(),
+                             settling ? " (the servo did not settle in time)" : "");
+                return EXIT_REFUSED;
+            }
+            if (print_status) std::printf("%s: %s\n", name.c_str(), describe_status(reply->status).c_str());
+            return EXIT_OK;
         }
-        if (reply->refused) {
-            std::fprintf(stderr, "rig-link: %s refused: %s\n", name.c_str(),
-                         describe_refusal(reply->refusal).c_str());
-            return EXIT_REFUSED;
-        }
-        if (print_status) std::printf("%s: %s\n", name.c_str(), describe_status(reply->status).c_str());
-        return EXIT_OK;
     }
 
     int step(const Step &step)
@@ -509,41 +526,8 @@ public:
             payload.push_back(static_cast<uint8_t>(fraction >> 8));
             return command(RIG_LINK_CMD_FEED_OVERRIDE, payload, step.text);
         }
-        if (step.word == "reset") return reset(step.text);
+        if (step.word == "reset") return command(RIG_LINK_CMD_RESET, {}, step.text, 0, true, 2.0);
         return command(command_type(step.word), {}, step.text);
-    }
-
-    // A reset from DONE or STOPPED is taken once the device's servo has settled on the plan's
-    // end (docs/runtime.md, "Reset"; some 50 ms after a stop): until then it is refused as
-    // "not allowed in this state" with that state, so it is asked again, for up to 2 s.
-    int reset(const std::string &name)
-    {
-        auto deadline = after(2.0);
-        for (;;) {
-            std::string error;
-            auto reply = session_.request(RIG_LINK_CMD_RESET, {}, options_.timeout, error);
-            if (!reply) {
-                std::fprintf(stderr, "rig-link: %s: %s\n", name.c_str(), error.c_str());
-                return EXIT_ERROR;
-            }
-            if (!reply->refused) {
-                std::printf("%s: %s\n", name.c_str(), describe_status(reply->status).c_str());
-                return EXIT_OK;
-            }
-            const rig_link_refusal &r = reply->refusal;
-            bool settling = r.reason == RIG_LINK_WRONG_STATE &&
-                            (r.detail == RIG_STATE_DONE || r.detail == RIG_STATE_STOPPED);
-            if (!settling || Clock::now() >= deadline) {
-                std::fprintf(stderr, "rig-link: %s refused: %s%s\n", name.c_str(),
-                             describe_refusal(r).c_str(),
-                             settling ? " (the servo did not settle within 2 s)" : "");
-                return EXIT_REFUSED;
-            }
-            if (!session_.listen(0.01, error)) {
-                std::fprintf(stderr, "rig-link: %s: %s\n", name.c_str(), error.c_str());
-                return EXIT_ERROR;
-            }
-        }
     }
 
     // Polls the status until one of the states is reached; a FAULT on the way ends the wait

@@ -130,7 +130,7 @@ private:
     // short to keep as a waypoint, so that the next increment starts from it.
     Vec3 position_ = Vec3::Zero();
     // Before the start point: the axes the moves so far have given (in G90), each at
-    // position_. Posts begin with a partial move (G0 Z5, or G0 X Y then G43 Z H1).
+    // position_. Posts begin with a partial move (G0 Z5, or G0 X Y then Z on a line of its own).
     bool known_[3] = {false, false, false};
     // The blending in force when the first move from the start point is read: a program of
     // that one move has no corner to give it to, and its line takes it (finish).
